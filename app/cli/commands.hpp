@@ -1,0 +1,10 @@
+// SPDX-License-Identifier: MIT
+// The `fabmark` subcommands. Each takes the arguments after its own name and
+// returns the process exit code (0 ok, 1 failed, 2 bad usage).
+#pragma once
+
+namespace fabmark::cli {
+
+int cmd_mesh(int argc, char** argv);
+
+}  // namespace fabmark::cli

@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: MIT
+// `fabmark`: the command-line front end of the appliance and its offline tools.
+#include <cstdio>
+#include <cstring>
+
+#include "app/cli/commands.hpp"
+
+namespace {
+
+struct Command {
+  const char* name;
+  int (*run)(int argc, char** argv);
+  const char* summary;
+};
+
+// One line per subcommand; each lives in its own cmd_*.cpp.
+constexpr Command kCommands[] = {
+    {"mesh", fabmark::cli::cmd_mesh, "inspect or convert a mesh (PLY, OBJ, STL, primitives)"},
+};
+
+int usage(std::FILE* out) {
+  std::fprintf(out, "usage: fabmark COMMAND [ARGS]\n\ncommands:\n");
+  for (const auto& c : kCommands) std::fprintf(out, "  %-12s %s\n", c.name, c.summary);
+  return out == stdout ? 0 : 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return usage(stderr);
+  if (std::strcmp(argv[1], "help") == 0 || std::strcmp(argv[1], "--help") == 0) return usage(stdout);
+  for (const auto& c : kCommands) {
+    if (std::strcmp(argv[1], c.name) == 0) return c.run(argc - 2, argv + 2);
+  }
+  std::fprintf(stderr, "fabmark: unknown command '%s'\n", argv[1]);
+  return usage(stderr);
+}

@@ -1,0 +1,29 @@
+// SPDX-License-Identifier: MIT
+// Mesh files: PLY (ascii and binary little endian), OBJ and STL (ascii and binary)
+// in; PLY (binary little endian) and OBJ out. Readers treat the file as hostile:
+// every count is checked against the bytes that remain before anything is
+// reserved, every index against the vertex count, every coordinate for NaN, and
+// every error names the file, the element and what was expected.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "app/geometry/mesh.hpp"
+#include "platform/status.hpp"
+
+namespace fabmark::geometry {
+
+// Picks the reader by extension (.ply, .obj, .stl; case-insensitive).
+Result<TriangleMesh> read_mesh(const std::string& path);
+
+// Parsers over bytes already in memory; `name` is used in messages.
+Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name);
+Result<TriangleMesh> parse_obj(std::string_view bytes, std::string_view name);
+Result<TriangleMesh> parse_stl(std::string_view bytes, std::string_view name);
+
+// Written atomically (temporary file, fsync, rename).
+Status write_ply(const std::string& path, const TriangleMesh& mesh);
+Status write_obj(const std::string& path, const TriangleMesh& mesh);
+
+}  // namespace fabmark::geometry

@@ -1,0 +1,250 @@
+// SPDX-License-Identifier: MIT
+// OBJ and STL readers, mesh writers, and the dispatcher by file extension.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "app/geometry/mesh_io.hpp"
+#include "app/geometry/text_scanner.hpp"
+#include "platform/atomic_file.hpp"
+
+namespace fabmark::geometry {
+namespace {
+
+constexpr std::size_t kMaxMeshFileBytes = std::size_t{2} << 30;
+
+std::string lower_extension(const std::string& path) {
+  const auto dot = path.rfind('.');
+  if (dot == std::string::npos) return {};
+  std::string ext = path.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+Result<TriangleMesh> finish(TriangleMesh mesh, std::string_view name) {
+  const int nl = static_cast<int>(name.size());
+  if (mesh.vertices.empty()) return Status::error(ErrorCode::parse_error, "%.*s: no vertices", nl, name.data());
+  if (mesh.triangles.empty()) return Status::error(ErrorCode::parse_error, "%.*s: no faces", nl, name.data());
+  if (Status s = mesh.validate(); !s) return s.prefix("%.*s: ", nl, name.data());
+  if (mesh.normals.size() != mesh.vertices.size()) mesh.compute_vertex_normals();
+  return mesh;
+}
+
+// STL stores each triangle's corners; identical corners are welded into one vertex
+// so the mesh is indexed (and closed meshes stay watertight).
+class VertexWelder {
+ public:
+  explicit VertexWelder(TriangleMesh& mesh) : mesh_(mesh) {}
+  std::uint32_t add(const Eigen::Vector3f& p) {
+    std::uint32_t bits[3];
+    std::memcpy(bits, p.data(), sizeof bits);
+    const std::uint64_t h = (static_cast<std::uint64_t>(bits[0]) * 73856093u) ^
+                            (static_cast<std::uint64_t>(bits[1]) * 19349663u << 1) ^
+                            (static_cast<std::uint64_t>(bits[2]) * 83492791u << 2);
+    auto [it, end] = index_.equal_range(h);
+    for (; it != end; ++it) {
+      if (mesh_.vertices[it->second] == p) return it->second;
+    }
+    const auto i = static_cast<std::uint32_t>(mesh_.vertices.size());
+    mesh_.vertices.push_back(p);
+    index_.emplace(h, i);
+    return i;
+  }
+
+ private:
+  TriangleMesh& mesh_;
+  std::unordered_multimap<std::uint64_t, std::uint32_t> index_;
+};
+
+}  // namespace
+
+Result<TriangleMesh> parse_obj(std::string_view bytes, std::string_view name) {
+  const int nl = static_cast<int>(name.size());
+  if (bytes.empty()) return Status::error(ErrorCode::parse_error, "%.*s: the file is empty", nl, name.data());
+  TriangleMesh mesh;
+  TextScanner sc(bytes);
+  std::string_view line;
+  std::vector<std::uint32_t> polygon;
+  while (sc.next_line(line)) {
+    const auto w = split_words<8>(line);
+    if (w.count == 0 || w.word[0].front() == '#') continue;
+    const auto key = w.word[0];
+    if (key == "v") {
+      if (w.count < 4) {
+        return Status::error(ErrorCode::parse_error, "%.*s: line %zu: 'v' needs x y z", nl, name.data(),
+                             sc.line_number());
+      }
+      Eigen::Vector3f p;
+      for (int k = 0; k < 3; ++k) {
+        const auto d = parse_double(w.word[static_cast<std::size_t>(k) + 1]);
+        if (!d || !std::isfinite(*d)) {
+          return Status::error(ErrorCode::invalid_argument,
+                               "%.*s: line %zu: vertex coordinate '%.*s' is not a finite "
+                               "number",
+                               nl, name.data(), sc.line_number(),
+                               static_cast<int>(w.word[static_cast<std::size_t>(k) + 1].size()),
+                               w.word[static_cast<std::size_t>(k) + 1].data());
+        }
+        p(k) = static_cast<float>(*d);
+      }
+      mesh.vertices.push_back(p);
+    } else if (key == "f") {
+      // Faces may have more corners than split_words stores: rescan the line.
+      polygon.clear();
+      TextScanner fs(line);
+      std::string_view tok;
+      fs.next_token(tok);  // "f"
+      while (fs.next_token(tok)) {
+        const auto slash = tok.find('/');
+        const auto idx = parse_int64(tok.substr(0, slash));
+        const auto nv = static_cast<std::int64_t>(mesh.vertices.size());
+        if (!idx || *idx == 0 || *idx > nv || *idx < -nv) {
+          return Status::error(ErrorCode::out_of_range,
+                               "%.*s: line %zu: face corner '%.*s' is not a vertex index "
+                               "between 1 and %lld (or -1 to -%lld)",
+                               nl, name.data(), sc.line_number(), static_cast<int>(tok.size()), tok.data(),
+                               static_cast<long long>(nv), static_cast<long long>(nv));
+        }
+        polygon.push_back(static_cast<std::uint32_t>(*idx > 0 ? *idx - 1 : nv + *idx));
+      }
+      if (polygon.size() < 3) {
+        return Status::error(ErrorCode::parse_error, "%.*s: line %zu: a face needs at least 3 corners", nl, name.data(),
+                             sc.line_number());
+      }
+      for (std::size_t j = 1; j + 1 < polygon.size(); ++j)
+        mesh.triangles.push_back({polygon[0], polygon[j], polygon[j + 1]});
+    }
+    // vn, vt, o, g, s, usemtl, mtllib: not needed for geometry (normals are recomputed).
+  }
+  return finish(std::move(mesh), name);
+}
+
+Result<TriangleMesh> parse_stl(std::string_view bytes, std::string_view name) {
+  const int nl = static_cast<int>(name.size());
+  if (bytes.empty()) return Status::error(ErrorCode::parse_error, "%.*s: the file is empty", nl, name.data());
+  TriangleMesh mesh;
+  VertexWelder weld(mesh);
+  // Binary STL: 80-byte header, uint32 count, 50 bytes a triangle. Some binary files
+  // start with "solid" too, so the size decides.
+  if (bytes.size() >= 84) {
+    std::uint32_t count = 0;
+    std::memcpy(&count, bytes.data() + 80, 4);
+    const bool looks_ascii = bytes.substr(0, 5) == "solid" && bytes.find("facet") != std::string_view::npos;
+    if (static_cast<std::uint64_t>(count) * 50 + 84 == bytes.size() || !looks_ascii) {
+      if (static_cast<std::uint64_t>(count) * 50 + 84 > bytes.size()) {
+        return Status::error(ErrorCode::out_of_range,
+                             "%.*s: binary STL declares %u triangles (%llu bytes) but the file "
+                             "has %zu bytes",
+                             nl, name.data(), count, static_cast<unsigned long long>(count) * 50 + 84, bytes.size());
+      }
+      mesh.triangles.reserve(count);
+      for (std::uint32_t i = 0; i < count; ++i) {
+        const char* rec = bytes.data() + 84 + static_cast<std::size_t>(i) * 50;
+        Triangle t{};
+        for (int c = 0; c < 3; ++c) {
+          float xyz[3];
+          std::memcpy(xyz, rec + 12 + 12 * c, 12);
+          const Eigen::Vector3f p(xyz[0], xyz[1], xyz[2]);
+          if (!p.allFinite()) {
+            return Status::error(ErrorCode::invalid_argument,
+                                 "%.*s: triangle %u has a corner that is not a finite "
+                                 "number",
+                                 nl, name.data(), i);
+          }
+          t[static_cast<std::size_t>(c)] = weld.add(p);
+        }
+        if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) mesh.triangles.push_back(t);
+      }
+      return finish(std::move(mesh), name);
+    }
+  }
+  TextScanner sc(bytes);
+  std::string_view tok;
+  if (!sc.next_token(tok) || tok != "solid") {
+    return Status::error(ErrorCode::parse_error,
+                         "%.*s: neither binary STL (size must be 84 + 50 n) nor ascii STL "
+                         "(must start with 'solid')",
+                         nl, name.data());
+  }
+  Triangle t{};
+  int corner = 0;
+  while (sc.next_token(tok)) {
+    if (tok != "vertex") continue;
+    Eigen::Vector3f p;
+    for (int k = 0; k < 3; ++k) {
+      std::string_view num;
+      const auto d = sc.next_token(num) ? parse_double(num) : std::nullopt;
+      if (!d || !std::isfinite(*d)) {
+        return Status::error(ErrorCode::invalid_argument, "%.*s: line %zu: 'vertex' needs three finite numbers", nl,
+                             name.data(), sc.line_number());
+      }
+      p(k) = static_cast<float>(*d);
+    }
+    t[static_cast<std::size_t>(corner++)] = weld.add(p);
+    if (corner == 3) {
+      if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) mesh.triangles.push_back(t);
+      corner = 0;
+    }
+  }
+  if (corner != 0) {
+    return Status::error(ErrorCode::parse_error, "%.*s: the last facet has %d vertices; expected 3 (file truncated?)",
+                         nl, name.data(), corner);
+  }
+  return finish(std::move(mesh), name);
+}
+
+Result<TriangleMesh> read_mesh(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (ext != "ply" && ext != "obj" && ext != "stl") {
+    return Status::error(ErrorCode::unsupported, "%s: unknown mesh type '.%s'; expected .ply, .obj or .stl",
+                         path.c_str(), ext.c_str());
+  }
+  auto bytes = read_file(path, kMaxMeshFileBytes);
+  if (!bytes) return bytes.status();
+  if (ext == "ply") return parse_ply(*bytes, path);
+  if (ext == "obj") return parse_obj(*bytes, path);
+  return parse_stl(*bytes, path);
+}
+
+Status write_ply(const std::string& path, const TriangleMesh& mesh) {
+  if (Status s = mesh.validate(); !s) return s.prefix("%s: refusing to write an invalid mesh: ", path.c_str());
+  const bool normals = mesh.normals.size() == mesh.vertices.size();
+  std::string out = "ply\nformat binary_little_endian 1.0\ncomment written by fabmark\n";
+  out += "element vertex " + std::to_string(mesh.vertices.size()) + "\n";
+  out += "property float x\nproperty float y\nproperty float z\n";
+  if (normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
+  out += "element face " + std::to_string(mesh.triangles.size()) + "\n";
+  out += "property list uchar uint vertex_indices\nend_header\n";
+  auto put = [&out](const void* p, std::size_t n) { out.append(static_cast<const char*>(p), n); };
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    put(mesh.vertices[i].data(), 12);
+    if (normals) put(mesh.normals[i].data(), 12);
+  }
+  for (const auto& t : mesh.triangles) {
+    const unsigned char three = 3;
+    put(&three, 1);
+    put(t.data(), 12);
+  }
+  return write_file_atomic(path, out);
+}
+
+Status write_obj(const std::string& path, const TriangleMesh& mesh) {
+  if (Status s = mesh.validate(); !s) return s.prefix("%s: refusing to write an invalid mesh: ", path.c_str());
+  std::string out = "# written by fabmark\n";
+  char buf[128];
+  for (const auto& v : mesh.vertices) {
+    std::snprintf(buf, sizeof buf, "v %.9g %.9g %.9g\n", v.x(), v.y(), v.z());
+    out += buf;
+  }
+  for (const auto& t : mesh.triangles) {
+    std::snprintf(buf, sizeof buf, "f %u %u %u\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    out += buf;
+  }
+  return write_file_atomic(path, out);
+}
+
+}  // namespace fabmark::geometry

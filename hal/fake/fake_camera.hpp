@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+// A camera that serves frames from images given up front, for unit tests. Slots are
+// allocated at construction; wait() and release() never allocate. Frames can be
+// made late (timeout) or the device lost, to exercise the caller's fault handling.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "hal/camera.hpp"
+
+namespace fabmark::hal {
+
+class FakeCamera final : public Camera {
+ public:
+  // `images` holds mode.height * stride bytes each, served round-robin.
+  FakeCamera(CameraMode mode, std::vector<std::vector<std::byte>> images, int slots = 4);
+
+  [[nodiscard]] CameraMode mode() const override { return mode_; }
+  Status start() override;
+  Status stop() override;
+  Result<FrameView> wait(MonoNs deadline_ns) override;
+  void release(const FrameView& frame) override;
+
+  // Fault injection for the next waits.
+  void fail_next(int count, ErrorCode code) {
+    fail_count_ = count;
+    fail_code_ = code;
+  }
+  [[nodiscard]] int slots_in_use() const;
+  [[nodiscard]] std::uint32_t frames_served() const { return sequence_; }
+
+ private:
+  CameraMode mode_;
+  int stride_;
+  std::vector<std::vector<std::byte>> images_;
+  std::vector<std::vector<std::byte>> slot_pixels_;
+  std::vector<bool> slot_busy_;
+  bool streaming_ = false;
+  std::uint32_t sequence_ = 0;
+  int fail_count_ = 0;
+  ErrorCode fail_code_ = ErrorCode::timeout;
+  MonoNs clock_ns_ = 0;
+};
+
+}  // namespace fabmark::hal

@@ -1,0 +1,22 @@
+// SPDX-License-Identifier: MIT
+// Writing a file so that a crash or a full disk never leaves a half-written one
+// where a good one was: write to a temporary file beside it, fsync, rename, fsync
+// the directory.
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "platform/status.hpp"
+
+namespace fabmark {
+
+Status write_file_atomic(const std::string& path, std::span<const unsigned char> bytes);
+Status write_file_atomic(const std::string& path, std::string_view text);
+
+// Reads a whole file, refusing files larger than max_bytes (bad input must never
+// make us allocate without bound).
+Result<std::string> read_file(const std::string& path, std::size_t max_bytes = std::size_t{1} << 30);
+
+}  // namespace fabmark

@@ -1,0 +1,35 @@
+# SPDX-License-Identifier: MIT
+# Tests: unit/ (mocked HAL, fast), integration/ (virtual rig end to end), hil/
+# (real kernel drivers in an emulated machine), fuzz/ (libFuzzer, clang only).
+include(GoogleTest)
+
+# fabmark_test(NAME SOURCES ... LIBS ... [LABELS ...])
+function(fabmark_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gmock_main fabmark_warnings)
+  target_compile_definitions(${name} PRIVATE FABMARK_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
+                                             FABMARK_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 120)
+endfunction()
+
+foreach(kind unit integration)
+  file(GLOB _dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*)
+  foreach(dir ${_dirs})
+    if(EXISTS ${dir}/CMakeLists.txt)
+      add_subdirectory(${dir})
+    endif()
+  endforeach()
+endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt)
+  add_subdirectory(hil)
+endif()
+if(FABMARK_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
+if(FABMARK_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

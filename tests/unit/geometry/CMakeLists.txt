@@ -1,0 +1,3 @@
+fabmark_test(geometry_test
+  SOURCES camera_model_test.cpp rigid_transform_test.cpp stereo_test.cpp mesh_test.cpp mesh_io_test.cpp bvh_test.cpp
+  LIBS fabmark_geometry opencv_core)

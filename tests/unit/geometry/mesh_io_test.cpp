@@ -1,0 +1,161 @@
+// SPDX-License-Identifier: MIT
+#include "app/geometry/mesh_io.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "app/geometry/primitives.hpp"
+#include "platform/atomic_file.hpp"
+
+namespace fabmark::geometry {
+namespace {
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("fabmark_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+
+TEST(MeshIo, StanfordBunnyLoadsWithItsCounts) {
+  const auto m = read_mesh(std::string(FABMARK_TEST_DATA) + "/bunny.ply");
+  ASSERT_TRUE(m.is_ok()) << m.status().message();
+  EXPECT_EQ(m->vertices.size(), 1839u);
+  EXPECT_EQ(m->triangles.size(), 3674u);
+  EXPECT_EQ(m->normals.size(), 1839u);
+  // First vertex of the file, exactly as written.
+  EXPECT_FLOAT_EQ(m->vertices[0].x(), 1.301895f);
+  EXPECT_FLOAT_EQ(m->vertices[0].z(), 2.550061f);
+  const Bounds b = m->bounds();
+  EXPECT_NEAR(b.size().maxCoeff(), 9.9, 0.3);  // the data note: about 9.9 x 9.7 x 7.5
+}
+
+TEST(MeshIo, PlyAndObjRoundTripExactly) {
+  const TriangleMesh cone = make_cone();
+  const std::string ply = temp_path("cone.ply"), obj = temp_path("cone.obj");
+  ASSERT_TRUE(write_ply(ply, cone).is_ok());
+  ASSERT_TRUE(write_obj(obj, cone).is_ok());
+  for (const auto& path : {ply, obj}) {
+    const auto back = read_mesh(path);
+    ASSERT_TRUE(back.is_ok()) << back.status().message();
+    ASSERT_EQ(back->vertices.size(), cone.vertices.size());
+    ASSERT_EQ(back->triangles, cone.triangles);
+    for (std::size_t i = 0; i < cone.vertices.size(); ++i) EXPECT_EQ(back->vertices[i], cone.vertices[i]) << path;
+    EXPECT_TRUE(back->is_watertight());
+    std::filesystem::remove(path);
+  }
+}
+
+std::string binary_stl(const TriangleMesh& m) {
+  std::string s(80, ' ');
+  const auto n = static_cast<std::uint32_t>(m.triangles.size());
+  s.append(reinterpret_cast<const char*>(&n), 4);
+  for (std::size_t i = 0; i < m.triangles.size(); ++i) {
+    const Eigen::Vector3f nrm = m.face_normal(i);
+    s.append(reinterpret_cast<const char*>(nrm.data()), 12);
+    for (auto v : m.triangles[i]) s.append(reinterpret_cast<const char*>(m.vertices[v].data()), 12);
+    s.append(2, '\0');
+  }
+  return s;
+}
+
+TEST(MeshIo, StlBinaryAndAsciiAreWeldedIntoAWatertightMesh) {
+  const TriangleMesh cube = make_cube(20);
+  const auto bin = parse_stl(binary_stl(cube), "cube.stl");
+  ASSERT_TRUE(bin.is_ok()) << bin.status().message();
+  EXPECT_EQ(bin->vertices.size(), 8u);
+  EXPECT_EQ(bin->triangles.size(), 12u);
+  EXPECT_TRUE(bin->is_watertight());
+  std::string ascii = "solid cube\n";
+  for (const auto& t : cube.triangles) {
+    ascii += "facet normal 0 0 0\nouter loop\n";
+    for (auto v : t) {
+      ascii += "vertex " + std::to_string(cube.vertices[v].x()) + " " + std::to_string(cube.vertices[v].y()) + " " +
+               std::to_string(cube.vertices[v].z()) + "\n";
+    }
+    ascii += "endloop\nendfacet\n";
+  }
+  ascii += "endsolid cube\n";
+  const auto asc = parse_stl(ascii, "cube_ascii.stl");
+  ASSERT_TRUE(asc.is_ok()) << asc.status().message();
+  EXPECT_EQ(asc->vertices.size(), 8u);
+  EXPECT_TRUE(asc->is_watertight());
+}
+
+const char* kTinyPlyHeader =
+    "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+    "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+
+std::string tiny_binary_ply() {
+  std::string s = kTinyPlyHeader;
+  const float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  s.append(reinterpret_cast<const char*>(v), sizeof v);
+  const unsigned char three = 3;
+  const std::int32_t idx[3] = {0, 1, 2};
+  s.append(reinterpret_cast<const char*>(&three), 1);
+  s.append(reinterpret_cast<const char*>(idx), sizeof idx);
+  return s;
+}
+
+TEST(MeshIo, BinaryPlyParsesAndEveryTruncationIsRejected) {
+  const std::string good = tiny_binary_ply();
+  ASSERT_TRUE(parse_ply(good, "tiny.ply").is_ok());
+  const std::size_t header = std::strlen(kTinyPlyHeader);
+  for (std::size_t cut = header; cut < good.size(); ++cut) {
+    const auto r = parse_ply(std::string_view(good).substr(0, cut), "tiny.ply");
+    EXPECT_FALSE(r.is_ok()) << "cut at " << cut;
+    EXPECT_NE(r.status().message().find("tiny.ply"), std::string_view::npos);
+  }
+}
+
+TEST(MeshIo, BadPlyInputIsRejectedWithAClearMessage) {
+  struct Case {
+    const char* what;
+    std::string text;
+    const char* expect;  // part of the message
+  };
+  const std::string h = "ply\nformat ascii 1.0\n";
+  const std::string vtx = "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+  const std::string face1 = "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const Case cases[] = {
+      {"empty", "", "empty"},
+      {"not ply", "solid x\n", "magic"},
+      {"no end_header", h + vtx, "end_header"},
+      {"count lies", h + vtx + face1 + "0 0 0\n1 0 0\n", "declares 3 entries"},
+      {"face list ends early", h + vtx + face1 + "0 0 0\n1 0 0\n0 1 0\n3 0 1\n", "ends early"},
+      {"10 GB count",
+       h + "element vertex 10000000000\nproperty float x\nproperty float y\nproperty float z\n" + face1 + "0 0 0\n",
+       "declares 10000000000"},
+      {"NaN", h + vtx + face1 + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n", "finite"},
+      {"index out of range", h + vtx + face1 + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", "vertex 7"},
+      {"negative index", h + vtx + face1 + "0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n", "vertex -1"},
+      {"big endian", "ply\nformat binary_big_endian 1.0\nend_header\n", "big_endian"},
+      {"no xyz", h + "element vertex 1\nproperty float q\n" + face1 + "1\n3 0 0 0\n", "lacks"},
+      {"bad type", h + "element vertex 1\nproperty flot x\nend_header\n", "unknown property type"},
+  };
+  for (const auto& c : cases) {
+    const auto r = parse_ply(c.text, "in.ply");
+    ASSERT_FALSE(r.is_ok()) << c.what;
+    EXPECT_NE(r.status().message().find(c.expect), std::string_view::npos) << c.what << ": " << r.status().message();
+    EXPECT_NE(r.status().message().find("in.ply"), std::string_view::npos) << c.what;
+  }
+}
+
+TEST(MeshIo, BadObjAndStlAreRejected) {
+  EXPECT_FALSE(parse_obj("", "e.obj").is_ok());
+  EXPECT_FALSE(parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "a.obj").is_ok());
+  EXPECT_FALSE(parse_obj("v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "b.obj").is_ok());
+  EXPECT_TRUE(parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n", "c.obj").is_ok());
+  std::string stl(84, '\0');
+  const std::uint32_t lie = 1000000;
+  std::memcpy(stl.data() + 80, &lie, 4);
+  const auto r = parse_stl(stl, "lie.stl");
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_NE(r.status().message().find("1000000"), std::string_view::npos);
+  EXPECT_EQ(read_mesh("/no/such/file.ply").status().code(), ErrorCode::not_found);
+  EXPECT_EQ(read_mesh("model.3ds").status().code(), ErrorCode::unsupported);
+}
+
+}  // namespace
+}  // namespace fabmark::geometry
