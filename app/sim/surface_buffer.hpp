@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: MIT
+// What one camera sees of the object, per pixel, before any light is computed: the
+// virtual rig's G-buffer. IR shading, the RGB capture of the projection, ground
+// truth (depth, surface points) and the compensation's target all read it.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+namespace fabmark::sim {
+
+struct SurfaceBuffer {
+  int width = 0;
+  int height = 0;
+  // Per pixel, row-major (index = y * width + x). Pixels that see no object have
+  // triangle == -1 and depth == +infinity; their other fields are unspecified.
+  std::vector<std::int32_t> triangle;
+  std::vector<float> depth;                  // camera-frame z, mm
+  std::vector<float> distance;               // from the camera centre along the ray, mm
+  std::vector<Eigen::Vector3f> point_model;  // surface point, model frame, mm
+  std::vector<Eigen::Vector3f> normal_cam;   // unit outward normal, camera frame
+  std::vector<float> cos_incidence;          // dot(normal, -ray): foreshortening for a source at the camera
+  std::vector<float> albedo_ir;              // reflectance in the IR band (1 = background material)
+  std::vector<float> albedo_visible;         // reflectance in the visible band (1 = white)
+
+  void resize(int w, int h) {
+    width = w;
+    height = h;
+    const auto n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    triangle.assign(n, -1);
+    depth.assign(n, 0.f);
+    distance.assign(n, 0.f);
+    point_model.assign(n, Eigen::Vector3f::Zero());
+    normal_cam.assign(n, Eigen::Vector3f::UnitZ());
+    cos_incidence.assign(n, 0.f);
+    albedo_ir.assign(n, 1.f);
+    albedo_visible.assign(n, 1.f);
+  }
+  [[nodiscard]] bool covered(std::size_t i) const noexcept { return triangle[i] >= 0; }
+};
+
+}  // namespace fabmark::sim
