@@ -15,6 +15,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <string>
 
 namespace fabmark::markers {
 
