@@ -48,11 +48,12 @@ MarkerTexture::MarkerTexture(double marker_reflectance, double blur_sigma_s)
     }
   }
   if (blur_sigma_s > 0) {
+    // Blur the darkness (1 - reflectance), which is 0 outside the marker, so the
+    // zero padding of BORDER_CONSTANT is the background itself.
     const double sigma_px = blur_sigma_s / texel;
-    cv::GaussianBlur(texels_, texels_, cv::Size(0, 0), sigma_px, sigma_px, cv::BORDER_CONSTANT);
-    // BORDER_CONSTANT pads with 0 (black); the margin (kExtent - kRingOuter = 0.1 s)
-    // keeps that out of the marker for sigma up to ~0.03 s; clamp the rest.
-    cv::min(texels_, 1.0, texels_);
+    cv::Mat darkness = 1.0 - texels_;
+    cv::GaussianBlur(darkness, darkness, cv::Size(0, 0), sigma_px, sigma_px, cv::BORDER_CONSTANT);
+    texels_ = 1.0 - darkness;
   }
 }
 

@@ -48,8 +48,8 @@ bool parse_appearance(const std::string& text, Appearance& out) noexcept;
 // effect (scattering in the thin layer) is applied by the virtual rig, not here.
 class MarkerTexture {
  public:
-  static constexpr double kExtent = 0.6;  // beyond the ring, so blurred edges fit
-  static constexpr int kResolution = 512;
+  static constexpr double kExtent = 0.8;  // beyond the ring, so blurred edges fit
+  static constexpr int kResolution = 640;
 
   MarkerTexture(double marker_reflectance, double blur_sigma_s);
 

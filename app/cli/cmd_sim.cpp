@@ -1,0 +1,143 @@
+// SPDX-License-Identifier: MIT
+// `fabmark sim render`: writes what the virtual rig sees, frame by frame: the IR
+// pair (PNG), depth maps (16-bit PNG, 0.1 mm units) and ground truth (YAML).
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "app/cli/args.hpp"
+#include "app/cli/commands.hpp"
+#include "app/geometry/mesh_io.hpp"
+#include "app/geometry/primitives.hpp"
+#include "app/image/image_io.hpp"
+#include "app/sim/default_scene.hpp"
+#include "app/sim/scene_file.hpp"
+#include "app/sim/virtual_rig.hpp"
+#include "platform/atomic_file.hpp"
+
+namespace fabmark::cli {
+namespace {
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: fabmark sim render [--rig RIG.yaml] [--scene SCENE.yaml] [--out DIR] [--frames N]\n"
+               "                          [--seed N] [--appearance naive|smoothing|covering]\n"
+               "  Without --rig/--scene: the built-in paper rig and the cone with its test layout at the\n"
+               "  working volume's centre. Writes DIR/NNNN_ir_left.png, NNNN_ir_right.png,\n"
+               "  NNNN_depth_left.png (uint16, 0.1 mm) and NNNN_truth.yaml.\n");
+  return 2;
+}
+
+Status make_directory(const std::string& dir) {
+  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
+    return Status::error(ErrorCode::io_error, "%s: cannot create the output folder: %s", dir.c_str(),
+                         std::strerror(errno));
+  }
+  return Status::ok();
+}
+
+Status write_truth(const std::string& path, const sim::GroundTruth& truth, double time_s) {
+  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  cv::Matx33d r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = truth.pose.R(i, j);
+  fs << "time_s" << time_s;
+  fs << "pose"
+     << "{"
+     << "R" << cv::Mat(r) << "t" << cv::Mat(cv::Matx31d(truth.pose.t.x(), truth.pose.t.y(), truth.pose.t.z())) << "}";
+  fs << "markers"
+     << "[";
+  for (const auto& m : truth.markers) {
+    fs << "{"
+       << "centre_left" << cv::Mat(cv::Matx31d(m.centre_left.x(), m.centre_left.y(), m.centre_left.z())) << "left_px"
+       << cv::Mat(cv::Matx12d(m.left_px.x(), m.left_px.y())) << "left_visible" << (m.left_visible ? 1 : 0) << "right_px"
+       << cv::Mat(cv::Matx12d(m.right_px.x(), m.right_px.y())) << "right_visible" << (m.right_visible ? 1 : 0) << "}";
+  }
+  fs << "]";
+  return write_file_atomic(path, fs.releaseAndGetString());
+}
+
+cv::Mat depth_image(const sim::SurfaceBuffer& s) {
+  cv::Mat d(s.height, s.width, CV_16UC1);
+  for (int y = 0; y < s.height; ++y) {
+    for (int x = 0; x < s.width; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * s.width + x;
+      d.at<std::uint16_t>(y, x) =
+          s.covered(i) ? static_cast<std::uint16_t>(std::min(65535.0f, s.depth[i] * 10.0f)) : std::uint16_t{0};
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+int cmd_sim(int argc, char** argv) {
+  auto args = Args::parse(argc, argv, 0, {});
+  if (!args || args->positional().size() != 1 || args->positional()[0] != "render") return usage();
+  if (Status s = args->reject_unknown({"rig", "scene", "out", "frames", "seed", "appearance"}); !s) {
+    std::fprintf(stderr, "fabmark sim: %s\n", s.c_str());
+    return usage();
+  }
+  auto frames = args->integer("frames", 1, 1, 100000);
+  auto seed = args->integer("seed", 1, 0, 1LL << 62);
+  if (!frames || !seed) {
+    std::fprintf(stderr, "fabmark sim: %s\n", (!frames ? frames.status() : seed.status()).c_str());
+    return 2;
+  }
+  auto rig = args->has("rig") ? sim::read_rig(args->get("rig", ""))
+                              : Result<sim::RigDescription>(sim::RigDescription::paper_default());
+  if (!rig) {
+    std::fprintf(stderr, "fabmark sim: %s\n", rig.status().c_str());
+    return 1;
+  }
+  auto scene = args->has("scene") ? sim::read_scene(args->get("scene", ""), *rig) : sim::default_scene(*rig);
+  if (!scene) {
+    std::fprintf(stderr, "fabmark sim: %s\n", scene.status().c_str());
+    return 1;
+  }
+  if (args->has("appearance") && !markers::parse_appearance(args->get("appearance", ""), scene->appearance)) {
+    std::fprintf(stderr, "fabmark sim: --appearance %s: expected naive, smoothing or covering\n",
+                 args->get("appearance", "").c_str());
+    return 2;
+  }
+  const std::string out = args->get("out", "sim_out");
+  if (Status s = make_directory(out); !s) {
+    std::fprintf(stderr, "fabmark sim: %s\n", s.c_str());
+    return 1;
+  }
+  sim::VirtualRig world(*rig, sim::SceneObject(scene->mesh, scene->layout, scene->appearance));
+  sim::GroundTruth truth;
+  cv::Mat left, right;
+  const double dt = 1.0 / rig->frame_rate_hz;
+  for (long long f = 0; f < *frames; ++f) {
+    const double t = static_cast<double>(f) * dt;
+    world.set_pose(scene->trajectory.at(t));
+    world.render_ir_pair(true, static_cast<std::uint64_t>(*seed + f), left, right);
+    world.truth(truth);
+    char stem[64];
+    std::snprintf(stem, sizeof stem, "/%04lld_", f);
+    const std::string base = out + stem;
+    for (const Status& s :
+         {image::write_image(base + "ir_left.png", left), image::write_image(base + "ir_right.png", right),
+          image::write_image(base + "depth_left.png", depth_image(world.surface(sim::CameraId::ir_left))),
+          write_truth(base + "truth.yaml", truth, t)}) {
+      if (!s) {
+        std::fprintf(stderr, "\nfabmark sim: %s\n", s.c_str());
+        return 1;
+      }
+    }
+    int visible = 0;
+    for (const auto& m : truth.markers) visible += (m.left_visible && m.right_visible) ? 1 : 0;
+    std::fprintf(stderr, "\rrendering frame %lld/%lld  (%d of %zu markers visible in both cameras)", f + 1, *frames,
+                 visible, truth.markers.size());
+  }
+  std::fprintf(stderr, "\n");
+  std::printf("wrote %lld frame(s) to %s\n", *frames, out.c_str());
+  return 0;
+}
+
+}  // namespace fabmark::cli

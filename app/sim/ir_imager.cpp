@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: MIT
+#include "app/sim/ir_imager.hpp"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+namespace fabmark::sim {
+namespace {
+
+constexpr std::size_t kNoiseTable = 1 << 14;
+constexpr double kSourceReferenceMm = 500;  // IrSource::intensity is quoted at this distance
+
+inline std::uint64_t splitmix64(std::uint64_t& x) noexcept {
+  std::uint64_t z = (x += 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
+NoiseSource::NoiseSource() : table_(kNoiseTable) {
+  // Inverse-CDF samples at evenly spaced probabilities: an exact N(0,1) histogram
+  // without any randomness in the table itself.
+  for (std::size_t i = 0; i < kNoiseTable; ++i) {
+    const double p = (static_cast<double>(i) + 0.5) / kNoiseTable;
+    // Acklam-free inverse via erfinv by Newton on erf (the table is built once).
+    double x = 0;
+    for (int it = 0; it < 50; ++it) {
+      const double f = 0.5 * std::erfc(-x / std::sqrt(2.0)) - p;
+      const double df = std::exp(-0.5 * x * x) / std::sqrt(2 * M_PI);
+      x -= f / df;
+    }
+    table_[i] = static_cast<float>(x);
+  }
+}
+
+float NoiseSource::gaussian(std::uint64_t& state) const noexcept {
+  return table_[splitmix64(state) & (kNoiseTable - 1)];
+}
+
+std::uint64_t NoiseSource::seed_for(std::uint64_t seed, std::uint64_t stream) noexcept {
+  std::uint64_t s = seed * 0x9e3779b97f4a7c15ull + stream;
+  return splitmix64(s);
+}
+
+IrImager::IrImager(const RigDescription& rig, const geometry::RigidTransform& camera_from_left) : rig_(rig) {
+  for (const auto& s : rig.ir_sources) {
+    sources_.push_back(camera_from_left.apply(s.position_left).cast<float>());
+    intensities_.push_back(static_cast<float>(s.intensity));
+  }
+}
+
+void IrImager::expose(const SurfaceBuffer& view, const SurfaceRenderer& renderer, bool strobe_lit, std::uint64_t seed,
+                      cv::Mat& out) {
+  const int w = view.width, h = view.height;
+  irradiance_.create(h, w, CV_32F);
+  const auto ambient = static_cast<float>(rig_.ir_ambient);
+  const auto background = static_cast<float>(rig_.ir_background);
+  const auto gain = static_cast<float>(rig_.ir_exposure_gain);
+  const auto ref2 = static_cast<float>(kSourceReferenceMm * kSourceReferenceMm);
+  for (int y = 0; y < h; ++y) {
+    auto* row = irradiance_.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      if (!view.covered(i)) {
+        row[x] = background;
+        continue;
+      }
+      float e = ambient;
+      if (strobe_lit) {
+        const Eigen::Vector3f p = view.distance[i] * renderer.ray(i);
+        for (std::size_t k = 0; k < sources_.size(); ++k) {
+          const Eigen::Vector3f l = sources_[k] - p;
+          const float r2 = l.squaredNorm();
+          const float cos_in = view.normal_cam[i].dot(l) / std::sqrt(r2);
+          if (cos_in > 0) e += intensities_[k] * cos_in * ref2 / r2;
+        }
+      }
+      row[x] = gain * view.albedo_ir[i] * e;
+    }
+  }
+  const double sigma = rig_.ir_sensor.blur_sigma_px;
+  const cv::Mat* lit = &irradiance_;
+  if (sigma > 0) {
+    cv::GaussianBlur(irradiance_, blurred_, cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
+    lit = &blurred_;
+  }
+  const int levels = (1 << rig_.ir_sensor.bits) - 1;
+  const auto full = static_cast<float>(levels);
+  const auto read = static_cast<float>(rig_.ir_sensor.read_noise);
+  const auto shot = static_cast<float>(rig_.ir_sensor.shot_noise);
+  const bool eight = rig_.ir_sensor.bits == 8;
+  out.create(h, w, eight ? CV_8UC1 : CV_16UC1);
+  for (int y = 0; y < h; ++y) {
+    const auto* src = lit->ptr<float>(y);
+    std::uint64_t state = NoiseSource::seed_for(seed, static_cast<std::uint64_t>(y));
+    for (int x = 0; x < w; ++x) {
+      const float v = src[x] * full;
+      const float sd = std::sqrt(read * read + shot * shot * std::max(v, 0.0f));
+      const float q = std::clamp(std::nearbyint(v + sd * noise_.gaussian(state)), 0.0f, full);
+      if (eight) {
+        out.ptr<std::uint8_t>(y)[x] = static_cast<std::uint8_t>(q);
+      } else {
+        out.ptr<std::uint16_t>(y)[x] = static_cast<std::uint16_t>(q);
+      }
+    }
+  }
+}
+
+}  // namespace fabmark::sim

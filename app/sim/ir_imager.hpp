@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: MIT
+// Turns what an IR camera sees (a SurfaceBuffer) into the image its sensor
+// records: Lambertian reflection of the strobed IR sources with inverse-square
+// fall-off (so the object is visibly unevenly lit), ambient IR, optical blur,
+// shot and read noise, 8- or 10-bit quantisation. A frame exposed while the
+// strobe did not fire sees the ambient IR only.
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "app/geometry/rigid_transform.hpp"
+#include "app/sim/rig_description.hpp"
+#include "app/sim/surface_buffer.hpp"
+#include "app/sim/surface_renderer.hpp"
+
+namespace fabmark::sim {
+
+// Standard-normal samples from a fixed table indexed by a fast generator: far
+// cheaper per pixel than Box-Muller, and bit-identical for a seed everywhere.
+class NoiseSource {
+ public:
+  NoiseSource();
+  [[nodiscard]] float gaussian(std::uint64_t& state) const noexcept;
+  static std::uint64_t seed_for(std::uint64_t seed, std::uint64_t stream) noexcept;
+
+ private:
+  std::vector<float> table_;
+};
+
+class IrImager {
+ public:
+  // camera_from_left: this camera's pose relative to IR-left (identity for the left).
+  IrImager(const RigDescription& rig, const geometry::RigidTransform& camera_from_left);
+
+  // `out` becomes CV_8UC1 (8-bit sensor) or CV_16UC1 holding 0..1023 (10-bit).
+  void expose(const SurfaceBuffer& view, const SurfaceRenderer& renderer, bool strobe_lit, std::uint64_t seed,
+              cv::Mat& out);
+
+ private:
+  const RigDescription& rig_;
+  std::vector<Eigen::Vector3f> sources_;  // in this camera's frame
+  std::vector<float> intensities_;
+  NoiseSource noise_;
+  cv::Mat irradiance_, blurred_;
+};
+
+}  // namespace fabmark::sim

@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: MIT
+// A scene for the virtual rig: which object, its markers, their appearance, and how
+// it moves. Read from YAML (cv::FileStorage):
+//   object: cone | ball | cylinder | cube | bunny | PATH.ply/.obj/.stl
+//   appearance: naive | smoothing | covering
+//   trajectory: { centre_t: [x, y, z] (mm, IR-left frame), centre_rotation: [rx, ry, rz]
+//                 (axis-angle, rad), amplitude_mm: [ax, ay, az], period_s, spin_rad_per_s,
+//                 wobble_rad }
+// The cone carries the built-in test layout (default_scene.hpp); other objects have
+// no markers until a layout file is given.
+#pragma once
+
+#include <string>
+
+#include "app/geometry/mesh.hpp"
+#include "app/markers/layout.hpp"
+#include "app/markers/marker_geometry.hpp"
+#include "app/sim/rig_description.hpp"
+#include "app/sim/trajectory.hpp"
+#include "platform/status.hpp"
+
+namespace fabmark::sim {
+
+struct Scene {
+  std::string object = "cone";
+  geometry::TriangleMesh mesh;
+  markers::MarkerLayout layout;
+  markers::Appearance appearance = markers::Appearance::naive;
+  Trajectory trajectory;
+};
+
+// The cone with its test layout, base towards the cameras' right and tilted so most
+// markers face the IR pair, at the working volume's centre, still.
+Result<Scene> default_scene(const RigDescription& rig);
+Result<Scene> read_scene(const std::string& path, const RigDescription& rig);
+// Loads a named primitive, "bunny" (tests/data/bunny.ply scaled to the paper's
+// 127 x 99 x 126 mm box) or a mesh file.
+Result<geometry::TriangleMesh> load_object(const std::string& name);
+
+}  // namespace fabmark::sim

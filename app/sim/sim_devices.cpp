@@ -1,0 +1,185 @@
+// SPDX-License-Identifier: MIT
+#include "app/sim/sim_devices.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <ctime>
+
+namespace fabmark::sim {
+namespace {
+
+// Sleeps until an absolute CLOCK_MONOTONIC time (restarting after signals).
+void sleep_until(MonoNs t) {
+  timespec ts{static_cast<time_t>(t / 1'000'000'000), static_cast<long>(t % 1'000'000'000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+}  // namespace
+
+Status SimStrobe::arm(const hal::StrobePulse& pulse) {
+  if (pulse.width_ns <= 0) return Status::error(ErrorCode::invalid_argument, "sim strobe: pulse width must be > 0 ns");
+  const std::uint32_t e = next_exposure_.load(std::memory_order_acquire);
+  armed_[e % kHistory] = e + 1;
+  last_pulse_ns_ = monotonic_now_ns() + pulse.delay_ns;
+  return Status::ok();
+}
+
+Status SimStrobe::fire(const hal::StrobePulse& pulse) {
+  if (pulse.width_ns <= 0) return Status::error(ErrorCode::invalid_argument, "sim strobe: pulse width must be > 0 ns");
+  last_pulse_ns_ = monotonic_now_ns();
+  return Status::ok();
+}
+
+SimCamera::SimCamera(VirtualRig& world, CameraId id, const Trajectory& trajectory, const SimTiming& timing,
+                     const SimStrobe& strobe, std::uint64_t seed, std::atomic<std::uint32_t>* exposure_counter,
+                     int slots)
+    : world_(world),
+      id_(id),
+      trajectory_(trajectory),
+      timing_(timing),
+      strobe_(strobe),
+      seed_(seed),
+      exposure_counter_(exposure_counter) {
+  const geometry::PinholeCamera& cam = id == CameraId::ir_left    ? world.rig().ir.left
+                                       : id == CameraId::ir_right ? world.rig().ir.right
+                                                                  : world.rig().rgb;
+  const bool ten_bit = world.rig().ir_sensor.bits == 10;
+  mode_ = {cam.width, cam.height, ten_bit ? hal::PixelFormat::y10 : hal::PixelFormat::grey, timing.frame_interval_s};
+  for (int i = 0; i < std::max(slots, 2); ++i) slots_.emplace_back(cam.height, cam.width, ten_bit ? CV_16UC1 : CV_8UC1);
+  busy_.assign(slots_.size(), false);
+  render_.create(cam.height, cam.width, ten_bit ? CV_16UC1 : CV_8UC1);
+}
+
+Status SimCamera::start() {
+  streaming_ = true;
+  return Status::ok();
+}
+
+Status SimCamera::stop() {
+  streaming_ = false;
+  return Status::ok();
+}
+
+Result<hal::FrameView> SimCamera::wait(MonoNs deadline_ns) {
+  if (!streaming_) return Status::error(ErrorCode::invalid_argument, "sim camera: wait() before start()");
+  const auto period = static_cast<MonoNs>(timing_.frame_interval_s * 1e9);
+  const MonoNs exposure_start = timing_.start_ns + static_cast<MonoNs>(sequence_) * period;
+  if (timing_.real_time) {
+    const MonoNs ready = exposure_start + period;  // read out after the exposure
+    if (ready > deadline_ns) {
+      sleep_until(deadline_ns);
+      return Status::error(ErrorCode::timeout, "sim camera: no frame before the deadline");
+    }
+    sleep_until(ready);
+  }
+  if (fail_count_ > 0) {
+    --fail_count_;
+    ++sequence_;  // the exposure happened; the frame is lost
+    if (exposure_counter_ != nullptr) exposure_counter_->store(sequence_, std::memory_order_release);
+    return Status::error(fail_code_, "sim camera: injected %s", to_string(fail_code_).data());
+  }
+  const auto free_slot = std::find(busy_.begin(), busy_.end(), false);
+  if (free_slot == busy_.end()) {
+    return Status::error(ErrorCode::busy, "sim camera: all %zu slots held; release() frames", busy_.size());
+  }
+  const auto slot = static_cast<std::size_t>(free_slot - busy_.begin());
+  world_.set_pose(trajectory_.at(static_cast<double>(exposure_start - timing_.start_ns) * 1e-9));
+  world_.render_ir(id_, strobe_.lit(sequence_), seed_ + sequence_, slots_[slot]);
+  busy_[slot] = true;
+  const cv::Mat& m = slots_[slot];
+  hal::FrameView f;
+  f.pixels = std::span<const std::byte>(reinterpret_cast<const std::byte*>(m.data),
+                                        m.step[0] * static_cast<std::size_t>(m.rows));
+  f.width = m.cols;
+  f.height = m.rows;
+  f.stride = static_cast<int>(m.step[0]);
+  f.format = mode_.format;
+  f.exposure_start_ns = exposure_start;
+  f.sequence = sequence_++;
+  f.slot = static_cast<int>(slot);
+  if (exposure_counter_ != nullptr) exposure_counter_->store(sequence_, std::memory_order_release);
+  return f;
+}
+
+void SimCamera::release(const hal::FrameView& frame) {
+  if (frame.slot >= 0 && static_cast<std::size_t>(frame.slot) < busy_.size())
+    busy_[static_cast<std::size_t>(frame.slot)] = false;
+}
+
+SimProjector::SimProjector(const geometry::PinholeCamera& projector, const SimTiming& timing, int buffers)
+    : mode_{projector.width, projector.height, 1.0 / timing.frame_interval_s}, timing_(timing) {
+  for (int i = 0; i < std::max(buffers, 2); ++i)
+    buffers_.emplace_back(projector.height, projector.width, CV_8UC4, cv::Scalar::all(0));
+}
+
+Result<hal::BackBuffer> SimProjector::acquire() {
+  if (lost_) return Status::error(ErrorCode::device_lost, "sim projector: device lost");
+  for (int i = 0; i < static_cast<int>(buffers_.size()); ++i) {
+    if (i == front_ || i == queued_) continue;
+    cv::Mat& b = buffers_[static_cast<std::size_t>(i)];
+    return hal::BackBuffer{
+        std::span<std::byte>(reinterpret_cast<std::byte*>(b.data), b.step[0] * static_cast<std::size_t>(b.rows)),
+        b.cols, b.rows, static_cast<int>(b.step[0]), i};
+  }
+  return Status::error(ErrorCode::busy, "sim projector: no free buffer until the pending flip completes");
+}
+
+Status SimProjector::present(const hal::BackBuffer& buffer) {
+  if (lost_) return Status::error(ErrorCode::device_lost, "sim projector: device lost");
+  if (buffer.index < 0 || buffer.index >= static_cast<int>(buffers_.size()) || buffer.index == front_) {
+    return Status::error(ErrorCode::invalid_argument, "sim projector: buffer %d is not a back buffer", buffer.index);
+  }
+  if (queued_ >= 0) return Status::error(ErrorCode::busy, "sim projector: a flip is already pending");
+  queued_ = buffer.index;
+  return Status::ok();
+}
+
+Status SimProjector::wait_vblank(MonoNs deadline_ns) {
+  if (lost_) return Status::error(ErrorCode::device_lost, "sim projector: device lost");
+  const auto period = static_cast<MonoNs>(1e9 / mode_.refresh_hz);
+  MonoNs next = last_vblank_ns_ == 0 ? timing_.start_ns + period : last_vblank_ns_ + period;
+  if (timing_.real_time) {
+    const MonoNs now = monotonic_now_ns();
+    if (next < now) next += (now - next) / period * period + period;  // vblanks we slept through
+    if (next > deadline_ns) return Status::error(ErrorCode::timeout, "sim projector: no vblank before the deadline");
+    sleep_until(next);
+  }
+  last_vblank_ns_ = next;
+  if (queued_ >= 0) {
+    front_ = queued_;
+    queued_ = -1;
+    ++flips_;
+  }
+  return Status::ok();
+}
+
+SimRig::SimRig(RigDescription description, SceneObject object, Trajectory trajectory, bool real_time,
+               std::uint64_t seed)
+    : world_(std::move(description), std::move(object)),
+      trajectory_(std::move(trajectory)),
+      strobe_(exposure_counter_) {
+  timing_.real_time = real_time;
+  timing_.frame_interval_s = 1.0 / world_.rig().frame_rate_hz;
+  timing_.start_ns = monotonic_now_ns();
+  ir_left_ =
+      std::make_unique<SimCamera>(world_, CameraId::ir_left, trajectory_, timing_, strobe_, seed, &exposure_counter_);
+  ir_right_ = std::make_unique<SimCamera>(world_, CameraId::ir_right, trajectory_, timing_, strobe_, seed, nullptr);
+  projector_ = std::make_unique<SimProjector>(world_.rig().projector, timing_);
+}
+
+hal::Rig SimRig::rig() noexcept {
+  hal::Rig r;
+  r.ir_left = ir_left_.get();
+  r.ir_right = ir_right_.get();
+  r.rgb = nullptr;  // the RGB capture joins with the compensation model
+  r.ir = &strobe_;
+  r.out = projector_.get();
+  return r;
+}
+
+geometry::RigidTransform SimRig::pose_at(MonoNs exposure_start_ns) const {
+  return trajectory_.at(static_cast<double>(exposure_start_ns - timing_.start_ns) * 1e-9);
+}
+
+}  // namespace fabmark::sim

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: MIT
+// Renders a SurfaceBuffer: what one (distorted) camera sees of a SceneObject at a
+// pose. Triangles are z-buffered in an ideal pinhole raster that covers the
+// undistorted image; each real pixel then looks up its triangle through the lens
+// model and intersects its exact ray with that triangle's plane, so surface points
+// carry the full distortion without ray-casting every pixel. Marker albedo is
+// supersampled (3 x 3 per pixel, through the local pixel-to-surface Jacobian) so
+// marker edges are area-averaged as a real sensor integrates them.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "app/geometry/camera_model.hpp"
+#include "app/geometry/rigid_transform.hpp"
+#include "app/sim/scene_object.hpp"
+#include "app/sim/surface_buffer.hpp"
+
+namespace fabmark::sim {
+
+class SurfaceRenderer {
+ public:
+  explicit SurfaceRenderer(const geometry::PinholeCamera& camera);
+
+  // All buffers are sized here and in the constructor; render() allocates only
+  // if the mesh grew since the last call.
+  void render(const SceneObject& object, const geometry::RigidTransform& model_to_camera, SurfaceBuffer& out);
+
+  [[nodiscard]] const geometry::PinholeCamera& camera() const noexcept { return camera_; }
+  // Unit ray of pixel i (row-major) in the camera frame.
+  [[nodiscard]] const Eigen::Vector3f& ray(std::size_t i) const noexcept { return rays_[i]; }
+
+ private:
+  void rasterize(const SceneObject& object, const geometry::RigidTransform& model_to_camera);
+  void shade_markers(const SceneObject& object, const geometry::RigidTransform& model_to_camera,
+                     SurfaceBuffer& out) const;
+
+  geometry::PinholeCamera camera_;
+  std::vector<Eigen::Vector3f> rays_;      // per real pixel
+  std::vector<std::int32_t> ideal_index_;  // per real pixel: index into the ideal raster, -1 outside
+  int ideal_w_ = 0, ideal_h_ = 0;
+  double ideal_x0_ = 0, ideal_y0_ = 0;  // ideal raster origin in ideal pixel coordinates
+  std::vector<float> zbuffer_;          // 1/z per ideal pixel (larger = nearer)
+  std::vector<std::int32_t> ideal_triangle_;
+  std::vector<Eigen::Vector3f> cam_vertices_;
+};
+
+}  // namespace fabmark::sim

@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: MIT
+#include "app/sim/virtual_rig.hpp"
+
+#include <cmath>
+
+namespace fabmark::sim {
+
+VirtualRig::VirtualRig(RigDescription rig, SceneObject object)
+    : rig_(std::move(rig)), object_(std::move(object)), surfaces_(3), fresh_(3, false) {
+  renderers_.emplace_back(rig_.ir.left);
+  renderers_.emplace_back(rig_.ir.right);
+  renderers_.emplace_back(rig_.rgb);
+  imagers_.emplace_back(rig_, geometry::RigidTransform{});
+  imagers_.emplace_back(rig_, rig_.ir.right_from_left);
+  pose_.t = rig_.working_centre_left;
+}
+
+void VirtualRig::set_pose(const geometry::RigidTransform& model_to_left) {
+  pose_ = model_to_left;
+  std::fill(fresh_.begin(), fresh_.end(), false);
+}
+
+geometry::RigidTransform VirtualRig::model_to(CameraId camera) const noexcept {
+  switch (camera) {
+    case CameraId::ir_left: return pose_;
+    case CameraId::ir_right: return rig_.ir.right_from_left * pose_;
+    case CameraId::rgb: return rig_.rgb_from_left * pose_;
+  }
+  return pose_;
+}
+
+const SurfaceBuffer& VirtualRig::surface(CameraId camera) {
+  const auto c = static_cast<std::size_t>(camera);
+  if (!fresh_[c]) {
+    renderers_[c].render(object_, model_to(camera), surfaces_[c]);
+    fresh_[c] = true;
+  }
+  return surfaces_[c];
+}
+
+void VirtualRig::render_ir(CameraId camera, bool strobe_lit, std::uint64_t seed, cv::Mat& out) {
+  const auto c = static_cast<std::size_t>(camera);
+  const SurfaceBuffer& view = surface(camera);
+  // Distinct noise streams per camera for the same seed.
+  imagers_[c].expose(view, renderers_[c], strobe_lit, seed * 2 + c, out);
+}
+
+void VirtualRig::render_ir_pair(bool strobe_lit, std::uint64_t seed, cv::Mat& left, cv::Mat& right) {
+  render_ir(CameraId::ir_left, strobe_lit, seed, left);
+  render_ir(CameraId::ir_right, strobe_lit, seed, right);
+}
+
+void VirtualRig::truth(GroundTruth& out) {
+  const auto& markers = object_.layout().markers;
+  out.pose = pose_;
+  out.markers.resize(markers.size());
+  const CameraId cams[2] = {CameraId::ir_left, CameraId::ir_right};
+  for (std::size_t m = 0; m < markers.size(); ++m) {
+    MarkerTruth& t = out.markers[m];
+    t.centre_left = pose_.apply(markers[m].centre);
+    for (int k = 0; k < 2; ++k) {
+      const geometry::RigidTransform to_cam = model_to(cams[k]);
+      const Eigen::Vector3d x = to_cam.apply(markers[m].centre);
+      const Eigen::Vector3d n = to_cam.R * markers[m].normal;
+      const geometry::PinholeCamera& cam = k == 0 ? rig_.ir.left : rig_.ir.right;
+      const auto px = cam.project(x);
+      bool visible = px.has_value() && cam.contains(*px, 1.0) && n.dot(x) < 0;
+      if (visible) {
+        // Occlusion: the surface the pixel sees must be the marker's own.
+        const SurfaceBuffer& s = surface(cams[k]);
+        const int ix = static_cast<int>(std::lround(px->x())), iy = static_cast<int>(std::lround(px->y()));
+        const std::size_t i = static_cast<std::size_t>(iy) * s.width + ix;
+        visible = s.covered(i) && std::abs(static_cast<double>(s.depth[i]) - x.z()) < 0.02 * markers[m].size + 0.5;
+      }
+      if (k == 0) {
+        t.left_px = px.value_or(Eigen::Vector2d::Zero());
+        t.left_visible = visible;
+      } else {
+        t.right_px = px.value_or(Eigen::Vector2d::Zero());
+        t.right_visible = visible;
+      }
+    }
+  }
+}
+
+}  // namespace fabmark::sim

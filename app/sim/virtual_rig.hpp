@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: MIT
+// The virtual rig: renders what the rig's cameras would see of one object at a
+// pose, with ground truth. This is the algorithms' view of the simulator (images
+// and truth); sim_devices.hpp puts the HAL interfaces on top of it.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "app/geometry/rigid_transform.hpp"
+#include "app/sim/ir_imager.hpp"
+#include "app/sim/rig_description.hpp"
+#include "app/sim/scene_object.hpp"
+#include "app/sim/surface_buffer.hpp"
+#include "app/sim/surface_renderer.hpp"
+
+namespace fabmark::sim {
+
+enum class CameraId { ir_left = 0, ir_right = 1, rgb = 2 };
+
+struct MarkerTruth {
+  Eigen::Vector3d centre_left = Eigen::Vector3d::Zero();  // marker centre, IR-left frame, mm
+  Eigen::Vector2d left_px = Eigen::Vector2d::Zero();
+  Eigen::Vector2d right_px = Eigen::Vector2d::Zero();
+  bool left_visible = false;  // in the image, facing the camera and not occluded
+  bool right_visible = false;
+};
+
+struct GroundTruth {
+  geometry::RigidTransform pose;  // model -> IR-left
+  std::vector<MarkerTruth> markers;
+};
+
+class VirtualRig {
+ public:
+  VirtualRig(RigDescription rig, SceneObject object);
+
+  void set_pose(const geometry::RigidTransform& model_to_left);
+  [[nodiscard]] const geometry::RigidTransform& pose() const noexcept { return pose_; }
+
+  // The G-buffer of one camera at the current pose (rendered on first use).
+  const SurfaceBuffer& surface(CameraId camera);
+  // The IR image one camera records; `seed` selects the noise realisation.
+  void render_ir(CameraId camera, bool strobe_lit, std::uint64_t seed, cv::Mat& out);
+  void render_ir_pair(bool strobe_lit, std::uint64_t seed, cv::Mat& left, cv::Mat& right);
+
+  // Fills `out` (resized only when the layout grew); visibility needs the IR surfaces.
+  void truth(GroundTruth& out);
+
+  [[nodiscard]] const RigDescription& rig() const noexcept { return rig_; }
+  [[nodiscard]] const SceneObject& object() const noexcept { return object_; }
+  [[nodiscard]] const SurfaceRenderer& renderer(CameraId camera) const noexcept {
+    return renderers_[static_cast<int>(camera)];
+  }
+  // Model -> camera for any of the three cameras at the current pose.
+  [[nodiscard]] geometry::RigidTransform model_to(CameraId camera) const noexcept;
+
+ private:
+  RigDescription rig_;
+  SceneObject object_;
+  geometry::RigidTransform pose_;
+  std::vector<SurfaceRenderer> renderers_;
+  std::vector<SurfaceBuffer> surfaces_;
+  std::vector<bool> fresh_;
+  std::vector<IrImager> imagers_;
+};
+
+}  // namespace fabmark::sim

@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: MIT
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "app/sim/rig_description.hpp"
+#include "platform/atomic_file.hpp"
+
+namespace fabmark::sim {
+namespace {
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("fabmark_rig_" + std::to_string(::getpid()) + name)).string();
+}
+
+TEST(RigFile, DefaultRigRoundTrips) {
+  const RigDescription rig = RigDescription::paper_default();
+  const std::string path = temp_path(".yaml");
+  ASSERT_TRUE(write_rig(path, rig).is_ok());
+  const auto back = read_rig(path);
+  ASSERT_TRUE(back.is_ok()) << back.status().message();
+  EXPECT_DOUBLE_EQ(back->ir.left.fx, rig.ir.left.fx);
+  EXPECT_DOUBLE_EQ(back->ir.right.distortion.k1, rig.ir.right.distortion.k1);
+  EXPECT_LT((back->ir.right_from_left.R - rig.ir.right_from_left.R).norm(), 1e-12);
+  EXPECT_LT((back->rgb_from_left.t - rig.rgb_from_left.t).norm(), 1e-9);
+  EXPECT_EQ(back->ir_sources.size(), 2u);
+  EXPECT_EQ(back->projector.width, 1280);
+  EXPECT_EQ(back->projector.height, 800);
+  std::filesystem::remove(path);
+}
+
+TEST(RigFile, DefaultRigMatchesThePapersGeometry) {
+  const RigDescription rig = RigDescription::paper_default();
+  // The working centre is 500 mm from both IR cameras.
+  EXPECT_NEAR(rig.working_centre_left.norm(), 500, 1e-9);
+  EXPECT_NEAR(rig.ir.right_from_left.apply(rig.working_centre_left).norm(), 500, 1e-9);
+  // ... and on both optical axes.
+  const Eigen::Vector3d in_right = rig.ir.right_from_left.apply(rig.working_centre_left);
+  EXPECT_NEAR(in_right.x(), 0, 1e-9);
+  EXPECT_NEAR(in_right.y(), 0, 1e-9);
+  // RGB camera ~1000 mm from it, looking at it.
+  const Eigen::Vector3d in_rgb = rig.rgb_from_left.apply(rig.working_centre_left);
+  EXPECT_NEAR(in_rgb.norm(), 1000, 1e-6);
+  EXPECT_NEAR(in_rgb.x(), 0, 1e-6);
+  EXPECT_NEAR(in_rgb.y(), 0, 1e-6);
+}
+
+TEST(RigFile, BadFilesAreRejectedNamingTheKey) {
+  const std::string path = temp_path("_bad.yaml");
+  struct Case {
+    std::string text;
+    const char* expect;
+  };
+  const std::string head = "%YAML:1.0\n---\n";
+  const std::string cam =
+      "  camera_matrix: !!opencv-matrix\n    rows: 3\n    cols: 3\n    dt: d\n    data: [1800, 0, 640, 0, 1800, 480, "
+      "0, 0, 1]\n"
+      "  image_size: [1280, 960]\n";
+  const Case cases[] = {
+      {"", "YAML"},
+      {head + "ir_right:\n" + cam, "ir_left"},
+      {head + "ir_left:\n  image_size: [1280, 960]\nir_right:\n" + cam, "ir_left/camera_matrix"},
+      {head + "ir_left:\n" + cam + "ir_right:\n" + cam, "ir_right/R"},
+      {head + "ir_left:\n  camera_matrix: [1, 2, 3]\n  image_size: [1280, 960]\n", "ir_left/camera_matrix"},
+  };
+  for (const auto& c : cases) {
+    ASSERT_TRUE(write_file_atomic(path, c.text).is_ok());
+    const auto r = read_rig(path);
+    ASSERT_FALSE(r.is_ok()) << c.expect;
+    EXPECT_NE(r.status().message().find(c.expect), std::string_view::npos) << r.status().message();
+  }
+  std::filesystem::remove(path);
+  EXPECT_EQ(read_rig("/no/such/rig.yaml").status().code(), ErrorCode::not_found);
+}
+
+}  // namespace
+}  // namespace fabmark::sim
