@@ -1,0 +1,6 @@
+# SPDX-License-Identifier: MIT
+# Google Benchmark binaries: each headline speed number has one here.
+find_package(benchmark REQUIRED)
+
+add_executable(sim_bench sim_bench.cpp)
+target_link_libraries(sim_bench PRIVATE fabmark_sim benchmark::benchmark_main fabmark_warnings)
