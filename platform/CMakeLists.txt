@@ -4,6 +4,13 @@ add_library(fabmark_platform
   status.cpp
   log.cpp
   atomic_file.cpp
+  realtime.cpp
 )
 target_include_directories(fabmark_platform PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fabmark_platform PUBLIC Threads::Threads PRIVATE fabmark_warnings)
+
+# Linked into executables that prove "no allocation after start-up" (it replaces
+# the process's allocator entry points, so it is never part of fabmark_platform).
+add_library(fabmark_allocation_counter OBJECT allocation_counter.cpp)
+target_include_directories(fabmark_allocation_counter PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fabmark_allocation_counter PRIVATE fabmark_warnings)
