@@ -40,6 +40,8 @@ float NoiseSource::gaussian(std::uint64_t& state) const noexcept {
   return table_[splitmix64(state) & (kNoiseTable - 1)];
 }
 
+std::uint64_t NoiseSource::next(std::uint64_t& state) noexcept { return splitmix64(state); }
+
 std::uint64_t NoiseSource::seed_for(std::uint64_t seed, std::uint64_t stream) noexcept {
   std::uint64_t s = seed * 0x9e3779b97f4a7c15ull + stream;
   return splitmix64(s);
@@ -55,19 +57,24 @@ IrImager::IrImager(const RigDescription& rig, const geometry::RigidTransform& ca
 void IrImager::expose(const SurfaceBuffer& view, const SurfaceRenderer& renderer, bool strobe_lit, std::uint64_t seed,
                       cv::Mat& out) {
   const int w = view.width, h = view.height;
-  irradiance_.create(h, w, CV_32F);
   const auto ambient = static_cast<float>(rig_.ir_ambient);
   const auto background = static_cast<float>(rig_.ir_background);
   const auto gain = static_cast<float>(rig_.ir_exposure_gain);
   const auto ref2 = static_cast<float>(kSourceReferenceMm * kSourceReferenceMm);
-  for (int y = 0; y < h; ++y) {
+  const double sigma = rig_.ir_sensor.blur_sigma_px;
+  // Outside the object's region the scene is the flat background, which blur
+  // leaves unchanged: light and blur only the region plus the kernel's reach.
+  const int margin = static_cast<int>(std::ceil(4 * sigma)) + 1;
+  const cv::Rect region = cv::Rect(view.roi_x0 - margin, view.roi_y0 - margin, view.roi_x1 - view.roi_x0 + 2 * margin,
+                                   view.roi_y1 - view.roi_y0 + 2 * margin) &
+                          cv::Rect(0, 0, w, h);
+  irradiance_.create(h, w, CV_32F);
+  irradiance_.setTo(background);
+  for (int y = region.y; y < region.y + region.height; ++y) {
     auto* row = irradiance_.ptr<float>(y);
-    for (int x = 0; x < w; ++x) {
+    for (int x = region.x; x < region.x + region.width; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
-      if (!view.covered(i)) {
-        row[x] = background;
-        continue;
-      }
+      if (!view.covered(i)) continue;
       float e = ambient;
       if (strobe_lit) {
         const Eigen::Vector3f p = view.distance[i] * renderer.ray(i);
@@ -81,25 +88,36 @@ void IrImager::expose(const SurfaceBuffer& view, const SurfaceRenderer& renderer
       row[x] = gain * view.albedo_ir[i] * e;
     }
   }
-  const double sigma = rig_.ir_sensor.blur_sigma_px;
-  const cv::Mat* lit = &irradiance_;
-  if (sigma > 0) {
-    cv::GaussianBlur(irradiance_, blurred_, cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
-    lit = &blurred_;
+  if (sigma > 0 && region.area() > 0) {
+    // BORDER_ISOLATED: the region's border is the flat background, replicated.
+    cv::GaussianBlur(irradiance_(region), blurred_, cv::Size(0, 0), sigma, sigma,
+                     cv::BORDER_REPLICATE | cv::BORDER_ISOLATED);
+    blurred_.copyTo(irradiance_(region));
   }
   const int levels = (1 << rig_.ir_sensor.bits) - 1;
   const auto full = static_cast<float>(levels);
   const auto read = static_cast<float>(rig_.ir_sensor.read_noise);
   const auto shot = static_cast<float>(rig_.ir_sensor.shot_noise);
+  // Noise SD by signal level, looked up instead of a square root per pixel.
+  sd_by_level_.resize(static_cast<std::size_t>(levels) + 1);
+  for (int v = 0; v <= levels; ++v) {
+    sd_by_level_[static_cast<std::size_t>(v)] = std::sqrt(read * read + shot * shot * static_cast<float>(v));
+  }
   const bool eight = rig_.ir_sensor.bits == 8;
   out.create(h, w, eight ? CV_8UC1 : CV_16UC1);
+  const float* table = noise_.table();
   for (int y = 0; y < h; ++y) {
-    const auto* src = lit->ptr<float>(y);
+    const auto* src = irradiance_.ptr<float>(y);
     std::uint64_t state = NoiseSource::seed_for(seed, static_cast<std::uint64_t>(y));
+    std::uint64_t bits = 0;
     for (int x = 0; x < w; ++x) {
-      const float v = src[x] * full;
-      const float sd = std::sqrt(read * read + shot * shot * std::max(v, 0.0f));
-      const float q = std::clamp(std::nearbyint(v + sd * noise_.gaussian(state)), 0.0f, full);
+      // One 64-bit draw gives four 14-bit table indices.
+      if ((x & 3) == 0) bits = NoiseSource::next(state);
+      const float g = table[bits & (NoiseSource::kTableSize - 1)];
+      bits >>= 16;
+      const float v = std::clamp(src[x] * full, 0.0f, full);
+      const float noisy = v + sd_by_level_[static_cast<std::size_t>(v)] * g;
+      const int q = std::clamp(static_cast<int>(noisy + 0.5f), 0, levels);  // noisy + 0.5 < 0 clamps to 0 too
       if (eight) {
         out.ptr<std::uint8_t>(y)[x] = static_cast<std::uint8_t>(q);
       } else {

@@ -22,7 +22,10 @@ namespace fabmark::sim {
 class NoiseSource {
  public:
   NoiseSource();
+  static constexpr std::size_t kTableSize = 1 << 14;
   [[nodiscard]] float gaussian(std::uint64_t& state) const noexcept;
+  [[nodiscard]] const float* table() const noexcept { return table_.data(); }
+  static std::uint64_t next(std::uint64_t& state) noexcept;
   static std::uint64_t seed_for(std::uint64_t seed, std::uint64_t stream) noexcept;
 
  private:
@@ -44,6 +47,7 @@ class IrImager {
   std::vector<float> intensities_;
   NoiseSource noise_;
   cv::Mat irradiance_, blurred_;
+  std::vector<float> sd_by_level_;
 };
 
 }  // namespace fabmark::sim

@@ -5,7 +5,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace fabmark::sim {
@@ -13,6 +15,8 @@ namespace fabmark::sim {
 struct SurfaceBuffer {
   int width = 0;
   int height = 0;
+  // Every covered pixel lies inside [x0, x1) x [y0, y1); outside it all is background.
+  int roi_x0 = 0, roi_y0 = 0, roi_x1 = 0, roi_y1 = 0;
   // Per pixel, row-major (index = y * width + x). Pixels that see no object have
   // triangle == -1 and depth == +infinity; their other fields are unspecified.
   std::vector<std::int32_t> triangle;
@@ -36,6 +40,8 @@ struct SurfaceBuffer {
     cos_incidence.assign(n, 0.f);
     albedo_ir.assign(n, 1.f);
     albedo_visible.assign(n, 1.f);
+    std::fill(depth.begin(), depth.end(), std::numeric_limits<float>::infinity());
+    roi_x0 = roi_y0 = roi_x1 = roi_y1 = 0;
   }
   [[nodiscard]] bool covered(std::size_t i) const noexcept { return triangle[i] >= 0; }
 };

@@ -52,14 +52,36 @@ SurfaceRenderer::SurfaceRenderer(const geometry::PinholeCamera& camera) : camera
     const int iy = static_cast<int>(std::lround(ideal[i].y() - ideal_y0_));
     ideal_index_[i] = iy * ideal_w_ + ix;
   }
-  zbuffer_.resize(static_cast<std::size_t>(ideal_w_) * ideal_h_);
-  ideal_triangle_.resize(zbuffer_.size());
+  zbuffer_.assign(static_cast<std::size_t>(ideal_w_) * ideal_h_, 0.0f);
+  ideal_triangle_.assign(zbuffer_.size(), -1);
+  row_ideal_min_.assign(h, 1 << 30);
+  row_ideal_max_.assign(h, -1);
+  col_ideal_min_.assign(w, 1 << 30);
+  col_ideal_max_.assign(w, -1);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const std::int32_t j = ideal_index_[static_cast<std::size_t>(y) * w + x];
+      if (j < 0) continue;
+      const int iy = j / ideal_w_, ix = j % ideal_w_;
+      row_ideal_min_[y] = std::min(row_ideal_min_[y], iy);
+      row_ideal_max_[y] = std::max(row_ideal_max_[y], iy);
+      col_ideal_min_[x] = std::min(col_ideal_min_[x], ix);
+      col_ideal_max_[x] = std::max(col_ideal_max_[x], ix);
+    }
+  }
 }
 
 void SurfaceRenderer::rasterize(const SceneObject& object, const geometry::RigidTransform& pose) {
   const auto& mesh = object.mesh();
-  std::fill(zbuffer_.begin(), zbuffer_.end(), 0.0f);
-  std::fill(ideal_triangle_.begin(), ideal_triangle_.end(), -1);
+  // Clear only what the last frame wrote.
+  for (int y = dirty_y0_; y <= dirty_y1_; ++y) {
+    const std::size_t row = static_cast<std::size_t>(y) * ideal_w_;
+    std::fill(zbuffer_.begin() + row + dirty_x0_, zbuffer_.begin() + row + dirty_x1_ + 1, 0.0f);
+    std::fill(ideal_triangle_.begin() + row + dirty_x0_, ideal_triangle_.begin() + row + dirty_x1_ + 1, -1);
+  }
+  dirty_x0_ = ideal_w_;
+  dirty_y0_ = ideal_h_;
+  dirty_x1_ = dirty_y1_ = -1;
   cam_vertices_.resize(mesh.vertices.size());
   const Eigen::Matrix3f r = pose.R.cast<float>();
   const Eigen::Vector3f t = pose.t.cast<float>();
@@ -84,6 +106,10 @@ void SurfaceRenderer::rasterize(const SceneObject& object, const geometry::Rigid
     const int y0 = std::max(0, static_cast<int>(std::floor(std::min({ay, by, qy}))));
     const int y1 = std::min(ideal_h_ - 1, static_cast<int>(std::ceil(std::max({ay, by, qy}))));
     if (x0 > x1 || y0 > y1) continue;
+    dirty_x0_ = std::min(dirty_x0_, x0);
+    dirty_x1_ = std::max(dirty_x1_, x1);
+    dirty_y0_ = std::min(dirty_y0_, y0);
+    dirty_y1_ = std::max(dirty_y1_, y1);
     const float inv_area = 1.0f / area;
     const float iza = 1.0f / a.z(), izb = 1.0f / b.z(), izc = 1.0f / c.z();
     for (int y = y0; y <= y1; ++y) {
@@ -115,44 +141,71 @@ void SurfaceRenderer::render(const SceneObject& object, const geometry::RigidTra
   const Eigen::Matrix3f rt = pose.R.transpose().cast<float>();
   const Eigen::Matrix3f r = pose.R.cast<float>();
   const Eigen::Vector3f t = pose.t.cast<float>();
-  const std::size_t n = rays_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t j = ideal_index_[i];
-    const std::int32_t ti = j >= 0 ? ideal_triangle_[static_cast<std::size_t>(j)] : -1;
-    out.triangle[i] = ti;
-    if (ti < 0) {
-      out.depth[i] = std::numeric_limits<float>::infinity();
-      continue;
+  // Return last frame's region to background, then find this frame's region.
+  for (int y = out.roi_y0; y < out.roi_y1; ++y) {
+    const std::size_t row = static_cast<std::size_t>(y) * out.width;
+    std::fill(out.triangle.begin() + row + out.roi_x0, out.triangle.begin() + row + out.roi_x1, -1);
+    std::fill(out.depth.begin() + row + out.roi_x0, out.depth.begin() + row + out.roi_x1,
+              std::numeric_limits<float>::infinity());
+  }
+  int rx0 = out.width, rx1 = 0, ry0 = out.height, ry1 = 0;
+  for (int y = 0; y < out.height; ++y) {
+    if (row_ideal_max_[y] >= dirty_y0_ && row_ideal_min_[y] <= dirty_y1_) {
+      ry0 = std::min(ry0, y);
+      ry1 = y + 1;
     }
-    const auto& tri = mesh.triangles[static_cast<std::size_t>(ti)];
-    const Eigen::Vector3f& a = cam_vertices_[tri[0]];
-    const Eigen::Vector3f e1 = cam_vertices_[tri[1]] - a, e2 = cam_vertices_[tri[2]] - a;
-    const Eigen::Vector3f nf = e1.cross(e2);
-    const Eigen::Vector3f& d = rays_[i];
-    const float denom = nf.dot(d);
-    if (std::abs(denom) < 1e-12f) {
-      out.triangle[i] = -1;
-      out.depth[i] = std::numeric_limits<float>::infinity();
-      continue;
+  }
+  for (int x = 0; x < out.width; ++x) {
+    if (col_ideal_max_[x] >= dirty_x0_ && col_ideal_min_[x] <= dirty_x1_) {
+      rx0 = std::min(rx0, x);
+      rx1 = x + 1;
     }
-    const float dist = nf.dot(a) / denom;
-    const Eigen::Vector3f x = dist * d;
-    // Barycentrics of x in the triangle (may fall slightly outside at edges).
-    const Eigen::Vector3f p = x - a;
-    const float d00 = e1.dot(e1), d01 = e1.dot(e2), d11 = e2.dot(e2), d20 = p.dot(e1), d21 = p.dot(e2);
-    const float den = d00 * d11 - d01 * d01;
-    const float v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den, u = 1.0f - v - w;
-    const Eigen::Vector3f n_model =
-        (u * mesh.normals[tri[0]] + v * mesh.normals[tri[1]] + w * mesh.normals[tri[2]]).normalized();
-    Eigen::Vector3f n_cam = r * n_model;
-    if (n_cam.dot(d) > 0) n_cam = nf.normalized();  // grazing: the face normal faces us (back faces culled)
-    out.depth[i] = x.z();
-    out.distance[i] = dist;
-    out.point_model[i] = rt * (x - t);
-    out.normal_cam[i] = n_cam;
-    out.cos_incidence[i] = std::max(0.0f, -n_cam.dot(d));
-    out.albedo_ir[i] = 1.0f;
-    out.albedo_visible[i] = 1.0f;
+  }
+  if (rx0 >= rx1 || ry0 >= ry1) rx0 = rx1 = ry0 = ry1 = 0;
+  out.roi_x0 = rx0;
+  out.roi_x1 = rx1;
+  out.roi_y0 = ry0;
+  out.roi_y1 = ry1;
+  for (int py = ry0; py < ry1; ++py) {
+    for (int px = rx0; px < rx1; ++px) {
+      const std::size_t i = static_cast<std::size_t>(py) * out.width + px;
+      const std::int32_t j = ideal_index_[i];
+      const std::int32_t ti = j >= 0 ? ideal_triangle_[static_cast<std::size_t>(j)] : -1;
+      out.triangle[i] = ti;
+      if (ti < 0) {
+        out.depth[i] = std::numeric_limits<float>::infinity();
+        continue;
+      }
+      const auto& tri = mesh.triangles[static_cast<std::size_t>(ti)];
+      const Eigen::Vector3f& a = cam_vertices_[tri[0]];
+      const Eigen::Vector3f e1 = cam_vertices_[tri[1]] - a, e2 = cam_vertices_[tri[2]] - a;
+      const Eigen::Vector3f nf = e1.cross(e2);
+      const Eigen::Vector3f& d = rays_[i];
+      const float denom = nf.dot(d);
+      if (std::abs(denom) < 1e-12f) {
+        out.triangle[i] = -1;
+        out.depth[i] = std::numeric_limits<float>::infinity();
+        continue;
+      }
+      const float dist = nf.dot(a) / denom;
+      const Eigen::Vector3f x = dist * d;
+      // Barycentrics of x in the triangle (may fall slightly outside at edges).
+      const Eigen::Vector3f p = x - a;
+      const float d00 = e1.dot(e1), d01 = e1.dot(e2), d11 = e2.dot(e2), d20 = p.dot(e1), d21 = p.dot(e2);
+      const float den = d00 * d11 - d01 * d01;
+      const float v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den, u = 1.0f - v - w;
+      const Eigen::Vector3f n_model =
+          (u * mesh.normals[tri[0]] + v * mesh.normals[tri[1]] + w * mesh.normals[tri[2]]).normalized();
+      Eigen::Vector3f n_cam = r * n_model;
+      if (n_cam.dot(d) > 0) n_cam = nf.normalized();  // grazing: the face normal faces us (back faces culled)
+      out.depth[i] = x.z();
+      out.distance[i] = dist;
+      out.point_model[i] = rt * (x - t);
+      out.normal_cam[i] = n_cam;
+      out.cos_incidence[i] = std::max(0.0f, -n_cam.dot(d));
+      out.albedo_ir[i] = 1.0f;
+      out.albedo_visible[i] = 1.0f;
+    }
   }
   shade_markers(object, pose, out);
 }
@@ -162,8 +215,8 @@ void SurfaceRenderer::shade_markers(const SceneObject& object, const geometry::R
   const int w = out.width, h = out.height;
   const Eigen::Matrix3f rt = pose.R.transpose().cast<float>();
   const auto& markers = object.layout().markers;
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
+  for (int y = out.roi_y0; y < out.roi_y1; ++y) {
+    for (int x = out.roi_x0; x < out.roi_x1; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
       const std::int32_t ti = out.triangle[i];
       if (ti < 0) continue;

@@ -40,7 +40,11 @@ class SurfaceRenderer {
   std::vector<std::int32_t> ideal_index_;  // per real pixel: index into the ideal raster, -1 outside
   int ideal_w_ = 0, ideal_h_ = 0;
   double ideal_x0_ = 0, ideal_y0_ = 0;  // ideal raster origin in ideal pixel coordinates
-  std::vector<float> zbuffer_;          // 1/z per ideal pixel (larger = nearer)
+  // For each real row (column), the range of ideal rows (columns) its pixels map to:
+  // a real pixel can see the object only if both ranges meet the rasterised area.
+  std::vector<int> row_ideal_min_, row_ideal_max_, col_ideal_min_, col_ideal_max_;
+  int dirty_x0_ = 0, dirty_y0_ = 0, dirty_x1_ = -1, dirty_y1_ = -1;  // ideal raster area written last
+  std::vector<float> zbuffer_;                                       // 1/z per ideal pixel (larger = nearer)
   std::vector<std::int32_t> ideal_triangle_;
   std::vector<Eigen::Vector3f> cam_vertices_;
 };
