@@ -11,9 +11,9 @@
 namespace fabmark {
 
 struct RealtimeConfig {
-  int priority = 50;       // SCHED_FIFO 1..99; 0 = leave the scheduler alone
-  int cpu = -1;            // pin to this CPU; -1 = any
-  bool lock_memory = true; // mlockall(MCL_CURRENT | MCL_FUTURE)
+  int priority = 50;        // SCHED_FIFO 1..99; 0 = leave the scheduler alone
+  int cpu = -1;             // pin to this CPU; -1 = any
+  bool lock_memory = true;  // mlockall(MCL_CURRENT | MCL_FUTURE)
   std::size_t stack_prefault_bytes = 256 * 1024;
 };
 

@@ -11,7 +11,9 @@ namespace fabmark::hal {
 
 class FakeProjector final : public Projector {
  public:
-  explicit FakeProjector(DisplayMode mode, int buffers = 2);
+  // paced: wait_vblank() sleeps until the next vblank at the mode's refresh rate
+  // (as a display does); otherwise vblanks happen at once.
+  explicit FakeProjector(DisplayMode mode, int buffers = 2, bool paced = false);
 
   [[nodiscard]] DisplayMode mode() const override { return mode_; }
   Result<BackBuffer> acquire() override;
@@ -32,6 +34,7 @@ class FakeProjector final : public Projector {
   int queued_ = -1;  // flip pending
   int presents_ = 0;
   bool lost_ = false;
+  bool paced_ = false;
   MonoNs last_vblank_ns_ = 0;
 };
 

@@ -1,0 +1,234 @@
+// SPDX-License-Identifier: MIT
+#include "app/pipeline/appliance.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+#include <thread>
+
+#include "platform/allocation_counter.hpp"
+
+namespace fabmark::pipeline {
+namespace {
+
+void sleep_for_s(double seconds) {
+  timespec ts{static_cast<time_t>(seconds),
+              static_cast<long>((seconds - static_cast<double>(static_cast<time_t>(seconds))) * 1e9)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, 0, &ts, &ts) == EINTR) {
+  }
+}
+
+void copy_note(char* dst, std::size_t cap, const char* who, const RealtimeReport& r) {
+  if (r.note[0] == '\0') return;
+  const std::size_t n = std::strlen(dst);
+  std::snprintf(dst + n, cap - n, "%s%s: %s", n ? " | " : "", who, r.note);
+}
+
+}  // namespace
+
+Appliance::Appliance(hal::Rig rig, PoseStage& tracker, ProjectionStage& projection, ApplianceConfig config)
+    : rig_(rig), tracker_(tracker), projection_(projection), config_(config) {}
+
+void Appliance::recover_camera(hal::Camera& camera, const std::atomic<bool>& stop) {
+  cameras_down_.store(true, std::memory_order_release);
+  double backoff = config_.retry_backoff_min_s;
+  while (!stop.load(std::memory_order_acquire)) {
+    (void)camera.stop();  // closing a lost device may fail; reopening is what counts
+    if (camera.start().is_ok()) {
+      recoveries_count_.fetch_add(1, std::memory_order_relaxed);
+      cameras_down_.store(false, std::memory_order_release);
+      return;
+    }
+    sleep_for_s(backoff);
+    backoff = std::min(backoff * 2, config_.retry_backoff_max_s);
+  }
+}
+
+void Appliance::capture_loop(const std::atomic<bool>& stop) {
+  if (config_.realtime)
+    copy_note(stats_.realtime_note, sizeof stats_.realtime_note, "capture",
+              make_current_thread_realtime(config_.capture_rt));
+  hal::Camera& left = *rig_.ir_left;
+  hal::Camera& right = *rig_.ir_right;
+  const auto period = static_cast<MonoNs>(1e9 / config_.frame_rate_hz);
+  const auto timeout = static_cast<MonoNs>(config_.camera_timeout_periods * static_cast<double>(period));
+  if (!left.start().is_ok()) recover_camera(left, stop);
+  if (!right.start().is_ok()) recover_camera(right, stop);
+  std::uint32_t index = 0;
+  std::int64_t last_left_seq = -1;
+  auto release_done = [&] {
+    while (auto d = done_.pop()) {
+      left.release(d->left);
+      right.release(d->right);
+    }
+  };
+  while (!stop.load(std::memory_order_acquire)) {
+    release_done();
+    (void)rig_.ir->arm(config_.strobe);  // a refused pulse shows up as a dark frame, counted downstream
+    const MonoNs deadline = monotonic_now_ns() + timeout;
+    auto l = left.wait(deadline);
+    if (!l) {
+      if (l.status().code() == ErrorCode::device_lost)
+        recover_camera(left, stop);
+      else
+        missed_count_.fetch_add(1, std::memory_order_relaxed);
+      continue;
+    }
+    auto r = right.wait(deadline);
+    if (!r) {
+      left.release(*l);
+      if (r.status().code() == ErrorCode::device_lost)
+        recover_camera(right, stop);
+      else
+        missed_count_.fetch_add(1, std::memory_order_relaxed);
+      continue;
+    }
+    if (last_left_seq >= 0 && l->sequence > last_left_seq + 1) {
+      missed_count_.fetch_add(l->sequence - static_cast<std::uint32_t>(last_left_seq) - 1, std::memory_order_relaxed);
+    }
+    last_left_seq = l->sequence;
+    if (!captured_.push(FramePair{*l, *r, index++})) {
+      // The processing side is four pairs behind: this pair cannot be queued.
+      left.release(*l);
+      right.release(*r);
+      missed_count_.fetch_add(1, std::memory_order_relaxed);
+      continue;
+    }
+    captured_count_.fetch_add(1, std::memory_order_relaxed);
+  }
+  capture_running_.store(false, std::memory_order_release);
+  // The processing thread returns what it holds before it exits; take it back.
+  release_done();
+  (void)left.stop();
+  (void)right.stop();
+}
+
+Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_frames) {
+  if (config_.realtime)
+    copy_note(stats_.realtime_note, sizeof stats_.realtime_note, "process",
+              make_current_thread_realtime(config_.process_rt));
+  const auto period = static_cast<MonoNs>(1e9 / config_.frame_rate_hz);
+  const auto hold = static_cast<MonoNs>(config_.hold_pose_s * 1e9);
+  PoseSample last_good;
+  bool have_good = false;
+  MonoNs last_good_at = 0;
+  MonoNs last_vblank = 0;
+  std::uint64_t presented = 0;
+  Status result = Status::ok();
+  while (!stop.load(std::memory_order_acquire) && (max_frames == 0 || presented < max_frames)) {
+    if (config_.allocation_window_frames > 0 && presented == config_.allocation_window_start)
+      AllocationCounter::start();
+    const MonoNs t0 = monotonic_now_ns();
+    // Newest pair; older ones go straight back (drop-oldest).
+    std::optional<FramePair> newest;
+    while (auto p = captured_.pop()) {
+      if (newest) {
+        ++stats_.pairs_dropped;
+        while (!done_.push(*newest)) std::this_thread::yield();
+      }
+      newest = p;
+    }
+    PoseSample pose;
+    if (newest) {
+      pose = tracker_.track(*newest);
+      const MonoNs t1 = monotonic_now_ns();
+      stats_.track_ms.add(t1 - t0);
+      while (!done_.push(*newest)) std::this_thread::yield();
+      if (pose.state == TrackState::tracking) {
+        last_good = pose;
+        have_good = true;
+        last_good_at = t1;
+        ++stats_.tracked;
+      }
+    }
+    const MonoNs now = monotonic_now_ns();
+    if (pose.state != TrackState::tracking && have_good && now - last_good_at <= hold) {
+      pose = last_good;
+      pose.state = TrackState::held;
+    }
+    const bool neutral = pose.state != TrackState::tracking && pose.state != TrackState::held;
+    if (pose.state == TrackState::tracking || pose.state == TrackState::held) poses_.publish(pose);
+
+    auto buffer = rig_.out->acquire();
+    if (!buffer) {
+      if (buffer.status().code() == ErrorCode::busy) {
+        // A flip is still pending: let it complete and try next period.
+        if (Status s = rig_.out->wait_vblank(now + 2 * period); s.code() == ErrorCode::device_lost) {
+          result = s;
+          break;
+        }
+        continue;
+      }
+      result = buffer.status();
+      break;
+    }
+    const MonoNs t2 = monotonic_now_ns();
+    projection_.project(pose, neutral, *buffer);
+    stats_.project_ms.add(monotonic_now_ns() - t2);
+    if (Status s = rig_.out->present(*buffer); !s) {
+      if (s.code() == ErrorCode::device_lost) {
+        result = s;
+        break;
+      }
+      continue;
+    }
+    const MonoNs work = monotonic_now_ns() - t0;
+    stats_.work_ms.add(work);
+    if (work > period) ++stats_.deadline_misses;
+    if (neutral) ++stats_.neutral_frames;
+    if (Status s = rig_.out->wait_vblank(monotonic_now_ns() + 3 * period); !s) {
+      if (s.code() == ErrorCode::device_lost) {
+        result = s;
+        break;
+      }
+      ++stats_.deadline_misses;
+    }
+    const MonoNs vblank = rig_.out->last_vblank_ns();
+    if (last_vblank != 0) stats_.period_jitter_ms.add(std::abs(vblank - last_vblank - period));
+    last_vblank = vblank;
+    if (newest && pose.state == TrackState::tracking) stats_.latency_ms.add(vblank - newest->left.exposure_start_ns);
+    ++presented;
+    if (rig_.rgb != nullptr) {
+      auto rgb = rig_.rgb->wait(monotonic_now_ns() + period);
+      if (rgb) {
+        projection_.observe(*rgb);
+        rig_.rgb->release(*rgb);
+      }
+    }
+    if (config_.allocation_window_frames > 0 &&
+        presented == config_.allocation_window_start + config_.allocation_window_frames) {
+      stats_.steady_state_allocations = static_cast<std::int64_t>(AllocationCounter::stop());
+    }
+  }
+  stats_.frames_presented = presented;
+  return result;
+}
+
+Status Appliance::run(const std::atomic<bool>& stop, std::uint64_t max_frames) {
+  if (!rig_.ir_left || !rig_.ir_right || !rig_.ir || !rig_.out) {
+    return Status::error(ErrorCode::invalid_argument,
+                         "appliance: the rig lacks an IR camera, the strobe or the projector");
+  }
+  std::atomic<bool> stop_capture{false};
+  capture_running_.store(true);
+  std::thread capture([this, &stop_capture] { capture_loop(stop_capture); });
+  Status s = process_loop(stop, max_frames);
+  stop_capture.store(true, std::memory_order_release);
+  capture.join();
+  stats_.pairs_captured = captured_count_.load();
+  stats_.frames_missed = missed_count_.load();
+  stats_.camera_recoveries = recoveries_count_.load();
+  // Frames still queued were captured and never processed: give the slots back.
+  while (auto p = captured_.pop()) {
+    rig_.ir_left->release(p->left);
+    rig_.ir_right->release(p->right);
+  }
+  while (auto d = done_.pop()) {
+    rig_.ir_left->release(d->left);
+    rig_.ir_right->release(d->right);
+  }
+  return s;
+}
+
+}  // namespace fabmark::pipeline

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: MIT
+// The appliance's real-time loop over a hal::Rig. Two threads, no locks:
+//   capture:  arm the strobe, wait for the IR pair (deadline), push the pair into a
+//             ring; frames the processing side is done with come back through a
+//             second ring and are released here, so each camera is only ever
+//             touched by one thread.
+//   process:  take the newest pair (drop-oldest when late), track, publish the pose
+//             (latest-value mailbox), render + compensate into a back buffer,
+//             present, wait for the vblank; observe the RGB camera.
+// Faults: a late or missing frame is skipped and counted; a lost camera is
+// reopened with exponential back-off while the last pose is held for
+// `hold_pose_s`, then a neutral frame is shown; a lost projector ends run() with
+// ErrorCode::device_lost (the supervisor restarts us); a stop request finishes the
+// current frame and returns ok.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+
+#include "app/pipeline/stages.hpp"
+#include "hal/rig.hpp"
+#include "platform/mailbox.hpp"
+#include "platform/period_stats.hpp"
+#include "platform/realtime.hpp"
+#include "platform/spsc_ring.hpp"
+#include "platform/status.hpp"
+
+namespace fabmark::pipeline {
+
+struct ApplianceConfig {
+  double frame_rate_hz = 60;
+  double hold_pose_s = 0.5;  // keep projecting the last pose this long after losing it
+  double camera_timeout_periods = 3;
+  double retry_backoff_min_s = 0.01;
+  double retry_backoff_max_s = 1.0;
+  hal::StrobePulse strobe{2'000'000, 0};
+  RealtimeConfig capture_rt{60, -1, true, 256 * 1024};
+  RealtimeConfig process_rt{55, -1, true, 256 * 1024};
+  bool realtime = true;  // try SCHED_FIFO etc. (reported once when refused)
+  // Steady-state allocation window: count heap allocations (whole process) from
+  // frame `allocation_window_start` for `allocation_window_frames` frames (0 = off).
+  // Needs fabmark_allocation_counter linked into the executable.
+  std::uint64_t allocation_window_start = 0;
+  std::uint64_t allocation_window_frames = 0;
+};
+
+struct ApplianceStats {
+  std::uint64_t pairs_captured = 0;
+  std::uint64_t frames_missed = 0;  // timeouts and sequence gaps
+  std::uint64_t pairs_dropped = 0;  // overtaken by a newer pair (drop-oldest)
+  std::uint64_t camera_recoveries = 0;
+  std::uint64_t frames_presented = 0;
+  std::uint64_t neutral_frames = 0;
+  std::uint64_t deadline_misses = 0;  // processing longer than one period
+  std::uint64_t tracked = 0;
+  DurationHistogram track_ms;
+  DurationHistogram project_ms;
+  DurationHistogram work_ms;                   // track + project + present: the appliance's own work
+  DurationHistogram period_jitter_ms;          // |vblank interval - nominal period|
+  DurationHistogram latency_ms;                // exposure start -> vblank that showed it
+  std::int64_t steady_state_allocations = -1;  // -1: not measured
+  char realtime_note[160] = {};
+};
+
+class Appliance {
+ public:
+  Appliance(hal::Rig rig, PoseStage& tracker, ProjectionStage& projection, ApplianceConfig config);
+
+  // Runs until `stop` is set, `max_frames` frames were presented (0 = no limit),
+  // or the projector is lost. Safe to call once.
+  Status run(const std::atomic<bool>& stop, std::uint64_t max_frames = 0);
+
+  // The newest pose, from any thread.
+  [[nodiscard]] bool latest_pose(PoseSample& out) const noexcept { return poses_.read(out); }
+  // Counters are only consistent after run() returned, or approximate during it.
+  [[nodiscard]] const ApplianceStats& stats() const noexcept { return stats_; }
+
+ private:
+  void capture_loop(const std::atomic<bool>& stop);
+  Status process_loop(const std::atomic<bool>& stop, std::uint64_t max_frames);
+  void recover_camera(hal::Camera& camera, const std::atomic<bool>& stop);
+
+  hal::Rig rig_;
+  PoseStage& tracker_;
+  ProjectionStage& projection_;
+  ApplianceConfig config_;
+  SpscRing<FramePair, 4> captured_;
+  SpscRing<FramePair, 16> done_;
+  Mailbox<PoseSample> poses_;
+  ApplianceStats stats_;
+  std::atomic<bool> capture_running_{false};
+  std::atomic<std::uint64_t> captured_count_{0};
+  std::atomic<std::uint64_t> missed_count_{0};
+  std::atomic<std::uint64_t> recoveries_count_{0};
+  std::atomic<bool> cameras_down_{false};
+};
+
+}  // namespace fabmark::pipeline

@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: MIT
+// The seams of the real-time loop: what the appliance asks of registration
+// (track) and of rendering + compensation (project). Each call happens on the
+// loop's processing thread, gets preallocated buffers, and must not allocate.
+#pragma once
+
+#include <cstdint>
+
+#include "app/geometry/rigid_transform.hpp"
+#include "hal/frame.hpp"
+#include "hal/projector.hpp"
+#include "platform/clock.hpp"
+
+namespace fabmark::pipeline {
+
+struct FramePair {
+  hal::FrameView left;
+  hal::FrameView right;
+  std::uint32_t index = 0;  // pair counter
+};
+
+enum class TrackState : std::uint8_t { lost, tracking, ambiguous, held };
+
+// Plain numbers (trivially copyable) so it can pass through a Mailbox.
+struct PoseSample {
+  TrackState state = TrackState::lost;
+  double R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // model -> IR-left, row-major; valid unless lost
+  double t[3] = {0, 0, 0};                    // mm
+  MonoNs exposure_ns = 0;                     // when the frames it came from were exposed
+  int markers = 0;                            // markers used
+  double reprojection_px = 0;
+
+  [[nodiscard]] geometry::RigidTransform pose() const noexcept {
+    geometry::RigidTransform p;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) p.R(i, j) = R[3 * i + j];
+      p.t(i) = t[i];
+    }
+    return p;
+  }
+  void set_pose(const geometry::RigidTransform& p) noexcept {
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) R[3 * i + j] = p.R(i, j);
+      t[i] = p.t(i);
+    }
+  }
+};
+
+class PoseStage {
+ public:
+  virtual ~PoseStage() = default;
+  virtual PoseSample track(const FramePair& frames) = 0;
+};
+
+class ProjectionStage {
+ public:
+  virtual ~ProjectionStage() = default;
+  // Fills the projector's back buffer for this pose (or a neutral frame when the
+  // pose is lost and the hold time passed).
+  virtual void project(const PoseSample& pose, bool neutral, const hal::BackBuffer& out) = 0;
+  // The RGB camera's view of what was projected last, for the closed loop.
+  virtual void observe(const hal::FrameView& rgb) = 0;
+};
+
+}  // namespace fabmark::pipeline

@@ -1,0 +1,236 @@
+// SPDX-License-Identifier: MIT
+// The real-time loop against fake and mocked devices: stage order and hand-offs,
+// each fault behaviour, clean shutdown.
+#include "app/pipeline/appliance.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "hal/fake/fake_camera.hpp"
+#include "hal/fake/fake_projector.hpp"
+#include "hal/fake/fake_strobe.hpp"
+
+namespace fabmark::pipeline {
+namespace {
+
+using ::testing::_;
+using ::testing::AtLeast;
+using ::testing::Invoke;
+
+constexpr hal::CameraMode kMode{16, 8, hal::PixelFormat::grey, 1.0 / 60};
+
+std::vector<std::vector<std::byte>> images() {
+  std::vector<std::vector<std::byte>> im(3, std::vector<std::byte>(16 * 8));
+  for (std::size_t i = 0; i < im.size(); ++i) im[i][0] = static_cast<std::byte>(i + 1);
+  return im;
+}
+
+class MockPoseStage : public PoseStage {
+ public:
+  MOCK_METHOD(PoseSample, track, (const FramePair& frames), (override));
+};
+
+class MockProjectionStage : public ProjectionStage {
+ public:
+  MOCK_METHOD(void, project, (const PoseSample& pose, bool neutral, const hal::BackBuffer& out), (override));
+  MOCK_METHOD(void, observe, (const hal::FrameView& rgb), (override));
+};
+
+PoseSample tracked_at(double x) {
+  PoseSample p;
+  p.state = TrackState::tracking;
+  p.t[0] = x;
+  p.markers = 5;
+  return p;
+}
+
+ApplianceConfig test_config() {
+  ApplianceConfig c;
+  c.realtime = false;  // tests run unprivileged and share the CPUs
+  c.hold_pose_s = 0.02;
+  return c;
+}
+
+// A camera that can be unplugged and plugged back from the test thread.
+class FlakyCamera final : public hal::Camera {
+ public:
+  FlakyCamera() : inner_(kMode, images()) {}
+  [[nodiscard]] hal::CameraMode mode() const override { return inner_.mode(); }
+  Status start() override {
+    ++starts_;
+    if (lost_.load()) return Status::error(ErrorCode::device_lost, "flaky: still unplugged");
+    return inner_.start();
+  }
+  Status stop() override { return inner_.stop(); }
+  Result<hal::FrameView> wait(MonoNs deadline) override {
+    if (lost_.load()) return Status::error(ErrorCode::device_lost, "flaky: unplugged");
+    return inner_.wait(deadline);
+  }
+  void release(const hal::FrameView& f) override { inner_.release(f); }
+  std::atomic<bool> lost_{false};
+  std::atomic<int> starts_{0};
+
+ private:
+  hal::FakeCamera inner_;
+};
+
+TEST(Appliance, TracksThenProjectsEachFrameAndHandsBackEverySlot) {
+  hal::FakeCamera left(kMode, images()), right(kMode, images());
+  hal::FakeStrobe strobe;
+  hal::FakeProjector projector({8, 4, 1000}, 2, true);
+  MockPoseStage tracker;
+  MockProjectionStage projection;
+  std::vector<std::uint32_t> tracked_pairs;
+  EXPECT_CALL(tracker, track(_)).Times(AtLeast(1)).WillRepeatedly(Invoke([&](const FramePair& f) {
+    // Both frames of a pair come from the same exposure index.
+    EXPECT_EQ(f.left.sequence, f.right.sequence);
+    EXPECT_TRUE(f.left.valid() && f.right.valid());
+    tracked_pairs.push_back(f.index);
+    return tracked_at(f.index);
+  }));
+  int projected = 0;
+  bool seen_tracking = false;
+  EXPECT_CALL(projection, project(_, _, _))
+      .Times(50)
+      .WillRepeatedly(Invoke([&](const PoseSample& p, bool neutral, const hal::BackBuffer& out) {
+        // Neutral only until the first pair has been tracked (boot), never after.
+        if (seen_tracking) {
+          EXPECT_FALSE(neutral);
+          EXPECT_TRUE(p.state == TrackState::tracking || p.state == TrackState::held);
+        }
+        seen_tracking = seen_tracking || p.state == TrackState::tracking;
+        out.pixels[0] = static_cast<std::byte>(++projected);
+      }));
+  EXPECT_CALL(projection, observe(_)).Times(0);  // no RGB camera in this rig
+  hal::Rig rig{&left, &right, nullptr, &strobe, &projector};
+  Appliance app(rig, tracker, projection, test_config());
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(app.run(stop, 50).is_ok());
+  EXPECT_TRUE(seen_tracking);
+  EXPECT_EQ(app.stats().frames_presented, 50u);
+  EXPECT_EQ(projector.presents(), 50);
+  EXPECT_EQ(projector.front_pixels()[0], static_cast<std::byte>(50));
+  // Pairs are processed in capture order, never twice.
+  for (std::size_t i = 1; i < tracked_pairs.size(); ++i) EXPECT_GT(tracked_pairs[i], tracked_pairs[i - 1]);
+  EXPECT_GE(strobe.arms(), app.stats().pairs_captured);
+  EXPECT_EQ(left.slots_in_use(), 0);
+  EXPECT_EQ(right.slots_in_use(), 0);
+  PoseSample latest;
+  ASSERT_TRUE(app.latest_pose(latest));
+  EXPECT_EQ(latest.markers, 5);
+}
+
+TEST(Appliance, LateOrMissingFramesAreSkippedAndCounted) {
+  hal::FakeCamera left(kMode, images()), right(kMode, images());
+  left.fail_next(7, ErrorCode::timeout);
+  hal::FakeStrobe strobe;
+  hal::FakeProjector projector({8, 4, 1000}, 2, true);
+  MockPoseStage tracker;
+  MockProjectionStage projection;
+  ON_CALL(tracker, track(_)).WillByDefault(Invoke([](const FramePair& f) { return tracked_at(f.index); }));
+  EXPECT_CALL(tracker, track(_)).Times(AtLeast(1));
+  EXPECT_CALL(projection, project(_, _, _)).Times(30);
+  hal::Rig rig{&left, &right, nullptr, &strobe, &projector};
+  Appliance app(rig, tracker, projection, test_config());
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(app.run(stop, 30).is_ok());
+  EXPECT_GE(app.stats().frames_missed, 7u);
+  EXPECT_EQ(app.stats().frames_presented, 30u);
+}
+
+TEST(Appliance, LostCameraIsReopenedWhileThePoseIsHeldThenANeutralFrameIsShown) {
+  FlakyCamera left;
+  hal::FakeCamera right(kMode, images());
+  hal::FakeStrobe strobe;
+  hal::FakeProjector projector({8, 4, 1000}, 2, true);
+  MockPoseStage tracker;
+  MockProjectionStage projection;
+  ON_CALL(tracker, track(_)).WillByDefault(Invoke([](const FramePair& f) { return tracked_at(f.index); }));
+  EXPECT_CALL(tracker, track(_)).Times(AtLeast(1));
+  std::atomic<int> tracking{0}, held{0}, neutral{0};
+  bool unplugged = false, replugged = false;
+  ON_CALL(projection, project(_, _, _))
+      .WillByDefault(Invoke([&](const PoseSample& p, bool is_neutral, const hal::BackBuffer&) {
+        if (is_neutral)
+          ++neutral;
+        else if (p.state == TrackState::held)
+          ++held;
+        else
+          ++tracking;
+        // Unplug once tracking is established, plug back after neutral frames showed.
+        if (!unplugged && tracking.load() == 20) {
+          unplugged = true;
+          left.lost_ = true;
+        }
+        if (!replugged && neutral.load() == 5) {
+          replugged = true;
+          left.lost_ = false;
+        }
+      }));
+  EXPECT_CALL(projection, project(_, _, _)).Times(AtLeast(1));
+  hal::Rig rig{&left, &right, nullptr, &strobe, &projector};
+  ApplianceConfig config = test_config();
+  config.retry_backoff_min_s = 0.001;
+  config.retry_backoff_max_s = 0.004;
+  Appliance app(rig, tracker, projection, config);
+  std::atomic<bool> stop{false};
+  std::thread stopper([&] {
+    while (neutral.load() < 5 || tracking.load() < 40) std::this_thread::yield();
+    stop = true;
+  });
+  ASSERT_TRUE(app.run(stop).is_ok());
+  stopper.join();
+  EXPECT_GE(held.load(), 1);     // the last pose was kept through the outage...
+  EXPECT_GE(neutral.load(), 5);  // ...then the hold time ran out
+  EXPECT_GE(app.stats().camera_recoveries, 1u);
+  EXPECT_GE(left.starts_.load(), 3);  // retried while unplugged
+  EXPECT_GE(tracking.load(), 40);     // and tracking came back
+}
+
+TEST(Appliance, LostProjectorEndsTheRunWithDeviceLost) {
+  hal::FakeCamera left(kMode, images()), right(kMode, images());
+  hal::FakeStrobe strobe;
+  hal::FakeProjector projector({8, 4, 1000}, 2, true);
+  projector.lose_device();
+  ::testing::NiceMock<MockPoseStage> tracker;
+  ::testing::NiceMock<MockProjectionStage> projection;
+  hal::Rig rig{&left, &right, nullptr, &strobe, &projector};
+  Appliance app(rig, tracker, projection, test_config());
+  std::atomic<bool> stop{false};
+  const Status s = app.run(stop);
+  EXPECT_EQ(s.code(), ErrorCode::device_lost);
+  EXPECT_EQ(left.slots_in_use(), 0);
+}
+
+TEST(Appliance, StopRequestFinishesTheFrameAndReturnsOk) {
+  hal::FakeCamera left(kMode, images()), right(kMode, images());
+  hal::FakeStrobe strobe;
+  hal::FakeProjector projector({8, 4, 1000}, 2, true);
+  ::testing::NiceMock<MockPoseStage> tracker;
+  ON_CALL(tracker, track(_)).WillByDefault(Invoke([](const FramePair& f) { return tracked_at(f.index); }));
+  std::atomic<int> frames{0};
+  ::testing::NiceMock<MockProjectionStage> projection;
+  ON_CALL(projection, project(_, _, _)).WillByDefault(Invoke([&](const PoseSample&, bool, const hal::BackBuffer&) {
+    ++frames;
+  }));
+  hal::Rig rig{&left, &right, nullptr, &strobe, &projector};
+  Appliance app(rig, tracker, projection, test_config());
+  std::atomic<bool> stop{false};
+  std::thread stopper([&] {
+    while (frames.load() < 10) std::this_thread::yield();
+    stop = true;
+  });
+  EXPECT_TRUE(app.run(stop).is_ok());
+  stopper.join();
+  // Every projected frame was presented: the stop did not cut a frame in half.
+  EXPECT_EQ(static_cast<int>(app.stats().frames_presented), frames.load());
+  EXPECT_EQ(projector.presents(), frames.load());
+}
+
+}  // namespace
+}  // namespace fabmark::pipeline
