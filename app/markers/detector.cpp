@@ -1,0 +1,242 @@
+// SPDX-License-Identifier: MIT
+#include "app/markers/detector.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+
+#include "app/markers/marker_geometry.hpp"
+
+namespace fabmark::markers {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Area and second moments of a closed contour, signed so that holes and outer
+// boundaries add up (cv::moments reports |m00|; orientation is ours to keep).
+struct AreaMoments {
+  double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0;
+  void add(const cv::Moments& m) { m00 += m.m00, m10 += m.m10, m01 += m.m01, m20 += m.m20, m11 += m.m11, m02 += m.m02; }
+  [[nodiscard]] cv::Point2d centroid() const { return {m10 / m00, m01 / m00}; }
+  // Contour area over the area of the ellipse with the same second moments: 1 for
+  // an ellipse (any affine image of the printed circle), less for other shapes.
+  [[nodiscard]] double ellipse_fit() const {
+    const cv::Point2d c = centroid();
+    const double sxx = m20 / m00 - c.x * c.x, syy = m02 / m00 - c.y * c.y, sxy = m11 / m00 - c.x * c.y;
+    const double det = sxx * syy - sxy * sxy;
+    if (det <= 0) return 0;
+    return m00 / (4 * std::numbers::pi * std::sqrt(det));
+  }
+};
+
+double bilinear(const cv::Mat& img, double x, double y) {
+  x = std::clamp(x, 0.0, img.cols - 1.001);
+  y = std::clamp(y, 0.0, img.rows - 1.001);
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const double wx = x - x0, wy = y - y0;
+  const auto* r0 = img.ptr<unsigned char>(y0);
+  const auto* r1 = img.ptr<unsigned char>(y0 + 1);
+  return (r0[x0] * (1 - wx) + r0[x0 + 1] * wx) * (1 - wy) + (r1[x0] * (1 - wx) + r1[x0 + 1] * wx) * wy;
+}
+
+}  // namespace
+
+MarkerDetector::MarkerDetector(const DetectorConfig& config, int max_width, int max_height) : config_(config) {
+  const int d = std::max(1, config_.background_decimation);
+  config_.background_decimation = d;
+  const int sw = (max_width + d - 1) / d, sh = (max_height + d - 1) / d;
+  for (cv::Mat* m : {&small_, &small_scratch_, &small_background_, &small_minimum_, &small_threshold_})
+    m->create(sh, sw, CV_8U);
+  // Full-resolution buffers cover whole low-resolution pixels (up to d - 1 more).
+  threshold_.create(sh * d, sw * d, CV_8U);
+  binary_.create(sh * d, sw * d, CV_8U);
+  // Closing removes dark structures narrower than the kernel: one marker and a margin.
+  int k = static_cast<int>(std::ceil(config_.max_diameter_px / d)) + 2;
+  k |= 1;
+  kernel_ = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
+  contours_.reserve(4096);
+  hierarchy_.reserve(4096);
+  corner_.resize(1);
+  detections_.reserve(static_cast<std::size_t>(config_.max_detections));
+}
+
+std::span<const MarkerDetection> MarkerDetector::detect(const cv::Mat& image) {
+  timings_ = {};
+  detections_.clear();
+  detect_region(image, cv::Rect(0, 0, image.cols, image.rows));
+  return detections_;
+}
+
+std::span<const MarkerDetection> MarkerDetector::detect_in(const cv::Mat& image, std::span<const cv::Rect> regions) {
+  timings_ = {};
+  detections_.clear();
+  const cv::Rect frame(0, 0, image.cols, image.rows);
+  for (const auto& r : regions) {
+    const cv::Rect clipped = r & frame;
+    if (clipped.width < config_.min_diameter_px || clipped.height < config_.min_diameter_px) continue;
+    detect_region(image, clipped);
+  }
+  return detections_;
+}
+
+void MarkerDetector::detect_region(const cv::Mat& image, const cv::Rect& region) {
+  const cv::Mat roi = image(region);
+  auto t0 = Clock::now();
+  const cv::Rect lit = background_stage(roi);
+  timings_.background += ms_since(t0);
+  if (lit.empty()) return;
+  t0 = Clock::now();
+  binarise_stage(roi, lit);
+  timings_.binarise += ms_since(t0);
+  t0 = Clock::now();
+  contour_stage(region, lit);
+  timings_.contours += ms_since(t0);
+  t0 = Clock::now();
+  ring_stage(image, region);
+  timings_.rings += ms_since(t0);
+}
+
+cv::Rect MarkerDetector::background_stage(const cv::Mat& roi) {
+  const int d = config_.background_decimation;
+  const cv::Size small_size((roi.cols + d - 1) / d, (roi.rows + d - 1) / d);
+  const cv::Rect s({0, 0}, small_size);
+  cv::Mat small = small_(s), scratch = small_scratch_(s), background = small_background_(s),
+          minimum = small_minimum_(s), threshold = small_threshold_(s);
+  cv::resize(roi, small, small_size, 0, 0, cv::INTER_AREA);
+  // ISOLATED: the views are windows of frame-sized buffers whose other pixels are stale.
+  constexpr int kBorder = cv::BORDER_REPLICATE | cv::BORDER_ISOLATED;
+  cv::dilate(small, scratch, kernel_, cv::Point(-1, -1), 1, kBorder);
+  cv::erode(scratch, background, kernel_, cv::Point(-1, -1), 1, kBorder);  // closing
+  // The local minimum (the darkest, area-averaged ring nearby) sets the threshold.
+  cv::erode(small, minimum, kernel_, cv::Point(-1, -1), 1, kBorder);
+  // dark  <=>  background - image > max(depth_fraction * (background - minimum),
+  //                                     min_contrast * background, min_tophat_levels)
+  const double f = config_.depth_fraction, c = config_.min_contrast;
+  const int levels = config_.min_tophat_levels;
+  int x0 = small_size.width, y0 = small_size.height, x1 = -1, y1 = -1;
+  for (int y = 0; y < small_size.height; ++y) {
+    const auto* bg = background.ptr<unsigned char>(y);
+    const auto* mn = minimum.ptr<unsigned char>(y);
+    auto* t = threshold.ptr<unsigned char>(y);
+    for (int x = 0; x < small_size.width; ++x) {
+      const double b = bg[x];
+      const double top_hat = std::max({f * (b - mn[x]), c * b, static_cast<double>(levels)});
+      t[x] = static_cast<unsigned char>(std::max(0.0, b - top_hat));
+      if (bg[x] > 2 * levels) x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+  }
+  if (x1 < 0) return {};
+  // One low-resolution pixel of margin: the upsampled threshold ramps over it.
+  x0 = std::max(0, x0 - 1), y0 = std::max(0, y0 - 1);
+  x1 = std::min(small_size.width - 1, x1 + 1), y1 = std::min(small_size.height - 1, y1 + 1);
+  return cv::Rect(x0 * d, y0 * d, (x1 - x0 + 1) * d, (y1 - y0 + 1) * d) & cv::Rect(0, 0, roi.cols, roi.rows);
+}
+
+void MarkerDetector::binarise_stage(const cv::Mat& roi, const cv::Rect& lit) {
+  const int d = config_.background_decimation;
+  const int sx0 = lit.x / d, sy0 = lit.y / d;
+  const int sx1 = (lit.x + lit.width + d - 1) / d, sy1 = (lit.y + lit.height + d - 1) / d;
+  const cv::Rect s(sx0, sy0, sx1 - sx0, sy1 - sy0);
+  cv::Mat full = threshold_(cv::Rect(0, 0, s.width * d, s.height * d));
+  cv::resize(small_threshold_(s), full, full.size(), 0, 0, cv::INTER_LINEAR);
+  const cv::Rect r({0, 0}, lit.size());
+  cv::compare(roi(lit), full(r), binary_(r), cv::CMP_LT);
+}
+
+void MarkerDetector::contour_stage(const cv::Rect& region, const cv::Rect& lit) {
+  cv::findContours(binary_(cv::Rect({0, 0}, lit.size())), contours_, hierarchy_, cv::RETR_TREE, cv::CHAIN_APPROX_SIMPLE,
+                   region.tl() + lit.tl());
+}
+
+double MarkerDetector::background_at(const cv::Rect& region, double x, double y) const {
+  const int d = config_.background_decimation;
+  const int sw = (region.width + d - 1) / d, sh = (region.height + d - 1) / d;
+  const int sx = std::clamp(static_cast<int>(x - region.x) / d, 0, sw - 1);
+  const int sy = std::clamp(static_cast<int>(y - region.y) / d, 0, sh - 1);
+  return small_background_.at<unsigned char>(sy, sx);
+}
+
+void MarkerDetector::ring_stage(const cv::Mat& image, const cv::Rect& region) {
+  const auto n = static_cast<int>(contours_.size());
+  const double min_area = std::numbers::pi * 0.25 * config_.min_diameter_px * config_.min_diameter_px;
+  const double max_area = std::numbers::pi * 0.25 * config_.max_diameter_px * config_.max_diameter_px;
+  for (int i = 0; i < n; ++i) {
+    const cv::Vec4i& h = hierarchy_[static_cast<std::size_t>(i)];
+    if (h[2] < 0) continue;  // no hole: not a ring
+    int depth = 0;
+    for (int p = h[3]; p >= 0; p = hierarchy_[static_cast<std::size_t>(p)][3]) ++depth;
+    if (depth % 2 != 0) continue;  // a hole's boundary, not a dark component's
+    const auto& outer_contour = contours_[static_cast<std::size_t>(i)];
+    if (outer_contour.size() < 4) continue;
+    AreaMoments outer;
+    outer.add(cv::moments(outer_contour));
+    if (outer.m00 < min_area || outer.m00 > max_area) continue;
+    if (outer.ellipse_fit() < config_.min_ellipse_fit) continue;
+    // The hole: every sizeable child. Blur can bridge the gap between the checker's
+    // dark quadrants and the ring, splitting the hole in two; their union is the hole.
+    AreaMoments hole;
+    for (int c = h[2]; c >= 0; c = hierarchy_[static_cast<std::size_t>(c)][0]) {
+      const cv::Moments m = cv::moments(contours_[static_cast<std::size_t>(c)]);
+      if (m.m00 > 0.03 * outer.m00) hole.add(m);
+    }
+    if (hole.m00 <= 0) continue;
+    const double ratio = hole.m00 / outer.m00;
+    if (ratio < config_.min_hole_ratio || ratio > config_.max_hole_ratio) continue;
+    const double diameter = 2 * std::sqrt(outer.m00 / std::numbers::pi);
+    const cv::Point2d co = outer.centroid(), ch = hole.centroid();
+    if (std::hypot(co.x - ch.x, co.y - ch.y) > config_.max_centre_offset * diameter) continue;
+    const double hole_radius = std::sqrt(hole.m00 / std::numbers::pi);
+    const double bg = background_at(region, ch.x, ch.y);
+    MarkerDetection det;
+    det.diameter_px = diameter;
+    const auto t0 = Clock::now();
+    const bool ok = refine_corner(image, ch, hole_radius, bg, det);
+    timings_.corners += ms_since(t0);
+    if (!ok) continue;
+    det.quality *= std::min(1.0, outer.ellipse_fit());
+    bool duplicate = false;  // overlapping tracking regions see the same ring twice
+    for (const auto& d : detections_) duplicate = duplicate || (d.centre - det.centre).norm() < 0.25 * diameter;
+    if (!duplicate && detections_.size() < detections_.capacity()) detections_.push_back(det);
+  }
+}
+
+bool MarkerDetector::refine_corner(const cv::Mat& image, const cv::Point2d& guess, double hole_radius_px,
+                                   double background, MarkerDetection& out) {
+  const double checker_radius = hole_radius_px * (kCheckerRadius / kRingInner);
+  // The window stays inside the checker disk: the gap and ring edges would pull
+  // the gradient-orthogonality solution off the corner.
+  const int win = std::max(2, static_cast<int>(std::lround(config_.corner_window * checker_radius)));
+  corner_[0] = cv::Point2f(static_cast<float>(guess.x), static_cast<float>(guess.y));
+  cv::cornerSubPix(image, corner_, cv::Size(win, win), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.001));
+  const double cx = corner_[0].x, cy = corner_[0].y;
+  if (std::hypot(cx - guess.x, cy - guess.y) > 0.5 * hole_radius_px) return false;
+
+  // Circular profile around the corner: a checker gives a square wave of period pi,
+  // whose second harmonic has amplitude (2/pi)(light - dark).
+  constexpr int kSamples = 16;
+  const double rho = 0.6 * checker_radius;
+  const double ring_rho = hole_radius_px * (0.5 * (kRingInner + kRingOuter) / kRingInner);
+  double re = 0, im = 0, ring = 0;
+  for (int k = 0; k < kSamples; ++k) {
+    const double th = 2 * std::numbers::pi * k / kSamples;
+    const double v = bilinear(image, cx + rho * std::cos(th), cy + rho * std::sin(th));
+    re += v * std::cos(2 * th);
+    im += v * std::sin(2 * th);
+    ring += bilinear(image, cx + ring_rho * std::cos(th), cy + ring_rho * std::sin(th));
+  }
+  ring /= kSamples;
+  const double second_harmonic = 2.0 * std::hypot(re, im) / kSamples;
+  const double depth = background - ring;
+  if (depth <= config_.min_tophat_levels) return false;
+  const double score = second_harmonic / ((2 / std::numbers::pi) * depth);
+  if (score < config_.min_corner_score) return false;
+  out.centre = {cx, cy};
+  out.quality = std::min(1.0, score);
+  return true;
+}
+
+}  // namespace fabmark::markers

@@ -1,0 +1,3 @@
+fabmark_test(markers_test
+  SOURCES detector_test.cpp
+  LIBS fabmark_markers)
