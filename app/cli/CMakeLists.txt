@@ -3,5 +3,6 @@
 add_library(fabmark_cli_args args.cpp)
 target_link_libraries(fabmark_cli_args PUBLIC fabmark_platform PRIVATE fabmark_warnings)
 
-add_executable(fabmark main.cpp cmd_mesh.cpp)
-target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_warnings)
+add_executable(fabmark main.cpp cmd_mesh.cpp cmd_layout.cpp)
+target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_markers fabmark_warnings)
+target_compile_definitions(fabmark PRIVATE FABMARK_BUNNY_PLY="${PROJECT_SOURCE_DIR}/tests/data/bunny.ply")

@@ -16,6 +16,7 @@ struct Command {
 // One line per subcommand; each lives in its own cmd_*.cpp.
 constexpr Command kCommands[] = {
     {"mesh", fabmark::cli::cmd_mesh, "inspect or convert a mesh (PLY, OBJ, STL, primitives)"},
+    {"layout", fabmark::cli::cmd_layout, "place markers evenly on an object; inspect a layout file"},
 };
 
 int usage(std::FILE* out) {

@@ -1,4 +1,12 @@
 # SPDX-License-Identifier: MIT
 # markers: marker appearance, layouts, the detector.
-add_library(fabmark_markers marker_geometry.cpp layout.cpp marker_chart.cpp detector.cpp)
+add_library(fabmark_markers
+  marker_geometry.cpp
+  layout.cpp
+  layout_io.cpp
+  paper_objects.cpp
+  spread.cpp
+  marker_chart.cpp
+  detector.cpp
+)
 target_link_libraries(fabmark_markers PUBLIC fabmark_geometry opencv_core opencv_imgproc Eigen3::Eigen PRIVATE fabmark_warnings)

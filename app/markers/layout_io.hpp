@@ -1,0 +1,23 @@
+// SPDX-License-Identifier: MIT
+// Marker layout files (YAML through cv::FileStorage; keys in app/markers/README.md):
+// the mesh, each marker's centre, normal, tangent and size, and the inter-marker
+// distance table of paper section 3.3, computed once when the layout is made and
+// stored with it. Written atomically; the reader checks every key and names the
+// file and the key in its message.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "app/markers/layout.hpp"
+#include "platform/status.hpp"
+
+namespace fabmark::markers {
+
+Result<std::string> encode_layout(const MarkerLayout& layout);
+Status write_layout(const std::string& path, const MarkerLayout& layout);
+
+Result<MarkerLayout> parse_layout(std::string_view text, std::string_view name);
+Result<MarkerLayout> read_layout(const std::string& path);
+
+}  // namespace fabmark::markers

@@ -1,0 +1,118 @@
+// SPDX-License-Identifier: MIT
+// Layout files (round trip, rejection naming the key) and evenly spread placement
+// on the paper's objects.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "app/geometry/bvh.hpp"
+#include "app/geometry/primitives.hpp"
+#include "app/markers/layout_io.hpp"
+#include "app/markers/paper_objects.hpp"
+#include "app/markers/spread.hpp"
+
+namespace fabmark::markers {
+namespace {
+
+MarkerLayout three_markers() {
+  MarkerLayout l;
+  l.mesh = "cone";
+  for (int i = 0; i < 3; ++i) {
+    MarkerPlacement m;
+    m.centre = {10.0 * i, 5.0 * i * i, 1.0};
+    m.size = 8 + i;
+    l.markers.push_back(m);
+  }
+  l.compute_distances();
+  return l;
+}
+
+TEST(LayoutFile, RoundTrips) {
+  const MarkerLayout l = three_markers();
+  auto text = encode_layout(l);
+  ASSERT_TRUE(text.is_ok()) << text.status().c_str();
+  auto back = parse_layout(*text, "mem.yaml");
+  ASSERT_TRUE(back.is_ok()) << back.status().c_str();
+  ASSERT_EQ(back->markers.size(), 3u);
+  EXPECT_EQ(back->mesh, "cone");
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_LT((back->markers[i].centre - l.markers[i].centre).norm(), 1e-12);
+    EXPECT_DOUBLE_EQ(back->markers[i].size, l.markers[i].size);
+  }
+  EXPECT_NEAR(back->distances(0, 2), l.distances(0, 2), 1e-12);
+}
+
+TEST(LayoutFile, RejectionNamesFileAndKey) {
+  auto text = encode_layout(three_markers());
+  ASSERT_TRUE(text.is_ok());
+  std::string bad = *text;
+  bad.replace(bad.find("size: 9."), 8, "size: -1");
+  auto r = parse_layout(bad, "bad.yaml");
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_NE(std::string(r.status().message()).find("bad.yaml: markers[1].size"), std::string::npos)
+      << r.status().c_str();
+
+  std::string no_mesh = *text;
+  no_mesh.replace(no_mesh.find("mesh: cone"), 10, "meshx: cone");
+  r = parse_layout(no_mesh, "m.yaml");
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_NE(std::string(r.status().message()).find("m.yaml: mesh"), std::string::npos) << r.status().c_str();
+
+  r = parse_layout("not: [yaml", "broken.yaml");
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_NE(std::string(r.status().message()).find("broken.yaml"), std::string::npos);
+}
+
+TEST(LayoutFile, RejectsADistanceTableThatDisagreesWithTheCentres) {
+  MarkerLayout l = three_markers();
+  auto text = encode_layout(l);
+  ASSERT_TRUE(text.is_ok());
+  l.markers[2].centre.x() += 1;  // same table, moved marker
+  auto moved = encode_layout(l);
+  ASSERT_TRUE(moved.is_ok());
+  std::string mixed = *moved;
+  const auto table = text->substr(text->find("distances:"));
+  mixed = mixed.substr(0, mixed.find("distances:")) + table;
+  auto r = parse_layout(mixed, "mixed.yaml");
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_NE(std::string(r.status().message()).find("mixed.yaml: distances("), std::string::npos) << r.status().c_str();
+}
+
+double closest_pair(const MarkerLayout& l) {
+  double d = 1e30;
+  for (Eigen::Index i = 0; i < l.distances.rows(); ++i)
+    for (Eigen::Index j = i + 1; j < l.distances.cols(); ++j) d = std::min(d, l.distances(i, j));
+  return d;
+}
+
+TEST(Spread, SeventeenOnTheConeAreEvenAndOnTheSurface) {
+  const auto cone = geometry::make_cone();
+  auto l = spread_markers(cone, "cone", {});
+  ASSERT_TRUE(l.is_ok()) << l.status().c_str();
+  ASSERT_EQ(l->markers.size(), 17u);
+  EXPECT_GT(closest_pair(*l), 25.0);  // mm: 17 markers over ~25,000 mm^2
+  const geometry::Bvh bvh(cone);
+  for (const auto& m : l->markers) {
+    EXPECT_LT(bvh.closest_point(m.centre.cast<float>()).distance, 0.01);
+    EXPECT_NEAR(m.tangent.dot(m.normal), 0, 1e-9);
+  }
+}
+
+TEST(Spread, TwentyTwoOnThePaperBunny) {
+  auto bunny = make_paper_bunny(std::string(FABMARK_TEST_DATA) + "/bunny.ply");
+  ASSERT_TRUE(bunny.is_ok()) << bunny.status().c_str();
+  const Eigen::Vector3f e = bunny->bounds().size();
+  // Uniform scale: each extent within 4% of the paper's 127 x 99 x 126 mm.
+  EXPECT_NEAR(e.x(), 127, 0.04 * 127);
+  EXPECT_NEAR(e.y(), 99, 0.04 * 99);
+  EXPECT_NEAR(e.z(), 126, 0.04 * 126);
+  SpreadConfig c;
+  c.markers = 22;
+  auto l = spread_markers(*bunny, "bunny", c);
+  ASSERT_TRUE(l.is_ok()) << l.status().c_str();
+  EXPECT_EQ(l->markers.size(), 22u);
+  EXPECT_GT(closest_pair(*l), 20.0);
+}
+
+}  // namespace
+}  // namespace fabmark::markers
