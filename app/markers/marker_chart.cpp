@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 namespace fabmark::markers {
 
@@ -82,6 +83,21 @@ void render_marker_chart(const geometry::PinholeCamera& camera, std::span<const 
     radiance += noise;
   }
   radiance.convertTo(out, CV_8U);  // rounds and saturates
+}
+
+void render_layout_chart(const geometry::PinholeCamera& camera, const geometry::RigidTransform& camera_from_model,
+                         const MarkerLayout& layout, const MarkerTexture& texture, const ChartLighting& lighting,
+                         cv::Mat& out) {
+  std::vector<MarkerPlacement> placed;
+  placed.reserve(layout.markers.size());
+  for (const auto& m : layout.markers) {
+    MarkerPlacement p = m;
+    p.centre = camera_from_model.apply(m.centre);
+    p.normal = camera_from_model.R * m.normal;
+    p.tangent = camera_from_model.R * m.tangent;
+    placed.push_back(p);
+  }
+  render_marker_chart(camera, placed, texture, lighting, out);
 }
 
 }  // namespace fabmark::markers

@@ -12,6 +12,7 @@
 #include <span>
 
 #include "app/geometry/camera_model.hpp"
+#include "app/geometry/rigid_transform.hpp"
 #include "app/markers/layout.hpp"
 #include "app/markers/marker_geometry.hpp"
 
@@ -33,5 +34,12 @@ struct ChartLighting {
 // each sub-pixel are undistorted), so pixel truth equals camera.project(centre).
 void render_marker_chart(const geometry::PinholeCamera& camera, std::span<const MarkerPlacement> markers,
                          const MarkerTexture& texture, const ChartLighting& lighting, cv::Mat& out);
+
+// A whole layout at a pose: each marker moved into the camera frame by
+// camera_from_model and drawn on its tangent plane (no occlusion between markers:
+// fine for convex objects such as the cone).
+void render_layout_chart(const geometry::PinholeCamera& camera, const geometry::RigidTransform& camera_from_model,
+                         const MarkerLayout& layout, const MarkerTexture& texture, const ChartLighting& lighting,
+                         cv::Mat& out);
 
 }  // namespace fabmark::markers

@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+// Pose refinement: the rigid fit of 3-D points (paper section 3.3, [34], [35])
+// weighs every triangulated point alike, though depth is measured several times
+// worse than the image directions. Minimising the reprojection error of the model
+// markers in both IR images instead uses each camera where it is accurate:
+//
+//   min over (R, t)  sum_i |pi_L(R X_i + t) - x_i^L|^2 + |pi_R(R_RL (R X_i + t) + t_RL) - x_i^R|^2
+//
+// by Levenberg-Marquardt on the 6 parameters of a left-multiplied update
+// (R, t) <- (exp([w]x) R, exp([w]x) t + tau), with distortion in the Jacobian.
+// A marker seen by one camera only contributes its one residual, so the tracking
+// path keeps a pose with three markers even when some are lost in one image.
+// Fixed-size Eigen throughout: no allocation.
+#pragma once
+
+#include <Eigen/Core>
+#include <span>
+
+#include "app/geometry/rigid_transform.hpp"
+#include "app/geometry/stereo.hpp"
+
+namespace fabmark::registration {
+
+struct MarkerObservation {
+  Eigen::Vector3d model = Eigen::Vector3d::Zero();  // marker centre, model frame, mm
+  Eigen::Vector2d px_left = Eigen::Vector2d::Zero();
+  Eigen::Vector2d px_right = Eigen::Vector2d::Zero();
+  bool has_left = false, has_right = false;
+};
+
+struct RefinedPose {
+  geometry::RigidTransform pose;
+  double rms_px = 0;        // over every residual of both images
+  double left_mean_px = 0;  // mean Euclidean error in the IR-left image (paper section 4.2)
+  int iterations = 0;
+  bool converged = false;
+};
+
+RefinedPose refine_pose(const geometry::StereoPair& pair, std::span<const MarkerObservation> observations,
+                        const geometry::RigidTransform& initial, int max_iterations = 12);
+
+// Reprojection of a pose without refining it.
+RefinedPose evaluate_pose(const geometry::StereoPair& pair, std::span<const MarkerObservation> observations,
+                          const geometry::RigidTransform& pose);
+
+}  // namespace fabmark::registration

@@ -1,0 +1,220 @@
+// SPDX-License-Identifier: MIT
+#include "app/registration/registration.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace fabmark::registration {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Nearest detection to `p` within `gate` that is not taken yet; -1 if none.
+int nearest(std::span<const markers::MarkerDetection> dets, const std::vector<char>& taken, const Eigen::Vector2d& p,
+            double gate) {
+  int best = -1;
+  double best_d = gate;
+  for (std::size_t i = 0; i < dets.size(); ++i) {
+    if (taken[i]) continue;
+    const double d = (dets[i].centre - p).norm();
+    if (d <= best_d) best_d = d, best = static_cast<int>(i);
+  }
+  return best;
+}
+
+}  // namespace
+
+const char* to_string(PoseStatus s) noexcept {
+  switch (s) {
+    case PoseStatus::ok: return "ok";
+    case PoseStatus::ambiguous: return "ambiguous";
+    case PoseStatus::not_found: return "not_found";
+  }
+  return "?";
+}
+
+Registration::Registration(const geometry::StereoPair& pair, const markers::MarkerLayout& layout,
+                           const RegistrationConfig& config)
+    : pair_(pair),
+      layout_(layout),
+      config_(config),
+      left_detector_(config.detector, pair.left.width, pair.left.height),
+      right_detector_(config.detector, pair.right.width, pair.right.height),
+      matcher_(pair, config.stereo),
+      identifier_(layout, config.identification) {
+  const std::size_t m = layout_.markers.size();
+  measured_.reserve(static_cast<std::size_t>(config.stereo.max_points));
+  observations_.reserve(m);
+  observed_marker_.reserve(m);
+  used_.reserve(m);
+  left_windows_.reserve(m);
+  right_windows_.reserve(m);
+  predicted_left_.resize(m);
+  predicted_right_.resize(m);
+  predicted_diameter_.resize(m);
+  taken_left_.resize(static_cast<std::size_t>(config.detector.max_detections));
+  taken_right_.resize(static_cast<std::size_t>(config.detector.max_detections));
+}
+
+const PoseEstimate& Registration::estimate(const cv::Mat& left, const cv::Mat& right) {
+  has_last_ = false;
+  return process(left, right);
+}
+
+const PoseEstimate& Registration::process(const cv::Mat& left, const cv::Mat& right) {
+  const auto t0 = Clock::now();
+  estimate_ = {};
+  used_.clear();
+  const bool tracked = config_.tracking && has_last_ && track(left, right);
+  if (!tracked) full(left, right);
+  estimate_.tracked = tracked;
+  has_last_ = estimate_.status == PoseStatus::ok;
+  if (has_last_) last_pose_ = estimate_.pose;
+  estimate_.timings.total = ms_since(t0);
+  return estimate_;
+}
+
+bool Registration::track(const cv::Mat& left, const cv::Mat& right) {
+  auto t0 = Clock::now();
+  left_windows_.clear();
+  right_windows_.clear();
+  observations_.clear();
+  observed_marker_.clear();
+  const std::size_t m = layout_.markers.size();
+  std::size_t visible = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const auto& mk = layout_.markers[i];
+    const Eigen::Vector3d Xl = last_pose_.apply(mk.centre);
+    const Eigen::Vector3d nl = last_pose_.R * mk.normal;
+    predicted_diameter_[i] = 0;
+    if (nl.dot(Xl) >= 0) continue;  // facing away from the left camera
+    const Eigen::Vector3d Xr = pair_.right_from_left.apply(Xl);
+    const auto pl = pair_.left.project(Xl);
+    const auto pr = pair_.right.project(Xr);
+    if (!pl || !pr || !pair_.left.contains(*pl) || !pair_.right.contains(*pr)) continue;
+    predicted_left_[i] = *pl;
+    predicted_right_[i] = *pr;
+    const double diameter = pair_.left.fx * mk.size / Xl.z();
+    predicted_diameter_[i] = diameter;
+    const int half = static_cast<int>(std::ceil(0.5 * config_.track_window * diameter + config_.track_gate_px));
+    left_windows_.emplace_back(static_cast<int>(pl->x()) - half, static_cast<int>(pl->y()) - half, 2 * half + 1,
+                               2 * half + 1);
+    right_windows_.emplace_back(static_cast<int>(pr->x()) - half, static_cast<int>(pr->y()) - half, 2 * half + 1,
+                                2 * half + 1);
+    ++visible;
+  }
+  if (static_cast<int>(visible) < config_.track_min_markers) return false;
+  const auto dl = left_detector_.detect_in(left, left_windows_);
+  const auto dr = right_detector_.detect_in(right, right_windows_);
+  estimate_.detections_left = static_cast<int>(dl.size());
+  estimate_.detections_right = static_cast<int>(dr.size());
+  estimate_.timings.detect = ms_since(t0);
+  t0 = Clock::now();
+  std::fill(taken_left_.begin(), taken_left_.end(), 0);
+  std::fill(taken_right_.begin(), taken_right_.end(), 0);
+  int both = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    if (predicted_diameter_[i] <= 0) continue;
+    const int a = nearest(dl, taken_left_, predicted_left_[i], config_.track_gate_px);
+    const int b = nearest(dr, taken_right_, predicted_right_[i], config_.track_gate_px);
+    if (a < 0 && b < 0) continue;
+    MarkerObservation o;
+    o.model = layout_.markers[i].centre;
+    if (a >= 0) o.px_left = dl[static_cast<std::size_t>(a)].centre, o.has_left = true;
+    if (b >= 0) o.px_right = dr[static_cast<std::size_t>(b)].centre, o.has_right = true;
+    if (a >= 0) taken_left_[static_cast<std::size_t>(a)] = 1;
+    if (b >= 0) taken_right_[static_cast<std::size_t>(b)] = 1;
+    both += (a >= 0 && b >= 0) ? 1 : 0;
+    observations_.push_back(o);
+    observed_marker_.push_back(static_cast<int>(i));
+  }
+  if (both < config_.track_min_markers) return false;
+  const RefinedPose r = refine_pose(pair_, observations_, last_pose_);
+  estimate_.timings.refine = ms_since(t0);
+  if (r.rms_px > config_.track_max_rms_px) return false;
+  estimate_.status = PoseStatus::ok;
+  estimate_.pose = r.pose;
+  estimate_.reprojection_px = r.left_mean_px;
+  estimate_.rms_px = r.rms_px;
+  used_.assign(observed_marker_.begin(), observed_marker_.end());
+  return true;
+}
+
+void Registration::readmit(std::span<const markers::MarkerDetection> left,
+                           std::span<const markers::MarkerDetection> right, const geometry::RigidTransform& pose,
+                           double gate_px) {
+  // Markers missed by stereo matching or left out of the winning clique still
+  // constrain the pose wherever a detection sits on their projection.
+  observations_.clear();
+  observed_marker_.clear();
+  std::fill(taken_left_.begin(), taken_left_.end(), 0);
+  std::fill(taken_right_.begin(), taken_right_.end(), 0);
+  for (std::size_t i = 0; i < layout_.markers.size(); ++i) {
+    const auto& mk = layout_.markers[i];
+    const Eigen::Vector3d Xl = pose.apply(mk.centre);
+    if ((pose.R * mk.normal).dot(Xl) >= 0) continue;
+    const auto pl = pair_.left.project(Xl);
+    const auto pr = pair_.right.project(pair_.right_from_left.apply(Xl));
+    const int a = pl ? nearest(left, taken_left_, *pl, gate_px) : -1;
+    const int b = pr ? nearest(right, taken_right_, *pr, gate_px) : -1;
+    if (a < 0 && b < 0) continue;
+    MarkerObservation o;
+    o.model = mk.centre;
+    if (a >= 0) o.px_left = left[static_cast<std::size_t>(a)].centre, o.has_left = true;
+    if (b >= 0) o.px_right = right[static_cast<std::size_t>(b)].centre, o.has_right = true;
+    if (a >= 0) taken_left_[static_cast<std::size_t>(a)] = 1;
+    if (b >= 0) taken_right_[static_cast<std::size_t>(b)] = 1;
+    observations_.push_back(o);
+    observed_marker_.push_back(static_cast<int>(i));
+  }
+}
+
+void Registration::full(const cv::Mat& left, const cv::Mat& right) {
+  estimate_ = {};
+  auto t0 = Clock::now();
+  const auto dl = left_detector_.detect(left);
+  const auto dr = right_detector_.detect(right);
+  estimate_.detections_left = static_cast<int>(dl.size());
+  estimate_.detections_right = static_cast<int>(dr.size());
+  estimate_.timings.detect = ms_since(t0);
+  t0 = Clock::now();
+  const auto points = matcher_.match(dl, dr);
+  estimate_.stereo_points = static_cast<int>(points.size());
+  measured_.clear();
+  for (const auto& p : points) measured_.push_back(p.point_left);
+  estimate_.timings.stereo = ms_since(t0);
+  t0 = Clock::now();
+  const Identification id = identifier_.identify(measured_);
+  estimate_.timings.identify = ms_since(t0);
+  if (id.status == IdentificationStatus::not_found) return;
+  if (id.status == IdentificationStatus::ambiguous) {
+    estimate_.status = PoseStatus::ambiguous;
+    return;
+  }
+  t0 = Clock::now();
+  // First refine on the identified stereo points, then re-admit every layout
+  // marker whose projection has a detection, and refine again.
+  observations_.clear();
+  observed_marker_.clear();
+  const auto assignment = identifier_.assignment();
+  for (std::size_t k = 0; k < points.size() && k < assignment.size(); ++k) {
+    if (assignment[k] < 0) continue;
+    observations_.push_back({layout_.markers[static_cast<std::size_t>(assignment[k])].centre, points[k].px_left,
+                             points[k].px_right, true, true});
+    observed_marker_.push_back(assignment[k]);
+  }
+  const RefinedPose first = refine_pose(pair_, observations_, id.pose);
+  readmit(dl, dr, first.pose, config_.inlier_px);
+  const RefinedPose r = refine_pose(pair_, observations_, first.pose);
+  estimate_.timings.refine = ms_since(t0);
+  if (r.rms_px > config_.accept_rms_px) return;
+  estimate_.status = PoseStatus::ok;
+  estimate_.pose = r.pose;
+  estimate_.reprojection_px = r.left_mean_px;
+  estimate_.rms_px = r.rms_px;
+  used_.assign(observed_marker_.begin(), observed_marker_.end());
+}
+
+}  // namespace fabmark::registration

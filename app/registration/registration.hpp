@@ -1,0 +1,101 @@
+// SPDX-License-Identifier: MIT
+// 6-DOF registration of one IR stereo frame: detect (both images), stereo match,
+// identify by inter-marker distances, fit (Umeyama/Kabsch), refine by reprojection
+// in both cameras. With a previous pose, the tracking fast path runs first:
+//
+//   predict   every layout marker facing the cameras is projected with the last
+//             pose; the detector runs only in a window around each prediction
+//   match     each prediction takes the nearest detection within the gate, in
+//             each image separately (no triangulation, no identification)
+//   refine    reprojection refinement from the last pose; accepted when at least
+//             `track_min_markers` markers are matched (three suffice: the paper's
+//             method needs four for its unique distance match) and the RMS
+//             reprojection error is under `track_max_rms_px`
+//
+// and any failure falls back to full identification on the whole frame.
+// Everything is sized at construction; a frame allocates nothing after the first.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <span>
+#include <vector>
+
+#include "app/geometry/stereo.hpp"
+#include "app/markers/detector.hpp"
+#include "app/markers/layout.hpp"
+#include "app/registration/identification.hpp"
+#include "app/registration/pose_refinement.hpp"
+#include "app/registration/stereo_matching.hpp"
+
+namespace fabmark::registration {
+
+struct RegistrationConfig {
+  markers::DetectorConfig detector;
+  StereoConfig stereo;
+  IdentificationConfig identification;
+  double accept_rms_px = 1.5;  // a refined pose worse than this is not reported
+  double inlier_px = 2.5;      // layout markers re-admitted after identification
+  bool tracking = true;
+  double track_gate_px = 12;  // prediction to detection, per image
+  double track_window = 2.0;  // detection window side, in predicted ring diameters (+ gate)
+  int track_min_markers = 3;
+  double track_max_rms_px = 1.0;
+};
+
+enum class PoseStatus { ok, ambiguous, not_found };
+const char* to_string(PoseStatus s) noexcept;
+
+struct FrameTimings {  // milliseconds
+  double detect = 0, stereo = 0, identify = 0, refine = 0, total = 0;
+};
+
+struct PoseEstimate {
+  PoseStatus status = PoseStatus::not_found;
+  geometry::RigidTransform pose;  // model -> IR-left (X_cam = R X_model + t)
+  double reprojection_px = 0;     // mean Euclidean error in the IR-left image
+  double rms_px = 0;              // RMS over both images
+  bool tracked = false;           // came from the tracking fast path
+  int detections_left = 0, detections_right = 0, stereo_points = 0;
+  FrameTimings timings;
+};
+
+class Registration {
+ public:
+  Registration(const geometry::StereoPair& pair, const markers::MarkerLayout& layout, const RegistrationConfig& config);
+
+  // The next frame of a sequence (tracking from the last ok pose if enabled).
+  const PoseEstimate& process(const cv::Mat& left, const cv::Mat& right);
+  // A single frame from scratch; forgets the last pose.
+  const PoseEstimate& estimate(const cv::Mat& left, const cv::Mat& right);
+  void reset() noexcept { has_last_ = false; }
+
+  // Layout indices of the markers used by the last estimate.
+  [[nodiscard]] std::span<const int> markers_used() const noexcept { return used_; }
+  [[nodiscard]] const PoseEstimate& last() const noexcept { return estimate_; }
+
+ private:
+  bool track(const cv::Mat& left, const cv::Mat& right);
+  void full(const cv::Mat& left, const cv::Mat& right);
+  void readmit(std::span<const markers::MarkerDetection> left, std::span<const markers::MarkerDetection> right,
+               const geometry::RigidTransform& pose, double gate_px);
+
+  geometry::StereoPair pair_;
+  markers::MarkerLayout layout_;
+  RegistrationConfig config_;
+  markers::MarkerDetector left_detector_, right_detector_;
+  StereoMatcher matcher_;
+  MarkerIdentifier identifier_;
+  std::vector<Eigen::Vector3d> measured_;
+  std::vector<MarkerObservation> observations_;
+  std::vector<int> observed_marker_;  // layout index per observation
+  std::vector<int> used_;
+  std::vector<cv::Rect> left_windows_, right_windows_;
+  std::vector<Eigen::Vector2d> predicted_left_, predicted_right_;
+  std::vector<double> predicted_diameter_;
+  std::vector<char> taken_left_, taken_right_;
+  PoseEstimate estimate_;
+  geometry::RigidTransform last_pose_;
+  bool has_last_ = false;
+};
+
+}  // namespace fabmark::registration

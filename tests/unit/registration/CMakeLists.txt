@@ -1,0 +1,3 @@
+fabmark_test(registration_test
+  SOURCES identification_test.cpp registration_test.cpp
+  LIBS fabmark_registration)

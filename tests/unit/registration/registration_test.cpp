@@ -1,0 +1,128 @@
+// SPDX-License-Identifier: MIT
+// Stereo matching, pose refinement and the per-frame registration (full and
+// tracking) on rendered stereo charts of the cone layout.
+#include "app/registration/registration.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "app/geometry/primitives.hpp"
+#include "app/markers/spread.hpp"
+#include "tests/unit/registration/scene.hpp"
+
+namespace fabmark::registration {
+namespace {
+
+const markers::MarkerLayout& cone_layout() {
+  static const markers::MarkerLayout layout = *markers::spread_markers(geometry::make_cone(), "cone", {});
+  return layout;
+}
+
+// The cone standing up in the image (model +z to camera -y), its centre 500 mm ahead.
+geometry::RigidTransform cone_pose(double yaw = 0.3, double tilt = 0.2) {
+  const Eigen::Matrix3d R = geometry::rotation_from_axis_angle(Eigen::Vector3d(tilt, 0, 0)) *
+                            geometry::rotation_from_axis_angle(Eigen::Vector3d(std::numbers::pi / 2, 0, 0)) *
+                            geometry::rotation_from_axis_angle(Eigen::Vector3d(0, 0, yaw));
+  return {R, Eigen::Vector3d(0, 0, 500) - R * Eigen::Vector3d(0, 0, 50)};
+}
+
+TEST(StereoMatching, TriangulatesEveryVisibleMarker) {
+  const auto pair = test::paper_like_pair();
+  const auto pose = cone_pose();
+  const markers::MarkerTexture tex(markers::kNaiveMarkerReflectance, 0);
+  const auto img = test::render(pair, pose, cone_layout(), tex);
+  markers::MarkerDetector dl({}, 1280, 960), dr({}, 1280, 960);
+  StereoMatcher matcher(pair, {});
+  const auto a = dl.detect(img.left);
+  const auto b = dr.detect(img.right);
+  const auto pts = matcher.match(a, b);
+  ASSERT_GE(pts.size(), 6u);
+  double worst = 0;
+  for (const auto& p : pts) {
+    double best = 1e9;
+    for (const auto& m : cone_layout().markers) best = std::min(best, (pose.apply(m.centre) - p.point_left).norm());
+    worst = std::max(worst, best);
+  }
+  std::printf("stereo: %zu left, %zu right, %zu points, worst 3-D error %.3f mm\n", a.size(), b.size(), pts.size(),
+              worst);
+  EXPECT_LT(worst, 0.5);
+}
+
+TEST(PoseRefinement, RecoversAPerturbedPoseFromExactPixels) {
+  const auto pair = test::paper_like_pair();
+  const auto pose = cone_pose();
+  std::vector<MarkerObservation> obs;
+  for (const auto& m : cone_layout().markers) {
+    const Eigen::Vector3d X = pose.apply(m.centre);
+    if ((pose.R * m.normal).dot(X) >= 0) continue;
+    obs.push_back({m.centre, *pair.left.project(X), *pair.right.project(pair.right_from_left.apply(X)), true, true});
+  }
+  const geometry::RigidTransform start{geometry::rotation_from_axis_angle(Eigen::Vector3d(0.02, -0.01, 0.03)) * pose.R,
+                                       pose.t + Eigen::Vector3d(3, -2, 5)};
+  const RefinedPose r = refine_pose(pair, obs, start);
+  EXPECT_LT(r.rms_px, 1e-6);
+  EXPECT_LT(test::marker_position_error_mm(cone_layout(), pose, r.pose), 1e-5);
+}
+
+struct Case {
+  markers::Appearance appearance;
+  double max_reprojection_px, max_position_mm;
+};
+
+class EndToEnd : public ::testing::TestWithParam<Case> {};
+
+TEST_P(EndToEnd, FullThenTrackingWithinTargets) {
+  const Case c = GetParam();
+  const auto pair = test::paper_like_pair();
+  markers::ChartLighting light;
+  double sigma = 0;
+  if (c.appearance == markers::Appearance::smoothing) sigma = 0.03;
+  if (c.appearance == markers::Appearance::covering) light.contrast = 0.55, light.blur_sigma_px = 1.3;
+  const markers::MarkerTexture tex(markers::kNaiveMarkerReflectance, sigma);
+  Registration reg(pair, cone_layout(), {});
+  for (int frame = 0; frame < 3; ++frame) {
+    const auto pose = cone_pose(0.3 + 0.02 * frame, 0.2 - 0.01 * frame);
+    light.seed = 10 + static_cast<std::uint64_t>(frame);
+    const auto img = test::render(pair, pose, cone_layout(), tex, light);
+    const PoseEstimate& e = reg.process(img.left, img.right);
+    ASSERT_EQ(e.status, PoseStatus::ok) << "frame " << frame;
+    EXPECT_EQ(e.tracked, frame > 0);
+    const double pos = test::marker_position_error_mm(cone_layout(), pose, e.pose);
+    std::printf("%s frame %d: %s, %zu markers, reprojection %.3f px, position %.3f mm, %.2f ms\n",
+                markers::to_string(c.appearance), frame, e.tracked ? "tracked" : "full", reg.markers_used().size(),
+                e.reprojection_px, pos, e.timings.total);
+    EXPECT_LT(e.reprojection_px, c.max_reprojection_px);
+    EXPECT_LT(pos, c.max_position_mm);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Appearances, EndToEnd,
+                         ::testing::Values(Case{markers::Appearance::naive, 0.5, 0.5},
+                                           Case{markers::Appearance::smoothing, 0.5, 0.5},
+                                           Case{markers::Appearance::covering, 0.8, 0.8}));
+
+TEST(Tracking, KeepsThePoseWithThreeMarkers) {
+  const auto pair = test::paper_like_pair();
+  const markers::MarkerTexture tex(markers::kNaiveMarkerReflectance, 0);
+  Registration reg(pair, cone_layout(), {});
+  const auto pose = cone_pose();
+  auto img = test::render(pair, pose, cone_layout(), tex);
+  ASSERT_EQ(reg.process(img.left, img.right).status, PoseStatus::ok);
+  // Keep only three of the visible markers in the next frame.
+  markers::MarkerLayout three = cone_layout();
+  three.markers.clear();
+  for (int i : reg.markers_used()) {
+    if (three.markers.size() < 3) three.markers.push_back(cone_layout().markers[static_cast<std::size_t>(i)]);
+  }
+  const auto moved = cone_pose(0.31, 0.2);
+  img = test::render(pair, moved, three, tex);
+  const PoseEstimate& e = reg.process(img.left, img.right);
+  ASSERT_EQ(e.status, PoseStatus::ok);
+  EXPECT_TRUE(e.tracked);
+  EXPECT_EQ(reg.markers_used().size(), 3u);
+  EXPECT_LT(test::marker_position_error_mm(cone_layout(), moved, e.pose), 1.0);
+}
+
+}  // namespace
+}  // namespace fabmark::registration
