@@ -1,0 +1,106 @@
+// SPDX-License-Identifier: MIT
+// The closed-loop radiometric compensation of paper section 3.4, per projector
+// pixel and independent per pixel. Each step takes the RGB camera's capture of the
+// previous projection, updates the reflectance A (eq. (4)), and computes the next
+// projection for the target C:
+//   previous (Fujii et al.):  P = V^-1 (A^-1 C - E)                    eq. (3)
+//   proposed:                 P = (d(t) / d)^2 V^-1 (A^-1 C - E)       eq. (5)
+// with d the calibration distance of the pixel and d(t) the surface's distance
+// from the model at the current pose. Guards the paper leaves implicit: P clamped
+// to the projector's range; A estimated against the light actually projected, so a
+// clamped P does not corrupt it; A bounded per step and overall; saturated captures
+// only raise A; unlit pixels keep A; A reset (or fetched from the reflectance
+// atlas) where the surface under a pixel changed.
+//
+// Set-up allocates every buffer; step() allocates nothing and touches only the
+// projector pixels inside the region of interest (the model's silhouette bounds).
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "app/compensation/colour_mixing.hpp"
+#include "app/compensation/pixel_map.hpp"
+#include "app/compensation/reflectance_atlas.hpp"
+#include "platform/status.hpp"
+
+namespace fabmark::compensation {
+
+enum class Method { previous, proposed };
+const char* to_string(Method m) noexcept;
+
+struct CompensatorOptions {
+  Method method = Method::proposed;
+  float initial_reflectance = 1.f;  // A(0): unknown surface, assumed white (paper section 4.3)
+  float min_reflectance = 0.02f;    // A below this makes A^-1 C explode for no visible gain
+  float max_reflectance = 4.f;      // the previous method's A absorbs (d / d(t))^2 too
+  float max_step_ratio = 4.f;       // one capture changes A by at most this factor
+  int saturation_level = 254;       // a capture channel at or above this is clipped
+  float min_radiance = 1.f / 255;   // predicted light below one level: A not observable
+};
+
+// One frame's inputs, all in RGB-camera pixels and RGB channel order.
+struct CompensationFrame {
+  cv::Mat capture;      // CV_8UC3: the capture of the previous step's projection; empty = none yet
+  cv::Mat target;       // CV_8UC3: C, the appearance wanted in the camera
+  cv::Mat distance_mm;  // CV_32F: d(t) from the model at the pose; <= 0 or inf where no surface
+  cv::Mat surface_key;  // CV_32S (surface_key()); empty = the surface never changes; 0 = none
+  cv::Rect roi;         // projector pixels to compute; empty = the whole frame
+};
+
+struct StepStats {
+  int lit = 0;        // projector pixels on the surface
+  int clamped = 0;    // ... whose P left [0, 1] in some channel
+  int saturated = 0;  // ... whose capture was clipped
+  int reset = 0;      // ... whose surface changed since the previous step
+};
+
+class Compensator {
+ public:
+  static Result<Compensator> create(const PixelMap& map, const ColourMixing& mixing, const CompensatorOptions& options);
+
+  // Writes the projector frame (CV_8UC3, RGB, projector size, allocated by the
+  // caller) inside frame.roi and black where the previous step lit and this one
+  // does not. Allocation-free.
+  Status step(const CompensationFrame& frame, cv::Mat& projector_rgb, StepStats& stats) noexcept;
+
+  // Keeps A in model-space voxels (surface keys) as well; nullptr = camera space only.
+  void set_atlas(ReflectanceAtlas* atlas) noexcept { atlas_ = atlas; }
+  void reset() noexcept;
+  [[nodiscard]] const CompensatorOptions& options() const noexcept { return options_; }
+  void set_method(Method m) noexcept { options_.method = m; }
+  // A at a projector pixel (RGB), for inspection and tests.
+  [[nodiscard]] Eigen::Vector3f reflectance(int projector_index) const noexcept;
+
+ private:
+  struct Pixel {  // read every step
+    std::int32_t camera = -1;
+    float calibration_distance = 0;
+    float v_inv[9] = {};
+    float v_inv_e[3] = {};  // V^-1 E, so eq. (5) is one 3x3 product
+  };
+  struct PixelModel {  // read only where P was clamped
+    float v[9] = {};
+    float e[3] = {};
+  };
+  struct PixelState {
+    float a[3] = {1, 1, 1};
+    float radiance[3] = {-1, -1, -1};  // predicted V P + E (scaled) of the last projection; < 0 = none
+    std::uint32_t key = 0;
+  };
+
+  Compensator() = default;
+  Status check(const CompensationFrame& frame, const cv::Mat& projector_rgb) const noexcept;
+
+  CompensatorOptions options_;
+  int projector_width_ = 0, projector_height_ = 0;
+  int camera_width_ = 0, camera_height_ = 0;
+  std::vector<Pixel> pixels_;
+  std::vector<PixelModel> models_;
+  std::vector<PixelState> state_;
+  cv::Rect previous_roi_;
+  ReflectanceAtlas* atlas_ = nullptr;
+};
+
+}  // namespace fabmark::compensation

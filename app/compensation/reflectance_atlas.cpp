@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: MIT
+#include "app/compensation/reflectance_atlas.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fabmark::compensation {
+
+std::uint32_t surface_key(const Eigen::Vector3f& point_model, const Eigen::Vector3f& origin, float voxel_mm) noexcept {
+  auto cell = [&](int axis) {
+    const float f = std::floor((point_model[axis] - origin[axis]) / voxel_mm);
+    return static_cast<std::uint32_t>(std::clamp(f, 0.f, 1023.f));
+  };
+  return 1u + (cell(0) | (cell(1) << 10) | (cell(2) << 20));
+}
+
+ReflectanceAtlas::ReflectanceAtlas(int capacity_log2)
+    : keys_(std::size_t{1} << std::clamp(capacity_log2, 4, 28), 0),
+      values_(3 * keys_.size(), 0.f),
+      mask_(keys_.size() - 1) {}
+
+std::size_t ReflectanceAtlas::slot(std::uint32_t key) const noexcept {
+  // Fibonacci hashing spreads neighbouring voxels, whose keys differ in low bits.
+  return static_cast<std::size_t>((static_cast<std::uint64_t>(key) * 0x9E3779B97F4A7C15ull) >> 32) & mask_;
+}
+
+const float* ReflectanceAtlas::find(std::uint32_t key) const noexcept {
+  std::size_t s = slot(key);
+  for (int probe = 0; probe < kMaxProbes; ++probe, s = (s + 1) & mask_) {
+    if (keys_[s] == key) return &values_[3 * s];
+    if (keys_[s] == 0) return nullptr;
+  }
+  return nullptr;
+}
+
+bool ReflectanceAtlas::store(std::uint32_t key, const float* a) noexcept {
+  std::size_t s = slot(key);
+  for (int probe = 0; probe < kMaxProbes; ++probe, s = (s + 1) & mask_) {
+    if (keys_[s] == key || keys_[s] == 0) {
+      if (keys_[s] == 0) ++size_;
+      keys_[s] = key;
+      std::copy(a, a + 3, &values_[3 * s]);
+      return true;
+    }
+  }
+  return false;
+}
+
+void ReflectanceAtlas::clear() noexcept {
+  std::fill(keys_.begin(), keys_.end(), 0u);
+  size_ = 0;
+}
+
+}  // namespace fabmark::compensation

@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: MIT
+#include "app/compensation/target_appearance.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "app/compensation/reflectance_atlas.hpp"
+
+namespace fabmark::compensation {
+namespace {
+
+Eigen::Vector3f hue_to_rgb(float h) noexcept {
+  h = h - std::floor(h);
+  const float r = std::clamp(std::fabs(h * 6.f - 3.f) - 1.f, 0.f, 1.f);
+  const float g = std::clamp(2.f - std::fabs(h * 6.f - 2.f), 0.f, 1.f);
+  const float b = std::clamp(2.f - std::fabs(h * 6.f - 4.f), 0.f, 1.f);
+  return {r, g, b};
+}
+
+}  // namespace
+
+Eigen::Vector3f RainbowTexture::colour(const Eigen::Vector3f& p) const noexcept {
+  const float around = std::atan2(p.y(), p.x()) / (2.f * std::numbers::pi_v<float>);
+  const float up = (p.z() - z_min) / std::max(z_max - z_min, 1e-3f);
+  const Eigen::Vector3f rgb = hue_to_rgb(around + height_turns * up);
+  return Eigen::Vector3f::Constant(low) + (high - low) * rgb;
+}
+
+Status render_target(const ModelView& view, const geometry::PinholeCamera& camera, const RainbowTexture& texture,
+                     const SurfaceKeying& keying, cv::Mat& target, cv::Mat& distance_mm, cv::Mat& keys) {
+  const auto n = static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height);
+  if (view.width != camera.width || view.height != camera.height || view.triangle.size() != n ||
+      view.distance_mm.size() != n || view.point_model.size() != n || view.normal_cam.size() != n) {
+    return Status::error(ErrorCode::invalid_argument, "target: model view %dx%d (%zu entries) for a %dx%d camera",
+                         view.width, view.height, view.triangle.size(), camera.width, camera.height);
+  }
+  target.create(view.height, view.width, CV_8UC3);
+  distance_mm.create(view.height, view.width, CV_32F);
+  keys.create(view.height, view.width, CV_32S);
+  for (int y = 0; y < view.height; ++y) {
+    auto* t = target.ptr<std::uint8_t>(y);
+    auto* d = distance_mm.ptr<float>(y);
+    auto* k = keys.ptr<std::int32_t>(y);
+    for (int x = 0; x < view.width; ++x) {
+      const auto i = static_cast<std::size_t>(y) * static_cast<std::size_t>(view.width) + static_cast<std::size_t>(x);
+      if (view.triangle[i] < 0) {
+        t[3 * x] = t[3 * x + 1] = t[3 * x + 2] = 0;
+        d[x] = std::numeric_limits<float>::infinity();
+        k[x] = 0;
+        continue;
+      }
+      Eigen::Vector3f c = texture.colour(view.point_model[i]);
+      if (texture.specular > 0) {
+        // Light and eye at the optical centre: the half vector is the view vector.
+        const auto ray = camera.ray(Eigen::Vector2d(x, y));
+        if (ray) {
+          const float cos_h = std::max(0.f, -view.normal_cam[i].dot(ray->cast<float>()));
+          c += Eigen::Vector3f::Constant(texture.specular * std::pow(cos_h, texture.shininess));
+        }
+      }
+      for (int ch = 0; ch < 3; ++ch) {
+        t[3 * x + ch] = static_cast<std::uint8_t>(std::clamp(c[ch] * 255.f + 0.5f, 0.f, 255.f));
+      }
+      d[x] = view.distance_mm[i];
+      k[x] = static_cast<std::int32_t>(surface_key(view.point_model[i], keying.origin, keying.voxel_mm));
+    }
+  }
+  return Status::ok();
+}
+
+cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera,
+                     int projector_width, int margin) noexcept {
+  int x0 = std::numeric_limits<int>::max(), y0 = x0, x1 = -1, y1 = -1;
+  for (int y = 0; y < distance_mm.rows; ++y) {
+    const auto* d = distance_mm.ptr<float>(y);
+    for (int x = 0; x < distance_mm.cols; ++x) {
+      if (!(d[x] < std::numeric_limits<float>::infinity())) continue;
+      const std::int32_t p =
+          projector_of_camera[static_cast<std::size_t>(y) * static_cast<std::size_t>(distance_mm.cols) +
+                              static_cast<std::size_t>(x)];
+      if (p < 0) continue;
+      const int px = p % projector_width, py = p / projector_width;
+      x0 = std::min(x0, px);
+      y0 = std::min(y0, py);
+      x1 = std::max(x1, px);
+      y1 = std::max(y1, py);
+    }
+  }
+  if (x1 < 0) return {};
+  return {x0 - margin, y0 - margin, x1 - x0 + 1 + 2 * margin, y1 - y0 + 1 + 2 * margin};
+}
+
+}  // namespace fabmark::compensation

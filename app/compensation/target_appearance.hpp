@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: MIT
+// The compensation's per-frame inputs from the model at the estimated pose, in the
+// RGB camera's view: the target appearance C (the chosen texture rendered on the
+// model, paper section 4.3 uses a rainbow), the distance d(t) of eq. (5), and the
+// surface key telling the compensator which surface point each pixel sees.
+// Works from a per-pixel model view (a rasteriser's G-buffer) so the texture is a
+// function of the model-frame surface point and follows the object.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <span>
+
+#include "app/geometry/camera_model.hpp"
+#include "platform/status.hpp"
+
+namespace fabmark::compensation {
+
+// The rasterised model seen by the RGB camera, row-major, camera size.
+struct ModelView {
+  int width = 0;
+  int height = 0;
+  std::span<const std::int32_t> triangle;  // -1 = no surface
+  std::span<const float> distance_mm;      // along the ray from the optical centre
+  std::span<const Eigen::Vector3f> point_model;
+  std::span<const Eigen::Vector3f> normal_cam;
+};
+
+struct RainbowTexture {
+  // Hue turns once around the model's z axis and `height_turns` times from
+  // z_min to z_max, so bands are diagonal and every channel varies on the object.
+  float z_min = 0, z_max = 100;
+  float height_turns = 0.5f;
+  // C in [low, high] of the camera's full scale: a texture must lie inside what the
+  // projector can produce on the surface, or no compensation reaches it.
+  float low = 0.12f, high = 0.55f;
+  // Optional Blinn-Phong highlight added to C, for a light at the camera: 0 = matte.
+  float specular = 0.f;
+  float shininess = 24.f;
+
+  [[nodiscard]] Eigen::Vector3f colour(const Eigen::Vector3f& point_model) const noexcept;
+};
+
+struct SurfaceKeying {
+  Eigen::Vector3f origin = Eigen::Vector3f::Constant(-256.f);  // model frame, mm
+  float voxel_mm = 0.5f;  // about a camera pixel's footprint at the working distance
+};
+
+// Fills target (CV_8UC3 RGB), distance (CV_32F, +inf where no surface) and key
+// (CV_32S, 0 where no surface); the outputs are (re)allocated only if their size
+// or type is wrong, so a caller keeping them allocates once.
+Status render_target(const ModelView& view, const geometry::PinholeCamera& camera, const RainbowTexture& texture,
+                     const SurfaceKeying& keying, cv::Mat& target, cv::Mat& distance_mm, cv::Mat& keys);
+
+// The projector-frame rectangle that can receive light on the object: the bounds of
+// the camera pixels with a surface, mapped through the pixel map (compensator roi).
+cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera,
+                     int projector_width, int margin = 2) noexcept;
+
+}  // namespace fabmark::compensation

@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: MIT
+// The virtual rig's RGB camera looking at the projection (paper eq. (1)):
+//   C = A ((d / d(t))^2 cos(theta) V P + E)
+// per camera pixel, with P the projector pixel lighting the surface point the pixel
+// sees. Projector and camera share the optical centre and axes (coaxial), so a
+// camera pixel's ray always lands on the same projector point whatever the depth:
+// that map is computed once. P is the projector frame blurred by the projector's
+// PSF; (d / d(t))^2 is the inverse-square fall-off relative to the calibration
+// distance d (eq. (5)); cos(theta) the Lambertian foreshortening, which the paper
+// leaves to A; A the visible reflectance (albedo times the object's base colour).
+// Then the sensor: optical blur, clipping at full scale (counted), shot and read
+// noise, quantisation to 8 bits. Deterministic for a seed; no allocation per frame.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <random>
+#include <vector>
+
+#include "app/sim/rig_description.hpp"
+#include "app/sim/surface_buffer.hpp"
+#include "platform/status.hpp"
+
+namespace fabmark::sim {
+
+struct RgbCaptureStats {
+  int surface_pixels = 0;  // camera pixels that see the object
+  int clipped_pixels = 0;  // ... with some channel above full scale before noise
+};
+
+class RgbCapture {
+ public:
+  static Result<RgbCapture> create(const RigDescription& rig, std::uint64_t seed);
+
+  // `projector_rgb`: CV_8UC3, RGB, projector size, linear in light. `out_rgb`:
+  // CV_8UC3, RGB, camera size, allocated by the caller. Pixels that see no object
+  // see a black background (the environment light falls on nothing in view).
+  Status capture(const SurfaceBuffer& surface, const Eigen::Vector3f& base_colour, const cv::Mat& projector_rgb,
+                 cv::Mat& out_rgb, RgbCaptureStats& stats);
+
+  // Noise off: the expected capture, for tests that need exact values.
+  void set_noise(bool on) noexcept { noise_ = on; }
+  [[nodiscard]] const Radiometry& radiometry() const noexcept { return radiometry_; }
+
+ private:
+  RgbCapture() = default;
+  void blur(std::vector<float>& image, int width, int height, const std::vector<float>& kernel) noexcept;
+
+  Radiometry radiometry_;
+  SensorModel sensor_;
+  int camera_width_ = 0, camera_height_ = 0;
+  int projector_width_ = 0, projector_height_ = 0;
+  std::vector<float> map_x_, map_y_;  // projector coordinates of each camera pixel's ray; < -1 = none
+  std::vector<float> projector_kernel_, camera_kernel_;
+  std::vector<float> projected_;   // projector frame in [0, 1], 3 floats a pixel
+  std::vector<float> irradiance_;  // camera image before the sensor, 3 floats a pixel
+  std::vector<float> scratch_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<float> normal_{0.f, 1.f};
+  bool noise_ = true;
+};
+
+}  // namespace fabmark::sim
