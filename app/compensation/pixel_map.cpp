@@ -63,9 +63,30 @@ void build_inverse(PixelMap& map, int fill_radius) {
   for (std::size_t j = 0; j < np; ++j) {
     if (count[j] > 0) map.camera_of_projector[j] = camera_index(sx[j] / count[j], sy[j] / count[j]);
   }
-  // Holes: the mean camera position of decoded neighbours, which for a smooth
-  // surface is where the missing projector pixel lands.
+  // Holes: each decoded neighbour predicts where the missing projector pixel lands
+  // by stepping from its own camera position by the map's mean slope (camera pixels
+  // per projector pixel, from adjacent decoded pairs: constant for a coaxial rig up
+  // to distortion); the prediction is the mean of theirs.
   const int pw = map.projector_width, ph = map.projector_height;
+  double slope_x = 0, slope_y = 0;
+  std::size_t pairs_x = 0, pairs_y = 0;
+  for (int y = 0; y + 1 < ph; ++y) {
+    for (int x = 0; x + 1 < pw; ++x) {
+      const auto j = static_cast<std::size_t>(y) * static_cast<std::size_t>(pw) + static_cast<std::size_t>(x);
+      if (count[j] == 0) continue;
+      if (count[j + 1] > 0) {
+        slope_x += sx[j + 1] / count[j + 1] - sx[j] / count[j];
+        ++pairs_x;
+      }
+      const auto below = j + static_cast<std::size_t>(pw);
+      if (count[below] > 0) {
+        slope_y += sy[below] / count[below] - sy[j] / count[j];
+        ++pairs_y;
+      }
+    }
+  }
+  slope_x = pairs_x > 0 ? slope_x / static_cast<double>(pairs_x) : 1.0;
+  slope_y = pairs_y > 0 ? slope_y / static_cast<double>(pairs_y) : 1.0;
   for (int y = 0; y < ph; ++y) {
     for (int x = 0; x < pw; ++x) {
       const auto j = static_cast<std::size_t>(y) * static_cast<std::size_t>(pw) + static_cast<std::size_t>(x);
@@ -78,8 +99,8 @@ void build_inverse(PixelMap& map, int fill_radius) {
           if (xn < 0 || yn < 0 || xn >= pw || yn >= ph) continue;
           const auto jn = static_cast<std::size_t>(yn) * static_cast<std::size_t>(pw) + static_cast<std::size_t>(xn);
           if (count[jn] == 0) continue;
-          ax += sx[jn] / count[jn];
-          ay += sy[jn] / count[jn];
+          ax += sx[jn] / count[jn] - dx * slope_x;
+          ay += sy[jn] / count[jn] - dy * slope_y;
           ++k;
         }
       }

@@ -31,6 +31,6 @@ struct PixelMap {
 // the camera pixel nearest to the centroid of the camera pixels that decoded to it;
 // projector pixels no camera pixel decoded to (the camera samples the surface more
 // coarsely there) take the camera pixel of a decoded neighbour within `fill_radius`.
-void build_inverse(PixelMap& map, int fill_radius = 1);
+void build_inverse(PixelMap& map, int fill_radius = 2);
 
 }  // namespace fabmark::compensation

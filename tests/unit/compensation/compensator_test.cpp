@@ -1,0 +1,255 @@
+// SPDX-License-Identifier: MIT
+// The closed loop on synthetic surfaces: convergence to the target where it is
+// reachable, to the clamped optimum where it is not, the distance term's first
+// iteration, and the guards (division, saturation, unlit, surface change, atlas).
+#include "app/compensation/compensator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "app/sim/rgb_capture.hpp"
+#include "synthetic_rig.hpp"
+
+namespace fabmark::compensation {
+namespace {
+
+ColourMixing calibrate(const sim::RigDescription& rig) {
+  const auto white = testing::plane(rig, rig.radiometry.reference_distance_mm, [](float, float) { return 1.f; });
+  auto capture = sim::RgbCapture::create(rig, 3);
+  std::vector<cv::Mat> five;
+  for (int k = 0; k < kCalibrationColours; ++k) {
+    const auto p = calibration_projection(static_cast<CalibrationColour>(k));
+    cv::Mat frame(rig.projector.height, rig.projector.width, CV_8UC3, cv::Scalar(p[0], p[1], p[2]));
+    cv::Mat img(rig.rgb.height, rig.rgb.width, CV_8UC3);
+    sim::RgbCaptureStats stats;
+    EXPECT_TRUE(capture->capture(white, Eigen::Vector3f::Ones(), frame, img, stats).is_ok());
+    five.push_back(img);
+  }
+  return *calibrate_colour_mixing(five, rig.rgb, rig.radiometry.reference_distance_mm, ColourMixingOptions{});
+}
+
+// Dark (0.3) disks of radius 8 mm every 40 mm on a 0.9 background; `edge` is the
+// distance to the nearest albedo edge, so tests can stay clear of blurred edges.
+float disk_albedo(float x, float y, float* edge) {
+  const float fx = std::fmod(x + 2000.f, 40.f) - 20.f, fy = std::fmod(y + 2000.f, 40.f) - 20.f;
+  const float r = std::sqrt(fx * fx + fy * fy);
+  if (edge != nullptr) *edge = std::fabs(r - 8.f);
+  return r < 8.f ? 0.3f : 0.9f;
+}
+
+struct Loop {
+  sim::RigDescription rig = testing::synthetic_rig();
+  ColourMixing mixing = calibrate(rig);
+  PixelMap map = testing::geometric_map(rig);
+  sim::SurfaceBuffer surface;
+  Eigen::Vector3f base{0.95f, 0.92f, 0.88f};
+  cv::Mat target, distance, projector, captured;
+  sim::RgbCapture camera = *sim::RgbCapture::create(rig, 5);
+
+  explicit Loop(double depth) {
+    surface = testing::plane(rig, depth, [](float x, float y) { return disk_albedo(x, y, nullptr); });
+    distance.create(rig.rgb.height, rig.rgb.width, CV_32F);
+    target.create(rig.rgb.height, rig.rgb.width, CV_8UC3);
+    for (int y = 0; y < rig.rgb.height; ++y) {
+      for (int x = 0; x < rig.rgb.width; ++x) {
+        const auto i = static_cast<std::size_t>(y * rig.rgb.width + x);
+        distance.at<float>(y, x) = surface.distance[i];
+        // Left: dim, reachable on the disks too. Right: bright, beyond the disks' reach.
+        target.at<cv::Vec3b>(y, x) = x < rig.rgb.width / 2 ? cv::Vec3b(38, 31, 26) : cv::Vec3b(128, 115, 102);
+      }
+    }
+    projector = cv::Mat::zeros(rig.projector.height, rig.projector.width, CV_8UC3);
+    captured.create(rig.rgb.height, rig.rgb.width, CV_8UC3);
+  }
+  // One iteration: compensate from the last capture, project, capture.
+  void iterate(Compensator& c, bool first) {
+    CompensationFrame f{first ? cv::Mat() : captured, target, distance, cv::Mat(), cv::Rect()};
+    StepStats stats;
+    ASSERT_TRUE(c.step(f, projector, stats).is_ok());
+    sim::RgbCaptureStats cs;
+    ASSERT_TRUE(camera.capture(surface, base, projector, captured, cs).is_ok());
+  }
+  // Mean |capture - target| (0-255, all channels) over pixels lit by the projector,
+  // at least 4 mm from an albedo edge, in the given half.
+  double error(bool right) const {
+    double sum = 0;
+    std::size_t n = 0;
+    for (int y = 0; y < rig.rgb.height; ++y) {
+      for (int x = right ? rig.rgb.width / 2 + 8 : 8; x < (right ? rig.rgb.width - 8 : rig.rgb.width / 2 - 8); ++x) {
+        const auto i = static_cast<std::size_t>(y * rig.rgb.width + x);
+        if (map.projector_of_camera[i] < 0 || y < 60 || y > rig.rgb.height - 60) continue;
+        const auto& p = surface.point_model[i];
+        float edge = 0;
+        disk_albedo(p.x(), p.y(), &edge);
+        if (edge < 4.f) continue;
+        for (int k = 0; k < 3; ++k) sum += std::abs(captured.at<cv::Vec3b>(y, x)[k] - target.at<cv::Vec3b>(y, x)[k]);
+        n += 3;
+      }
+    }
+    return sum / static_cast<double>(n);
+  }
+};
+
+TEST(Compensator, ConvergesToReachableTargetsAndTheClampedOptimumElsewhere) {
+  Loop loop(700);  // the object nearer than the calibration plane (1000 mm)
+  auto c = Compensator::create(loop.map, loop.mixing, CompensatorOptions{});
+  ASSERT_TRUE(c.is_ok()) << c.status().c_str();
+  for (int t = 0; t < 8; ++t) loop.iterate(*c, t == 0);
+  const double reachable = loop.error(false);
+  std::printf("reachable half: mean |C(t) - C| = %.2f levels after 8 iterations\n", reachable);
+  EXPECT_LT(reachable, 1.5);  // noise is about 1 level
+
+  // On the dark disks of the bright half every channel needs more than the projector
+  // has: the optimum is full white, giving A ((d / d(t))^2 cos V 1 + E).
+  const Eigen::Matrix3f V = loop.rig.radiometry.V.cast<float>();
+  const Eigen::Vector3f E = loop.rig.radiometry.E.cast<float>();
+  double sum = 0;
+  int n = 0, full_white = 0;
+  for (int y = 100; y < 860; ++y) {
+    for (int x = 700; x < 1200; ++x) {
+      const auto i = static_cast<std::size_t>(y * loop.rig.rgb.width + x);
+      const auto& p = loop.surface.point_model[i];
+      float edge = 0;
+      if (disk_albedo(p.x(), p.y(), &edge) > 0.5f || edge < 3.f) continue;
+      const float dt = loop.surface.distance[i];
+      const float s = (1000.f / dt) * (1000.f / dt) * loop.surface.cos_incidence[i];
+      const Eigen::Vector3f best = (0.3f * loop.base).cwiseProduct(s * V * Eigen::Vector3f::Ones() + E) * 255.f;
+      for (int k = 0; k < 3; ++k) sum += std::abs(loop.captured.at<cv::Vec3b>(y, x)[k] - best[k]);
+      n += 3;
+      const auto proj = static_cast<std::size_t>(loop.map.projector_of_camera[i]);
+      const auto* o = loop.projector.ptr<std::uint8_t>() + 3 * proj;
+      full_white += (o[0] == 255 && o[1] == 255 && o[2] == 255) ? 1 : 0;
+    }
+  }
+  std::printf("unreachable disks: mean |C(t) - clamped optimum| = %.2f levels; %d of %d pixels full white\n", sum / n,
+              full_white, n / 3);
+  EXPECT_LT(sum / n, 1.5);
+  EXPECT_EQ(full_white, n / 3);
+}
+
+TEST(Compensator, DistanceTermHalvesTheFirstIterationError) {
+  double first[2] = {0, 0};
+  for (int m = 0; m < 2; ++m) {
+    Loop loop(700);
+    CompensatorOptions o;
+    o.method = m == 0 ? Method::previous : Method::proposed;
+    auto c = Compensator::create(loop.map, loop.mixing, o);
+    loop.iterate(*c, true);
+    first[m] = loop.error(false);
+  }
+  std::printf("iteration 1, reachable half: previous %.2f, proposed %.2f levels\n", first[0], first[1]);
+  EXPECT_LT(first[1], 0.5 * first[0]);
+}
+
+// A 2x1 camera and projector with the identity map, V = I, E = 0.05, d = 1000 mm.
+struct Tiny {
+  PixelMap map;
+  ColourMixing mixing;
+  Tiny() {
+    map.camera_width = map.projector_width = 2;
+    map.camera_height = map.projector_height = 1;
+    map.projector_of_camera = {0, 1};
+    map.camera_of_projector = {0, 1};
+    mixing.width = 2;
+    mixing.height = 1;
+    mixing.plane_distance_mm = 1000;
+    mixing.V.assign(2, Eigen::Matrix3f::Identity() * 0.5f);
+    mixing.E.assign(2, Eigen::Vector3f::Constant(0.05f));
+    mixing.distance_mm.assign(2, 1000.f);
+    mixing.valid.assign(2, 1);
+  }
+};
+
+cv::Mat rgb(std::uint8_t a, std::uint8_t b) {
+  cv::Mat m(1, 2, CV_8UC3);
+  m.at<cv::Vec3b>(0, 0) = cv::Vec3b(a, a, a);
+  m.at<cv::Vec3b>(0, 1) = cv::Vec3b(b, b, b);
+  return m;
+}
+
+TEST(Compensator, Equation5AndGuards) {
+  Tiny tiny;
+  auto c = *Compensator::create(tiny.map, tiny.mixing, CompensatorOptions{});
+  cv::Mat out = cv::Mat::zeros(1, 2, CV_8UC3);
+  cv::Mat distance(1, 2, CV_32F, cv::Scalar(500.f));
+  StepStats stats;
+  // Eq. (5) with A = 1: P = (500 / 1000)^2 (C - E) / 0.5 = 0.5 (C - E).
+  ASSERT_TRUE(c.step({cv::Mat(), rgb(102, 0), distance, cv::Mat(), cv::Rect()}, out, stats).is_ok());
+  EXPECT_EQ(out.at<cv::Vec3b>(0, 0)[0], std::lround(0.5 * (102 - 0.05 * 255)));
+  EXPECT_EQ(out.at<cv::Vec3b>(0, 1)[0], 0);  // C = 0 < E: clamped at black, no division by zero
+  EXPECT_EQ(stats.clamped, 1);
+
+  // Capture half the light: A(1) = 0.5; a clipped capture only raises A.
+  ASSERT_TRUE(c.step({rgb(51, 255), rgb(102, 0), distance, cv::Mat(), cv::Rect()}, out, stats).is_ok());
+  EXPECT_NEAR(c.reflectance(0)[0], 0.5f, 0.01f);
+  EXPECT_GE(c.reflectance(1)[0], 1.f);
+  EXPECT_EQ(stats.saturated, 1);
+  for (int k = 0; k < 3; ++k) EXPECT_TRUE(std::isfinite(c.reflectance(1)[k]));
+
+  // A black capture drives A down, but never below the bound nor by more than 4x.
+  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 0), distance, cv::Mat(), cv::Rect()}, out, stats).is_ok());
+  EXPECT_NEAR(c.reflectance(0)[0], 0.125f, 1e-3f);
+
+  // No surface under pixel 1: black, and what its camera pixel sees next (not lit
+  // by this projection) does not touch A.
+  cv::Mat gone = distance.clone();
+  gone.at<float>(0, 1) = std::numeric_limits<float>::infinity();
+  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 102), gone, cv::Mat(), cv::Rect()}, out, stats).is_ok());
+  EXPECT_EQ(out.at<cv::Vec3b>(0, 1), cv::Vec3b(0, 0, 0));
+  EXPECT_EQ(stats.lit, 1);
+  const float a1 = c.reflectance(1)[0];
+  ASSERT_TRUE(c.step({rgb(0, 200), rgb(102, 102), gone, cv::Mat(), cv::Rect()}, out, stats).is_ok());
+  EXPECT_EQ(c.reflectance(1)[0], a1);
+}
+
+TEST(Compensator, SurfaceChangeResetsAOrFetchesItFromTheAtlas) {
+  Tiny tiny;
+  cv::Mat out = cv::Mat::zeros(1, 2, CV_8UC3);
+  cv::Mat distance(1, 2, CV_32F, cv::Scalar(1000.f));
+  cv::Mat keys(1, 2, CV_32S);
+  keys.at<std::int32_t>(0, 0) = 10;
+  keys.at<std::int32_t>(0, 1) = 20;
+  cv::Mat swapped(1, 2, CV_32S);
+  swapped.at<std::int32_t>(0, 0) = 20;
+  swapped.at<std::int32_t>(0, 1) = 10;
+  for (int with_atlas = 0; with_atlas < 2; ++with_atlas) {
+    auto c = *Compensator::create(tiny.map, tiny.mixing, CompensatorOptions{});
+    ReflectanceAtlas atlas(8);
+    if (with_atlas != 0) c.set_atlas(&atlas);
+    StepStats stats;
+    const cv::Mat target = rgb(100, 100);
+    ASSERT_TRUE(c.step({cv::Mat(), target, distance, keys, cv::Rect()}, out, stats).is_ok());
+    // Surface 10 reflects 0.4, surface 20 reflects 0.8 of what was predicted.
+    ASSERT_TRUE(c.step({rgb(40, 80), target, distance, keys, cv::Rect()}, out, stats).is_ok());
+    EXPECT_NEAR(c.reflectance(0)[1], 0.4f, 0.01f);
+    // The object moves: the pixels swap surfaces (no new capture this step).
+    ASSERT_TRUE(c.step({cv::Mat(), target, distance, swapped, cv::Rect()}, out, stats).is_ok());
+    EXPECT_EQ(stats.reset, 2);
+    if (with_atlas == 0) {
+      EXPECT_EQ(c.reflectance(0)[1], 1.f);  // unknown again: A(0)
+      EXPECT_EQ(c.reflectance(1)[1], 1.f);
+    } else {
+      EXPECT_NEAR(c.reflectance(0)[1], 0.8f, 0.01f);  // surface 20's A followed it
+      EXPECT_NEAR(c.reflectance(1)[1], 0.4f, 0.01f);
+    }
+  }
+}
+
+TEST(Compensator, RejectsInputsOfTheWrongShape) {
+  Tiny tiny;
+  auto c = *Compensator::create(tiny.map, tiny.mixing, CompensatorOptions{});
+  cv::Mat out = cv::Mat::zeros(1, 2, CV_8UC3);
+  StepStats stats;
+  cv::Mat distance(1, 2, CV_32F, cv::Scalar(1000.f));
+  EXPECT_FALSE(c.step({cv::Mat(), cv::Mat(1, 3, CV_8UC3), distance, cv::Mat(), cv::Rect()}, out, stats).is_ok());
+  cv::Mat small = cv::Mat::zeros(1, 1, CV_8UC3);
+  EXPECT_FALSE(c.step({cv::Mat(), rgb(1, 1), distance, cv::Mat(), cv::Rect()}, small, stats).is_ok());
+  tiny.mixing.width = 3;
+  EXPECT_FALSE(Compensator::create(tiny.map, tiny.mixing, CompensatorOptions{}).is_ok());
+}
+
+}  // namespace
+}  // namespace fabmark::compensation

@@ -1,0 +1,25 @@
+// SPDX-License-Identifier: MIT
+// Test fixtures for the compensation: a coaxial RGB camera and projector whose
+// pixel grids differ (so the pixel map is not the identity), a colour-mixing matrix
+// with cross-talk, and flat surfaces facing the rig with a chosen albedo pattern.
+#pragma once
+
+#include <functional>
+
+#include "app/compensation/pixel_map.hpp"
+#include "app/sim/rig_description.hpp"
+#include "app/sim/surface_buffer.hpp"
+
+namespace fabmark::compensation::testing {
+
+sim::RigDescription synthetic_rig();
+
+// A plane z = depth_mm in the camera frame (model frame = camera frame); albedo
+// from (x, y) in mm on the plane.
+sim::SurfaceBuffer plane(const sim::RigDescription& rig, double depth_mm,
+                         const std::function<float(float, float)>& albedo);
+
+// The exact map from the cameras' geometry: camera pixel -> nearest projector pixel.
+PixelMap geometric_map(const sim::RigDescription& rig);
+
+}  // namespace fabmark::compensation::testing
