@@ -5,6 +5,7 @@ add_library(fabmark_platform
   log.cpp
   atomic_file.cpp
   realtime.cpp
+  allocation_exempt.cpp
 )
 target_include_directories(fabmark_platform PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fabmark_platform PUBLIC Threads::Threads PRIVATE fabmark_warnings)
@@ -13,4 +14,4 @@ target_link_libraries(fabmark_platform PUBLIC Threads::Threads PRIVATE fabmark_w
 # the process's allocator entry points, so it is never part of fabmark_platform).
 add_library(fabmark_allocation_counter OBJECT allocation_counter.cpp)
 target_include_directories(fabmark_allocation_counter PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(fabmark_allocation_counter PRIVATE fabmark_warnings)
+target_link_libraries(fabmark_allocation_counter PUBLIC fabmark_platform PRIVATE fabmark_warnings)

@@ -24,7 +24,9 @@ std::atomic<bool> g_counting{false};
 std::atomic<std::uint64_t> g_count{0};
 
 inline void note() noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_count.fetch_add(1, std::memory_order_relaxed);
+  if (g_counting.load(std::memory_order_relaxed) && fabmark::detail::allocation_exempt_depth() == 0) {
+    g_count.fetch_add(1, std::memory_order_relaxed);
+  }
 }
 }  // namespace
 
@@ -38,6 +40,7 @@ std::uint64_t AllocationCounter::stop() noexcept {
   return g_count.load(std::memory_order_relaxed);
 }
 bool AllocationCounter::counts_malloc() noexcept { return FABMARK_COUNT_MALLOC != 0; }
+
 }  // namespace fabmark
 
 #if FABMARK_COUNT_MALLOC

@@ -10,6 +10,12 @@
 
 namespace fabmark {
 
+namespace detail {
+// This thread's exemption depth (in fabmark_platform, so any library may exempt
+// itself whether or not the executable links the counter).
+int& allocation_exempt_depth() noexcept;
+}  // namespace detail
+
 class AllocationCounter {
  public:
   // Starts a steady-state window: counts from zero.
@@ -17,6 +23,17 @@ class AllocationCounter {
   // Stops and returns the allocations seen since start().
   static std::uint64_t stop() noexcept;
   [[nodiscard]] static bool counts_malloc() noexcept;
+
+  // Allocations made while one is alive on this thread are not counted: for
+  // stand-ins of hardware (the virtual rig renders what a sensor would DMA into a
+  // buffer; its work is not the appliance's).
+  class Exempt {
+   public:
+    Exempt() noexcept { ++detail::allocation_exempt_depth(); }
+    ~Exempt() { --detail::allocation_exempt_depth(); }
+    Exempt(const Exempt&) = delete;
+    Exempt& operator=(const Exempt&) = delete;
+  };
 };
 
 }  // namespace fabmark

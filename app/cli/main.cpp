@@ -15,6 +15,7 @@ struct Command {
 
 // One line per subcommand; each lives in its own cmd_*.cpp.
 constexpr Command kCommands[] = {
+    {"run", fabmark::cli::cmd_run, "run the appliance on the virtual rig, with a live status line and a report"},
     {"mesh", fabmark::cli::cmd_mesh, "inspect or convert a mesh (PLY, OBJ, STL, primitives)"},
     {"sim", fabmark::cli::cmd_sim, "render what the virtual rig sees (IR pair, depth, ground truth)"},
     {"layout", fabmark::cli::cmd_layout, "place markers evenly on an object; inspect a layout file"},

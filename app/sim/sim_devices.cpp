@@ -5,6 +5,8 @@
 #include <cerrno>
 #include <ctime>
 
+#include "platform/allocation_counter.hpp"
+
 namespace fabmark::sim {
 namespace {
 
@@ -19,8 +21,7 @@ void sleep_until(MonoNs t) {
 
 Status SimStrobe::arm(const hal::StrobePulse& pulse) {
   if (pulse.width_ns <= 0) return Status::error(ErrorCode::invalid_argument, "sim strobe: pulse width must be > 0 ns");
-  const std::uint32_t e = next_exposure_.load(std::memory_order_acquire);
-  armed_[e % kHistory] = e + 1;
+  pending_.store(true, std::memory_order_release);
   last_pulse_ns_ = monotonic_now_ns() + pulse.delay_ns;
   return Status::ok();
 }
@@ -32,15 +33,16 @@ Status SimStrobe::fire(const hal::StrobePulse& pulse) {
 }
 
 SimCamera::SimCamera(VirtualRig& world, CameraId id, const Trajectory& trajectory, const SimTiming& timing,
-                     const SimStrobe& strobe, std::uint64_t seed, std::atomic<std::uint32_t>* exposure_counter,
-                     int slots)
+                     SimStrobe& strobe, std::uint64_t seed, std::atomic<std::uint32_t>* exposure_counter,
+                     const std::atomic<std::uint32_t>* follow, int slots)
     : world_(world),
       id_(id),
       trajectory_(trajectory),
       timing_(timing),
       strobe_(strobe),
       seed_(seed),
-      exposure_counter_(exposure_counter) {
+      exposure_counter_(exposure_counter),
+      follow_(follow) {
   const geometry::PinholeCamera& cam = id == CameraId::ir_left    ? world.rig().ir.left
                                        : id == CameraId::ir_right ? world.rig().ir.right
                                                                   : world.rig().rgb;
@@ -64,6 +66,17 @@ Status SimCamera::stop() {
 Result<hal::FrameView> SimCamera::wait(MonoNs deadline_ns) {
   if (!streaming_) return Status::error(ErrorCode::invalid_argument, "sim camera: wait() before start()");
   const auto period = static_cast<MonoNs>(timing_.frame_interval_s * 1e9);
+  if (follow_ != nullptr) {
+    // The follower of a synchronised pair exposes with the leader: same index.
+    const std::uint32_t lead = follow_->load(std::memory_order_acquire);
+    if (lead > 0 && lead - 1 > sequence_) sequence_ = lead - 1;
+  } else if (timing_.real_time) {
+    // Behind schedule (rendering slower than the frame rate): exposures that were
+    // never read out are lost, as on a sensor whose buffers were not dequeued.
+    const MonoNs now = monotonic_now_ns();
+    const auto newest_done = (now - timing_.start_ns) / period - 1;
+    if (newest_done > static_cast<MonoNs>(sequence_)) sequence_ = static_cast<std::uint32_t>(newest_done);
+  }
   const MonoNs exposure_start = timing_.start_ns + static_cast<MonoNs>(sequence_) * period;
   if (timing_.real_time) {
     const MonoNs ready = exposure_start + period;  // read out after the exposure
@@ -84,6 +97,9 @@ Result<hal::FrameView> SimCamera::wait(MonoNs deadline_ns) {
     return Status::error(ErrorCode::busy, "sim camera: all %zu slots held; release() frames", busy_.size());
   }
   const auto slot = static_cast<std::size_t>(free_slot - busy_.begin());
+  if (follow_ == nullptr) strobe_.latch(sequence_);
+  // The rendering stands in for the sensor; its allocations are not the appliance's.
+  const AllocationCounter::Exempt simulator;
   world_.set_pose(trajectory_.at(static_cast<double>(exposure_start - timing_.start_ns) * 1e-9));
   world_.render_ir(id_, strobe_.lit(sequence_), seed_ + sequence_, slots_[slot]);
   busy_[slot] = true;
@@ -156,15 +172,14 @@ Status SimProjector::wait_vblank(MonoNs deadline_ns) {
 
 SimRig::SimRig(RigDescription description, SceneObject object, Trajectory trajectory, bool real_time,
                std::uint64_t seed)
-    : world_(std::move(description), std::move(object)),
-      trajectory_(std::move(trajectory)),
-      strobe_(exposure_counter_) {
+    : world_(std::move(description), std::move(object)), trajectory_(std::move(trajectory)) {
   timing_.real_time = real_time;
   timing_.frame_interval_s = 1.0 / world_.rig().frame_rate_hz;
   timing_.start_ns = monotonic_now_ns();
   ir_left_ =
       std::make_unique<SimCamera>(world_, CameraId::ir_left, trajectory_, timing_, strobe_, seed, &exposure_counter_);
-  ir_right_ = std::make_unique<SimCamera>(world_, CameraId::ir_right, trajectory_, timing_, strobe_, seed, nullptr);
+  ir_right_ = std::make_unique<SimCamera>(world_, CameraId::ir_right, trajectory_, timing_, strobe_, seed, nullptr,
+                                          &exposure_counter_);
   projector_ = std::make_unique<SimProjector>(world_.rig().projector, timing_);
 }
 

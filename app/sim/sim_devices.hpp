@@ -30,23 +30,27 @@ struct SimTiming {
 
 class SimStrobe final : public hal::Strobe {
  public:
-  explicit SimStrobe(const std::atomic<std::uint32_t>& next_exposure) : next_exposure_(next_exposure) {}
   Status arm(const hal::StrobePulse& pulse) override;
   Status fire(const hal::StrobePulse& pulse) override;
   [[nodiscard]] MonoNs last_pulse_ns() const override { return last_pulse_ns_; }
+  // Called by the leading camera as an exposure starts: a pending arm() lights it.
+  void latch(std::uint32_t exposure) noexcept {
+    armed_[exposure % kHistory] = pending_.exchange(false) ? exposure + 1 : 0;
+  }
   [[nodiscard]] bool lit(std::uint32_t exposure) const noexcept { return armed_[exposure % kHistory] == exposure + 1; }
 
  private:
   static constexpr std::uint32_t kHistory = 64;
-  const std::atomic<std::uint32_t>& next_exposure_;
-  std::array<std::uint32_t, kHistory> armed_{};  // exposure + 1 when lit (0 = never)
+  std::atomic<bool> pending_{false};
+  std::array<std::uint32_t, kHistory> armed_{};  // exposure + 1 when lit (0 = not lit)
   MonoNs last_pulse_ns_ = 0;
 };
 
 class SimCamera final : public hal::Camera {
  public:
   SimCamera(VirtualRig& world, CameraId id, const Trajectory& trajectory, const SimTiming& timing,
-            const SimStrobe& strobe, std::uint64_t seed, std::atomic<std::uint32_t>* exposure_counter, int slots = 4);
+            SimStrobe& strobe, std::uint64_t seed, std::atomic<std::uint32_t>* exposure_counter,
+            const std::atomic<std::uint32_t>* follow = nullptr, int slots = 4);
 
   [[nodiscard]] hal::CameraMode mode() const override { return mode_; }
   Status start() override;
@@ -67,9 +71,10 @@ class SimCamera final : public hal::Camera {
   CameraId id_;
   const Trajectory& trajectory_;
   const SimTiming& timing_;
-  const SimStrobe& strobe_;
+  SimStrobe& strobe_;
   std::uint64_t seed_;
   std::atomic<std::uint32_t>* exposure_counter_;  // advanced by the camera that leads (IR left)
+  const std::atomic<std::uint32_t>* follow_;      // the leader's counter, for the follower (IR right)
   hal::CameraMode mode_;
   std::vector<cv::Mat> slots_;
   std::vector<bool> busy_;

@@ -220,8 +220,8 @@ void SurfaceRenderer::shade_markers(const SceneObject& object, const geometry::R
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
       const std::int32_t ti = out.triangle[i];
       if (ti < 0) continue;
-      const auto near = object.markers_near(static_cast<std::uint32_t>(ti));
-      if (near.empty()) continue;
+      const auto candidates = object.markers_near(static_cast<std::uint32_t>(ti));
+      if (candidates.empty()) continue;
       // Surface point of a neighbouring pixel's ray on this pixel's tangent plane:
       // the columns of d(point)/d(pixel) for the 3 x 3 supersampling.
       const Eigen::Vector3f n = out.normal_cam[i];
@@ -234,6 +234,20 @@ void SurfaceRenderer::shade_markers(const SceneObject& object, const geometry::R
       const std::size_t iy = y + 1 < h ? i + static_cast<std::size_t>(w) : i - static_cast<std::size_t>(w);
       const float sx = x + 1 < w ? 1.0f : -1.0f, sy = y + 1 < h ? 1.0f : -1.0f;
       const Eigen::Vector3f jx = rt * ((on_plane(ix) - x_cam) * sx), jy = rt * ((on_plane(iy) - x_cam) * sy);
+      // Only markers whose texture square can reach this pixel's footprint are
+      // supersampled (long triangles list many markers; a pixel touches at most a few).
+      std::uint32_t near_buf[8];
+      std::size_t near_count = 0;
+      const float footprint = jx.norm() + jy.norm();
+      for (const std::uint32_t m : candidates) {
+        const auto& mk = markers[m];
+        const float reach = static_cast<float>(markers::MarkerTexture::kExtent * 1.4143 * mk.size) + footprint;
+        if ((out.point_model[i] - mk.centre.cast<float>()).squaredNorm() <= reach * reach && near_count < 8) {
+          near_buf[near_count++] = m;
+        }
+      }
+      if (near_count == 0) continue;
+      const std::span<const std::uint32_t> near(near_buf, near_count);
       float ir = 0, vis = 0;
       constexpr int kSub = 3;
       for (int sy_i = 0; sy_i < kSub; ++sy_i) {

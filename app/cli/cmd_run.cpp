@@ -1,0 +1,294 @@
+// SPDX-License-Identifier: MIT
+// `fabmark run`: the appliance on the virtual rig. The cone moves along a
+// trajectory; the real-time loop tracks it from the simulated IR pair and drives
+// the simulated projector. A live status line, then a report folder.
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+#include <vector>
+
+#include "app/cli/args.hpp"
+#include "app/cli/commands.hpp"
+#include "app/cli/run_report.hpp"
+#include "app/image/image_io.hpp"
+#include "app/markers/spread.hpp"
+#include "app/pipeline/appliance.hpp"
+#include "app/pipeline/crosshair_stage.hpp"
+#include "app/pipeline/registration_stage.hpp"
+#include "app/sim/scene_file.hpp"
+#include "app/sim/sim_devices.hpp"
+#include "platform/atomic_file.hpp"
+
+namespace fabmark::cli {
+namespace {
+
+std::atomic<bool>* stop_flag() {
+  // Signal handlers can reach only static storage; this is the one place.
+  static std::atomic<bool> flag{false};
+  return &flag;
+}
+extern "C" void on_stop_signal(int) { stop_flag()->store(true); }
+
+// Wraps the tracker to score each pose against the virtual rig's ground truth:
+// mean distance of the layout's markers under the estimated and the true pose.
+class TruthProbe final : public pipeline::PoseStage {
+ public:
+  TruthProbe(pipeline::PoseStage& inner, const sim::SimRig& sim, const markers::MarkerLayout& layout,
+             std::size_t max_frames)
+      : inner_(inner), sim_(sim), layout_(layout) {
+    errors_.assign(max_frames, -1.0f);
+  }
+  pipeline::PoseSample track(const pipeline::FramePair& frames) override {
+    pipeline::PoseSample s = inner_.track(frames);
+    const std::size_t i = count_.load(std::memory_order_relaxed);
+    if (i < errors_.size()) {
+      float e = -1;
+      if (s.state == pipeline::TrackState::tracking) {
+        const geometry::RigidTransform truth = sim_.pose_at(frames.left.exposure_start_ns), est = s.pose();
+        double sum = 0;
+        for (const auto& m : layout_.markers) sum += (est.apply(m.centre) - truth.apply(m.centre)).norm();
+        e = static_cast<float>(sum / static_cast<double>(std::max<std::size_t>(1, layout_.markers.size())));
+        last_error_.store(e, std::memory_order_relaxed);
+      }
+      errors_[i] = e;
+      count_.store(i + 1, std::memory_order_release);
+    }
+    return s;
+  }
+  [[nodiscard]] std::vector<float> errors() const {
+    return {errors_.begin(), errors_.begin() + static_cast<std::ptrdiff_t>(count_.load())};
+  }
+  [[nodiscard]] float last_error() const { return last_error_.load(std::memory_order_relaxed); }
+
+ private:
+  pipeline::PoseStage& inner_;
+  const sim::SimRig& sim_;
+  const markers::MarkerLayout& layout_;
+  std::vector<float> errors_;
+  std::atomic<std::size_t> count_{0};
+  std::atomic<float> last_error_{-1.0f};
+};
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: fabmark run [--seconds N] [--out DIR] [--json] [--rate HZ] [--rig RIG.yaml]\n"
+               "                   [--appearance naive|smoothing|covering] [--seed N]\n"
+               "  Runs the appliance on the virtual rig for N seconds (default 10) with the cone moving,\n"
+               "  prints a live status line, and writes a report to DIR (default fabmark-run).\n");
+  return 2;
+}
+
+Status make_directory(const std::string& dir) {
+  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
+    return Status::error(ErrorCode::io_error, "%s: cannot create the report folder: %s", dir.c_str(),
+                         std::strerror(errno));
+  }
+  return Status::ok();
+}
+
+// The IR pair at one instant with what the tracker found drawn on it: green
+// circles on detections, red crosses at the layout's markers reprojected with the
+// estimated pose.
+Status write_ir_snapshot(const std::string& dir, sim::SimRig& sim, const sim::Scene& scene, double t) {
+  sim::VirtualRig& world = sim.world();
+  world.set_pose(scene.trajectory.at(t));
+  cv::Mat left, right;
+  world.render_ir_pair(true, 12345, left, right);
+  cv::Mat l8 = left, r8 = right;
+  if (left.depth() != CV_8U) {
+    left.convertTo(l8, CV_8U, 255.0 / 1023);
+    right.convertTo(r8, CV_8U, 255.0 / 1023);
+  }
+  registration::Registration reg(world.rig().ir, scene.layout, {});
+  const auto& est = reg.estimate(l8, r8);
+  markers::MarkerDetector detector({}, l8.cols, l8.rows);
+  const cv::Mat* images[2] = {&l8, &r8};
+  const char* names[2] = {"ir_left.png", "ir_right.png"};
+  for (int k = 0; k < 2; ++k) {
+    cv::Mat bgr;
+    cv::cvtColor(*images[k], bgr, cv::COLOR_GRAY2BGR);
+    for (const auto& d : detector.detect(*images[k])) {
+      cv::circle(bgr, cv::Point2d(d.centre.x(), d.centre.y()), static_cast<int>(d.diameter_px / 2 + 4),
+                 cv::Scalar(60, 220, 60), 2, cv::LINE_AA);
+    }
+    if (est.status == registration::PoseStatus::ok) {
+      const geometry::RigidTransform to_cam = k == 0 ? est.pose : world.rig().ir.right_from_left * est.pose;
+      const auto& cam = k == 0 ? world.rig().ir.left : world.rig().ir.right;
+      for (const auto& m : scene.layout.markers) {
+        const auto p = cam.project(to_cam.apply(m.centre));
+        if (!p || (to_cam.R * m.normal).dot(to_cam.apply(m.centre)) >= 0) continue;
+        cv::drawMarker(bgr, cv::Point2d(p->x(), p->y()), cv::Scalar(40, 40, 230), cv::MARKER_CROSS, 14, 1, cv::LINE_AA);
+      }
+    }
+    char caption[160];
+    std::snprintf(caption, sizeof caption, "%s  t=%.2fs  pose: %s, %d markers, %.2f px", k == 0 ? "IR left" : "IR right",
+                  t, registration::to_string(est.status), static_cast<int>(reg.markers_used().size()),
+                  est.reprojection_px);
+    cv::putText(bgr, caption, {20, 40}, cv::FONT_HERSHEY_SIMPLEX, 0.9, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+    FABMARK_TRY(image::write_image(dir + "/" + names[k], bgr));
+  }
+  return Status::ok();
+}
+
+}  // namespace
+
+int cmd_run(int argc, char** argv) {
+  auto args = Args::parse(argc, argv, 0, {"json"});
+  if (!args || !args->positional().empty()) return usage();
+  if (Status s = args->reject_unknown({"seconds", "out", "json", "rate", "rig", "appearance", "seed"}); !s) {
+    std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
+    return usage();
+  }
+  auto seconds = args->number("seconds", 10, 0.5, 86400);
+  auto rate = args->number("rate", 0, 0, 1000);
+  auto seed = args->integer("seed", 1, 0, 1LL << 62);
+  for (const Status& s : {seconds.status(), rate.status(), seed.status()}) {
+    if (!seconds || !rate || !seed) {
+      std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
+      return 2;
+    }
+  }
+  auto desc = args->has("rig") ? sim::read_rig(args->get("rig", "")) : Result<sim::RigDescription>(sim::RigDescription::paper_default());
+  if (!desc) {
+    std::fprintf(stderr, "fabmark run: %s\n", desc.status().c_str());
+    return 1;
+  }
+  if (*rate > 0) desc->frame_rate_hz = *rate;
+  auto scene = sim::default_scene(*desc);
+  if (!scene) {
+    std::fprintf(stderr, "fabmark run: %s\n", scene.status().c_str());
+    return 1;
+  }
+  if (args->has("appearance") && !markers::parse_appearance(args->get("appearance", ""), scene->appearance)) {
+    std::fprintf(stderr, "fabmark run: --appearance: expected naive, smoothing or covering\n");
+    return 2;
+  }
+  // The evenly spread layout of the paper's count (17 on the cone), as
+  // `fabmark layout spread` makes it, rather than the renderer's fixed test pattern.
+  auto spread = markers::spread_markers(scene->mesh, "cone", markers::SpreadConfig{});
+  if (!spread) {
+    std::fprintf(stderr, "fabmark run: %s\n", spread.status().c_str());
+    return 1;
+  }
+  scene->layout = std::move(*spread);
+  // The cone sways through the working volume and turns, so tracking has work.
+  scene->trajectory.amplitude_mm = Eigen::Vector3d(30, 15, 25);
+  scene->trajectory.period_s = 8;
+  scene->trajectory.spin_rad_per_s = 0.25;
+  scene->trajectory.wobble_rad = 0.12;
+  const std::string out = args->get("out", "fabmark-run");
+  if (Status s = make_directory(out); !s) {
+    std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
+    return 1;
+  }
+  const bool json = args->has("json");
+  std::fprintf(stderr, "fabmark run: virtual rig (2 IR cameras 1280x960, projector 1280x800), cone with %zu markers (%s), "
+               "%.0f Hz for %.1f s\n", scene->layout.markers.size(), markers::to_string(scene->appearance),
+               desc->frame_rate_hz, *seconds);
+
+  sim::SimRig sim(*desc, sim::SceneObject(scene->mesh, scene->layout, scene->appearance), scene->trajectory, true,
+                  static_cast<std::uint64_t>(*seed));
+  pipeline::RegistrationStage tracker(desc->ir, scene->layout);
+  const auto max_frames = static_cast<std::size_t>(*seconds * desc->frame_rate_hz) + 16;
+  TruthProbe probe(tracker, sim, scene->layout, max_frames);
+  pipeline::CrosshairStage projection(desc->projector, desc->rgb_from_left, scene->layout);
+  pipeline::ApplianceConfig config;
+  config.frame_rate_hz = desc->frame_rate_hz;
+  const auto frames = static_cast<std::uint64_t>(*seconds * desc->frame_rate_hz);
+  config.allocation_window_start = std::min<std::uint64_t>(60, frames / 4);
+  config.allocation_window_frames = frames > config.allocation_window_start + 2 ? frames - config.allocation_window_start - 2 : 0;
+  pipeline::Appliance appliance(sim.rig(), probe, projection, config);
+
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  Status result = Status::ok();
+  const MonoNs t0 = monotonic_now_ns();
+  std::thread loop([&] { result = appliance.run(*stop_flag(), frames); });
+  std::atomic<bool>& stop = *stop_flag();
+  std::uint64_t shown = 0;
+  while (true) {
+    const timespec ts{0, 250'000'000};
+    nanosleep(&ts, nullptr);
+    const auto& st = appliance.stats();
+    const double el = ns_to_ms(monotonic_now_ns() - t0) / 1000;
+    pipeline::PoseSample pose;
+    const bool have = appliance.latest_pose(pose);
+    const std::uint64_t presented = sim.projector().flips();
+    std::fprintf(stderr, "\r  %5.1f s  %5.1f fps  pairs %5.1f/s  pose %s  err %5.2f mm  markers %2d  misses %llu   ",
+                 el, static_cast<double>(presented) / el, static_cast<double>(sim.ir_left().sequence()) / el,
+                 have ? (pose.state == pipeline::TrackState::held ? "held " : "track") : "none ", probe.last_error(),
+                 have ? pose.markers : 0, static_cast<unsigned long long>(st.deadline_misses));
+    shown = presented;
+    if (presented >= frames || stop.load() || el > *seconds * 3 + 5) break;
+  }
+  (void)shown;
+  stop = true;
+  loop.join();
+  const double elapsed = ns_to_ms(monotonic_now_ns() - t0) / 1000;
+  std::fprintf(stderr, "\n");
+  if (!result) {
+    std::fprintf(stderr, "fabmark run: the appliance stopped: %s\n", result.c_str());
+    return 1;
+  }
+  const auto& st = appliance.stats();
+  RunSummary summary;
+  summary.seconds = elapsed;
+  summary.frames = st.frames_presented;
+  summary.rate_hz = desc->frame_rate_hz;
+  summary.fps = static_cast<double>(st.frames_presented) / elapsed;
+  summary.pairs_per_s = static_cast<double>(st.pairs_captured) / elapsed;
+  summary.frame_ms_p50 = st.work_ms.percentile_ms(0.5);
+  summary.frame_ms_p99 = st.work_ms.percentile_ms(0.99);
+  summary.latency_ms_p50 = st.latency_ms.percentile_ms(0.5);
+  summary.latency_ms_p99 = st.latency_ms.percentile_ms(0.99);
+  summary.jitter_ms_p99 = st.period_jitter_ms.percentile_ms(0.99);
+  const std::vector<float> errors = probe.errors();
+  double sum = 0;
+  int n = 0;
+  for (float e : errors) {
+    if (e >= 0) {
+      sum += e;
+      ++n;
+    }
+  }
+  summary.pose_error_mm_mean = n > 0 ? sum / n : -1;
+  summary.tracked_fraction = errors.empty() ? 0 : static_cast<double>(n) / static_cast<double>(errors.size());
+  summary.deadline_misses = st.deadline_misses;
+  summary.frames_missed = st.frames_missed;
+  summary.steady_state_allocations = st.steady_state_allocations;
+  summary.realtime_note = st.realtime_note;
+
+  // Report folder (after the loop: nothing here touches the real-time path).
+  std::vector<Status> writes;
+  writes.push_back(write_ir_snapshot(out, sim, *scene, *seconds / 2));
+  {
+    cv::Mat bgr;
+    cv::cvtColor(sim.projector().front(), bgr, cv::COLOR_BGRA2BGR);
+    writes.push_back(image::write_image(out + "/projector.png", bgr));
+  }
+  writes.push_back(image::write_image(out + "/pose_error.png", plot_series(errors, "pose error per IR pair", "mm", summary.pairs_per_s)));
+  writes.push_back(write_file_atomic(out + "/summary.txt", summary_text(summary)));
+  writes.push_back(write_file_atomic(out + "/summary.json", summary_json(summary) + "\n"));
+  for (const Status& s : writes) {
+    if (!s) {
+      std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
+      return 1;
+    }
+  }
+  if (json) {
+    std::printf("%s\n", summary_json(summary).c_str());
+  } else {
+    std::printf("%s  report: %s/ (ir_left.png ir_right.png projector.png pose_error.png summary.txt summary.json)\n",
+                summary_text(summary).c_str(), out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace fabmark::cli

@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: MIT
+// The report folder of `fabmark run`: pictures a newcomer understands in a minute
+// (the IR pair with detections and the markers reprojected at the estimated pose,
+// what the projector showed, pose error and frame time over the run) and the
+// summary numbers as text and JSON.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "platform/status.hpp"
+
+namespace fabmark::cli {
+
+struct RunSummary {
+  double seconds = 0;
+  std::uint64_t frames = 0;
+  double rate_hz = 0;
+  double fps = 0;
+  double pairs_per_s = 0;
+  double frame_ms_p50 = 0, frame_ms_p99 = 0;
+  double latency_ms_p50 = 0, latency_ms_p99 = 0;
+  double jitter_ms_p99 = 0;
+  double pose_error_mm_mean = -1;  // < 0: never tracked
+  double tracked_fraction = 0;
+  double compensation_error_mean = -1;  // < 0: no compensation in the loop
+  std::uint64_t deadline_misses = 0;
+  std::uint64_t frames_missed = 0;
+  std::int64_t steady_state_allocations = -1;
+  std::string realtime_note;
+};
+
+std::string summary_json(const RunSummary& s);
+std::string summary_text(const RunSummary& s);
+
+// A line chart of `values` (one per frame; negative = no value) as a PNG picture.
+cv::Mat plot_series(const std::vector<float>& values, const std::string& title, const std::string& unit, double fps);
+
+}  // namespace fabmark::cli
