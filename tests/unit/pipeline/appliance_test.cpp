@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstring>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -230,6 +231,50 @@ TEST(Appliance, StopRequestFinishesTheFrameAndReturnsOk) {
   // Every projected frame was presented: the stop did not cut a frame in half.
   EXPECT_EQ(static_cast<int>(app.stats().frames_presented), frames.load());
   EXPECT_EQ(projector.presents(), frames.load());
+}
+
+}  // namespace
+}  // namespace fabmark::pipeline
+
+namespace fabmark::pipeline {
+namespace {
+
+// Stages that do real per-frame work on the frames without allocating: sums the
+// pixels (track) and fills the back buffer (project).
+class SumStage final : public PoseStage {
+ public:
+  PoseSample track(const FramePair& f) override {
+    std::uint64_t sum = 0;
+    for (std::byte b : f.left.pixels) sum += static_cast<std::uint8_t>(b);
+    PoseSample p;
+    p.state = TrackState::tracking;
+    p.t[0] = static_cast<double>(sum);
+    return p;
+  }
+};
+class FillStage final : public ProjectionStage {
+ public:
+  void project(const PoseSample& p, bool, const hal::BackBuffer& out) override {
+    std::memset(out.pixels.data(), static_cast<int>(p.t[0]) & 0xff, out.pixels.size());
+  }
+  void observe(const hal::FrameView&) override {}
+};
+
+TEST(Appliance, SteadyStateLoopMakesNoHeapAllocationOver1000Frames) {
+  hal::FakeCamera left(kMode, images()), right(kMode, images());
+  hal::FakeStrobe strobe;
+  hal::FakeProjector projector({64, 32, 4000}, 2, true);
+  SumStage tracker;
+  FillStage projection;
+  hal::Rig rig{&left, &right, nullptr, &strobe, &projector};
+  ApplianceConfig config = test_config();
+  config.allocation_window_start = 50;
+  config.allocation_window_frames = 1000;
+  Appliance app(rig, tracker, projection, config);
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(app.run(stop, 1060).is_ok());
+  EXPECT_GT(app.stats().pairs_captured, 100u);
+  EXPECT_EQ(app.stats().steady_state_allocations, 0);
 }
 
 }  // namespace
