@@ -6,6 +6,7 @@ add_library(fabmark_platform
   atomic_file.cpp
   realtime.cpp
   allocation_exempt.cpp
+  sd_notify.cpp
 )
 target_include_directories(fabmark_platform PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fabmark_platform PUBLIC Threads::Threads PRIVATE fabmark_warnings)

@@ -3,9 +3,13 @@
 add_library(fabmark_cli_args args.cpp)
 target_link_libraries(fabmark_cli_args PUBLIC fabmark_platform PRIVATE fabmark_warnings)
 
-add_executable(fabmark main.cpp cmd_mesh.cpp cmd_sim.cpp cmd_layout.cpp cmd_run.cpp run_report.cpp
+add_executable(fabmark main.cpp cmd_mesh.cpp cmd_sim.cpp cmd_layout.cpp cmd_run.cpp run_report.cpp virtual_appliance.cpp
   $<TARGET_OBJECTS:fabmark_allocation_counter>)
 target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_image fabmark_sim fabmark_markers
                                       fabmark_pipeline_stages opencv_imgproc
                                       fabmark_warnings)
 target_compile_definitions(fabmark PRIVATE FABMARK_BUNNY_PLY="${PROJECT_SOURCE_DIR}/tests/data/bunny.ply")
+
+add_executable(fabmarkd fabmarkd.cpp virtual_appliance.cpp $<TARGET_OBJECTS:fabmark_allocation_counter>)
+target_link_libraries(fabmarkd PRIVATE fabmark_cli_args fabmark_sim fabmark_markers fabmark_pipeline_stages
+                                       fabmark_warnings)

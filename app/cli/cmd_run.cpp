@@ -17,13 +17,8 @@
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
 #include "app/cli/run_report.hpp"
+#include "app/cli/virtual_appliance.hpp"
 #include "app/image/image_io.hpp"
-#include "app/markers/spread.hpp"
-#include "app/pipeline/appliance.hpp"
-#include "app/pipeline/crosshair_stage.hpp"
-#include "app/pipeline/registration_stage.hpp"
-#include "app/sim/scene_file.hpp"
-#include "app/sim/sim_devices.hpp"
 #include "platform/atomic_file.hpp"
 
 namespace fabmark::cli {
@@ -35,46 +30,6 @@ std::atomic<bool>* stop_flag() {
   return &flag;
 }
 extern "C" void on_stop_signal(int) { stop_flag()->store(true); }
-
-// Wraps the tracker to score each pose against the virtual rig's ground truth:
-// mean distance of the layout's markers under the estimated and the true pose.
-class TruthProbe final : public pipeline::PoseStage {
- public:
-  TruthProbe(pipeline::PoseStage& inner, const sim::SimRig& sim, const markers::MarkerLayout& layout,
-             std::size_t max_frames)
-      : inner_(inner), sim_(sim), layout_(layout) {
-    errors_.assign(max_frames, -1.0f);
-  }
-  pipeline::PoseSample track(const pipeline::FramePair& frames) override {
-    pipeline::PoseSample s = inner_.track(frames);
-    const std::size_t i = count_.load(std::memory_order_relaxed);
-    if (i < errors_.size()) {
-      float e = -1;
-      if (s.state == pipeline::TrackState::tracking) {
-        const geometry::RigidTransform truth = sim_.pose_at(frames.left.exposure_start_ns), est = s.pose();
-        double sum = 0;
-        for (const auto& m : layout_.markers) sum += (est.apply(m.centre) - truth.apply(m.centre)).norm();
-        e = static_cast<float>(sum / static_cast<double>(std::max<std::size_t>(1, layout_.markers.size())));
-        last_error_.store(e, std::memory_order_relaxed);
-      }
-      errors_[i] = e;
-      count_.store(i + 1, std::memory_order_release);
-    }
-    return s;
-  }
-  [[nodiscard]] std::vector<float> errors() const {
-    return {errors_.begin(), errors_.begin() + static_cast<std::ptrdiff_t>(count_.load())};
-  }
-  [[nodiscard]] float last_error() const { return last_error_.load(std::memory_order_relaxed); }
-
- private:
-  pipeline::PoseStage& inner_;
-  const sim::SimRig& sim_;
-  const markers::MarkerLayout& layout_;
-  std::vector<float> errors_;
-  std::atomic<std::size_t> count_{0};
-  std::atomic<float> last_error_{-1.0f};
-};
 
 int usage() {
   std::fprintf(stderr,
@@ -128,9 +83,9 @@ Status write_ir_snapshot(const std::string& dir, sim::SimRig& sim, const sim::Sc
       }
     }
     char caption[160];
-    std::snprintf(caption, sizeof caption, "%s  t=%.2fs  pose: %s, %d markers, %.2f px", k == 0 ? "IR left" : "IR right",
-                  t, registration::to_string(est.status), static_cast<int>(reg.markers_used().size()),
-                  est.reprojection_px);
+    std::snprintf(caption, sizeof caption, "%s  t=%.2fs  pose: %s, %d markers, %.2f px",
+                  k == 0 ? "IR left" : "IR right", t, registration::to_string(est.status),
+                  static_cast<int>(reg.markers_used().size()), est.reprojection_px);
     cv::putText(bgr, caption, {20, 40}, cv::FONT_HERSHEY_SIMPLEX, 0.9, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
     FABMARK_TRY(image::write_image(dir + "/" + names[k], bgr));
   }
@@ -155,56 +110,48 @@ int cmd_run(int argc, char** argv) {
       return 2;
     }
   }
-  auto desc = args->has("rig") ? sim::read_rig(args->get("rig", "")) : Result<sim::RigDescription>(sim::RigDescription::paper_default());
+  auto desc = args->has("rig") ? sim::read_rig(args->get("rig", ""))
+                               : Result<sim::RigDescription>(sim::RigDescription::paper_default());
   if (!desc) {
     std::fprintf(stderr, "fabmark run: %s\n", desc.status().c_str());
     return 1;
   }
   if (*rate > 0) desc->frame_rate_hz = *rate;
-  auto scene = sim::default_scene(*desc);
-  if (!scene) {
-    std::fprintf(stderr, "fabmark run: %s\n", scene.status().c_str());
-    return 1;
-  }
-  if (args->has("appearance") && !markers::parse_appearance(args->get("appearance", ""), scene->appearance)) {
+  VirtualApplianceOptions options;
+  options.rig = *desc;
+  options.seconds = *seconds;
+  options.seed = static_cast<std::uint64_t>(*seed);
+  if (args->has("appearance") && !markers::parse_appearance(args->get("appearance", ""), options.appearance)) {
     std::fprintf(stderr, "fabmark run: --appearance: expected naive, smoothing or covering\n");
     return 2;
   }
-  // The evenly spread layout of the paper's count (17 on the cone), as
-  // `fabmark layout spread` makes it, rather than the renderer's fixed test pattern.
-  auto spread = markers::spread_markers(scene->mesh, "cone", markers::SpreadConfig{});
-  if (!spread) {
-    std::fprintf(stderr, "fabmark run: %s\n", spread.status().c_str());
-    return 1;
-  }
-  scene->layout = std::move(*spread);
-  // The cone sways through the working volume and turns, so tracking has work.
-  scene->trajectory.amplitude_mm = Eigen::Vector3d(30, 15, 25);
-  scene->trajectory.period_s = 8;
-  scene->trajectory.spin_rad_per_s = 0.25;
-  scene->trajectory.wobble_rad = 0.12;
   const std::string out = args->get("out", "fabmark-run");
   if (Status s = make_directory(out); !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return 1;
   }
   const bool json = args->has("json");
-  std::fprintf(stderr, "fabmark run: virtual rig (2 IR cameras 1280x960, projector 1280x800), cone with %zu markers (%s), "
-               "%.0f Hz for %.1f s\n", scene->layout.markers.size(), markers::to_string(scene->appearance),
-               desc->frame_rate_hz, *seconds);
-
-  sim::SimRig sim(*desc, sim::SceneObject(scene->mesh, scene->layout, scene->appearance), scene->trajectory, true,
-                  static_cast<std::uint64_t>(*seed));
-  pipeline::RegistrationStage tracker(desc->ir, scene->layout);
-  const auto max_frames = static_cast<std::size_t>(*seconds * desc->frame_rate_hz) + 16;
-  TruthProbe probe(tracker, sim, scene->layout, max_frames);
-  pipeline::CrosshairStage projection(desc->projector, desc->rgb_from_left, scene->layout);
   pipeline::ApplianceConfig config;
   config.frame_rate_hz = desc->frame_rate_hz;
   const auto frames = static_cast<std::uint64_t>(*seconds * desc->frame_rate_hz);
   config.allocation_window_start = std::min<std::uint64_t>(60, frames / 4);
-  config.allocation_window_frames = frames > config.allocation_window_start + 2 ? frames - config.allocation_window_start - 2 : 0;
-  pipeline::Appliance appliance(sim.rig(), probe, projection, config);
+  config.allocation_window_frames =
+      frames > config.allocation_window_start + 2 ? frames - config.allocation_window_start - 2 : 0;
+  auto built = VirtualAppliance::create(options, config);
+  if (!built) {
+    std::fprintf(stderr, "fabmark run: %s\n", built.status().c_str());
+    return 1;
+  }
+  VirtualAppliance& v = **built;
+  sim::SimRig& sim = v.sim();
+  const sim::Scene* scene = &v.scene();
+  TruthProbe& probe = v.probe();
+  pipeline::Appliance& appliance = v.appliance();
+  std::fprintf(stderr,
+               "fabmark run: virtual rig (2 IR cameras 1280x960, projector 1280x800), %s with %zu markers (%s), "
+               "%.0f Hz for %.1f s\n",
+               scene->object.c_str(), scene->layout.markers.size(), markers::to_string(scene->appearance),
+               desc->frame_rate_hz, *seconds);
 
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
@@ -273,7 +220,8 @@ int cmd_run(int argc, char** argv) {
     cv::cvtColor(sim.projector().front(), bgr, cv::COLOR_BGRA2BGR);
     writes.push_back(image::write_image(out + "/projector.png", bgr));
   }
-  writes.push_back(image::write_image(out + "/pose_error.png", plot_series(errors, "pose error per IR pair", "mm", summary.pairs_per_s)));
+  writes.push_back(image::write_image(out + "/pose_error.png",
+                                      plot_series(errors, "pose error per IR pair", "mm", summary.pairs_per_s)));
   writes.push_back(write_file_atomic(out + "/summary.txt", summary_text(summary)));
   writes.push_back(write_file_atomic(out + "/summary.json", summary_json(summary) + "\n"));
   for (const Status& s : writes) {

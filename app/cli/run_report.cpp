@@ -38,27 +38,27 @@ std::string summary_json(const RunSummary& s) {
 
 std::string summary_text(const RunSummary& s) {
   char b[2048];
-  std::snprintf(b, sizeof b,
-                "fabmark run: the appliance on the virtual rig\n"
-                "  frames presented      %llu in %.1f s (%.1f fps; configured %.0f Hz)\n"
-                "  IR pairs processed    %.1f per s (the virtual rig renders them on this machine's CPU)\n"
-                "  appliance work/frame  p50 %.2f ms, p99 %.2f ms (track + project + present; simulator excluded)\n"
-                "  capture -> vblank     p50 %.1f ms, p99 %.1f ms\n"
-                "  vblank jitter         p99 %.3f ms\n"
-                "  tracked               %.1f %% of frames\n"
-                "  pose error            %s mm (mean marker position error against ground truth)\n"
-                "  compensation error    %s\n"
-                "  deadline misses       %llu;  camera frames missed %llu\n"
-                "  steady-state allocs   %s\n"
-                "  real-time             %s\n",
-                static_cast<unsigned long long>(s.frames), s.seconds, s.fps, s.rate_hz, s.pairs_per_s, s.frame_ms_p50,
-                s.frame_ms_p99, s.latency_ms_p50, s.latency_ms_p99, s.jitter_ms_p99, 100 * s.tracked_fraction,
-                number_or_null(s.pose_error_mm_mean, s.pose_error_mm_mean >= 0).c_str(),
-                s.compensation_error_mean >= 0 ? number_or_null(s.compensation_error_mean, true).c_str()
-                                               : "not in the loop",
-                static_cast<unsigned long long>(s.deadline_misses), static_cast<unsigned long long>(s.frames_missed),
-                s.steady_state_allocations < 0 ? "not measured" : std::to_string(s.steady_state_allocations).c_str(),
-                s.realtime_note.empty() ? "SCHED_FIFO, memory locked" : s.realtime_note.c_str());
+  std::snprintf(
+      b, sizeof b,
+      "fabmark run: the appliance on the virtual rig\n"
+      "  frames presented      %llu in %.1f s (%.1f fps; configured %.0f Hz)\n"
+      "  IR pairs processed    %.1f per s (the virtual rig renders them on this machine's CPU)\n"
+      "  appliance work/frame  p50 %.2f ms, p99 %.2f ms (track + project + present; simulator excluded)\n"
+      "  capture -> vblank     p50 %.1f ms, p99 %.1f ms\n"
+      "  vblank jitter         p99 %.3f ms\n"
+      "  tracked               %.1f %% of frames\n"
+      "  pose error            %s mm (mean marker position error against ground truth)\n"
+      "  compensation error    %s\n"
+      "  deadline misses       %llu;  camera frames missed %llu\n"
+      "  steady-state allocs   %s\n"
+      "  real-time             %s\n",
+      static_cast<unsigned long long>(s.frames), s.seconds, s.fps, s.rate_hz, s.pairs_per_s, s.frame_ms_p50,
+      s.frame_ms_p99, s.latency_ms_p50, s.latency_ms_p99, s.jitter_ms_p99, 100 * s.tracked_fraction,
+      number_or_null(s.pose_error_mm_mean, s.pose_error_mm_mean >= 0).c_str(),
+      s.compensation_error_mean >= 0 ? number_or_null(s.compensation_error_mean, true).c_str() : "not in the loop",
+      static_cast<unsigned long long>(s.deadline_misses), static_cast<unsigned long long>(s.frames_missed),
+      s.steady_state_allocations < 0 ? "not measured" : std::to_string(s.steady_state_allocations).c_str(),
+      s.realtime_note.empty() ? "SCHED_FIFO, memory locked" : s.realtime_note.c_str());
   return b;
 }
 
@@ -87,8 +87,10 @@ cv::Mat plot_series(const std::vector<float>& values, const std::string& title, 
     }
     const cv::Point p(left + (w - left - right) * i / std::max(1, n - 1),
                       h - bottom - static_cast<int>((h - top - bottom) * values[static_cast<std::size_t>(i)] / vmax));
-    if (prev.x >= 0) cv::line(img, prev, p, line, 1, cv::LINE_AA);
-    else cv::circle(img, p, 1, line, -1);
+    if (prev.x >= 0)
+      cv::line(img, prev, p, line, 1, cv::LINE_AA);
+    else
+      cv::circle(img, p, 1, line, -1);
     prev = p;
   }
   cv::putText(img, title + " [" + unit + "]", {left, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.6, axis, 1, cv::LINE_AA);

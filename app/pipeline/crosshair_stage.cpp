@@ -8,8 +8,8 @@
 namespace fabmark::pipeline {
 
 CrosshairStage::CrosshairStage(const geometry::PinholeCamera& projector,
-                               const geometry::RigidTransform& projector_from_left,
-                               const markers::MarkerLayout& layout, int arm_px)
+                               const geometry::RigidTransform& projector_from_left, const markers::MarkerLayout& layout,
+                               int arm_px)
     : projector_(projector), projector_from_left_(projector_from_left), layout_(layout), arm_px_(arm_px) {}
 
 void CrosshairStage::project(const PoseSample& pose, bool neutral, const hal::BackBuffer& out) {

@@ -48,8 +48,8 @@ class SimStrobe final : public hal::Strobe {
 
 class SimCamera final : public hal::Camera {
  public:
-  SimCamera(VirtualRig& world, CameraId id, const Trajectory& trajectory, const SimTiming& timing,
-            SimStrobe& strobe, std::uint64_t seed, std::atomic<std::uint32_t>* exposure_counter,
+  SimCamera(VirtualRig& world, CameraId id, const Trajectory& trajectory, const SimTiming& timing, SimStrobe& strobe,
+            std::uint64_t seed, std::atomic<std::uint32_t>* exposure_counter,
             const std::atomic<std::uint32_t>* follow = nullptr, int slots = 4);
 
   [[nodiscard]] hal::CameraMode mode() const override { return mode_; }
