@@ -1,0 +1,3 @@
+fabmark_test(calibration_test
+  SOURCES opencv_reference.cpp chessboard_detector_test.cpp
+  LIBS fabmark_calibration fabmark_image)
