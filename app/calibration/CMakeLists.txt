@@ -5,6 +5,11 @@ add_library(fabmark_calibration
   chessboard_quads.cpp
   chessboard_grid.cpp
   chessboard_detector.cpp
+  homography.cpp
+  zhang_init.cpp
+  bundle.cpp
+  camera_calibration.cpp
+  stereo_calibration.cpp
 )
 target_link_libraries(fabmark_calibration PUBLIC fabmark_geometry fabmark_image opencv_imgproc Eigen3::Eigen
                       PRIVATE fabmark_warnings)
