@@ -30,10 +30,12 @@ cv::Mat draw_residuals(const cv::Mat& image, BoardSize size, const std::vector<E
   for (int j = 0; j < size.rows; ++j) {
     for (int i = 0; i + 1 < size.columns; ++i) {
       const std::size_t k = static_cast<std::size_t>(j * size.columns + i);
-      if (k + 1 < corners.size()) cv::line(out, fixed(corners[k]), fixed(corners[k + 1]), row_colour, 1, cv::LINE_AA, kShift);
+      if (k + 1 < corners.size())
+        cv::line(out, fixed(corners[k]), fixed(corners[k + 1]), row_colour, 1, cv::LINE_AA, kShift);
     }
   }
-  if (!corners.empty()) cv::circle(out, fixed(corners[0]), static_cast<int>(6 * kOne), origin_colour, 2, cv::LINE_AA, kShift);
+  if (!corners.empty())
+    cv::circle(out, fixed(corners[0]), static_cast<int>(6 * kOne), origin_colour, 2, cv::LINE_AA, kShift);
   for (std::size_t k = 0; k < corners.size(); ++k) {
     cv::circle(out, fixed(corners[k]), static_cast<int>(2 * kOne), corner_colour, -1, cv::LINE_AA, kShift);
     if (k < residuals.size() && residuals[k].allFinite()) {

@@ -30,6 +30,7 @@ void write_camera(cv::FileStorage& fs, const char* key, const RigCamera& c) {
   fs << "T" << (cv::Mat_<double>(3, 1) << c.from_ir_left.t.x(), c.from_ir_left.t.y(), c.from_ir_left.t.z());
   fs << "reprojection_error" << c.rms;
   fs << "views_used" << c.views;
+  fs << "pose_calibrated" << (c.pose_calibrated ? 1 : 0);
   fs << "}";
 }
 
@@ -78,8 +79,8 @@ Result<RigCamera> read_camera(const cv::FileNode& node, const std::string& name,
   c.camera.width = static_cast<int>(size[0]);
   c.camera.height = static_cast<int>(size[1]);
 
-  auto k = read_matrix(node, name, block, "camera_matrix", 3, 3,
-                       "a 3x3 matrix [fx 0 cx; 0 fy cy; 0 0 1] with fx, fy > 0");
+  auto k =
+      read_matrix(node, name, block, "camera_matrix", 3, 3, "a 3x3 matrix [fx 0 cx; 0 fy cy; 0 0 1] with fx, fy > 0");
   if (!k) return k.status();
   const cv::Mat& km = *k;
   if (!(km.at<double>(0, 0) > 0) || !(km.at<double>(1, 1) > 0) || std::abs(km.at<double>(2, 2) - 1) > 1e-9 ||
@@ -119,6 +120,13 @@ Result<RigCamera> read_camera(const cv::FileNode& node, const std::string& name,
   if (!views.empty()) {
     if (!views.isInt() || static_cast<int>(views) < 0) return bad(name, block + "/views_used", "a whole number >= 0");
     c.views = static_cast<int>(views);
+  }
+  const cv::FileNode pose = node["pose_calibrated"];
+  if (!pose.empty()) {
+    if (!pose.isInt() || (static_cast<int>(pose) != 0 && static_cast<int>(pose) != 1)) {
+      return bad(name, block + "/pose_calibrated", "0 or 1");
+    }
+    c.pose_calibrated = static_cast<int>(pose) == 1;
   }
   return c;
 }

@@ -16,10 +16,11 @@
 namespace fabmark::calibration {
 
 struct RigCamera {
-  geometry::PinholeCamera camera;      // camera_matrix, distortion_coefficients, image_size
+  geometry::PinholeCamera camera;         // camera_matrix, distortion_coefficients, image_size
   geometry::RigidTransform from_ir_left;  // R, T: X_this = R X_ir_left + T (identity for ir_left)
-  double rms = 0;                      // reprojection_error: sqrt(mean squared px) of its calibration
-  int views = 0;                       // views_used
+  double rms = 0;                         // reprojection_error: sqrt(mean squared px) of its calibration
+  int views = 0;                          // views_used
+  bool pose_calibrated = false;           // pose_calibrated: R, T measured (always for ir_left, the reference)
 };
 
 struct Rig {

@@ -3,5 +3,5 @@
 add_library(fabmark_cli_args args.cpp)
 target_link_libraries(fabmark_cli_args PUBLIC fabmark_platform PRIVATE fabmark_warnings)
 
-add_executable(fabmark main.cpp cmd_mesh.cpp)
-target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_warnings)
+add_executable(fabmark main.cpp cmd_mesh.cpp cmd_calibrate.cpp)
+target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_calibration fabmark_image fabmark_warnings)

@@ -6,5 +6,6 @@
 namespace fabmark::cli {
 
 int cmd_mesh(int argc, char** argv);
+int cmd_calibrate(int argc, char** argv);
 
 }  // namespace fabmark::cli
