@@ -17,10 +17,11 @@ Eigen::Matrix<double, 6, 1> v(const Eigen::Matrix3d& h, int i, int j) {
   return out;
 }
 
-// The smallest non-null singular value of the stacked constraints, relative to
-// the largest: below this the views leave a direction of B undetermined. Views
-// tilted a few degrees give ~1e-3 in the normalised frame; parallel planes ~0.
-constexpr double kMinConditioning = 2e-4;
+// The fifth singular value of the stacked unit-row constraints (the sixth is
+// the solution), relative to the largest: when it is small a second direction
+// of B is (nearly) free. OpenCV's sample views and tilted synthetic views give
+// 0.10-0.14; fronto-parallel views with 0.1 px noise give 0.001.
+constexpr double kMinConditioning = 0.01;
 
 }  // namespace
 
@@ -47,6 +48,8 @@ Result<geometry::PinholeCamera> closed_form_intrinsics(std::span<const Eigen::Ma
   }
   // Zero skew (gamma = 0 <=> B12 = 0), Zhang sec. 3.1 after eq. (9).
   V.row(2 * n) << 0, 1, 0, 0, 0, 0;
+  // Unit rows: every constraint counts the same, whatever the view's scale.
+  for (Eigen::Index r = 0; r < V.rows(); ++r) V.row(r).normalize();
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(V, Eigen::ComputeFullV);
   const auto& sv = svd.singularValues();
   if (sv(4) < kMinConditioning * sv(0)) {
