@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "app/calibration/chessboard_grid.hpp"
 #include "app/calibration/chessboard_quads.hpp"
@@ -92,15 +93,13 @@ Result<std::vector<Eigen::Vector2d>> find_chessboard(const cv::Mat& image, Board
   // A square smaller than ~5x5 pixels carries no usable corner.
   const double min_area = 25.0;
 
-  int seen_columns = 0, seen_rows = 0;
+  std::vector<LinkedGroup> groups;
+  std::optional<std::vector<Eigen::Vector2d>> found;
   for (const QuadPass& pass : passes(equalized)) {
     const auto quads = find_dark_quads(equalized, pass, min_area);
     GridSearch grid = assemble_grid(quads, size);
-    if (grid.seen_columns * grid.seen_rows > seen_columns * seen_rows) {
-      seen_columns = grid.seen_columns;
-      seen_rows = grid.seen_rows;
-    }
-    if (!grid.corners) continue;
+    groups.insert(groups.end(), grid.groups.begin(), grid.groups.end());
+    if (found || !grid.corners) continue;
     const double spacing = median_spacing(*grid.corners, size);
     std::vector<cv::Point2f> pts = to_cv(*grid.corners);
     // Two rounds, like OpenCV: a small window pulls the quad-vertex midpoints
@@ -115,13 +114,41 @@ Result<std::vector<Eigen::Vector2d>> find_chessboard(const cv::Mat& image, Board
     std::vector<Eigen::Vector2d> refined;
     refined.reserve(pts.size());
     for (const auto& p : pts) refined.emplace_back(p.x, p.y);
-    if (!grid_is_regular(*grid.corners, refined, size, spacing)) continue;
-    return refined;
+    if (grid_is_regular(*grid.corners, refined, size, spacing)) found = std::move(refined);
   }
-  if (seen_columns * seen_rows > 0) {
+  const int want_long = std::max(size.columns, size.rows), want_short = std::min(size.columns, size.rows);
+  if (found) {
+    // A group longer or wider than the board, where the board is, with at
+    // least a whole extra row of linked corners (filled holes do not count:
+    // a stray blob below the board lets the board's own edge fill a row),
+    // means the board has more corners
+    // than asked for and one binarisation lost a row. (A few extra corners,
+    // or unevenly spaced ones, are clutter linked to the board's edge.)
+    Eigen::Vector2d lo = (*found)[0], hi = lo;
+    for (const auto& p : *found) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    for (const auto& g : groups) {
+      const bool larger = g.regular && (g.long_side > want_long || g.short_side > want_short) &&
+                          g.linked_corners >= found->size() + static_cast<std::size_t>(want_short);
+      const bool overlaps = (g.image_min.array() <= hi.array()).all() && (g.image_max.array() >= lo.array()).all();
+      if (larger && overlaps) {
+        return Status::error(ErrorCode::not_found,
+                             "%s: no %dx%d chessboard found (the board there has at least %dx%d inner corners)",
+                             name.c_str(), size.columns, size.rows, g.long_side, g.short_side);
+      }
+    }
+    return *found;
+  }
+  const LinkedGroup* largest = nullptr;
+  for (const auto& g : groups) {
+    if (!largest || g.corners > largest->corners) largest = &g;
+  }
+  if (largest) {
     return Status::error(ErrorCode::not_found,
                          "%s: no %dx%d chessboard found (the largest grid of linked squares had %dx%d inner corners)",
-                         name.c_str(), size.columns, size.rows, seen_columns, seen_rows);
+                         name.c_str(), size.columns, size.rows, largest->long_side, largest->short_side);
   }
   return Status::error(ErrorCode::not_found, "%s: no %dx%d chessboard found (no chessboard squares seen)", name.c_str(),
                        size.columns, size.rows);

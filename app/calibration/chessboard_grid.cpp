@@ -165,13 +165,26 @@ std::optional<std::vector<Eigen::Vector2d>> order(const Component& c, BoardSize 
   return pick->points;
 }
 
+bool evenly_spaced(const std::map<Lattice, Eigen::Vector2d>& corners) {
+  std::vector<double> d;
+  for (const auto& [p, pos] : corners) {
+    for (const Lattice& step : {Lattice{1, 0}, Lattice{0, 1}}) {
+      const auto it = corners.find({p.first + step.first, p.second + step.second});
+      if (it != corners.end()) d.push_back((it->second - pos).norm());
+    }
+  }
+  if (d.empty()) return false;
+  std::sort(d.begin(), d.end());
+  const double median = d[d.size() / 2];
+  return d.front() >= 0.5 * median && d.back() <= 2 * median;
+}
+
 }  // namespace
 
 GridSearch assemble_grid(const std::vector<Quad>& quads, BoardSize size) {
   GridSearch out;
   const auto links = link_vertices(quads);
   std::vector<int> visited(quads.size(), 0);
-  std::size_t best_seen = 0;
   for (std::size_t seed = 0; seed < quads.size(); ++seed) {
     if (visited[seed]) continue;
     Component c = walk(quads, links, static_cast<int>(seed), visited);
@@ -181,6 +194,7 @@ GridSearch assemble_grid(const std::vector<Quad>& quads, BoardSize size) {
       lo = {std::min(lo.first, p.first), std::min(lo.second, p.second)};
       hi = {std::max(hi.first, p.first), std::max(hi.second, p.second)};
     }
+    const std::size_t linked = c.corners.size();
     // A dark square lost to glare or blur leaves holes inside the grid; its
     // neighbours' vertices still mark those corners. Only holes are filled: the
     // grid's extent comes from linked corners alone, so a lost row of squares
@@ -190,19 +204,25 @@ GridSearch assemble_grid(const std::vector<Quad>& quads, BoardSize size) {
       if (inside) c.corners.emplace(p, pos);
     }
     const int span_a = hi.first - lo.first + 1, span_b = hi.second - lo.second + 1;
-    if (c.corners.size() > best_seen) {
-      best_seen = c.corners.size();
-      out.seen_columns = std::max(span_a, span_b);
-      out.seen_rows = std::min(span_a, span_b);
+    if (c.corners.size() >= 2) {
+      LinkedGroup g;
+      g.long_side = std::max(span_a, span_b);
+      g.short_side = std::min(span_a, span_b);
+      g.corners = c.corners.size();
+      g.linked_corners = linked;
+      g.image_min = g.image_max = c.corners.begin()->second;
+      for (const auto& [p, pos] : c.corners) {
+        g.image_min = g.image_min.cwiseMin(pos);
+        g.image_max = g.image_max.cwiseMax(pos);
+      }
+      g.regular = evenly_spaced(c.corners);
+      out.groups.push_back(g);
     }
     const bool fits =
         (span_a == size.columns && span_b == size.rows) || (span_a == size.rows && span_b == size.columns);
     if (!fits || c.corners.size() != static_cast<std::size_t>(size.corner_count())) continue;
     auto ordered = order(c, size, lo);
-    if (ordered) {
-      out.corners = std::move(ordered);
-      return out;
-    }
+    if (ordered && !out.corners) out.corners = std::move(ordered);
   }
   return out;
 }

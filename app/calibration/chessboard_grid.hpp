@@ -6,8 +6,11 @@
 // all have the same parity); the linked lattice points are the inner corners.
 //
 // The grid is accepted only if one connected group of quads has exactly
-// columns x rows linked lattice points filling a rectangle of that size: a
-// larger, smaller or holed grid is "not found", never a guess.
+// columns x rows linked lattice points spanning a rectangle of that size; a
+// hole (a lost square) is filled from the vertices of its neighbours, but a
+// larger or smaller extent is "not found", never a guess. The detector also
+// compares the groups of all its binarisations (a board one row larger can
+// lose that row in one of them).
 //
 // Ordering (OpenCV's findChessboardCorners convention, checked against its
 // output on OpenCV's sample images): rows have `columns` corners; the board
@@ -29,10 +32,23 @@
 
 namespace fabmark::calibration {
 
+// A connected group of linked quads: its lattice extent in inner corners
+// (longer side first) and where it lies in the image.
+struct LinkedGroup {
+  int long_side = 0;
+  int short_side = 0;
+  std::size_t corners = 0;         // with holes filled
+  std::size_t linked_corners = 0;  // where two quads meet (no filled holes)
+  // Neighbouring corners all 0.5-2x the median spacing apart: false for a
+  // group stretched by a stray blob linked to a narrow edge square.
+  bool regular = false;
+  Eigen::Vector2d image_min = Eigen::Vector2d::Zero();
+  Eigen::Vector2d image_max = Eigen::Vector2d::Zero();
+};
+
 struct GridSearch {
   std::optional<std::vector<Eigen::Vector2d>> corners;  // unrefined, detector order
-  int seen_columns = 0;                                 // largest linked grid seen, for messages
-  int seen_rows = 0;
+  std::vector<LinkedGroup> groups;                      // every group with two or more corners
 };
 
 GridSearch assemble_grid(const std::vector<Quad>& quads, BoardSize size);

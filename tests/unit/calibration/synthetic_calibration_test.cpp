@@ -21,10 +21,7 @@ using testing::kSyntheticSquare;
 using testing::synthetic_camera;
 using testing::synthetic_poses;
 
-const testing::BoardRenderer& renderer() {
-  static const testing::BoardRenderer r(synthetic_camera(), kSyntheticBoard, kSyntheticSquare, {4, 0.7, 1.5, 7});
-  return r;
-}
+const testing::BoardRenderer& renderer() { return testing::synthetic_renderer(); }
 
 double percent(double ours, double truth) { return 100.0 * std::abs(ours - truth) / std::abs(truth); }
 

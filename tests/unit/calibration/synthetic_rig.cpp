@@ -19,6 +19,11 @@ geometry::PinholeCamera synthetic_camera() {
   return c;
 }
 
+const BoardRenderer& synthetic_renderer() {
+  static const BoardRenderer r(synthetic_camera(), kSyntheticBoard, kSyntheticSquare, {4, 0.7, 1.5, 7});
+  return r;
+}
+
 std::vector<geometry::RigidTransform> synthetic_poses() {
   const double d = M_PI / 180;
   struct P {
