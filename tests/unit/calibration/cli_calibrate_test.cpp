@@ -67,6 +67,30 @@ TEST(CalibrateCommand, StereoPairsGiveARigFileJsonAndReport) {
   EXPECT_TRUE(std::filesystem::exists(dir + "/report/ir_right_right14.png"));
 }
 
+TEST(CalibrateCommand, RgbPoseComesFromPairsWithIrLeft) {
+  // OpenCV's right camera stands in for the RGB camera: its pose relative to
+  // IR-left must come out as the stereo pose does.
+  const std::string dir = fresh_dir("rgb");
+  std::vector<std::string> args = {"--board", "9x6", "--square", "1", "-o", dir + "/rig.yaml", "--json"};
+  for (const auto& id : stereo_ids()) {
+    args.insert(args.end(), {"--images", stereo_image("left", id), "--rgb", stereo_image("right", id), "--rgb-ir-left",
+                             stereo_image("left", id)});
+  }
+  const CommandRun r = calibrate(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "\"rgb\": {\"rms\": ")) << r.out;
+  EXPECT_TRUE(contains(r.out, "\"rgb_from_ir_left\": {\"rms\": ")) << r.out;
+  const auto rig = read_rig(dir + "/rig.yaml");
+  ASSERT_TRUE(rig.is_ok()) << rig.status().message();
+  ASSERT_TRUE(rig->ir_left && rig->rgb);
+  EXPECT_FALSE(rig->ir_right);
+  EXPECT_TRUE(rig->rgb->pose_calibrated);
+  const auto ref = testing::reference_stereo();
+  EXPECT_NEAR(rig->rgb->from_ir_left.t.norm(), ref.baseline, 0.02);
+  EXPECT_LT(rig->rgb->from_ir_left.rotation_angle_to({ref.R, ref.T}) * 180 / M_PI, 0.05);
+  EXPECT_GT(rig->rgb_rms, 0);
+}
+
 TEST(CalibrateCommand, NoBoardInTheImagesMeansNoRigFile) {
   const std::string dir = fresh_dir("no_board");
   std::vector<std::string> args = {"--board", "9x6", "--square", "25", "-o", dir + "/rig.yaml"};

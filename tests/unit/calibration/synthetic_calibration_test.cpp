@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "app/calibration/camera_calibration.hpp"
@@ -68,6 +69,41 @@ TEST(SyntheticCalibration, DetectsEveryViewInTrueOrderAndRecoversIntrinsics) {
   }
   std::printf("synthetic: camera map differs from the truth by at most %.3f px where boards were seen\n", worst);
   EXPECT_LT(worst, 0.3);
+}
+
+TEST(SyntheticCalibration, DetectsThroughBlurNoiseAndUnevenLight) {
+  // Defocus blur (sigma 1.5 px), light falling from 100% to 35% across the
+  // image, and 4 grey levels of noise, on the strongly tilted views.
+  std::mt19937 rng(11);
+  double sum = 0;
+  int n = 0;
+  for (const std::size_t k : {1u, 3u, 5u, 8u}) {
+    const geometry::RigidTransform pose = synthetic_poses()[k];
+    cv::Mat img;
+    renderer().render(pose).convertTo(img, CV_32F);
+    cv::GaussianBlur(img, img, cv::Size(0, 0), 1.5);
+    cv::Mat noise(img.size(), CV_32F);
+    cv::randn(noise, 0, 4);
+    for (int v = 0; v < img.rows; ++v) {
+      for (int u = 0; u < img.cols; ++u) {
+        img.at<float>(v, u) =
+            img.at<float>(v, u) * static_cast<float>(1.0 - 0.65 * u / img.cols) + noise.at<float>(v, u);
+      }
+    }
+    cv::Mat grey;
+    img.convertTo(grey, CV_8U);
+    const auto c = find_chessboard(grey, kSyntheticBoard, {}, "degraded view");
+    ASSERT_TRUE(c.is_ok()) << "view " << k << ": " << c.status().message();
+    const auto truth = renderer().corners(pose);
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      ASSERT_TRUE((*c)[i].allFinite() && truth[i].allFinite())
+          << "view " << k << " corner " << i << " " << (*c)[i].transpose() << " / " << truth[i].transpose();
+      sum += ((*c)[i] - truth[i]).norm();
+    }
+    n += static_cast<int>(truth.size());
+  }
+  std::printf("degraded synthetic views: corner error %.4f px mean\n", sum / n);
+  EXPECT_LT(sum / n, 0.15);
 }
 
 TEST(SyntheticCalibration, StereoRecoversAKnownRelativePose) {
