@@ -4,6 +4,7 @@ add_library(fabmark_calibration
   board.cpp
   chessboard_quads.cpp
   chessboard_grid.cpp
+  chessboard_checks.cpp
   chessboard_detector.cpp
   homography.cpp
   zhang_init.cpp

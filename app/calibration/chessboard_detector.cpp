@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
+#include "app/calibration/chessboard_checks.hpp"
 #include "app/calibration/chessboard_grid.hpp"
 #include "app/calibration/chessboard_quads.hpp"
 
@@ -99,7 +100,7 @@ Result<std::vector<Eigen::Vector2d>> find_chessboard(const cv::Mat& image, Board
     const auto quads = find_dark_quads(equalized, pass, min_area);
     GridSearch grid = assemble_grid(quads, size);
     groups.insert(groups.end(), grid.groups.begin(), grid.groups.end());
-    if (found || !grid.corners) continue;
+    if (!grid.corners) continue;
     const double spacing = median_spacing(*grid.corners, size);
     std::vector<cv::Point2f> pts = to_cv(*grid.corners);
     // Two rounds, like OpenCV: a small window pulls the quad-vertex midpoints
@@ -114,30 +115,17 @@ Result<std::vector<Eigen::Vector2d>> find_chessboard(const cv::Mat& image, Board
     std::vector<Eigen::Vector2d> refined;
     refined.reserve(pts.size());
     for (const auto& p : pts) refined.emplace_back(p.x, p.y);
-    if (grid_is_regular(*grid.corners, refined, size, spacing)) found = std::move(refined);
+    if (!grid_is_regular(*grid.corners, refined, size, spacing)) continue;
+    if (!filled_corners_are_plausible(grey, refined, grid.filled, size)) continue;
+    found = std::move(refined);
+    break;
   }
-  const int want_long = std::max(size.columns, size.rows), want_short = std::min(size.columns, size.rows);
   if (found) {
-    // A group longer or wider than the board, where the board is, with at
-    // least a whole extra row of linked corners (filled holes do not count:
-    // a stray blob below the board lets the board's own edge fill a row),
-    // means the board has more corners
-    // than asked for and one binarisation lost a row. (A few extra corners,
-    // or unevenly spaced ones, are clutter linked to the board's edge.)
-    Eigen::Vector2d lo = (*found)[0], hi = lo;
-    for (const auto& p : *found) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-    for (const auto& g : groups) {
-      const bool larger = g.regular && (g.long_side > want_long || g.short_side > want_short) &&
-                          g.linked_corners >= found->size() + static_cast<std::size_t>(want_short);
-      const bool overlaps = (g.image_min.array() <= hi.array()).all() && (g.image_max.array() >= lo.array()).all();
-      if (larger && overlaps) {
-        return Status::error(ErrorCode::not_found,
-                             "%s: no %dx%d chessboard found (the board there has at least %dx%d inner corners)",
-                             name.c_str(), size.columns, size.rows, g.long_side, g.short_side);
-      }
+    if (board_continues(grey, *found, size)) {
+      return Status::error(ErrorCode::not_found,
+                           "%s: no %dx%d chessboard found (a board with more corners: chessboard corners continue "
+                           "beyond a %dx%d grid)",
+                           name.c_str(), size.columns, size.rows, size.columns, size.rows);
     }
     return *found;
   }

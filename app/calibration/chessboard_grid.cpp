@@ -67,6 +67,7 @@ std::vector<std::array<Link, 4>> link_vertices(const std::vector<Quad>& quads) {
 struct Component {
   std::map<Lattice, Eigen::Vector2d> corners;  // linked lattice points -> image position
   std::map<Lattice, Eigen::Vector2d> lone;     // lattice points at one quad vertex only
+  std::map<Lattice, bool> filled;              // lone points used to fill holes
   bool consistent = true;
 };
 
@@ -112,9 +113,15 @@ Component walk(const std::vector<Quad>& quads, const std::vector<std::array<Link
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 // Orders a complete rectangle of lattice points (see the header for the rule).
-std::optional<std::vector<Eigen::Vector2d>> order(const Component& c, BoardSize size, Lattice lo) {
+struct Ordered {
+  std::vector<Eigen::Vector2d> points;
+  std::vector<bool> filled;
+};
+
+std::optional<Ordered> order(const Component& c, BoardSize size, Lattice lo) {
   struct Candidate {
     std::vector<Eigen::Vector2d> points;
+    std::vector<bool> filled;
     bool dark_first = false;
   };
   std::vector<Candidate> candidates;
@@ -137,7 +144,10 @@ std::optional<std::vector<Eigen::Vector2d>> order(const Component& c, BoardSize 
                                origin.second + ax.second * i + ay.second * j};
             const auto it = c.corners.find(p);
             complete = it != c.corners.end();
-            if (complete) cand.points.push_back(it->second);
+            if (complete) {
+              cand.points.push_back(it->second);
+              cand.filled.push_back(c.filled.count(p) > 0);
+            }
           }
         }
         if (!complete) continue;
@@ -162,7 +172,7 @@ std::optional<std::vector<Eigen::Vector2d>> order(const Component& c, BoardSize 
   for (const auto& cand : candidates) {
     if (better(cand, *pick)) pick = &cand;
   }
-  return pick->points;
+  return Ordered{pick->points, pick->filled};
 }
 
 bool evenly_spaced(const std::map<Lattice, Eigen::Vector2d>& corners) {
@@ -201,7 +211,7 @@ GridSearch assemble_grid(const std::vector<Quad>& quads, BoardSize size) {
     // is never guessed back.
     for (const auto& [p, pos] : c.lone) {
       const bool inside = p.first >= lo.first && p.first <= hi.first && p.second >= lo.second && p.second <= hi.second;
-      if (inside) c.corners.emplace(p, pos);
+      if (inside && c.corners.emplace(p, pos).second) c.filled[p] = true;
     }
     const int span_a = hi.first - lo.first + 1, span_b = hi.second - lo.second + 1;
     if (c.corners.size() >= 2) {
@@ -222,7 +232,10 @@ GridSearch assemble_grid(const std::vector<Quad>& quads, BoardSize size) {
         (span_a == size.columns && span_b == size.rows) || (span_a == size.rows && span_b == size.columns);
     if (!fits || c.corners.size() != static_cast<std::size_t>(size.corner_count())) continue;
     auto ordered = order(c, size, lo);
-    if (ordered && !out.corners) out.corners = std::move(ordered);
+    if (ordered && !out.corners) {
+      out.corners = std::move(ordered->points);
+      out.filled = std::move(ordered->filled);
+    }
   }
   return out;
 }

@@ -8,9 +8,8 @@
 // The grid is accepted only if one connected group of quads has exactly
 // columns x rows linked lattice points spanning a rectangle of that size; a
 // hole (a lost square) is filled from the vertices of its neighbours, but a
-// larger or smaller extent is "not found", never a guess. The detector also
-// compares the groups of all its binarisations (a board one row larger can
-// lose that row in one of them).
+// larger or smaller extent is "not found", never a guess. Filled corners are
+// flagged so the detector can check them in the image (chessboard_checks.hpp).
 //
 // Ordering (OpenCV's findChessboardCorners convention, checked against its
 // output on OpenCV's sample images): rows have `columns` corners; the board
@@ -48,6 +47,7 @@ struct LinkedGroup {
 
 struct GridSearch {
   std::optional<std::vector<Eigen::Vector2d>> corners;  // unrefined, detector order
+  std::vector<bool> filled;                             // per corner: filled into a hole
   std::vector<LinkedGroup> groups;                      // every group with two or more corners
 };
 
