@@ -175,20 +175,6 @@ std::optional<Ordered> order(const Component& c, BoardSize size, Lattice lo) {
   return Ordered{pick->points, pick->filled};
 }
 
-bool evenly_spaced(const std::map<Lattice, Eigen::Vector2d>& corners) {
-  std::vector<double> d;
-  for (const auto& [p, pos] : corners) {
-    for (const Lattice& step : {Lattice{1, 0}, Lattice{0, 1}}) {
-      const auto it = corners.find({p.first + step.first, p.second + step.second});
-      if (it != corners.end()) d.push_back((it->second - pos).norm());
-    }
-  }
-  if (d.empty()) return false;
-  std::sort(d.begin(), d.end());
-  const double median = d[d.size() / 2];
-  return d.front() >= 0.5 * median && d.back() <= 2 * median;
-}
-
 }  // namespace
 
 GridSearch assemble_grid(const std::vector<Quad>& quads, BoardSize size) {
@@ -204,7 +190,6 @@ GridSearch assemble_grid(const std::vector<Quad>& quads, BoardSize size) {
       lo = {std::min(lo.first, p.first), std::min(lo.second, p.second)};
       hi = {std::max(hi.first, p.first), std::max(hi.second, p.second)};
     }
-    const std::size_t linked = c.corners.size();
     // A dark square lost to glare or blur leaves holes inside the grid; its
     // neighbours' vertices still mark those corners. Only holes are filled: the
     // grid's extent comes from linked corners alone, so a lost row of squares
@@ -219,13 +204,6 @@ GridSearch assemble_grid(const std::vector<Quad>& quads, BoardSize size) {
       g.long_side = std::max(span_a, span_b);
       g.short_side = std::min(span_a, span_b);
       g.corners = c.corners.size();
-      g.linked_corners = linked;
-      g.image_min = g.image_max = c.corners.begin()->second;
-      for (const auto& [p, pos] : c.corners) {
-        g.image_min = g.image_min.cwiseMin(pos);
-        g.image_max = g.image_max.cwiseMax(pos);
-      }
-      g.regular = evenly_spaced(c.corners);
       out.groups.push_back(g);
     }
     const bool fits =

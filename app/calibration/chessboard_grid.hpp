@@ -31,18 +31,12 @@
 
 namespace fabmark::calibration {
 
-// A connected group of linked quads: its lattice extent in inner corners
-// (longer side first) and where it lies in the image.
+// A connected group of linked quads and its lattice extent in inner corners
+// (longer side first), for "not found" messages.
 struct LinkedGroup {
   int long_side = 0;
   int short_side = 0;
-  std::size_t corners = 0;         // with holes filled
-  std::size_t linked_corners = 0;  // where two quads meet (no filled holes)
-  // Neighbouring corners all 0.5-2x the median spacing apart: false for a
-  // group stretched by a stray blob linked to a narrow edge square.
-  bool regular = false;
-  Eigen::Vector2d image_min = Eigen::Vector2d::Zero();
-  Eigen::Vector2d image_max = Eigen::Vector2d::Zero();
+  std::size_t corners = 0;  // with holes filled
 };
 
 struct GridSearch {

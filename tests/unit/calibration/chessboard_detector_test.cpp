@@ -86,17 +86,33 @@ TEST(ChessboardDetector, ReportsNotFoundWhenThereIsNoBoard) {
             ErrorCode::not_found);
 }
 
-TEST(ChessboardDetector, RejectsABoardOfAnotherSizeAndSaysWhatItSaw) {
+TEST(ChessboardDetector, RejectsABoardOfAnotherSize) {
   const cv::Mat img = grey(stereo_image("left", "01"));
   for (const BoardSize wrong : {BoardSize{8, 6}, BoardSize{9, 5}, BoardSize{10, 7}, BoardSize{7, 4}}) {
     const auto r = find_chessboard(img, wrong, {}, "left01.jpg");
     ASSERT_FALSE(r.is_ok()) << wrong.columns << "x" << wrong.rows;
-    EXPECT_NE(r.status().message().find("9x6 inner corners"), std::string::npos) << r.status().message();
+    EXPECT_EQ(r.status().code(), ErrorCode::not_found);
+    EXPECT_NE(r.status().message().find("left01.jpg: no "), std::string::npos) << r.status().message();
   }
   // The same board described row-for-column is still the board.
   const auto t = find_chessboard(img, {6, 9}, {}, "left01.jpg");
   ASSERT_TRUE(t.is_ok()) << t.status().message();
   EXPECT_EQ(t->size(), 54u);
+}
+
+TEST(ChessboardDetector, NoSampleImageYieldsABoardOneRowTooSmallOrTooLarge) {
+  // One row too few: a binarisation that loses the board's narrow edge
+  // squares sees exactly that grid. One row too many: a stray blob below the
+  // board makes its outline look like a row. Neither may be reported.
+  for (const std::string side : {"left", "right"}) {
+    for (const auto& id : stereo_ids()) {
+      const cv::Mat img = grey(stereo_image(side, id));
+      for (const BoardSize wrong : {BoardSize{8, 6}, BoardSize{9, 7}}) {
+        const auto r = find_chessboard(img, wrong, {}, side + id);
+        EXPECT_FALSE(r.is_ok()) << side << id << " " << wrong.columns << "x" << wrong.rows;
+      }
+    }
+  }
 }
 
 TEST(ChessboardDetector, RejectsUnusableInput) {

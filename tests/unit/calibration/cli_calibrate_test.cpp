@@ -115,7 +115,8 @@ TEST(CalibrateCommand, WrongBoardSizeMeansNoRigFile) {
   for (const auto& id : {"01", "02", "03", "04"}) args.insert(args.end(), {"--images", stereo_image("left", id)});
   const CommandRun r = calibrate(args);
   EXPECT_EQ(r.code, 1);
-  EXPECT_TRUE(contains(r.err, "no 8x6 chessboard found (the largest grid of linked squares had 9x6")) << r.err;
+  EXPECT_TRUE(contains(r.err, "left01.jpg: no 8x6 chessboard found")) << r.err;
+  EXPECT_TRUE(contains(r.err, "found in 0 of 4 images")) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/rig.yaml"));
 }
 
