@@ -9,5 +9,6 @@ int cmd_mesh(int argc, char** argv);
 int cmd_sim(int argc, char** argv);
 int cmd_layout(int argc, char** argv);
 int cmd_run(int argc, char** argv);
+int cmd_calibrate(int argc, char** argv);
 
 }  // namespace fabmark::cli

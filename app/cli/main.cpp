@@ -19,6 +19,7 @@ constexpr Command kCommands[] = {
     {"mesh", fabmark::cli::cmd_mesh, "inspect or convert a mesh (PLY, OBJ, STL, primitives)"},
     {"sim", fabmark::cli::cmd_sim, "render what the virtual rig sees (IR pair, depth, ground truth)"},
     {"layout", fabmark::cli::cmd_layout, "place markers evenly on an object; inspect a layout file"},
+    {"calibrate", fabmark::cli::cmd_calibrate, "calibrate the rig's cameras from chessboard photos"},
 };
 
 int usage(std::FILE* out) {
