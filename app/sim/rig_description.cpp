@@ -303,13 +303,20 @@ Result<RigDescription> read_rig(const std::string& path) {
 
 Status write_rig(const std::string& path, const RigDescription& rig) {
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  // The calibration's rig file (app/calibration/README.md) plus the virtual rig's
+  // own keys: `fabmark calibrate` output and this file are read by both readers.
+  fs << "fabmark_rig_version" << 1 << "square_size" << 1.0;
   write_camera(fs, "ir_left", rig.ir.left, true);
+  write_pose(fs, geometry::RigidTransform{});
+  fs << "pose_calibrated" << 1;
   fs << "}";
   write_camera(fs, "ir_right", rig.ir.right, true);
   write_pose(fs, rig.ir.right_from_left);
+  fs << "pose_calibrated" << 1;
   fs << "}";
   write_camera(fs, "rgb", rig.rgb, true);
   write_pose(fs, rig.rgb_from_left);
+  fs << "pose_calibrated" << 1;
   fs << "}";
   write_camera(fs, "projector", rig.projector, false);
   fs << "}";
