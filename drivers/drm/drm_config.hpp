@@ -11,8 +11,8 @@ struct DrmConfig {
   std::string connector;  // "HDMI-A-1", "Virtual-1"; empty: the first connected one
   int width = 0;          // 0: the connector's preferred mode
   int height = 0;
-  double refresh_hz = 0;  // 0: any refresh at that size (the first listed, usually the highest)
-  int buffers = 2;        // 2 (double) or 3 (triple: acquire() never waits for a flip)
+  double refresh_hz = 0;     // 0: any refresh at that size (the first listed, usually the highest)
+  int buffers = 2;           // 2 (double) or 3 (triple: acquire() never waits for a flip)
   bool allow_atomic = true;  // false forces legacy SETCRTC + PAGE_FLIP
 };
 

@@ -178,8 +178,8 @@ void DrmProjector::restore() noexcept {
   if (!modeset_done_ || !have_saved_) return;
   if (saved_crtc_.fb_id != 0 && saved_crtc_.mode_valid) {
     // The framebuffer belongs to whoever showed it (fbcon, a splash); it outlives us.
-    static_cast<void>(kms_.set_crtc(saved_crtc_.id, saved_crtc_.fb_id, saved_crtc_.x, saved_crtc_.y, &connector_id_,
-                                    1, &saved_crtc_.mode));
+    static_cast<void>(kms_.set_crtc(saved_crtc_.id, saved_crtc_.fb_id, saved_crtc_.x, saved_crtc_.y, &connector_id_, 1,
+                                    &saved_crtc_.mode));
   } else {
     // Nothing was shown: switch the CRTC off rather than leave our last frame lit.
     static_cast<void>(kms_.set_crtc(crtc_id_, 0, 0, 0, nullptr, 0, nullptr));

@@ -16,9 +16,9 @@
 namespace fabmark::drivers::drm {
 
 struct FlipStats {
-  std::uint64_t flips = 0;          // completed page flips
-  std::uint64_t missed_vblanks = 0; // vblanks between flips beyond the first (late presents)
-  std::uint32_t last_sequence = 0;  // vblank counter of the last flip
+  std::uint64_t flips = 0;           // completed page flips
+  std::uint64_t missed_vblanks = 0;  // vblanks between flips beyond the first (late presents)
+  std::uint32_t last_sequence = 0;   // vblank counter of the last flip
 };
 
 class DrmProjector final : public hal::Projector {

@@ -88,7 +88,7 @@ class KmsDevice {
   virtual Result<KmsCrtc> crtc(std::uint32_t id) = 0;
 
   virtual Result<DumbBuffer> create_dumb(std::uint32_t width, std::uint32_t height) = 0;  // 32 bpp
-  virtual Result<std::uint64_t> map_dumb(std::uint32_t handle) = 0;  // mmap offset on fd()
+  virtual Result<std::uint64_t> map_dumb(std::uint32_t handle) = 0;                       // mmap offset on fd()
   virtual void destroy_dumb(std::uint32_t handle) noexcept = 0;
   virtual Result<std::uint32_t> add_fb(std::uint32_t width, std::uint32_t height, std::uint32_t pitch,
                                        std::uint32_t handle) = 0;  // XRGB8888

@@ -220,8 +220,7 @@ Result<AtomicPipe> LibdrmDevice::atomic_pipe(std::uint32_t crtc_id, std::uint32_
     FABMARK_TRY(object_properties(fd_.get(), path(), plane->plane_id, DRM_MODE_OBJECT_PLANE, q, 1));
     if (type == DRM_PLANE_TYPE_PRIMARY) p.plane = plane->plane_id;
   }
-  if (p.plane == 0)
-    return Status::error(ErrorCode::unsupported, "%s: no primary plane for CRTC %u", path(), crtc_id);
+  if (p.plane == 0) return Status::error(ErrorCode::unsupported, "%s: no primary plane for CRTC %u", path(), crtc_id);
   PropertyQuery plane_q[] = {{"FB_ID", &p.plane_fb_id, nullptr},   {"CRTC_ID", &p.plane_crtc_id, nullptr},
                              {"SRC_X", &p.plane_src_x, nullptr},   {"SRC_Y", &p.plane_src_y, nullptr},
                              {"SRC_W", &p.plane_src_w, nullptr},   {"SRC_H", &p.plane_src_h, nullptr},
@@ -233,8 +232,8 @@ Result<AtomicPipe> LibdrmDevice::atomic_pipe(std::uint32_t crtc_id, std::uint32_
   PropertyQuery conn_q[] = {{"CRTC_ID", &p.connector_crtc_id, nullptr}};
   FABMARK_TRY(object_properties(fd_.get(), path(), connector_id, DRM_MODE_OBJECT_CONNECTOR, conn_q, 1));
   if (p.plane_fb_id == 0 || p.crtc_mode_id == 0 || p.connector_crtc_id == 0 || p.plane_src_w == 0)
-    return Status::error(ErrorCode::unsupported, "%s: atomic properties missing on plane %u / CRTC %u", path(),
-                         p.plane, crtc_id);
+    return Status::error(ErrorCode::unsupported, "%s: atomic properties missing on plane %u / CRTC %u", path(), p.plane,
+                         crtc_id);
   return p;
 }
 
@@ -266,8 +265,7 @@ Status LibdrmDevice::atomic_commit(const AtomicPipe& p, std::uint32_t fb_id, con
     flags = DRM_MODE_ATOMIC_ALLOW_MODESET;
   }
   drmModeAtomicAddProperty(r, p.plane, p.plane_fb_id, fb_id);
-  if (drmModeAtomicCommit(fd_.get(), r, flags, reinterpret_cast<void*>(static_cast<std::uintptr_t>(user_data))) !=
-      0) {
+  if (drmModeAtomicCommit(fd_.get(), r, flags, reinterpret_cast<void*>(static_cast<std::uintptr_t>(user_data))) != 0) {
     const int err = errno;
     if (new_blob != 0) drmModeDestroyPropertyBlob(fd_.get(), new_blob);
     return sys_error(path(), mode != nullptr ? "drmModeAtomicCommit(ALLOW_MODESET)" : "drmModeAtomicCommit", err);

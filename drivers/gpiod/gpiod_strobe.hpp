@@ -19,8 +19,8 @@ struct GpiodStrobeConfig {
   LineSpec strobe;
   std::optional<LineSpec> trigger;  // cameras in external-trigger mode start exposure on its rising edge
   std::string consumer = "fabmark";
-  MonoNs trigger_width_ns = 100'000;   // camera triggers want a pulse, not a level
-  MonoNs max_pulse_ns = 20'000'000;    // LED duty limit: a longer pulse is a bug
+  MonoNs trigger_width_ns = 100'000;  // camera triggers want a pulse, not a level
+  MonoNs max_pulse_ns = 20'000'000;   // LED duty limit: a longer pulse is a bug
 };
 
 class GpiodStrobe final : public hal::Strobe {

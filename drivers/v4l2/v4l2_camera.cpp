@@ -94,14 +94,13 @@ Status V4l2Camera::negotiate_format() {
   // returns it, so the answer is what must be checked.
   if (fmt.fmt.pix.pixelformat != want) {
     char a[5], b[5];
-    return Status::error(ErrorCode::unsupported, "%s (%s): VIDIOC_S_FMT: asked for %s, driver offers %s", path(),
-                         card_, fourcc_text(want, a), fourcc_text(fmt.fmt.pix.pixelformat, b));
+    return Status::error(ErrorCode::unsupported, "%s (%s): VIDIOC_S_FMT: asked for %s, driver offers %s", path(), card_,
+                         fourcc_text(want, a), fourcc_text(fmt.fmt.pix.pixelformat, b));
   }
   if (static_cast<int>(fmt.fmt.pix.width) != config_.mode.width ||
       static_cast<int>(fmt.fmt.pix.height) != config_.mode.height) {
-    return Status::error(ErrorCode::unsupported, "%s (%s): VIDIOC_S_FMT: asked for %dx%d, driver chose %ux%u",
-                         path(), card_, config_.mode.width, config_.mode.height, fmt.fmt.pix.width,
-                         fmt.fmt.pix.height);
+    return Status::error(ErrorCode::unsupported, "%s (%s): VIDIOC_S_FMT: asked for %dx%d, driver chose %ux%u", path(),
+                         card_, config_.mode.width, config_.mode.height, fmt.fmt.pix.width, fmt.fmt.pix.height);
   }
   const int min_stride = config_.mode.width * hal::bytes_per_pixel(config_.mode.format);
   stride_ = std::max(static_cast<int>(fmt.fmt.pix.bytesperline), min_stride);
@@ -238,10 +237,9 @@ Status V4l2Camera::reopen(MonoNs deadline_ns) {
     if (now < next_reopen_ns_) {
       if (next_reopen_ns_ > deadline_ns) {
         sys_.sleep_until_ns(deadline_ns);
-        Status s = last_loss_;
-        return s.prefix("still lost (%llu attempts, next in %.0f ms): ",
-                        static_cast<unsigned long long>(stats_.reopen_attempts),
-                        ns_to_ms(next_reopen_ns_ - deadline_ns));
+        return Status::error(ErrorCode::device_lost, "%s: lost (%llu reopen attempts, next in %.0f ms): %s", path(),
+                             static_cast<unsigned long long>(stats_.reopen_attempts),
+                             ns_to_ms(next_reopen_ns_ - deadline_ns), last_loss_.c_str());
       }
       sys_.sleep_until_ns(next_reopen_ns_);
     }

@@ -17,9 +17,9 @@
 namespace fabmark::drivers::v4l2 {
 
 struct CaptureStats {
-  std::uint64_t frames = 0;      // frames handed out
-  std::uint64_t dropped = 0;     // frames the kernel skipped (sequence gaps)
-  std::uint64_t reopens = 0;     // successful recoveries from device loss
+  std::uint64_t frames = 0;   // frames handed out
+  std::uint64_t dropped = 0;  // frames the kernel skipped (sequence gaps)
+  std::uint64_t reopens = 0;  // successful recoveries from device loss
   std::uint64_t reopen_attempts = 0;
 };
 
@@ -55,7 +55,7 @@ class V4l2Camera final : public hal::Camera {
   struct Slot {
     Mapping map;
     bool queued = false;
-    bool held = false;      // handed to the pipeline, not yet released
+    bool held = false;  // handed to the pipeline, not yet released
     std::uint32_t generation = 0;
   };
 

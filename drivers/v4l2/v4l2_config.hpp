@@ -16,13 +16,13 @@ struct V4l2Config {
   // stable names are udev symlinks, opened as given so a reopen after a replug
   // finds the same camera even if its /dev/videoN number changed.
   std::string path;
-  hal::CameraMode mode;           // width, height, format, frame interval
-  int buffer_count = 4;           // mmap buffers requested (the driver may give more)
-  int min_buffers = 2;            // fewer than this from REQBUFS is an error
-  std::optional<int> exposure_us; // manual exposure, if the camera has the control
-  std::optional<int> gain;        // analogue gain, driver units
-  bool manual_exposure = true;    // turn auto-exposure off where the camera has it
-  MonoNs reopen_backoff_ns = ms_to_ns(20);   // first wait after the device is lost
+  hal::CameraMode mode;                     // width, height, format, frame interval
+  int buffer_count = 4;                     // mmap buffers requested (the driver may give more)
+  int min_buffers = 2;                      // fewer than this from REQBUFS is an error
+  std::optional<int> exposure_us;           // manual exposure, if the camera has the control
+  std::optional<int> gain;                  // analogue gain, driver units
+  bool manual_exposure = true;              // turn auto-exposure off where the camera has it
+  MonoNs reopen_backoff_ns = ms_to_ns(20);  // first wait after the device is lost
   MonoNs reopen_backoff_max_ns = ms_to_ns(1000);
 };
 

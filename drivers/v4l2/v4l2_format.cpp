@@ -44,8 +44,8 @@ std::optional<hal::PixelFormat> parse_format(const char* name) noexcept {
     const char* text;
     hal::PixelFormat format;
   };
-  constexpr Name kNames[] = {{"GREY", hal::PixelFormat::grey}, {"Y10", hal::PixelFormat::y10},
-                             {"Y16", hal::PixelFormat::y16},   {"YUYV", hal::PixelFormat::yuyv},
+  constexpr Name kNames[] = {{"GREY", hal::PixelFormat::grey},  {"Y10", hal::PixelFormat::y10},
+                             {"Y16", hal::PixelFormat::y16},    {"YUYV", hal::PixelFormat::yuyv},
                              {"RGB3", hal::PixelFormat::rgb24}, {"BGR3", hal::PixelFormat::bgr24}};
   for (const auto& n : kNames) {
     if (strcasecmp(name, n.text) == 0) return n.format;
