@@ -73,6 +73,13 @@ Status V4l2Camera::open_device() {
   if ((caps & V4L2_CAP_STREAMING) == 0)
     return Status::error(ErrorCode::unsupported, "%s (%s): no streaming I/O (V4L2_CAP_STREAMING)", path(), card_);
 
+  if (config_.input >= 0) {
+    int input = config_.input;
+    if (xioctl(sys_, fd, VIDIOC_S_INPUT, &input) == -1) {
+      Status s = sys_error(path(), "VIDIOC_S_INPUT", errno);
+      return s.prefix("input %d: ", config_.input);
+    }
+  }
   FABMARK_TRY(negotiate_format());
   FABMARK_TRY(negotiate_interval());
   auto applied = apply_controls(sys_, fd, path(), config_);

@@ -16,9 +16,10 @@ struct V4l2Config {
   // stable names are udev symlinks, opened as given so a reopen after a replug
   // finds the same camera even if its /dev/videoN number changed.
   std::string path;
-  hal::CameraMode mode;                     // width, height, format, frame interval
-  int buffer_count = 4;                     // mmap buffers requested (the driver may give more)
-  int min_buffers = 2;                      // fewer than this from REQBUFS is an error
+  int input = -1;        // VIDIOC_S_INPUT before the format (capture cards, vivid's HDMI input); -1 keeps the current
+  hal::CameraMode mode;  // width, height, format, frame interval
+  int buffer_count = 4;  // mmap buffers requested (the driver may give more)
+  int min_buffers = 2;   // fewer than this from REQBUFS is an error
   std::optional<int> exposure_us;           // manual exposure, if the camera has the control
   std::optional<int> gain;                  // analogue gain, driver units
   bool manual_exposure = true;              // turn auto-exposure off where the camera has it

@@ -1,0 +1,24 @@
+# SPDX-License-Identifier: MIT
+# hil: driver tests that run inside an emulated machine on real kernel drivers
+# (vivid, gpio-sim, vkms). Each binary is linked static so the busybox initramfs
+# needs no libraries; each CTest test boots one machine (toolchain/hil/boot), is
+# labelled `hil` and is skipped (exit 77) unless FABMARK_HIL=1 (toolchain/run-hil).
+if(FABMARK_SANITIZE)
+  return()  # sanitizer runtimes do not link statically
+endif()
+
+function(fabmark_hil_test name)
+  cmake_parse_arguments(H "" "" "SOURCES;LIBS;MODULES" ${ARGN})
+  add_executable(hil_${name} ${H_SOURCES})
+  target_link_libraries(hil_${name} PRIVATE ${H_LIBS} fabmark_warnings)
+  target_link_options(hil_${name} PRIVATE -static)
+  set(_args)
+  foreach(m ${H_MODULES})
+    list(APPEND _args --module "${m}")
+  endforeach()
+  add_test(NAME hil_${name} COMMAND ${PROJECT_SOURCE_DIR}/toolchain/hil/boot ${name} $<TARGET_FILE:hil_${name}> ${_args})
+  set_tests_properties(hil_${name} PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 400)
+endfunction()
+
+fabmark_hil_test(v4l2 SOURCES hil_v4l2.cpp LIBS fabmark_driver_v4l2
+                 MODULES "vivid n_devs=2 node_types=0x101,0x101")
