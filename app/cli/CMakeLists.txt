@@ -3,5 +3,6 @@
 add_library(fabmark_cli_args args.cpp)
 target_link_libraries(fabmark_cli_args PUBLIC fabmark_platform PRIVATE fabmark_warnings)
 
-add_executable(fabmark main.cpp cmd_mesh.cpp)
-target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_warnings)
+add_executable(fabmark main.cpp cmd_mesh.cpp cmd_bench.cpp cmd_bench_hil.cpp bench_rig.cpp)
+target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_driver_v4l2 fabmark_driver_gpiod
+                                      fabmark_driver_drm opencv_core fabmark_warnings)

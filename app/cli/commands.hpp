@@ -6,5 +6,7 @@
 namespace fabmark::cli {
 
 int cmd_mesh(int argc, char** argv);
+int cmd_bench(int argc, char** argv);  // dispatches `bench hil`
+int cmd_bench_hil(int argc, char** argv);
 
 }  // namespace fabmark::cli
