@@ -8,7 +8,7 @@ if(FABMARK_SANITIZE)
 endif()
 
 function(fabmark_hil_test name)
-  cmake_parse_arguments(H "" "" "SOURCES;LIBS;MODULES" ${ARGN})
+  cmake_parse_arguments(H "" "SMP" "SOURCES;LIBS;MODULES" ${ARGN})
   add_executable(hil_${name} ${H_SOURCES})
   target_link_libraries(hil_${name} PRIVATE ${H_LIBS} fabmark_warnings)
   target_link_options(hil_${name} PRIVATE -static)
@@ -16,9 +16,15 @@ function(fabmark_hil_test name)
   foreach(m ${H_MODULES})
     list(APPEND _args --module "${m}")
   endforeach()
+  if(H_SMP)
+    list(APPEND _args --smp ${H_SMP})
+  endif()
   add_test(NAME hil_${name} COMMAND ${PROJECT_SOURCE_DIR}/toolchain/hil/boot ${name} $<TARGET_FILE:hil_${name}> ${_args})
   set_tests_properties(hil_${name} PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 400)
 endfunction()
 
 fabmark_hil_test(v4l2 SOURCES hil_v4l2.cpp LIBS fabmark_driver_v4l2
                  MODULES "vivid n_devs=2 node_types=0x101,0x101")
+# Two vCPUs: the pin sampler spins on one while the strobe's sleeps run on the other.
+fabmark_hil_test(gpiod SOURCES hil_gpiod.cpp LIBS fabmark_driver_gpiod
+                 MODULES "gpio-sim" SMP 2)
