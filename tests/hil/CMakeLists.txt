@@ -28,3 +28,4 @@ fabmark_hil_test(v4l2 SOURCES hil_v4l2.cpp LIBS fabmark_driver_v4l2
 # Two vCPUs: the pin sampler spins on one while the strobe's sleeps run on the other.
 fabmark_hil_test(gpiod SOURCES hil_gpiod.cpp LIBS fabmark_driver_gpiod
                  MODULES "gpio-sim" SMP 2)
+fabmark_hil_test(drm SOURCES hil_drm.cpp LIBS fabmark_driver_drm MODULES "vkms")
