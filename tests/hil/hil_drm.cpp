@@ -80,9 +80,8 @@ std::uint32_t property(int fd, std::uint32_t object, std::uint32_t type, const c
 // Reads back the frame on screen through the writeback connector (test scaffolding:
 // raw libdrm on the projector's own master fd) and compares it with `frame`.
 void writeback(fabmark::hil::Checks& c, int fd, const DrmProjector& p, int frame) {
-  if (!c.expect(drmSetClientCap(fd, DRM_CLIENT_CAP_WRITEBACK_CONNECTORS, 1) == 0, "writeback cap: %s",
-                std::strerror(errno)))
-    return;
+  const bool cap = drmSetClientCap(fd, DRM_CLIENT_CAP_WRITEBACK_CONNECTORS, 1) == 0;
+  if (!c.expect(cap, "writeback cap: %s", cap ? "set" : std::strerror(errno))) return;
   drmModeRes* res = drmModeGetResources(fd);
   std::uint32_t wb = 0;
   for (int i = 0; res && i < res->count_connectors && wb == 0; ++i) {
@@ -112,7 +111,7 @@ void writeback(fabmark::hil::Checks& c, int fd, const DrmProjector& p, int frame
                            reinterpret_cast<std::uint64_t>(&fence));
   const int r = drmModeAtomicCommit(fd, req, DRM_MODE_ATOMIC_ALLOW_MODESET, nullptr);
   drmModeAtomicFree(req);
-  if (!c.expect(r == 0, "writeback commit: %s", std::strerror(errno))) return;
+  if (!c.expect(r == 0, "writeback commit: %s", r == 0 ? "ok" : std::strerror(errno))) return;
   pollfd pf{fence, POLLIN, 0};
   const bool signalled = fence >= 0 && poll(&pf, 1, 5000) == 1;
   if (fence >= 0) close(fence);
@@ -131,8 +130,8 @@ void writeback(fabmark::hil::Checks& c, int fd, const DrmProjector& p, int frame
   // Detach writeback again so later commits do not keep vkms' composer running.
   req = drmModeAtomicAlloc();
   drmModeAtomicAddProperty(req, wb, property(fd, wb, DRM_MODE_OBJECT_CONNECTOR, "CRTC_ID"), 0);
-  c.expect(drmModeAtomicCommit(fd, req, DRM_MODE_ATOMIC_ALLOW_MODESET, nullptr) == 0, "writeback detached: %s",
-           std::strerror(errno));
+  const int detached = drmModeAtomicCommit(fd, req, DRM_MODE_ATOMIC_ALLOW_MODESET, nullptr);
+  c.expect(detached == 0, "writeback detached: %s", detached == 0 ? "ok" : std::strerror(errno));
   drmModeAtomicFree(req);
   drmModeRmFB(fd, fb);
   drm_mode_destroy_dumb destroy{};
