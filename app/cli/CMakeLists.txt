@@ -3,6 +3,10 @@
 add_library(fabmark_cli_args args.cpp)
 target_link_libraries(fabmark_cli_args PUBLIC fabmark_platform PRIVATE fabmark_warnings)
 
-add_executable(fabmark main.cpp cmd_mesh.cpp cmd_bench.cpp cmd_bench_hil.cpp bench_rig.cpp)
-target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_driver_v4l2 fabmark_driver_gpiod
-                                      fabmark_driver_drm opencv_core fabmark_warnings)
+# The bench's rig file, a library so tests/unit/cli can read example files.
+add_library(fabmark_cli_bench bench_rig.cpp)
+target_link_libraries(fabmark_cli_bench PUBLIC fabmark_driver_v4l2 fabmark_driver_gpiod fabmark_driver_drm
+                      PRIVATE opencv_core fabmark_warnings)
+
+add_executable(fabmark main.cpp cmd_mesh.cpp cmd_bench.cpp cmd_bench_hil.cpp)
+target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_cli_bench fabmark_warnings)

@@ -322,6 +322,13 @@ Result<hal::FrameView> V4l2Camera::wait(MonoNs deadline_ns) {
   if (!streaming_) return Status::error(ErrorCode::invalid_argument, "%s: wait() before start()", path());
   for (;;) {
     if (lost_) FABMARK_TRY(reopen(deadline_ns));
+    // A release() whose QBUF failed (ENOMEM, say) left its buffer with us; give it
+    // back here, where the error can be reported, so the queue does not shrink.
+    for (int i = 0; i < buffer_count_; ++i) {
+      if (slots_[i].queued || slots_[i].held) continue;
+      Status s = queue(i);
+      if (!s) return s.code() == ErrorCode::device_lost ? lose(s) : s;
+    }
     auto frame = dequeue();
     if (frame) return frame;
     const ErrorCode code = frame.status().code();

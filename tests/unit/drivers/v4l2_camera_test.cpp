@@ -266,6 +266,19 @@ TEST_F(V4l2CameraTest, FrameHeldAcrossLossStaysMappedUntilReleased) {
   EXPECT_EQ(device.queued.size(), 4u);
 }
 
+TEST_F(V4l2CameraTest, FailedRequeueOnReleaseIsRetriedByTheNextWait) {
+  auto cam = V4l2Camera::open(sys, grey_vga());
+  ASSERT_TRUE(cam && (*cam)->start());
+  auto f = (*cam)->wait(device.clock_ns + ms_to_ns(100));
+  ASSERT_TRUE(f);
+  device.fail_once(VIDIOC_QBUF, ENOMEM);
+  (*cam)->release(*f);
+  EXPECT_EQ(device.queued.size(), 3u);
+  auto g = (*cam)->wait(device.clock_ns + ms_to_ns(100));
+  ASSERT_TRUE(g) << g.status().c_str();
+  EXPECT_EQ(device.queued.size(), 3u);  // the failed one is back; the new frame is held
+}
+
 TEST_F(V4l2CameraTest, InterruptedIoctlIsRetried) {
   device.fail_once(VIDIOC_S_FMT, EINTR);
   auto cam = V4l2Camera::open(sys, grey_vga());
