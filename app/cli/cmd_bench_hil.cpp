@@ -196,7 +196,7 @@ int cmd_bench_hil(int argc, char** argv) {
   if (d.strobe) row("strobe rise - exposure start", strobe_align);
   if (d.projector) {
     row("page-flip interval", flip_interval);
-    std::printf("  %-40s %6llu\n", "missed vblanks",
+    std::printf("  %-40s %6llu\n", "vblanks passed without a flip",
                 static_cast<unsigned long long>(d.projector->stats().missed_vblanks));
     if (n_cam >= 1) row("exposure start to flip (vblank)", latency);
   }
