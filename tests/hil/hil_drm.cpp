@@ -151,13 +151,13 @@ struct CrtcView {
   }
 };
 
-CrtcView probe() {
-  RealSys sys;
-  LibdrmDevice dev(sys);
+// Read through a descriptor the test keeps open the whole time: the projector's
+// close is then not the card's last close, so fbdev emulation does not restore
+// its console on its own and only the projector's restore is what is seen.
+CrtcView probe(int fd) {
   CrtcView v;
-  if (!dev.open(kCard)) return v;
-  drmModeRes* res = drmModeGetResources(dev.fd());
-  drmModeCrtc* crtc = res && res->count_crtcs > 0 ? drmModeGetCrtc(dev.fd(), res->crtcs[0]) : nullptr;
+  drmModeRes* res = drmModeGetResources(fd);
+  drmModeCrtc* crtc = res && res->count_crtcs > 0 ? drmModeGetCrtc(fd, res->crtcs[0]) : nullptr;
   if (crtc) v = {true, crtc->buffer_id, crtc->mode_valid != 0, crtc->mode.name};
   drmModeFreeCrtc(crtc);
   drmModeFreeResources(res);
@@ -169,7 +169,11 @@ CrtcView probe() {
 int main() {
   fabmark::hil::Checks c("drm");
   RealSys sys;
-  const CrtcView before = probe();
+  LibdrmDevice observer(sys);
+  if (!c.expect(bool(observer.open(kCard)), "observer open %s", kCard)) return c.finish();
+  // The first opener is made DRM master; hand that on so the projector gets it.
+  c.expect(drmDropMaster(observer.fd()) == 0, "observer drops DRM master");
+  const CrtcView before = probe(observer.fd());
   c.note("CRTC before: fb %u, mode %s", before.fb, before.mode_valid ? before.mode.c_str() : "(none)");
   {
     LibdrmDevice kms(sys);
@@ -184,7 +188,7 @@ int main() {
       c.expect(gaps.size() == 19, "19 vblank intervals");
     }
   }
-  c.expect(probe() == before, "previous CRTC restored after the legacy session");
+  c.expect(probe(observer.fd()) == before, "previous CRTC restored after the legacy session");
   {
     LibdrmDevice kms(sys);
     auto p = DrmProjector::open(sys, kms, DrmConfig{});
@@ -202,6 +206,6 @@ int main() {
              median(gaps), expect_ms);
     writeback(c, kms.fd(), **p, 59);
   }
-  c.expect(probe() == before, "previous CRTC restored after the atomic session");
+  c.expect(probe(observer.fd()) == before, "previous CRTC restored after the atomic session");
   return c.finish();
 }
