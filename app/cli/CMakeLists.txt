@@ -8,5 +8,6 @@ add_library(fabmark_cli_bench bench_rig.cpp)
 target_link_libraries(fabmark_cli_bench PUBLIC fabmark_driver_v4l2 fabmark_driver_gpiod fabmark_driver_drm
                       PRIVATE opencv_core fabmark_warnings)
 
-add_executable(fabmark main.cpp cmd_mesh.cpp cmd_bench.cpp cmd_bench_hil.cpp)
-target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_cli_bench fabmark_warnings)
+add_executable(fabmark main.cpp cmd_mesh.cpp cmd_bench.cpp cmd_bench_hil.cpp bench_histogram.cpp)
+target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_cli_bench fabmark_image opencv_imgproc
+                                      fabmark_warnings)

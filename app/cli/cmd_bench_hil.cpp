@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "app/cli/args.hpp"
+#include "app/cli/bench_histogram.hpp"
 #include "app/cli/bench_rig.hpp"
 #include "app/cli/commands.hpp"
 #include "drivers/drm/drm_projector.hpp"
@@ -53,7 +54,7 @@ void row(const std::string& name, const Series& s) {
 
 int usage() {
   std::fprintf(stderr,
-               "usage: fabmark bench hil RIG.yaml [--frames N]\n"
+               "usage: fabmark bench hil RIG.yaml [--frames N] [--png HISTOGRAMS.png]\n"
                "  RIG.yaml lists cameras, strobe and projector (keys in drivers/README.md)\n");
   return 2;
 }
@@ -106,7 +107,7 @@ void paint(const hal::BackBuffer& b, int level) {
 int cmd_bench_hil(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {});
   if (!args || args->positional().size() != 1) return usage();
-  if (Status s = args->reject_unknown({"frames"}); !s) {
+  if (Status s = args->reject_unknown({"frames", "png"}); !s) {
     std::fprintf(stderr, "fabmark bench hil: %s\n", s.c_str());
     return 2;
   }
@@ -199,6 +200,23 @@ int cmd_bench_hil(int argc, char** argv) {
     std::printf("  %-40s %6llu\n", "vblanks passed without a flip",
                 static_cast<unsigned long long>(d.projector->stats().missed_vblanks));
     if (n_cam >= 1) row("exposure start to flip (vblank)", latency);
+  }
+  const std::string png = args->get("png", "");
+  if (!png.empty()) {
+    std::vector<HistogramSeries> plots;
+    for (std::size_t k = 0; k < n_cam; ++k)
+      plots.push_back({rig->cameras[k].name + " frame interval", interval[k].values});
+    if (n_cam >= 2) plots.push_back({"stereo exposure skew", skew.values});
+    if (d.strobe) plots.push_back({"strobe rise - exposure start", strobe_align.values});
+    if (d.projector) {
+      plots.push_back({"page-flip interval", flip_interval.values});
+      if (n_cam >= 1) plots.push_back({"exposure start to flip", latency.values});
+    }
+    if (Status s = write_histograms(png, plots); !s) {
+      std::fprintf(stderr, "fabmark bench hil: %s\n", s.c_str());
+      return 1;
+    }
+    std::printf("\nwrote %s (%zu histograms)\n", png.c_str(), plots.size());
   }
   return failures == 0 ? 0 : 1;
 }

@@ -18,7 +18,7 @@ cameras:
 strobe: { chip: $chip, line: ir-strobe, trigger_line: cam-trigger, width_ms: 2.0, delay_ms: 0.5 }
 projector: { card: /dev/dri/card0, buffers: 2 }
 RIG
-/bin/fabmark bench hil /tmp/rig.yaml --frames 50 >/tmp/bench.txt 2>&1
+/bin/fabmark bench hil /tmp/rig.yaml --frames 50 --png /tmp/bench.png >/tmp/bench.txt 2>&1
 code=$?
 sed 's/^/[hil] /' /tmp/bench.txt
 fail=0
@@ -29,5 +29,15 @@ for row in "ir_left frame interval" "ir_right frame interval" "stereo exposure s
   n=$(grep "$row" /tmp/bench.txt | awk '{for (i = 1; i <= NF; i++) if ($i ~ /^[0-9]+$/) {print $i; exit}}')
   if [ -n "$n" ] && [ "$n" -ge 40 ]; then echo "[hil] ok   $row ($n samples)"; else echo "[hil] FAIL $row"; fail=1; fi
 done
+if [ -s /tmp/bench.png ]; then
+  echo "[hil] ok   histograms written ($(wc -c </tmp/bench.png) bytes)"
+  # The image goes to the console too; toolchain/hil/boot saves it as build/hil/bench/bench.png.
+  echo "HIL-FILE-BEGIN bench.png"
+  base64 /tmp/bench.png
+  echo "HIL-FILE-END"
+else
+  echo "[hil] FAIL no histogram PNG"
+  fail=1
+fi
 if [ $fail -eq 0 ]; then echo "HIL-PASS bench"; else echo "HIL-FAIL bench"; fi
 exit $fail
