@@ -205,6 +205,45 @@ void loopback(fabmark::hil::Checks& c, RealSys& sys) {
   c.expect(matched_frames >= 10, "known frames come back through vivid loopback (%d frames)", matched_frames);
 }
 
+// A real unplug: vivid's "Disconnect" button marks its nodes unregistered (every
+// call on the open descriptor then fails with ENODEV), and vivid registers them
+// again when the last user closes, as a USB camera re-enumerates after a replug.
+// The camera must notice, close at once, back off, reopen the same path and stream.
+void unplug(fabmark::hil::Checks& c, RealSys& sys) {
+  V4l2Config cfg;
+  cfg.path = kCapture;
+  cfg.input = kWebcamInput;
+  cfg.mode = {640, 480, hal::PixelFormat::grey, 1.0 / 25.0};
+  cfg.reopen_backoff_ns = ms_to_ns(50);
+  auto cam = V4l2Camera::open(sys, cfg);
+  if (!c.expect(cam && (*cam)->start(), "open and stream before the unplug")) return;
+  V4l2Camera& v = **cam;
+  auto f = v.wait(sys.now_ns() + ms_to_ns(2000));
+  if (!c.expect(bool(f), "frame before the unplug")) return;
+  v.release(*f);
+  auto id = fabmark::drivers::v4l2::find_control(sys, v.fd(), kCapture, "Disconnect");
+  if (!c.expect(bool(id), "vivid 'Disconnect' control: %s", id ? "found" : id.status().c_str())) return;
+  c.expect(bool(fabmark::drivers::v4l2::set_control(sys, v.fd(), kCapture, *id, 1)), "pressed 'Disconnect'");
+  fabmark::Status lost;
+  for (int i = 0; i < 10 && lost.is_ok(); ++i) {
+    auto g = v.wait(sys.now_ns() + ms_to_ns(1000));
+    if (g)
+      v.release(*g);  // frames already captured may still come out
+    else
+      lost = g.status();
+  }
+  c.expect(lost.code() == fabmark::ErrorCode::device_lost, "wait() reports the loss: %s", lost.c_str());
+  c.expect(v.lost() && v.fd() < 0, "descriptor closed at once");
+  const MonoNs lost_at = sys.now_ns();
+  auto back = v.wait(sys.now_ns() + ms_to_ns(5000));
+  c.expect(bool(back), "frame after the replug: %s", back ? "ok" : back.status().c_str());
+  if (back) v.release(*back);
+  c.expect(sys.now_ns() - lost_at >= cfg.reopen_backoff_ns, "first reopen waited out the back-off");
+  c.note("unplug: %llu reopen attempts, %llu reopen(s)", static_cast<unsigned long long>(v.stats().reopen_attempts),
+         static_cast<unsigned long long>(v.stats().reopens));
+  c.expect(v.stats().reopens == 1, "reopened once");
+}
+
 }  // namespace
 
 int main() {
@@ -213,5 +252,6 @@ int main() {
   formats(c, sys);
   streaming(c, sys);
   loopback(c, sys);
+  unplug(c, sys);
   return c.finish();
 }
