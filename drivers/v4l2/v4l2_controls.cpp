@@ -58,6 +58,11 @@ Result<ControlsApplied> apply_controls(Sys& sys, int fd, const char* path, const
     }
   }
   if (config.gain) {
+    // Gain sits in an auto cluster on many sensors: the manual value only holds
+    // with auto-gain off, so that goes first.
+    auto a = query(sys, fd, path, V4L2_CID_AUTOGAIN);
+    if (!a) return a.status();
+    if (a->has_value()) FABMARK_TRY(set_control(sys, fd, path, V4L2_CID_AUTOGAIN, 0));
     auto q = query(sys, fd, path, V4L2_CID_GAIN);
     if (!q) return q.status();
     if (q->has_value()) {

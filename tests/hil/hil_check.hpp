@@ -45,12 +45,4 @@ class Checks {
   int failures_ = 0;
 };
 
-// Mean and standard deviation of successive differences, in ms.
-struct IntervalStats {
-  double mean_ms = 0;
-  double jitter_ms = 0;
-  double max_ms = 0;
-  int count = 0;
-};
-
 }  // namespace fabmark::hil

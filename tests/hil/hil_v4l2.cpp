@@ -51,8 +51,13 @@ void formats(fabmark::hil::Checks& c, RealSys& sys) {
 }
 
 void streaming(fabmark::hil::Checks& c, RealSys& sys) {
+  // Opened through a symlink, the way udev's /dev/v4l/by-id names point at nodes
+  // (there is no udev in the bench's initramfs, so the test makes its own).
+  const char* by_id = "/tmp/usb-fabmark-vivid-video-index0";
+  c.expect(symlink(kCapture, by_id) == 0, "stable name %s -> %s", by_id, kCapture);
   V4l2Config cfg;
-  cfg.path = kCapture;
+  cfg.path = by_id;
+  cfg.gain = 42;
   cfg.input = kWebcamInput;
   // vivid's webcam offers 640x480 at up to 25 fps (its interval list shrinks with size).
   cfg.mode = {640, 480, hal::PixelFormat::grey, 1.0 / 25.0};
@@ -60,6 +65,11 @@ void streaming(fabmark::hil::Checks& c, RealSys& sys) {
   auto cam = V4l2Camera::open(sys, cfg);
   if (!c.expect(bool(cam), "open for streaming: %s", cam ? "ok" : cam.status().c_str())) return;
   V4l2Camera& v = **cam;
+  v4l2_control gain{V4L2_CID_GAIN, 0}, autogain{V4L2_CID_AUTOGAIN, 1};
+  ioctl(v.fd(), VIDIOC_G_CTRL, &gain);
+  ioctl(v.fd(), VIDIOC_G_CTRL, &autogain);
+  c.expect(v.controls().gain && gain.value == 42 && autogain.value == 0, "manual gain %d, auto-gain %d", gain.value,
+           autogain.value);
   const double interval_ms = v.mode().frame_interval_s * 1e3;
   c.expect(std::abs(interval_ms - 40.0) < 1e-3, "frame interval set to %.3f ms", interval_ms);
   if (!c.expect(bool(v.start()), "STREAMON")) return;

@@ -52,6 +52,24 @@ TEST_F(V4l2CameraTest, NegotiatesFormatSizeBuffersAndManualExposure) {
   EXPECT_FALSE((*cam)->controls().gain);  // the fake has no gain control: skipped, not an error
 }
 
+TEST_F(V4l2CameraTest, ManualGainTurnsAutoGainOffFirstAndIsClamped) {
+  v4l2_queryctrl autogain{};
+  autogain.id = V4L2_CID_AUTOGAIN;
+  autogain.maximum = 1;
+  v4l2_queryctrl gain{};
+  gain.id = V4L2_CID_GAIN;
+  gain.maximum = 255;
+  device.controls[autogain.id] = autogain;
+  device.controls[gain.id] = gain;
+  V4l2Config c = grey_vga();
+  c.gain = 300;
+  auto cam = V4l2Camera::open(sys, c);
+  ASSERT_TRUE(cam) << cam.status().c_str();
+  EXPECT_TRUE((*cam)->controls().gain);
+  EXPECT_EQ(device.control_values[V4L2_CID_AUTOGAIN], 0);
+  EXPECT_EQ(device.control_values[V4L2_CID_GAIN], 255);
+}
+
 TEST_F(V4l2CameraTest, EachHalFormatNegotiatesItsFourcc) {
   for (auto f : {hal::PixelFormat::grey, hal::PixelFormat::y10, hal::PixelFormat::y16, hal::PixelFormat::yuyv}) {
     V4l2Config c = grey_vga();
