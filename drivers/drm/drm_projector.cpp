@@ -36,6 +36,15 @@ Status DrmProjector::setup() {
   auto dumb = kms_.get_cap(DRM_CAP_DUMB_BUFFER);
   if (!dumb) return dumb.status();
   if (*dumb == 0) return Status::error(ErrorCode::unsupported, "%s: no dumb buffers (DRM_CAP_DUMB_BUFFER = 0)", path);
+  // Flip events carry the vblank time; fabmark compares it with camera stamps,
+  // so it must be CLOCK_MONOTONIC (drm.timestamp_monotonic=0 makes it wall time).
+  auto mono = kms_.get_cap(DRM_CAP_TIMESTAMP_MONOTONIC);
+  if (!mono) return mono.status();
+  if (*mono == 0)
+    return Status::error(ErrorCode::unsupported,
+                         "%s: vblank timestamps are not CLOCK_MONOTONIC "
+                         "(DRM_CAP_TIMESTAMP_MONOTONIC = 0; drop drm.timestamp_monotonic=0)",
+                         path);
 
   auto res = kms_.resources();
   if (!res) return res.status();

@@ -359,6 +359,13 @@ TEST_F(DrmProjectorTest, CardWithoutDumbBuffersIsUnsupported) {
   EXPECT_EQ(p.status().code(), ErrorCode::unsupported);
 }
 
+TEST_F(DrmProjectorTest, WallClockVblankStampsAreRefused) {
+  ON_CALL(kms, get_cap(DRM_CAP_TIMESTAMP_MONOTONIC)).WillByDefault(Return(Result<std::uint64_t>(0)));
+  auto p = DrmProjector::open(sys, kms, config);
+  ASSERT_FALSE(p);
+  EXPECT_THAT(p.status().c_str(), HasSubstr("DRM_CAP_TIMESTAMP_MONOTONIC"));
+}
+
 TEST_F(DrmProjectorTest, ModesetFailureCarriesTheCall) {
   ON_CALL(kms, set_crtc(_, _, _, _, _, _, _))
       .WillByDefault(Return(sys_error("/dev/dri/card0", "drmModeSetCrtc", EACCES)));
