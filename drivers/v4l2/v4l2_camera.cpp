@@ -173,6 +173,8 @@ void V4l2Camera::close_device() noexcept {
   for (int i = 0; i < kMaxSlots; ++i) {
     Slot& s = slots_[i];
     if (s.held && s.map.data() != nullptr) {
+      // A frame still held from an earlier loss is two devices old by now; the
+      // pipeline releases frames within a frame time, so that mapping goes.
       retired_[i] = std::move(s);
     }
     s.map.reset();
