@@ -25,14 +25,12 @@ endfunction()
 
 fabmark_hil_test(v4l2 SOURCES hil_v4l2.cpp LIBS fabmark_driver_v4l2
                  MODULES "vivid n_devs=2 node_types=0x101,0x101")
-# Two vCPUs: the pin sampler spins on one while the strobe's sleeps run on the other.
-fabmark_hil_test(gpiod SOURCES hil_gpiod.cpp LIBS fabmark_driver_gpiod
-                 MODULES "gpio-sim" SMP 2)
+fabmark_hil_test(gpiod SOURCES hil_gpiod.cpp LIBS fabmark_driver_gpiod MODULES "gpio-sim")
 fabmark_hil_test(drm SOURCES hil_drm.cpp LIBS fabmark_driver_drm MODULES "vkms")
 
 # `fabmark bench hil` end to end on all three emulated devices at once.
 add_test(NAME hil_bench
          COMMAND ${PROJECT_SOURCE_DIR}/toolchain/hil/boot bench ${CMAKE_CURRENT_SOURCE_DIR}/hil_bench.sh
                  --with $<TARGET_FILE:fabmark> --module "vivid n_devs=2 node_types=0x101,0x101"
-                 --module gpio-sim --module vkms --smp 2)
+                 --module gpio-sim --module vkms)
 set_tests_properties(hil_bench PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 400)

@@ -1,21 +1,23 @@
 // SPDX-License-Identifier: MIT
 // Bench test of drivers/gpiod on gpio-sim: a simulated chip is made through
-// configfs with named lines, the strobe requests them through libgpiod, and a
-// sampler thread watches the simulated pins (sysfs sim_gpioN/value) to time the
-// pulses it drives: width, trigger-to-strobe delay, active-low polarity.
+// configfs with named lines, the strobe requests them through libgpiod, the
+// simulated pins (sysfs sim_gpioN/value) show the idle levels and polarity, and
+// the kernel's gpio_value trace events (CLOCK_MONOTONIC stamps taken in gpiolib
+// as each value is driven) time every edge: width and trigger-to-strobe delay.
 #include <fcntl.h>
 #include <gpiod.h>  // the test reads back the consumer and flags itself
 #include <sched.h>
+#include <sys/mount.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "drivers/gpiod/gpiod_strobe.hpp"
@@ -65,56 +67,43 @@ bool make_chip(fabmark::hil::Checks& c, std::string& chip, std::string& dev) {
   return c.expect(!chip.empty() && !dev.empty(), "gpio-sim chip %s on %s", chip.c_str(), dev.c_str());
 }
 
-struct Sample {
-  MonoNs t;
-  char strobe;
-  char trigger;
+// The gpio_value trace event, stamped by the kernel with the mono trace clock.
+struct Edge {
+  double t_ms;
+  unsigned gpio;
+  int value;  // the level on the pin (after active-low)
 };
 
-// Reads both simulated pins in a loop, keeping only changes.
-class Sampler {
- public:
-  Sampler(const std::string& strobe, const std::string& trigger)
-      : strobe_fd_(open(strobe.c_str(), O_RDONLY)), trigger_fd_(open(trigger.c_str(), O_RDONLY)) {}
-  ~Sampler() {
-    stop();
-    close(strobe_fd_);
-    close(trigger_fd_);
-  }
-  [[nodiscard]] bool ok() const { return strobe_fd_ >= 0 && trigger_fd_ >= 0; }
-  void start() {
-    thread_ = std::thread([this] { run(); });
-  }
-  void stop() {
-    running_ = false;
-    if (thread_.joinable()) thread_.join();
-  }
-  [[nodiscard]] const std::vector<Sample>& changes() const { return changes_; }
-  [[nodiscard]] long reads() const { return reads_; }
+const std::string kTrace = "/sys/kernel/tracing/";
 
- private:
-  char value(int fd) {
-    char b[4] = {};
-    return pread(fd, b, sizeof b, 0) > 0 ? b[0] : '?';
+bool start_trace(fabmark::hil::Checks& c) {
+  mount("tracefs", "/sys/kernel/tracing", "tracefs", 0, nullptr);  // EBUSY if mounted already
+  const bool ok = write_file(kTrace + "trace_clock", "mono") && write_file(kTrace + "trace", "") &&
+                  write_file(kTrace + "events/gpio/gpio_value/enable", "1");
+  return c.expect(ok, "gpio_value trace events on the mono clock: %s", ok ? "on" : std::strerror(errno));
+}
+
+std::vector<Edge> read_trace() {
+  write_file(kTrace + "events/gpio/gpio_value/enable", "0");
+  std::vector<Edge> edges;
+  std::FILE* f = std::fopen((kTrace + "trace").c_str(), "r");
+  if (f == nullptr) return edges;
+  char line[512];
+  while (std::fgets(line, sizeof line, f) != nullptr) {
+    // "  hil-1  [000] .....  12.345678: gpio_value: 512 set 1"
+    char* tag = std::strstr(line, ": gpio_value: ");
+    if (tag == nullptr) continue;
+    char* start = tag;
+    while (start > line && start[-1] != ' ') --start;
+    unsigned gpio = 0;
+    char op[4] = {};
+    int value = 0;
+    if (std::sscanf(tag + 14, "%u %3s %d", &gpio, op, &value) != 3 || std::strcmp(op, "set") != 0) continue;
+    edges.push_back({std::strtod(start, nullptr) * 1e3, gpio, value});
   }
-  void run() {
-    changes_.reserve(4096);
-    Sample last{0, 0, 0};
-    while (running_) {
-      const char s = value(strobe_fd_), t = value(trigger_fd_);
-      ++reads_;
-      if (s != last.strobe || t != last.trigger) {
-        last = {fabmark::monotonic_now_ns(), s, t};
-        changes_.push_back(last);
-      }
-    }
-  }
-  int strobe_fd_, trigger_fd_;
-  std::atomic<bool> running_{true};
-  std::thread thread_;
-  std::vector<Sample> changes_;
-  long reads_ = 0;
-};
+  std::fclose(f);
+  return edges;
+}
 
 // Median and spread of per-pulse values: the median shrugs off the pulses during
 // which the emulator's vCPU was descheduled by the (shared) host.
@@ -164,54 +153,68 @@ int main() {
            read_file(pins + "sim_gpio0/value").c_str());
   c.expect(read_file(pins + "sim_gpio1/value") == "0", "trigger idles low");
 
-  Sampler sampler(pins + "sim_gpio0/value", pins + "sim_gpio1/value");
-  if (!c.expect(sampler.ok(), "open simulated pin values under %s", pins.c_str())) return c.finish();
-  sampler.start();
-  // The strobe thread is real-time on the appliance too: its edges preempt the
-  // sampler rather than queue behind it. (The sampler keeps the normal policy.)
+  if (!start_trace(c)) return c.finish();
+  // The strobe thread is real-time on the appliance too: its edges go out on time
+  // rather than behind whatever else the guest runs.
   sched_param rt{};
   rt.sched_priority = 50;
   c.expect(sched_setscheduler(0, SCHED_FIFO, &rt) == 0, "strobe thread SCHED_FIFO: %s", std::strerror(errno));
-  // Emulated time is coarse (TCG on a shared host): pulses of a few ms, edges
-  // checked to 1 ms, which still catches a wrong order, polarity or scale.
   const fabmark::hal::StrobePulse pulse{ms_to_ns(4), ms_to_ns(2)};
   constexpr int kPulses = 20;
-  std::vector<MonoNs> rises;
   bool all_ok = true;
   for (int i = 0; i < kPulses; ++i) {
     all_ok = all_ok && (*strobe)->arm(pulse).is_ok();
     sys.sleep_until_ns(sys.now_ns() + ms_to_ns(10));
   }
-  sampler.stop();
   c.expect(all_ok, "%d armed pulses", kPulses);
+  const std::vector<Edge> edges = read_trace();
 
-  // Pair edges: trigger rise, strobe active (pin falls), strobe inactive (pin rises).
-  Stat width, delay, trigger_width;
-  MonoNs trig_rise = 0, lit = 0;
-  for (const Sample& s : sampler.changes()) {
-    static Sample prev{0, '1', '0'};
-    if (prev.trigger == '0' && s.trigger == '1') trig_rise = s.t;
-    if (prev.trigger == '1' && s.trigger == '0' && trig_rise) trigger_width.add(ns_to_ms(s.t - trig_rise));
-    if (prev.strobe == '1' && s.strobe == '0') {
-      lit = s.t;
-      if (trig_rise) delay.add(ns_to_ms(lit - trig_rise));
-    }
-    if (prev.strobe == '0' && s.strobe == '1' && lit) width.add(ns_to_ms(s.t - lit));
-    prev = s;
+  // Both lines are on one chip: the lower gpio number is offset 0, the strobe.
+  unsigned lo = ~0u, hi = 0;
+  for (const Edge& e : edges) {
+    lo = std::min(lo, e.gpio);
+    hi = std::max(hi, e.gpio);
   }
-  c.note("sampler: %ld pin reads, %zu changes", sampler.reads(), sampler.changes().size());
+  c.expect(hi == lo + 1, "edges on two adjacent lines (gpio %u, %u)", lo, hi);
+  Stat width, delay, trigger_width;
+  double trig_rise = -1, lit = -1;
+  int strobe_level = 1, trigger_level = 0;  // active-low strobe idles high
+  bool order_ok = true;
+  for (const Edge& e : edges) {
+    if (e.gpio == hi) {
+      if (trigger_level == 0 && e.value == 1) trig_rise = e.t_ms;
+      if (trigger_level == 1 && e.value == 0 && trig_rise >= 0) trigger_width.add(e.t_ms - trig_rise);
+      trigger_level = e.value;
+    } else {
+      if (strobe_level == 1 && e.value == 0) {
+        lit = e.t_ms;
+        if (trig_rise < 0)
+          order_ok = false;
+        else
+          delay.add(lit - trig_rise);
+      }
+      if (strobe_level == 0 && e.value == 1 && lit >= 0) width.add(e.t_ms - lit);
+      strobe_level = e.value;
+    }
+  }
+  c.note("trace: %zu gpio_value events", edges.size());
   c.note("strobe width    median %.3f ms, max %.3f (n=%d, asked 4.000)", width.median(), width.max(), width.n());
   c.note("trigger->strobe median %.3f ms, max %.3f (n=%d, asked 2.000)", delay.median(), delay.max(), delay.n());
   c.note("trigger width   median %.3f ms, max %.3f (n=%d, asked 1.000)", trigger_width.median(), trigger_width.max(),
          trigger_width.n());
-  // The exact timing is the unit tests' job (fake clock); in the emulator, with the
-  // host shared, a vCPU can stall for milliseconds, so this checks order, polarity
-  // and scale: most pulses seen, none measured shorter than asked, trigger first.
-  c.expect(width.n() >= kPulses / 2, "saw %d of %d strobe pulses on the pin", width.n(), kPulses);
-  c.expect(delay.n() >= kPulses / 2, "saw %d of %d trigger pulses before them", delay.n(), kPulses);
-  c.expect(width.median() > 3.5 && width.median() < 16.0, "pulse width median %.3f ms for 4 ms asked", width.median());
-  c.expect(delay.median() > 1.5 && delay.median() < 8.0, "strobe follows the trigger by %.3f ms (2 ms asked)",
+  c.expect(width.n() == kPulses && trigger_width.n() == kPulses, "all %d strobe and trigger pulses driven (%d, %d)",
+           kPulses, width.n(), trigger_width.n());
+  c.expect(order_ok && delay.n() == kPulses, "every strobe follows a trigger edge");
+  // Exact timing is the unit tests' job (fake clock). Here the kernel stamps the
+  // edges, but the emulated CPU can still be descheduled by the shared host for
+  // milliseconds, so the medians are held to scale, not to microseconds.
+  // Edges are scheduled on absolute times from the trigger, so a late rise
+  // shortens the pulse instead of pushing its end out of the exposure.
+  c.expect(width.median() > 3.0 && width.median() < 8.0, "pulse width median %.3f ms for 4 ms asked", width.median());
+  c.expect(delay.median() >= 2.0 && delay.median() < 6.0, "strobe follows the trigger by %.3f ms (2 ms asked)",
            delay.median());
+  c.expect(trigger_width.median() >= 1.0 && trigger_width.median() < 5.0, "trigger pulse %.3f ms (1 ms asked)",
+           trigger_width.median());
   c.expect(read_file(pins + "sim_gpio0/value") == "1", "strobe dark after the pulses");
   strobe->reset();
   c.expect(read_file(kSim + "/bank0/line0/name") == "ir-strobe", "lines released");
