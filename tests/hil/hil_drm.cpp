@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -202,8 +203,19 @@ int main() {
            expect_ms, static_cast<unsigned long long>((*p)->stats().missed_vblanks));
     c.expect(gaps.size() == 59, "59 vblank intervals");
     c.expect(std::all_of(gaps.begin(), gaps.end(), [](double g) { return g > 0; }), "vblank stamps increasing");
-    c.expect(std::abs(median(gaps) - expect_ms) < expect_ms * 0.25, "flip interval median %.3f ms ~ %.3f ms",
-             median(gaps), expect_ms);
+    // Every gap is a whole number of refresh periods (stamps on the vblank grid);
+    // the periods beyond the first are exactly what the driver counted as missed.
+    bool on_grid = true;
+    unsigned long long skipped = 0;
+    for (double g : gaps) {
+      const double periods = g / expect_ms;
+      const long k = std::lround(periods);
+      on_grid = on_grid && k >= 1 && std::abs(periods - static_cast<double>(k)) < 0.1;
+      skipped += static_cast<unsigned long long>(std::max(0L, k - 1));
+    }
+    c.expect(on_grid, "flip intervals are whole refresh periods of %.3f ms (median %.3f ms)", expect_ms, median(gaps));
+    c.expect(skipped == (*p)->stats().missed_vblanks, "missed vblanks %llu match the stamps (%llu)",
+             static_cast<unsigned long long>((*p)->stats().missed_vblanks), skipped);
     writeback(c, kms.fd(), **p, 59);
   }
   c.expect(probe(observer.fd()) == before, "previous CRTC restored after the atomic session");
