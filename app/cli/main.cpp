@@ -20,6 +20,7 @@ constexpr Command kCommands[] = {
     {"sim", fabmark::cli::cmd_sim, "render what the virtual rig sees (IR pair, depth, ground truth)"},
     {"layout", fabmark::cli::cmd_layout, "place markers evenly on an object; inspect a layout file"},
     {"calibrate", fabmark::cli::cmd_calibrate, "calibrate the rig's cameras from chessboard photos"},
+    {"bench", fabmark::cli::cmd_bench, "bench hil RIG.yaml: timing of the real cameras, strobe and projector"},
 };
 
 int usage(std::FILE* out) {
