@@ -9,10 +9,10 @@ target_link_libraries(fabmark_cli_bench PUBLIC fabmark_driver_v4l2 fabmark_drive
                       PRIVATE opencv_core fabmark_warnings)
 
 add_executable(fabmark main.cpp cmd_mesh.cpp cmd_sim.cpp cmd_layout.cpp cmd_run.cpp run_report.cpp virtual_appliance.cpp
-  cmd_calibrate.cpp cmd_bench.cpp cmd_bench_hil.cpp bench_histogram.cpp
+  cmd_calibrate.cpp cmd_bench.cpp cmd_bench_hil.cpp cmd_bench_loop.cpp bench_histogram.cpp
   $<TARGET_OBJECTS:fabmark_allocation_counter>)
 target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_image fabmark_sim fabmark_markers
-                                      fabmark_pipeline_stages fabmark_calibration fabmark_cli_bench opencv_imgproc
+                                      fabmark_pipeline_stages fabmark_calibration fabmark_cli_bench fabmark_hal_fake opencv_imgproc
                                       fabmark_warnings)
 target_compile_definitions(fabmark PRIVATE FABMARK_BUNNY_PLY="${PROJECT_SOURCE_DIR}/tests/data/bunny.ply")
 

@@ -69,10 +69,14 @@ void Appliance::capture_loop(const std::atomic<bool>& stop) {
     const MonoNs deadline = monotonic_now_ns() + timeout;
     auto l = left.wait(deadline);
     if (!l) {
-      if (l.status().code() == ErrorCode::device_lost)
+      if (l.status().code() == ErrorCode::device_lost) {
         recover_camera(left, stop);
-      else
+      } else {
         missed_count_.fetch_add(1, std::memory_order_relaxed);
+        // No free buffer: the processing side still holds them all. Spinning would
+        // take the CPU it needs to catch up; the exposure is lost either way.
+        if (l.status().code() == ErrorCode::busy) sleep_for_s(0.25 / config_.frame_rate_hz);
+      }
       continue;
     }
     auto r = right.wait(deadline);

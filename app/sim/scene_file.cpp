@@ -18,9 +18,10 @@ namespace {
 
 geometry::RigidTransform default_pose(const RigDescription& rig) {
   geometry::RigidTransform p;
-  // Apex up (-y in the camera frame), turned so the markers at 0-120 degrees face
-  // the pair, the cone's centre of volume at the working centre.
-  p.R = geometry::rotation_from_axis_angle(Eigen::Vector3d(M_PI / 2 - 0.35, 0, 0)) *
+  // Apex up (-y in the camera frame) and leaning towards the cameras by 0.5 rad, so
+  // the IR pair looks onto the lateral surface (6-7 markers of a 17-marker layout
+  // in view), the cone's centre of volume at the working centre.
+  p.R = geometry::rotation_from_axis_angle(Eigen::Vector3d(M_PI / 2 + 0.5, 0, 0)) *
         geometry::rotation_from_axis_angle(Eigen::Vector3d(0, 0, -0.6));
   p.t = rig.working_centre_left - p.R * Eigen::Vector3d(0, 0, 35);
   return p;

@@ -2,17 +2,20 @@
 #include "hal/fake/fake_camera.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <ctime>
 #include <cstring>
 
 namespace fabmark::hal {
 
-FakeCamera::FakeCamera(CameraMode mode, std::vector<std::vector<std::byte>> images, int slots)
+FakeCamera::FakeCamera(CameraMode mode, std::vector<std::vector<std::byte>> images, int slots, bool paced)
     : mode_(mode),
       stride_(mode.width * bytes_per_pixel(mode.format)),
       images_(std::move(images)),
       slot_pixels_(static_cast<std::size_t>(std::max(slots, 1)),
                    std::vector<std::byte>(static_cast<std::size_t>(stride_) * static_cast<std::size_t>(mode.height))),
-      slot_busy_(slot_pixels_.size(), false) {}
+      slot_busy_(slot_pixels_.size(), false),
+      paced_(paced) {}
 
 Status FakeCamera::start() {
   if (images_.empty()) return Status::error(ErrorCode::invalid_argument, "fake camera: no images to serve");
@@ -37,11 +40,23 @@ Result<FrameView> FakeCamera::wait(MonoNs deadline_ns) {
     return Status::error(ErrorCode::busy, "fake camera: all %zu slots held; release() frames", slot_busy_.size());
   }
   const auto slot = static_cast<std::size_t>(free_slot - slot_busy_.begin());
+  if (paced_) {
+    const auto period = static_cast<MonoNs>(mode_.frame_interval_s * 1e9);
+    const MonoNs now = monotonic_now_ns();
+    if (next_frame_ns_ == 0 || next_frame_ns_ + period < now) next_frame_ns_ = now;  // start, or fell behind
+    if (next_frame_ns_ > deadline_ns) return Status::error(ErrorCode::timeout, "fake camera: no frame before the deadline");
+    const timespec ts{static_cast<time_t>(next_frame_ns_ / 1'000'000'000), static_cast<long>(next_frame_ns_ % 1'000'000'000)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+    clock_ns_ = next_frame_ns_ - period;  // exposure started one interval before read-out
+    next_frame_ns_ += period;
+  } else {
+    clock_ns_ = std::max(clock_ns_ + static_cast<MonoNs>(mode_.frame_interval_s * 1e9), deadline_ns - 1);
+  }
   const auto& src = images_[sequence_ % images_.size()];
   auto& dst = slot_pixels_[slot];
   std::memcpy(dst.data(), src.data(), std::min(src.size(), dst.size()));
   slot_busy_[slot] = true;
-  clock_ns_ = std::max(clock_ns_ + static_cast<MonoNs>(mode_.frame_interval_s * 1e9), deadline_ns - 1);
   FrameView f;
   f.pixels = std::span<const std::byte>(dst.data(), dst.size());
   f.width = mode_.width;

@@ -14,7 +14,10 @@ namespace fabmark::hal {
 class FakeCamera final : public Camera {
  public:
   // `images` holds mode.height * stride bytes each, served round-robin.
-  FakeCamera(CameraMode mode, std::vector<std::vector<std::byte>> images, int slots = 4);
+  // paced: frames arrive at the mode's frame interval on CLOCK_MONOTONIC (wait()
+  // sleeps until the next one, stamped with its real exposure time), as a camera
+  // replaying recorded frames would deliver them.
+  FakeCamera(CameraMode mode, std::vector<std::vector<std::byte>> images, int slots = 4, bool paced = false);
 
   [[nodiscard]] CameraMode mode() const override { return mode_; }
   Status start() override;
@@ -41,6 +44,8 @@ class FakeCamera final : public Camera {
   int fail_count_ = 0;
   ErrorCode fail_code_ = ErrorCode::timeout;
   MonoNs clock_ns_ = 0;
+  bool paced_ = false;
+  MonoNs next_frame_ns_ = 0;
 };
 
 }  // namespace fabmark::hal

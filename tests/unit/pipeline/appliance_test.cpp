@@ -181,7 +181,10 @@ TEST(Appliance, LostCameraIsReopenedWhileThePoseIsHeldThenANeutralFrameIsShown) 
   Appliance app(rig, tracker, projection, config);
   std::atomic<bool> stop{false};
   std::thread stopper([&] {
-    while (neutral.load() < 5 || tracking.load() < 40) std::this_thread::yield();
+    // A guard, not a timing assertion: give up after 30 s so a regression fails
+    // with the counts below instead of hanging.
+    const MonoNs give_up = monotonic_now_ns() + 30'000'000'000;
+    while ((neutral.load() < 5 || tracking.load() < 40) && monotonic_now_ns() < give_up) std::this_thread::yield();
     stop = true;
   });
   ASSERT_TRUE(app.run(stop).is_ok());
