@@ -3,5 +3,5 @@
 add_library(fabmark_cli_args args.cpp)
 target_link_libraries(fabmark_cli_args PUBLIC fabmark_platform PRIVATE fabmark_warnings)
 
-add_executable(fabmark main.cpp cmd_mesh.cpp cmd_sim.cpp)
-target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_image fabmark_sim fabmark_warnings)
+add_executable(fabmark main.cpp cmd_mesh.cpp cmd_sim.cpp cmd_eval.cpp cmd_eval_compensation.cpp error_plot.cpp)
+target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_image fabmark_sim fabmark_compensation fabmark_sim_rgb opencv_imgproc fabmark_warnings)

@@ -7,5 +7,7 @@ namespace fabmark::cli {
 
 int cmd_mesh(int argc, char** argv);
 int cmd_sim(int argc, char** argv);
+int cmd_eval(int argc, char** argv);
+int cmd_eval_compensation(int argc, char** argv);
 
 }  // namespace fabmark::cli

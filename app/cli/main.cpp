@@ -17,6 +17,7 @@ struct Command {
 constexpr Command kCommands[] = {
     {"mesh", fabmark::cli::cmd_mesh, "inspect or convert a mesh (PLY, OBJ, STL, primitives)"},
     {"sim", fabmark::cli::cmd_sim, "render what the virtual rig sees (IR pair, depth, ground truth)"},
+    {"eval", fabmark::cli::cmd_eval, "evaluations on the virtual rig (compensation)"},
 };
 
 int usage(std::FILE* out) {

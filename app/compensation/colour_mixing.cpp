@@ -31,13 +31,13 @@ Status ColourMixing::validate() const {
   return Status::ok();
 }
 
-std::array<std::uint8_t, 3> calibration_projection(CalibrationColour c) noexcept {
+std::array<std::uint8_t, 3> calibration_projection(CalibrationColour c, std::uint8_t level) noexcept {
   switch (c) {
-    case CalibrationColour::white: return {255, 255, 255};
+    case CalibrationColour::white: return {level, level, level};
     case CalibrationColour::black: return {0, 0, 0};
-    case CalibrationColour::red: return {255, 0, 0};
-    case CalibrationColour::green: return {0, 255, 0};
-    case CalibrationColour::blue: return {0, 0, 255};
+    case CalibrationColour::red: return {level, 0, 0};
+    case CalibrationColour::green: return {0, level, 0};
+    case CalibrationColour::blue: return {0, 0, level};
   }
   return {0, 0, 0};
 }
@@ -54,6 +54,10 @@ Result<ColourMixing> calibrate_colour_mixing(std::span<const cv::Mat> captures, 
                            k, captures[k].cols, captures[k].rows, captures[k].type(), camera.width, camera.height);
     }
   }
+  if (options.level < 32) {
+    return Status::error(ErrorCode::invalid_argument, "colour mixing: projection level %d; below 32 the fit is noise",
+                         options.level);
+  }
   if (!(plane_distance_mm > 0)) {
     return Status::error(ErrorCode::invalid_argument, "colour mixing: plane distance %g mm", plane_distance_mm);
   }
@@ -61,7 +65,7 @@ Result<ColourMixing> calibrate_colour_mixing(std::span<const cv::Mat> captures, 
   // matrix is the same for every pixel, so its pseudo-inverse is computed once.
   Eigen::Matrix<double, 5, 4> X;
   for (int k = 0; k < kCalibrationColours; ++k) {
-    const auto p = calibration_projection(static_cast<CalibrationColour>(k));
+    const auto p = calibration_projection(static_cast<CalibrationColour>(k), options.level);
     X.row(k) << p[0] / 255.0, p[1] / 255.0, p[2] / 255.0, 1.0;
   }
   const Eigen::Matrix<double, 4, 5> pinv = (X.transpose() * X).inverse() * X.transpose();

@@ -36,10 +36,13 @@ struct ColourMixing {
 // The five uniform projections, in this order.
 enum class CalibrationColour { white, black, red, green, blue };
 constexpr int kCalibrationColours = 5;
-// The projector RGB (0-255) of each calibration projection.
-std::array<std::uint8_t, 3> calibration_projection(CalibrationColour c) noexcept;
+// The projector RGB (0-255) of each calibration projection; `level` is the value of
+// the lit channels: below 255 when full white would clip the camera on the white
+// plane (V and E are linear, so any level recovers them).
+std::array<std::uint8_t, 3> calibration_projection(CalibrationColour c, std::uint8_t level = 255) noexcept;
 
 struct ColourMixingOptions {
+  std::uint8_t level = 255;       // the lit channels' value in the five projections
   int saturation_level = 254;     // a channel at or above this clipped: the pixel is not calibrated
   double min_determinant = 1e-4;  // |det V| below this: V^-1 would amplify noise without bound
 };

@@ -45,6 +45,7 @@ Result<Compensator> Compensator::create(const PixelMap& map, const ColourMixing&
     Pixel& p = c.pixels_[j];
     p.camera = cam;
     p.calibration_distance = mixing.distance_mm[ci];
+    p.calibration_cos = static_cast<float>(mixing.plane_distance_mm) / mixing.distance_mm[ci];
     for (int r = 0; r < 3; ++r) {
       for (int k = 0; k < 3; ++k) {
         p.v_inv[3 * r + k] = V_inv(r, k);
@@ -82,6 +83,10 @@ Status Compensator::check(const CompensationFrame& f, const cv::Mat& out) const 
   if (!f.surface_key.empty() && (f.surface_key.type() != CV_32S || f.surface_key.size() != cam))
     return Status::error(ErrorCode::invalid_argument, "compensator: surface key must be %dx%d CV_32S", cam.width,
                          cam.height);
+  if (options_.foreshortening && options_.method == Method::proposed &&
+      (f.cos_incidence.type() != CV_32F || f.cos_incidence.size() != cam || !f.cos_incidence.isContinuous()))
+    return Status::error(ErrorCode::invalid_argument, "compensator: foreshortening needs a %dx%d CV_32F cos_incidence",
+                         cam.width, cam.height);
   if (out.type() != CV_8UC3 || out.cols != projector_width_ || out.rows != projector_height_)
     return Status::error(ErrorCode::invalid_argument, "compensator: projector frame must be %dx%d CV_8UC3",
                          projector_width_, projector_height_);
@@ -112,6 +117,8 @@ Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats
   const auto* distance = frame.distance_mm.ptr<float>();
   const auto* keys = frame.surface_key.empty() ? nullptr : frame.surface_key.ptr<std::int32_t>();
   const bool proposed = options_.method == Method::proposed;
+  const float* cos_t = proposed && options_.foreshortening ? frame.cos_incidence.ptr<float>() : nullptr;
+  const float min_cos = options_.min_cos;
   const float a0 = options_.initial_reflectance;
   const float a_min = options_.min_reflectance, a_max = options_.max_reflectance;
   const float ratio = options_.max_step_ratio;
@@ -171,7 +178,8 @@ Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats
 
       // Eq. (5) (eq. (3) for the previous method: no distance term).
       const float r = dt / px.calibration_distance;
-      const float s_inv = proposed ? r * r : 1.f;
+      float s_inv = proposed ? r * r : 1.f;
+      if (cos_t != nullptr) s_inv *= px.calibration_cos / std::max(cos_t[c], min_cos);
       const std::uint8_t* tc = target + 3 * c;
       float q[3];
       for (int k = 0; k < 3; ++k) q[k] = tc[k] * kInv255 / st.a[k];

@@ -38,6 +38,11 @@ struct CompensatorOptions {
   float max_step_ratio = 4.f;       // one capture changes A by at most this factor
   int saturation_level = 254;       // a capture channel at or above this is clipped
   float min_radiance = 1.f / 255;   // predicted light below one level: A not observable
+  // Beyond eq. (5): also divide P by the Lambertian foreshortening cos(theta(t)) /
+  // cos(theta_calibration) from the model's normals (CompensationFrame::cos_incidence),
+  // instead of leaving it for A to learn in the first iterations. Proposed method only.
+  bool foreshortening = false;
+  float min_cos = 0.15f;  // grazing surfaces: no more than 1 / min_cos of extra light
 };
 
 // One frame's inputs, all in RGB-camera pixels and RGB channel order.
@@ -47,6 +52,7 @@ struct CompensationFrame {
   cv::Mat distance_mm;  // CV_32F: d(t) from the model at the pose; <= 0 or inf where no surface
   cv::Mat surface_key;  // CV_32S (surface_key()); empty = the surface never changes; 0 = none
   cv::Rect roi;         // projector pixels to compute; empty = the whole frame
+  cv::Mat cos_incidence;  // CV_32F: dot(normal, -ray) from the model; only with options.foreshortening
 };
 
 struct StepStats {
@@ -77,6 +83,7 @@ class Compensator {
   struct Pixel {  // read every step
     std::int32_t camera = -1;
     float calibration_distance = 0;
+    float calibration_cos = 1;  // foreshortening on the calibration plane (facing the rig)
     float v_inv[9] = {};
     float v_inv_e[3] = {};  // V^-1 E, so eq. (5) is one 3x3 product
   };

@@ -66,7 +66,7 @@ struct Loop {
   }
   // One iteration: compensate from the last capture, project, capture.
   void iterate(Compensator& c, bool first) {
-    CompensationFrame f{first ? cv::Mat() : captured, target, distance, cv::Mat(), cv::Rect()};
+    CompensationFrame f{first ? cv::Mat() : captured, target, distance, cv::Mat(), cv::Rect(), cv::Mat()};
     StepStats stats;
     ASSERT_TRUE(c.step(f, projector, stats).is_ok());
     sim::RgbCaptureStats cs;
@@ -177,31 +177,31 @@ TEST(Compensator, Equation5AndGuards) {
   cv::Mat distance(1, 2, CV_32F, cv::Scalar(500.f));
   StepStats stats;
   // Eq. (5) with A = 1: P = (500 / 1000)^2 (C - E) / 0.5 = 0.5 (C - E).
-  ASSERT_TRUE(c.step({cv::Mat(), rgb(102, 0), distance, cv::Mat(), cv::Rect()}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({cv::Mat(), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
   EXPECT_EQ(out.at<cv::Vec3b>(0, 0)[0], std::lround(0.5 * (102 - 0.05 * 255)));
   EXPECT_EQ(out.at<cv::Vec3b>(0, 1)[0], 0);  // C = 0 < E: clamped at black, no division by zero
   EXPECT_EQ(stats.clamped, 1);
 
   // Capture half the light: A(1) = 0.5; a clipped capture only raises A.
-  ASSERT_TRUE(c.step({rgb(51, 255), rgb(102, 0), distance, cv::Mat(), cv::Rect()}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({rgb(51, 255), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
   EXPECT_NEAR(c.reflectance(0)[0], 0.5f, 0.01f);
   EXPECT_GE(c.reflectance(1)[0], 1.f);
   EXPECT_EQ(stats.saturated, 1);
   for (int k = 0; k < 3; ++k) EXPECT_TRUE(std::isfinite(c.reflectance(1)[k]));
 
   // A black capture drives A down, but never below the bound nor by more than 4x.
-  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 0), distance, cv::Mat(), cv::Rect()}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
   EXPECT_NEAR(c.reflectance(0)[0], 0.125f, 1e-3f);
 
   // No surface under pixel 1: black, and what its camera pixel sees next (not lit
   // by this projection) does not touch A.
   cv::Mat gone = distance.clone();
   gone.at<float>(0, 1) = std::numeric_limits<float>::infinity();
-  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 102), gone, cv::Mat(), cv::Rect()}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 102), gone, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
   EXPECT_EQ(out.at<cv::Vec3b>(0, 1), cv::Vec3b(0, 0, 0));
   EXPECT_EQ(stats.lit, 1);
   const float a1 = c.reflectance(1)[0];
-  ASSERT_TRUE(c.step({rgb(0, 200), rgb(102, 102), gone, cv::Mat(), cv::Rect()}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({rgb(0, 200), rgb(102, 102), gone, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
   EXPECT_EQ(c.reflectance(1)[0], a1);
 }
 
@@ -221,12 +221,12 @@ TEST(Compensator, SurfaceChangeResetsAOrFetchesItFromTheAtlas) {
     if (with_atlas != 0) c.set_atlas(&atlas);
     StepStats stats;
     const cv::Mat target = rgb(100, 100);
-    ASSERT_TRUE(c.step({cv::Mat(), target, distance, keys, cv::Rect()}, out, stats).is_ok());
+    ASSERT_TRUE(c.step({cv::Mat(), target, distance, keys, cv::Rect(), cv::Mat()}, out, stats).is_ok());
     // Surface 10 reflects 0.4, surface 20 reflects 0.8 of what was predicted.
-    ASSERT_TRUE(c.step({rgb(40, 80), target, distance, keys, cv::Rect()}, out, stats).is_ok());
+    ASSERT_TRUE(c.step({rgb(40, 80), target, distance, keys, cv::Rect(), cv::Mat()}, out, stats).is_ok());
     EXPECT_NEAR(c.reflectance(0)[1], 0.4f, 0.01f);
     // The object moves: the pixels swap surfaces (no new capture this step).
-    ASSERT_TRUE(c.step({cv::Mat(), target, distance, swapped, cv::Rect()}, out, stats).is_ok());
+    ASSERT_TRUE(c.step({cv::Mat(), target, distance, swapped, cv::Rect(), cv::Mat()}, out, stats).is_ok());
     EXPECT_EQ(stats.reset, 2);
     if (with_atlas == 0) {
       EXPECT_EQ(c.reflectance(0)[1], 1.f);  // unknown again: A(0)
@@ -244,9 +244,9 @@ TEST(Compensator, RejectsInputsOfTheWrongShape) {
   cv::Mat out = cv::Mat::zeros(1, 2, CV_8UC3);
   StepStats stats;
   cv::Mat distance(1, 2, CV_32F, cv::Scalar(1000.f));
-  EXPECT_FALSE(c.step({cv::Mat(), cv::Mat(1, 3, CV_8UC3), distance, cv::Mat(), cv::Rect()}, out, stats).is_ok());
+  EXPECT_FALSE(c.step({cv::Mat(), cv::Mat(1, 3, CV_8UC3), distance, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
   cv::Mat small = cv::Mat::zeros(1, 1, CV_8UC3);
-  EXPECT_FALSE(c.step({cv::Mat(), rgb(1, 1), distance, cv::Mat(), cv::Rect()}, small, stats).is_ok());
+  EXPECT_FALSE(c.step({cv::Mat(), rgb(1, 1), distance, cv::Mat(), cv::Rect(), cv::Mat()}, small, stats).is_ok());
   tiny.mixing.width = 3;
   EXPECT_FALSE(Compensator::create(tiny.map, tiny.mixing, CompensatorOptions{}).is_ok());
 }

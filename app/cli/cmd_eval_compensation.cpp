@@ -1,0 +1,387 @@
+// SPDX-License-Identifier: MIT
+// `fabmark eval compensation`: the paper's section 4.3 experiment on the virtual
+// rig. The cone (17-marker test layout) with each marker appearance is compensated
+// towards a rainbow target with the previous (eqs. (3), (4)) and the proposed
+// (eq. (5)) method; the error per channel over the projected surface is reported
+// for iterations 1..N, with a plot and Fig. 12-like images. Calibration is run as
+// on the appliance: Gray code and the five uniform projections on a white plane at
+// the calibration distance d; the cone stands nearer (default 700 mm vs 1000 mm),
+// and A(0) = 1, which is where the distance term earns its first iteration. A
+// second experiment moves the object after convergence and compares A kept per
+// camera pixel (reset where the surface changed) with A kept in model space.
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "app/cli/args.hpp"
+#include "app/cli/commands.hpp"
+#include "app/cli/error_plot.hpp"
+#include "app/compensation/calibration_files.hpp"
+#include "app/compensation/compensator.hpp"
+#include "app/compensation/gray_code.hpp"
+#include "app/compensation/target_appearance.hpp"
+#include "app/geometry/primitives.hpp"
+#include "app/image/image_io.hpp"
+#include "app/sim/default_scene.hpp"
+#include "app/sim/rgb_capture.hpp"
+#include "app/sim/virtual_rig.hpp"
+
+namespace fabmark::cli {
+namespace {
+
+using compensation::Method;
+using Rgb = std::array<double, 3>;
+
+// The printed object's base colour (white PLA, slightly warm): A = albedo x base.
+const Eigen::Vector3f kBaseColour(0.95f, 0.93f, 0.90f);
+
+sim::SurfaceBuffer white_plane(const geometry::PinholeCamera& cam, double depth_mm) {
+  sim::SurfaceBuffer s;
+  s.resize(cam.width, cam.height);
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      const auto ray = cam.ray(Eigen::Vector2d(x, y));
+      if (!ray || ray->z() <= 0) continue;
+      const auto i = static_cast<std::size_t>(y) * static_cast<std::size_t>(cam.width) + static_cast<std::size_t>(x);
+      const double t = depth_mm / ray->z();
+      s.triangle[i] = 0;
+      s.depth[i] = static_cast<float>(depth_mm);
+      s.distance[i] = static_cast<float>(t);
+      s.point_model[i] = (*ray * t).cast<float>();
+      s.normal_cam[i] = Eigen::Vector3f(0, 0, -1);
+      s.cos_incidence[i] = static_cast<float>(ray->z());
+      s.albedo_visible[i] = 1.f;
+    }
+  }
+  return s;
+}
+
+// The cone standing upright, seen from the side, its middle `distance` mm in front
+// of the RGB camera, turned `spin` radians about its axis and shifted `shift_mm`
+// sideways (the move experiment). Model z (the axis) points up in the image.
+geometry::RigidTransform cone_pose(const sim::RigDescription& rig, double distance, double spin, double shift_mm) {
+  Eigen::Matrix3d up;
+  up << 1, 0, 0, 0, 0, -1, 0, 1, 0;  // model x -> x, y -> z (away), z -> -y (up)
+  const Eigen::Matrix3d tilt = geometry::rotation_from_axis_angle(Eigen::Vector3d(0.2, 0, 0));  // look down on it a little
+  const Eigen::Matrix3d R = tilt * up * geometry::rotation_from_axis_angle(Eigen::Vector3d(0, 0, spin));
+  geometry::RigidTransform model_to_rgb{R, Eigen::Vector3d(shift_mm, 0, distance) - R * Eigen::Vector3d(0, 0, 50)};
+  return rig.rgb_from_left.inverse() * model_to_rgb;
+}
+
+compensation::ModelView view_of(const sim::SurfaceBuffer& s) {
+  return {s.width, s.height, s.triangle, s.distance, s.point_model, s.normal_cam};
+}
+
+// Mean |capture - target| per channel (0-255) over the projected surface.
+Rgb surface_error(const cv::Mat& capture, const cv::Mat& target, const sim::SurfaceBuffer& s,
+                  const compensation::PixelMap& map) {
+  Rgb sum{0, 0, 0};
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < map.projector_of_camera.size(); ++i) {
+    if (!s.covered(i) || map.projector_of_camera[i] < 0) continue;
+    const auto* c = capture.ptr<std::uint8_t>() + 3 * i;
+    const auto* t = target.ptr<std::uint8_t>() + 3 * i;
+    for (int k = 0; k < 3; ++k) sum[static_cast<std::size_t>(k)] += std::abs(static_cast<int>(c[k]) - t[k]);
+    ++n;
+  }
+  for (auto& v : sum) v /= static_cast<double>(std::max<std::size_t>(n, 1));
+  return sum;
+}
+
+double mean3(const Rgb& e) { return (e[0] + e[1] + e[2]) / 3.0; }
+
+Status save_rgb(const std::string& path, const cv::Mat& rgb) {
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  return image::write_image(path, bgr);
+}
+
+struct Calibrated {
+  compensation::PixelMap map;
+  compensation::ColourMixing mixing;
+};
+
+Result<Calibrated> calibrate(const sim::RigDescription& rig, sim::RgbCapture& camera, const std::string& out) {
+  const double d = rig.radiometry.reference_distance_mm;
+  const auto plane = white_plane(rig.rgb, d);
+  cv::Mat capture(rig.rgb.height, rig.rgb.width, CV_8UC3), pattern, frame;
+  sim::RgbCaptureStats stats;
+  const auto layout = compensation::GrayCodeLayout::for_projector(rig.projector.width, rig.projector.height);
+  std::vector<cv::Mat> gray;
+  for (int i = 0; i < layout.pattern_count(); ++i) {
+    FABMARK_TRY(compensation::render_gray_code_pattern(layout, i, pattern));
+    cv::cvtColor(pattern, frame, cv::COLOR_GRAY2RGB);
+    FABMARK_TRY(camera.capture(plane, Eigen::Vector3f::Ones(), frame, capture, stats));
+    gray.push_back(capture.clone());
+  }
+  auto map = compensation::decode_gray_code(layout, gray, compensation::GrayCodeDecodeOptions{});
+  if (!map) return map.status();
+  // The paper rig's white clips the green channel on the white plane at d: calibrate
+  // at 200 of 255 (section 3.4's V and E are linear in P, so nothing is lost).
+  compensation::ColourMixingOptions mixing_options;
+  mixing_options.level = 200;
+  std::vector<cv::Mat> five;
+  for (int k = 0; k < compensation::kCalibrationColours; ++k) {
+    const auto p = compensation::calibration_projection(static_cast<compensation::CalibrationColour>(k),
+                                                        mixing_options.level);
+    frame = cv::Mat(rig.projector.height, rig.projector.width, CV_8UC3, cv::Scalar(p[0], p[1], p[2]));
+    FABMARK_TRY(camera.capture(plane, Eigen::Vector3f::Ones(), frame, capture, stats));
+    five.push_back(capture.clone());
+  }
+  auto mixing = compensation::calibrate_colour_mixing(five, rig.rgb, d, mixing_options);
+  if (!mixing) return mixing.status();
+  FABMARK_TRY(compensation::write_pixel_map(out + "/pixel_map.bin", *map));
+  FABMARK_TRY(compensation::write_colour_mixing(out + "/colour_mixing.bin", *mixing));
+  std::fprintf(stderr, "calibration at %.0f mm: %zu camera pixels decoded, %zu projector pixels mapped, %zu with V/E\n",
+               d, map->valid_camera_pixels(), map->valid_projector_pixels(), mixing->valid_pixels());
+  return Calibrated{std::move(*map), std::move(*mixing)};
+}
+
+// What one frame of the loop needs from the model at a pose.
+struct ModelInputs {
+  cv::Mat target, distance, keys, cos_incidence;
+  cv::Rect roi;
+};
+
+ModelInputs model_inputs(const sim::SurfaceBuffer& s, const sim::RigDescription& rig,
+                         const compensation::PixelMap& map) {
+  ModelInputs m;
+  compensation::RainbowTexture rainbow;
+  compensation::SurfaceKeying keying{Eigen::Vector3f::Constant(-128.f), 0.25f};
+  (void)compensation::render_target(view_of(s), rig.rgb, rainbow, keying, m.target, m.distance, m.keys);
+  (void)compensation::render_foreshortening(view_of(s), rig.rgb, m.cos_incidence);
+  m.roi = compensation::surface_roi(m.distance, map.projector_of_camera, map.projector_width);
+  return m;
+}
+
+struct Loop {
+  sim::RgbCapture& camera;
+  compensation::Compensator& comp;
+  const compensation::PixelMap& map;
+  cv::Mat projector, capture;
+  int clipped = 0;
+
+  // One iteration at the given surface: compensate from the last capture, project, capture.
+  Status iterate(const sim::SurfaceBuffer& s, const ModelInputs& m, bool first, Rgb& error) {
+    compensation::StepStats stats;
+    FABMARK_TRY(comp.step({first ? cv::Mat() : capture, m.target, m.distance, m.keys, m.roi, m.cos_incidence},
+                          projector, stats));
+    sim::RgbCaptureStats cs;
+    FABMARK_TRY(camera.capture(s, kBaseColour, projector, capture, cs));
+    clipped = cs.clipped_pixels;
+    error = surface_error(capture, m.target, s, map);
+    return Status::ok();
+  }
+};
+
+struct Case {
+  markers::Appearance appearance;
+  Method method;
+  bool foreshortening;  // beyond the paper: the model's cos(theta) divided out too
+  std::vector<Rgb> errors;
+  [[nodiscard]] std::string label() const {
+    return std::string(to_string(method)) + (foreshortening ? "+cos" : "");
+  }
+};
+
+int fail(const Status& s) {
+  std::fprintf(stderr, "fabmark eval compensation: %s\n", s.c_str());
+  return 1;
+}
+
+}  // namespace
+
+int cmd_eval_compensation(int argc, char** argv) {
+  auto args = Args::parse(argc, argv, 0, {"json"});
+  if (!args) return fail(args.status());
+  const std::set<std::string> known = {"out", "json", "distance", "iterations", "rig", "seed"};
+  if (Status s = args->reject_unknown(known); !s) return fail(s);
+  const std::string out = args->get("out", "eval_compensation");
+  const bool json = args->has("json");
+  auto distance = args->number("distance", 700, 200, 3000);
+  auto iterations = args->integer("iterations", 15, 2, 100);
+  auto seed = args->integer("seed", 1, 0, 1ll << 40);
+  if (!distance) return fail(distance.status());
+  if (!iterations) return fail(iterations.status());
+  if (!seed) return fail(seed.status());
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) return fail(Status::error(ErrorCode::io_error, "--out %s: %s", out.c_str(), ec.message().c_str()));
+
+  sim::RigDescription rig = sim::RigDescription::paper_default();
+  if (args->has("rig")) {
+    auto r = sim::read_rig(args->get("rig", ""));
+    if (!r) return fail(r.status());
+    rig = *r;
+  }
+  auto camera = sim::RgbCapture::create(rig, static_cast<std::uint64_t>(*seed));
+  if (!camera) return fail(camera.status());
+  auto cal = calibrate(rig, *camera, out);
+  if (!cal) return fail(cal.status());
+  auto comp = compensation::Compensator::create(cal->map, cal->mixing, compensation::CompensatorOptions{});
+  if (!comp) return fail(comp.status());
+  compensation::ReflectanceAtlas atlas(21);
+
+  Loop loop{*camera, *comp, cal->map, cv::Mat::zeros(rig.projector.height, rig.projector.width, CV_8UC3),
+            cv::Mat(rig.rgb.height, rig.rgb.width, CV_8UC3)};
+  const auto cone = geometry::make_cone();
+  const auto layout = sim::cone_test_layout(cone);
+  const int n_iter = static_cast<int>(*iterations);
+  std::vector<Case> cases;
+  std::vector<PlotSeries> series;
+  std::vector<std::array<std::vector<double>, 3>> move_results;  // per appearance: reset, atlas, no reset
+  bool wrote_target = false;
+  for (const auto appearance :
+       {markers::Appearance::naive, markers::Appearance::smoothing, markers::Appearance::covering}) {
+    sim::VirtualRig vr(rig, sim::SceneObject(cone, layout, appearance));
+    vr.set_pose(cone_pose(rig, *distance, 0, 0));
+    const sim::SurfaceBuffer surface = vr.surface(sim::CameraId::rgb);
+    const ModelInputs m = model_inputs(surface, rig, cal->map);
+    const std::string name = markers::to_string(appearance);
+    if (!wrote_target) {
+      if (Status s = save_rgb(out + "/target.png", m.target); !s) return fail(s);
+      wrote_target = true;
+    }
+    // Uncompensated: the target itself projected.
+    for (std::size_t j = 0; j < cal->map.camera_of_projector.size(); ++j) {
+      const std::int32_t c = cal->map.camera_of_projector[j];
+      auto* o = loop.projector.ptr<std::uint8_t>() + 3 * j;
+      for (int k = 0; k < 3; ++k) o[k] = c < 0 ? 0 : m.target.ptr<std::uint8_t>()[3 * static_cast<std::size_t>(c) + static_cast<std::size_t>(k)];
+    }
+    sim::RgbCaptureStats cs;
+    if (Status s = camera->capture(surface, kBaseColour, loop.projector, loop.capture, cs); !s) return fail(s);
+    if (Status s = save_rgb(out + "/" + name + "_uncompensated.png", loop.capture); !s) return fail(s);
+    const Rgb raw = surface_error(loop.capture, m.target, surface, cal->map);
+    std::fprintf(stderr, "%-9s uncompensated: error %.2f %.2f %.2f\n", name.c_str(), raw[0], raw[1], raw[2]);
+
+    for (int variant = 0; variant < 3; ++variant) {
+      const Method method = variant == 0 ? Method::previous : Method::proposed;
+      compensation::CompensatorOptions options;
+      options.method = method;
+      options.foreshortening = variant == 2;
+      auto made = compensation::Compensator::create(cal->map, cal->mixing, options);
+      if (!made) return fail(made.status());
+      *comp = std::move(*made);
+      loop.projector.setTo(cv::Scalar::all(0));
+      Case c{appearance, method, options.foreshortening, {}};
+      for (int t = 0; t < n_iter; ++t) {
+        Rgb e;
+        if (Status s = loop.iterate(surface, m, t == 0, e); !s) return fail(s);
+        c.errors.push_back(e);
+        if (t == 0 || t == n_iter - 1) {
+          char file[256];
+          std::snprintf(file, sizeof file, "%s/%s_%s_iter%02d.png", out.c_str(), name.c_str(), c.label().c_str(),
+                        t + 1);
+          if (Status s = save_rgb(file, loop.capture); !s) return fail(s);
+        }
+      }
+      std::fprintf(stderr, "%-9s %-8s: iteration 1 %.2f, 2 %.2f, %d %.2f (clipped pixels at the end: %d)\n",
+                   name.c_str(), c.label().c_str(), mean3(c.errors[0]), mean3(c.errors[1]), n_iter,
+                   mean3(c.errors.back()), loop.clipped);
+      PlotSeries ps{name + " " + c.label(), {}, cv::Scalar(), method == Method::previous, variant == 2 ? 1 : 2};
+      for (const auto& e : c.errors) ps.values.push_back(mean3(e));
+      ps.colour = appearance == markers::Appearance::naive       ? cv::Scalar(40, 40, 220)
+                  : appearance == markers::Appearance::smoothing ? cv::Scalar(40, 160, 40)
+                                                                 : cv::Scalar(200, 90, 20);
+      series.push_back(ps);
+      cases.push_back(std::move(c));
+    }
+
+    // The move: converge at the first pose, then turn the cone 6 degrees about its
+    // axis and shift it 4 mm; first iterations after the move, three ways to keep A.
+    std::array<std::vector<double>, 3> after;
+    auto eq5 = compensation::Compensator::create(cal->map, cal->mixing, compensation::CompensatorOptions{});
+    if (!eq5) return fail(eq5.status());
+    *comp = std::move(*eq5);
+    sim::VirtualRig moved(rig, sim::SceneObject(cone, layout, appearance));
+    moved.set_pose(cone_pose(rig, *distance, 6.0 * M_PI / 180.0, 4.0));
+    const sim::SurfaceBuffer surface_b = moved.surface(sim::CameraId::rgb);
+    const ModelInputs mb = model_inputs(surface_b, rig, cal->map);
+    for (int variant = 0; variant < 3; ++variant) {
+      comp->reset();
+      atlas.clear();
+      comp->set_atlas(variant == 1 ? &atlas : nullptr);
+      ModelInputs ma = m, mb_v = mb;
+      if (variant == 2) ma.keys = mb_v.keys = cv::Mat();  // A stays with the camera pixel, never reset
+      Rgb e;
+      for (int t = 0; t < n_iter; ++t) {
+        if (Status s = loop.iterate(surface, ma, t == 0, e); !s) return fail(s);
+      }
+      for (int t = 0; t < 5; ++t) {
+        if (Status s = loop.iterate(surface_b, mb_v, false, e); !s) return fail(s);
+        after[static_cast<std::size_t>(variant)].push_back(mean3(e));
+      }
+    }
+    std::fprintf(stderr, "%-9s after a move, iterations 1..5: camera space+reset", name.c_str());
+    for (double v : after[0]) std::fprintf(stderr, " %.2f", v);
+    std::fprintf(stderr, " | model space (atlas)");
+    for (double v : after[1]) std::fprintf(stderr, " %.2f", v);
+    std::fprintf(stderr, " | camera space, no reset");
+    for (double v : after[2]) std::fprintf(stderr, " %.2f", v);
+    std::fprintf(stderr, "\n");
+    move_results.push_back(after);
+  }
+
+  const cv::Mat plot = plot_error_series(series, "Compensation error on the cone (rainbow target)",
+                                         "mean |C(t) - C|, 0-255 (RGB mean)");
+  cv::Mat plot_bgr = plot;  // drawn in BGR already
+  if (Status s = image::write_image(out + "/error_per_iteration.png", plot_bgr); !s) return fail(s);
+
+  if (json) {
+    std::printf("{\"distance_mm\": %.1f, \"calibration_distance_mm\": %.1f, \"cases\": [", *distance,
+                rig.radiometry.reference_distance_mm);
+    auto print_cases = [&](bool extensions) {
+      bool first = true;
+      for (const auto& c : cases) {
+        if (c.foreshortening != extensions) continue;
+        std::printf("%s{\"appearance\": \"%s\", \"method\": \"%s\", \"error_per_iteration\": [", first ? "" : ", ",
+                    markers::to_string(c.appearance), extensions ? "proposed_foreshortening" : to_string(c.method));
+        first = false;
+        for (std::size_t t = 0; t < c.errors.size(); ++t) {
+          const auto& e = c.errors[t];
+          std::printf("%s[%.3f, %.3f, %.3f]", t ? ", " : "", e[0], e[1], e[2]);
+        }
+        std::printf("]}");
+      }
+    };
+    print_cases(false);
+    std::printf("], \"extensions\": [");
+    print_cases(true);
+    std::printf("], \"after_move\": [");
+    const char* names[] = {"camera_space_reset", "model_space_atlas", "camera_space_no_reset"};
+    for (std::size_t a = 0; a < move_results.size(); ++a) {
+      std::printf("%s{\"appearance\": \"%s\"", a ? ", " : "", markers::to_string(static_cast<markers::Appearance>(a)));
+      for (std::size_t v = 0; v < 3; ++v) {
+        std::printf(", \"%s\": [", names[v]);
+        for (std::size_t t = 0; t < move_results[a][v].size(); ++t)
+          std::printf("%s%.3f", t ? ", " : "", move_results[a][v][t]);
+        std::printf("]");
+      }
+      std::printf("}");
+    }
+    std::printf("]}\n");
+  } else {
+    std::printf("mean |C(t) - C| per channel (R G B, 0-255) over the projected surface; cone at %.0f mm, calibration at %.0f mm\n",
+                *distance, rig.radiometry.reference_distance_mm);
+    std::printf("%-4s", "it");
+    for (const auto& c : cases)
+      std::printf(" | %-9s %-13s ", markers::to_string(c.appearance), c.label().c_str());
+    std::printf("\n");
+    for (int t = 0; t < n_iter; ++t) {
+      std::printf("%-4d", t + 1);
+      for (const auto& c : cases) {
+        const auto& e = c.errors[static_cast<std::size_t>(t)];
+        std::printf(" | %5.1f %5.1f %5.1f       ", e[0], e[1], e[2]);
+      }
+      std::printf("\n");
+    }
+    std::printf("wrote %s/{target,error_per_iteration,*_uncompensated,*_iter01,*_iter%02d}.png\n", out.c_str(), n_iter);
+  }
+  return 0;
+}
+
+}  // namespace fabmark::cli
