@@ -66,7 +66,8 @@ sim::SurfaceBuffer white_plane(const geometry::PinholeCamera& cam, double depth_
 geometry::RigidTransform cone_pose(const sim::RigDescription& rig, double distance, double spin, double shift_mm) {
   Eigen::Matrix3d up;
   up << 1, 0, 0, 0, 0, -1, 0, 1, 0;  // model x -> x, y -> z (away), z -> -y (up)
-  const Eigen::Matrix3d tilt = geometry::rotation_from_axis_angle(Eigen::Vector3d(0.2, 0, 0));  // look down on it a little
+  const Eigen::Matrix3d tilt =
+      geometry::rotation_from_axis_angle(Eigen::Vector3d(0.2, 0, 0));  // look down on it a little
   const Eigen::Matrix3d R = tilt * up * geometry::rotation_from_axis_angle(Eigen::Vector3d(0, 0, spin));
   geometry::RigidTransform model_to_rgb{R, Eigen::Vector3d(shift_mm, 0, distance) - R * Eigen::Vector3d(0, 0, 50)};
   return rig.rgb_from_left.inverse() * model_to_rgb;
@@ -126,8 +127,8 @@ Result<Calibrated> calibrate(const sim::RigDescription& rig, sim::RgbCapture& ca
   mixing_options.level = 200;
   std::vector<cv::Mat> five;
   for (int k = 0; k < compensation::kCalibrationColours; ++k) {
-    const auto p = compensation::calibration_projection(static_cast<compensation::CalibrationColour>(k),
-                                                        mixing_options.level);
+    const auto p =
+        compensation::calibration_projection(static_cast<compensation::CalibrationColour>(k), mixing_options.level);
     frame = cv::Mat(rig.projector.height, rig.projector.width, CV_8UC3, cv::Scalar(p[0], p[1], p[2]));
     FABMARK_TRY(camera.capture(plane, Eigen::Vector3f::Ones(), frame, capture, stats));
     five.push_back(capture.clone());
@@ -183,10 +184,42 @@ struct Case {
   Method method;
   bool foreshortening;  // beyond the paper: the model's cos(theta) divided out too
   std::vector<Rgb> errors;
-  [[nodiscard]] std::string label() const {
-    return std::string(to_string(method)) + (foreshortening ? "+cos" : "");
-  }
+  [[nodiscard]] std::string label() const { return std::string(to_string(method)) + (foreshortening ? "+cos" : ""); }
 };
+
+// The move experiment: converge at the first pose, then turn the cone 6 degrees
+// about its axis and shift it 4 mm sideways; the error of the first five iterations
+// after the move, for three ways of keeping A: per camera pixel, reset where the
+// surface key changed; in model space (the atlas); per camera pixel, never reset.
+struct Move {
+  markers::Appearance appearance;
+  bool foreshortening;
+  std::array<std::vector<double>, 3> after;  // reset, atlas, no reset
+};
+
+Status run_move(const sim::RigDescription& rig, const geometry::TriangleMesh& cone, const markers::MarkerLayout& layout,
+                markers::Appearance appearance, double distance, int n_iter, const sim::SurfaceBuffer& surface_a,
+                const ModelInputs& ma, Loop& loop, compensation::ReflectanceAtlas& atlas, Move& out) {
+  sim::VirtualRig moved(rig, sim::SceneObject(cone, layout, appearance));
+  moved.set_pose(cone_pose(rig, distance, 6.0 * M_PI / 180.0, 4.0));
+  const sim::SurfaceBuffer surface_b = moved.surface(sim::CameraId::rgb);
+  const ModelInputs mb = model_inputs(surface_b, rig, loop.map);
+  for (std::size_t variant = 0; variant < 3; ++variant) {
+    loop.comp.reset();
+    atlas.clear();
+    loop.comp.set_atlas(variant == 1 ? &atlas : nullptr);
+    ModelInputs a = ma, b = mb;
+    if (variant == 2) a.keys = b.keys = cv::Mat();  // A stays with the camera pixel, never reset
+    Rgb e;
+    for (int t = 0; t < n_iter; ++t) FABMARK_TRY(loop.iterate(surface_a, a, t == 0, e));
+    for (int t = 0; t < 5; ++t) {
+      FABMARK_TRY(loop.iterate(surface_b, b, false, e));
+      out.after[variant].push_back(mean3(e));
+    }
+  }
+  loop.comp.set_atlas(nullptr);
+  return Status::ok();
+}
 
 int fail(const Status& s) {
   std::fprintf(stderr, "fabmark eval compensation: %s\n", s.c_str());
@@ -233,7 +266,7 @@ int cmd_eval_compensation(int argc, char** argv) {
   const int n_iter = static_cast<int>(*iterations);
   std::vector<Case> cases;
   std::vector<PlotSeries> series;
-  std::vector<std::array<std::vector<double>, 3>> move_results;  // per appearance: reset, atlas, no reset
+  std::vector<Move> move_results;
   bool wrote_target = false;
   for (const auto appearance :
        {markers::Appearance::naive, markers::Appearance::smoothing, markers::Appearance::covering}) {
@@ -250,7 +283,8 @@ int cmd_eval_compensation(int argc, char** argv) {
     for (std::size_t j = 0; j < cal->map.camera_of_projector.size(); ++j) {
       const std::int32_t c = cal->map.camera_of_projector[j];
       auto* o = loop.projector.ptr<std::uint8_t>() + 3 * j;
-      for (int k = 0; k < 3; ++k) o[k] = c < 0 ? 0 : m.target.ptr<std::uint8_t>()[3 * static_cast<std::size_t>(c) + static_cast<std::size_t>(k)];
+      for (int k = 0; k < 3; ++k)
+        o[k] = c < 0 ? 0 : m.target.ptr<std::uint8_t>()[3 * static_cast<std::size_t>(c) + static_cast<std::size_t>(k)];
     }
     sim::RgbCaptureStats cs;
     if (Status s = camera->capture(surface, kBaseColour, loop.projector, loop.capture, cs); !s) return fail(s);
@@ -291,43 +325,29 @@ int cmd_eval_compensation(int argc, char** argv) {
       cases.push_back(std::move(c));
     }
 
-    // The move: converge at the first pose, then turn the cone 6 degrees about its
-    // axis and shift it 4 mm; first iterations after the move, three ways to keep A.
-    std::array<std::vector<double>, 3> after;
-    auto eq5 = compensation::Compensator::create(cal->map, cal->mixing, compensation::CompensatorOptions{});
-    if (!eq5) return fail(eq5.status());
-    *comp = std::move(*eq5);
-    sim::VirtualRig moved(rig, sim::SceneObject(cone, layout, appearance));
-    moved.set_pose(cone_pose(rig, *distance, 6.0 * M_PI / 180.0, 4.0));
-    const sim::SurfaceBuffer surface_b = moved.surface(sim::CameraId::rgb);
-    const ModelInputs mb = model_inputs(surface_b, rig, cal->map);
-    for (int variant = 0; variant < 3; ++variant) {
-      comp->reset();
-      atlas.clear();
-      comp->set_atlas(variant == 1 ? &atlas : nullptr);
-      ModelInputs ma = m, mb_v = mb;
-      if (variant == 2) ma.keys = mb_v.keys = cv::Mat();  // A stays with the camera pixel, never reset
-      Rgb e;
-      for (int t = 0; t < n_iter; ++t) {
-        if (Status s = loop.iterate(surface, ma, t == 0, e); !s) return fail(s);
-      }
-      for (int t = 0; t < 5; ++t) {
-        if (Status s = loop.iterate(surface_b, mb_v, false, e); !s) return fail(s);
-        after[static_cast<std::size_t>(variant)].push_back(mean3(e));
-      }
+    for (const bool foreshortening : {false, true}) {
+      compensation::CompensatorOptions options;
+      options.foreshortening = foreshortening;
+      auto made = compensation::Compensator::create(cal->map, cal->mixing, options);
+      if (!made) return fail(made.status());
+      *comp = std::move(*made);
+      Move mv{appearance, foreshortening, {}};
+      if (Status s = run_move(rig, cone, layout, appearance, *distance, n_iter, surface, m, loop, atlas, mv); !s)
+        return fail(s);
+      std::fprintf(stderr, "%-9s %s after a move, iterations 1..5: camera space+reset", name.c_str(),
+                   foreshortening ? "proposed+cos" : "proposed");
+      for (double v : mv.after[0]) std::fprintf(stderr, " %.2f", v);
+      std::fprintf(stderr, " | model space (atlas)");
+      for (double v : mv.after[1]) std::fprintf(stderr, " %.2f", v);
+      std::fprintf(stderr, " | camera space, no reset");
+      for (double v : mv.after[2]) std::fprintf(stderr, " %.2f", v);
+      std::fprintf(stderr, "\n");
+      move_results.push_back(mv);
     }
-    std::fprintf(stderr, "%-9s after a move, iterations 1..5: camera space+reset", name.c_str());
-    for (double v : after[0]) std::fprintf(stderr, " %.2f", v);
-    std::fprintf(stderr, " | model space (atlas)");
-    for (double v : after[1]) std::fprintf(stderr, " %.2f", v);
-    std::fprintf(stderr, " | camera space, no reset");
-    for (double v : after[2]) std::fprintf(stderr, " %.2f", v);
-    std::fprintf(stderr, "\n");
-    move_results.push_back(after);
   }
 
-  const cv::Mat plot = plot_error_series(series, "Compensation error on the cone (rainbow target)",
-                                         "mean |C(t) - C|, 0-255 (RGB mean)");
+  const cv::Mat plot =
+      plot_error_series(series, "Compensation error on the cone (rainbow target)", "mean |C(t) - C|, 0-255 (RGB mean)");
   cv::Mat plot_bgr = plot;  // drawn in BGR already
   if (Status s = image::write_image(out + "/error_per_iteration.png", plot_bgr); !s) return fail(s);
 
@@ -354,28 +374,40 @@ int cmd_eval_compensation(int argc, char** argv) {
     std::printf("], \"after_move\": [");
     const char* names[] = {"camera_space_reset", "model_space_atlas", "camera_space_no_reset"};
     for (std::size_t a = 0; a < move_results.size(); ++a) {
-      std::printf("%s{\"appearance\": \"%s\"", a ? ", " : "", markers::to_string(static_cast<markers::Appearance>(a)));
+      const auto& mv = move_results[a];
+      std::printf("%s{\"appearance\": \"%s\", \"method\": \"%s\"", a ? ", " : "", markers::to_string(mv.appearance),
+                  mv.foreshortening ? "proposed_foreshortening" : "proposed");
       for (std::size_t v = 0; v < 3; ++v) {
         std::printf(", \"%s\": [", names[v]);
-        for (std::size_t t = 0; t < move_results[a][v].size(); ++t)
-          std::printf("%s%.3f", t ? ", " : "", move_results[a][v][t]);
+        for (std::size_t t = 0; t < mv.after[v].size(); ++t) std::printf("%s%.3f", t ? ", " : "", mv.after[v][t]);
         std::printf("]");
       }
       std::printf("}");
     }
     std::printf("]}\n");
   } else {
-    std::printf("mean |C(t) - C| per channel (R G B, 0-255) over the projected surface; cone at %.0f mm, calibration at %.0f mm\n",
-                *distance, rig.radiometry.reference_distance_mm);
+    std::printf(
+        "mean |C(t) - C| per channel (R G B, 0-255) over the projected surface; cone at %.0f mm, calibration at %.0f "
+        "mm\n",
+        *distance, rig.radiometry.reference_distance_mm);
     std::printf("%-4s", "it");
-    for (const auto& c : cases)
-      std::printf(" | %-9s %-13s ", markers::to_string(c.appearance), c.label().c_str());
+    for (const auto& c : cases) std::printf(" | %-9s %-13s ", markers::to_string(c.appearance), c.label().c_str());
     std::printf("\n");
     for (int t = 0; t < n_iter; ++t) {
       std::printf("%-4d", t + 1);
       for (const auto& c : cases) {
         const auto& e = c.errors[static_cast<std::size_t>(t)];
         std::printf(" | %5.1f %5.1f %5.1f       ", e[0], e[1], e[2]);
+      }
+      std::printf("\n");
+    }
+    std::printf("\nafter a move (6 deg about the axis, 4 mm sideways), mean error of iterations 1..5:\n");
+    for (const auto& mv : move_results) {
+      std::printf("%-9s %-13s", markers::to_string(mv.appearance), mv.foreshortening ? "proposed+cos" : "proposed");
+      const char* labels[] = {"camera+reset", "model space", "camera, stale"};
+      for (std::size_t v = 0; v < 3; ++v) {
+        std::printf(" | %s", labels[v]);
+        for (double e : mv.after[v]) std::printf(" %5.2f", e);
       }
       std::printf("\n");
     }

@@ -34,8 +34,8 @@ cv::Mat plot_error_series(const std::vector<PlotSeries>& series, const std::stri
   for (std::size_t i = 0; i < n; ++i) {
     char label[32];
     std::snprintf(label, sizeof label, "%zu", i + 1);
-    cv::putText(img, label, to_px(static_cast<double>(i), 0) + cv::Point(-5, 20), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                black, 1, cv::LINE_AA);
+    cv::putText(img, label, to_px(static_cast<double>(i), 0) + cv::Point(-5, 20), cv::FONT_HERSHEY_SIMPLEX, 0.45, black,
+                1, cv::LINE_AA);
   }
   cv::rectangle(img, cv::Point(kLeft, kTop), cv::Point(kLeft + pw, kTop + ph), black, 1);
   cv::putText(img, title, cv::Point(kLeft, 25), cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 1, cv::LINE_AA);
@@ -48,7 +48,8 @@ cv::Mat plot_error_series(const std::vector<PlotSeries>& series, const std::stri
       const cv::Point a = to_px(static_cast<double>(i), ser.values[i]);
       const cv::Point b = to_px(static_cast<double>(i + 1), ser.values[i + 1]);
       if (ser.dashed) {
-        for (int k = 0; k < 8; k += 2) cv::line(img, a + (b - a) * k / 8, a + (b - a) * (k + 1) / 8, ser.colour, ser.thickness, cv::LINE_AA);
+        for (int k = 0; k < 8; k += 2)
+          cv::line(img, a + (b - a) * k / 8, a + (b - a) * (k + 1) / 8, ser.colour, ser.thickness, cv::LINE_AA);
       } else {
         cv::line(img, a, b, ser.colour, ser.thickness, cv::LINE_AA);
       }

@@ -64,8 +64,8 @@ class Reader {
     if (order != kByteOrder)
       return Status::error(ErrorCode::unsupported, "%s: written with the other byte order", path_.c_str());
     if (version != kVersion)
-      return Status::error(ErrorCode::unsupported, "%s: version %u; this build reads version %u", path_.c_str(), version,
-                           kVersion);
+      return Status::error(ErrorCode::unsupported, "%s: version %u; this build reads version %u", path_.c_str(),
+                           version, kVersion);
     return Status::ok();
   }
   Status size(std::int32_t& w, std::int32_t& h, const char* what) {
@@ -148,7 +148,8 @@ Status write_colour_mixing(const std::string& path, const ColourMixing& mixing) 
   std::vector<float> v(9 * mixing.V.size()), e(3 * mixing.E.size());
   for (std::size_t i = 0; i < mixing.V.size(); ++i) {
     for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) v[9 * i + 3 * static_cast<std::size_t>(r) + static_cast<std::size_t>(c)] = mixing.V[i](r, c);
+      for (int c = 0; c < 3; ++c)
+        v[9 * i + 3 * static_cast<std::size_t>(r) + static_cast<std::size_t>(c)] = mixing.V[i](r, c);
       e[3 * i + static_cast<std::size_t>(r)] = mixing.E[i][r];
     }
   }

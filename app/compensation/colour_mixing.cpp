@@ -15,17 +15,19 @@ std::size_t ColourMixing::valid_pixels() const noexcept {
 Status ColourMixing::validate() const {
   const auto n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   if (width <= 0 || height <= 0 || !(plane_distance_mm > 0) || !std::isfinite(plane_distance_mm)) {
-    return Status::error(ErrorCode::invalid_argument, "colour mixing: size %dx%d, plane distance %g mm", width,
-                         height, plane_distance_mm);
+    return Status::error(ErrorCode::invalid_argument, "colour mixing: size %dx%d, plane distance %g mm", width, height,
+                         plane_distance_mm);
   }
   if (V.size() != n || E.size() != n || distance_mm.size() != n || valid.size() != n) {
-    return Status::error(ErrorCode::invalid_argument, "colour mixing: per-pixel arrays have %zu/%zu/%zu/%zu entries; expected %zu",
-                         V.size(), E.size(), distance_mm.size(), valid.size(), n);
+    return Status::error(ErrorCode::invalid_argument,
+                         "colour mixing: per-pixel arrays have %zu/%zu/%zu/%zu entries; expected %zu", V.size(),
+                         E.size(), distance_mm.size(), valid.size(), n);
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (valid[i] == 0) continue;
     if (!V[i].allFinite() || !E[i].allFinite() || !(distance_mm[i] > 0) || !std::isfinite(distance_mm[i])) {
-      return Status::error(ErrorCode::invalid_argument, "colour mixing: pixel %zu has a non-finite V, E or distance", i);
+      return Status::error(ErrorCode::invalid_argument, "colour mixing: pixel %zu has a non-finite V, E or distance",
+                           i);
     }
   }
   return Status::ok();
@@ -45,13 +47,14 @@ std::array<std::uint8_t, 3> calibration_projection(CalibrationColour c, std::uin
 Result<ColourMixing> calibrate_colour_mixing(std::span<const cv::Mat> captures, const geometry::PinholeCamera& camera,
                                              double plane_distance_mm, const ColourMixingOptions& options) {
   if (captures.size() != kCalibrationColours) {
-    return Status::error(ErrorCode::invalid_argument, "colour mixing: %zu captures; expected 5 (white, black, red, green, blue)",
-                         captures.size());
+    return Status::error(ErrorCode::invalid_argument,
+                         "colour mixing: %zu captures; expected 5 (white, black, red, green, blue)", captures.size());
   }
   for (std::size_t k = 0; k < captures.size(); ++k) {
     if (captures[k].type() != CV_8UC3 || captures[k].cols != camera.width || captures[k].rows != camera.height) {
-      return Status::error(ErrorCode::invalid_argument, "colour mixing: capture %zu is %dx%d type %d; expected %dx%d CV_8UC3",
-                           k, captures[k].cols, captures[k].rows, captures[k].type(), camera.width, camera.height);
+      return Status::error(ErrorCode::invalid_argument,
+                           "colour mixing: capture %zu is %dx%d type %d; expected %dx%d CV_8UC3", k, captures[k].cols,
+                           captures[k].rows, captures[k].type(), camera.width, camera.height);
     }
   }
   if (options.level < 32) {

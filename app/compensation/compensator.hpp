@@ -47,11 +47,11 @@ struct CompensatorOptions {
 
 // One frame's inputs, all in RGB-camera pixels and RGB channel order.
 struct CompensationFrame {
-  cv::Mat capture;      // CV_8UC3: the capture of the previous step's projection; empty = none yet
-  cv::Mat target;       // CV_8UC3: C, the appearance wanted in the camera
-  cv::Mat distance_mm;  // CV_32F: d(t) from the model at the pose; <= 0 or inf where no surface
-  cv::Mat surface_key;  // CV_32S (surface_key()); empty = the surface never changes; 0 = none
-  cv::Rect roi;         // projector pixels to compute; empty = the whole frame
+  cv::Mat capture;        // CV_8UC3: the capture of the previous step's projection; empty = none yet
+  cv::Mat target;         // CV_8UC3: C, the appearance wanted in the camera
+  cv::Mat distance_mm;    // CV_32F: d(t) from the model at the pose; <= 0 or inf where no surface
+  cv::Mat surface_key;    // CV_32S (surface_key()); empty = the surface never changes; 0 = none
+  cv::Rect roi;           // projector pixels to compute; empty = the whole frame
   cv::Mat cos_incidence;  // CV_32F: dot(normal, -ray) from the model; only with options.foreshortening
 };
 
@@ -80,22 +80,27 @@ class Compensator {
   [[nodiscard]] Eigen::Vector3f reflectance(int projector_index) const noexcept;
 
  private:
+  // Per projector pixel, packed so a step streams as few bytes as possible (the
+  // step is memory-bound): 32 bytes read, 16 read and written, 24 more where P
+  // was clamped. Matrices are int16 fixed point with one scale per compensator,
+  // A and the predicted light 4.12 fixed point (resolution 1/4096, range 16).
   struct Pixel {  // read every step
     std::int32_t camera = -1;
-    float calibration_distance = 0;
-    float calibration_cos = 1;  // foreshortening on the calibration plane (facing the rig)
-    float v_inv[9] = {};
-    float v_inv_e[3] = {};  // V^-1 E, so eq. (5) is one 3x3 product
+    float inv_calibration_distance = 0;  // 1 / d (per pixel, along the ray)
+    std::int16_t v_inv[9] = {};          // V^-1, times matrix_scale_
+    std::int16_t v_inv_e[3] = {};        // V^-1 E, so eq. (5) is one 3x3 product
   };
-  struct PixelModel {  // read only where P was clamped
-    float v[9] = {};
-    float e[3] = {};
+  struct PixelModel {        // read only where P was clamped
+    std::int16_t v[9] = {};  // V, times matrix_scale_
+    std::int16_t e[3] = {};  // E, times matrix_scale_
   };
   struct PixelState {
-    float a[3] = {1, 1, 1};
-    float radiance[3] = {-1, -1, -1};  // predicted V P + E (scaled) of the last projection; < 0 = none
+    std::uint16_t a[3] = {4096, 4096, 4096};
+    std::uint16_t radiance[3] = {kNoRadiance, kNoRadiance, kNoRadiance};  // predicted light of the last projection
     std::uint32_t key = 0;
   };
+  static constexpr std::uint16_t kNoRadiance = 0xFFFF;
+  static constexpr float kFixed = 4096.f;
 
   Compensator() = default;
   Status check(const CompensationFrame& frame, const cv::Mat& projector_rgb) const noexcept;
@@ -103,6 +108,9 @@ class Compensator {
   CompensatorOptions options_;
   int projector_width_ = 0, projector_height_ = 0;
   int camera_width_ = 0, camera_height_ = 0;
+  float matrix_scale_ = 1;         // int16 = value * matrix_scale_
+  float plane_distance_ = 0;       // the calibration plane's depth: cos on the plane = plane / distance
+  std::vector<float> reciprocal_;  // 1 / v for every 4.12 value v: no division on the step
   std::vector<Pixel> pixels_;
   std::vector<PixelModel> models_;
   std::vector<PixelState> state_;

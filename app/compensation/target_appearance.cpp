@@ -74,8 +74,8 @@ Status render_foreshortening(const ModelView& view, const geometry::PinholeCamer
   const auto n = static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height);
   if (view.width != camera.width || view.height != camera.height || view.triangle.size() != n ||
       view.normal_cam.size() != n) {
-    return Status::error(ErrorCode::invalid_argument, "foreshortening: model view %dx%d for a %dx%d camera",
-                         view.width, view.height, camera.width, camera.height);
+    return Status::error(ErrorCode::invalid_argument, "foreshortening: model view %dx%d for a %dx%d camera", view.width,
+                         view.height, camera.width, camera.height);
   }
   cos_incidence.create(view.height, view.width, CV_32F);
   for (int y = 0; y < view.height; ++y) {
@@ -89,8 +89,8 @@ Status render_foreshortening(const ModelView& view, const geometry::PinholeCamer
   return Status::ok();
 }
 
-cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera,
-                     int projector_width, int margin) noexcept {
+cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera, int projector_width,
+                     int margin) noexcept {
   int x0 = std::numeric_limits<int>::max(), y0 = x0, x1 = -1, y1 = -1;
   for (int y = 0; y < distance_mm.rows; ++y) {
     const auto* d = distance_mm.ptr<float>(y);

@@ -59,7 +59,7 @@ Status render_foreshortening(const ModelView& view, const geometry::PinholeCamer
 
 // The projector-frame rectangle that can receive light on the object: the bounds of
 // the camera pixels with a surface, mapped through the pixel map (compensator roi).
-cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera,
-                     int projector_width, int margin = 2) noexcept;
+cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera, int projector_width,
+                     int margin = 2) noexcept;
 
 }  // namespace fabmark::compensation

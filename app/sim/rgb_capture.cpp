@@ -143,7 +143,8 @@ Status RgbCapture::capture(const SurfaceBuffer& surface, const Eigen::Vector3f& 
                                           static_cast<std::size_t>(xx))];
         return Eigen::Vector3f(q[0], q[1], q[2]);
       };
-      p = (at(x0, y0) * (1 - wx) + at(x0 + 1, y0) * wx) * (1 - wy) + (at(x0, y0 + 1) * (1 - wx) + at(x0 + 1, y0 + 1) * wx) * wy;
+      p = (at(x0, y0) * (1 - wx) + at(x0 + 1, y0) * wx) * (1 - wy) +
+          (at(x0, y0 + 1) * (1 - wx) + at(x0 + 1, y0 + 1) * wx) * wy;
     }
     const float dt = std::max(surface.distance[i], 1e-3f);
     const float falloff = (d_ref / dt) * (d_ref / dt) * std::max(surface.cos_incidence[i], 0.f);
@@ -159,7 +160,8 @@ Status RgbCapture::capture(const SurfaceBuffer& surface, const Eigen::Vector3f& 
   for (int y = 0; y < camera_height_; ++y) {
     auto* row = out.ptr<std::uint8_t>(y);
     for (int x = 0; x < camera_width_; ++x) {
-      const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(camera_width_) + static_cast<std::size_t>(x);
+      const std::size_t i =
+          static_cast<std::size_t>(y) * static_cast<std::size_t>(camera_width_) + static_cast<std::size_t>(x);
       const float* c = &irradiance_[3 * i];
       bool clipped = false;
       for (int ch = 0; ch < 3; ++ch) {

@@ -7,23 +7,31 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
-#include <random>
 
 #include "app/compensation/compensator.hpp"
 #include "app/compensation/target_appearance.hpp"
 #include "app/geometry/primitives.hpp"
 #include "app/sim/default_scene.hpp"
+#include "app/sim/rgb_capture.hpp"
 #include "app/sim/virtual_rig.hpp"
 
 namespace {
 
 using namespace fabmark;
 
+// A scene in the RGB camera's view with the capture the rig would record after a
+// few iterations, so the step sees realistic data (smooth A, a few clamped pixels).
+struct Scene {
+  sim::SurfaceBuffer surface;
+  cv::Mat target, distance, keys, capture;
+  cv::Rect roi;
+};
+
 struct Setup {
   sim::RigDescription rig = sim::RigDescription::paper_default();
   compensation::PixelMap map;
   compensation::ColourMixing mixing;
-  cv::Mat target, capture, distance, keys, projector;
+  cv::Mat projector;
 
   Setup() {
     map.camera_width = rig.rgb.width;
@@ -32,34 +40,47 @@ struct Setup {
     map.projector_height = rig.projector.height;
     const auto n = static_cast<std::size_t>(rig.rgb.width * rig.rgb.height);
     map.projector_of_camera.assign(n, -1);
+    mixing.width = rig.rgb.width;
+    mixing.height = rig.rgb.height;
+    mixing.plane_distance_mm = rig.radiometry.reference_distance_mm;
+    mixing.V.assign(n, Eigen::Matrix3f::Zero());
+    mixing.E.assign(n, rig.radiometry.E.cast<float>());
+    mixing.distance_mm.assign(n, 0.f);
+    mixing.valid.assign(n, 1);
     for (int y = 0; y < rig.rgb.height; ++y) {
       for (int x = 0; x < rig.rgb.width; ++x) {
-        const auto p = rig.projector.project(*rig.rgb.ray(Eigen::Vector2d(x, y)));
+        const auto i = static_cast<std::size_t>(y * rig.rgb.width + x);
+        const auto ray = *rig.rgb.ray(Eigen::Vector2d(x, y));
+        // The calibration plane's V: (d / d_cal)^2 cos = cos^3 of the ray.
+        mixing.V[i] = rig.radiometry.V.cast<float>() * static_cast<float>(std::pow(ray.z(), 3));
+        mixing.distance_mm[i] = static_cast<float>(mixing.plane_distance_mm / ray.z());
+        const auto p = rig.projector.project(ray);
         const long u = std::lround(p->x()), v = std::lround(p->y());
         if (u < 0 || v < 0 || u >= rig.projector.width || v >= rig.projector.height) continue;
-        map.projector_of_camera[static_cast<std::size_t>(y * rig.rgb.width + x)] =
-            static_cast<std::int32_t>(v * rig.projector.width + u);
+        map.projector_of_camera[i] = static_cast<std::int32_t>(v * rig.projector.width + u);
       }
     }
     compensation::build_inverse(map);
-    mixing.width = rig.rgb.width;
-    mixing.height = rig.rgb.height;
-    mixing.plane_distance_mm = 1000;
-    std::mt19937 rng(1);
-    std::uniform_real_distribution<float> jitter(0.9f, 1.1f);
-    mixing.V.resize(n);
-    for (auto& V : mixing.V) V = rig.radiometry.V.cast<float>() * jitter(rng);
-    mixing.E.assign(n, rig.radiometry.E.cast<float>());
-    mixing.distance_mm.assign(n, 1000.f);
-    mixing.valid.assign(n, 1);
-    target.create(rig.rgb.height, rig.rgb.width, CV_8UC3);
-    capture.create(rig.rgb.height, rig.rgb.width, CV_8UC3);
-    cv::randu(target, 20, 150);
-    cv::randu(capture, 10, 200);
-    distance = cv::Mat(rig.rgb.height, rig.rgb.width, CV_32F, cv::Scalar(700.f));
-    keys.create(rig.rgb.height, rig.rgb.width, CV_32S);
-    for (std::size_t i = 0; i < n; ++i) keys.ptr<std::int32_t>()[i] = static_cast<std::int32_t>(1 + i / 3);
     projector = cv::Mat::zeros(rig.projector.height, rig.projector.width, CV_8UC3);
+  }
+
+  void prepare(Scene& scene) {
+    const auto& sb = scene.surface;
+    const compensation::ModelView view{sb.width, sb.height, sb.triangle, sb.distance, sb.point_model, sb.normal_cam};
+    compensation::SurfaceKeying keying{Eigen::Vector3f::Constant(-128.f), 0.25f};
+    (void)compensation::render_target(view, rig.rgb, {}, keying, scene.target, scene.distance, scene.keys);
+    scene.roi = compensation::surface_roi(scene.distance, map.projector_of_camera, map.projector_width);
+    auto comp = compensation::Compensator::create(map, mixing, compensation::CompensatorOptions{});
+    auto camera = sim::RgbCapture::create(rig, 1);
+    scene.capture.create(rig.rgb.height, rig.rgb.width, CV_8UC3);
+    compensation::StepStats stats;
+    sim::RgbCaptureStats cs;
+    for (int t = 0; t < 3; ++t) {
+      (void)comp->step(
+          {t == 0 ? cv::Mat() : scene.capture, scene.target, scene.distance, scene.keys, scene.roi, cv::Mat()},
+          projector, stats);
+      (void)camera->capture(sb, Eigen::Vector3f(0.95f, 0.93f, 0.9f), projector, scene.capture, cs);
+    }
   }
 };
 
@@ -68,57 +89,80 @@ Setup& setup() {
   return *s;
 }
 
-void run(benchmark::State& state, const compensation::CompensationFrame& frame, compensation::ReflectanceAtlas* atlas) {
+void run(benchmark::State& state, const Scene& scene, compensation::ReflectanceAtlas* atlas) {
   Setup& s = setup();
   auto comp = compensation::Compensator::create(s.map, s.mixing, compensation::CompensatorOptions{});
   if (!comp) std::abort();
   comp->set_atlas(atlas);
   compensation::StepStats stats;
+  const compensation::CompensationFrame frame{scene.capture, scene.target, scene.distance,
+                                              scene.keys,    scene.roi,    cv::Mat()};
   // The first step has no capture yet; time the steady state.
-  (void)comp->step({cv::Mat(), frame.target, frame.distance_mm, frame.surface_key, frame.roi, cv::Mat()}, s.projector, stats);
+  (void)comp->step({cv::Mat(), scene.target, scene.distance, scene.keys, scene.roi, cv::Mat()}, s.projector, stats);
   for (auto _ : state) {
     if (!comp->step(frame, s.projector, stats)) std::abort();
     benchmark::DoNotOptimize(s.projector.data);
   }
   state.counters["lit_pixels"] = stats.lit;
+  state.counters["clamped"] = stats.clamped;
+  state.counters["roi_pixels"] = scene.roi.area();
 }
 
-void BM_CompensationStepFullFrame(benchmark::State& state) {
-  Setup& s = setup();
-  run(state, {s.capture, s.target, s.distance, s.keys, cv::Rect(), cv::Mat()}, nullptr);
-}
-BENCHMARK(BM_CompensationStepFullFrame)->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
-
-void BM_CompensationStepFullFrameAtlas(benchmark::State& state) {
-  Setup& s = setup();
-  static compensation::ReflectanceAtlas atlas(21);
-  run(state, {s.capture, s.target, s.distance, s.keys, cv::Rect(), cv::Mat()}, &atlas);
-}
-BENCHMARK(BM_CompensationStepFullFrameAtlas)->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
-
-void BM_CompensationStepCone700mm(benchmark::State& state) {
-  Setup& s = setup();
-  static const auto inputs = [] {
+// A wall at 700 mm filling the view, 0.3 disks (markers) every 40 mm on 0.9.
+const Scene& wall() {
+  static const Scene* scene = [] {
     Setup& st = setup();
-    const auto cone = geometry::make_cone();
-    sim::VirtualRig vr(st.rig, sim::SceneObject(cone, sim::cone_test_layout(cone), markers::Appearance::naive));
+    auto* sc = new Scene;
+    sc->surface.resize(st.rig.rgb.width, st.rig.rgb.height);
+    auto& s = sc->surface;
+    for (int y = 0; y < s.height; ++y) {
+      for (int x = 0; x < s.width; ++x) {
+        const auto i = static_cast<std::size_t>(y * s.width + x);
+        const Eigen::Vector3d r = *st.rig.rgb.ray(Eigen::Vector2d(x, y));
+        const Eigen::Vector3f p = (r * (700.0 / r.z())).cast<float>();
+        s.triangle[i] = 0;
+        s.depth[i] = 700.f;
+        s.distance[i] = static_cast<float>(700.0 / r.z());
+        s.point_model[i] = p;
+        s.normal_cam[i] = Eigen::Vector3f(0, 0, -1);
+        s.cos_incidence[i] = static_cast<float>(r.z());
+        const float fx = std::fmod(p.x() + 2000.f, 40.f) - 20.f, fy = std::fmod(p.y() + 2000.f, 40.f) - 20.f;
+        s.albedo_visible[i] = fx * fx + fy * fy < 30.f ? 0.3f : 0.9f;
+      }
+    }
+    st.prepare(*sc);
+    return sc;
+  }();
+  return *scene;
+}
+
+const Scene& cone() {
+  static const Scene* scene = [] {
+    Setup& st = setup();
+    auto* sc = new Scene;
+    const auto mesh = geometry::make_cone();
+    sim::VirtualRig vr(st.rig, sim::SceneObject(mesh, sim::cone_test_layout(mesh), markers::Appearance::naive));
     Eigen::Matrix3d up;
     up << 1, 0, 0, 0, 0, -1, 0, 1, 0;
     const geometry::RigidTransform model_to_rgb{up, Eigen::Vector3d(0, 0, 700) - up * Eigen::Vector3d(0, 0, 50)};
     vr.set_pose(st.rig.rgb_from_left.inverse() * model_to_rgb);
-    const auto& sb = vr.surface(sim::CameraId::rgb);
-    compensation::ModelView view{sb.width, sb.height, sb.triangle, sb.distance, sb.point_model, sb.normal_cam};
-    struct Out {
-      cv::Mat target, distance, keys;
-      cv::Rect roi;
-    } o;
-    (void)compensation::render_target(view, st.rig.rgb, {}, {}, o.target, o.distance, o.keys);
-    o.roi = compensation::surface_roi(o.distance, st.map.projector_of_camera, st.map.projector_width);
-    return o;
+    sc->surface = vr.surface(sim::CameraId::rgb);
+    st.prepare(*sc);
+    return sc;
   }();
-  run(state, {s.capture, inputs.target, inputs.distance, inputs.keys, inputs.roi, cv::Mat()}, nullptr);
-  state.counters["roi_pixels"] = inputs.roi.area();
+  return *scene;
 }
+
+void BM_CompensationStepFullFrame(benchmark::State& state) { run(state, wall(), nullptr); }
+BENCHMARK(BM_CompensationStepFullFrame)->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
+
+void BM_CompensationStepFullFrameAtlas(benchmark::State& state) {
+  static compensation::ReflectanceAtlas atlas(22);
+  run(state, wall(), &atlas);
+}
+BENCHMARK(BM_CompensationStepFullFrameAtlas)->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
+
+void BM_CompensationStepCone700mm(benchmark::State& state) { run(state, cone(), nullptr); }
 BENCHMARK(BM_CompensationStepCone700mm)->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
 
 }  // namespace

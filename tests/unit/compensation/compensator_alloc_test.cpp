@@ -60,7 +60,8 @@ TEST(CompensatorAllocation, StepAllocatesNothing) {
     c->set_atlas(with_atlas != 0 ? &atlas : nullptr);
     const long before = g_allocations.load();
     for (int t = 0; t < 3; ++t) {
-      const CompensationFrame f{t == 0 ? cv::Mat() : capture, target, distance, keys, cv::Rect(100, 50, 900, 600), cv::Mat()};
+      const CompensationFrame f{t == 0 ? cv::Mat() : capture, target,   distance, keys,
+                                cv::Rect(100, 50, 900, 600),  cv::Mat()};
       ASSERT_TRUE(c->step(f, out, stats).is_ok());
     }
     const CompensationFrame full{capture, target, distance, keys, cv::Rect(), cv::Mat()};

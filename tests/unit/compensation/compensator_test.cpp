@@ -244,7 +244,8 @@ TEST(Compensator, RejectsInputsOfTheWrongShape) {
   cv::Mat out = cv::Mat::zeros(1, 2, CV_8UC3);
   StepStats stats;
   cv::Mat distance(1, 2, CV_32F, cv::Scalar(1000.f));
-  EXPECT_FALSE(c.step({cv::Mat(), cv::Mat(1, 3, CV_8UC3), distance, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
+  EXPECT_FALSE(
+      c.step({cv::Mat(), cv::Mat(1, 3, CV_8UC3), distance, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
   cv::Mat small = cv::Mat::zeros(1, 1, CV_8UC3);
   EXPECT_FALSE(c.step({cv::Mat(), rgb(1, 1), distance, cv::Mat(), cv::Rect(), cv::Mat()}, small, stats).is_ok());
   tiny.mixing.width = 3;

@@ -112,10 +112,10 @@ TEST_F(GrayCodeRig, InverseMapLandsOnTheProjectorPixel) {
   std::printf("inverse map: %zu of %zu projector pixels mapped, %zu within 1 px, worst %.2f px\n", mapped, total,
               within_one, worst);
   // Camera pixels on a stripe edge of any of the 21 bits are invalid (about 40 %),
-  // so some projector pixels are filled from neighbours, a pixel or so off.
-  EXPECT_GT(static_cast<double>(mapped) / static_cast<double>(total), 0.96);
-  EXPECT_GT(static_cast<double>(within_one) / static_cast<double>(mapped), 0.94);
-  EXPECT_LT(worst, 2.5);
+  // so some projector pixels are filled from their neighbours' slope-corrected positions.
+  EXPECT_GT(static_cast<double>(mapped) / static_cast<double>(total), 0.99);
+  EXPECT_GT(static_cast<double>(within_one) / static_cast<double>(mapped), 0.995);
+  EXPECT_LT(worst, 2.0);
 }
 
 TEST_F(GrayCodeRig, MapFileRoundTripsAndRejectsDamage) {

@@ -47,7 +47,8 @@ PixelMap geometric_map(const sim::RigDescription& rig) {
   m.camera_height = rig.rgb.height;
   m.projector_width = rig.projector.width;
   m.projector_height = rig.projector.height;
-  m.projector_of_camera.assign(static_cast<std::size_t>(m.camera_width) * static_cast<std::size_t>(m.camera_height), -1);
+  m.projector_of_camera.assign(static_cast<std::size_t>(m.camera_width) * static_cast<std::size_t>(m.camera_height),
+                               -1);
   for (int y = 0; y < m.camera_height; ++y) {
     for (int x = 0; x < m.camera_width; ++x) {
       const auto p = rig.projector.project(*rig.rgb.ray(Eigen::Vector2d(x, y)));
