@@ -31,6 +31,16 @@ ColourMixing calibrate(const sim::RigDescription& rig) {
   return *calibrate_colour_mixing(five, rig.rgb, rig.radiometry.reference_distance_mm, ColourMixingOptions{});
 }
 
+// Calibrated once for the whole test binary: the fixture is the slow part.
+const ColourMixing& shared_mixing() {
+  static const ColourMixing m = calibrate(testing::synthetic_rig());
+  return m;
+}
+const PixelMap& shared_map() {
+  static const PixelMap m = testing::geometric_map(testing::synthetic_rig());
+  return m;
+}
+
 // Dark (0.3) disks of radius 8 mm every 40 mm on a 0.9 background; `edge` is the
 // distance to the nearest albedo edge, so tests can stay clear of blurred edges.
 float disk_albedo(float x, float y, float* edge) {
@@ -42,8 +52,8 @@ float disk_albedo(float x, float y, float* edge) {
 
 struct Loop {
   sim::RigDescription rig = testing::synthetic_rig();
-  ColourMixing mixing = calibrate(rig);
-  PixelMap map = testing::geometric_map(rig);
+  const ColourMixing& mixing = shared_mixing();
+  const PixelMap& map = shared_map();
   sim::SurfaceBuffer surface;
   Eigen::Vector3f base{0.95f, 0.92f, 0.88f};
   cv::Mat target, distance, projector, captured;
