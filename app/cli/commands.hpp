@@ -7,6 +7,8 @@ namespace fabmark::cli {
 
 int cmd_mesh(int argc, char** argv);
 int cmd_sim(int argc, char** argv);
+int cmd_layout(int argc, char** argv);
+int cmd_run(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
 int cmd_eval_compensation(int argc, char** argv);
 
