@@ -150,6 +150,7 @@ Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats
   const float unscale = 1.f / matrix_scale_;
   constexpr float kInv255 = 1.f / 255.f;
   const float* reciprocal = reciprocal_.data();
+  const std::size_t atlas_phase = step_count_++ % kAtlasStride;
 
   for (int y = roi.y; y < roi.y + roi.height; ++y) {
     auto* row = out.ptr<std::uint8_t>(y);
@@ -193,19 +194,31 @@ Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats
         }
         stats.saturated += clipped ? 1 : 0;
         for (int k = 0; k < 3; ++k) st.a[k] = static_cast<std::uint16_t>(a[k] + 0.5f);
-        if (atlas_ != nullptr && st.key != 0) {
+        // Write-back to the atlas: where the surface under the pixel changes (below),
+        // and otherwise for one pixel in kAtlasStride per step, so a steady scene costs
+        // 1/kAtlasStride of the random writes and the atlas is at most that many
+        // steps behind when the object moves.
+        if (atlas_ != nullptr && st.key != 0 && (j % kAtlasStride) == atlas_phase) {
           const float stored[3] = {a[0] / kFixed, a[1] / kFixed, a[2] / kFixed};
           atlas_->store(st.key, stored);
         }
       }
 
       if (!surface) {  // no surface: nothing to light
+        if (atlas_ != nullptr && st.key != 0) {
+          const float latest[3] = {a[0] / kFixed, a[1] / kFixed, a[2] / kFixed};
+          atlas_->store(st.key, latest);
+        }
         o[0] = o[1] = o[2] = 0;
         st.radiance[0] = st.radiance[1] = st.radiance[2] = kNoRadiance;
         st.key = 0;
         continue;
       }
       if (key != st.key) {
+        if (atlas_ != nullptr && st.key != 0 && st.radiance[0] != kNoRadiance) {
+          const float latest[3] = {a[0] / kFixed, a[1] / kFixed, a[2] / kFixed};
+          atlas_->store(st.key, latest);
+        }
         const float* stored = atlas_ != nullptr ? atlas_->find(key) : nullptr;
         for (int k = 0; k < 3; ++k) {
           a[k] = stored != nullptr ? std::clamp(std::round(stored[k] * kFixed), a_min, a_max) : a0;

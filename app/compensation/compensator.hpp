@@ -101,6 +101,7 @@ class Compensator {
   };
   static constexpr std::uint16_t kNoRadiance = 0xFFFF;
   static constexpr float kFixed = 4096.f;
+  static constexpr std::size_t kAtlasStride = 8;
 
   Compensator() = default;
   Status check(const CompensationFrame& frame, const cv::Mat& projector_rgb) const noexcept;
@@ -116,6 +117,7 @@ class Compensator {
   std::vector<PixelState> state_;
   cv::Rect previous_roi_;
   ReflectanceAtlas* atlas_ = nullptr;
+  std::size_t step_count_ = 0;
 };
 
 }  // namespace fabmark::compensation

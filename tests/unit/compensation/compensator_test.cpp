@@ -215,6 +215,24 @@ TEST(Compensator, Equation5AndGuards) {
   EXPECT_EQ(c.reflectance(1)[0], a1);
 }
 
+TEST(Compensator, ForeshorteningTermDividesByTheModelsCosine) {
+  Tiny tiny;
+  CompensatorOptions o;
+  o.foreshortening = true;
+  auto c = *Compensator::create(tiny.map, tiny.mixing, o);
+  cv::Mat out = cv::Mat::zeros(1, 2, CV_8UC3);
+  cv::Mat distance(1, 2, CV_32F, cv::Scalar(1000.f));
+  cv::Mat cosine(1, 2, CV_32F);
+  cosine.at<float>(0, 0) = 0.5f;
+  cosine.at<float>(0, 1) = 0.01f;  // grazing: bounded by min_cos
+  StepStats stats;
+  EXPECT_FALSE(c.step({cv::Mat(), rgb(64, 64), distance, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({cv::Mat(), rgb(64, 20), distance, cv::Mat(), cv::Rect(), cosine}, out, stats).is_ok());
+  // P = (C - E) / 0.5 / cos: (64 - 12.75) / 0.5 / 0.5 and (20 - 12.75) / 0.5 / 0.15.
+  EXPECT_EQ(out.at<cv::Vec3b>(0, 0)[0], std::lround((64 - 0.05 * 255) / 0.25));
+  EXPECT_EQ(out.at<cv::Vec3b>(0, 1)[0], std::lround((20 - 0.05 * 255) / 0.5 / 0.15));
+}
+
 TEST(Compensator, SurfaceChangeResetsAOrFetchesItFromTheAtlas) {
   Tiny tiny;
   cv::Mat out = cv::Mat::zeros(1, 2, CV_8UC3);
