@@ -9,7 +9,9 @@ namespace fabmark::cli {
 
 int cmd_eval(int argc, char** argv) {
   if (argc >= 1 && std::strcmp(argv[0], "compensation") == 0) return cmd_eval_compensation(argc - 1, argv + 1);
-  std::fprintf(stderr, "usage: fabmark eval compensation [--out DIR] [--json] [--distance MM] [--iterations N]\n");
+  std::fprintf(stderr,
+               "usage: fabmark eval compensation [--out DIR] [--json] [--distance MM] [--iterations N] [--rig FILE]\n"
+               "                                [--seed N]\n");
   return 2;
 }
 

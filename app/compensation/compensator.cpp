@@ -145,6 +145,7 @@ Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats
   const float a_min = std::max(1.f, options_.min_reflectance * kFixed);
   const float a_max = std::min(65534.f, options_.max_reflectance * kFixed);
   const float ratio = options_.max_step_ratio;
+  const float inv_ratio = 1.f / ratio;
   const float sat = static_cast<float>(options_.saturation_level);
   const float min_radiance = options_.min_radiance * kFixed;
   const float unscale = 1.f / matrix_scale_;
@@ -189,7 +190,7 @@ Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats
             e = std::max(e, a[k]);
             clipped = true;
           }
-          e = std::clamp(e, a[k] / ratio, a[k] * ratio);
+          e = std::clamp(e, a[k] * inv_ratio, a[k] * ratio);
           a[k] = std::clamp(e, a_min, a_max);
         }
         stats.saturated += clipped ? 1 : 0;
