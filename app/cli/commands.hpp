@@ -13,5 +13,7 @@ int cmd_calibrate(int argc, char** argv);
 int cmd_bench(int argc, char** argv);
 int cmd_bench_loop(int argc, char** argv);
 int cmd_bench_hil(int argc, char** argv);
+int cmd_eval(int argc, char** argv);
+int cmd_eval_compensation(int argc, char** argv);
 
 }  // namespace fabmark::cli

@@ -21,6 +21,7 @@ constexpr Command kCommands[] = {
     {"layout", fabmark::cli::cmd_layout, "place markers evenly on an object; inspect a layout file"},
     {"calibrate", fabmark::cli::cmd_calibrate, "calibrate the rig's cameras from chessboard photos"},
     {"bench", fabmark::cli::cmd_bench, "bench hil RIG.yaml: timing of the real cameras, strobe and projector"},
+    {"eval", fabmark::cli::cmd_eval, "evaluations on the virtual rig (compensation)"},
 };
 
 int usage(std::FILE* out) {
