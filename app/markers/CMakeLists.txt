@@ -8,5 +8,6 @@ add_library(fabmark_markers
   spread.cpp
   marker_chart.cpp
   detector.cpp
+  fixed_imgproc.cpp
 )
 target_link_libraries(fabmark_markers PUBLIC fabmark_geometry opencv_core opencv_imgproc Eigen3::Eigen PRIVATE fabmark_warnings)

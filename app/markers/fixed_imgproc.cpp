@@ -1,0 +1,532 @@
+// SPDX-License-Identifier: MIT
+// Allocation-free resize, rectangle morphology, border following and sub-pixel
+// corner refinement (see fixed_imgproc.hpp for the semantics of each).
+#include "app/markers/fixed_imgproc.hpp"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstdint>
+
+namespace fabmark::markers::fixed {
+namespace {
+
+bool is_u8(const cv::Mat& m) { return m.type() == CV_8UC1 && !m.empty(); }
+
+// Rounds half to even, as OpenCV's saturate_cast<uchar>(float) does (cvRound).
+unsigned char round_u8(double v) {
+  const long r = std::lrint(v);
+  return static_cast<unsigned char>(std::clamp(r, 0L, 255L));
+}
+
+// Overlap of the source pixel span for one output cell on one axis: the first and
+// last source index and the weights of the two (possibly partial) end pixels. The
+// cell is [i * scale, (i + 1) * scale) clipped to [0, n); weights are normalised by
+// the clipped cell length, so a partial last cell is still a mean.
+struct AreaSpan {
+  int first = 0, last = 0;                    // inclusive
+  double w_first = 0, w_mid = 0, w_last = 0;  // weight of first, interior, last pixels
+};
+
+AreaSpan area_span(int i, double scale, int n) {
+  const double a = i * scale;
+  const double b = std::min(a + scale, static_cast<double>(n));
+  const double len = b - a;
+  AreaSpan s;
+  s.first = static_cast<int>(std::floor(a));
+  s.last = std::min(n - 1, static_cast<int>(std::ceil(b)) - 1);
+  if (s.first == s.last) {
+    s.w_first = s.w_last = 1.0;
+    return s;
+  }
+  s.w_first = (s.first + 1 - a) / len;
+  s.w_mid = 1.0 / len;
+  s.w_last = (b - s.last) / len;
+  return s;
+}
+
+double span_weight(const AreaSpan& s, int i) {
+  if (s.first == s.last) return 1.0;
+  if (i == s.first) return s.w_first;
+  if (i == s.last) return s.w_last;
+  return s.w_mid;
+}
+
+}  // namespace
+
+// --- 1. Resizing ------------------------------------------------------------------
+
+bool resize_area(const cv::Mat& src, cv::Mat& dst) {
+  if (!is_u8(src) || !is_u8(dst) || dst.cols > src.cols || dst.rows > src.rows) return false;
+  const int kx = src.cols / dst.cols, ky = src.rows / dst.rows;
+  if (kx * dst.cols == src.cols && ky * dst.rows == src.rows) {
+    // Integer ratio: plain block means. OpenCV's rounding: 2 x 2 blocks add 2 and
+    // shift; other blocks multiply the integer sum by the float 1 / area and round
+    // half to even.
+    const int area = kx * ky;
+    const float inv = 1.0f / static_cast<float>(area);
+    for (int y = 0; y < dst.rows; ++y) {
+      auto* out = dst.ptr<unsigned char>(y);
+      for (int x = 0; x < dst.cols; ++x) {
+        int sum = 0;
+        for (int j = 0; j < ky; ++j) {
+          const auto* in = src.ptr<unsigned char>(y * ky + j) + x * kx;
+          for (int i = 0; i < kx; ++i) sum += in[i];
+        }
+        out[x] = area == 4 ? static_cast<unsigned char>((sum + 2) >> 2)
+                           : round_u8(static_cast<double>(static_cast<float>(sum) * inv));
+      }
+    }
+    return true;
+  }
+  // Fractional ratio: overlap-weighted means.
+  const double sx = static_cast<double>(src.cols) / dst.cols, sy = static_cast<double>(src.rows) / dst.rows;
+  for (int y = 0; y < dst.rows; ++y) {
+    const AreaSpan vs = area_span(y, sy, src.rows);
+    auto* out = dst.ptr<unsigned char>(y);
+    for (int x = 0; x < dst.cols; ++x) {
+      const AreaSpan hs = area_span(x, sx, src.cols);
+      double sum = 0;
+      for (int j = vs.first; j <= vs.last; ++j) {
+        const auto* in = src.ptr<unsigned char>(j);
+        double row = 0;
+        for (int i = hs.first; i <= hs.last; ++i) row += in[i] * span_weight(hs, i);
+        sum += row * span_weight(vs, j);
+      }
+      out[x] = round_u8(sum);
+    }
+  }
+  return true;
+}
+
+bool resize_linear(const cv::Mat& src, cv::Mat& dst) {
+  if (!is_u8(src) || !is_u8(dst)) return false;
+  // OpenCV's fixed point: 11-bit weights per axis, products scaled by 2^22.
+  constexpr int kBits = 11;
+  constexpr float kOne = 1 << kBits;
+  // Source coordinate and weights for one destination index, pixel-centre
+  // convention, clamped so both taps are inside (the far tap then has weight 0).
+  struct Tap {
+    int i0, i1;
+    int w0, w1;
+  };
+  const auto tap = [&](int d, double scale, int n) {
+    const auto f = static_cast<float>((d + 0.5) * scale - 0.5);
+    int s = static_cast<int>(std::floor(f));
+    float frac = f - static_cast<float>(s);
+    if (s < 0) s = 0, frac = 0;
+    if (s >= n - 1) s = n - 1, frac = 0;
+    return Tap{s, std::min(s + 1, n - 1), static_cast<int>(std::lrint((1.0f - frac) * kOne)),
+               static_cast<int>(std::lrint(frac * kOne))};
+  };
+  const double sx = 1.0 / (static_cast<double>(dst.cols) / src.cols);
+  const double sy = 1.0 / (static_cast<double>(dst.rows) / src.rows);
+  for (int y = 0; y < dst.rows; ++y) {
+    const Tap ty = tap(y, sy, src.rows);
+    const auto* r0 = src.ptr<unsigned char>(ty.i0);
+    const auto* r1 = src.ptr<unsigned char>(ty.i1);
+    auto* out = dst.ptr<unsigned char>(y);
+    for (int x = 0; x < dst.cols; ++x) {
+      const Tap tx = tap(x, sx, src.cols);
+      const int h0 = r0[tx.i0] * tx.w0 + r0[tx.i1] * tx.w1;
+      const int h1 = r1[tx.i0] * tx.w0 + r1[tx.i1] * tx.w1;
+      // The vertical pass as OpenCV's vector path rounds it: both products on
+      // 4-bit-reduced rows, high halves, then a rounding shift by 2.
+      const int v = (((ty.w0 * (h0 >> 4)) >> 16) + ((ty.w1 * (h1 >> 4)) >> 16) + 2) >> 2;
+      out[x] = static_cast<unsigned char>(std::clamp(v, 0, 255));
+    }
+  }
+  return true;
+}
+
+// --- 2. Morphology ------------------------------------------------------------------
+
+namespace {
+struct MaxOp {
+  unsigned char operator()(unsigned char a, unsigned char b) const { return std::max(a, b); }
+};
+struct MinOp {
+  unsigned char operator()(unsigned char a, unsigned char b) const { return std::min(a, b); }
+};
+}  // namespace
+
+RectMorphology::RectMorphology(int max_width, int max_height, int kernel_width, int kernel_height)
+    : max_w_(std::max(1, max_width)),
+      max_h_(std::max(1, max_height)),
+      kw_(std::max(1, kernel_width)),
+      kh_(std::max(1, kernel_height)) {
+  rows_.create(max_h_, max_w_, CV_8U);
+  const auto n = static_cast<std::size_t>(std::max(max_w_ + kw_, max_h_ + kh_));
+  line_.resize(n);
+  pre_.resize(n);
+  suf_.resize(n);
+}
+
+bool RectMorphology::dilate(const cv::Mat& src, cv::Mat& dst) { return apply(src, dst, MaxOp{}); }
+bool RectMorphology::erode(const cv::Mat& src, cv::Mat& dst) { return apply(src, dst, MinOp{}); }
+
+// One running extremum of length k along a line of n pixels (strided), borders
+// replicated: the line is padded by the anchor (k / 2) before and k - 1 - k / 2
+// after, cut into blocks of k, and each window [i, i + k) spans at most two blocks:
+// its value is op(suffix of the first block from i, prefix of the next up to
+// i + k - 1) (van Herk 1992).
+template <typename Op>
+void RectMorphology::running(const unsigned char* in, int n, int stride_in, unsigned char* out, int stride_out, int k,
+                             Op op) {
+  if (k == 1) {
+    for (int i = 0; i < n; ++i) out[i * stride_out] = in[i * stride_in];
+    return;
+  }
+  const int before = k / 2, len = n + k - 1;
+  unsigned char* p = line_.data();
+  for (int i = 0; i < len; ++i) p[i] = in[std::clamp(i - before, 0, n - 1) * stride_in];
+  for (int b = 0; b < len; b += k) {
+    const int e = std::min(len, b + k);
+    pre_[static_cast<std::size_t>(b)] = p[b];
+    for (int i = b + 1; i < e; ++i) pre_[static_cast<std::size_t>(i)] = op(pre_[static_cast<std::size_t>(i) - 1], p[i]);
+    suf_[static_cast<std::size_t>(e) - 1] = p[e - 1];
+    for (int i = e - 2; i >= b; --i)
+      suf_[static_cast<std::size_t>(i)] = op(suf_[static_cast<std::size_t>(i) + 1], p[i]);
+  }
+  for (int i = 0; i < n; ++i)
+    out[i * stride_out] = op(suf_[static_cast<std::size_t>(i)], pre_[static_cast<std::size_t>(i + k - 1)]);
+}
+
+template <typename Op>
+bool RectMorphology::apply(const cv::Mat& src, cv::Mat& dst, Op op) {
+  if (!is_u8(src) || !is_u8(dst) || src.size() != dst.size() || src.cols > max_w_ || src.rows > max_h_) return false;
+  // Separable: rows into the scratch image, then columns into dst (so dst may
+  // alias src).
+  cv::Mat rows = rows_(cv::Rect(0, 0, src.cols, src.rows));
+  for (int y = 0; y < src.rows; ++y)
+    running(src.ptr<unsigned char>(y), src.cols, 1, rows.ptr<unsigned char>(y), 1, kw_, op);
+  const auto rs = static_cast<int>(rows.step1()), ds = static_cast<int>(dst.step1());
+  for (int x = 0; x < src.cols; ++x)
+    running(rows.ptr<unsigned char>(0) + x, src.rows, rs, dst.ptr<unsigned char>(0) + x, ds, kh_, op);
+  return true;
+}
+
+// --- 3. Contours --------------------------------------------------------------------
+
+cv::Moments contour_moments(std::span<const cv::Point> points) noexcept {
+  const std::size_t n = points.size();
+  if (n == 0) return {};
+  // Green's theorem: each edge (x0, y0) -> (x1, y1) contributes its cross product
+  // times a polynomial in the end points; integer points keep every partial sum an
+  // exact integer in double, so the order of summation cannot matter.
+  double a00 = 0, a10 = 0, a01 = 0, a20 = 0, a11 = 0, a02 = 0, a30 = 0, a21 = 0, a12 = 0, a03 = 0;
+  double x0 = points[n - 1].x, y0 = points[n - 1].y;
+  for (const cv::Point& p : points) {
+    const double x1 = p.x, y1 = p.y;
+    const double cross = x0 * y1 - x1 * y0;
+    const double xx0 = x0 * x0, xx1 = x1 * x1, yy0 = y0 * y0, yy1 = y1 * y1;
+    a00 += cross;
+    a10 += cross * (x0 + x1);
+    a01 += cross * (y0 + y1);
+    a20 += cross * (xx0 + x0 * x1 + xx1);
+    a11 += cross * (x0 * (2 * y0 + y1) + x1 * (y0 + 2 * y1));
+    a02 += cross * (yy0 + y0 * y1 + yy1);
+    a30 += cross * (x0 + x1) * (xx0 + xx1);
+    a21 += cross * (xx0 * (3 * y0 + y1) + 2 * x0 * x1 * (y0 + y1) + xx1 * (y0 + 3 * y1));
+    a12 += cross * (yy0 * (3 * x0 + x1) + 2 * y0 * y1 * (x0 + x1) + yy1 * (x0 + 3 * x1));
+    a03 += cross * (y0 + y1) * (yy0 + yy1);
+    x0 = x1, y0 = y1;
+  }
+  if (std::fabs(a00) <= FLT_EPSILON) return {};
+  const double s = a00 > 0 ? 1.0 : -1.0;
+  return cv::Moments(a00 * (s * 0.5), a10 * (s / 6), a01 * (s / 6), a20 * (s / 12), a11 * (s / 24), a02 * (s / 12),
+                     a30 * (s / 20), a21 * (s / 60), a12 * (s / 60), a03 * (s / 20));
+}
+
+namespace {
+// Freeman chain directions, counter-clockwise on screen starting at +x (y down):
+// 0 right, 1 up-right, 2 up, 3 up-left, 4 left, 5 down-left, 6 down, 7 down-right.
+constexpr int kDx[8] = {1, 1, 0, -1, -1, -1, 0, 1};
+constexpr int kDy[8] = {0, -1, -1, -1, 0, 1, 1, 1};
+}  // namespace
+
+ContourTracer::ContourTracer(int max_width, int max_height, std::size_t max_contours, std::size_t max_points)
+    : max_w_(std::max(1, max_width)), max_h_(std::max(1, max_height)) {
+  labels_.resize(static_cast<std::size_t>(max_w_ + 2) * static_cast<std::size_t>(max_h_ + 2));
+  borders_.resize(max_contours);
+  order_.resize(max_contours);
+  hierarchy_.resize(max_contours);
+  points_.resize(max_points);
+}
+
+std::span<const cv::Point> ContourTracer::contour(int i) const noexcept {
+  return {points_.data() + offset(i), length(i)};
+}
+std::size_t ContourTracer::offset(int i) const noexcept {
+  return borders_[static_cast<std::size_t>(order_[static_cast<std::size_t>(i)])].start;
+}
+std::size_t ContourTracer::length(int i) const noexcept {
+  return borders_[static_cast<std::size_t>(order_[static_cast<std::size_t>(i)])].length;
+}
+
+// Suzuki & Abe 1985, step 3: follows the border from (x, y) (label-image
+// coordinates), marking it with nbd / -nbd, and stores its CHAIN_APPROX_SIMPLE
+// vertices (label coordinates; the frame shift is removed later). False when the
+// point store is full.
+bool ContourTracer::follow(int x, int y, bool hole, int nbd) {
+  Border& b = borders_[count_];
+  b.start = used_points_;
+  b.length = 0;
+  int* const lab = labels_.data();
+  const int s = stride_;
+  const int off[8] = {1, 1 - s, -s, -1 - s, -1, -1 + s, s, 1 + s};
+  const int i0 = y * s + x;
+  const auto push = [&](int idx) {
+    if (used_points_ >= points_.size()) return false;
+    points_[used_points_++] = cv::Point(idx % s, idx / s);
+    ++b.length;
+    return true;
+  };
+  // (3.1) clockwise from the background neighbour that started the border (left
+  // for an outer border, right for a hole) to the first foreground pixel.
+  const int start_dir = hole ? 0 : 4;
+  int d = start_dir;
+  int i1 = -1;
+  for (int k = 0; k < 8; ++k) {
+    d = (d + 7) & 7;
+    if (lab[i0 + off[d]] != 0) {
+      i1 = i0 + off[d];
+      break;
+    }
+  }
+  if (i1 < 0) {  // isolated pixel
+    lab[i0] = -nbd;
+    return push(i0);
+  }
+  // The chain is closed: the step into i0 at the end comes from i1, direction
+  // d ^ 4, so the start pixel is a vertex iff the first step turns from that.
+  int prev_step = d ^ 4;
+  int i3 = i0, back = d;  // back: direction from i3 to the previous pixel
+  for (;;) {
+    // (3.3) counter-clockwise from the previous pixel to the next foreground one;
+    // the right neighbour (direction 0) was examined as background iff the search
+    // passed direction 0 before stopping, i.e. the step is in 1..back.
+    int step = back;
+    int i4 = 0;
+    for (int k = 0; k < 8; ++k) {
+      step = (step + 1) & 7;
+      i4 = i3 + off[step];
+      if (lab[i4] != 0) break;
+    }
+    // (3.4) mark.
+    if (step >= 1 && step <= back)
+      lab[i3] = -nbd;
+    else if (lab[i3] == 1)
+      lab[i3] = nbd;
+    if (step != prev_step) {
+      if (!push(i3)) return false;
+      prev_step = step;
+    }
+    // (3.5) back at the start, about to repeat the first step: done.
+    if (i4 == i0 && i3 == i1) break;
+    back = (step + 4) & 7;
+    i3 = i4;
+  }
+  return true;
+}
+
+bool ContourTracer::trace(const cv::Mat& binary, cv::Point offset) {
+  count_ = used_points_ = 0;
+  truncated_ = false;
+  if (!is_u8(binary) || binary.cols > max_w_ || binary.rows > max_h_) return false;
+  const int w = binary.cols, h = binary.rows;
+  stride_ = w + 2;
+  int* const lab = labels_.data();
+  std::fill(lab, lab + static_cast<std::ptrdiff_t>(stride_) * (h + 2), 0);
+  for (int y = 0; y < h; ++y) {
+    const auto* in = binary.ptr<unsigned char>(y);
+    int* row = lab + static_cast<std::ptrdiff_t>(y + 1) * stride_ + 1;
+    for (int x = 0; x < w; ++x) row[x] = in[x] != 0 ? 1 : 0;
+  }
+  // Border sequence numbers: 1 is the frame, borders get 2, 3, ... (discovery
+  // index + 2), so a label maps straight back to its border.
+  for (int y = 1; y <= h && !truncated_; ++y) {
+    int* row = lab + static_cast<std::ptrdiff_t>(y) * stride_;
+    int lnbd = 1;
+    for (int x = 1; x <= w; ++x) {
+      const int f = row[x];
+      if (f == 0) continue;
+      bool start = false, hole = false;
+      if (f == 1 && row[x - 1] == 0) {
+        start = true;  // (1a) outer border
+      } else if (f >= 1 && row[x + 1] == 0) {
+        start = true, hole = true;  // (1b) hole border
+      }
+      if (start) {
+        if (count_ >= borders_.size()) {
+          truncated_ = true;
+          break;
+        }
+        // (2) parent by table 1: a border of the other kind than LNBD's is inside
+        // it; one of the same kind shares its parent.
+        // The frame (LNBD 1) counts as a hole border with no parent.
+        int parent = -1;
+        if (lnbd >= 2) {
+          const Border& lb = borders_[static_cast<std::size_t>(lnbd - 2)];
+          parent = lb.hole == hole ? lb.parent : lnbd - 2;
+        }
+        Border& b = borders_[count_];
+        b.parent = parent;
+        b.hole = hole;
+        b.first_child = b.next = -1;
+        const int nbd = static_cast<int>(count_) + 2;
+        if (!follow(x, y, hole, nbd)) {
+          truncated_ = true;
+          break;
+        }
+        ++count_;
+      }
+      // (4) the last border met on this row.
+      if (row[x] != 1) lnbd = std::abs(row[x]);
+    }
+  }
+  build_output(offset);
+  return true;
+}
+
+// OpenCV links each new contour in front of its parent's children, then lists the
+// tree depth first (a node, its subtree, then its next sibling).
+void ContourTracer::build_output(cv::Point offset) {
+  int first_root = -1;
+  for (int i = 0; i < static_cast<int>(count_); ++i) {
+    Border& b = borders_[static_cast<std::size_t>(i)];
+    int& head = b.parent < 0 ? first_root : borders_[static_cast<std::size_t>(b.parent)].first_child;
+    b.next = head;
+    head = i;
+  }
+  // Pre-order walk without a stack: the parent links lead back up.
+  std::size_t n = 0;
+  for (int v = first_root; v >= 0;) {
+    borders_[static_cast<std::size_t>(v)].out = static_cast<int>(n);
+    order_[n++] = v;
+    const Border& b = borders_[static_cast<std::size_t>(v)];
+    if (b.first_child >= 0) {
+      v = b.first_child;
+      continue;
+    }
+    while (v >= 0 && borders_[static_cast<std::size_t>(v)].next < 0) v = borders_[static_cast<std::size_t>(v)].parent;
+    if (v >= 0) v = borders_[static_cast<std::size_t>(v)].next;
+  }
+  for (std::size_t o = 0; o < n; ++o) {
+    const Border& b = borders_[static_cast<std::size_t>(order_[o])];
+    const auto out = [&](int i) { return i < 0 ? -1 : borders_[static_cast<std::size_t>(i)].out; };
+    hierarchy_[o] = cv::Vec4i(out(b.next), -1, out(b.first_child), out(b.parent));
+  }
+  for (std::size_t o = 0; o < n; ++o) {
+    const int next = hierarchy_[o][0];
+    if (next >= 0) hierarchy_[static_cast<std::size_t>(next)][1] = static_cast<int>(o);
+  }
+  // Label coordinates are shifted by the one-pixel frame.
+  const cv::Point shift = offset - cv::Point(1, 1);
+  for (std::size_t i = 0; i < used_points_; ++i) points_[i] += shift;
+}
+
+// --- 4. Sub-pixel corners -----------------------------------------------------------
+
+CornerRefiner::CornerRefiner(int max_half_window) : max_half_(std::max(1, max_half_window)) {
+  const auto side = static_cast<std::size_t>(2 * max_half_ + 1);
+  mask_.resize(side * side);
+  subpix_.resize((side + 2) * (side + 2));
+  wx_.resize(side);
+  wy_.resize(side);
+}
+
+bool CornerRefiner::refine(const cv::Mat& image, std::span<cv::Point2f> corners, cv::Size half_window,
+                           cv::Size zero_zone, const cv::TermCriteria& criteria) {
+  const int hw = half_window.width, hh = half_window.height;
+  if (!is_u8(image) || hw < 1 || hh < 1 || hw > max_half_ || hh > max_half_) return false;
+  if (zero_zone.width * 2 + 1 >= 2 * hw + 1 || zero_zone.height * 2 + 1 >= 2 * hh + 1) return false;
+  const int ww = 2 * hw + 1, wh = 2 * hh + 1;
+  const int sw = ww + 2, sh = wh + 2;  // one more pixel each side for the gradients
+  // Gaussian weights, separable, as float (OpenCV's mask type).
+  for (int i = 0; i < ww; ++i) {
+    const double t = (i - hw) / static_cast<double>(hw);
+    wx_[static_cast<std::size_t>(i)] = static_cast<float>(std::exp(-t * t));
+  }
+  for (int i = 0; i < wh; ++i) {
+    const double t = (i - hh) / static_cast<double>(hh);
+    wy_[static_cast<std::size_t>(i)] = static_cast<float>(std::exp(-t * t));
+  }
+  for (int i = 0; i < wh; ++i)
+    for (int j = 0; j < ww; ++j)
+      mask_[static_cast<std::size_t>(i * ww + j)] = wx_[static_cast<std::size_t>(j)] * wy_[static_cast<std::size_t>(i)];
+  if (zero_zone.width >= 0 && zero_zone.height >= 0) {
+    for (int i = hh - zero_zone.height; i <= hh + zero_zone.height; ++i)
+      for (int j = hw - zero_zone.width; j <= hw + zero_zone.width; ++j)
+        mask_[static_cast<std::size_t>(i * ww + j)] = 0;
+  }
+  int max_iters = 100;
+  if (criteria.type & cv::TermCriteria::COUNT) max_iters = std::clamp(criteria.maxCount, 1, 100);
+  double eps = (criteria.type & cv::TermCriteria::EPS) ? std::max(criteria.epsilon, 0.0) : 0.0;
+  eps *= eps;
+
+  const int cols = image.cols, rows = image.rows;
+  // Bilinear resampling of an sw x sh window centred on c (getRectSubPix: the
+  // window's top-left at c - (size - 1) / 2), replicated edges outside the image.
+  const auto resample = [&](cv::Point2f c) {
+    const float ox = c.x - static_cast<float>(sw - 1) * 0.5f, oy = c.y - static_cast<float>(sh - 1) * 0.5f;
+    const int ix = static_cast<int>(std::floor(ox)), iy = static_cast<int>(std::floor(oy));
+    const float a = ox - static_cast<float>(ix), b = oy - static_cast<float>(iy);
+    const float a11 = (1.f - a) * (1.f - b), a12 = a * (1.f - b), a21 = (1.f - a) * b, a22 = a * b;
+    for (int y = 0; y < sh; ++y) {
+      const auto* r0 = image.ptr<unsigned char>(std::clamp(iy + y, 0, rows - 1));
+      const auto* r1 = image.ptr<unsigned char>(std::clamp(iy + y + 1, 0, rows - 1));
+      float* out = subpix_.data() + static_cast<std::ptrdiff_t>(y) * sw;
+      for (int x = 0; x < sw; ++x) {
+        const int x0 = std::clamp(ix + x, 0, cols - 1), x1 = std::clamp(ix + x + 1, 0, cols - 1);
+        out[x] = r0[x0] * a11 + r0[x1] * a12 + r1[x0] * a21 + r1[x1] * a22;
+      }
+    }
+  };
+
+  for (cv::Point2f& corner : corners) {
+    const cv::Point2f start = corner;
+    cv::Point2f q = start;
+    int iter = 0;
+    double err = 0;
+    do {
+      resample(q);
+      // Normal equations of "every gradient orthogonal to its offset from q",
+      // offsets relative to the window centre.
+      double a = 0, b = 0, c = 0, bb1 = 0, bb2 = 0;
+      for (int i = 0; i < wh; ++i) {
+        const double py = i - hh;
+        const float* row = subpix_.data() + static_cast<std::ptrdiff_t>(i + 1) * sw + 1;
+        const float* m = mask_.data() + static_cast<std::ptrdiff_t>(i) * ww;
+        for (int j = 0; j < ww; ++j) {
+          const double w = m[j];
+          const double gx = row[j + 1] - row[j - 1];
+          const double gy = row[j + sw] - row[j - sw];
+          const double gxx = gx * gx * w, gxy = gx * gy * w, gyy = gy * gy * w;
+          const double px = j - hw;
+          a += gxx;
+          b += gxy;
+          c += gyy;
+          bb1 += gxx * px + gxy * py;
+          bb2 += gxy * px + gyy * py;
+        }
+      }
+      const double det = a * c - b * b;
+      if (std::fabs(det) <= DBL_EPSILON * DBL_EPSILON) break;
+      const double inv = 1.0 / det;
+      const cv::Point2f next(static_cast<float>(q.x + c * inv * bb1 - b * inv * bb2),
+                             static_cast<float>(q.y - b * inv * bb1 + a * inv * bb2));
+      const double dx = next.x - q.x, dy = next.y - q.y;
+      err = dx * dx + dy * dy;
+      q = next;
+      if (q.x < 0 || q.x >= static_cast<float>(cols) || q.y < 0 || q.y >= static_cast<float>(rows)) break;
+    } while (++iter < max_iters && err > eps);
+    // A step out of the window means the estimate is not trustworthy.
+    if (std::fabs(q.x - start.x) > static_cast<float>(hw) || std::fabs(q.y - start.y) > static_cast<float>(hh))
+      q = start;
+    corner = q;
+  }
+  return true;
+}
+
+}  // namespace fabmark::markers::fixed
