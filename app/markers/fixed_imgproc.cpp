@@ -356,6 +356,9 @@ bool ContourTracer::trace(const cv::Mat& binary, cv::Point offset) {
         start = true;  // (1a) outer border
       } else if (f >= 1 && row[x + 1] == 0) {
         start = true, hole = true;  // (1b) hole border
+        // The start pixel may already lie on a border (the outer one around it):
+        // that border is the last met, as step (1b) of the paper has it.
+        if (f > 1) lnbd = f;
       }
       if (start) {
         if (count_ >= borders_.size()) {
