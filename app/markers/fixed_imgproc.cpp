@@ -475,6 +475,28 @@ bool CornerRefiner::refine(const cv::Mat& image, std::span<cv::Point2f> corners,
     const float ox = c.x - static_cast<float>(sw - 1) * 0.5f, oy = c.y - static_cast<float>(sh - 1) * 0.5f;
     const int ix = static_cast<int>(std::floor(ox)), iy = static_cast<int>(std::floor(oy));
     const float a = ox - static_cast<float>(ix), b = oy - static_cast<float>(iy);
+    if (ix >= 0 && iy >= 0 && ix + sw < cols && iy + sh < rows) {
+      // Inside the image, OpenCV evaluates each row as a sum of a left and a right
+      // column term, deriving a pixel's left term from its neighbour's right term
+      // (times (1 - a) / a, a kept away from 0). Same weights, but a different
+      // float rounding: following it keeps the iteration on OpenCV's trajectory,
+      // which matters where the iteration does not settle (no corner in view).
+      const float ar = std::max(a, 0.0001f);
+      const float wr0 = ar * (1.f - b), wr1 = ar * b;
+      const double left_from_right = (1.0 - ar) / ar;
+      for (int y = 0; y < sh; ++y) {
+        const auto* r0 = image.ptr<unsigned char>(iy + y) + ix;
+        const auto* r1 = image.ptr<unsigned char>(iy + y + 1) + ix;
+        float* out = subpix_.data() + static_cast<std::ptrdiff_t>(y) * sw;
+        float left = (1.f - ar) * ((1.f - b) * static_cast<float>(r0[0]) + b * static_cast<float>(r1[0]));
+        for (int x = 0; x < sw; ++x) {
+          const float right = wr0 * static_cast<float>(r0[x + 1]) + wr1 * static_cast<float>(r1[x + 1]);
+          out[x] = left + right;
+          left = static_cast<float>(right * left_from_right);
+        }
+      }
+      return;
+    }
     const float a11 = (1.f - a) * (1.f - b), a12 = a * (1.f - b), a21 = (1.f - a) * b, a22 = a * b;
     for (int y = 0; y < sh; ++y) {
       const auto* r0 = image.ptr<unsigned char>(std::clamp(iy + y, 0, rows - 1));
