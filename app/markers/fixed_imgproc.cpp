@@ -4,6 +4,7 @@
 #include "app/markers/fixed_imgproc.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
@@ -101,39 +102,64 @@ bool resize_area(const cv::Mat& src, cv::Mat& dst) {
 
 bool resize_linear(const cv::Mat& src, cv::Mat& dst) {
   if (!is_u8(src) || !is_u8(dst)) return false;
-  // OpenCV's fixed point: 11-bit weights per axis, products scaled by 2^22.
-  constexpr int kBits = 11;
-  constexpr float kOne = 1 << kBits;
-  // Source coordinate and weights for one destination index, pixel-centre
-  // convention, clamped so both taps are inside (the far tap then has weight 0).
+  // OpenCV's fixed point: 11-bit weights per axis (each rounded on its own, so a
+  // pair need not add up to 2048).
+  constexpr float kOne = 2048.0f;
   struct Tap {
-    int i0, i1;
-    int w0, w1;
+    int i0 = 0, i1 = 0;
+    int w0 = 0, w1 = 0;
   };
-  const auto tap = [&](int d, double scale, int n) {
-    const auto f = static_cast<float>((d + 0.5) * scale - 0.5);
+  const auto coordinate = [](int d, double scale) { return static_cast<float>((d + 0.5) * scale - 0.5); };
+  const auto weights = [&](Tap& t, float frac) {
+    t.w0 = static_cast<int>(std::lrint((1.0f - frac) * kOne));
+    t.w1 = static_cast<int>(std::lrint(frac * kOne));
+  };
+  // Columns: outside the image the coordinate is clamped (weight all on the edge
+  // pixel). Rows keep their fraction and clamp only the row index, so near the top
+  // and bottom both taps read the edge row with split weights, as OpenCV does; it
+  // matters because the vertical pass truncates each product separately.
+  const auto column_tap = [&](int d, double scale, int n) {
+    const float f = coordinate(d, scale);
     int s = static_cast<int>(std::floor(f));
     float frac = f - static_cast<float>(s);
     if (s < 0) s = 0, frac = 0;
     if (s >= n - 1) s = n - 1, frac = 0;
-    return Tap{s, std::min(s + 1, n - 1), static_cast<int>(std::lrint((1.0f - frac) * kOne)),
-               static_cast<int>(std::lrint(frac * kOne))};
+    Tap t;
+    t.i0 = s, t.i1 = std::min(s + 1, n - 1);
+    weights(t, frac);
+    return t;
+  };
+  const auto row_tap = [&](int d, double scale, int n) {
+    const float f = coordinate(d, scale);
+    const int s = static_cast<int>(std::floor(f));
+    Tap t;
+    t.i0 = std::clamp(s, 0, n - 1), t.i1 = std::clamp(s + 1, 0, n - 1);
+    weights(t, f - static_cast<float>(s));
+    return t;
   };
   const double sx = 1.0 / (static_cast<double>(dst.cols) / src.cols);
   const double sy = 1.0 / (static_cast<double>(dst.rows) / src.rows);
-  for (int y = 0; y < dst.rows; ++y) {
-    const Tap ty = tap(y, sy, src.rows);
-    const auto* r0 = src.ptr<unsigned char>(ty.i0);
-    const auto* r1 = src.ptr<unsigned char>(ty.i1);
-    auto* out = dst.ptr<unsigned char>(y);
-    for (int x = 0; x < dst.cols; ++x) {
-      const Tap tx = tap(x, sx, src.cols);
-      const int h0 = r0[tx.i0] * tx.w0 + r0[tx.i1] * tx.w1;
-      const int h1 = r1[tx.i0] * tx.w0 + r1[tx.i1] * tx.w1;
-      // The vertical pass as OpenCV's vector path rounds it: both products on
-      // 4-bit-reduced rows, high halves, then a rounding shift by 2.
-      const int v = (((ty.w0 * (h0 >> 4)) >> 16) + ((ty.w1 * (h1 >> 4)) >> 16) + 2) >> 2;
-      out[x] = static_cast<unsigned char>(std::clamp(v, 0, 255));
+  // Column taps for a chunk of columns at a time, on the stack: computed once per
+  // chunk instead of once per pixel.
+  constexpr int kChunk = 256;
+  std::array<Tap, kChunk> taps;
+  for (int x0 = 0; x0 < dst.cols; x0 += kChunk) {
+    const int n = std::min(kChunk, dst.cols - x0);
+    for (int i = 0; i < n; ++i) taps[static_cast<std::size_t>(i)] = column_tap(x0 + i, sx, src.cols);
+    for (int y = 0; y < dst.rows; ++y) {
+      const Tap ty = row_tap(y, sy, src.rows);
+      const auto* r0 = src.ptr<unsigned char>(ty.i0);
+      const auto* r1 = src.ptr<unsigned char>(ty.i1);
+      auto* out = dst.ptr<unsigned char>(y) + x0;
+      for (int i = 0; i < n; ++i) {
+        const Tap& tx = taps[static_cast<std::size_t>(i)];
+        const int h0 = r0[tx.i0] * tx.w0 + r0[tx.i1] * tx.w1;
+        const int h1 = r1[tx.i0] * tx.w0 + r1[tx.i1] * tx.w1;
+        // The vertical pass as OpenCV rounds it: rows reduced by 4 bits, each
+        // product's high 16 bits, then a rounding shift by 2.
+        const int v = (((ty.w0 * (h0 >> 4)) >> 16) + ((ty.w1 * (h1 >> 4)) >> 16) + 2) >> 2;
+        out[i] = static_cast<unsigned char>(std::clamp(v, 0, 255));
+      }
     }
   }
   return true;

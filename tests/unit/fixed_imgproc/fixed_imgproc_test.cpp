@@ -86,16 +86,14 @@ TEST(FixedResizeArea, FractionalRatiosWithinOneLevel) {
   }
 }
 
-TEST(FixedResizeLinear, UpscaleWithinOneLevel) {
-  for (int k : {2, 3, 4}) {
+TEST(FixedResizeLinear, UpscaleBitIdenticalToOpenCV) {
+  for (int k : {2, 3, 4, 8}) {
     for (int seed = 0; seed < 4; ++seed) {
       const cv::Mat src = seed % 2 ? random_image(81, 63, seed) : marker_image(81, 63, seed);
       cv::Mat ref, out(63 * k, 81 * k, CV_8U);
       cv::resize(src, ref, out.size(), 0, 0, cv::INTER_LINEAR);
       ASSERT_TRUE(resize_linear(src, out));
-      EXPECT_LE(max_abs_diff(ref, out), 1) << "k " << k << " seed " << seed;
-      std::cout << "[ info ] linear x" << k << " seed " << seed << ": " << cv::countNonZero(ref != out) << " of "
-                << out.total() << " differ\n";
+      EXPECT_EQ(cv::countNonZero(ref != out), 0) << "k " << k << " seed " << seed;
     }
   }
   // A view into a larger buffer, as the detector's threshold window.
@@ -103,7 +101,14 @@ TEST(FixedResizeLinear, UpscaleWithinOneLevel) {
   cv::Mat ref, view = big(cv::Rect(0, 0, 160, 120));
   cv::resize(small, ref, view.size(), 0, 0, cv::INTER_LINEAR);
   ASSERT_TRUE(resize_linear(small, view));
-  EXPECT_LE(max_abs_diff(ref, view), 1);
+  EXPECT_EQ(cv::countNonZero(ref != view), 0);
+  // Fractional ratios (not used by the detector): within one level.
+  cv::Mat odd(97, 131, CV_8U), ref_odd;
+  cv::resize(small, ref_odd, odd.size(), 0, 0, cv::INTER_LINEAR);
+  ASSERT_TRUE(resize_linear(small, odd));
+  EXPECT_LE(max_abs_diff(ref_odd, odd), 1);
+  std::cout << "[ info ] linear 40x30 -> 131x97: " << cv::countNonZero(ref_odd != odd) << " of " << odd.total()
+            << " differ\n";
 }
 
 TEST(FixedResize, NoAllocationsAfterTheFirstCall) {
