@@ -20,37 +20,40 @@ unsigned char round_u8(double v) {
   return static_cast<unsigned char>(std::clamp(r, 0L, 255L));
 }
 
-// Overlap of the source pixel span for one output cell on one axis: the first and
-// last source index and the weights of the two (possibly partial) end pixels. The
-// cell is [i * scale, (i + 1) * scale) clipped to [0, n); weights are normalised by
-// the clipped cell length, so a partial last cell is still a mean.
+// One output cell's source pixels on one axis, for a fractional area ratio. The
+// cell is [i * scale, (i + 1) * scale) clipped to [0, n); a source pixel weighs its
+// overlap over the clipped cell length, so a partial last cell is still a mean.
+// As in OpenCV, slivers of overlap up to 1e-3 px are dropped and the weights are
+// floats: the sums then round as OpenCV's do.
 struct AreaSpan {
-  int first = 0, last = 0;                    // inclusive
-  double w_first = 0, w_mid = 0, w_last = 0;  // weight of first, interior, last pixels
+  int lo = 0, hi = 0;  // whole pixels [lo, hi)
+  bool head = false;   // pixel lo - 1, partly covered
+  bool tail = false;   // pixel hi, partly covered
+  float w_head = 0, w_mid = 0, w_tail = 0;
 };
 
 AreaSpan area_span(int i, double scale, int n) {
-  const double a = i * scale;
-  const double b = std::min(a + scale, static_cast<double>(n));
-  const double len = b - a;
+  const double a = i * scale, b = a + scale;
+  const double cell = std::min(scale, n - a);
   AreaSpan s;
-  s.first = static_cast<int>(std::floor(a));
-  s.last = std::min(n - 1, static_cast<int>(std::ceil(b)) - 1);
-  if (s.first == s.last) {
-    s.w_first = s.w_last = 1.0;
-    return s;
-  }
-  s.w_first = (s.first + 1 - a) / len;
-  s.w_mid = 1.0 / len;
-  s.w_last = (b - s.last) / len;
+  s.hi = std::min(static_cast<int>(std::floor(b)), n - 1);
+  s.lo = std::min(static_cast<int>(std::ceil(a)), s.hi);
+  s.head = s.lo - a > 1e-3;
+  s.tail = b - s.hi > 1e-3;
+  s.w_head = static_cast<float>((s.lo - a) / cell);
+  s.w_mid = static_cast<float>(1.0 / cell);
+  s.w_tail = static_cast<float>(std::min(std::min(b - s.hi, 1.0), cell) / cell);
   return s;
 }
 
-double span_weight(const AreaSpan& s, int i) {
-  if (s.first == s.last) return 1.0;
-  if (i == s.first) return s.w_first;
-  if (i == s.last) return s.w_last;
-  return s.w_mid;
+// The weighted sum of one axis' samples, in source order; at(k) reads pixel k.
+template <typename At>
+float area_sum(const AreaSpan& s, At at) {
+  float sum = 0;
+  if (s.head) sum += at(s.lo - 1) * s.w_head;
+  for (int k = s.lo; k < s.hi; ++k) sum += at(k) * s.w_mid;
+  if (s.tail) sum += at(s.hi) * s.w_tail;
+  return sum;
 }
 
 }  // namespace
@@ -80,21 +83,18 @@ bool resize_area(const cv::Mat& src, cv::Mat& dst) {
     }
     return true;
   }
-  // Fractional ratio: overlap-weighted means.
+  // Fractional ratio: overlap-weighted means, rows of the cell summed in float.
   const double sx = static_cast<double>(src.cols) / dst.cols, sy = static_cast<double>(src.rows) / dst.rows;
   for (int y = 0; y < dst.rows; ++y) {
     const AreaSpan vs = area_span(y, sy, src.rows);
     auto* out = dst.ptr<unsigned char>(y);
     for (int x = 0; x < dst.cols; ++x) {
       const AreaSpan hs = area_span(x, sx, src.cols);
-      double sum = 0;
-      for (int j = vs.first; j <= vs.last; ++j) {
+      const float sum = area_sum(vs, [&](int j) {
         const auto* in = src.ptr<unsigned char>(j);
-        double row = 0;
-        for (int i = hs.first; i <= hs.last; ++i) row += in[i] * span_weight(hs, i);
-        sum += row * span_weight(vs, j);
-      }
-      out[x] = round_u8(sum);
+        return area_sum(hs, [&](int i) { return static_cast<float>(in[i]); });
+      });
+      out[x] = round_u8(static_cast<double>(sum));
     }
   }
   return true;

@@ -25,21 +25,24 @@ namespace fabmark::markers::fixed {
 // larger than src on either axis). Each output pixel is the mean of the source
 // over its footprint [x * sx, (x + 1) * sx) x [y * sy, (y + 1) * sy), sx =
 // src.cols / dst.cols, clipped to the image (a last, partial footprint is averaged
-// over its clipped area), partial source pixels weighted by overlap.
-// When both ratios are integers (src = k * dst) the result is bit-identical to
-// OpenCV: the block sum times 1/area, rounded half to even, except 2 x 2 blocks,
-// which OpenCV rounds half up ((sum + 2) >> 2) and so do we. Fractional ratios
-// (an ROI that is not a multiple of the factor) are computed in double and may
-// differ from OpenCV's float accumulation by one grey level.
-// Returns false (dst untouched) on a type or size mismatch.
+// over its clipped area), partial source pixels weighted by their overlap.
+// Integer ratios (src = k * dst, the detector's full-frame case): the block sum
+// times the float 1 / area, rounded half to even, except 2 x 2 blocks, rounded
+// half up ((sum + 2) >> 2), as OpenCV does. Fractional ratios (an ROI that is not
+// a multiple of the factor): float overlap weights (slivers up to 1e-3 px
+// dropped), row sums then the column sum in float, as OpenCV rounds them.
+// Bit-identical to OpenCV 4.6 in both cases (tested on integer and fractional
+// ratios 2 to 5). Returns false (dst untouched) on a type or size mismatch.
 bool resize_area(const cv::Mat& src, cv::Mat& dst);
 
-// cv::resize(src, dst, dst.size(), 0, 0, cv::INTER_LINEAR): bilinear, pixel-centre
-// convention (dst pixel x samples src at (x + 0.5) * src.cols / dst.cols - 0.5),
-// coordinates clamped to the image (replicated edge). Uses OpenCV's 11-bit fixed
-// point weights; results agree with OpenCV within one grey level (exact for most
-// pixels; OpenCV's vector and scalar paths round the vertical pass differently).
-// Returns false on a type mismatch or an empty image.
+// cv::resize(src, dst, dst.size(), 0, 0, cv::INTER_LINEAR), up or down: bilinear,
+// pixel-centre convention (dst pixel x samples src at (x + 0.5) * src.cols /
+// dst.cols - 0.5). OpenCV's fixed point: 11-bit weights per axis, each rounded on
+// its own; columns outside the image clamp the coordinate, rows clamp only the row
+// index (both taps then read the edge row); the vertical pass reduces the
+// horizontal sums by 4 bits, keeps the high 16 bits of each product and shifts by
+// 2 with rounding. Bit-identical to OpenCV 4.6 (integer factors 2, 3, 4, 8 and a
+// fractional ratio tested). Returns false on a type mismatch or an empty image.
 bool resize_linear(const cv::Mat& src, cv::Mat& dst);
 
 // --- 2. Morphology ------------------------------------------------------------------
@@ -156,8 +159,11 @@ class ContourTracer {
 // a separable Gaussian exp(-(d/w)^2) (zero inside the zero zone). Stops after
 // criteria.maxCount iterations (COUNT) or when a step is below criteria.epsilon
 // (EPS), if the system is singular, or if q leaves the image; a corner that ends more
-// than the half window from its start is put back at the start. Matches OpenCV
-// within 1e-3 px (float rounding).
+// than the half window from its start is put back at the start. Samples, weights
+// and sums are rounded as OpenCV rounds them, so a window inside the image gives
+// OpenCV's result bit for bit (tested); a window crossing the image edge samples
+// clamped coordinates, within 1e-3 px of OpenCV (which rounds that case
+// differently).
 class CornerRefiner {
  public:
   explicit CornerRefiner(int max_half_window);

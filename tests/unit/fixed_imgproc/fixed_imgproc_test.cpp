@@ -72,18 +72,21 @@ TEST(FixedResizeArea, IntegerRatiosBitIdenticalToOpenCV) {
   }
 }
 
-TEST(FixedResizeArea, FractionalRatiosWithinOneLevel) {
-  // The detector's ROI path: ceil(size / 4) output pixels for a size not a multiple of 4.
-  for (int seed = 0; seed < 6; ++seed) {
-    const int w = 317 + seed, h = 243 + 2 * seed;
-    const cv::Mat src = seed % 2 ? random_image(w, h, seed) : marker_image(w, h, seed);
-    cv::Mat ref, out((h + 3) / 4, (w + 3) / 4, CV_8U);
-    cv::resize(src, ref, out.size(), 0, 0, cv::INTER_AREA);
-    ASSERT_TRUE(resize_area(src, out));
-    EXPECT_LE(max_abs_diff(ref, out), 1) << seed;
-    std::cout << "[ info ] area " << w << "x" << h << ": " << cv::countNonZero(ref != out) << " of " << out.total()
-              << " pixels differ by one\n";
+TEST(FixedResizeArea, FractionalRatiosBitIdenticalToOpenCV) {
+  // The detector's ROI path: ceil(size / d) output pixels for a size not a multiple of d.
+  int differing = 0;
+  for (int d : {2, 3, 4, 5}) {
+    for (int seed = 0; seed < 8; ++seed) {
+      const int w = 301 + 3 * seed, h = 203 + 5 * seed;
+      const cv::Mat src = seed % 2 ? random_image(w, h, seed) : marker_image(w, h, seed);
+      cv::Mat ref, out((h + d - 1) / d, (w + d - 1) / d, CV_8U);
+      cv::resize(src, ref, out.size(), 0, 0, cv::INTER_AREA);
+      ASSERT_TRUE(resize_area(src, out));
+      EXPECT_LE(max_abs_diff(ref, out), 1) << w << "x" << h << " / " << d;
+      differing += cv::countNonZero(ref != out);
+    }
   }
+  EXPECT_EQ(differing, 0);
 }
 
 TEST(FixedResizeLinear, UpscaleBitIdenticalToOpenCV) {
