@@ -6,9 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 #include <vector>
 
 #include "platform/allocation_counter.hpp"
@@ -366,6 +369,110 @@ TEST(FixedCornerSubPix, NoAllocationsAfterTheFirstCall) {
   EXPECT_NEAR(p[0].x, 50.3, 0.1);
   EXPECT_NEAR(p[0].y, 49.6, 0.1);
   EXPECT_FALSE(refiner.refine(img, p, cv::Size(41, 41), cv::Size(-1, -1), criteria));  // beyond the maximum
+}
+
+// --- the detector's pipeline, both ways --------------------------------------------
+
+// The detector's stages (background, binarise, contours, corner refinement) on a
+// region whose size is not a multiple of the decimation, once with OpenCV and once
+// with the stand-ins swapped in as the report proposes: identical at every stage.
+TEST(FixedPipeline, DetectorStagesIdenticalToOpenCVWithoutAllocations) {
+  constexpr int kDecimation = 4, kKernel = 25;  // DetectorConfig defaults: (ceil(90 / 4) + 2) | 1
+  constexpr int kBorder = cv::BORDER_REPLICATE | cv::BORDER_ISOLATED;
+  const cv::Mat image = marker_image(640, 480, 21);
+  const cv::Rect region(13, 7, 601, 455);
+  const cv::Mat roi = image(region);
+  const cv::Size small_size((roi.cols + kDecimation - 1) / kDecimation, (roi.rows + kDecimation - 1) / kDecimation);
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(kKernel, kKernel));
+  RectMorphology morph(160, 120, kKernel, kKernel);
+  ContourTracer tracer(640, 480, 4096, 640 * 480);
+  CornerRefiner refiner(30);
+  const cv::TermCriteria criteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.001);
+
+  struct Buffers {
+    cv::Mat small, scratch, background, minimum, threshold, full, binary;
+    Buffers(cv::Size s) {
+      for (cv::Mat* m : {&small, &scratch, &background, &minimum, &threshold}) m->create(s, CV_8U);
+      full.create(s * kDecimation, CV_8U);
+      binary.create(s * kDecimation, CV_8U);
+    }
+  };
+  Buffers cv_buf(small_size), fx_buf(small_size);
+  const auto threshold_small = [&](Buffers& b) {
+    for (int y = 0; y < small_size.height; ++y)
+      for (int x = 0; x < small_size.width; ++x) {
+        const double bg = b.background.at<unsigned char>(y, x), mn = b.minimum.at<unsigned char>(y, x);
+        const double top_hat = std::max({0.5 * (bg - mn), 0.1 * bg, 6.0});
+        b.threshold.at<unsigned char>(y, x) = static_cast<unsigned char>(std::max(0.0, bg - top_hat));
+      }
+  };
+  const cv::Rect lit({0, 0}, roi.size());
+  std::vector<std::vector<cv::Point>> contours;
+  std::vector<cv::Vec4i> hierarchy;
+  const auto run_opencv = [&] {
+    cv::resize(roi, cv_buf.small, small_size, 0, 0, cv::INTER_AREA);
+    cv::dilate(cv_buf.small, cv_buf.scratch, kernel, cv::Point(-1, -1), 1, kBorder);
+    cv::erode(cv_buf.scratch, cv_buf.background, kernel, cv::Point(-1, -1), 1, kBorder);
+    cv::erode(cv_buf.small, cv_buf.minimum, kernel, cv::Point(-1, -1), 1, kBorder);
+    threshold_small(cv_buf);
+    cv::resize(cv_buf.threshold, cv_buf.full, cv_buf.full.size(), 0, 0, cv::INTER_LINEAR);
+    cv::Mat bin = cv_buf.binary(lit);
+    cv::compare(roi, cv_buf.full(lit), bin, cv::CMP_LT);
+    cv::findContours(bin, contours, hierarchy, cv::RETR_TREE, cv::CHAIN_APPROX_SIMPLE, region.tl());
+  };
+  const auto run_fixed = [&] {
+    resize_area(roi, fx_buf.small);
+    morph.dilate(fx_buf.small, fx_buf.scratch);
+    morph.erode(fx_buf.scratch, fx_buf.background);
+    morph.erode(fx_buf.small, fx_buf.minimum);
+    threshold_small(fx_buf);
+    resize_linear(fx_buf.threshold, fx_buf.full);
+    cv::Mat bin = fx_buf.binary(lit);
+    cv::compare(roi, fx_buf.full(lit), bin, cv::CMP_LT);
+    tracer.trace(bin, region.tl());
+  };
+  run_opencv();
+  run_fixed();
+  for (auto [a, b] : {std::pair{&cv_buf.small, &fx_buf.small},
+                      {&cv_buf.background, &fx_buf.background},
+                      {&cv_buf.minimum, &fx_buf.minimum},
+                      {&cv_buf.full, &fx_buf.full}})
+    EXPECT_EQ(cv::countNonZero(*a != *b), 0);
+  EXPECT_EQ(cv::countNonZero(cv_buf.binary(lit) != fx_buf.binary(lit)), 0);
+  ASSERT_FALSE(tracer.truncated());
+  ASSERT_EQ(tracer.size(), static_cast<int>(contours.size()));
+  int rings = 0;
+  for (int i = 0; i < tracer.size(); ++i) {
+    const auto c = tracer.contour(i);
+    ASSERT_TRUE(std::equal(c.begin(), c.end(), contours[static_cast<std::size_t>(i)].begin(),
+                           contours[static_cast<std::size_t>(i)].end()));
+    ASSERT_EQ(tracer.hierarchy()[static_cast<std::size_t>(i)], hierarchy[static_cast<std::size_t>(i)]);
+    // Corner refinement from each sizeable hole's centroid, as the ring stage does.
+    const int child = tracer.hierarchy()[static_cast<std::size_t>(i)][2];
+    if (child < 0) continue;
+    const cv::Moments m = contour_moments(tracer.contour(child));
+    if (m.m00 < 30) continue;
+    ++rings;
+    const cv::Point2f guess(static_cast<float>(m.m10 / m.m00), static_cast<float>(m.m01 / m.m00));
+    const int win = std::max(2, static_cast<int>(std::lround(0.55 * 0.737 * std::sqrt(m.m00 / CV_PI))));
+    std::vector<cv::Point2f> ref{guess};
+    cv::cornerSubPix(image, ref, cv::Size(win, win), cv::Size(-1, -1), criteria);
+    cv::Point2f mine[1] = {guess};
+    ASSERT_TRUE(refiner.refine(image, mine, cv::Size(win, win), cv::Size(-1, -1), criteria));
+    EXPECT_LT(std::hypot(mine[0].x - ref[0].x, mine[0].y - ref[0].y), 1e-3);
+  }
+  EXPECT_GT(rings, 3);
+
+  using Clock = std::chrono::steady_clock;
+  auto t0 = Clock::now();
+  for (int i = 0; i < 20; ++i) run_opencv();
+  const double opencv_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / 20;
+  AllocationCounter::start();
+  t0 = Clock::now();
+  for (int i = 0; i < 100; ++i) run_fixed();
+  const double fixed_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / 100;
+  EXPECT_EQ(AllocationCounter::stop(), 0u);
+  std::cout << "[ info ] stages on 601x455: OpenCV " << opencv_ms << " ms, fixed " << fixed_ms << " ms per frame\n";
 }
 
 }  // namespace
