@@ -8,6 +8,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
+#include <opencv2/core/hal/intrin.hpp>
 
 namespace fabmark::markers::fixed {
 namespace {
@@ -168,12 +169,42 @@ bool resize_linear(const cv::Mat& src, cv::Mat& dst) {
 // --- 2. Morphology ------------------------------------------------------------------
 
 namespace {
+// Row-wide max / min, vectorised with OpenCV's universal intrinsics where the
+// build has them (SSE2 / NEON baseline): the whole point of running the 1-D
+// passes along rows.
 struct MaxOp {
-  unsigned char operator()(unsigned char a, unsigned char b) const { return std::max(a, b); }
+  static unsigned char one(unsigned char a, unsigned char b) { return std::max(a, b); }
+#if CV_SIMD
+  static cv::v_uint8 many(const cv::v_uint8& a, const cv::v_uint8& b) { return cv::v_max(a, b); }
+#endif
 };
 struct MinOp {
-  unsigned char operator()(unsigned char a, unsigned char b) const { return std::min(a, b); }
+  static unsigned char one(unsigned char a, unsigned char b) { return std::min(a, b); }
+#if CV_SIMD
+  static cv::v_uint8 many(const cv::v_uint8& a, const cv::v_uint8& b) { return cv::v_min(a, b); }
+#endif
 };
+
+template <typename Op>
+void combine(const unsigned char* a, const unsigned char* b, unsigned char* out, int w) {
+  int x = 0;
+#if CV_SIMD
+  for (const int n = cv::v_uint8::nlanes; x + n <= w; x += n)
+    cv::v_store(out + x, Op::many(cv::vx_load(a + x), cv::vx_load(b + x)));
+#endif
+  for (; x < w; ++x) out[x] = Op::one(a[x], b[x]);
+}
+
+// dst = src^T, in cache-sized tiles.
+void transpose(const cv::Mat& src, cv::Mat& dst) {
+  constexpr int kTile = 32;
+  for (int y0 = 0; y0 < src.rows; y0 += kTile)
+    for (int x0 = 0; x0 < src.cols; x0 += kTile)
+      for (int y = y0; y < std::min(src.rows, y0 + kTile); ++y) {
+        const auto* in = src.ptr<unsigned char>(y);
+        for (int x = x0; x < std::min(src.cols, x0 + kTile); ++x) dst.at<unsigned char>(x, y) = in[x];
+      }
+}
 }  // namespace
 
 RectMorphology::RectMorphology(int max_width, int max_height, int kernel_width, int kernel_height)
@@ -181,54 +212,58 @@ RectMorphology::RectMorphology(int max_width, int max_height, int kernel_width, 
       max_h_(std::max(1, max_height)),
       kw_(std::max(1, kernel_width)),
       kh_(std::max(1, kernel_height)) {
-  rows_.create(max_h_, max_w_, CV_8U);
-  const auto n = static_cast<std::size_t>(std::max(max_w_ + kw_, max_h_ + kh_));
-  line_.resize(n);
-  pre_.resize(n);
-  suf_.resize(n);
+  const int side = std::max(max_w_, max_h_), k = std::max(kw_, kh_);
+  vertical_.create(max_h_, max_w_, CV_8U);
+  across_.create(max_w_, max_h_, CV_8U);
+  across_out_.create(max_w_, max_h_, CV_8U);
+  pre_.create(side + k, side, CV_8U);
+  suf_.create(side + k, side, CV_8U);
 }
 
-bool RectMorphology::dilate(const cv::Mat& src, cv::Mat& dst) { return apply(src, dst, MaxOp{}); }
-bool RectMorphology::erode(const cv::Mat& src, cv::Mat& dst) { return apply(src, dst, MinOp{}); }
+bool RectMorphology::dilate(const cv::Mat& src, cv::Mat& dst) { return apply<MaxOp>(src, dst); }
+bool RectMorphology::erode(const cv::Mat& src, cv::Mat& dst) { return apply<MinOp>(src, dst); }
 
-// One running extremum of length k along a line of n pixels (strided), borders
-// replicated: the line is padded by the anchor (k / 2) before and k - 1 - k / 2
-// after, cut into blocks of k, and each window [i, i + k) spans at most two blocks:
-// its value is op(suffix of the first block from i, prefix of the next up to
-// i + k - 1) (van Herk 1992).
+// The running extremum of k rows, anchored at k / 2, rows replicated past the
+// edges: the padded rows are cut into blocks of k, and each window [i, i + k)
+// spans at most two blocks, so its value is op(suffix extremum of its first block
+// from i, prefix extremum of the next block up to i + k - 1): three row
+// operations per row whatever k (van Herk 1992). Every step is a whole row.
 template <typename Op>
-void RectMorphology::running(const unsigned char* in, int n, int stride_in, unsigned char* out, int stride_out, int k,
-                             Op op) {
+void RectMorphology::columns(const cv::Mat& src, cv::Mat& dst, int k) {
+  const int w = src.cols, n = src.rows;
   if (k == 1) {
-    for (int i = 0; i < n; ++i) out[i * stride_out] = in[i * stride_in];
+    for (int y = 0; y < n; ++y) std::copy_n(src.ptr<unsigned char>(y), w, dst.ptr<unsigned char>(y));
     return;
   }
   const int before = k / 2, len = n + k - 1;
-  unsigned char* p = line_.data();
-  for (int i = 0; i < len; ++i) p[i] = in[std::clamp(i - before, 0, n - 1) * stride_in];
+  const auto padded = [&](int j) { return src.ptr<unsigned char>(std::clamp(j - before, 0, n - 1)); };
   for (int b = 0; b < len; b += k) {
     const int e = std::min(len, b + k);
-    pre_[static_cast<std::size_t>(b)] = p[b];
-    for (int i = b + 1; i < e; ++i) pre_[static_cast<std::size_t>(i)] = op(pre_[static_cast<std::size_t>(i) - 1], p[i]);
-    suf_[static_cast<std::size_t>(e) - 1] = p[e - 1];
-    for (int i = e - 2; i >= b; --i)
-      suf_[static_cast<std::size_t>(i)] = op(suf_[static_cast<std::size_t>(i) + 1], p[i]);
+    std::copy_n(padded(b), w, pre_.ptr<unsigned char>(b));
+    for (int j = b + 1; j < e; ++j)
+      combine<Op>(pre_.ptr<unsigned char>(j - 1), padded(j), pre_.ptr<unsigned char>(j), w);
+    std::copy_n(padded(e - 1), w, suf_.ptr<unsigned char>(e - 1));
+    for (int j = e - 2; j >= b; --j)
+      combine<Op>(suf_.ptr<unsigned char>(j + 1), padded(j), suf_.ptr<unsigned char>(j), w);
   }
-  for (int i = 0; i < n; ++i)
-    out[i * stride_out] = op(suf_[static_cast<std::size_t>(i)], pre_[static_cast<std::size_t>(i + k - 1)]);
+  for (int y = 0; y < n; ++y)
+    combine<Op>(suf_.ptr<unsigned char>(y), pre_.ptr<unsigned char>(y + k - 1), dst.ptr<unsigned char>(y), w);
 }
 
 template <typename Op>
-bool RectMorphology::apply(const cv::Mat& src, cv::Mat& dst, Op op) {
+bool RectMorphology::apply(const cv::Mat& src, cv::Mat& dst) {
   if (!is_u8(src) || !is_u8(dst) || src.size() != dst.size() || src.cols > max_w_ || src.rows > max_h_) return false;
-  // Separable: rows into the scratch image, then columns into dst (so dst may
-  // alias src).
-  cv::Mat rows = rows_(cv::Rect(0, 0, src.cols, src.rows));
-  for (int y = 0; y < src.rows; ++y)
-    running(src.ptr<unsigned char>(y), src.cols, 1, rows.ptr<unsigned char>(y), 1, kw_, op);
-  const auto rs = static_cast<int>(rows.step1()), ds = static_cast<int>(dst.step1());
-  for (int x = 0; x < src.cols; ++x)
-    running(rows.ptr<unsigned char>(0) + x, src.rows, rs, dst.ptr<unsigned char>(0) + x, ds, kh_, op);
+  // Separable (a rectangle's extremum is the extremum of its column extrema, and
+  // replicated borders clamp x and y independently): columns, then rows as the
+  // columns of the transpose. Every pass writes a scratch image, so dst may alias
+  // src.
+  const int w = src.cols, h = src.rows;
+  cv::Mat vertical = vertical_(cv::Rect(0, 0, w, h));
+  cv::Mat across = across_(cv::Rect(0, 0, h, w)), across_out = across_out_(cv::Rect(0, 0, h, w));
+  columns<Op>(src, vertical, kh_);
+  transpose(vertical, across);
+  columns<Op>(across, across_out, kw_);
+  transpose(across_out, dst);
   return true;
 }
 

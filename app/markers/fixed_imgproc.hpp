@@ -51,9 +51,10 @@ bool resize_linear(const cv::Mat& src, cv::Mat& dst);
 // (kw / 2, kh / 2), one iteration, with replicated borders that look only inside
 // the given view: cv::dilate / cv::erode(src, dst, cv::getStructuringElement(
 // cv::MORPH_RECT, {kw, kh}), {-1, -1}, 1, cv::BORDER_REPLICATE | cv::BORDER_ISOLATED).
-// Bit-identical to OpenCV. A rectangle is separable (a row max, then a column max),
-// and each 1-D running max costs three comparisons per pixel whatever the length,
-// by van Herk's block prefix/suffix maxima (van Herk 1992; Gil & Werman 1993).
+// Bit-identical to OpenCV. A rectangle is separable (a column max, then a row
+// max), and each 1-D running max costs three comparisons per pixel whatever the
+// length, by van Herk's block prefix/suffix maxima (van Herk 1992; Gil & Werman
+// 1993); both passes run along rows (the row pass on the transpose), vectorised.
 // src and dst may be the same image.
 class RectMorphology {
  public:
@@ -69,14 +70,14 @@ class RectMorphology {
 
  private:
   template <typename Op>
-  bool apply(const cv::Mat& src, cv::Mat& dst, Op op);
+  bool apply(const cv::Mat& src, cv::Mat& dst);
   template <typename Op>
-  void running(const unsigned char* in, int n, int stride_in, unsigned char* out, int stride_out, int k, Op op);
+  void columns(const cv::Mat& src, cv::Mat& dst, int k);
 
   int max_w_, max_h_, kw_, kh_;
-  cv::Mat rows_;                          // the horizontal pass, max_height x max_width
-  std::vector<unsigned char> line_;       // one padded line (row or column)
-  std::vector<unsigned char> pre_, suf_;  // van Herk block prefix / suffix extrema
+  cv::Mat vertical_;             // the column pass, max_height x max_width
+  cv::Mat across_, across_out_;  // its transpose and the row pass on it, max_width x max_height
+  cv::Mat pre_, suf_;            // van Herk block prefix / suffix extrema, padded rows
 };
 
 // --- 3. Contours --------------------------------------------------------------------
