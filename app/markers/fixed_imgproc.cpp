@@ -144,21 +144,41 @@ bool resize_linear(const cv::Mat& src, cv::Mat& dst) {
   // chunk instead of once per pixel.
   constexpr int kChunk = 256;
   std::array<Tap, kChunk> taps;
+  // Horizontal sums of the two source rows in use, kept while consecutive output
+  // rows read the same rows (an upscale by k reuses each pair k times).
+  std::array<std::array<int, kChunk>, 2> hsum;
+  std::array<int, 2> hrow;
   for (int x0 = 0; x0 < dst.cols; x0 += kChunk) {
     const int n = std::min(kChunk, dst.cols - x0);
     for (int i = 0; i < n; ++i) taps[static_cast<std::size_t>(i)] = column_tap(x0 + i, sx, src.cols);
+    hrow = {-1, -1};
+    const auto horizontal = [&](int row) -> const int* {
+      for (std::size_t s = 0; s < 2; ++s)
+        if (hrow[s] == row) return hsum[s].data();
+      return nullptr;
+    };
     for (int y = 0; y < dst.rows; ++y) {
       const Tap ty = row_tap(y, sy, src.rows);
-      const auto* r0 = src.ptr<unsigned char>(ty.i0);
-      const auto* r1 = src.ptr<unsigned char>(ty.i1);
+      // Fill the slot not holding the other row this output row needs.
+      for (const int row : {ty.i0, ty.i1}) {
+        if (horizontal(row) != nullptr) continue;
+        const int other = row == ty.i0 ? ty.i1 : ty.i0;
+        const std::size_t slot = hrow[0] == other ? 1 : 0;
+        const auto* r = src.ptr<unsigned char>(row);
+        int* h = hsum[slot].data();
+        for (int i = 0; i < n; ++i) {
+          const Tap& tx = taps[static_cast<std::size_t>(i)];
+          h[i] = r[tx.i0] * tx.w0 + r[tx.i1] * tx.w1;
+        }
+        hrow[slot] = row;
+      }
+      const int* h0 = horizontal(ty.i0);
+      const int* h1 = horizontal(ty.i1);
       auto* out = dst.ptr<unsigned char>(y) + x0;
       for (int i = 0; i < n; ++i) {
-        const Tap& tx = taps[static_cast<std::size_t>(i)];
-        const int h0 = r0[tx.i0] * tx.w0 + r0[tx.i1] * tx.w1;
-        const int h1 = r1[tx.i0] * tx.w0 + r1[tx.i1] * tx.w1;
         // The vertical pass as OpenCV rounds it: rows reduced by 4 bits, each
         // product's high 16 bits, then a rounding shift by 2.
-        const int v = (((ty.w0 * (h0 >> 4)) >> 16) + ((ty.w1 * (h1 >> 4)) >> 16) + 2) >> 2;
+        const int v = (((ty.w0 * (h0[i] >> 4)) >> 16) + ((ty.w1 * (h1[i] >> 4)) >> 16) + 2) >> 2;
         out[i] = static_cast<unsigned char>(std::clamp(v, 0, 255));
       }
     }
