@@ -78,8 +78,8 @@ bool resize_area(const cv::Mat& src, cv::Mat& dst) {
           const auto* in = src.ptr<unsigned char>(y * ky + j) + x * kx;
           for (int i = 0; i < kx; ++i) sum += in[i];
         }
-        out[x] = area == 4 ? static_cast<unsigned char>((sum + 2) >> 2)
-                           : round_u8(static_cast<double>(static_cast<float>(sum) * inv));
+        out[x] = kx == 2 && ky == 2 ? static_cast<unsigned char>((sum + 2) >> 2)
+                                    : round_u8(static_cast<double>(static_cast<float>(sum) * inv));
       }
     }
     return true;
@@ -103,6 +103,8 @@ bool resize_area(const cv::Mat& src, cv::Mat& dst) {
 
 bool resize_linear(const cv::Mat& src, cv::Mat& dst) {
   if (!is_u8(src) || !is_u8(dst)) return false;
+  // An exact halving is a 2 x 2 mean either way; OpenCV then takes its area path.
+  if (src.cols == 2 * dst.cols && src.rows == 2 * dst.rows) return resize_area(src, dst);
   // OpenCV's fixed point: 11-bit weights per axis (each rounded on its own, so a
   // pair need not add up to 2048).
   constexpr float kOne = 2048.0f;
@@ -460,6 +462,7 @@ bool ContourTracer::trace(const cv::Mat& binary, cv::Point offset) {
         b.first_child = b.next = -1;
         const int nbd = static_cast<int>(count_) + 2;
         if (!follow(x, y, hole, nbd)) {
+          used_points_ = b.start;  // drop the partial chain
           truncated_ = true;
           break;
         }

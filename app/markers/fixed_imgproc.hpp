@@ -41,8 +41,9 @@ bool resize_area(const cv::Mat& src, cv::Mat& dst);
 // its own; columns outside the image clamp the coordinate, rows clamp only the row
 // index (both taps then read the edge row); the vertical pass reduces the
 // horizontal sums by 4 bits, keeps the high 16 bits of each product and shifts by
-// 2 with rounding. Bit-identical to OpenCV 4.6 (integer factors 2, 3, 4, 8 and a
-// fractional ratio tested). Returns false on a type mismatch or an empty image.
+// 2 with rounding; an exact halving is resize_area, as in OpenCV. Bit-identical
+// to OpenCV 4.6 (upscales by 2, 3, 4, 8, a fractional ratio and halving tested). Returns false on a type mismatch or an
+// empty image.
 bool resize_linear(const cv::Mat& src, cv::Mat& dst);
 
 // --- 2. Morphology ------------------------------------------------------------------

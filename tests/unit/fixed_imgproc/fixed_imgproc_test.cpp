@@ -75,6 +75,16 @@ TEST(FixedResizeArea, IntegerRatiosBitIdenticalToOpenCV) {
   }
 }
 
+TEST(FixedResizeArea, NonSquareIntegerRatiosBitIdenticalToOpenCV) {
+  for (cv::Size k : {cv::Size(4, 1), cv::Size(1, 4), cv::Size(2, 1), cv::Size(3, 2), cv::Size(2, 4), cv::Size(1, 1)}) {
+    const cv::Mat src = random_image(60 * k.width, 40 * k.height, 31);
+    cv::Mat ref, out(40, 60, CV_8U);
+    cv::resize(src, ref, out.size(), 0, 0, cv::INTER_AREA);
+    ASSERT_TRUE(resize_area(src, out));
+    EXPECT_EQ(cv::countNonZero(ref != out), 0) << k;
+  }
+}
+
 TEST(FixedResizeArea, FractionalRatiosBitIdenticalToOpenCV) {
   // The detector's ROI path: ceil(size / d) output pixels for a size not a multiple of d.
   int differing = 0;
@@ -108,6 +118,13 @@ TEST(FixedResizeLinear, UpscaleBitIdenticalToOpenCV) {
   cv::resize(small, ref, view.size(), 0, 0, cv::INTER_LINEAR);
   ASSERT_TRUE(resize_linear(small, view));
   EXPECT_EQ(cv::countNonZero(ref != view), 0);
+  // Halving and a fractional downscale (not used by the detector).
+  for (cv::Size d : {cv::Size(20, 15), cv::Size(17, 11)}) {
+    cv::Mat half(d, CV_8U), ref_half;
+    cv::resize(small, ref_half, d, 0, 0, cv::INTER_LINEAR);
+    ASSERT_TRUE(resize_linear(small, half));
+    EXPECT_EQ(cv::countNonZero(ref_half != half), 0) << d;
+  }
   // Fractional ratios (not used by the detector): within one level.
   cv::Mat odd(97, 131, CV_8U), ref_odd;
   cv::resize(small, ref_odd, odd.size(), 0, 0, cv::INTER_LINEAR);
