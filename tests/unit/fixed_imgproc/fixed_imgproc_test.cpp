@@ -319,6 +319,38 @@ TEST(OpenCVCalls, CompareAndMomentsDoNotAllocate) {
   EXPECT_GT(sum, 0);
 }
 
+// Why the stand-ins exist: OpenCV's own calls, with every output preallocated,
+// still allocate per call (reported, not asserted: it varies with the build).
+TEST(OpenCVCalls, ReplacedCallsAllocatePerCall) {
+  const cv::Mat image = marker_image(640, 480, 8);
+  cv::Mat small(120, 160, CV_8U), odd(114, 151, CV_8U), a(120, 160, CV_8U), full(480, 640, CV_8U), binary;
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(25, 25));
+  cv::compare(image, 120, binary, cv::CMP_LT);
+  std::vector<std::vector<cv::Point>> contours;
+  std::vector<cv::Vec4i> hierarchy;
+  contours.reserve(4096);
+  hierarchy.reserve(4096);
+  std::vector<cv::Point2f> corner{{320.f, 240.f}};
+  const cv::TermCriteria criteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.001);
+  const auto count = [](auto&& f) {
+    f();
+    AllocationCounter::start();
+    for (int i = 0; i < 10; ++i) f();
+    return AllocationCounter::stop() / 10.0;
+  };
+  std::cout << "[ info ] OpenCV allocations per call: resize AREA "
+            << count([&] { cv::resize(image, small, small.size(), 0, 0, cv::INTER_AREA); }) << " (integer ratio), "
+            << count([&] { cv::resize(image(cv::Rect(0, 0, 601, 455)), odd, odd.size(), 0, 0, cv::INTER_AREA); })
+            << " (fractional), dilate " << count([&] {
+                 cv::dilate(small, a, kernel, {-1, -1}, 1, cv::BORDER_REPLICATE | cv::BORDER_ISOLATED);
+               })
+            << ", resize LINEAR " << count([&] { cv::resize(small, full, full.size(), 0, 0, cv::INTER_LINEAR); })
+            << ", findContours "
+            << count([&] { cv::findContours(binary, contours, hierarchy, cv::RETR_TREE, cv::CHAIN_APPROX_SIMPLE); })
+            << ", cornerSubPix "
+            << count([&] { cv::cornerSubPix(image, corner, cv::Size(8, 8), cv::Size(-1, -1), criteria); }) << "\n";
+}
+
 // --- cornerSubPix -----------------------------------------------------------------
 
 // A blurred checker corner at a sub-pixel position, rotated, in a light ring.
