@@ -8,6 +8,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <opencv2/core/hal/intrin.hpp>
 
 namespace fabmark::markers::fixed {
@@ -177,7 +178,22 @@ bool resize_linear(const cv::Mat& src, cv::Mat& dst) {
       const int* h0 = horizontal(ty.i0);
       const int* h1 = horizontal(ty.i1);
       auto* out = dst.ptr<unsigned char>(y) + x0;
-      for (int i = 0; i < n; ++i) {
+      int i = 0;
+#if CV_SIMD
+      // 4-bit-reduced sums fit 16 bits and products 32: exact in int32 lanes.
+      const cv::v_int32 b0 = cv::vx_setall_s32(ty.w0), b1 = cv::vx_setall_s32(ty.w1), two = cv::vx_setall_s32(2);
+      const auto lanes = [&](int j) {
+        const cv::v_int32 p = cv::v_shr<16>(cv::v_shr<4>(cv::vx_load(h0 + j)) * b0);
+        const cv::v_int32 q = cv::v_shr<16>(cv::v_shr<4>(cv::vx_load(h1 + j)) * b1);
+        return cv::v_shr<2>(p + q + two);
+      };
+      for (const int step = 2 * cv::v_int32::nlanes; i + 2 * step <= n; i += 2 * step) {
+        const cv::v_int16 lo = cv::v_pack(lanes(i), lanes(i + cv::v_int32::nlanes));
+        const cv::v_int16 hi = cv::v_pack(lanes(i + step), lanes(i + step + cv::v_int32::nlanes));
+        cv::v_store(out + i, cv::v_pack_u(lo, hi));
+      }
+#endif
+      for (; i < n; ++i) {
         // The vertical pass as OpenCV rounds it: rows reduced by 4 bits, each
         // product's high 16 bits, then a rounding shift by 2.
         const int v = (((ty.w0 * (h0[i] >> 4)) >> 16) + ((ty.w1 * (h1[i] >> 4)) >> 16) + 2) >> 2;
@@ -331,6 +347,8 @@ constexpr int kDy[8] = {0, -1, -1, -1, 0, 1, 1, 1};
 ContourTracer::ContourTracer(int max_width, int max_height, std::size_t max_contours, std::size_t max_points)
     : max_w_(std::max(1, max_width)), max_h_(std::max(1, max_height)) {
   labels_.resize(static_cast<std::size_t>(max_w_ + 2) * static_cast<std::size_t>(max_h_ + 2));
+  // Labels are 16-bit (half the memory traffic of 32): NBD = index + 2 must fit.
+  max_contours = std::min<std::size_t>(max_contours, kMaxContours);
   borders_.resize(max_contours);
   order_.resize(max_contours);
   hierarchy_.resize(max_contours);
@@ -355,13 +373,15 @@ bool ContourTracer::follow(int x, int y, bool hole, int nbd) {
   Border& b = borders_[count_];
   b.start = used_points_;
   b.length = 0;
-  int* const lab = labels_.data();
+  Label* const lab = labels_.data();
   const int s = stride_;
   const int off[8] = {1, 1 - s, -s, -1 - s, -1, -1 + s, s, 1 + s};
   const int i0 = y * s + x;
-  const auto push = [&](int idx) {
+  // The follower's position also as (x, y), stepped with it: no division per point.
+  int cx = x, cy = y;
+  const auto push = [&] {
     if (used_points_ >= points_.size()) return false;
-    points_[used_points_++] = cv::Point(idx % s, idx / s);
+    points_[used_points_++] = cv::Point(cx, cy);
     ++b.length;
     return true;
   };
@@ -378,8 +398,8 @@ bool ContourTracer::follow(int x, int y, bool hole, int nbd) {
     }
   }
   if (i1 < 0) {  // isolated pixel
-    lab[i0] = -nbd;
-    return push(i0);
+    lab[i0] = static_cast<Label>(-nbd);
+    return push();
   }
   // The chain is closed: the step into i0 at the end comes from i1, direction
   // d ^ 4, so the start pixel is a vertex iff the first step turns from that.
@@ -398,17 +418,18 @@ bool ContourTracer::follow(int x, int y, bool hole, int nbd) {
     }
     // (3.4) mark.
     if (step >= 1 && step <= back)
-      lab[i3] = -nbd;
+      lab[i3] = static_cast<Label>(-nbd);
     else if (lab[i3] == 1)
-      lab[i3] = nbd;
+      lab[i3] = static_cast<Label>(nbd);
     if (step != prev_step) {
-      if (!push(i3)) return false;
+      if (!push()) return false;
       prev_step = step;
     }
     // (3.5) back at the start, about to repeat the first step: done.
     if (i4 == i0 && i3 == i1) break;
     back = (step + 4) & 7;
     i3 = i4;
+    cx += kDx[step], cy += kDy[step];
   }
   return true;
 }
@@ -419,21 +440,34 @@ bool ContourTracer::trace(const cv::Mat& binary, cv::Point offset) {
   if (!is_u8(binary) || binary.cols > max_w_ || binary.rows > max_h_) return false;
   const int w = binary.cols, h = binary.rows;
   stride_ = w + 2;
-  int* const lab = labels_.data();
-  std::fill(lab, lab + static_cast<std::ptrdiff_t>(stride_) * (h + 2), 0);
+  Label* const lab = labels_.data();
+  // Only the one-pixel frame needs clearing: the image rows overwrite the rest.
+  std::fill(lab, lab + stride_, 0);
+  std::fill(lab + static_cast<std::ptrdiff_t>(h + 1) * stride_, lab + static_cast<std::ptrdiff_t>(h + 2) * stride_, 0);
   for (int y = 0; y < h; ++y) {
     const auto* in = binary.ptr<unsigned char>(y);
-    int* row = lab + static_cast<std::ptrdiff_t>(y + 1) * stride_ + 1;
-    for (int x = 0; x < w; ++x) row[x] = in[x] != 0 ? 1 : 0;
+    Label* row = lab + static_cast<std::ptrdiff_t>(y + 1) * stride_;
+    row[0] = row[w + 1] = 0;
+    for (int x = 0; x < w; ++x) row[x + 1] = static_cast<Label>(in[x] != 0);
   }
   // Border sequence numbers: 1 is the frame, borders get 2, 3, ... (discovery
   // index + 2), so a label maps straight back to its border.
   for (int y = 1; y <= h && !truncated_; ++y) {
-    int* row = lab + static_cast<std::ptrdiff_t>(y) * stride_;
+    Label* row = lab + static_cast<std::ptrdiff_t>(y) * stride_;
+    // Background never changes (labels go only onto foreground pixels), so runs
+    // of it can be skipped in the input, eight pixels to a word.
+    const auto* in = binary.ptr<unsigned char>(y - 1);  // in[x - 1] <-> row[x]
     int lnbd = 1;
     for (int x = 1; x <= w; ++x) {
+      if (in[x - 1] == 0) {
+        for (std::uint64_t word = 0; x + 8 <= w + 1; x += 8) {
+          std::memcpy(&word, in + x - 1, sizeof word);
+          if (word != 0) break;
+        }
+        while (x <= w && in[x - 1] == 0) ++x;
+        if (x > w) break;
+      }
       const int f = row[x];
-      if (f == 0) continue;
       bool start = false, hole = false;
       if (f == 1 && row[x - 1] == 0) {
         start = true;  // (1a) outer border

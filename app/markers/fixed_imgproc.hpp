@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <span>
 #include <vector>
@@ -107,13 +108,15 @@ cv::Moments contour_moments(std::span<const cv::Point> points) noexcept;
 // Output order and hierarchy are OpenCV's: contours are listed depth first, a
 // parent before its children, and siblings in reverse order of discovery;
 // hierarchy[i] = [next sibling, previous sibling, first child, parent], -1 for none.
-// Point-by-point and hierarchy identical to OpenCV (labels are 32-bit, so any number
-// of contours keeps the exact Suzuki parents).
+// Point-by-point and hierarchy identical to OpenCV (every border keeps its own
+// label, so the Suzuki parents are exact).
 // Capacity: at most max_contours contours and max_points points in all. On overflow
 // the scan stops and truncated() is true; the contours found so far (a raster-order
 // prefix, so every parent is present) are reported with a consistent hierarchy.
 class ContourTracer {
  public:
+  // Labels are 16-bit, so max_contours is capped at kMaxContours.
+  static constexpr std::size_t kMaxContours = 32000;
   ContourTracer(int max_width, int max_height, std::size_t max_contours, std::size_t max_points);
 
   // Returns false (and no contours) if binary is not CV_8UC1 or is too large.
@@ -141,7 +144,8 @@ class ContourTracer {
   void build_output(cv::Point offset);
 
   int max_w_, max_h_;
-  std::vector<int> labels_;  // (width + 2) x (height + 2): one background pixel of frame
+  using Label = std::int16_t;  // 0 background, 1 unvisited, +-NBD on borders
+  std::vector<Label> labels_;  // (width + 2) x (height + 2): one background pixel of frame
   int stride_ = 0;
   std::vector<Border> borders_;
   std::vector<int> order_;  // output index -> discovery index
