@@ -180,18 +180,19 @@ bool resize_linear(const cv::Mat& src, cv::Mat& dst) {
       auto* out = dst.ptr<unsigned char>(y) + x0;
       int i = 0;
 #if CV_SIMD
-      // 4-bit-reduced sums fit 16 bits and products 32: exact in int32 lanes.
-      const cv::v_int32 b0 = cv::vx_setall_s32(ty.w0), b1 = cv::vx_setall_s32(ty.w1), two = cv::vx_setall_s32(2);
-      const auto lanes = [&](int j) {
-        const cv::v_int32 p = cv::v_shr<16>(cv::v_shr<4>(cv::vx_load(h0 + j)) * b0);
-        const cv::v_int32 q = cv::v_shr<16>(cv::v_shr<4>(cv::vx_load(h1 + j)) * b1);
-        return cv::v_shr<2>(p + q + two);
+      // 4-bit-reduced sums and the weights fit 16 bits: the high half of the 16-bit
+      // products is exactly the (w * (h >> 4)) >> 16 above.
+      const cv::v_int16 b0 = cv::vx_setall_s16(static_cast<short>(ty.w0));
+      const cv::v_int16 b1 = cv::vx_setall_s16(static_cast<short>(ty.w1));
+      const cv::v_int16 two = cv::vx_setall_s16(2);
+      constexpr int k32 = cv::v_int32::nlanes, k16 = cv::v_int16::nlanes;
+      const auto reduced = [](const int* h) {
+        return cv::v_pack(cv::v_shr<4>(cv::vx_load(h)), cv::v_shr<4>(cv::vx_load(h + k32)));
       };
-      for (const int step = 2 * cv::v_int32::nlanes; i + 2 * step <= n; i += 2 * step) {
-        const cv::v_int16 lo = cv::v_pack(lanes(i), lanes(i + cv::v_int32::nlanes));
-        const cv::v_int16 hi = cv::v_pack(lanes(i + step), lanes(i + step + cv::v_int32::nlanes));
-        cv::v_store(out + i, cv::v_pack_u(lo, hi));
-      }
+      const auto lanes = [&](int j) {
+        return cv::v_shr<2>(cv::v_mul_hi(reduced(h0 + j), b0) + cv::v_mul_hi(reduced(h1 + j), b1) + two);
+      };
+      for (; i + 2 * k16 <= n; i += 2 * k16) cv::v_store(out + i, cv::v_pack_u(lanes(i), lanes(i + k16)));
 #endif
       for (; i < n; ++i) {
         // The vertical pass as OpenCV rounds it: rows reduced by 4 bits, each
