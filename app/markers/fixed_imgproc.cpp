@@ -71,16 +71,35 @@ bool resize_area(const cv::Mat& src, cv::Mat& dst) {
     // half to even.
     const int area = kx * ky;
     const float inv = 1.0f / static_cast<float>(area);
+    // Column sums over the block's rows first (contiguous adds), then groups of
+    // kx of them, a chunk of source columns at a time on the stack.
+    constexpr int kChunk = 1024;
+    std::array<int, kChunk> colsum;
+    const int per_chunk = std::max(1, kChunk / kx);  // output pixels per chunk
     for (int y = 0; y < dst.rows; ++y) {
       auto* out = dst.ptr<unsigned char>(y);
-      for (int x = 0; x < dst.cols; ++x) {
-        int sum = 0;
-        for (int j = 0; j < ky; ++j) {
-          const auto* in = src.ptr<unsigned char>(y * ky + j) + x * kx;
-          for (int i = 0; i < kx; ++i) sum += in[i];
+      for (int x0 = 0; x0 < dst.cols; x0 += per_chunk) {
+        const int nx = std::min(per_chunk, dst.cols - x0), ns = nx * kx;
+        if (ns > kChunk) {  // a single block wider than the chunk: direct sums
+          int sum = 0;
+          for (int j = 0; j < ky; ++j) {
+            const auto* in = src.ptr<unsigned char>(y * ky + j) + x0 * kx;
+            for (int i = 0; i < kx; ++i) sum += in[i];
+          }
+          out[x0] = round_u8(static_cast<double>(static_cast<float>(sum) * inv));
+          continue;
         }
-        out[x] = kx == 2 && ky == 2 ? static_cast<unsigned char>((sum + 2) >> 2)
-                                    : round_u8(static_cast<double>(static_cast<float>(sum) * inv));
+        std::fill_n(colsum.begin(), ns, 0);
+        for (int j = 0; j < ky; ++j) {
+          const auto* in = src.ptr<unsigned char>(y * ky + j) + x0 * kx;
+          for (int i = 0; i < ns; ++i) colsum[static_cast<std::size_t>(i)] += in[i];
+        }
+        for (int x = 0; x < nx; ++x) {
+          int sum = 0;
+          for (int i = 0; i < kx; ++i) sum += colsum[static_cast<std::size_t>(x * kx + i)];
+          out[x0 + x] = kx == 2 && ky == 2 ? static_cast<unsigned char>((sum + 2) >> 2)
+                                           : round_u8(static_cast<double>(static_cast<float>(sum) * inv));
+        }
       }
     }
     return true;
