@@ -42,9 +42,9 @@ bool resize_area(const cv::Mat& src, cv::Mat& dst);
 // its own; columns outside the image clamp the coordinate, rows clamp only the row
 // index (both taps then read the edge row); the vertical pass reduces the
 // horizontal sums by 4 bits, keeps the high 16 bits of each product and shifts by
-// 2 with rounding; an exact halving is resize_area, as in OpenCV. Bit-identical
-// to OpenCV 4.6 (upscales by 2, 3, 4, 8, a fractional ratio and halving tested). Returns false on a type mismatch or an
-// empty image.
+// 2 with rounding; an exact halving is resize_area, as in OpenCV.
+// Bit-identical to OpenCV 4.6 (upscales by 2, 3, 4, 8, a fractional ratio and
+// halving tested). Returns false on a type mismatch or an empty image.
 bool resize_linear(const cv::Mat& src, cv::Mat& dst);
 
 // --- 2. Morphology ------------------------------------------------------------------
@@ -87,8 +87,8 @@ class RectMorphology {
 // Contour area moments of a closed polygon (the points, last joined to first), by
 // Green's theorem over its edges: cv::moments(points) for a std::vector<cv::Point>,
 // all ten spatial moments and the derived central / normalised ones, bit-identical
-// (OpenCV too reports the moments of |area|, flipping signs for a clockwise
-// polygon, and zeros when |area| is below FLT_EPSILON). cv::moments itself does not
+// (as OpenCV, all signs are flipped when the signed area is negative, so m00 =
+// |area|, and all moments are zero when |area| is at most FLT_EPSILON). cv::moments itself does not
 // allocate for a point vector (see the test); this is for callers holding points in
 // a ContourTracer's flat buffer.
 cv::Moments contour_moments(std::span<const cv::Point> points) noexcept;

@@ -85,6 +85,17 @@ TEST(FixedResizeArea, NonSquareIntegerRatiosBitIdenticalToOpenCV) {
   }
 }
 
+TEST(FixedResizeArea, BlocksWiderThanTheWorkingChunk) {
+  for (auto [src_size, dst_size] :
+       {std::pair{cv::Size(2100, 3), cv::Size(1, 1)}, {cv::Size(1500, 2), cv::Size(2, 1)}}) {
+    const cv::Mat src = random_image(src_size.width, src_size.height, 5);
+    cv::Mat ref, out(dst_size, CV_8U);
+    cv::resize(src, ref, dst_size, 0, 0, cv::INTER_AREA);
+    ASSERT_TRUE(resize_area(src, out));
+    EXPECT_EQ(cv::countNonZero(ref != out), 0) << src_size;
+  }
+}
+
 TEST(FixedResizeArea, FractionalRatiosBitIdenticalToOpenCV) {
   // The detector's ROI path: ceil(size / d) output pixels for a size not a multiple of d.
   int differing = 0;
