@@ -468,7 +468,20 @@ bool ContourTracer::trace(const cv::Mat& binary, cv::Point offset) {
     const auto* in = binary.ptr<unsigned char>(y);
     Label* row = lab + static_cast<std::ptrdiff_t>(y + 1) * stride_;
     row[0] = row[w + 1] = 0;
-    for (int x = 0; x < w; ++x) row[x + 1] = static_cast<Label>(in[x] != 0);
+    int x = 0;
+#if CV_SIMD
+    // min(v, 1) maps foreground to 1, widened to 16 bits (the unsigned view of the
+    // same array is allowed to alias it).
+    const cv::v_uint8 one = cv::vx_setall_u8(1);
+    auto* out = reinterpret_cast<std::uint16_t*>(row + 1);
+    for (constexpr int n = cv::v_uint8::nlanes; x + n <= w; x += n) {
+      cv::v_uint16 lo, hi;
+      cv::v_expand(cv::v_min(cv::vx_load(in + x), one), lo, hi);
+      cv::v_store(out + x, lo);
+      cv::v_store(out + x + n / 2, hi);
+    }
+#endif
+    for (; x < w; ++x) row[x + 1] = static_cast<Label>(in[x] != 0);
   }
   // Border sequence numbers: 1 is the frame, borders get 2, 3, ... (discovery
   // index + 2), so a label maps straight back to its border.
@@ -486,6 +499,16 @@ bool ContourTracer::trace(const cv::Mat& binary, cv::Point offset) {
         }
         while (x <= w && in[x - 1] == 0) ++x;
         if (x > w) break;
+      }
+      // Inside a run, unvisited pixels (label 1) with foreground on both sides
+      // start nothing and set no LNBD: skip them eight at a time too.
+      if (row[x - 1] != 0) {
+        constexpr std::uint64_t kOnes = 0x0001000100010001ull;  // four 16-bit 1s, either byte order
+        for (std::uint64_t a = 0, b = 0; x + 8 <= w + 1; x += 8) {
+          std::memcpy(&a, row + x, sizeof a);
+          std::memcpy(&b, row + x + 4, sizeof b);
+          if (a != kOnes || b != kOnes || row[x + 8] == 0) break;
+        }
       }
       const int f = row[x];
       bool start = false, hole = false;
