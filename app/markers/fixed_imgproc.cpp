@@ -253,16 +253,6 @@ void combine(const unsigned char* a, const unsigned char* b, unsigned char* out,
   for (; x < w; ++x) out[x] = Op::one(a[x], b[x]);
 }
 
-// dst = src^T, in cache-sized tiles.
-void transpose(const cv::Mat& src, cv::Mat& dst) {
-  constexpr int kTile = 32;
-  for (int y0 = 0; y0 < src.rows; y0 += kTile)
-    for (int x0 = 0; x0 < src.cols; x0 += kTile)
-      for (int y = y0; y < std::min(src.rows, y0 + kTile); ++y) {
-        const auto* in = src.ptr<unsigned char>(y);
-        for (int x = x0; x < std::min(src.cols, x0 + kTile); ++x) dst.at<unsigned char>(x, y) = in[x];
-      }
-}
 }  // namespace
 
 RectMorphology::RectMorphology(int max_width, int max_height, int kernel_width, int kernel_height)
@@ -270,12 +260,10 @@ RectMorphology::RectMorphology(int max_width, int max_height, int kernel_width, 
       max_h_(std::max(1, max_height)),
       kw_(std::max(1, kernel_width)),
       kh_(std::max(1, kernel_height)) {
-  const int side = std::max(max_w_, max_h_), k = std::max(kw_, kh_);
   vertical_.create(max_h_, max_w_, CV_8U);
-  across_.create(max_w_, max_h_, CV_8U);
-  across_out_.create(max_w_, max_h_, CV_8U);
-  pre_.create(side + k, side, CV_8U);
-  suf_.create(side + k, side, CV_8U);
+  pre_.create(max_h_ + kh_, max_w_, CV_8U);
+  suf_.create(max_h_ + kh_, max_w_, CV_8U);
+  line_.resize(static_cast<std::size_t>(max_w_ + kw_));
 }
 
 bool RectMorphology::dilate(const cv::Mat& src, cv::Mat& dst) { return apply<MaxOp>(src, dst); }
@@ -312,17 +300,39 @@ template <typename Op>
 bool RectMorphology::apply(const cv::Mat& src, cv::Mat& dst) {
   if (!is_u8(src) || !is_u8(dst) || src.size() != dst.size() || src.cols > max_w_ || src.rows > max_h_) return false;
   // Separable (a rectangle's extremum is the extremum of its column extrema, and
-  // replicated borders clamp x and y independently): columns, then rows as the
-  // columns of the transpose. Every pass writes a scratch image, so dst may alias
-  // src.
-  const int w = src.cols, h = src.rows;
-  cv::Mat vertical = vertical_(cv::Rect(0, 0, w, h));
-  cv::Mat across = across_(cv::Rect(0, 0, h, w)), across_out = across_out_(cv::Rect(0, 0, h, w));
+  // replicated borders clamp x and y independently): columns into a scratch
+  // image, then rows from it into dst (so dst may alias src).
+  cv::Mat vertical = vertical_(cv::Rect(0, 0, src.cols, src.rows));
   columns<Op>(src, vertical, kh_);
-  transpose(vertical, across);
-  columns<Op>(across, across_out, kw_);
-  transpose(across_out, dst);
+  for (int y = 0; y < src.rows; ++y) row<Op>(vertical.ptr<unsigned char>(y), dst.ptr<unsigned char>(y), src.cols, kw_);
   return true;
+}
+
+// The running extremum of k pixels along one row, anchored at k / 2, edges
+// replicated. Along a row van Herk's prefix chain is sequential; instead, windows
+// of 1, 2, 4, ... pixels are built by doubling (w_2s[i] = op(w_s[i], w_s[i + s]))
+// and the binary digits of k select the ones that tile [i, i + k): about log2(k)
+// + popcount(k) whole-row vector operations, exact like any order of max / min.
+template <typename Op>
+void RectMorphology::row(const unsigned char* in, unsigned char* out, int w, int k) {
+  const int before = k / 2, len = w + k - 1;
+  unsigned char* p = line_.data();
+  for (int i = 0; i < len; ++i) p[i] = in[std::clamp(i - before, 0, w - 1)];
+  bool started = false;
+  int offset = 0;  // the part of the window already in out
+  for (int s = 1, valid = len; s <= k; s *= 2) {
+    if ((k & s) != 0) {  // p holds windows of s pixels, valid for i < valid
+      if (started)
+        combine<Op>(out, p + offset, out, w);
+      else
+        std::copy_n(p + offset, w, out);
+      started = true;
+      offset += s;
+    }
+    if (2 * s > k) break;
+    valid -= s;  // double: windows of 2s pixels, in place (reads run ahead of writes)
+    combine<Op>(p, p + s, p, valid);
+  }
 }
 
 // --- 3. Contours --------------------------------------------------------------------

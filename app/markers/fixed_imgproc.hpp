@@ -54,9 +54,11 @@ bool resize_linear(const cv::Mat& src, cv::Mat& dst);
 // the given view: cv::dilate / cv::erode(src, dst, cv::getStructuringElement(
 // cv::MORPH_RECT, {kw, kh}), {-1, -1}, 1, cv::BORDER_REPLICATE | cv::BORDER_ISOLATED).
 // Bit-identical to OpenCV. A rectangle is separable (a column max, then a row
-// max), and each 1-D running max costs three comparisons per pixel whatever the
-// length, by van Herk's block prefix/suffix maxima (van Herk 1992; Gil & Werman
-// 1993); both passes run along rows (the row pass on the transpose), vectorised.
+// max). The column pass costs three comparisons per pixel whatever the height, by
+// van Herk's block prefix/suffix maxima (van Herk 1992; Gil & Werman 1993), done a
+// whole row at a time; the row pass builds its window by doubling (log2 k + a few
+// vector operations per pixel), which vectorises where van Herk's in-row prefix
+// chain cannot.
 // src and dst may be the same image.
 class RectMorphology {
  public:
@@ -75,11 +77,13 @@ class RectMorphology {
   bool apply(const cv::Mat& src, cv::Mat& dst);
   template <typename Op>
   void columns(const cv::Mat& src, cv::Mat& dst, int k);
+  template <typename Op>
+  void row(const unsigned char* in, unsigned char* out, int w, int k);
 
   int max_w_, max_h_, kw_, kh_;
-  cv::Mat vertical_;             // the column pass, max_height x max_width
-  cv::Mat across_, across_out_;  // its transpose and the row pass on it, max_width x max_height
-  cv::Mat pre_, suf_;            // van Herk block prefix / suffix extrema, padded rows
+  cv::Mat vertical_;                 // the column pass, max_height x max_width
+  cv::Mat pre_, suf_;                // van Herk block prefix / suffix extrema, padded rows
+  std::vector<unsigned char> line_;  // one padded row for the row pass
 };
 
 // --- 3. Contours --------------------------------------------------------------------
