@@ -2,9 +2,12 @@
 // Allocation-free stand-ins for the OpenCV imgproc calls the marker detector makes
 // per frame (cv::resize INTER_AREA / INTER_LINEAR, cv::dilate / cv::erode with a
 // rectangular kernel, cv::findContours RETR_TREE + CHAIN_APPROX_SIMPLE, cv::moments
-// on a point contour, cv::cornerSubPix). OpenCV allocates scratch inside each of
-// these on every call; the real-time path may allocate nothing after start-up, so
-// every buffer here is sized once, at construction, for the largest image.
+// on a point contour, cv::cornerSubPix). OpenCV 4.6 allocates scratch inside
+// most of these on every call (measured per call: resize INTER_AREA 4 on a
+// fractional ratio, 0 on an integer one; dilate / erode 14; resize INTER_LINEAR
+// 12; findContours 10; cornerSubPix 6; moments and compare 0). The real-time path
+// may allocate nothing after start-up, so every buffer here is sized once, at
+// construction, for the largest image.
 //
 // Each function states the OpenCV call it reproduces and how closely: the tests
 // (tests/unit/fixed_imgproc) compare against OpenCV 4.6 and count allocations.
