@@ -10,9 +10,10 @@ namespace fabmark::cli {
 int cmd_bench(int argc, char** argv) {
   if (argc >= 1 && std::strcmp(argv[0], "hil") == 0) return cmd_bench_hil(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "loop") == 0) return cmd_bench_loop(argc - 1, argv + 1);
-  std::fprintf(stderr,
-               "usage: fabmark bench hil RIG.yaml [--frames N]   timing of the real cameras, strobe and projector\n"
-               "       fabmark bench loop [--rate HZ] [--seconds N]  the appliance's loop on replayed virtual-rig frames\n");
+  std::fprintf(
+      stderr,
+      "usage: fabmark bench hil RIG.yaml [--frames N]   timing of the real cameras, strobe and projector\n"
+      "       fabmark bench loop [--rate HZ] [--seconds N]  the appliance's loop on replayed virtual-rig frames\n");
   return 2;
 }
 

@@ -34,7 +34,10 @@ int cmd_bench_loop(int argc, char** argv) {
   auto rendered = args->integer("frames-rendered", 60, 2, 2000);
   if (!rate || !seconds || !rendered) {
     std::fprintf(stderr, "fabmark bench loop: %s\n",
-                 (!rate ? rate.status() : !seconds ? seconds.status() : rendered.status()).c_str());
+                 (!rate      ? rate.status()
+                  : !seconds ? seconds.status()
+                             : rendered.status())
+                     .c_str());
     return 2;
   }
   const sim::RigDescription rig = sim::RigDescription::paper_default();
@@ -55,8 +58,10 @@ int cmd_bench_loop(int argc, char** argv) {
   for (long long k = 0; k < *rendered; ++k) {
     world.set_pose(scene->trajectory.at(static_cast<double>(k) / *rate));
     world.render_ir_pair(true, static_cast<std::uint64_t>(k), l, r);
-    left_frames.emplace_back(reinterpret_cast<const std::byte*>(l.data), reinterpret_cast<const std::byte*>(l.data) + l.total());
-    right_frames.emplace_back(reinterpret_cast<const std::byte*>(r.data), reinterpret_cast<const std::byte*>(r.data) + r.total());
+    left_frames.emplace_back(reinterpret_cast<const std::byte*>(l.data),
+                             reinterpret_cast<const std::byte*>(l.data) + l.total());
+    right_frames.emplace_back(reinterpret_cast<const std::byte*>(r.data),
+                              reinterpret_cast<const std::byte*>(r.data) + r.total());
     std::fprintf(stderr, "\rrendering the replay set: %lld/%lld IR pairs", k + 1, *rendered);
   }
   const double render_ms = ns_to_ms(monotonic_now_ns() - r0) / static_cast<double>(*rendered);
@@ -85,20 +90,23 @@ int cmd_bench_loop(int argc, char** argv) {
   const double pairs = static_cast<double>(st.tracked) / elapsed;
   const double period_ms = 1000 / *rate;
   if (args->has("json")) {
-    std::printf("{\"rate_hz\": %.1f, \"fps\": %.2f, \"tracked_pairs_per_s\": %.2f, \"period_jitter_ms\": {\"p50\": %.3f, "
-                "\"p99\": %.3f, \"max\": %.3f}, \"latency_ms\": {\"p50\": %.3f, \"p99\": %.3f}, \"frame_work_ms\": "
-                "{\"p50\": %.3f, \"p99\": %.3f}, \"track_ms\": {\"p50\": %.3f, \"p99\": %.3f}, \"deadline_misses\": "
-                "%llu, \"simulator_ms_per_pair\": %.2f}\n",
-                *rate, fps, pairs, st.period_jitter_ms.percentile_ms(0.5), st.period_jitter_ms.percentile_ms(0.99),
-                st.period_jitter_ms.max_ms(), st.latency_ms.percentile_ms(0.5), st.latency_ms.percentile_ms(0.99),
-                st.work_ms.percentile_ms(0.5), st.work_ms.percentile_ms(0.99), st.track_ms.percentile_ms(0.5),
-                st.track_ms.percentile_ms(0.99), static_cast<unsigned long long>(st.deadline_misses), render_ms);
+    std::printf(
+        "{\"rate_hz\": %.1f, \"fps\": %.2f, \"tracked_pairs_per_s\": %.2f, \"period_jitter_ms\": {\"p50\": %.3f, "
+        "\"p99\": %.3f, \"max\": %.3f}, \"latency_ms\": {\"p50\": %.3f, \"p99\": %.3f}, \"frame_work_ms\": "
+        "{\"p50\": %.3f, \"p99\": %.3f}, \"track_ms\": {\"p50\": %.3f, \"p99\": %.3f}, \"deadline_misses\": "
+        "%llu, \"simulator_ms_per_pair\": %.2f}\n",
+        *rate, fps, pairs, st.period_jitter_ms.percentile_ms(0.5), st.period_jitter_ms.percentile_ms(0.99),
+        st.period_jitter_ms.max_ms(), st.latency_ms.percentile_ms(0.5), st.latency_ms.percentile_ms(0.99),
+        st.work_ms.percentile_ms(0.5), st.work_ms.percentile_ms(0.99), st.track_ms.percentile_ms(0.5),
+        st.track_ms.percentile_ms(0.99), static_cast<unsigned long long>(st.deadline_misses), render_ms);
     return 0;
   }
   std::printf("fabmark bench loop: %.0f Hz target, %.1f s, 1280x960 IR pair -> 1280x800 projector\n", *rate, elapsed);
-  std::printf("  sustained            %.1f fps presented (%.2f of target), %.1f tracked pairs/s\n", fps, fps / *rate, pairs);
+  std::printf("  sustained            %.1f fps presented (%.2f of target), %.1f tracked pairs/s\n", fps, fps / *rate,
+              pairs);
   std::printf("  period jitter        p50 %.3f ms, p99 %.3f ms, max %.3f ms (target p99 < 1 ms)\n",
-              st.period_jitter_ms.percentile_ms(0.5), st.period_jitter_ms.percentile_ms(0.99), st.period_jitter_ms.max_ms());
+              st.period_jitter_ms.percentile_ms(0.5), st.period_jitter_ms.percentile_ms(0.99),
+              st.period_jitter_ms.max_ms());
   std::printf("  capture -> vblank    p50 %.2f ms, p99 %.2f ms = %.2f periods (target < 2 periods)\n",
               st.latency_ms.percentile_ms(0.5), st.latency_ms.percentile_ms(0.99),
               st.latency_ms.percentile_ms(0.99) / period_ms);

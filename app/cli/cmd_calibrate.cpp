@@ -153,8 +153,8 @@ void print_table(const std::vector<Shot>& shots) {
       std::fprintf(stderr, "%-8s  %-28s  %-6s  %8.3f  %8.3f\n", s.camera.c_str(), base_name(s.path).c_str(), "found",
                    s.rms, worst);
     } else {
-      std::fprintf(stderr, "%-8s  %-28s  %-6s  %8s  %8s\n", s.camera.c_str(),
-                   base_name(s.path).c_str(), "found", "-", "-");
+      std::fprintf(stderr, "%-8s  %-28s  %-6s  %8s  %8s\n", s.camera.c_str(), base_name(s.path).c_str(), "found", "-",
+                   "-");
     }
   }
   std::fprintf(stderr, "\n");

@@ -34,9 +34,11 @@ extern "C" void on_stop_signal(int) { stop_flag()->store(true); }
 int usage() {
   std::fprintf(stderr,
                "usage: fabmark run [--seconds N] [--out DIR] [--json] [--rate HZ] [--rig RIG.yaml]\n"
-               "                   [--appearance naive|smoothing|covering] [--seed N]\n"
+               "                   [--appearance naive|smoothing|covering] [--seed N] [--compensation]\n"
                "  Runs the appliance on the virtual rig for N seconds (default 10) with the cone moving,\n"
-               "  prints a live status line, and writes a report to DIR (default fabmark-run).\n");
+               "  prints a live status line, and writes a report to DIR (default fabmark-run). The projector\n"
+               "  paints a cross-hair on every marker at the estimated pose; --compensation runs the closed-loop\n"
+               "  radiometric compensation instead (slow here: the simulated RGB camera renders on the CPU).\n");
   return 2;
 }
 
@@ -95,9 +97,10 @@ Status write_ir_snapshot(const std::string& dir, sim::SimRig& sim, const sim::Sc
 }  // namespace
 
 int cmd_run(int argc, char** argv) {
-  auto args = Args::parse(argc, argv, 0, {"json"});
+  auto args = Args::parse(argc, argv, 0, {"json", "compensation"});
   if (!args || !args->positional().empty()) return usage();
-  if (Status s = args->reject_unknown({"seconds", "out", "json", "rate", "rig", "appearance", "seed"}); !s) {
+  if (Status s = args->reject_unknown({"seconds", "out", "json", "rate", "rig", "appearance", "seed", "compensation"});
+      !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return usage();
   }
@@ -130,6 +133,8 @@ int cmd_run(int argc, char** argv) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return 1;
   }
+  options.compensation = args->has("compensation");
+  options.calibration_dir = out;
   const bool json = args->has("json");
   pipeline::ApplianceConfig config;
   config.frame_rate_hz = desc->frame_rate_hz;
@@ -168,10 +173,13 @@ int cmd_run(int argc, char** argv) {
     pipeline::PoseSample pose;
     const bool have = appliance.latest_pose(pose);
     const std::uint64_t presented = sim.projector().flips();
-    std::fprintf(stderr, "\r  %5.1f s  %5.1f fps  pairs %5.1f/s  pose %s  err %5.2f mm  markers %2d  misses %llu   ",
-                 el, static_cast<double>(presented) / el, static_cast<double>(sim.ir_left().sequence()) / el,
+    const double comp = v.compensation() != nullptr ? v.compensation()->last_error() : -1;
+    std::fprintf(stderr,
+                 "\r  %5.1f s  %5.1f fps  pairs %5.1f/s  pose %s  err %5.2f mm  markers %2d  compensation %5.1f  "
+                 "misses %llu   ",
+                 el, static_cast<double>(presented) / el, static_cast<double>(probe.count()) / el,
                  have ? (pose.state == pipeline::TrackState::held ? "held " : "track") : "none ", probe.last_error(),
-                 have ? pose.markers : 0, static_cast<unsigned long long>(st.deadline_misses));
+                 have ? pose.markers : 0, comp, static_cast<unsigned long long>(st.deadline_misses));
     shown = presented;
     if (presented >= frames || stop.load() || el > *seconds * 3 + 5) break;
   }
@@ -211,6 +219,7 @@ int cmd_run(int argc, char** argv) {
   summary.frames_missed = st.frames_missed;
   summary.steady_state_allocations = st.steady_state_allocations;
   summary.realtime_note = st.realtime_note;
+  if (v.compensation() != nullptr) summary.compensation_error_mean = v.compensation()->mean_error();
 
   // Report folder (after the loop: nothing here touches the real-time path).
   std::vector<Status> writes;
@@ -219,6 +228,13 @@ int cmd_run(int argc, char** argv) {
     cv::Mat bgr;
     cv::cvtColor(sim.projector().front(), bgr, cv::COLOR_BGRA2BGR);
     writes.push_back(image::write_image(out + "/projector.png", bgr));
+  }
+  if (v.compensation() != nullptr) {
+    cv::Mat bgr;
+    cv::cvtColor(v.compensation()->target(), bgr, cv::COLOR_RGB2BGR);
+    writes.push_back(image::write_image(out + "/target.png", bgr));
+    cv::cvtColor(v.compensation()->capture(), bgr, cv::COLOR_RGB2BGR);
+    writes.push_back(image::write_image(out + "/rgb_capture.png", bgr));
   }
   writes.push_back(image::write_image(out + "/pose_error.png",
                                       plot_series(errors, "pose error per IR pair", "mm", summary.pairs_per_s)));

@@ -12,6 +12,8 @@
 //   appearance: naive | smoothing | covering
 //   rate_hz: 60
 //   seed: 1
+//   compensation: 0 | 1     closed-loop compensation (1) or cross-hairs on the markers (0)
+//   calibration_dir: PATH   where the compensation's calibration files are written
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -70,6 +72,8 @@ Result<cli::VirtualApplianceOptions> read_config(const std::string& path) {
       return Status::error(ErrorCode::out_of_range, "%s: key 'rate_hz': expected 1 to 1000", path.c_str());
     o.rig.frame_rate_hz = r;
   }
+  if (!fs["compensation"].empty()) o.compensation = static_cast<int>(fs["compensation"]) != 0;
+  if (!fs["calibration_dir"].empty()) o.calibration_dir = static_cast<std::string>(fs["calibration_dir"]);
   if (!fs["seed"].empty()) o.seed = static_cast<std::uint64_t>(static_cast<int>(fs["seed"]));
   return o;
 }

@@ -48,7 +48,7 @@ std::string summary_text(const RunSummary& s) {
       "  vblank jitter         p99 %.3f ms\n"
       "  tracked               %.1f %% of frames\n"
       "  pose error            %s mm (mean marker position error against ground truth)\n"
-      "  compensation error    %s\n"
+      "  compensation error    %s (mean |capture - target| over the object, 0-255)\n"
       "  deadline misses       %llu;  camera frames missed %llu\n"
       "  steady-state allocs   %s\n"
       "  real-time             %s\n",

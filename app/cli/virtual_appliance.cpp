@@ -39,7 +39,32 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
                                            static_cast<std::size_t>(record_s * options.rig.frame_rate_hz) + 16);
   v->projection_ =
       std::make_unique<pipeline::CrosshairStage>(options.rig.projector, options.rig.rgb_from_left, v->scene_.layout);
-  v->appliance_ = std::make_unique<pipeline::Appliance>(v->sim_->rig(), *v->probe_, *v->projection_, config);
+  hal::Rig rig = v->sim_->rig();
+  pipeline::ProjectionStage* projection = v->projection_.get();
+  if (options.compensation) {
+    // Offline calibration first, as on the appliance: Gray code and V, E on a white
+    // plane at the calibration distance, through the simulated RGB camera.
+    auto camera = sim::RgbCapture::create(options.rig, options.seed + 7);
+    if (!camera) return camera.status();
+    auto cal = calibrate(options.rig, *camera, options.calibration_dir);
+    if (!cal) return cal.status();
+    v->calibration_ = std::make_unique<Calibrated>(std::move(*cal));
+    auto rgb =
+        sim::SimRgbCamera::create(options.rig, sim::SceneObject(v->scene_.mesh, v->scene_.layout, v->scene_.appearance),
+                                  v->sim_->trajectory(), v->sim_->timing(), v->sim_->projector(), options.seed + 11);
+    if (!rgb) return rgb.status();
+    v->rgb_ = std::move(*rgb);
+    pipeline::CompensationStageConfig cc;
+    cc.rgb = options.rig.rgb;
+    cc.rgb_from_left = options.rig.rgb_from_left;
+    cc.options.method = compensation::Method::proposed;
+    auto stage = pipeline::CompensationStage::create(v->scene_.mesh, v->calibration_->map, v->calibration_->mixing, cc);
+    if (!stage) return stage.status();
+    v->compensation_ = std::move(*stage);
+    rig.rgb = v->rgb_.get();
+    projection = v->compensation_.get();
+  }
+  v->appliance_ = std::make_unique<pipeline::Appliance>(rig, *v->probe_, *projection, config);
   return v;
 }
 

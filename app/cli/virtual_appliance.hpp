@@ -8,13 +8,17 @@
 
 #include <atomic>
 #include <memory>
+#include <string>
 #include <vector>
 
+#include "app/cli/virtual_calibration.hpp"
 #include "app/pipeline/appliance.hpp"
+#include "app/pipeline/compensation_stage.hpp"
 #include "app/pipeline/crosshair_stage.hpp"
 #include "app/pipeline/registration_stage.hpp"
 #include "app/sim/scene_file.hpp"
 #include "app/sim/sim_devices.hpp"
+#include "app/sim/sim_rgb_camera.hpp"
 
 namespace fabmark::cli {
 
@@ -48,6 +52,7 @@ class TruthProbe final : public pipeline::PoseStage {
     return {errors_.begin(), errors_.begin() + static_cast<std::ptrdiff_t>(count_.load())};
   }
   [[nodiscard]] float last_error() const { return last_error_.load(std::memory_order_relaxed); }
+  [[nodiscard]] std::size_t count() const { return count_.load(std::memory_order_acquire); }
 
  private:
   pipeline::PoseStage& inner_;
@@ -65,6 +70,10 @@ struct VirtualApplianceOptions {
   double seconds = 10;  // sizes the probe's record; 0 = a record of one hour
   std::uint64_t seed = 1;
   bool real_time = true;
+  // Closed-loop compensation in the loop (the RGB camera and the compensator);
+  // off: the projector paints cross-hairs on the markers instead.
+  bool compensation = false;
+  std::string calibration_dir = ".";  // where pixel_map.bin and colour_mixing.bin go
 };
 
 class VirtualAppliance {
@@ -75,6 +84,8 @@ class VirtualAppliance {
   sim::SimRig& sim() noexcept { return *sim_; }
   const sim::Scene& scene() const noexcept { return scene_; }
   TruthProbe& probe() noexcept { return *probe_; }
+  // Null when compensation is off.
+  pipeline::CompensationStage* compensation() noexcept { return compensation_.get(); }
 
  private:
   VirtualAppliance() = default;
@@ -83,6 +94,9 @@ class VirtualAppliance {
   std::unique_ptr<pipeline::RegistrationStage> tracker_;
   std::unique_ptr<TruthProbe> probe_;
   std::unique_ptr<pipeline::CrosshairStage> projection_;
+  std::unique_ptr<Calibrated> calibration_;
+  std::unique_ptr<sim::SimRgbCamera> rgb_;
+  std::unique_ptr<pipeline::CompensationStage> compensation_;
   std::unique_ptr<pipeline::Appliance> appliance_;
 };
 

@@ -13,5 +13,5 @@ target_link_libraries(fabmark_compensation PUBLIC fabmark_geometry opencv_core E
 
 # The virtual rig's RGB capture (app/sim), built here until app/sim has its own
 # library, so this branch never edits app/sim/CMakeLists.txt.
-add_library(fabmark_sim_rgb ../sim/rgb_capture.cpp)
-target_link_libraries(fabmark_sim_rgb PUBLIC fabmark_geometry opencv_core Eigen3::Eigen PRIVATE fabmark_warnings)
+add_library(fabmark_sim_rgb ../sim/rgb_capture.cpp ../sim/sim_rgb_camera.cpp)
+target_link_libraries(fabmark_sim_rgb PUBLIC fabmark_sim fabmark_geometry opencv_core Eigen3::Eigen PRIVATE opencv_imgproc fabmark_warnings)

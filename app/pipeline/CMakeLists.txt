@@ -7,3 +7,7 @@ target_link_libraries(fabmark_pipeline PUBLIC fabmark_hal fabmark_geometry fabma
 add_library(fabmark_pipeline_stages registration_stage.cpp crosshair_stage.cpp)
 target_link_libraries(fabmark_pipeline_stages PUBLIC fabmark_pipeline fabmark_registration fabmark_markers opencv_core
                       PRIVATE fabmark_warnings)
+
+add_library(fabmark_pipeline_compensation compensation_stage.cpp)
+target_link_libraries(fabmark_pipeline_compensation PUBLIC fabmark_pipeline fabmark_compensation fabmark_sim
+                      opencv_core PRIVATE fabmark_warnings)

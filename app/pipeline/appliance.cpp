@@ -214,12 +214,17 @@ Status Appliance::run(const std::atomic<bool>& stop, std::uint64_t max_frames) {
     return Status::error(ErrorCode::invalid_argument,
                          "appliance: the rig lacks an IR camera, the strobe or the projector");
   }
+  // The RGB camera belongs to the processing thread, which alone touches it.
+  if (rig_.rgb != nullptr) {
+    if (Status s = rig_.rgb->start(); !s) return s.prefix("appliance: RGB camera: ");
+  }
   std::atomic<bool> stop_capture{false};
   capture_running_.store(true);
   std::thread capture([this, &stop_capture] { capture_loop(stop_capture); });
   Status s = process_loop(stop, max_frames);
   stop_capture.store(true, std::memory_order_release);
   capture.join();
+  if (rig_.rgb != nullptr) (void)rig_.rgb->stop();
   stats_.pairs_captured = captured_count_.load();
   stats_.frames_missed = missed_count_.load();
   stats_.camera_recoveries = recoveries_count_.load();

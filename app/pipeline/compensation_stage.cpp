@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: MIT
+#include "app/pipeline/compensation_stage.hpp"
+
+#include <cmath>
+#include <cstring>
+
+namespace fabmark::pipeline {
+
+Result<std::unique_ptr<CompensationStage>> CompensationStage::create(const geometry::TriangleMesh& mesh,
+                                                                     const compensation::PixelMap& map,
+                                                                     const compensation::ColourMixing& mixing,
+                                                                     const CompensationStageConfig& config) {
+  auto comp = compensation::Compensator::create(map, mixing, config.options);
+  if (!comp) return comp.status();
+  return std::unique_ptr<CompensationStage>(new CompensationStage(mesh, map, std::move(*comp), config));
+}
+
+CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const compensation::PixelMap& map,
+                                     compensation::Compensator comp, const CompensationStageConfig& config)
+    : config_(config),
+      model_(mesh, markers::MarkerLayout{}, markers::Appearance::naive),
+      renderer_(config.rgb),
+      map_(map),
+      comp_(std::move(comp)),
+      keying_{Eigen::Vector3f::Constant(-128.f), 0.25f},
+      target_(config.rgb.height, config.rgb.width, CV_8UC3, cv::Scalar::all(0)),
+      distance_(config.rgb.height, config.rgb.width, CV_32F),
+      keys_(config.rgb.height, config.rgb.width, CV_32S),
+      cos_(config.rgb.height, config.rgb.width, CV_32F),
+      projector_rgb_(map.projector_height, map.projector_width, CV_8UC3, cv::Scalar::all(0)),
+      capture_(config.rgb.height, config.rgb.width, CV_8UC3, cv::Scalar::all(0)) {
+  view_.resize(config.rgb.width, config.rgb.height);
+}
+
+void CompensationStage::project(const PoseSample& pose, bool neutral, const hal::BackBuffer& out) {
+  const bool have_pose = !neutral && (pose.state == TrackState::tracking || pose.state == TrackState::held);
+  target_valid_ = false;
+  if (have_pose) {
+    renderer_.render(model_, config_.rgb_from_left * pose.pose(), view_);
+    const compensation::ModelView mv{view_.width,    view_.height,      view_.triangle,
+                                     view_.distance, view_.point_model, view_.normal_cam};
+    compensation::StepStats stats;
+    if (compensation::render_target(mv, config_.rgb, config_.texture, keying_, target_, distance_, keys_).is_ok() &&
+        (!config_.options.foreshortening || compensation::render_foreshortening(mv, config_.rgb, cos_).is_ok())) {
+      const cv::Rect roi = compensation::surface_roi(distance_, map_.projector_of_camera, map_.projector_width);
+      target_valid_ =
+          comp_
+              .step({have_capture_ ? capture_ : cv::Mat(), target_, distance_, keys_, roi, cos_}, projector_rgb_, stats)
+              .is_ok();
+    }
+  }
+  if (!target_valid_) projector_rgb_.setTo(cv::Scalar::all(0));  // neutral: the projector shows black
+  // RGB -> XRGB8888 (memory order B, G, R, X).
+  const int w = std::min(out.width, projector_rgb_.cols), h = std::min(out.height, projector_rgb_.rows);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* src = projector_rgb_.ptr<std::uint8_t>(y);
+    auto* dst = reinterpret_cast<std::uint8_t*>(out.line(y));
+    for (int x = 0; x < w; ++x) {
+      dst[4 * x + 0] = src[3 * x + 2];
+      dst[4 * x + 1] = src[3 * x + 1];
+      dst[4 * x + 2] = src[3 * x + 0];
+      dst[4 * x + 3] = 0;
+    }
+  }
+}
+
+void CompensationStage::observe(const hal::FrameView& rgb) {
+  if (rgb.format != hal::PixelFormat::rgb24 || rgb.width != capture_.cols || rgb.height != capture_.rows) return;
+  for (int y = 0; y < rgb.height; ++y) {
+    std::memcpy(capture_.ptr<std::uint8_t>(y), rgb.line(y), static_cast<std::size_t>(rgb.width) * 3);
+  }
+  have_capture_ = true;
+  if (!target_valid_) return;
+  // Error over the object's pixels that a projector pixel reaches (as the eval).
+  double sum = 0;
+  std::size_t n = 0;
+  const std::size_t pixels = static_cast<std::size_t>(capture_.cols) * static_cast<std::size_t>(capture_.rows);
+  const auto* c = capture_.ptr<std::uint8_t>();
+  const auto* t = target_.ptr<std::uint8_t>();
+  const auto* d = distance_.ptr<float>();
+  for (std::size_t i = 0; i < pixels; ++i) {
+    if (!(d[i] > 0 && std::isfinite(d[i])) || map_.projector_of_camera[i] < 0) continue;
+    sum +=
+        std::abs(c[3 * i] - t[3 * i]) + std::abs(c[3 * i + 1] - t[3 * i + 1]) + std::abs(c[3 * i + 2] - t[3 * i + 2]);
+    ++n;
+  }
+  if (n > 0) {
+    const double e = sum / (3.0 * static_cast<double>(n));
+    last_error_.store(e, std::memory_order_relaxed);
+    error_sum_.store(error_sum_.load(std::memory_order_relaxed) + e, std::memory_order_relaxed);  // one writer
+    error_count_.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+}  // namespace fabmark::pipeline

@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: MIT
+// The loop's render + compensate stage (paper section 3.4): renders the model at
+// the estimated pose in the RGB camera's view (the target C of the chosen texture,
+// d(t) and the surface keys), runs one closed-loop compensation step against the
+// RGB camera's last capture, and writes the projector frame (XRGB8888). observe()
+// keeps the capture for the next step and measures how far it was from C.
+// Everything is allocated at creation; project() and observe() allocate nothing.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <opencv2/core.hpp>
+
+#include "app/compensation/compensator.hpp"
+#include "app/compensation/target_appearance.hpp"
+#include "app/pipeline/stages.hpp"
+#include "app/sim/scene_object.hpp"
+#include "app/sim/surface_renderer.hpp"
+
+namespace fabmark::pipeline {
+
+struct CompensationStageConfig {
+  geometry::PinholeCamera rgb;  // the RGB camera, coaxial with the projector
+  geometry::RigidTransform rgb_from_left;
+  compensation::CompensatorOptions options;
+  compensation::RainbowTexture texture;
+};
+
+class CompensationStage final : public ProjectionStage {
+ public:
+  static Result<std::unique_ptr<CompensationStage>> create(const geometry::TriangleMesh& mesh,
+                                                           const compensation::PixelMap& map,
+                                                           const compensation::ColourMixing& mixing,
+                                                           const CompensationStageConfig& config);
+  void project(const PoseSample& pose, bool neutral, const hal::BackBuffer& out) override;
+  void observe(const hal::FrameView& rgb) override;
+
+  // Mean |capture - target| (0-255, mean of R, G, B) over the object in the last
+  // observed capture; < 0 before the first.
+  [[nodiscard]] double last_error() const noexcept { return last_error_.load(std::memory_order_relaxed); }
+  // Mean of those errors over every observed frame so far; < 0 before the first.
+  [[nodiscard]] double mean_error() const noexcept {
+    const auto n = error_count_.load(std::memory_order_relaxed);
+    return n > 0 ? error_sum_.load(std::memory_order_relaxed) / static_cast<double>(n) : -1.0;
+  }
+  [[nodiscard]] const cv::Mat& target() const noexcept { return target_; }
+  [[nodiscard]] const cv::Mat& capture() const noexcept { return capture_; }
+
+ private:
+  CompensationStage(const geometry::TriangleMesh& mesh, const compensation::PixelMap& map,
+                    compensation::Compensator comp, const CompensationStageConfig& config);
+
+  CompensationStageConfig config_;
+  sim::SceneObject model_;  // the mesh alone: the appliance knows no marker albedo
+  sim::SurfaceRenderer renderer_;
+  sim::SurfaceBuffer view_;
+  const compensation::PixelMap& map_;
+  compensation::Compensator comp_;
+  compensation::SurfaceKeying keying_;
+  cv::Mat target_, distance_, keys_, cos_, projector_rgb_, capture_;
+  bool have_capture_ = false;
+  bool target_valid_ = false;
+  std::atomic<double> last_error_{-1.0};
+  std::atomic<double> error_sum_{0.0};
+  std::atomic<std::uint64_t> error_count_{0};
+};
+
+}  // namespace fabmark::pipeline
