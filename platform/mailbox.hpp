@@ -24,10 +24,11 @@ class Mailbox {
   void publish(const T& value) noexcept {
     const std::uint64_t s = sequence_.load(std::memory_order_relaxed);
     sequence_.store(s + 1, std::memory_order_relaxed);  // odd: write in progress
-    std::atomic_thread_fence(std::memory_order_release);
     std::uint64_t words[kWords] = {};
     std::memcpy(words, &value, sizeof(T));
-    for (std::size_t i = 0; i < kWords; ++i) storage_[i].store(words[i], std::memory_order_relaxed);
+    // Release stores (rather than a fence, which TSan does not model): a reader that
+    // sees any new word also sees the odd sequence stored before it (Boehm 2012).
+    for (std::size_t i = 0; i < kWords; ++i) storage_[i].store(words[i], std::memory_order_release);
     sequence_.store(s + 2, std::memory_order_release);
   }
 
@@ -38,8 +39,8 @@ class Mailbox {
       if (s0 == 0) return false;
       if (s0 & 1) continue;  // writer mid-copy; it finishes within a memcpy
       std::uint64_t words[kWords];
-      for (std::size_t i = 0; i < kWords; ++i) words[i] = storage_[i].load(std::memory_order_relaxed);
-      std::atomic_thread_fence(std::memory_order_acquire);
+      // Acquire loads keep the sequence re-check below after every word.
+      for (std::size_t i = 0; i < kWords; ++i) words[i] = storage_[i].load(std::memory_order_acquire);
       if (sequence_.load(std::memory_order_relaxed) == s0) {
         std::memcpy(&out, words, sizeof(T));
         if (version != nullptr) *version = s0 / 2;

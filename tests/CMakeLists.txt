@@ -13,6 +13,8 @@ function(fabmark_test name)
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()
+  # One label per test binary: gtest_discover_tests flattens a label list into
+  # separate property arguments.
   gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 120)
 endfunction()
 
