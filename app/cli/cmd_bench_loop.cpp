@@ -77,6 +77,11 @@ int cmd_bench_loop(int argc, char** argv) {
   config.frame_rate_hz = *rate;
   hal::Rig hal_rig{&left, &right, nullptr, &strobe, &projector};
   pipeline::Appliance app(hal_rig, tracker, projection, config);
+  // Cameras triggered from the display: each pair is read out 1 ms before a vblank,
+  // so the loop finds it when it wakes and can show it at the next vblank.
+  const MonoNs epoch = monotonic_now_ns() + 50'000'000;
+  projector.set_epoch(epoch);
+  left.set_epoch(epoch - 1'000'000);
   std::atomic<bool> stop{false};
   const auto frames = static_cast<std::uint64_t>(*seconds * *rate);
   const MonoNs t0 = monotonic_now_ns();

@@ -161,7 +161,8 @@ Status SimProjector::wait_vblank(MonoNs deadline_ns) {
     if (next > deadline_ns) return Status::error(ErrorCode::timeout, "sim projector: no vblank before the deadline");
     sleep_until(next);
   }
-  last_vblank_ns_ = next;
+  // Real time: when we actually woke (what the pacing achieved); otherwise the grid.
+  last_vblank_ns_ = timing_.real_time ? std::max(next, monotonic_now_ns()) : next;
   if (queued_ >= 0) {
     front_ = queued_;
     queued_ = -1;

@@ -3,8 +3,8 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <ctime>
 #include <cstring>
+#include <ctime>
 
 namespace fabmark::hal {
 
@@ -43,9 +43,13 @@ Result<FrameView> FakeCamera::wait(MonoNs deadline_ns) {
   if (paced_) {
     const auto period = static_cast<MonoNs>(mode_.frame_interval_s * 1e9);
     const MonoNs now = monotonic_now_ns();
-    if (next_frame_ns_ == 0 || next_frame_ns_ + period < now) next_frame_ns_ = now;  // start, or fell behind
-    if (next_frame_ns_ > deadline_ns) return Status::error(ErrorCode::timeout, "fake camera: no frame before the deadline");
-    const timespec ts{static_cast<time_t>(next_frame_ns_ / 1'000'000'000), static_cast<long>(next_frame_ns_ % 1'000'000'000)};
+    if (next_frame_ns_ == 0) next_frame_ns_ = now;
+    // Fell behind: the frames in between were never read out; keep the phase.
+    if (next_frame_ns_ + period < now) next_frame_ns_ += (now - next_frame_ns_) / period * period;
+    if (next_frame_ns_ > deadline_ns)
+      return Status::error(ErrorCode::timeout, "fake camera: no frame before the deadline");
+    const timespec ts{static_cast<time_t>(next_frame_ns_ / 1'000'000'000),
+                      static_cast<long>(next_frame_ns_ % 1'000'000'000)};
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
     }
     clock_ns_ = next_frame_ns_ - period;  // exposure started one interval before read-out

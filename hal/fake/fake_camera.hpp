@@ -30,6 +30,9 @@ class FakeCamera final : public Camera {
     fail_count_ = count;
     fail_code_ = code;
   }
+  // Paced mode: the first frame is read out at this CLOCK_MONOTONIC time and every
+  // frame_interval after it (a camera triggered from the display's vblank).
+  void set_epoch(MonoNs first_readout_ns) { next_frame_ns_ = first_readout_ns; }
   [[nodiscard]] int slots_in_use() const;
   [[nodiscard]] std::uint32_t frames_served() const { return sequence_; }
 

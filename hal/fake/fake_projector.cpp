@@ -42,13 +42,16 @@ Status FakeProjector::wait_vblank(MonoNs deadline_ns) {
   const auto period = static_cast<MonoNs>(1e9 / mode_.refresh_hz);
   if (paced_) {
     const MonoNs now = monotonic_now_ns();
-    MonoNs next = last_vblank_ns_ == 0 ? now + period : last_vblank_ns_ + period;
-    if (next < now) next = now;
+    if (grid_ns_ == 0) grid_ns_ = now;
+    MonoNs next = grid_ns_ + period;
+    if (next < now) next += (now - next) / period * period + period;  // vblanks slept through
     if (next > deadline_ns) return Status::error(ErrorCode::timeout, "fake projector: no vblank before the deadline");
     const timespec ts{static_cast<time_t>(next / 1'000'000'000), static_cast<long>(next % 1'000'000'000)};
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
     }
-    last_vblank_ns_ = next;
+    grid_ns_ = next;
+    // The time we actually woke: what a caller's vblank pacing really achieved.
+    last_vblank_ns_ = monotonic_now_ns();
   } else {
     last_vblank_ns_ = std::max(last_vblank_ns_ + period, std::min(deadline_ns, monotonic_now_ns()));
   }

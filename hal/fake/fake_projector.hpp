@@ -25,6 +25,8 @@ class FakeProjector final : public Projector {
   [[nodiscard]] int front_index() const { return front_; }
   [[nodiscard]] std::span<const std::byte> front_pixels() const;
   void lose_device() { lost_ = true; }
+  // Paced mode: the first vblank is at this CLOCK_MONOTONIC time, then one a period.
+  void set_epoch(MonoNs first_vblank_ns) { grid_ns_ = first_vblank_ns - static_cast<MonoNs>(1e9 / mode_.refresh_hz); }
 
  private:
   DisplayMode mode_;
@@ -35,6 +37,7 @@ class FakeProjector final : public Projector {
   int presents_ = 0;
   bool lost_ = false;
   bool paced_ = false;
+  MonoNs grid_ns_ = 0;  // the last scheduled vblank (paced)
   MonoNs last_vblank_ns_ = 0;
 };
 
