@@ -8,5 +8,7 @@ namespace fabmark::cli {
 int cmd_mesh(int argc, char** argv);
 int cmd_sim(int argc, char** argv);
 int cmd_layout(int argc, char** argv);
+int cmd_pose(int argc, char** argv);
+int cmd_eval(int argc, char** argv);
 
 }  // namespace fabmark::cli

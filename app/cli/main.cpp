@@ -18,6 +18,8 @@ constexpr Command kCommands[] = {
     {"mesh", fabmark::cli::cmd_mesh, "inspect or convert a mesh (PLY, OBJ, STL, primitives)"},
     {"sim", fabmark::cli::cmd_sim, "render what the virtual rig sees (IR pair, depth, ground truth)"},
     {"layout", fabmark::cli::cmd_layout, "place markers evenly on an object; inspect a layout file"},
+    {"pose", fabmark::cli::cmd_pose, "6-DOF pose of the object in one IR stereo pair"},
+    {"eval", fabmark::cli::cmd_eval, "evaluations on the virtual rig (eval pose: paper section 4.2)"},
 };
 
 int usage(std::FILE* out) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "app/markers/detector.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,12 +16,21 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-// Area and second moments of a closed contour, signed so that holes and outer
-// boundaries add up (cv::moments reports |m00|; orientation is ours to keep).
-struct AreaMoments {
+}  // namespace
+
+// Area and second moments of a closed contour (cv::moments reports them with
+// m00 > 0 whatever the orientation, so holes and outer boundaries add up).
+struct MarkerDetector::AreaMoments {
   double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0;
   void add(const cv::Moments& m) { m00 += m.m00, m10 += m.m10, m01 += m.m01, m20 += m.m20, m11 += m.m11, m02 += m.m02; }
   [[nodiscard]] cv::Point2d centroid() const { return {m10 / m00, m01 / m00}; }
+  // Second central moments (the covariance of the region).
+  [[nodiscard]] Eigen::Matrix2d covariance() const {
+    const cv::Point2d c = centroid();
+    Eigen::Matrix2d s;
+    s << m20 / m00 - c.x * c.x, m11 / m00 - c.x * c.y, m11 / m00 - c.x * c.y, m02 / m00 - c.y * c.y;
+    return s;
+  }
   // Contour area over the area of the ellipse with the same second moments: 1 for
   // an ellipse (any affine image of the printed circle), less for other shapes.
   [[nodiscard]] double ellipse_fit() const {
@@ -31,6 +41,8 @@ struct AreaMoments {
     return m00 / (4 * std::numbers::pi * std::sqrt(det));
   }
 };
+
+namespace {
 
 double bilinear(const cv::Mat& img, double x, double y) {
   x = std::clamp(x, 0.0, img.cols - 1.001);
@@ -65,6 +77,7 @@ MarkerDetector::MarkerDetector(const DetectorConfig& config, int max_width, int 
 
 std::span<const MarkerDetection> MarkerDetector::detect(const cv::Mat& image) {
   timings_ = {};
+  counts_ = {};
   detections_.clear();
   detect_region(image, cv::Rect(0, 0, image.cols, image.rows));
   return detections_;
@@ -72,6 +85,7 @@ std::span<const MarkerDetection> MarkerDetector::detect(const cv::Mat& image) {
 
 std::span<const MarkerDetection> MarkerDetector::detect_in(const cv::Mat& image, std::span<const cv::Rect> regions) {
   timings_ = {};
+  counts_ = {};
   detections_.clear();
   const cv::Rect frame(0, 0, image.cols, image.rows);
   for (const auto& r : regions) {
@@ -161,8 +175,10 @@ double MarkerDetector::background_at(const cv::Rect& region, double x, double y)
 
 void MarkerDetector::ring_stage(const cv::Mat& image, const cv::Rect& region) {
   const auto n = static_cast<int>(contours_.size());
+  counts_.contours += n;
   const double min_area = std::numbers::pi * 0.25 * config_.min_diameter_px * config_.min_diameter_px;
   const double max_area = std::numbers::pi * 0.25 * config_.max_diameter_px * config_.max_diameter_px;
+  const double hole_scale = kRingInner / kRingOuter;  // hole diameter / ring diameter as drawn
   for (int i = 0; i < n; ++i) {
     const cv::Vec4i& h = hierarchy_[static_cast<std::size_t>(i)];
     if (h[2] < 0) continue;  // no hole: not a ring
@@ -171,10 +187,9 @@ void MarkerDetector::ring_stage(const cv::Mat& image, const cv::Rect& region) {
     if (depth % 2 != 0) continue;  // a hole's boundary, not a dark component's
     const auto& outer_contour = contours_[static_cast<std::size_t>(i)];
     if (outer_contour.size() < 4) continue;
+    ++counts_.with_hole;
     AreaMoments outer;
     outer.add(cv::moments(outer_contour));
-    if (outer.m00 < min_area || outer.m00 > max_area) continue;
-    if (outer.ellipse_fit() < config_.min_ellipse_fit) continue;
     // The hole: every sizeable child. Blur can bridge the gap between the checker's
     // dark quadrants and the ring, splitting the hole in two; their union is the hole.
     AreaMoments hole;
@@ -182,51 +197,91 @@ void MarkerDetector::ring_stage(const cv::Mat& image, const cv::Rect& region) {
       const cv::Moments m = cv::moments(contours_[static_cast<std::size_t>(c)]);
       if (m.m00 > 0.03 * outer.m00) hole.add(m);
     }
-    if (hole.m00 <= 0) continue;
     const double ratio = hole.m00 / outer.m00;
-    if (ratio < config_.min_hole_ratio || ratio > config_.max_hole_ratio) continue;
-    const double diameter = 2 * std::sqrt(outer.m00 / std::numbers::pi);
-    const cv::Point2d co = outer.centroid(), ch = hole.centroid();
-    if (std::hypot(co.x - ch.x, co.y - ch.y) > config_.max_centre_offset * diameter) continue;
-    const double hole_radius = std::sqrt(hole.m00 / std::numbers::pi);
-    const double bg = background_at(region, ch.x, ch.y);
-    MarkerDetection det;
-    det.diameter_px = diameter;
-    const auto t0 = Clock::now();
-    const bool ok = refine_corner(image, ch, hole_radius, bg, det);
-    timings_.corners += ms_since(t0);
-    if (!ok) continue;
-    det.quality *= std::min(1.0, outer.ellipse_fit());
-    bool duplicate = false;  // overlapping tracking regions see the same ring twice
-    for (const auto& d : detections_) duplicate = duplicate || (d.centre - det.centre).norm() < 0.25 * diameter;
-    if (!duplicate && detections_.size() < detections_.capacity()) detections_.push_back(det);
+    const bool ring = outer.m00 >= min_area && outer.m00 <= max_area &&
+                      outer.ellipse_fit() >= config_.min_ellipse_fit && hole.m00 > 0 &&
+                      ratio >= config_.min_hole_ratio && ratio <= config_.max_hole_ratio &&
+                      (outer.centroid() - hole.centroid()).dot(outer.centroid() - hole.centroid()) <=
+                          std::pow(config_.max_centre_offset * 2 * std::sqrt(outer.m00 / std::numbers::pi), 2);
+    if (ring) {
+      try_marker(image, region, hole, 2 * std::sqrt(outer.m00 / std::numbers::pi), outer.ellipse_fit());
+      continue;
+    }
+    // Not a clean ring: a ring merged with a dark neighbour (the self-shadow's
+    // edge, the silhouette against the dark wall) still encloses its hole alone.
+    // Each elliptical child is a candidate marker interior; the corner test decides.
+    ++counts_.shape;
+    for (int c = h[2]; c >= 0; c = hierarchy_[static_cast<std::size_t>(c)][0]) {
+      AreaMoments one;
+      one.add(cv::moments(contours_[static_cast<std::size_t>(c)]));
+      const double d = 2 * std::sqrt(one.m00 / std::numbers::pi) / hole_scale;
+      if (d < config_.min_diameter_px || d > config_.max_diameter_px) continue;
+      if (one.ellipse_fit() < config_.min_ellipse_fit) continue;
+      try_marker(image, region, one, d, one.ellipse_fit());
+    }
   }
 }
 
-bool MarkerDetector::refine_corner(const cv::Mat& image, const cv::Point2d& guess, double hole_radius_px,
+void MarkerDetector::try_marker(const cv::Mat& image, const cv::Rect& region, const AreaMoments& hole, double diameter,
+                                double shape_quality) {
+  // A uniform ellipse's boundary lies at twice the square root of its covariance:
+  // this maps the unit circle onto the hole as imaged (tilt included).
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(hole.covariance());
+  if (eig.eigenvalues().minCoeff() <= 0) {
+    ++counts_.hole;
+    return;
+  }
+  const Eigen::Matrix2d hole_shape =
+      2 * eig.eigenvectors() * eig.eigenvalues().cwiseSqrt().asDiagonal() * eig.eigenvectors().transpose();
+  const cv::Point2d ch = hole.centroid();
+  const double bg = background_at(region, ch.x, ch.y);
+  MarkerDetection det;
+  det.diameter_px = diameter;
+  const auto t0 = Clock::now();
+  const bool ok = refine_corner(image, ch, hole_shape, bg, det);
+  timings_.corners += ms_since(t0);
+  if (!ok) {
+    ++counts_.corner;
+    return;
+  }
+  ++counts_.accepted;
+  det.quality *= std::min(1.0, shape_quality);
+  bool duplicate = false;  // overlapping tracking regions see the same ring twice
+  for (const auto& d : detections_) duplicate = duplicate || (d.centre - det.centre).norm() < 0.25 * diameter;
+  if (!duplicate && detections_.size() < detections_.capacity()) detections_.push_back(det);
+}
+
+bool MarkerDetector::refine_corner(const cv::Mat& image, const cv::Point2d& guess, const Eigen::Matrix2d& hole_shape,
                                    double background, MarkerDetection& out) {
-  const double checker_radius = hole_radius_px * (kCheckerRadius / kRingInner);
+  // hole_shape maps the unit circle onto the imaged hole (radius kRingInner).
+  const Eigen::Matrix2d to_image = hole_shape / kRingInner;  // marker units (of s) -> px offsets
+  // Harmonic mean of the semi-axes 2ab / (a + b): near the minor one when tilted.
+  const double minor = 2 * hole_shape.determinant() / std::max(1e-9, hole_shape.trace());
+  const double checker_minor = minor * (kCheckerRadius / kRingInner);
   // The window stays inside the checker disk: the gap and ring edges would pull
   // the gradient-orthogonality solution off the corner.
-  const int win = std::max(2, static_cast<int>(std::lround(config_.corner_window * checker_radius)));
+  const int win = std::max(2, static_cast<int>(std::lround(config_.corner_window * checker_minor)));
   corner_[0] = cv::Point2f(static_cast<float>(guess.x), static_cast<float>(guess.y));
   cv::cornerSubPix(image, corner_, cv::Size(win, win), cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.001));
   const double cx = corner_[0].x, cy = corner_[0].y;
-  if (std::hypot(cx - guess.x, cy - guess.y) > 0.5 * hole_radius_px) return false;
+  if (std::hypot(cx - guess.x, cy - guess.y) > 0.5 * minor) return false;
 
-  // Circular profile around the corner: a checker gives a square wave of period pi,
-  // whose second harmonic has amplitude (2/pi)(light - dark).
+  // Circular profile around the corner, on the marker (the ellipse the circle of
+  // radius 0.6 kCheckerRadius images to): a checker gives a square wave of period
+  // pi, whose second harmonic has amplitude (2/pi)(light - dark).
   constexpr int kSamples = 16;
-  const double rho = 0.6 * checker_radius;
-  const double ring_rho = hole_radius_px * (0.5 * (kRingInner + kRingOuter) / kRingInner);
+  const double rho = 0.6 * kCheckerRadius;
+  const double ring_rho = 0.5 * (kRingInner + kRingOuter);
   double re = 0, im = 0, ring = 0;
   for (int k = 0; k < kSamples; ++k) {
     const double th = 2 * std::numbers::pi * k / kSamples;
-    const double v = bilinear(image, cx + rho * std::cos(th), cy + rho * std::sin(th));
+    const Eigen::Vector2d u(std::cos(th), std::sin(th));
+    const Eigen::Vector2d p = to_image * (rho * u), q = to_image * (ring_rho * u);
+    const double v = bilinear(image, cx + p.x(), cy + p.y());
     re += v * std::cos(2 * th);
     im += v * std::sin(2 * th);
-    ring += bilinear(image, cx + ring_rho * std::cos(th), cy + ring_rho * std::sin(th));
+    ring += bilinear(image, cx + q.x(), cy + q.y());
   }
   ring /= kSamples;
   const double second_harmonic = 2.0 * std::hypot(re, im) / kSamples;

@@ -19,7 +19,9 @@
 //   contours    cv::findContours, RETR_TREE: the ring is an outer contour whose
 //               holes (children) have the ring's area ratio (kRingInner/kRingOuter)^2
 //   rings       shape tests on both contours' moments reject blobs that are not
-//               rings (size, ellipse fit, concentricity, area ratio)
+//               rings (size, ellipse fit, concentricity, area ratio); a dark
+//               component that fails them (a ring merged with the self-shadow's
+//               edge or the silhouette) offers each elliptical hole instead
 //   corners     the checker corner inside the hole, refined by cv::cornerSubPix with
 //               a window scaled to the checker's apparent radius, then scored by the
 //               second circular harmonic of the image around it (a checker corner is
@@ -41,11 +43,11 @@ struct DetectorConfig {
   double min_diameter_px = 9;     // smallest ring (outer diameter) worth detecting
   double max_diameter_px = 90;    // sets the closing kernel: larger dark blobs are background
   int background_decimation = 4;  // closing at 1/4 resolution: 16x fewer pixels
-  double depth_fraction = 0.5;    // of background - local minimum: mid-grey between ring and paper
+  double depth_fraction = 0.4;    // of background - local minimum: mid-grey between ring and paper
   double min_contrast = 0.10;     // top-hat / background for a dark pixel, at least
   int min_tophat_levels = 6;      // and at least this many grey levels (dark wall, noise)
   double min_hole_ratio = 0.25;   // hole area / outer area; the drawn ring gives 0.58
-  double max_hole_ratio = 0.85;
+  double max_hole_ratio = 0.92;
   double min_ellipse_fit = 0.80;    // contour area / area of its moment ellipse
   double max_centre_offset = 0.12;  // hole centroid vs outer centroid, of the diameter
   double min_corner_score = 0.30;   // second harmonic / what an ideal checker gives
@@ -64,6 +66,11 @@ struct DetectorTimings {  // milliseconds, last call
   [[nodiscard]] double total() const noexcept { return background + binarise + contours + rings + corners; }
 };
 
+// Why candidates were dropped, last call: the tuning record of every stage.
+struct DetectorCounts {
+  int contours = 0, with_hole = 0, size = 0, shape = 0, hole = 0, offset = 0, corner = 0, accepted = 0;
+};
+
 class MarkerDetector {
  public:
   MarkerDetector(const DetectorConfig& config, int max_width, int max_height);
@@ -76,6 +83,7 @@ class MarkerDetector {
 
   [[nodiscard]] const DetectorConfig& config() const noexcept { return config_; }
   [[nodiscard]] const DetectorTimings& timings() const noexcept { return timings_; }
+  [[nodiscard]] const DetectorCounts& counts() const noexcept { return counts_; }
 
  private:
   void detect_region(const cv::Mat& image, const cv::Rect& region);
@@ -85,11 +93,15 @@ class MarkerDetector {
   void contour_stage(const cv::Rect& region, const cv::Rect& lit);
   [[nodiscard]] double background_at(const cv::Rect& region, double x, double y) const;
   void ring_stage(const cv::Mat& image, const cv::Rect& region);
-  bool refine_corner(const cv::Mat& image, const cv::Point2d& guess, double hole_radius_px, double background,
-                     MarkerDetection& out);
+  struct AreaMoments;
+  void try_marker(const cv::Mat& image, const cv::Rect& region, const AreaMoments& hole, double diameter,
+                  double shape_quality);
+  bool refine_corner(const cv::Mat& image, const cv::Point2d& guess, const Eigen::Matrix2d& hole_shape,
+                     double background, MarkerDetection& out);
 
   DetectorConfig config_;
   DetectorTimings timings_;
+  DetectorCounts counts_;
   cv::Mat small_, small_scratch_, small_background_, small_minimum_, small_threshold_;  // 1/decimation
   cv::Mat threshold_, binary_;                                                          // full resolution
   cv::Mat kernel_;

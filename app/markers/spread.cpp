@@ -70,6 +70,7 @@ Result<MarkerLayout> spread_markers(const geometry::TriangleMesh& mesh, const st
   for (std::size_t i = 0; i < samples.size(); i += 4) {
     const Eigen::Vector3d p = samples[i].position.cast<double>();
     const Eigen::Vector3d n = samples[i].normal.cast<double>().normalized();
+    if (config.exclude_underside && n.z() < -0.906) continue;
     double max_height = 0;
     bool crease = false;
     int count = 0;

@@ -15,6 +15,7 @@
 //     rim, the bunny's ears), and
 //   - enough surface: at least half the expected sample count lies in the disk
 //     (not at a boundary or on a thin part).
+// Surfaces facing down (the base the object stands on) are excluded by default.
 // The marker normal is the mean normal of the disk's samples; the tangent is the
 // model's +z projected on the marker plane (the model's +x where the normal is
 // near z), so every marker's in-plane orientation is reproducible.
@@ -35,6 +36,9 @@ struct SpreadConfig {
   double flatness = 0.05;          // of the size
   double max_normal_angle = 0.35;  // radians, ~20 degrees
   std::size_t samples = 40000;     // dense surface samples
+  // The objects stand on z = 0 (paper_objects.hpp): a marker on a face pointing
+  // down (normal z below -cos 25 degrees) is on the table side and never seen.
+  bool exclude_underside = true;
   std::uint64_t seed = 1;
 };
 

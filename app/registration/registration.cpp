@@ -205,8 +205,14 @@ void Registration::full(const cv::Mat& left, const cv::Mat& right) {
                              points[k].px_right, true, true});
     observed_marker_.push_back(assignment[k]);
   }
+  const std::size_t identified = observations_.size();
   const RefinedPose first = refine_pose(pair_, observations_, id.pose);
+  estimate_.identified_markers = static_cast<int>(identified);
+  estimate_.identified_rms_px = first.rms_px;
+  // Verification: the identified markers must re-project onto their own detections.
+  if (first.rms_px > config_.accept_rms_px) return;
   readmit(dl, dr, first.pose, config_.inlier_px);
+  if (observations_.size() < identified) return;  // the pose does not explain its own markers
   const RefinedPose r = refine_pose(pair_, observations_, first.pose);
   estimate_.timings.refine = ms_since(t0);
   if (r.rms_px > config_.accept_rms_px) return;

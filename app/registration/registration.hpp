@@ -56,6 +56,8 @@ struct PoseEstimate {
   double rms_px = 0;              // RMS over both images
   bool tracked = false;           // came from the tracking fast path
   int detections_left = 0, detections_right = 0, stereo_points = 0;
+  int identified_markers = 0;    // size of the winning distance assignment (full path)
+  double identified_rms_px = 0;  // its reprojection RMS after the first refinement
   FrameTimings timings;
 };
 

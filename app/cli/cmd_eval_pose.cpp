@@ -1,0 +1,291 @@
+// SPDX-License-Identifier: MIT
+// `fabmark eval pose`: the paper's pose evaluation (section 4.2, Figs. 7, 8, 10) on
+// the virtual rig. For the cone (17 markers) and the bunny (22), each appearance:
+//   18 locations  centres of a 3 x 3 x 2 grid of 50 mm cells, cell 5 (the middle
+//                 of the near layer) at the rig's working centre, 500 mm away;
+//                 grid axes: x along the baseline, z along the pair's bisector
+//   13 orientations at cell 5: the base orientation and turns of +-20 and +-40
+//                 degrees about each of the grid's three axes
+//   10 repeats    independent sensor noise
+// Each frame is registered from scratch (no tracking). Reported per case, as mean
+// and SD over poses of the per-pose means: (a) reprojection error, the mean
+// distance in IR-left px between detected and re-projected marker centres; (b)
+// marker position error, the mean distance between the estimated and true 3-D
+// centres of the markers the left camera sees (what the paper measured on the
+// surface with projected cross-hairs); (c) identifications: correct, ambiguous,
+// wrong (a pose with a marker over 5 mm off, or a marker used that neither camera
+// sees), not found.
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "app/cli/args.hpp"
+#include "app/cli/commands.hpp"
+#include "app/cli/eval_plot.hpp"
+#include "app/image/image_io.hpp"
+#include "app/markers/layout_io.hpp"
+#include "app/markers/paper_objects.hpp"
+#include "app/markers/spread.hpp"
+#include "app/registration/registration.hpp"
+#include "app/sim/default_scene.hpp"
+#include "app/sim/rig_description.hpp"
+#include "app/sim/virtual_rig.hpp"
+
+namespace fabmark::cli {
+namespace {
+
+constexpr double kWrongMm = 5.0;
+
+struct Stat {
+  double sum = 0, sum_sq = 0;
+  int n = 0;
+  void add(double v) { sum += v, sum_sq += v * v, ++n; }
+  [[nodiscard]] double mean() const { return n ? sum / n : 0; }
+  [[nodiscard]] double sd() const { return n > 1 ? std::sqrt(std::max(0.0, (sum_sq - sum * sum / n) / (n - 1))) : 0; }
+};
+
+struct CaseResult {
+  std::string object, appearance;
+  Stat reprojection, position;
+  int correct = 0, ambiguous = 0, wrong = 0, not_found = 0;
+  double registration_ms = 0;
+  int frames = 0;
+};
+
+struct Object {
+  std::string name;
+  geometry::TriangleMesh mesh;
+  markers::MarkerLayout layout;
+  Eigen::Vector3d centre;  // model frame: the point placed at each grid location
+};
+
+// Grid axes in the IR-left frame: x along the baseline, z along the bisector of
+// the two optical axes' directions to the working centre.
+Eigen::Matrix3d grid_axes(const sim::RigDescription& rig) {
+  const Eigen::Vector3d c_right = -(rig.ir.right_from_left.R.transpose() * rig.ir.right_from_left.t);
+  const Eigen::Vector3d z = (rig.working_centre_left - 0.5 * c_right).normalized();
+  const Eigen::Vector3d x = (c_right - c_right.dot(z) * z).normalized();
+  Eigen::Matrix3d axes;
+  axes << x, z.cross(x), z;
+  return axes;
+}
+
+std::vector<geometry::RigidTransform> poses(const sim::RigDescription& rig, const Object& obj, bool quick) {
+  const Eigen::Matrix3d G = grid_axes(rig);
+  // Base orientation: up (+z) to the image's up, tipped 20 degrees towards the
+  // cameras, turned so the markers' side faces the pair (as the sim's default).
+  const Eigen::Matrix3d base = G *
+                               geometry::rotation_from_axis_angle(Eigen::Vector3d(std::numbers::pi / 2 - 0.35, 0, 0)) *
+                               geometry::rotation_from_axis_angle(Eigen::Vector3d(0, 0, -0.6));
+  std::vector<geometry::RigidTransform> out;
+  auto place = [&](const Eigen::Matrix3d& R, const Eigen::Vector3d& at) { out.push_back({R, at - R * obj.centre}); };
+  for (int k = 0; k < 2; ++k)
+    for (int j = -1; j <= 1; ++j)
+      for (int i = -1; i <= 1; ++i) {
+        if (quick && !(j == 0 && (i == 0 || (i == 1 && k == 1) || (i == -1 && k == 0)))) continue;
+        place(base, rig.working_centre_left + G * Eigen::Vector3d(50.0 * i, 50.0 * j, 50.0 * k));
+      }
+  const double angles[4] = {-40, -20, 20, 40};
+  if (!quick) place(base, rig.working_centre_left);  // orientation 1: the base
+  for (int axis = 0; axis < 3; ++axis)
+    for (double a : angles) {
+      if (quick && a != 20 && !(axis == 1 && a == -40)) continue;
+      const Eigen::Vector3d w = G.col(axis) * (a * std::numbers::pi / 180);
+      place(geometry::rotation_from_axis_angle(w) * base, rig.working_centre_left);
+    }
+  return out;
+}
+
+Result<Object> make_object(const std::string& name, const Args& args) {
+  Object obj;
+  obj.name = name;
+  auto mesh = markers::load_object(name, args.get("bunny", FABMARK_BUNNY_PLY));
+  if (!mesh) return mesh.status();
+  obj.mesh = std::move(*mesh);
+  const std::string layout_flag = name + "-layout";
+  if (name == "cone" && args.get(layout_flag, "") == "sim") {
+    obj.layout = sim::cone_test_layout(obj.mesh);  // the virtual rig's documented test layout
+  } else if (args.has(layout_flag)) {
+    auto l = markers::read_layout(args.get(layout_flag, ""));
+    if (!l) return l.status();
+    obj.layout = std::move(*l);
+  } else {
+    markers::SpreadConfig c;
+    // The paper's counts; 12 mm rings on the cone (its sides tilt every marker
+    // away from one of the two cameras), 10 mm on the bunny.
+    c.markers = name == "cone" ? 17 : 22;
+    c.size_mm = name == "cone" ? 12 : 10;
+    auto l = markers::spread_markers(obj.mesh, name, c);
+    if (!l) return l.status();
+    obj.layout = std::move(*l);
+  }
+  obj.centre = obj.mesh.bounds().centre().cast<double>();
+  return obj;
+}
+
+void run_case(const sim::RigDescription& rig, const Object& obj, markers::Appearance appearance, int repeats,
+              bool quick, bool verbose, CaseResult& out) {
+  sim::VirtualRig world(rig, sim::SceneObject(obj.mesh, obj.layout, appearance));
+  registration::Registration reg(rig.ir, obj.layout, {});
+  sim::GroundTruth truth;
+  cv::Mat left, right;
+  const auto list = poses(rig, obj, quick);
+  for (std::size_t p = 0; p < list.size(); ++p) {
+    world.set_pose(list[p]);
+    Stat pose_reprojection, pose_position;
+    for (int r = 0; r < repeats; ++r) {
+      world.render_ir_pair(true, 1000 * p + static_cast<std::uint64_t>(r) + 1, left, right);
+      world.truth(truth);
+      if (const char* dump = std::getenv("FABMARK_EVAL_DUMP"); dump && r == 0) {
+        (void)image::write_image(
+            std::string(dump) + "/" + out.object + "_" + out.appearance + "_" + std::to_string(p) + "_left.png", left);
+        (void)image::write_image(
+            std::string(dump) + "/" + out.object + "_" + out.appearance + "_" + std::to_string(p) + "_right.png",
+            right);
+      }
+      const registration::PoseEstimate& e = reg.estimate(left, right);
+      out.registration_ms += e.timings.total;
+      ++out.frames;
+      if (verbose) {
+        int both = 0;
+        for (const auto& t : truth.markers) both += t.left_visible && t.right_visible ? 1 : 0;
+        std::fprintf(stderr,
+                     "\n    pose %zu repeat %d: %s, visible in both %d, detections %d/%d, stereo %d, identified %d "
+                     "(%.2f px), used %zu",
+                     p, r, registration::to_string(e.status), both, e.detections_left, e.detections_right,
+                     e.stereo_points, e.identified_markers, e.identified_rms_px, reg.markers_used().size());
+      }
+      if (e.status == registration::PoseStatus::ambiguous) {
+        ++out.ambiguous;
+        continue;
+      }
+      if (e.status == registration::PoseStatus::not_found) {
+        ++out.not_found;
+        continue;
+      }
+      double sum = 0, worst = 0;
+      int seen = 0;
+      for (std::size_t m = 0; m < obj.layout.markers.size(); ++m) {
+        if (!truth.markers[m].left_visible) continue;
+        const double d = (e.pose.apply(obj.layout.markers[m].centre) - truth.markers[m].centre_left).norm();
+        sum += d, worst = std::max(worst, d), ++seen;
+      }
+      bool unseen_used = false;
+      for (int i : reg.markers_used()) {
+        const auto& t = truth.markers[static_cast<std::size_t>(i)];
+        unseen_used = unseen_used || (!t.left_visible && !t.right_visible);
+      }
+      if (worst > kWrongMm || unseen_used) {
+        ++out.wrong;
+        continue;
+      }
+      ++out.correct;
+      pose_reprojection.add(e.reprojection_px);
+      if (seen > 0) pose_position.add(sum / seen);
+    }
+    if (pose_reprojection.n > 0) out.reprojection.add(pose_reprojection.mean());
+    if (pose_position.n > 0) out.position.add(pose_position.mean());
+    std::fprintf(stderr, "\r  %s-%s: pose %zu/%zu", out.object.c_str(), out.appearance.c_str(), p + 1, list.size());
+  }
+  std::fprintf(stderr, "\n");
+}
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: fabmark eval pose [--rig RIG.yaml] [--objects cone,bunny] [--repeats N] [--quick]\n"
+               "                         [--cone-layout L.yaml] [--bunny-layout L.yaml] [--bunny PLY]\n"
+               "                         [--plot OUT.png] [--json] [--verbose]\n");
+  return 2;
+}
+
+}  // namespace
+
+int cmd_eval(int argc, char** argv) {
+  auto args = Args::parse(argc, argv, 0, {"quick", "json", "verbose"});
+  if (!args || args->positional().size() != 1 || args->positional()[0] != "pose") return usage();
+  if (const Status s = args->reject_unknown(
+          {"rig", "objects", "repeats", "quick", "cone-layout", "bunny-layout", "bunny", "plot", "json", "verbose"});
+      !s) {
+    std::fprintf(stderr, "fabmark eval: %s\n", s.c_str());
+    return usage();
+  }
+  const bool quick = args->has("quick");
+  const auto repeats = args->integer("repeats", quick ? 2 : 10, 1, 1000);
+  if (!repeats) {
+    std::fprintf(stderr, "fabmark eval: %s\n", repeats.status().c_str());
+    return 2;
+  }
+  auto rig = args->has("rig") ? sim::read_rig(args->get("rig", ""))
+                              : Result<sim::RigDescription>(sim::RigDescription::paper_default());
+  if (!rig) {
+    std::fprintf(stderr, "fabmark eval: %s\n", rig.status().c_str());
+    return 1;
+  }
+  std::vector<std::string> names;
+  const std::string list = args->get("objects", "cone,bunny");
+  for (std::size_t a = 0; a <= list.size();) {
+    const std::size_t b = std::min(list.find(',', a), list.size());
+    if (b > a) names.push_back(list.substr(a, b - a));
+    a = b + 1;
+  }
+  std::vector<CaseResult> results;
+  for (const auto& name : names) {
+    auto obj = make_object(name, *args);
+    if (!obj) {
+      std::fprintf(stderr, "fabmark eval: %s\n", obj.status().c_str());
+      return 1;
+    }
+    for (auto a : {markers::Appearance::naive, markers::Appearance::smoothing, markers::Appearance::covering}) {
+      CaseResult r;
+      r.object = name;
+      r.appearance = markers::to_string(a);
+      run_case(*rig, *obj, a, static_cast<int>(*repeats), quick, args->has("verbose"), r);
+      results.push_back(r);
+    }
+  }
+  std::vector<PlotBar> reprojection, position;
+  if (args->has("json")) {
+    std::printf("{\"cases\": [");
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      const auto& r = results[i];
+      std::printf(
+          "%s\n  {\"object\": \"%s\", \"appearance\": \"%s\", \"reprojection_px\": {\"mean\": %.4f, \"sd\": "
+          "%.4f}, \"position_mm\": {\"mean\": %.4f, \"sd\": %.4f}, \"identifications\": {\"correct\": %d, "
+          "\"ambiguous\": %d, \"wrong\": %d, \"not_found\": %d}, \"frames\": %d, \"mean_ms\": %.3f}",
+          i ? "," : "", r.object.c_str(), r.appearance.c_str(), r.reprojection.mean(), r.reprojection.sd(),
+          r.position.mean(), r.position.sd(), r.correct, r.ambiguous, r.wrong, r.not_found, r.frames,
+          r.frames ? r.registration_ms / r.frames : 0.0);
+    }
+    std::printf("\n]}\n");
+  } else {
+    std::printf("%-18s %18s %18s %8s %9s %6s %9s %8s\n", "case", "reprojection px", "position mm", "correct",
+                "ambiguous", "wrong", "not found", "ms/frame");
+    for (const auto& r : results) {
+      std::printf("%-18s %8.3f (SD %5.3f) %8.3f (SD %5.3f) %8d %9d %6d %9d %8.2f\n",
+                  (r.object + "-" + r.appearance).c_str(), r.reprojection.mean(), r.reprojection.sd(),
+                  r.position.mean(), r.position.sd(), r.correct, r.ambiguous, r.wrong, r.not_found,
+                  r.frames ? r.registration_ms / r.frames : 0.0);
+    }
+  }
+  for (const auto& r : results) {
+    reprojection.push_back({r.object + "-" + r.appearance, r.reprojection.mean(), r.reprojection.sd()});
+    position.push_back({r.object + "-" + r.appearance, r.position.mean(), r.position.sd()});
+  }
+  const std::string plot = args->get("plot", "eval_pose.png");
+  const cv::Mat img = draw_bar_panels(reprojection, "reprojection error, IR-left px (mean, SD)", position,
+                                      "marker position error, mm (mean, SD)");
+  if (const Status s = image::write_image(plot, img); !s) {
+    std::fprintf(stderr, "fabmark eval: %s\n", s.c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "plot: %s\n", plot.c_str());
+  int wrong = 0;
+  for (const auto& r : results) wrong += r.wrong;
+  return wrong == 0 ? 0 : 1;
+}
+
+}  // namespace fabmark::cli

@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: MIT
+// `fabmark pose --rig RIG --layout LAYOUT --left IMG --right IMG [--json]`: the
+// 6-DOF pose of the object in one IR stereo pair, from scratch (no tracking).
+#include <cstdio>
+#include <cstdlib>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "app/cli/args.hpp"
+#include "app/cli/commands.hpp"
+#include "app/image/image_io.hpp"
+#include "app/markers/layout_io.hpp"
+#include "app/registration/registration.hpp"
+#include "app/sim/rig_description.hpp"
+
+namespace fabmark::cli {
+namespace {
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: fabmark pose [--rig RIG.yaml] --layout LAYOUT.yaml --left IMG --right IMG [--json]\n"
+               "  Without --rig: the built-in paper rig. Images: 8- or 16-bit grey (or colour, converted).\n");
+  return 2;
+}
+
+// The detector works on 8-bit grey: colour is converted, 16-bit scaled to 8 bits
+// by its used range (a 10-bit sensor stored in 16 bits keeps its 0..1023 values).
+Result<cv::Mat> load_grey(const std::string& path) {
+  auto img = image::read_image(path);
+  if (!img) return img.status();
+  cv::Mat grey = *img;
+  if (grey.channels() == 3) cv::cvtColor(grey, grey, cv::COLOR_BGR2GRAY);
+  if (grey.channels() == 4) cv::cvtColor(grey, grey, cv::COLOR_BGRA2GRAY);
+  if (grey.channels() == 2) {
+    cv::Mat planes[2];
+    cv::split(grey, planes);
+    grey = planes[0];
+  }
+  if (grey.depth() == CV_16U) {
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(grey, &lo, &hi);
+    const double scale = hi > 1023 ? 255.0 / 65535.0 : 255.0 / 1023.0;
+    grey.convertTo(grey, CV_8U, scale);
+  }
+  return grey;
+}
+
+}  // namespace
+
+int cmd_pose(int argc, char** argv) {
+  auto args = Args::parse(argc, argv, 0, {"json"});
+  if (!args || !args->positional().empty()) return usage();
+  if (const Status s = args->reject_unknown({"rig", "layout", "left", "right", "json"}); !s) {
+    std::fprintf(stderr, "fabmark pose: %s\n", s.c_str());
+    return usage();
+  }
+  if (!args->has("layout") || !args->has("left") || !args->has("right")) return usage();
+  auto rig = args->has("rig") ? sim::read_rig(args->get("rig", ""))
+                              : Result<sim::RigDescription>(sim::RigDescription::paper_default());
+  auto layout = markers::read_layout(args->get("layout", ""));
+  auto left = load_grey(args->get("left", ""));
+  auto right = load_grey(args->get("right", ""));
+  for (const Status* s : {&rig.status(), &layout.status(), &left.status(), &right.status()}) {
+    if (!s->is_ok()) {
+      std::fprintf(stderr, "fabmark pose: %s\n", s->c_str());
+      return 1;
+    }
+  }
+  if (left->size() != cv::Size(rig->ir.left.width, rig->ir.left.height) ||
+      right->size() != cv::Size(rig->ir.right.width, rig->ir.right.height)) {
+    std::fprintf(stderr, "fabmark pose: the images are %dx%d and %dx%d; the rig's cameras are %dx%d and %dx%d\n",
+                 left->cols, left->rows, right->cols, right->rows, rig->ir.left.width, rig->ir.left.height,
+                 rig->ir.right.width, rig->ir.right.height);
+    return 1;
+  }
+  if (std::getenv("FABMARK_DETECTOR_COUNTS")) {
+    markers::MarkerDetector det({}, left->cols, left->rows);
+    det.detect(*left);
+    const auto& c = det.counts();
+    std::fprintf(stderr, "contours %d with hole %d: size %d shape %d hole %d offset %d corner %d accepted %d\n",
+                 c.contours, c.with_hole, c.size, c.shape, c.hole, c.offset, c.corner, c.accepted);
+  }
+  registration::Registration reg(rig->ir, *layout, {});
+  const registration::PoseEstimate& e = reg.estimate(*left, *right);
+  const auto used = reg.markers_used();
+  const auto& R = e.pose.R;
+  const auto& t = e.pose.t;
+  if (args->has("json")) {
+    std::printf("{\"status\": \"%s\", \"R\": [", registration::to_string(e.status));
+    for (int i = 0; i < 9; ++i) std::printf("%s%.9f", i ? ", " : "", R(i / 3, i % 3));
+    std::printf("], \"t\": [%.6f, %.6f, %.6f], \"markers\": [", t.x(), t.y(), t.z());
+    for (std::size_t i = 0; i < used.size(); ++i) std::printf("%s%d", i ? ", " : "", used[i]);
+    std::printf(
+        "], \"reprojection_px\": %.4f, \"rms_px\": %.4f, \"detections\": [%d, %d], \"stereo_points\": %d, "
+        "\"time_ms\": %.3f}\n",
+        e.reprojection_px, e.rms_px, e.detections_left, e.detections_right, e.stereo_points, e.timings.total);
+  } else {
+    std::printf("status        %s\n", registration::to_string(e.status));
+    std::printf("detections    left %d, right %d; %d stereo points\n", e.detections_left, e.detections_right,
+                e.stereo_points);
+    if (e.status == registration::PoseStatus::ok) {
+      std::printf(
+          "R             [%9.6f %9.6f %9.6f]\n              [%9.6f %9.6f %9.6f]\n"
+          "              [%9.6f %9.6f %9.6f]\n",
+          R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
+      std::printf("t             [%.3f %.3f %.3f] mm\n", t.x(), t.y(), t.z());
+      std::printf("markers       %zu:", used.size());
+      for (int i : used) std::printf(" %d", i);
+      std::printf("\nreprojection  %.3f px (IR-left mean), %.3f px RMS over both images\n", e.reprojection_px,
+                  e.rms_px);
+    }
+    std::printf("time          %.2f ms\n", e.timings.total);
+  }
+  return e.status == registration::PoseStatus::ok ? 0 : 1;
+}
+
+}  // namespace fabmark::cli
