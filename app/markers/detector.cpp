@@ -99,11 +99,27 @@ std::span<const MarkerDetection> MarkerDetector::detect_in(const cv::Mat& image,
 void MarkerDetector::detect_region(const cv::Mat& image, const cv::Rect& region) {
   const cv::Mat roi = image(region);
   auto t0 = Clock::now();
-  const cv::Rect lit = background_stage(roi);
-  timings_.background += ms_since(t0);
-  if (lit.empty()) return;
-  t0 = Clock::now();
-  binarise_stage(roi, lit);
+  // A window a few rings across (tracking) is lit evenly enough for one threshold:
+  // its brightest and darkest pixels stand for the background and the ring.
+  flat_ = region.area() <= config_.flat_window_px * config_.flat_window_px;
+  cv::Rect lit(0, 0, region.width, region.height);
+  if (flat_) {
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(roi, &lo, &hi);
+    flat_background_ = hi;
+    const double top_hat = std::max({config_.depth_fraction * (hi - lo), config_.min_contrast * hi,
+                                     static_cast<double>(config_.min_tophat_levels)});
+    timings_.background += ms_since(t0);
+    if (hi - lo < 2 * config_.min_tophat_levels) return;
+    t0 = Clock::now();
+    cv::compare(roi, cv::Scalar(hi - top_hat), binary_(lit), cv::CMP_LT);
+  } else {
+    lit = background_stage(roi);
+    timings_.background += ms_since(t0);
+    if (lit.empty()) return;
+    t0 = Clock::now();
+    binarise_stage(roi, lit);
+  }
   timings_.binarise += ms_since(t0);
   t0 = Clock::now();
   contour_stage(region, lit);
@@ -166,6 +182,7 @@ void MarkerDetector::contour_stage(const cv::Rect& region, const cv::Rect& lit) 
 }
 
 double MarkerDetector::background_at(const cv::Rect& region, double x, double y) const {
+  if (flat_) return flat_background_;
   const int d = config_.background_decimation;
   const int sw = (region.width + d - 1) / d, sh = (region.height + d - 1) / d;
   const int sx = std::clamp(static_cast<int>(x - region.x) / d, 0, sw - 1);
@@ -211,6 +228,13 @@ void MarkerDetector::ring_stage(const cv::Mat& image, const cv::Rect& region) {
     // edge, the silhouette against the dark wall) still encloses its hole alone.
     // Each elliptical child is a candidate marker interior; the corner test decides.
     ++counts_.shape;
+    const std::size_t before = detections_.size();
+    const double union_diameter = 2 * std::sqrt(hole.m00 / std::numbers::pi) / hole_scale;
+    if (hole.m00 > 0 && union_diameter >= config_.min_diameter_px && union_diameter <= config_.max_diameter_px &&
+        hole.ellipse_fit() >= config_.min_ellipse_fit) {
+      try_marker(image, region, hole, union_diameter, hole.ellipse_fit());  // a split hole, whole again
+    }
+    if (detections_.size() > before) continue;
     for (int c = h[2]; c >= 0; c = hierarchy_[static_cast<std::size_t>(c)][0]) {
       AreaMoments one;
       one.add(cv::moments(contours_[static_cast<std::size_t>(c)]));

@@ -27,6 +27,9 @@
 //               second circular harmonic of the image around it (a checker corner is
 //               the only pattern with a strong period-pi profile)
 //
+// Tracking windows (up to flat_window_px square) skip the low-resolution stages:
+// one threshold from the window's brightest and darkest pixels, the same rule.
+//
 // Buffers live in the detector and are sized at construction for the largest
 // frame; after the first frame the stages reuse them (OpenCV's findContours and
 // cornerSubPix keep small internal scratch of their own).
@@ -53,6 +56,7 @@ struct DetectorConfig {
   double min_corner_score = 0.30;   // second harmonic / what an ideal checker gives
   double corner_window = 0.55;      // cornerSubPix half window, of the checker radius
   int max_detections = 96;
+  int flat_window_px = 128;  // regions up to this square use one threshold (tracking)
 };
 
 struct MarkerDetection {
@@ -102,6 +106,8 @@ class MarkerDetector {
   DetectorConfig config_;
   DetectorTimings timings_;
   DetectorCounts counts_;
+  bool flat_ = false;  // this region is binarised with one threshold
+  double flat_background_ = 0;
   cv::Mat small_, small_scratch_, small_background_, small_minimum_, small_threshold_;  // 1/decimation
   cv::Mat threshold_, binary_;                                                          // full resolution
   cv::Mat kernel_;

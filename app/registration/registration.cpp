@@ -24,6 +24,16 @@ int nearest(std::span<const markers::MarkerDetection> dets, const std::vector<ch
   return best;
 }
 
+StereoConfig with_marker_sizes(StereoConfig c, const markers::MarkerLayout& layout) {
+  if (c.marker_size_max_mm > 0 || layout.markers.empty()) return c;
+  c.marker_size_min_mm = c.marker_size_max_mm = layout.markers.front().size;
+  for (const auto& m : layout.markers) {
+    c.marker_size_min_mm = std::min(c.marker_size_min_mm, m.size);
+    c.marker_size_max_mm = std::max(c.marker_size_max_mm, m.size);
+  }
+  return c;
+}
+
 }  // namespace
 
 const char* to_string(PoseStatus s) noexcept {
@@ -42,7 +52,7 @@ Registration::Registration(const geometry::StereoPair& pair, const markers::Mark
       config_(config),
       left_detector_(config.detector, pair.left.width, pair.left.height),
       right_detector_(config.detector, pair.right.width, pair.right.height),
-      matcher_(pair, config.stereo),
+      matcher_(pair, with_marker_sizes(config.stereo, layout)),
       identifier_(layout, config.identification) {
   const std::size_t m = layout_.markers.size();
   measured_.reserve(static_cast<std::size_t>(config.stereo.max_points));

@@ -57,6 +57,13 @@ std::span<const StereoMarker> StereoMatcher::match(std::span<const markers::Mark
     if (!tri) continue;
     const double z = tri->point_left.z();
     if (z < config_.min_depth_mm || z > config_.max_depth_mm) continue;
+    if (config_.marker_size_max_mm > 0) {
+      const double zl = pair_.left.fx / std::max(1e-9, left[li].diameter_px);
+      const double zr = pair_.right.fx / std::max(1e-9, right[rj].diameter_px);
+      const double z_right = pair_.right_from_left.apply(tri->point_left).z();
+      const double lo = 0.75 * config_.marker_size_min_mm, hi = 1.6 * config_.marker_size_max_mm;
+      if (z < lo * zl || z > hi * zl || z_right < lo * zr || z_right > hi * zr) continue;
+    }
     if (tri->reprojection_px > config_.max_reprojection_px) continue;
     left_used_[li] = right_used_[rj] = 1;
     if (points_.size() == points_.capacity()) break;

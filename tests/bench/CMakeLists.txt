@@ -4,3 +4,16 @@ find_package(benchmark REQUIRED)
 
 add_executable(sim_bench sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE fabmark_sim benchmark::benchmark_main fabmark_warnings)
+
+# Registration (detect + stereo + identify + pose) against AprilTag 3 when the
+# library is installed (Debian: libapriltag-dev).
+find_library(APRILTAG_LIBRARY apriltag)
+find_path(APRILTAG_INCLUDE_DIR apriltag.h PATH_SUFFIXES apriltag)
+add_executable(registration_bench registration_bench.cpp)
+target_link_libraries(registration_bench PRIVATE fabmark_registration fabmark_sim benchmark::benchmark_main
+                                                 fabmark_warnings)
+if(APRILTAG_LIBRARY AND APRILTAG_INCLUDE_DIR)
+  target_include_directories(registration_bench SYSTEM PRIVATE ${APRILTAG_INCLUDE_DIR})
+  target_link_libraries(registration_bench PRIVATE ${APRILTAG_LIBRARY})
+  target_compile_definitions(registration_bench PRIVATE FABMARK_HAVE_APRILTAG)
+endif()

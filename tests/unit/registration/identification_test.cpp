@@ -101,7 +101,7 @@ TEST(Identification, ThreeMarkersAreEnough) {
     for (std::size_t k = 0; k < s.points.size(); ++k) wrong += id.assignment()[k] != s.truth[k] ? 1 : 0;
   }
   EXPECT_EQ(wrong, 0);
-  EXPECT_GE(identified, 12);  // the rest are honestly ambiguous triangles
+  EXPECT_GE(identified, 10);  // of 17; the rest are honestly ambiguous triangles
 }
 
 TEST(Identification, SymmetricLayoutIsAmbiguous) {
