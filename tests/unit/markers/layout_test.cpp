@@ -3,6 +3,7 @@
 // on the paper's objects.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <string>
 
 #include "app/geometry/bvh.hpp"
@@ -102,6 +103,7 @@ TEST(Spread, TwentyTwoOnThePaperBunny) {
   auto bunny = make_paper_bunny(std::string(FABMARK_TEST_DATA) + "/bunny.ply");
   ASSERT_TRUE(bunny.is_ok()) << bunny.status().c_str();
   const Eigen::Vector3f e = bunny->bounds().size();
+  std::printf("paper bunny: %.1f x %.1f x %.1f mm\n", e.x(), e.y(), e.z());
   // Uniform scale: each extent within 4% of the paper's 127 x 99 x 126 mm.
   EXPECT_NEAR(e.x(), 127, 0.04 * 127);
   EXPECT_NEAR(e.y(), 99, 0.04 * 99);
