@@ -2,6 +2,7 @@
 #include "app/markers/detector.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -275,12 +276,47 @@ void MarkerDetector::try_marker(const cv::Mat& image, const cv::Rect& region, co
   if (!duplicate && detections_.size() < detections_.capacity()) detections_.push_back(det);
 }
 
+void MarkerDetector::refine_at(const cv::Mat& image, std::span<const CornerGuess> guesses,
+                               std::span<MarkerDetection> out, std::span<char> found) {
+  const auto t0 = Clock::now();
+  timings_ = {};
+  counts_ = {};
+  for (std::size_t i = 0; i < guesses.size() && i < out.size() && i < found.size(); ++i) {
+    const CornerGuess& g = guesses[i];
+    found[i] = 0;
+    const int x = static_cast<int>(g.centre.x()), y = static_cast<int>(g.centre.y());
+    const double reach = g.shape.norm();  // ~ s in pixels
+    if (x < 2 || y < 2 || x >= image.cols - 2 || y >= image.rows - 2 || !(reach > 1)) continue;
+    double bg = g.background;
+    if (bg <= 0) {
+      // The paper's brightness just outside the ring: the brightest of 8 samples.
+      for (int k = 0; k < 8; ++k) {
+        const double th = k * std::numbers::pi / 4;
+        const Eigen::Vector2d p = g.centre + g.shape * (0.6 * Eigen::Vector2d(std::cos(th), std::sin(th)));
+        bg = std::max(bg, bilinear(image, p.x(), p.y()));
+      }
+    }
+    MarkerDetection det;
+    det.diameter_px = 2 * kRingOuter * std::sqrt(std::abs(g.shape.determinant()));
+    if (refine_corner(image, cv::Point2d(g.centre.x(), g.centre.y()), g.shape * kRingInner, bg, det)) {
+      out[i] = det;
+      found[i] = 1;
+      ++counts_.accepted;
+    } else {
+      ++counts_.corner;
+    }
+  }
+  timings_.corners = ms_since(t0);
+}
+
 bool MarkerDetector::refine_corner(const cv::Mat& image, const cv::Point2d& guess, const Eigen::Matrix2d& hole_shape,
                                    double background, MarkerDetection& out) {
   // hole_shape maps the unit circle onto the imaged hole (radius kRingInner).
   const Eigen::Matrix2d to_image = hole_shape / kRingInner;  // marker units (of s) -> px offsets
   // Harmonic mean of the semi-axes 2ab / (a + b): near the minor one when tilted.
-  const double minor = 2 * hole_shape.determinant() / std::max(1e-9, hole_shape.trace());
+  const Eigen::JacobiSVD<Eigen::Matrix2d> svd(hole_shape);
+  const double sa = svd.singularValues()(0), sb = svd.singularValues()(1);
+  const double minor = 2 * sa * sb / std::max(1e-9, sa + sb);
   const double checker_minor = minor * (kCheckerRadius / kRingInner);
   // The window stays inside the checker disk: the gap and ring edges would pull
   // the gradient-orthogonality solution off the corner.

@@ -85,6 +85,19 @@ class MarkerDetector {
   // are clipped to the image; a marker is reported once even if regions overlap.
   std::span<const MarkerDetection> detect_in(const cv::Mat& image, std::span<const cv::Rect> regions);
 
+  // The corners stage alone, at predicted markers (tracking fast path): each guess
+  // is refined by cornerSubPix and kept only if the checker test passes there.
+  // `shape` maps marker-plane units (of s) to pixel offsets at the centre (the
+  // projection's Jacobian times [tangent bitangent] s). Results are in guess
+  // order; `found[i]` tells whether guess i was confirmed.
+  struct CornerGuess {
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d shape = Eigen::Matrix2d::Identity();
+    double background = 0;  // 0: estimate from the neighbourhood
+  };
+  void refine_at(const cv::Mat& image, std::span<const CornerGuess> guesses, std::span<MarkerDetection> out,
+                 std::span<char> found);
+
   [[nodiscard]] const DetectorConfig& config() const noexcept { return config_; }
   [[nodiscard]] const DetectorTimings& timings() const noexcept { return timings_; }
   [[nodiscard]] const DetectorCounts& counts() const noexcept { return counts_; }

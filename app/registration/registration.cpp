@@ -64,6 +64,10 @@ Registration::Registration(const geometry::StereoPair& pair, const markers::Mark
   predicted_left_.resize(m);
   predicted_right_.resize(m);
   predicted_diameter_.resize(m);
+  for (auto* g : {&guesses_left_, &guesses_right_}) g->reserve(m);
+  for (auto* c : {&corners_left_, &corners_right_}) c->resize(m);
+  for (auto* f : {&found_left_, &found_right_}) f->resize(m);
+  guess_marker_.reserve(m);
   taken_left_.resize(static_cast<std::size_t>(config.detector.max_detections));
   taken_right_.resize(static_cast<std::size_t>(config.detector.max_detections));
 }
@@ -77,13 +81,89 @@ const PoseEstimate& Registration::process(const cv::Mat& left, const cv::Mat& ri
   const auto t0 = Clock::now();
   estimate_ = {};
   used_.clear();
-  const bool tracked = config_.tracking && has_last_ && track(left, right);
+  const bool tracked = config_.tracking && has_last_ && (track_corners(left, right) || track(left, right));
   if (!tracked) full(left, right);
   estimate_.tracked = tracked;
   has_last_ = estimate_.status == PoseStatus::ok;
   if (has_last_) last_pose_ = estimate_.pose;
   estimate_.timings.total = ms_since(t0);
   return estimate_;
+}
+
+bool Registration::track_corners(const cv::Mat& left, const cv::Mat& right) {
+  auto t0 = Clock::now();
+  guesses_left_.clear();
+  guesses_right_.clear();
+  guess_marker_.clear();
+  observations_.clear();
+  observed_marker_.clear();
+  for (std::size_t i = 0; i < layout_.markers.size(); ++i) {
+    const auto& mk = layout_.markers[i];
+    const Eigen::Vector3d Xl = last_pose_.apply(mk.centre);
+    if ((last_pose_.R * mk.normal).dot(Xl) >= 0) continue;
+    const Eigen::Vector3d t = last_pose_.R * mk.tangent * mk.size, b = last_pose_.R * mk.bitangent() * mk.size;
+    markers::MarkerDetector::CornerGuess gl, gr;
+    bool ok = true;
+    // The marker plane's image: central differences over +-s/2 along t and b.
+    for (int cam = 0; cam < 2 && ok; ++cam) {
+      const geometry::PinholeCamera& c = cam == 0 ? pair_.left : pair_.right;
+      const geometry::RigidTransform& T = cam == 0 ? geometry::RigidTransform{} : pair_.right_from_left;
+      const auto p0 = c.project(T.apply(Xl));
+      const auto pa = c.project(T.apply(Xl + 0.5 * t)), pb = c.project(T.apply(Xl + 0.5 * b));
+      const auto ma = c.project(T.apply(Xl - 0.5 * t)), mb = c.project(T.apply(Xl - 0.5 * b));
+      if (!p0 || !pa || !pb || !ma || !mb || !c.contains(*p0, 4)) {
+        ok = false;
+        break;
+      }
+      auto& g = cam == 0 ? gl : gr;
+      g.centre = *p0;
+      g.shape.col(0) = *pa - *ma;
+      g.shape.col(1) = *pb - *mb;
+    }
+    if (!ok) continue;
+    guesses_left_.push_back(gl);
+    guesses_right_.push_back(gr);
+    guess_marker_.push_back(static_cast<int>(i));
+  }
+  if (static_cast<int>(guess_marker_.size()) < config_.track_min_markers) return false;
+  left_detector_.refine_at(left, guesses_left_, corners_left_, found_left_);
+  right_detector_.refine_at(right, guesses_right_, corners_right_, found_right_);
+  estimate_.timings.detect = ms_since(t0);
+  t0 = Clock::now();
+  int both = 0;
+  for (std::size_t k = 0; k < guess_marker_.size(); ++k) {
+    const bool a =
+        found_left_[k] && (corners_left_[k].centre - guesses_left_[k].centre).norm() <= config_.track_gate_px;
+    const bool b =
+        found_right_[k] && (corners_right_[k].centre - guesses_right_[k].centre).norm() <= config_.track_gate_px;
+    if (!a && !b) continue;
+    MarkerObservation o;
+    o.model = layout_.markers[static_cast<std::size_t>(guess_marker_[k])].centre;
+    if (a) o.px_left = corners_left_[k].centre, o.has_left = true;
+    if (b) o.px_right = corners_right_[k].centre, o.has_right = true;
+    both += a && b ? 1 : 0;
+    observations_.push_back(o);
+    observed_marker_.push_back(guess_marker_[k]);
+  }
+  estimate_.detections_left = static_cast<int>(
+      std::count(found_left_.begin(), found_left_.begin() + static_cast<std::ptrdiff_t>(guess_marker_.size()), 1));
+  estimate_.detections_right = static_cast<int>(
+      std::count(found_right_.begin(), found_right_.begin() + static_cast<std::ptrdiff_t>(guess_marker_.size()), 1));
+  if (both < config_.track_min_markers) return false;
+  return accept_track(last_pose_);
+}
+
+bool Registration::accept_track(const geometry::RigidTransform& from) {
+  const auto t0 = Clock::now();
+  const RefinedPose r = refine_pose(pair_, observations_, from);
+  estimate_.timings.refine += ms_since(t0);
+  if (r.rms_px > config_.track_max_rms_px) return false;
+  estimate_.status = PoseStatus::ok;
+  estimate_.pose = r.pose;
+  estimate_.reprojection_px = r.left_mean_px;
+  estimate_.rms_px = r.rms_px;
+  used_.assign(observed_marker_.begin(), observed_marker_.end());
+  return true;
 }
 
 bool Registration::track(const cv::Mat& left, const cv::Mat& right) {
@@ -141,15 +221,7 @@ bool Registration::track(const cv::Mat& left, const cv::Mat& right) {
     observed_marker_.push_back(static_cast<int>(i));
   }
   if (both < config_.track_min_markers) return false;
-  const RefinedPose r = refine_pose(pair_, observations_, last_pose_);
-  estimate_.timings.refine = ms_since(t0);
-  if (r.rms_px > config_.track_max_rms_px) return false;
-  estimate_.status = PoseStatus::ok;
-  estimate_.pose = r.pose;
-  estimate_.reprojection_px = r.left_mean_px;
-  estimate_.rms_px = r.rms_px;
-  used_.assign(observed_marker_.begin(), observed_marker_.end());
-  return true;
+  return accept_track(last_pose_);
 }
 
 void Registration::readmit(std::span<const markers::MarkerDetection> left,

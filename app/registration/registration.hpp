@@ -4,7 +4,9 @@
 // in both cameras. With a previous pose, the tracking fast path runs first:
 //
 //   predict   every layout marker facing the cameras is projected with the last
-//             pose; the detector runs only in a window around each prediction
+//             pose; first the detector's corner stage alone runs at each
+//             prediction (the ring's image shape predicted too); if that
+//             confirms too few, the whole detector runs in a window around each
 //   match     each prediction takes the nearest detection within the gate, in
 //             each image separately (no triangulation, no identification)
 //   refine    reprojection refinement from the last pose; accepted when at least
@@ -77,6 +79,8 @@ class Registration {
 
  private:
   bool track(const cv::Mat& left, const cv::Mat& right);
+  bool track_corners(const cv::Mat& left, const cv::Mat& right);
+  bool accept_track(const geometry::RigidTransform& from);
   void full(const cv::Mat& left, const cv::Mat& right);
   void readmit(std::span<const markers::MarkerDetection> left, std::span<const markers::MarkerDetection> right,
                const geometry::RigidTransform& pose, double gate_px);
@@ -95,6 +99,10 @@ class Registration {
   std::vector<Eigen::Vector2d> predicted_left_, predicted_right_;
   std::vector<double> predicted_diameter_;
   std::vector<char> taken_left_, taken_right_;
+  std::vector<markers::MarkerDetector::CornerGuess> guesses_left_, guesses_right_;
+  std::vector<markers::MarkerDetection> corners_left_, corners_right_;
+  std::vector<char> found_left_, found_right_;
+  std::vector<int> guess_marker_;
   PoseEstimate estimate_;
   geometry::RigidTransform last_pose_;
   bool has_last_ = false;

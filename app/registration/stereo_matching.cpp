@@ -61,7 +61,7 @@ std::span<const StereoMarker> StereoMatcher::match(std::span<const markers::Mark
       const double zl = pair_.left.fx / std::max(1e-9, left[li].diameter_px);
       const double zr = pair_.right.fx / std::max(1e-9, right[rj].diameter_px);
       const double z_right = pair_.right_from_left.apply(tri->point_left).z();
-      const double lo = 0.75 * config_.marker_size_min_mm, hi = 1.6 * config_.marker_size_max_mm;
+      const double lo = 0.5 * config_.marker_size_min_mm, hi = 1.3 * config_.marker_size_max_mm;
       if (z < lo * zl || z > hi * zl || z_right < lo * zr || z_right > hi * zr) continue;
     }
     if (tri->reprojection_px > config_.max_reprojection_px) continue;

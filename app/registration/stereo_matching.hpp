@@ -28,10 +28,11 @@ struct StereoConfig {
   double max_depth_mm = 3000;
   double max_diameter_ratio = 1.8;  // ring diameters of a true pair are within this factor
   // The layout's marker sizes (0: unknown). A ring of size s imaged d px across
-  // lies near z = f s / d; tilt shrinks d by sqrt(cos) of the tilt, so the true
-  // depth is within [0.75, 1.6] of that in each camera (tilts up to ~67 degrees,
-  // beyond which rings rarely survive binarisation). A pair that triangulates
-  // elsewhere is two different markers on one epipolar line.
+  // lies near z = f s / d; tilt shrinks d by sqrt(cos) of the tilt (so f s / d
+  // overestimates z) and binarisation can grow the ring a little, so the true
+  // depth is within [0.5, 1.3] of f s / d in each camera (0.5: tilts up to 75
+  // degrees). A pair that triangulates elsewhere is two different markers on one
+  // epipolar line.
   double marker_size_min_mm = 0, marker_size_max_mm = 0;
   int max_points = 64;
 };
