@@ -133,10 +133,21 @@ void MarkerDetector::detect_region(const cv::Mat& image, const cv::Rect& region)
 cv::Rect MarkerDetector::background_stage(const cv::Mat& roi) {
   const int d = config_.background_decimation;
   const cv::Size small_size((roi.cols + d - 1) / d, (roi.rows + d - 1) / d);
-  const cv::Rect s({0, 0}, small_size);
+  const cv::Rect whole({0, 0}, small_size);
+  // Bilinear decimation reads 2 x 2 of every 4 x 4 block, several times cheaper
+  // than area averaging: the closing needs only the lit level, and the checker's
+  // dark quadrants, wider than a block, keep the local minimum honest.
+  cv::resize(roi, small_(whole), small_size, 0, 0, cv::INTER_LINEAR);
+  const int levels = config_.min_tophat_levels;
+  // The lit object: pixels brighter than the far wall, grown by the kernel so the
+  // morphology below sees all it needs; the rest of the frame is skipped.
+  cv::compare(small_(whole), cv::Scalar(2 * levels), small_scratch_(whole), cv::CMP_GT);
+  const cv::Rect bright = cv::boundingRect(small_scratch_(whole));
+  if (bright.empty()) return {};
+  const int k = kernel_.cols;
+  const cv::Rect s = cv::Rect(bright.x - k, bright.y - k, bright.width + 2 * k, bright.height + 2 * k) & whole;
   cv::Mat small = small_(s), scratch = small_scratch_(s), background = small_background_(s),
           minimum = small_minimum_(s), threshold = small_threshold_(s);
-  cv::resize(roi, small, small_size, 0, 0, cv::INTER_AREA);
   // ISOLATED: the views are windows of frame-sized buffers whose other pixels are stale.
   constexpr int kBorder = cv::BORDER_REPLICATE | cv::BORDER_ISOLATED;
   cv::dilate(small, scratch, kernel_, cv::Point(-1, -1), 1, kBorder);
@@ -146,13 +157,14 @@ cv::Rect MarkerDetector::background_stage(const cv::Mat& roi) {
   // dark  <=>  background - image > max(depth_fraction * (background - minimum),
   //                                     min_contrast * background, min_tophat_levels)
   const double f = config_.depth_fraction, c = config_.min_contrast;
-  const int levels = config_.min_tophat_levels;
-  int x0 = small_size.width, y0 = small_size.height, x1 = -1, y1 = -1;
-  for (int y = 0; y < small_size.height; ++y) {
+  // Outside the cropped part the threshold is 0: nothing there is dark.
+  small_threshold_(whole).setTo(cv::Scalar(0));
+  int x0 = s.width, y0 = s.height, x1 = -1, y1 = -1;
+  for (int y = 0; y < s.height; ++y) {
     const auto* bg = background.ptr<unsigned char>(y);
     const auto* mn = minimum.ptr<unsigned char>(y);
     auto* t = threshold.ptr<unsigned char>(y);
-    for (int x = 0; x < small_size.width; ++x) {
+    for (int x = 0; x < s.width; ++x) {
       const double b = bg[x];
       const double top_hat = std::max({f * (b - mn[x]), c * b, static_cast<double>(levels)});
       t[x] = static_cast<unsigned char>(std::max(0.0, b - top_hat));
@@ -161,8 +173,8 @@ cv::Rect MarkerDetector::background_stage(const cv::Mat& roi) {
   }
   if (x1 < 0) return {};
   // One low-resolution pixel of margin: the upsampled threshold ramps over it.
-  x0 = std::max(0, x0 - 1), y0 = std::max(0, y0 - 1);
-  x1 = std::min(small_size.width - 1, x1 + 1), y1 = std::min(small_size.height - 1, y1 + 1);
+  x0 = std::max(0, s.x + x0 - 1), y0 = std::max(0, s.y + y0 - 1);
+  x1 = std::min(small_size.width - 1, s.x + x1 + 1), y1 = std::min(small_size.height - 1, s.y + y1 + 1);
   return cv::Rect(x0 * d, y0 * d, (x1 - x0 + 1) * d, (y1 - y0 + 1) * d) & cv::Rect(0, 0, roi.cols, roi.rows);
 }
 
