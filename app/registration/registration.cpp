@@ -155,7 +155,28 @@ bool Registration::track_corners(const cv::Mat& left, const cv::Mat& right) {
 
 bool Registration::accept_track(const geometry::RigidTransform& from) {
   const auto t0 = Clock::now();
-  const RefinedPose r = refine_pose(pair_, observations_, from);
+  RefinedPose r = refine_pose(pair_, observations_, from);
+  // A prediction can lock onto the wrong corner (a marker behind an ear, a
+  // neighbour's edge): drop every image point off the refined pose by more than
+  // track_inlier_px and refine again, still needing track_min_markers in both.
+  std::size_t kept = 0;
+  int both = 0;
+  for (std::size_t k = 0; k < observations_.size(); ++k) {
+    MarkerObservation o = observations_[k];
+    const Eigen::Vector3d Xl = r.pose.apply(o.model);
+    const auto pl = pair_.left.project(Xl);
+    const auto pr = pair_.right.project(pair_.right_from_left.apply(Xl));
+    if (o.has_left && (!pl || (*pl - o.px_left).norm() > config_.track_inlier_px)) o.has_left = false;
+    if (o.has_right && (!pr || (*pr - o.px_right).norm() > config_.track_inlier_px)) o.has_right = false;
+    if (!o.has_left && !o.has_right) continue;
+    both += o.has_left && o.has_right ? 1 : 0;
+    observed_marker_[kept] = observed_marker_[k];
+    observations_[kept++] = o;
+  }
+  observations_.resize(kept);
+  observed_marker_.resize(kept);
+  if (both < config_.track_min_markers) return false;
+  r = refine_pose(pair_, observations_, r.pose);
   estimate_.timings.refine += ms_since(t0);
   if (r.rms_px > config_.track_max_rms_px) return false;
   estimate_.status = PoseStatus::ok;

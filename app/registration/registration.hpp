@@ -41,7 +41,8 @@ struct RegistrationConfig {
   double track_gate_px = 12;  // prediction to detection, per image
   double track_window = 2.0;  // detection window side, in predicted ring diameters (+ gate)
   int track_min_markers = 3;
-  double track_max_rms_px = 1.0;
+  double track_max_rms_px = 0.8;
+  double track_inlier_px = 0.6;  // image points further from the refined pose are dropped
 };
 
 enum class PoseStatus { ok, ambiguous, not_found };
