@@ -18,7 +18,6 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -128,7 +127,7 @@ Result<Object> make_object(const std::string& name, const Args& args) {
 }
 
 void run_case(const sim::RigDescription& rig, const Object& obj, markers::Appearance appearance, int repeats,
-              bool quick, bool verbose, CaseResult& out) {
+              bool quick, bool verbose, const std::string& dump, CaseResult& out) {
   sim::VirtualRig world(rig, sim::SceneObject(obj.mesh, obj.layout, appearance));
   registration::Registration reg(rig.ir, obj.layout, {});
   sim::GroundTruth truth;
@@ -140,12 +139,11 @@ void run_case(const sim::RigDescription& rig, const Object& obj, markers::Appear
     for (int r = 0; r < repeats; ++r) {
       world.render_ir_pair(true, 1000 * p + static_cast<std::uint64_t>(r) + 1, left, right);
       world.truth(truth);
-      if (const char* dump = std::getenv("FABMARK_EVAL_DUMP"); dump && r == 0) {
+      if (!dump.empty() && r == 0) {  // the first repeat of every pose, for inspection
+        (void)image::write_image(dump + "/" + out.object + "_" + out.appearance + "_" + std::to_string(p) + "_left.png",
+                                 left);
         (void)image::write_image(
-            std::string(dump) + "/" + out.object + "_" + out.appearance + "_" + std::to_string(p) + "_left.png", left);
-        (void)image::write_image(
-            std::string(dump) + "/" + out.object + "_" + out.appearance + "_" + std::to_string(p) + "_right.png",
-            right);
+            dump + "/" + out.object + "_" + out.appearance + "_" + std::to_string(p) + "_right.png", right);
       }
       const registration::PoseEstimate& e = reg.estimate(left, right);
       out.registration_ms += e.timings.total;
@@ -198,7 +196,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: fabmark eval pose [--rig RIG.yaml] [--objects cone,bunny] [--repeats N] [--quick]\n"
                "                         [--cone-layout L.yaml] [--bunny-layout L.yaml] [--bunny PLY]\n"
-               "                         [--plot OUT.png] [--json] [--verbose]\n");
+               "                         [--plot OUT.png] [--json] [--verbose] [--dump DIR]\n");
   return 2;
 }
 
@@ -207,8 +205,8 @@ int usage() {
 int cmd_eval(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"quick", "json", "verbose"});
   if (!args || args->positional().size() != 1 || args->positional()[0] != "pose") return usage();
-  if (const Status s = args->reject_unknown(
-          {"rig", "objects", "repeats", "quick", "cone-layout", "bunny-layout", "bunny", "plot", "json", "verbose"});
+  if (const Status s = args->reject_unknown({"rig", "objects", "repeats", "quick", "cone-layout", "bunny-layout",
+                                             "bunny", "plot", "json", "verbose", "dump"});
       !s) {
     std::fprintf(stderr, "fabmark eval: %s\n", s.c_str());
     return usage();
@@ -243,7 +241,7 @@ int cmd_eval(int argc, char** argv) {
       CaseResult r;
       r.object = name;
       r.appearance = markers::to_string(a);
-      run_case(*rig, *obj, a, static_cast<int>(*repeats), quick, args->has("verbose"), r);
+      run_case(*rig, *obj, a, static_cast<int>(*repeats), quick, args->has("verbose"), args->get("dump", ""), r);
       results.push_back(r);
     }
   }

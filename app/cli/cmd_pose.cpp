@@ -2,7 +2,6 @@
 // `fabmark pose --rig RIG --layout LAYOUT --left IMG --right IMG [--json]`: the
 // 6-DOF pose of the object in one IR stereo pair, from scratch (no tracking).
 #include <cstdio>
-#include <cstdlib>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
@@ -18,7 +17,7 @@ namespace {
 
 int usage() {
   std::fprintf(stderr,
-               "usage: fabmark pose [--rig RIG.yaml] --layout LAYOUT.yaml --left IMG --right IMG [--json]\n"
+               "usage: fabmark pose [--rig RIG.yaml] --layout LAYOUT.yaml --left IMG --right IMG [--json] [--verbose]\n"
                "  Without --rig: the built-in paper rig. Images: 8- or 16-bit grey (or colour, converted).\n");
   return 2;
 }
@@ -48,9 +47,9 @@ Result<cv::Mat> load_grey(const std::string& path) {
 }  // namespace
 
 int cmd_pose(int argc, char** argv) {
-  auto args = Args::parse(argc, argv, 0, {"json"});
+  auto args = Args::parse(argc, argv, 0, {"json", "verbose"});
   if (!args || !args->positional().empty()) return usage();
-  if (const Status s = args->reject_unknown({"rig", "layout", "left", "right", "json"}); !s) {
+  if (const Status s = args->reject_unknown({"rig", "layout", "left", "right", "json", "verbose"}); !s) {
     std::fprintf(stderr, "fabmark pose: %s\n", s.c_str());
     return usage();
   }
@@ -73,7 +72,7 @@ int cmd_pose(int argc, char** argv) {
                  rig->ir.right.width, rig->ir.right.height);
     return 1;
   }
-  if (std::getenv("FABMARK_DETECTOR_COUNTS")) {
+  if (args->has("verbose")) {  // what each detector stage kept and dropped
     markers::MarkerDetector det({}, left->cols, left->rows);
     det.detect(*left);
     const auto& c = det.counts();

@@ -321,6 +321,39 @@ void MarkerDetector::refine_at(const cv::Mat& image, std::span<const CornerGuess
   timings_.corners = ms_since(t0);
 }
 
+// The corner as the point every image gradient in the window is orthogonal to:
+// p = (sum w g g^T)^-1 sum w g g^T q over window pixels q (Forstner and Gulch
+// 1987; what cv::cornerSubPix solves), Gaussian weights of sigma = window / 2,
+// iterated from the guess. Central differences on bilinear samples; no allocation.
+bool MarkerDetector::gradient_corner(const cv::Mat& image, int win, double& cx, double& cy) const {
+  const double inv2s2 = 1.0 / (2.0 * (0.5 * win) * (0.5 * win));
+  for (int it = 0; it < 20; ++it) {
+    Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d b = Eigen::Vector2d::Zero();
+    for (int dy = -win; dy <= win; ++dy) {
+      for (int dx = -win; dx <= win; ++dx) {
+        const double qx = cx + dx, qy = cy + dy;
+        const double gx = 0.5 * (bilinear(image, qx + 1, qy) - bilinear(image, qx - 1, qy));
+        const double gy = 0.5 * (bilinear(image, qx, qy + 1) - bilinear(image, qx, qy - 1));
+        const double w = std::exp(-(dx * dx + dy * dy) * inv2s2);
+        const double gxx = w * gx * gx, gxy = w * gx * gy, gyy = w * gy * gy;
+        A(0, 0) += gxx, A(0, 1) += gxy, A(1, 1) += gyy;
+        b.x() += gxx * qx + gxy * qy;
+        b.y() += gxy * qx + gyy * qy;
+      }
+    }
+    A(1, 0) = A(0, 1);
+    const double det = A.determinant();
+    if (!(det > 1e-12 * A.squaredNorm())) return false;  // an edge or flat: no corner
+    const Eigen::Vector2d p = A.inverse() * b;
+    const double step = std::hypot(p.x() - cx, p.y() - cy);
+    cx = p.x(), cy = p.y();
+    if (!std::isfinite(cx) || !std::isfinite(cy) || step > 2.0 * win) return false;
+    if (step < 1e-3) break;
+  }
+  return true;
+}
+
 bool MarkerDetector::refine_corner(const cv::Mat& image, const cv::Point2d& guess, const Eigen::Matrix2d& hole_shape,
                                    double background, MarkerDetection& out) {
   // hole_shape maps the unit circle onto the imaged hole (radius kRingInner).
@@ -333,10 +366,15 @@ bool MarkerDetector::refine_corner(const cv::Mat& image, const cv::Point2d& gues
   // The window stays inside the checker disk: the gap and ring edges would pull
   // the gradient-orthogonality solution off the corner.
   const int win = std::max(2, static_cast<int>(std::lround(config_.corner_window * checker_minor)));
-  corner_[0] = cv::Point2f(static_cast<float>(guess.x), static_cast<float>(guess.y));
-  cv::cornerSubPix(image, corner_, cv::Size(win, win), cv::Size(-1, -1),
-                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.001));
-  const double cx = corner_[0].x, cy = corner_[0].y;
+  double cx = guess.x, cy = guess.y;
+  if (config_.use_opencv_corner_subpix) {
+    corner_[0] = cv::Point2f(static_cast<float>(guess.x), static_cast<float>(guess.y));
+    cv::cornerSubPix(image, corner_, cv::Size(win, win), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.001));
+    cx = corner_[0].x, cy = corner_[0].y;
+  } else if (!gradient_corner(image, win, cx, cy)) {
+    return false;
+  }
   if (std::hypot(cx - guess.x, cy - guess.y) > 0.5 * minor) return false;
 
   // Circular profile around the corner, on the marker (the ellipse the circle of

@@ -22,8 +22,10 @@
 //               rings (size, ellipse fit, concentricity, area ratio); a dark
 //               component that fails them (a ring merged with the self-shadow's
 //               edge or the silhouette) offers each elliptical hole instead
-//   corners     the checker corner inside the hole, refined by cv::cornerSubPix with
-//               a window scaled to the checker's apparent radius, then scored by the
+//   corners     the checker corner inside the hole, refined by gradient
+//               orthogonality (cv::cornerSubPix's equations, solved here without
+//               allocating; cv::cornerSubPix itself on request) with a window
+//               scaled to the checker's apparent radius, then scored by the
 //               second circular harmonic of the image around it (a checker corner is
 //               the only pattern with a strong period-pi profile)
 //
@@ -56,6 +58,9 @@ struct DetectorConfig {
   double min_corner_score = 0.30;   // second harmonic / what an ideal checker gives
   double corner_window = 0.55;      // cornerSubPix half window, of the checker radius
   int max_detections = 96;
+  // cv::cornerSubPix allocates scratch per call; the detector's own solver of
+  // the same equations does not (the real-time default).
+  bool use_opencv_corner_subpix = false;
   int flat_window_px = 128;  // regions up to this square use one threshold (tracking)
 };
 
@@ -113,6 +118,7 @@ class MarkerDetector {
   struct AreaMoments;
   void try_marker(const cv::Mat& image, const cv::Rect& region, const AreaMoments& hole, double diameter,
                   double shape_quality);
+  bool gradient_corner(const cv::Mat& image, int win, double& cx, double& cy) const;
   bool refine_corner(const cv::Mat& image, const cv::Point2d& guess, const Eigen::Matrix2d& hole_shape,
                      double background, MarkerDetection& out);
 

@@ -9,7 +9,7 @@ target_link_libraries(sim_bench PRIVATE fabmark_sim benchmark::benchmark_main fa
 # library is installed (Debian: libapriltag-dev).
 find_library(APRILTAG_LIBRARY apriltag)
 find_path(APRILTAG_INCLUDE_DIR apriltag.h PATH_SUFFIXES apriltag)
-add_executable(registration_bench registration_bench.cpp)
+add_executable(registration_bench registration_bench.cpp $<TARGET_OBJECTS:fabmark_allocation_counter>)
 target_link_libraries(registration_bench PRIVATE fabmark_registration fabmark_sim benchmark::benchmark_main
                                                  fabmark_warnings)
 if(APRILTAG_LIBRARY AND APRILTAG_INCLUDE_DIR)

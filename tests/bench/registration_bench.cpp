@@ -18,6 +18,7 @@
 #include "app/markers/spread.hpp"
 #include "app/registration/registration.hpp"
 #include "app/sim/virtual_rig.hpp"
+#include "platform/allocation_counter.hpp"
 
 #ifdef FABMARK_HAVE_APRILTAG
 #include <apriltag.h>
@@ -70,6 +71,9 @@ void BM_RegistrationFromScratch(benchmark::State& state) {
   registration::Registration reg(f.rig.ir, f.layout, {});
   reg.estimate(f.left, f.right);  // warm-up: buffers reach their working size
   for (auto _ : state) benchmark::DoNotOptimize(reg.estimate(f.left, f.right).pose.t.x());
+  AllocationCounter::start();
+  reg.estimate(f.left, f.right);
+  state.counters["allocations_per_frame"] = static_cast<double>(AllocationCounter::stop());
   report(state, reg);
 }
 BENCHMARK(BM_RegistrationFromScratch)->Unit(benchmark::kMillisecond)->Repetitions(9)->ReportAggregatesOnly(true);
@@ -80,6 +84,9 @@ void BM_RegistrationTracking(benchmark::State& state) {
   reg.process(f.left, f.right);
   reg.process(f.left, f.right);
   for (auto _ : state) benchmark::DoNotOptimize(reg.process(f.left, f.right).pose.t.x());
+  AllocationCounter::start();
+  reg.process(f.left, f.right);
+  state.counters["allocations_per_frame"] = static_cast<double>(AllocationCounter::stop());
   report(state, reg);
   if (!reg.last().tracked) state.SkipWithError("fell back to full identification");
 }
