@@ -9,7 +9,7 @@
 namespace fabmark::cli {
 namespace {
 
-constexpr int kPanelWidth = 560, kHeight = 480, kMarginLeft = 60, kMarginBottom = 120, kMarginTop = 50;
+constexpr int kPanelWidth = 560, kHeight = 520, kMarginLeft = 60, kMarginBottom = 150, kMarginTop = 50;
 
 // A "nice" axis maximum: 1, 2 or 5 times a power of ten above the data.
 double axis_max(std::span<const PlotBar> bars) {
