@@ -202,9 +202,9 @@ int usage() {
 
 }  // namespace
 
-int cmd_eval(int argc, char** argv) {
+int cmd_eval_pose(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"quick", "json", "verbose"});
-  if (!args || args->positional().size() != 1 || args->positional()[0] != "pose") return usage();
+  if (!args || !args->positional().empty()) return usage();
   if (const Status s = args->reject_unknown({"rig", "objects", "repeats", "quick", "cone-layout", "bunny-layout",
                                              "bunny", "plot", "json", "verbose", "dump"});
       !s) {

@@ -8,7 +8,14 @@ namespace fabmark::cli {
 int cmd_mesh(int argc, char** argv);
 int cmd_sim(int argc, char** argv);
 int cmd_layout(int argc, char** argv);
-int cmd_pose(int argc, char** argv);
+int cmd_run(int argc, char** argv);
+int cmd_calibrate(int argc, char** argv);
+int cmd_bench(int argc, char** argv);
+int cmd_bench_loop(int argc, char** argv);
+int cmd_bench_hil(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
+int cmd_eval_compensation(int argc, char** argv);
+int cmd_pose(int argc, char** argv);
+int cmd_eval_pose(int argc, char** argv);
 
 }  // namespace fabmark::cli

@@ -15,11 +15,14 @@ struct Command {
 
 // One line per subcommand; each lives in its own cmd_*.cpp.
 constexpr Command kCommands[] = {
+    {"run", fabmark::cli::cmd_run, "run the appliance on the virtual rig, with a live status line and a report"},
     {"mesh", fabmark::cli::cmd_mesh, "inspect or convert a mesh (PLY, OBJ, STL, primitives)"},
     {"sim", fabmark::cli::cmd_sim, "render what the virtual rig sees (IR pair, depth, ground truth)"},
     {"layout", fabmark::cli::cmd_layout, "place markers evenly on an object; inspect a layout file"},
     {"pose", fabmark::cli::cmd_pose, "6-DOF pose of the object in one IR stereo pair"},
-    {"eval", fabmark::cli::cmd_eval, "evaluations on the virtual rig (eval pose: paper section 4.2)"},
+    {"calibrate", fabmark::cli::cmd_calibrate, "calibrate the rig's cameras from chessboard photos"},
+    {"bench", fabmark::cli::cmd_bench, "bench hil RIG.yaml: timing of the real cameras, strobe and projector"},
+    {"eval", fabmark::cli::cmd_eval, "evaluations on the virtual rig (pose, compensation)"},
 };
 
 int usage(std::FILE* out) {
