@@ -15,5 +15,7 @@ int cmd_bench_loop(int argc, char** argv);
 int cmd_bench_hil(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
 int cmd_eval_compensation(int argc, char** argv);
+int cmd_pose(int argc, char** argv);
+int cmd_eval_pose(int argc, char** argv);
 
 }  // namespace fabmark::cli

@@ -24,6 +24,16 @@ int nearest(std::span<const markers::MarkerDetection> dets, const std::vector<ch
   return best;
 }
 
+StereoConfig with_marker_sizes(StereoConfig c, const markers::MarkerLayout& layout) {
+  if (c.marker_size_max_mm > 0 || layout.markers.empty()) return c;
+  c.marker_size_min_mm = c.marker_size_max_mm = layout.markers.front().size;
+  for (const auto& m : layout.markers) {
+    c.marker_size_min_mm = std::min(c.marker_size_min_mm, m.size);
+    c.marker_size_max_mm = std::max(c.marker_size_max_mm, m.size);
+  }
+  return c;
+}
+
 }  // namespace
 
 const char* to_string(PoseStatus s) noexcept {
@@ -42,7 +52,7 @@ Registration::Registration(const geometry::StereoPair& pair, const markers::Mark
       config_(config),
       left_detector_(config.detector, pair.left.width, pair.left.height),
       right_detector_(config.detector, pair.right.width, pair.right.height),
-      matcher_(pair, config.stereo),
+      matcher_(pair, with_marker_sizes(config.stereo, layout)),
       identifier_(layout, config.identification) {
   const std::size_t m = layout_.markers.size();
   measured_.reserve(static_cast<std::size_t>(config.stereo.max_points));
@@ -54,6 +64,10 @@ Registration::Registration(const geometry::StereoPair& pair, const markers::Mark
   predicted_left_.resize(m);
   predicted_right_.resize(m);
   predicted_diameter_.resize(m);
+  for (auto* g : {&guesses_left_, &guesses_right_}) g->reserve(m);
+  for (auto* c : {&corners_left_, &corners_right_}) c->resize(m);
+  for (auto* f : {&found_left_, &found_right_}) f->resize(m);
+  guess_marker_.reserve(m);
   taken_left_.resize(static_cast<std::size_t>(config.detector.max_detections));
   taken_right_.resize(static_cast<std::size_t>(config.detector.max_detections));
 }
@@ -67,13 +81,110 @@ const PoseEstimate& Registration::process(const cv::Mat& left, const cv::Mat& ri
   const auto t0 = Clock::now();
   estimate_ = {};
   used_.clear();
-  const bool tracked = config_.tracking && has_last_ && track(left, right);
+  const bool tracked = config_.tracking && has_last_ && (track_corners(left, right) || track(left, right));
   if (!tracked) full(left, right);
   estimate_.tracked = tracked;
   has_last_ = estimate_.status == PoseStatus::ok;
   if (has_last_) last_pose_ = estimate_.pose;
   estimate_.timings.total = ms_since(t0);
   return estimate_;
+}
+
+bool Registration::track_corners(const cv::Mat& left, const cv::Mat& right) {
+  auto t0 = Clock::now();
+  guesses_left_.clear();
+  guesses_right_.clear();
+  guess_marker_.clear();
+  observations_.clear();
+  observed_marker_.clear();
+  for (std::size_t i = 0; i < layout_.markers.size(); ++i) {
+    const auto& mk = layout_.markers[i];
+    const Eigen::Vector3d Xl = last_pose_.apply(mk.centre);
+    if ((last_pose_.R * mk.normal).dot(Xl) >= 0) continue;
+    const Eigen::Vector3d t = last_pose_.R * mk.tangent * mk.size, b = last_pose_.R * mk.bitangent() * mk.size;
+    markers::MarkerDetector::CornerGuess gl, gr;
+    bool ok = true;
+    // The marker plane's image: central differences over +-s/2 along t and b.
+    for (int cam = 0; cam < 2 && ok; ++cam) {
+      const geometry::PinholeCamera& c = cam == 0 ? pair_.left : pair_.right;
+      const geometry::RigidTransform& T = cam == 0 ? geometry::RigidTransform{} : pair_.right_from_left;
+      const auto p0 = c.project(T.apply(Xl));
+      const auto pa = c.project(T.apply(Xl + 0.5 * t)), pb = c.project(T.apply(Xl + 0.5 * b));
+      const auto ma = c.project(T.apply(Xl - 0.5 * t)), mb = c.project(T.apply(Xl - 0.5 * b));
+      if (!p0 || !pa || !pb || !ma || !mb || !c.contains(*p0, 4)) {
+        ok = false;
+        break;
+      }
+      auto& g = cam == 0 ? gl : gr;
+      g.centre = *p0;
+      g.shape.col(0) = *pa - *ma;
+      g.shape.col(1) = *pb - *mb;
+    }
+    if (!ok) continue;
+    guesses_left_.push_back(gl);
+    guesses_right_.push_back(gr);
+    guess_marker_.push_back(static_cast<int>(i));
+  }
+  if (static_cast<int>(guess_marker_.size()) < config_.track_min_markers) return false;
+  left_detector_.refine_at(left, guesses_left_, corners_left_, found_left_);
+  right_detector_.refine_at(right, guesses_right_, corners_right_, found_right_);
+  estimate_.timings.detect = ms_since(t0);
+  t0 = Clock::now();
+  int both = 0;
+  for (std::size_t k = 0; k < guess_marker_.size(); ++k) {
+    const bool a =
+        found_left_[k] && (corners_left_[k].centre - guesses_left_[k].centre).norm() <= config_.track_gate_px;
+    const bool b =
+        found_right_[k] && (corners_right_[k].centre - guesses_right_[k].centre).norm() <= config_.track_gate_px;
+    if (!a && !b) continue;
+    MarkerObservation o;
+    o.model = layout_.markers[static_cast<std::size_t>(guess_marker_[k])].centre;
+    if (a) o.px_left = corners_left_[k].centre, o.has_left = true;
+    if (b) o.px_right = corners_right_[k].centre, o.has_right = true;
+    both += a && b ? 1 : 0;
+    observations_.push_back(o);
+    observed_marker_.push_back(guess_marker_[k]);
+  }
+  estimate_.detections_left = static_cast<int>(
+      std::count(found_left_.begin(), found_left_.begin() + static_cast<std::ptrdiff_t>(guess_marker_.size()), 1));
+  estimate_.detections_right = static_cast<int>(
+      std::count(found_right_.begin(), found_right_.begin() + static_cast<std::ptrdiff_t>(guess_marker_.size()), 1));
+  if (both < config_.track_min_markers) return false;
+  return accept_track(last_pose_);
+}
+
+bool Registration::accept_track(const geometry::RigidTransform& from) {
+  const auto t0 = Clock::now();
+  RefinedPose r = refine_pose(pair_, observations_, from);
+  // A prediction can lock onto the wrong corner (a marker behind an ear, a
+  // neighbour's edge): drop every image point off the refined pose by more than
+  // track_inlier_px and refine again, still needing track_min_markers in both.
+  std::size_t kept = 0;
+  int both = 0;
+  for (std::size_t k = 0; k < observations_.size(); ++k) {
+    MarkerObservation o = observations_[k];
+    const Eigen::Vector3d Xl = r.pose.apply(o.model);
+    const auto pl = pair_.left.project(Xl);
+    const auto pr = pair_.right.project(pair_.right_from_left.apply(Xl));
+    if (o.has_left && (!pl || (*pl - o.px_left).norm() > config_.track_inlier_px)) o.has_left = false;
+    if (o.has_right && (!pr || (*pr - o.px_right).norm() > config_.track_inlier_px)) o.has_right = false;
+    if (!o.has_left && !o.has_right) continue;
+    both += o.has_left && o.has_right ? 1 : 0;
+    observed_marker_[kept] = observed_marker_[k];
+    observations_[kept++] = o;
+  }
+  observations_.resize(kept);
+  observed_marker_.resize(kept);
+  if (both < config_.track_min_markers) return false;
+  r = refine_pose(pair_, observations_, r.pose);
+  estimate_.timings.refine += ms_since(t0);
+  if (r.rms_px > config_.track_max_rms_px) return false;
+  estimate_.status = PoseStatus::ok;
+  estimate_.pose = r.pose;
+  estimate_.reprojection_px = r.left_mean_px;
+  estimate_.rms_px = r.rms_px;
+  used_.assign(observed_marker_.begin(), observed_marker_.end());
+  return true;
 }
 
 bool Registration::track(const cv::Mat& left, const cv::Mat& right) {
@@ -131,15 +242,7 @@ bool Registration::track(const cv::Mat& left, const cv::Mat& right) {
     observed_marker_.push_back(static_cast<int>(i));
   }
   if (both < config_.track_min_markers) return false;
-  const RefinedPose r = refine_pose(pair_, observations_, last_pose_);
-  estimate_.timings.refine = ms_since(t0);
-  if (r.rms_px > config_.track_max_rms_px) return false;
-  estimate_.status = PoseStatus::ok;
-  estimate_.pose = r.pose;
-  estimate_.reprojection_px = r.left_mean_px;
-  estimate_.rms_px = r.rms_px;
-  used_.assign(observed_marker_.begin(), observed_marker_.end());
-  return true;
+  return accept_track(last_pose_);
 }
 
 void Registration::readmit(std::span<const markers::MarkerDetection> left,
@@ -205,8 +308,14 @@ void Registration::full(const cv::Mat& left, const cv::Mat& right) {
                              points[k].px_right, true, true});
     observed_marker_.push_back(assignment[k]);
   }
+  const std::size_t identified = observations_.size();
   const RefinedPose first = refine_pose(pair_, observations_, id.pose);
+  estimate_.identified_markers = static_cast<int>(identified);
+  estimate_.identified_rms_px = first.rms_px;
+  // Verification: the identified markers must re-project onto their own detections.
+  if (first.rms_px > config_.accept_rms_px) return;
   readmit(dl, dr, first.pose, config_.inlier_px);
+  if (observations_.size() < identified) return;  // the pose does not explain its own markers
   const RefinedPose r = refine_pose(pair_, observations_, first.pose);
   estimate_.timings.refine = ms_since(t0);
   if (r.rms_px > config_.accept_rms_px) return;

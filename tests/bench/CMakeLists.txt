@@ -7,3 +7,16 @@ target_link_libraries(sim_bench PRIVATE fabmark_sim benchmark::benchmark_main fa
 
 add_executable(compensation_bench compensation_bench.cpp)
 target_link_libraries(compensation_bench PRIVATE fabmark_compensation fabmark_sim fabmark_sim_rgb benchmark::benchmark_main fabmark_warnings)
+
+# Registration (detect + stereo + identify + pose) against AprilTag 3 when the
+# library is installed (Debian: libapriltag-dev).
+find_library(APRILTAG_LIBRARY apriltag)
+find_path(APRILTAG_INCLUDE_DIR apriltag.h PATH_SUFFIXES apriltag)
+add_executable(registration_bench registration_bench.cpp $<TARGET_OBJECTS:fabmark_allocation_counter>)
+target_link_libraries(registration_bench PRIVATE fabmark_registration fabmark_sim benchmark::benchmark_main
+                                                 fabmark_warnings)
+if(APRILTAG_LIBRARY AND APRILTAG_INCLUDE_DIR)
+  target_include_directories(registration_bench SYSTEM PRIVATE ${APRILTAG_INCLUDE_DIR})
+  target_link_libraries(registration_bench PRIVATE ${APRILTAG_LIBRARY})
+  target_compile_definitions(registration_bench PRIVATE FABMARK_HAVE_APRILTAG)
+endif()
