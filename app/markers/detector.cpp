@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
@@ -57,7 +58,22 @@ double bilinear(const cv::Mat& img, double x, double y) {
 
 }  // namespace
 
-MarkerDetector::MarkerDetector(const DetectorConfig& config, int max_width, int max_height) : config_(config) {
+namespace {
+int decimation(const DetectorConfig& c) { return std::max(1, c.background_decimation); }
+int low_res(int size, const DetectorConfig& c) { return (size + decimation(c) - 1) / decimation(c); }
+// Closing removes dark structures narrower than the kernel: one marker and a margin.
+int closing_kernel(const DetectorConfig& c) {
+  return (static_cast<int>(std::ceil(c.max_diameter_px / decimation(c))) + 2) | 1;
+}
+}  // namespace
+
+MarkerDetector::MarkerDetector(const DetectorConfig& config, int max_width, int max_height)
+    : config_(config),
+      morph_(low_res(max_width, config), low_res(max_height, config), closing_kernel(config), closing_kernel(config)),
+      tracer_(low_res(max_width, config) * decimation(config), low_res(max_height, config) * decimation(config),
+              fixed::ContourTracer::kMaxContours,
+              static_cast<std::size_t>(low_res(max_width, config) * decimation(config)) *
+                  static_cast<std::size_t>(low_res(max_height, config) * decimation(config))) {
   const int d = std::max(1, config_.background_decimation);
   config_.background_decimation = d;
   const int sw = (max_width + d - 1) / d, sh = (max_height + d - 1) / d;
@@ -66,12 +82,6 @@ MarkerDetector::MarkerDetector(const DetectorConfig& config, int max_width, int 
   // Full-resolution buffers cover whole low-resolution pixels (up to d - 1 more).
   threshold_.create(sh * d, sw * d, CV_8U);
   binary_.create(sh * d, sw * d, CV_8U);
-  // Closing removes dark structures narrower than the kernel: one marker and a margin.
-  int k = static_cast<int>(std::ceil(config_.max_diameter_px / d)) + 2;
-  k |= 1;
-  kernel_ = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
-  contours_.reserve(4096);
-  hierarchy_.reserve(4096);
   corner_.resize(1);
   detections_.reserve(static_cast<std::size_t>(config_.max_detections));
 }
@@ -137,28 +147,31 @@ cv::Rect MarkerDetector::background_stage(const cv::Mat& roi) {
   // Bilinear decimation reads 2 x 2 of every 4 x 4 block, several times cheaper
   // than area averaging: the closing needs only the lit level, and the checker's
   // dark quadrants, wider than a block, keep the local minimum honest.
-  cv::resize(roi, small_(whole), small_size, 0, 0, cv::INTER_LINEAR);
+  cv::Mat small_whole = small_(whole);
+  fixed::resize_linear(roi, small_whole);
   const int levels = config_.min_tophat_levels;
   // The lit object: pixels brighter than the far wall, grown by the kernel so the
   // morphology below sees all it needs; the rest of the frame is skipped.
   cv::compare(small_(whole), cv::Scalar(2 * levels), small_scratch_(whole), cv::CMP_GT);
   const cv::Rect bright = cv::boundingRect(small_scratch_(whole));
   if (bright.empty()) return {};
-  const int k = kernel_.cols;
+  const int k = morph_.kernel_width();
   const cv::Rect s = cv::Rect(bright.x - k, bright.y - k, bright.width + 2 * k, bright.height + 2 * k) & whole;
   cv::Mat small = small_(s), scratch = small_scratch_(s), background = small_background_(s),
           minimum = small_minimum_(s), threshold = small_threshold_(s);
-  // ISOLATED: the views are windows of frame-sized buffers whose other pixels are stale.
-  constexpr int kBorder = cv::BORDER_REPLICATE | cv::BORDER_ISOLATED;
-  cv::dilate(small, scratch, kernel_, cv::Point(-1, -1), 1, kBorder);
-  cv::erode(scratch, background, kernel_, cv::Point(-1, -1), 1, kBorder);  // closing
+  // Replicated borders inside each view (BORDER_ISOLATED): the views are windows of
+  // frame-sized buffers whose other pixels are stale.
+  morph_.dilate(small, scratch);
+  morph_.erode(scratch, background);  // closing
   // The local minimum (the darkest, area-averaged ring nearby) sets the threshold.
-  cv::erode(small, minimum, kernel_, cv::Point(-1, -1), 1, kBorder);
+  morph_.erode(small, minimum);
   // dark  <=>  background - image > max(depth_fraction * (background - minimum),
   //                                     min_contrast * background, min_tophat_levels)
   const double f = config_.depth_fraction, c = config_.min_contrast;
   // Outside the cropped part the threshold is 0: nothing there is dark.
-  small_threshold_(whole).setTo(cv::Scalar(0));
+  // (Row by row: cv::Mat::setTo allocates for its scalar on every call.)
+  for (int y = 0; y < whole.height; ++y)
+    std::memset(small_threshold_.ptr<unsigned char>(y), 0, static_cast<std::size_t>(whole.width));
   int x0 = s.width, y0 = s.height, x1 = -1, y1 = -1;
   for (int y = 0; y < s.height; ++y) {
     const auto* bg = background.ptr<unsigned char>(y);
@@ -184,14 +197,13 @@ void MarkerDetector::binarise_stage(const cv::Mat& roi, const cv::Rect& lit) {
   const int sx1 = (lit.x + lit.width + d - 1) / d, sy1 = (lit.y + lit.height + d - 1) / d;
   const cv::Rect s(sx0, sy0, sx1 - sx0, sy1 - sy0);
   cv::Mat full = threshold_(cv::Rect(0, 0, s.width * d, s.height * d));
-  cv::resize(small_threshold_(s), full, full.size(), 0, 0, cv::INTER_LINEAR);
+  fixed::resize_linear(small_threshold_(s), full);
   const cv::Rect r({0, 0}, lit.size());
   cv::compare(roi(lit), full(r), binary_(r), cv::CMP_LT);
 }
 
 void MarkerDetector::contour_stage(const cv::Rect& region, const cv::Rect& lit) {
-  cv::findContours(binary_(cv::Rect({0, 0}, lit.size())), contours_, hierarchy_, cv::RETR_TREE, cv::CHAIN_APPROX_SIMPLE,
-                   region.tl() + lit.tl());
+  tracer_.trace(binary_(cv::Rect({0, 0}, lit.size())), region.tl() + lit.tl());
 }
 
 double MarkerDetector::background_at(const cv::Rect& region, double x, double y) const {
@@ -204,27 +216,28 @@ double MarkerDetector::background_at(const cv::Rect& region, double x, double y)
 }
 
 void MarkerDetector::ring_stage(const cv::Mat& image, const cv::Rect& region) {
-  const auto n = static_cast<int>(contours_.size());
+  const int n = tracer_.size();
+  const auto hierarchy = tracer_.hierarchy();
   counts_.contours += n;
   const double min_area = std::numbers::pi * 0.25 * config_.min_diameter_px * config_.min_diameter_px;
   const double max_area = std::numbers::pi * 0.25 * config_.max_diameter_px * config_.max_diameter_px;
   const double hole_scale = kRingInner / kRingOuter;  // hole diameter / ring diameter as drawn
   for (int i = 0; i < n; ++i) {
-    const cv::Vec4i& h = hierarchy_[static_cast<std::size_t>(i)];
+    const cv::Vec4i& h = hierarchy[static_cast<std::size_t>(i)];
     if (h[2] < 0) continue;  // no hole: not a ring
     int depth = 0;
-    for (int p = h[3]; p >= 0; p = hierarchy_[static_cast<std::size_t>(p)][3]) ++depth;
+    for (int p = h[3]; p >= 0; p = hierarchy[static_cast<std::size_t>(p)][3]) ++depth;
     if (depth % 2 != 0) continue;  // a hole's boundary, not a dark component's
-    const auto& outer_contour = contours_[static_cast<std::size_t>(i)];
+    const auto outer_contour = tracer_.contour(i);
     if (outer_contour.size() < 4) continue;
     ++counts_.with_hole;
     AreaMoments outer;
-    outer.add(cv::moments(outer_contour));
+    outer.add(fixed::contour_moments(outer_contour));
     // The hole: every sizeable child. Blur can bridge the gap between the checker's
     // dark quadrants and the ring, splitting the hole in two; their union is the hole.
     AreaMoments hole;
-    for (int c = h[2]; c >= 0; c = hierarchy_[static_cast<std::size_t>(c)][0]) {
-      const cv::Moments m = cv::moments(contours_[static_cast<std::size_t>(c)]);
+    for (int c = h[2]; c >= 0; c = hierarchy[static_cast<std::size_t>(c)][0]) {
+      const cv::Moments m = fixed::contour_moments(tracer_.contour(c));
       if (m.m00 > 0.03 * outer.m00) hole.add(m);
     }
     const double ratio = hole.m00 / outer.m00;
@@ -248,9 +261,9 @@ void MarkerDetector::ring_stage(const cv::Mat& image, const cv::Rect& region) {
       try_marker(image, region, hole, union_diameter, hole.ellipse_fit());  // a split hole, whole again
     }
     if (detections_.size() > before) continue;
-    for (int c = h[2]; c >= 0; c = hierarchy_[static_cast<std::size_t>(c)][0]) {
+    for (int c = h[2]; c >= 0; c = hierarchy[static_cast<std::size_t>(c)][0]) {
       AreaMoments one;
-      one.add(cv::moments(contours_[static_cast<std::size_t>(c)]));
+      one.add(fixed::contour_moments(tracer_.contour(c)));
       const double d = 2 * std::sqrt(one.m00 / std::numbers::pi) / hole_scale;
       if (d < config_.min_diameter_px || d > config_.max_diameter_px) continue;
       if (one.ellipse_fit() < config_.min_ellipse_fit) continue;

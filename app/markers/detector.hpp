@@ -33,14 +33,16 @@
 // one threshold from the window's brightest and darkest pixels, the same rule.
 //
 // Buffers live in the detector and are sized at construction for the largest
-// frame; after the first frame the stages reuse them (OpenCV's findContours and
-// cornerSubPix keep small internal scratch of their own).
+// frame; after the first frame the stages reuse them and allocate nothing
+// (morphology, resizing and contours run on fixed_imgproc.hpp).
 #pragma once
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <span>
 #include <vector>
+
+#include "app/markers/fixed_imgproc.hpp"
 
 namespace fabmark::markers {
 
@@ -129,9 +131,10 @@ class MarkerDetector {
   double flat_background_ = 0;
   cv::Mat small_, small_scratch_, small_background_, small_minimum_, small_threshold_;  // 1/decimation
   cv::Mat threshold_, binary_;                                                          // full resolution
-  cv::Mat kernel_;
-  std::vector<std::vector<cv::Point>> contours_;
-  std::vector<cv::Vec4i> hierarchy_;
+  // Allocation-free stand-ins for cv::dilate/erode and cv::findContours, which
+  // allocate on every call (fixed_imgproc.hpp; bit-identical results).
+  fixed::RectMorphology morph_;
+  fixed::ContourTracer tracer_;
   std::vector<cv::Point2f> corner_;
   std::vector<MarkerDetection> detections_;
 };

@@ -49,7 +49,11 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
               .is_ok();
     }
   }
-  if (!target_valid_) projector_rgb_.setTo(cv::Scalar::all(0));  // neutral: the projector shows black
+  if (!target_valid_) {  // neutral: the projector shows black (memset: cv::Mat::setTo allocates)
+    for (int y = 0; y < projector_rgb_.rows; ++y) {
+      std::memset(projector_rgb_.ptr<std::uint8_t>(y), 0, static_cast<std::size_t>(projector_rgb_.cols) * 3);
+    }
+  }
   // RGB -> XRGB8888 (memory order B, G, R, X).
   const int w = std::min(out.width, projector_rgb_.cols), h = std::min(out.height, projector_rgb_.rows);
   for (int y = 0; y < h; ++y) {
