@@ -173,9 +173,10 @@ int cmd_run(int argc, char** argv) {
     pipeline::PoseSample pose;
     const bool have = appliance.latest_pose(pose);
     const std::uint64_t presented = sim.projector().flips();
-    const double comp = v.compensation() != nullptr ? v.compensation()->last_error() : -1;
+    char comp[32] = "off";
+    if (v.compensation() != nullptr) std::snprintf(comp, sizeof comp, "%5.1f", v.compensation()->last_error());
     std::fprintf(stderr,
-                 "\r  %5.1f s  %5.1f fps  pairs %5.1f/s  pose %s  err %5.2f mm  markers %2d  compensation %5.1f  "
+                 "\r  %5.1f s  %5.1f fps  pairs %5.1f/s  pose %s  err %5.2f mm  markers %2d  compensation %s  "
                  "misses %llu   ",
                  el, static_cast<double>(presented) / el, static_cast<double>(probe.count()) / el,
                  have ? (pose.state == pipeline::TrackState::held ? "held " : "track") : "none ", probe.last_error(),

@@ -5,6 +5,7 @@
 
 #include "app/geometry/mesh_io.hpp"
 #include "app/geometry/primitives.hpp"
+#include "app/markers/paper_objects.hpp"
 #include "app/sim/default_scene.hpp"
 #include "platform/atomic_file.hpp"
 
@@ -50,13 +51,9 @@ Result<geometry::TriangleMesh> load_object(const std::string& name) {
   if (name == "ball") return geometry::make_ball();
   if (name == "cylinder") return geometry::make_cylinder();
   if (name == "cube") return geometry::make_cube();
-  if (name == "bunny") {
-    auto mesh = geometry::read_mesh(std::string(FABMARK_DATA_DIR) + "/bunny.ply");
-    if (!mesh) return mesh.status();
-    // The file is y-up; the paper's bunny is 127 x 99 x 126 mm: largest extent 127.
-    mesh->fit_to_box(127.0f);
-    return mesh;
-  }
+  // The paper's bunny (127 x 99 x 126 mm, axes matched to the box), made the way
+  // the marker tools make it, so layouts and renders agree.
+  if (name == "bunny") return markers::make_paper_bunny(std::string(FABMARK_DATA_DIR) + "/bunny.ply");
   return geometry::read_mesh(name);
 }
 

@@ -33,8 +33,8 @@ struct Scene {
 // markers face the IR pair, at the working volume's centre, still.
 Result<Scene> default_scene(const RigDescription& rig);
 Result<Scene> read_scene(const std::string& path, const RigDescription& rig);
-// Loads a named primitive, "bunny" (tests/data/bunny.ply scaled to the paper's
-// 127 x 99 x 126 mm box) or a mesh file.
+// Loads a named primitive, "bunny" (tests/data/bunny.ply as the paper's
+// 127 x 99 x 126 mm object, markers::make_paper_bunny) or a mesh file.
 Result<geometry::TriangleMesh> load_object(const std::string& name);
 
 }  // namespace fabmark::sim
