@@ -24,6 +24,7 @@
 
 #include "app/cli/args.hpp"
 #include "app/cli/virtual_appliance.hpp"
+#include "app/sim/yaml_file.hpp"
 #include "platform/atomic_file.hpp"
 #include "platform/sd_notify.hpp"
 
@@ -38,16 +39,8 @@ std::atomic<bool>* stop_flag() {
 extern "C" void on_signal(int) { stop_flag()->store(true); }
 
 Result<cli::VirtualApplianceOptions> read_config(const std::string& path) {
-  auto text = read_file(path, 1 << 20);
-  if (!text) return text.status();
   cv::FileStorage fs;
-  try {
-    if (!fs.open(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML)) {
-      return Status::error(ErrorCode::parse_error, "%s: not a YAML file", path.c_str());
-    }
-  } catch (const cv::Exception& e) {
-    return Status::error(ErrorCode::parse_error, "%s: YAML syntax error: %s", path.c_str(), e.what());
-  }
+  FABMARK_TRY(sim::open_yaml(path, 1 << 20, fs));
   cli::VirtualApplianceOptions o;
   o.seconds = 0;
   const cv::FileNode rig = fs["rig"];

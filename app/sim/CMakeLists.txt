@@ -9,6 +9,7 @@ add_library(fabmark_sim
   default_scene.cpp
   sim_devices.cpp
   scene_file.cpp
+  yaml_file.cpp
 )
 target_link_libraries(fabmark_sim PUBLIC fabmark_markers fabmark_geometry fabmark_hal opencv_core
                       PRIVATE opencv_imgproc fabmark_warnings)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 
+#include "app/sim/yaml_file.hpp"
 #include "platform/atomic_file.hpp"
 
 namespace fabmark::sim {
@@ -241,16 +242,8 @@ void write_sensor(cv::FileStorage& fs, const char* name, const SensorModel& s) {
 }  // namespace
 
 Result<RigDescription> read_rig(const std::string& path) {
-  auto text = read_file(path, 16 << 20);
-  if (!text) return text.status();
   cv::FileStorage fs;
-  try {
-    if (!fs.open(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML)) {
-      return Status::error(ErrorCode::parse_error, "%s: not a YAML file cv::FileStorage can read", path.c_str());
-    }
-  } catch (const cv::Exception& e) {
-    return Status::error(ErrorCode::parse_error, "%s: YAML syntax error: %s", path.c_str(), e.what());
-  }
+  FABMARK_TRY(open_yaml(path, 16 << 20, fs));
   const RigReader r(fs, path);
   RigDescription rig = RigDescription::paper_default();
   FABMARK_TRY(r.camera("ir_left", rig.ir.left));

@@ -7,6 +7,7 @@
 #include "app/geometry/primitives.hpp"
 #include "app/markers/paper_objects.hpp"
 #include "app/sim/default_scene.hpp"
+#include "app/sim/yaml_file.hpp"
 #include "platform/atomic_file.hpp"
 
 namespace fabmark::sim {
@@ -66,16 +67,8 @@ Result<Scene> default_scene(const RigDescription& rig) {
 }
 
 Result<Scene> read_scene(const std::string& path, const RigDescription& rig) {
-  auto text = read_file(path, 1 << 20);
-  if (!text) return text.status();
   cv::FileStorage fs;
-  try {
-    if (!fs.open(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML)) {
-      return Status::error(ErrorCode::parse_error, "%s: not a YAML file", path.c_str());
-    }
-  } catch (const cv::Exception& e) {
-    return Status::error(ErrorCode::parse_error, "%s: YAML syntax error: %s", path.c_str(), e.what());
-  }
+  FABMARK_TRY(open_yaml(path, 1 << 20, fs));
   Scene s;
   const cv::FileNode obj = fs["object"];
   if (!obj.empty()) {
