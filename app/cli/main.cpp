@@ -22,7 +22,8 @@ constexpr Command kCommands[] = {
     {"pose", fabmark::cli::cmd_pose, "6-DOF pose of the object in one IR stereo pair"},
     {"calibrate", fabmark::cli::cmd_calibrate, "calibrate the rig's cameras from chessboard photos"},
     {"bench", fabmark::cli::cmd_bench, "bench hil RIG.yaml: timing of the real cameras, strobe and projector"},
-    {"eval", fabmark::cli::cmd_eval, "evaluations on the virtual rig (pose, compensation)"},
+    {"place", fabmark::cli::cmd_place, "place markers with the genetic algorithm (paper section 3.2.2)"},
+    {"eval", fabmark::cli::cmd_eval, "evaluations on the virtual rig (pose, compensation, placement)"},
 };
 
 int usage(std::FILE* out) {

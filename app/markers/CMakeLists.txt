@@ -5,6 +5,7 @@ add_library(fabmark_markers
   layout.cpp
   layout_io.cpp
   paper_objects.cpp
+  flatness.cpp
   spread.cpp
   marker_chart.cpp
   detector.cpp

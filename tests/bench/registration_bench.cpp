@@ -42,7 +42,7 @@ const Frame& ball_frame() {
     markers::SpreadConfig c;
     c.markers = 40;
     c.size_mm = 10;
-    c.exclude_underside = false;
+    c.surface.exclude_underside = false;
     auto layout = markers::spread_markers(ball, "ball", c);
     if (!layout) std::abort();
     f->layout = *layout;

@@ -1,0 +1,351 @@
+// SPDX-License-Identifier: MIT
+// `fabmark place`: genetic marker placement (paper section 3.2.2). The search runs
+// on the fast validity model; the answer and two baselines of the same marker
+// count (random, evenly spread) are then scored the faithful way (render the IR
+// pair at every viewpoint, track from scratch, compare with the truth). Writes the
+// layout file(s), a viewpoint map and a fitness history (PNG), checkpoints the run
+// every --checkpoint-every seconds and on Ctrl-C, and resumes with --resume.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/cli/args.hpp"
+#include "app/cli/commands.hpp"
+#include "app/cli/placement_report.hpp"
+#include "app/cli/placement_setup.hpp"
+#include "app/cli/progress_bar.hpp"
+#include "app/image/image_io.hpp"
+#include "app/markers/layout_io.hpp"
+#include "app/markers/spread.hpp"
+#include "app/placement/checkpoint.hpp"
+#include "app/placement/rng.hpp"
+
+namespace fabmark::cli {
+namespace {
+
+std::atomic<bool> g_interrupted{false};  // set by SIGINT/SIGTERM: checkpoint and stop
+extern "C" void on_interrupt(int) { g_interrupted = true; }
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: fabmark place [--object cone|bunny|MESH.ply[,...]] [--seed N] [--n-seed N] [--n-family N]\n"
+               "                     [--n-loop N] -o LAYOUT.yaml[,...] [--json] [--report PREFIX]\n"
+               "                     [--checkpoint FILE] [--checkpoint-every S] [--resume]\n%s"
+               "  -o                 one layout file per object, comma-separated\n"
+               "  --report PREFIX    PREFIX_viewpoints.png and PREFIX_fitness.png (default: the first -o without .yaml)\n"
+               "  --checkpoint FILE  (default: the first -o + .ckpt); --resume continues the run saved there\n",
+               placement_option_help());
+  return 2;
+}
+
+std::vector<std::string> split(const std::string& list) {
+  std::vector<std::string> out;
+  for (std::size_t a = 0; a <= list.size();) {
+    const std::size_t b = std::min(list.find(',', a), list.size());
+    if (b > a) out.push_back(list.substr(a, b - a));
+    a = b + 1;
+  }
+  return out;
+}
+
+std::uint64_t fingerprint(const PlacementOptions& o, const std::vector<std::unique_ptr<PlacementObject>>& objects) {
+  placement::Fingerprint f;
+  for (const auto& obj : objects) {
+    f.add(obj->name.data(), obj->name.size());
+    f.add(obj->sites.sites.size());
+    f.add(obj->views.size());
+    f.add(obj->mesh.triangles.size());
+  }
+  const auto& m = o.mgg;
+  for (double v : {double(m.n_seed), double(m.n_family), double(m.n_loop), double(m.markers_min), double(m.markers_max),
+                   double(m.markers_start), m.gap_mm, m.add_probability, m.remove_probability, m.move_share,
+                   m.size_step_mm, double(m.seed), o.sites.size_min_mm, o.sites.size_max_mm, o.detect.max_tilt_rad,
+                   o.detect.min_diameter_px, o.detect.min_minor_px, o.detect.margin_px, o.fast.distance_tolerance_mm,
+                   o.fast.min_spread_mm, double(o.fast.min_markers)})
+    f.add(v);
+  return f.value();
+}
+
+// Moves each marker of a layout to its nearest candidate site, so a layout made
+// elsewhere (the spread baseline) can be scored by the fast model too.
+placement::Genome nearest_genome(const placement::CandidateSites& sites, const markers::MarkerLayout& layout) {
+  placement::Genome g;
+  for (const auto& m : layout.markers) {
+    std::size_t best = 0;
+    double best_d = 1e300;
+    for (std::size_t s = 0; s < sites.sites.size(); ++s) {
+      const double d = (sites.sites[s].marker.centre - m.centre).squaredNorm();
+      if (d < best_d) best_d = d, best = s;
+    }
+    g.push_back({static_cast<std::uint32_t>(best),
+                 static_cast<float>(std::min(m.size, sites.sites[best].max_size_mm))});
+  }
+  return g;
+}
+
+struct Scored {
+  std::string name;  // "GA", "random", "spread"
+  std::vector<markers::MarkerLayout> layouts;  // per object
+  std::vector<placement::Genome> genomes;      // per object, on the sites
+  std::vector<std::vector<placement::FaithfulResult>> faithful;
+  std::vector<std::vector<placement::Verdict>> fast;
+  int faithful_valid = 0, fast_valid = 0, agree = 0, markers = 0, views = 0;
+  bool ok = true;
+  std::string why;  // when !ok
+};
+
+void score(Scored& s, const PlacementOptions& options, const std::vector<std::unique_ptr<PlacementObject>>& objects,
+           placement::WorkerPool& pool) {
+  std::vector<placement::PointSet> sets;
+  for (std::size_t o = 0; o < objects.size(); ++o) sets.push_back(placement::PointSet::of(objects[o]->sites, s.genomes[o]));
+  for (std::size_t o = 0; o < objects.size(); ++o) {
+    const auto& obj = *objects[o];
+    std::vector<placement::PointSet> others;
+    std::vector<markers::MarkerLayout> other_layouts;
+    for (std::size_t p = 0; p < objects.size(); ++p)
+      if (p != o) others.push_back(sets[p]), other_layouts.push_back(s.layouts[p]);
+    std::vector<placement::Verdict> verdicts(obj.views.size());
+    auto scratch = obj.model->make_scratch();
+    const auto fit = obj.model->evaluate(s.genomes[o], others, scratch, verdicts);
+    std::fprintf(stderr, "  %s %s: fast %d/%zu valid; rendering and tracking every viewpoint...\n", s.name.c_str(),
+                 obj.name.c_str(), fit.valid, obj.views.size());
+    auto faithful = placement::judge_faithfully(options.rig, obj.mesh, s.layouts[o], obj.views, options.faithful, pool,
+                                                other_layouts);
+    for (std::size_t v = 0; v < obj.views.size(); ++v) {
+      const bool fv = faithful[v].valid, gv = verdicts[v] == placement::Verdict::valid;
+      s.faithful_valid += fv ? 1 : 0;
+      s.fast_valid += gv ? 1 : 0;
+      s.agree += fv == gv ? 1 : 0;
+    }
+    s.views += static_cast<int>(obj.views.size());
+    s.markers += static_cast<int>(s.layouts[o].markers.size());
+    s.faithful.push_back(std::move(faithful));
+    s.fast.push_back(std::move(verdicts));
+  }
+}
+
+}  // namespace
+
+int cmd_place(int argc, char** argv) {
+  std::vector<char*> rewritten;  // -o is the one short option
+  for (int i = 0; i < argc; ++i) rewritten.push_back(std::strcmp(argv[i], "-o") == 0 ? const_cast<char*>("--output") : argv[i]);
+  auto args = Args::parse(static_cast<int>(rewritten.size()), rewritten.data(), 0, {"json", "resume"});
+  if (!args || !args->positional().empty()) {
+    if (!args) std::fprintf(stderr, "fabmark place: %s\n", args.status().c_str());
+    return usage();
+  }
+  std::set<std::string> known = placement_option_names();
+  known.insert({"output", "json", "report", "checkpoint", "checkpoint-every", "resume"});
+  if (const Status s = args->reject_unknown(known); !s) {
+    std::fprintf(stderr, "fabmark place: %s\n", s.c_str());
+    return usage();
+  }
+  auto options = read_placement_options(*args);
+  if (!options) {
+    std::fprintf(stderr, "fabmark place: %s\n", options.status().c_str());
+    return 2;
+  }
+  const auto outputs = split(args->get("output", ""));
+  if (outputs.size() != options->objects.size()) {
+    std::fprintf(stderr, "fabmark place: -o needs one layout file per object (%zu objects, %zu files)\n",
+                 options->objects.size(), outputs.size());
+    return usage();
+  }
+  const auto every = args->number("checkpoint-every", 30, 1, 86400);
+  if (!every) {
+    std::fprintf(stderr, "fabmark place: %s\n", every.status().c_str());
+    return 2;
+  }
+  std::string stem = outputs.front();
+  if (stem.size() > 5 && stem.ends_with(".yaml")) stem.resize(stem.size() - 5);
+  const std::string report = args->get("report", stem);
+  const std::string checkpoint = args->get("checkpoint", outputs.front() + ".ckpt");
+
+  std::vector<std::unique_ptr<PlacementObject>> objects;
+  std::vector<placement::ObjectSpace> spaces;
+  std::vector<const placement::CandidateSites*> site_sets;
+  for (const auto& name : options->objects) {
+    auto obj = prepare_placement_object(name, *options);
+    if (!obj) {
+      std::fprintf(stderr, "fabmark place: %s\n", obj.status().c_str());
+      return 1;
+    }
+    objects.push_back(std::move(*obj));
+    spaces.push_back({&objects.back()->sites, objects.back()->model.get()});
+    site_sets.push_back(&objects.back()->sites);
+  }
+  const std::uint64_t print = fingerprint(*options, objects);
+  placement::WorkerPool pool(options->threads);
+  placement::Mgg mgg(spaces, options->mgg, pool);
+  if (const Status s = mgg.check(); !s) {
+    std::fprintf(stderr, "fabmark place: %s\n", s.c_str());
+    return 2;
+  }
+
+  using Clock = std::chrono::steady_clock;
+  auto session_start = Clock::now();
+  placement::MggState state;
+  if (args->has("resume")) {
+    auto resumed = placement::read_checkpoint(checkpoint, print, site_sets);
+    if (!resumed) {
+      std::fprintf(stderr, "fabmark place: %s\n", resumed.status().c_str());
+      return 1;
+    }
+    state = std::move(*resumed);
+    std::fprintf(stderr, "resumed %s at loop %d of %d (best %d)\n", checkpoint.c_str(), state.loops_done,
+                 options->mgg.n_loop, placement::Mgg::best(state).fitness.valid);
+  } else {
+    std::fprintf(stderr, "initial population: %d random layouts of %d markers...\n", options->mgg.n_seed,
+                 options->mgg.markers_start);
+    auto init = mgg.initialise();
+    if (!init) {
+      std::fprintf(stderr, "fabmark place: %s\n", init.status().c_str());
+      return 1;
+    }
+    state = std::move(*init);
+  }
+  const double seconds_before = state.seconds;
+  auto save = [&]() -> bool {
+    state.seconds = seconds_before + std::chrono::duration<double>(Clock::now() - session_start).count();
+    if (const Status s = placement::write_checkpoint(checkpoint, state, print); !s) {
+      std::fprintf(stderr, "\nfabmark place: checkpoint: %s\n", s.c_str());
+      return false;
+    }
+    return true;
+  };
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+  int views_total = 0;
+  for (const auto& obj : objects) views_total += static_cast<int>(obj->views.size());
+  ProgressBar bar("MGG");
+  auto last_save = Clock::now();
+  const long long evals_at_start = state.evaluations;
+  while (state.loops_done < options->mgg.n_loop) {
+    mgg.step(state);
+    const double elapsed = std::chrono::duration<double>(Clock::now() - session_start).count();
+    char text[160];
+    std::snprintf(text, sizeof text, "loop %d/%d  best %d/%d valid  %.0f evals/s", state.loops_done,
+                  options->mgg.n_loop, placement::Mgg::best(state).fitness.valid, views_total,
+                  elapsed > 0 ? static_cast<double>(state.evaluations - evals_at_start) / elapsed : 0.0);
+    bar.update(state.loops_done, options->mgg.n_loop, text);
+    if (g_interrupted) {
+      const bool saved = save();
+      std::fprintf(stderr, "\ninterrupted at loop %d; %s\n", state.loops_done,
+                   saved ? ("resume with the same command and --resume (" + checkpoint + ")").c_str()
+                         : "the checkpoint could not be written");
+      return 130;
+    }
+    if (Clock::now() - last_save > std::chrono::duration<double>(*every)) {
+      if (!save()) return 1;
+      last_save = Clock::now();
+    }
+  }
+  if (!save()) return 1;
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  const placement::Individual& best = placement::Mgg::best(state);
+  bar.finish("best " + std::to_string(best.fitness.valid) + "/" + std::to_string(views_total) + " valid (fast)");
+
+  // The answer and the baselines, scored both ways.
+  std::vector<Scored> scored(3);
+  scored[0].name = "GA";
+  scored[1].name = "random";
+  scored[2].name = "spread";
+  for (std::size_t o = 0; o < objects.size(); ++o) {
+    const auto& obj = *objects[o];
+    const placement::Genome& g = best.genomes[o];
+    scored[0].genomes.push_back(g);
+    scored[0].layouts.push_back(placement::to_layout(obj.sites, g, obj.name));
+    placement::Rng rng(options->mgg.seed, 0xba5e, o);
+    scored[1].genomes.push_back(placement::random_genome(obj.sites, static_cast<int>(g.size()), options->mgg.gap_mm, rng));
+    scored[1].layouts.push_back(placement::to_layout(obj.sites, scored[1].genomes.back(), obj.name));
+    double mean_size = 0;
+    for (const auto& gene : g) mean_size += gene.size_mm;
+    mean_size /= std::max<std::size_t>(1, g.size());
+    markers::SpreadConfig sc;
+    sc.markers = static_cast<int>(g.size());
+    Result<markers::MarkerLayout> spread = Status::error(ErrorCode::invalid_argument, "no size fits");
+    for (double size = std::round(mean_size * 2) / 2; size >= options->sites.size_min_mm - 1e-9 && !spread; size -= 0.5) {
+      sc.size_mm = size;
+      spread = markers::spread_markers(obj.mesh, obj.name, sc);
+    }
+    if (!spread) {
+      scored[2].ok = false;
+      scored[2].why = spread.status().message();
+      continue;
+    }
+    scored[2].layouts.push_back(*spread);
+    scored[2].genomes.push_back(nearest_genome(obj.sites, *spread));
+  }
+  for (std::size_t o = 0; o < objects.size(); ++o) {
+    if (const Status s = markers::write_layout(outputs[o], scored[0].layouts[o]); !s) {
+      std::fprintf(stderr, "fabmark place: %s\n", s.c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "layout: %s (%zu markers)\n", outputs[o].c_str(), scored[0].layouts[o].markers.size());
+  }
+  std::fprintf(stderr, "scoring the layout and the baselines the faithful way (%d renders each)...\n", views_total);
+  for (auto& s : scored)
+    if (s.ok) score(s, *options, objects, pool);
+
+  std::vector<ViewpointPanel> panels;
+  for (const auto& s : scored) {
+    if (!s.ok) continue;
+    for (std::size_t o = 0; o < objects.size(); ++o) {
+      ViewpointPanel p;
+      p.title = objects[o]->name + " " + s.name + " (" + std::to_string(s.layouts[o].markers.size()) + " markers)";
+      p.views = objects[o]->views;
+      for (std::size_t v = 0; v < p.views.size(); ++v) {
+        p.faithful_valid.push_back(s.faithful[o][v].valid);
+        p.fast_valid.push_back(s.fast[o][v] == placement::Verdict::valid);
+      }
+      panels.push_back(std::move(p));
+    }
+  }
+  const std::string map_png = report + "_viewpoints.png", history_png = report + "_fitness.png";
+  for (const auto& [path, img] :
+       {std::pair{map_png, draw_viewpoint_maps(panels)}, std::pair{history_png, draw_fitness_history(state.history, views_total)}}) {
+    if (const Status s = image::write_image(path, img); !s) {
+      std::fprintf(stderr, "fabmark place: %s\n", s.c_str());
+      return 1;
+    }
+  }
+  std::fprintf(stderr, "report: %s, %s\n", map_png.c_str(), history_png.c_str());
+  const double eps = state.seconds > 0 ? static_cast<double>(state.evaluations) / state.seconds : 0;
+  if (args->has("json")) {
+    auto agree = [&](const Scored& s) { return s.ok && s.views ? static_cast<double>(s.agree) / s.views : 0.0; };
+    std::printf("{\"objects\": [");
+    for (std::size_t o = 0; o < objects.size(); ++o)
+      std::printf("%s\"%s\"", o ? ", " : "", objects[o]->name.c_str());
+    std::printf("], \"viewpoints\": %d, \"valid_viewpoints\": %d, \"markers\": %d, \"seconds\": %.1f, "
+                "\"evaluations\": %lld, \"evaluations_per_second\": %.0f, \"loops\": %d,\n",
+                scored[0].views, scored[0].faithful_valid, scored[0].markers, state.seconds, state.evaluations, eps,
+                state.loops_done);
+    std::printf(" \"baselines\": {\"random\": %d, \"spread\": %d},\n", scored[1].faithful_valid,
+                scored[2].ok ? scored[2].faithful_valid : -1);
+    std::printf(" \"fast_valid\": {\"ga\": %d, \"random\": %d, \"spread\": %d},\n", scored[0].fast_valid,
+                scored[1].fast_valid, scored[2].ok ? scored[2].fast_valid : -1);
+    std::printf(" \"agreement\": {\"ga\": %.4f, \"random\": %.4f, \"spread\": %.4f}}\n", agree(scored[0]),
+                agree(scored[1]), agree(scored[2]));
+  } else {
+    std::printf("%-8s %8s %16s %12s %10s\n", "layout", "markers", "valid (faithful)", "valid (fast)", "agreement");
+    for (const auto& s : scored) {
+      if (!s.ok) {
+        std::printf("%-8s  could not be made: %s\n", s.name.c_str(), s.why.c_str());
+        continue;
+      }
+      std::printf("%-8s %8d %9d / %-4d %7d / %-4d %9.1f%%\n", s.name.c_str(), s.markers, s.faithful_valid, s.views,
+                  s.fast_valid, s.views, s.views ? 100.0 * s.agree / s.views : 0.0);
+    }
+    std::printf("search: %d loops, %lld evaluations in %.1f s (%.0f per second)\n", state.loops_done,
+                state.evaluations, state.seconds, eps);
+  }
+  return 0;
+}
+
+}  // namespace fabmark::cli

@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: MIT
+// What `fabmark place` and `fabmark eval placement` share: reading the placement
+// options and preparing one object for the search (mesh, candidate sites,
+// viewpoints, visibility table, fast model).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/cli/args.hpp"
+#include "app/geometry/mesh.hpp"
+#include "app/placement/candidate_sites.hpp"
+#include "app/placement/fast_model.hpp"
+#include "app/placement/faithful_validity.hpp"
+#include "app/placement/mgg.hpp"
+#include "app/placement/viewpoints.hpp"
+#include "app/placement/visibility_table.hpp"
+#include "app/sim/rig_description.hpp"
+
+namespace fabmark::cli {
+
+struct PlacementOptions {
+  sim::RigDescription rig;
+  std::vector<std::string> objects;  // "cone", "bunny" or mesh files
+  std::string bunny_ply;
+  placement::SiteConfig sites;
+  placement::ViewpointConfig views;
+  placement::DetectabilityConfig detect;
+  placement::FastConfig fast;
+  placement::FaithfulConfig faithful;
+  placement::MggConfig mgg;
+  int threads = 2;
+};
+
+// The option names PlacementOptions reads (for Args::reject_unknown).
+const std::set<std::string>& placement_option_names();
+const char* placement_option_help();
+Result<PlacementOptions> read_placement_options(const Args& args);
+
+struct PlacementObject {
+  std::string name;
+  geometry::TriangleMesh mesh;
+  placement::CandidateSites sites;
+  std::vector<placement::Viewpoint> views;
+  std::unique_ptr<placement::VisibilityTable> table;
+  std::unique_ptr<placement::FastModel> model;
+};
+
+Result<std::unique_ptr<PlacementObject>> prepare_placement_object(const std::string& name,
+                                                                  const PlacementOptions& options);
+
+}  // namespace fabmark::cli
