@@ -12,7 +12,7 @@ const std::set<std::string>& placement_option_names() {
   static const std::set<std::string> names = {
       "object",       "rig",         "bunny",     "viewpoints",  "size-min",    "size-max",    "markers-min",
       "markers-max",  "markers-start", "n-seed",  "n-family",    "n-loop",      "seed",        "threads",
-      "appearance",   "tilt-max",    "diameter-min", "minor-min"};
+      "appearance",   "min-visible", "tilt-max",    "diameter-min", "minor-min"};
   return names;
 }
 
@@ -23,7 +23,8 @@ const char* placement_option_help() {
          "  --size-min MM (8)  --size-max MM (14)   marker ring diameters\n"
          "  --viewpoints N (240)  --threads N (cores)  --rig RIG.yaml  --bunny PLY\n"
          "  --appearance naive|smoothing|covering (naive)   for the faithful check's renders\n"
-         "  --tilt-max DEG (60)  --diameter-min PX (16)  --minor-min PX (9)   the fast model's detectability\n";
+         "  --tilt-max DEG (65)  --diameter-min PX (16)  --minor-min PX (12)   the fast model's detectability\n"
+         "  --min-visible N (3)   markers both cameras must see for the fast model to call a viewpoint valid\n";
 }
 
 Result<PlacementOptions> read_placement_options(const Args& args) {
@@ -56,7 +57,7 @@ Result<PlacementOptions> read_placement_options(const Args& args) {
     return Status::ok();
   };
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  double tilt_deg = 60;
+  double tilt_deg = 65;
   long long seed = 1;
   if (auto s = args.integer("seed", 1, 0, (1LL << 62)); s) seed = *s; else return s.status();
   o.mgg.seed = static_cast<std::uint64_t>(seed);
@@ -66,9 +67,10 @@ Result<PlacementOptions> read_placement_options(const Args& args) {
                    integer("markers-min", 15, 3, 64, o.mgg.markers_min), integer("markers-max", 25, 3, 64, o.mgg.markers_max),
                    integer("markers-start", 20, 3, 64, o.mgg.markers_start), integer("threads", cores, 1, 256, o.threads),
                    number("size-min", 8, 1, 100, o.sites.size_min_mm), number("size-max", 14, 1, 100, o.sites.size_max_mm),
-                   number("tilt-max", 60, 10, 89, tilt_deg),
+                   integer("min-visible", 3, 3, 64, o.fast.min_markers),
+                   number("tilt-max", 65, 10, 89, tilt_deg),
                    number("diameter-min", 16, 4, 500, o.detect.min_diameter_px),
-                   number("minor-min", 9, 2, 500, o.detect.min_minor_px)})
+                   number("minor-min", 12, 2, 500, o.detect.min_minor_px)})
     if (!s) return s;
   o.detect.max_tilt_rad = tilt_deg * 3.14159265358979 / 180;
   if (o.sites.size_max_mm < o.sites.size_min_mm)

@@ -15,7 +15,8 @@
 //      wrong. Mirror images match distances but fail the rigid fit, as there.
 //   4. not confusable (several objects): no assignment to another object's markers
 //      matches and fits the same way.
-// The tolerance is the identifier's 1.2 mm plus the noise of measured distances.
+// The tolerance is the identifier's (1.2 mm); the sweep of `fabmark eval
+// placement --sweep` found no better one.
 // faithful_validity.hpp answers the same question by rendering and tracking;
 // `fabmark eval placement` measures how often the two agree.
 #pragma once
@@ -33,8 +34,8 @@ namespace fabmark::placement {
 
 struct FastConfig {
   int min_markers = 3;
-  double min_spread_mm = 4;
-  double distance_tolerance_mm = 1.6;
+  double min_spread_mm = 1;
+  double distance_tolerance_mm = 1.2;
   double max_fit_rms_mm = 1.0;
   double distinct_rotation_rad = 0.05;
   double distinct_translation_mm = 3;

@@ -7,15 +7,17 @@
 //   direction  the direction from the object to the rig, in model coordinates, on
 //              a Fibonacci spiral (golden-angle azimuth steps, area-uniform in
 //              z = sin(elevation)) over the band of elevations
-//              [elevation_min, elevation_max] above the model's horizon (the
-//              objects stand on z = 0: nobody looks at them from under the table)
-//   roll       about the line of sight, spread over [-roll_max, roll_max] by the
-//              golden-ratio sequence (the object need not stand upright in the
-//              cameras)
+//              [elevation_min, elevation_max] about the model's horizon: from
+//              45 degrees below (the object tipped or held up, as the paper's
+//              +-40 degree test orientations do, Fig. 7b) to 80 degrees above;
+//              straight from below is left out (the base carries no markers)
+//   roll       about the line of sight, spread over [-roll_max, roll_max] (40
+//              degrees) by the golden-ratio sequence (the object need not stand
+//              upright in the cameras)
 //   position   the object's bounding-box centre at the rig's working centre plus
 //              an offset within the paper's working volume (Fig. 7: a 3 x 3 x 2 grid
-//              of 50 mm cells; the offsets span the cell centres, +-50 mm across
-//              and up, 0..50 mm in depth), from a Halton sequence (bases 2, 3, 5)
+//              of 50 mm cells, 150 x 150 x 100 mm, cell 5 at the centre of the
+//              near layer), from a Halton sequence (bases 2, 3, 5)
 //
 // The rig's line of sight is the bisector of the pair's axes (as in `fabmark eval
 // pose`); the model's up is turned to the image's up before the roll.
@@ -31,11 +33,11 @@ namespace fabmark::placement {
 
 struct ViewpointConfig {
   int count = 240;
-  double elevation_min_rad = -0.17;  // -10 degrees
-  double elevation_max_rad = 1.22;   // 70 degrees
-  double roll_max_rad = 0.52;        // 30 degrees
-  Eigen::Vector3d offset_min = Eigen::Vector3d(-50, -50, 0);  // grid axes (x baseline, y down, z depth), mm
-  Eigen::Vector3d offset_max = Eigen::Vector3d(50, 50, 50);
+  double elevation_min_rad = -0.785;  // -45 degrees
+  double elevation_max_rad = 1.396;   // 80 degrees
+  double roll_max_rad = 0.698;        // 40 degrees
+  Eigen::Vector3d offset_min = Eigen::Vector3d(-75, -75, -25);  // grid axes (x baseline, y down, z depth), mm
+  Eigen::Vector3d offset_max = Eigen::Vector3d(75, 75, 75);
 };
 
 struct Viewpoint {

@@ -6,36 +6,41 @@
 #include <cmath>
 #include <thread>
 
-#include "app/geometry/bvh.hpp"
 
 namespace fabmark::placement {
-namespace {
-
-// The smallest detectable marker size at a site for one camera (mm), or a
-// negative number when the camera cannot see the site at all.
-double camera_min_size(const geometry::PinholeCamera& camera, const geometry::RigidTransform& model_to_camera,
-                       const Eigen::Vector3d& camera_centre_model, const CandidateSite& site, const geometry::Bvh& bvh,
-                       const DetectabilityConfig& config) {
-  const Eigen::Vector3d p = model_to_camera.apply(site.marker.centre);
-  if (p.z() <= 1) return -1;
+MarkerView view_marker(const geometry::PinholeCamera& camera, const geometry::RigidTransform& model_to_camera,
+                       const markers::MarkerPlacement& marker, const geometry::Bvh& bvh, double margin_px) {
+  MarkerView view;
+  const Eigen::Vector3d p = model_to_camera.apply(marker.centre);
+  view.depth_mm = p.z();
+  view.focal_px = 0.5 * (camera.fx + camera.fy);
+  if (p.z() <= 1) return view;
   const auto px = camera.project(p);
-  if (!px || !camera.contains(*px, config.margin_px)) return -1;
-  const Eigen::Vector3d n = model_to_camera.R * site.marker.normal;
-  const double distance = p.norm();
-  const double cos_tilt = -n.dot(p) / distance;
-  if (cos_tilt < std::cos(config.max_tilt_rad)) return -1;
-  // Occlusion: from the camera to just short of the marker (the marker's own face
-  // must not count, hence the 0.5 mm).
-  const Eigen::Vector3d to_marker = site.marker.centre - camera_centre_model;
+  if (!px) return view;
+  view.px = *px;
+  view.in_image = camera.contains(*px, margin_px);
+  const Eigen::Vector3d n = model_to_camera.R * marker.normal;
+  const double cos_tilt = -n.dot(p) / p.norm();
+  view.tilt_rad = std::acos(std::clamp(cos_tilt, -1.0, 1.0));
+  view.facing = cos_tilt > 0;
+  if (!view.in_image || !view.facing) return view;
+  // Occlusion, in model coordinates: from the camera centre to just short of the
+  // marker (its own surface must not count; 1 mm covers the flatness test's
+  // height and grazing rays).
+  const Eigen::Vector3d centre_model = model_to_camera.inverse().t;
+  const Eigen::Vector3d to_marker = marker.centre - centre_model;
   const double length = to_marker.norm();
-  if (bvh.occluded(camera_centre_model.cast<float>(), (to_marker / length).cast<float>(),
-                   static_cast<float>(length - 0.5)))
-    return -1;
-  const double f = 0.5 * (camera.fx + camera.fy);
-  return std::max(config.min_diameter_px * p.z() / f, config.min_minor_px * p.z() / (f * cos_tilt));
+  view.occluded = bvh.occluded(centre_model.cast<float>(), (to_marker / length).cast<float>(),
+                               static_cast<float>(length - 1.0));
+  return view;
 }
 
-}  // namespace
+double min_detectable_size(const MarkerView& view, const DetectabilityConfig& config) {
+  if (!view.in_image || !view.facing || view.occluded || view.tilt_rad > config.max_tilt_rad) return -1;
+  const double cos_tilt = std::cos(view.tilt_rad);
+  return std::max(config.min_diameter_px * view.depth_mm / view.focal_px,
+                  config.min_minor_px * view.depth_mm / (view.focal_px * cos_tilt));
+}
 
 VisibilityTable::VisibilityTable(const geometry::TriangleMesh& mesh, const CandidateSites& sites,
                                  std::span<const Viewpoint> views, const geometry::StereoPair& pair,
@@ -48,13 +53,11 @@ VisibilityTable::VisibilityTable(const geometry::TriangleMesh& mesh, const Candi
     for (std::size_t v = next++; v < views_; v = next++) {
       const geometry::RigidTransform to_left = views[v].model_to_left;
       const geometry::RigidTransform to_right = pair.right_from_left * to_left;
-      const Eigen::Vector3d left_centre = to_left.inverse().t;
-      const Eigen::Vector3d right_centre = to_right.inverse().t;
       for (std::size_t s = 0; s < sites_; ++s) {
-        const auto& site = sites.sites[s];
-        const double l = camera_min_size(pair.left, to_left, left_centre, site, bvh, config);
+        const auto& marker = sites.sites[s].marker;
+        const double l = min_detectable_size(view_marker(pair.left, to_left, marker, bvh, config.margin_px), config);
         if (l < 0) continue;
-        const double r = camera_min_size(pair.right, to_right, right_centre, site, bvh, config);
+        const double r = min_detectable_size(view_marker(pair.right, to_right, marker, bvh, config.margin_px), config);
         if (r < 0) continue;
         const double need = std::ceil(std::max(l, r) / unit_);
         if (need < kNever) table_[s * views_ + v] = static_cast<std::uint8_t>(need);

@@ -14,6 +14,12 @@
 //   - it is large enough: the ring's apparent outer diameter s f / z at least
 //     `min_diameter_px`, and its apparent minor axis s f cos(tilt) / z at least
 //     `min_minor_px`. These two give the smallest size s at which it is detected.
+// The defaults come from `fabmark eval placement --detections --sweep` (bunny,
+// cone, random layouts, 150 viewpoints): the detector finds 100% of the rings
+// tilted under 20 degrees, 90% at 40-45, 56% at 60-65, 10% at 70-75; by the
+// ring's minor axis, 19% at 9-12 px, 43% at 12-15, 79% at 18-21, 97% above 27.
+// The thresholds are the sweep's best agreement with the faithful check; the
+// soft fall-off between them is where the two disagree.
 // The table holds max(s_left, s_right) in units of `size_unit_mm` (rounded up), or
 // kNever; a gene of size s is visible at a viewpoint when s >= that.
 #pragma once
@@ -22,6 +28,7 @@
 #include <span>
 #include <vector>
 
+#include "app/geometry/bvh.hpp"
 #include "app/geometry/mesh.hpp"
 #include "app/geometry/stereo.hpp"
 #include "app/placement/candidate_sites.hpp"
@@ -31,10 +38,25 @@ namespace fabmark::placement {
 
 struct DetectabilityConfig {
   double margin_px = 16;
-  double max_tilt_rad = 1.05;  // 60 degrees
+  double max_tilt_rad = 1.134;  // 65 degrees
   double min_diameter_px = 16;
-  double min_minor_px = 9;
+  double min_minor_px = 12;
 };
+
+// How one camera sees one marker site (the geometry the table is made of).
+struct MarkerView {
+  bool in_image = false;  // the centre projects `margin_px` inside the border
+  bool facing = false;    // tilt under 90 degrees
+  bool occluded = false;  // the mesh lies on the ray from the camera to the centre
+  double tilt_rad = 0;    // between the marker normal and the ray to the camera
+  double depth_mm = 0;
+  double focal_px = 0;
+  Eigen::Vector2d px = Eigen::Vector2d::Zero();
+};
+MarkerView view_marker(const geometry::PinholeCamera& camera, const geometry::RigidTransform& model_to_camera,
+                       const markers::MarkerPlacement& marker, const geometry::Bvh& bvh, double margin_px);
+// The smallest detectable size for a view (mm), or a negative number if none is.
+double min_detectable_size(const MarkerView& view, const DetectabilityConfig& config);
 
 class VisibilityTable {
  public:
