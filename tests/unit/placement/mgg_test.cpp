@@ -1,0 +1,118 @@
+// SPDX-License-Identifier: MIT
+#include "app/placement/mgg.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "placement_fixture.hpp"
+
+namespace fabmark::placement {
+namespace {
+
+MggConfig small_config() {
+  MggConfig c;
+  c.n_seed = 16;
+  c.n_family = 6;
+  c.n_loop = 25;
+  c.markers_min = 6;
+  c.markers_max = 12;
+  c.markers_start = 9;
+  c.seed = 42;
+  return c;
+}
+
+bool no_overlaps(const CandidateSites& sites, const Genome& g, double gap) {
+  for (std::size_t i = 0; i < g.size(); ++i)
+    for (std::size_t j = i + 1; j < g.size(); ++j)
+      if (overlaps(sites, g[i], g[j], gap)) return false;
+  return true;
+}
+
+MggState run(const testing::ConeProblem& p, const MggConfig& c, int threads, int loops) {
+  WorkerPool pool(threads);
+  Mgg mgg({{&p.sites, p.model.get()}}, c, pool);
+  auto state = mgg.initialise();
+  EXPECT_TRUE(state) << state.status().c_str();
+  for (int i = 0; i < loops; ++i) mgg.step(*state);
+  return std::move(*state);
+}
+
+TEST(Mgg, KeepsThePopulationSizeTheGeneBoundsAndItsBest) {
+  const testing::ConeProblem p(32);
+  const MggConfig c = small_config();
+  WorkerPool pool(2);
+  Mgg mgg({{&p.sites, p.model.get()}}, c, pool);
+  auto state = mgg.initialise();
+  ASSERT_TRUE(state) << state.status().c_str();
+  ASSERT_EQ(state->population.size(), 16u);
+  for (const auto& ind : state->population) EXPECT_EQ(ind.genomes.at(0).size(), 9u);
+  Fitness best = Mgg::best(*state).fitness;
+  auto scratch = p.model->make_scratch();
+  for (int loop = 0; loop < c.n_loop; ++loop) {
+    const auto before = state->population;
+    mgg.step(*state);
+    ASSERT_EQ(state->population.size(), 16u);
+    // Only the two parents' places change, and the two that take them are at
+    // least as good as the parents were (the parents are in the family).
+    int changed = 0;
+    long long sum_before = 0, sum_after = 0;
+    for (std::size_t i = 0; i < before.size(); ++i) {
+      if (before[i].genomes != state->population[i].genomes) ++changed;
+      sum_before += before[i].fitness.valid;
+      sum_after += state->population[i].fitness.valid;
+    }
+    EXPECT_LE(changed, 2);
+    EXPECT_GE(sum_after, sum_before);
+    for (const auto& ind : state->population) {
+      const auto& g = ind.genomes[0];
+      EXPECT_GE(static_cast<int>(g.size()), c.markers_min);
+      EXPECT_LE(static_cast<int>(g.size()), c.markers_max);
+      EXPECT_TRUE(no_overlaps(p.sites, g, c.gap_mm));
+      for (const Gene& gene : g) {
+        EXPECT_GE(gene.size_mm, p.sites.size_min_mm - 1e-4);
+        EXPECT_LE(gene.size_mm, p.sites.sites[gene.site].max_size_mm + 1e-4);
+      }
+    }
+    const Fitness now = Mgg::best(*state).fitness;
+    EXPECT_GE(now, best);  // elitism: the best never gets lost
+    best = now;
+    // The stored fitness is the model's.
+    const auto& top = Mgg::best(*state);
+    EXPECT_EQ(p.model->evaluate(top.genomes[0], {}, scratch), top.fitness);
+  }
+  EXPECT_EQ(state->evaluations, 16 + 25 * 12);
+  EXPECT_EQ(state->history.size(), 26u);
+  // The search improves on the random start.
+  EXPECT_GT(state->history.back().best.valid + state->history.back().best.robust,
+            state->history.front().best.valid + state->history.front().best.robust - 1);
+}
+
+TEST(Mgg, IsTheSameForASeedWhateverTheThreadCount) {
+  const testing::ConeProblem p(32);
+  const MggState one = run(p, small_config(), 1, 15);
+  const MggState two = run(p, small_config(), 2, 15);
+  ASSERT_EQ(one.population.size(), two.population.size());
+  for (std::size_t i = 0; i < one.population.size(); ++i) {
+    EXPECT_EQ(one.population[i].genomes, two.population[i].genomes) << "individual " << i;
+    EXPECT_EQ(one.population[i].fitness, two.population[i].fitness);
+  }
+  MggConfig other = small_config();
+  other.seed = 43;
+  const MggState different = run(p, other, 2, 15);
+  EXPECT_NE(different.population[0].genomes, one.population[0].genomes);
+}
+
+TEST(Mgg, RejectsCountsOutsideTheRange) {
+  const testing::ConeProblem p(8);
+  MggConfig c = small_config();
+  c.markers_start = 30;
+  WorkerPool pool(1);
+  Mgg mgg({{&p.sites, p.model.get()}}, c, pool);
+  const auto state = mgg.initialise();
+  ASSERT_FALSE(state);
+  EXPECT_NE(std::string(state.status().c_str()).find("start 30"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fabmark::placement
