@@ -102,7 +102,10 @@ struct Scored {
 void score(Scored& s, const PlacementOptions& options, const std::vector<std::unique_ptr<PlacementObject>>& objects,
            placement::WorkerPool& pool) {
   std::vector<placement::PointSet> sets;
-  for (std::size_t o = 0; o < objects.size(); ++o) sets.push_back(placement::PointSet::of(objects[o]->sites, s.genomes[o]));
+  for (std::size_t o = 0; o < objects.size(); ++o) {
+    sets.push_back(placement::PointSet::of(objects[o]->sites, s.genomes[o]));
+    sets.back().index(objects[o]->model->config().distance_tolerance_mm);
+  }
   for (std::size_t o = 0; o < objects.size(); ++o) {
     const auto& obj = *objects[o];
     std::vector<placement::PointSet> others;
@@ -298,7 +301,7 @@ int cmd_place(int argc, char** argv) {
     if (!s.ok) continue;
     for (std::size_t o = 0; o < objects.size(); ++o) {
       ViewpointPanel p;
-      p.title = objects[o]->name + " " + s.name + " (" + std::to_string(s.layouts[o].markers.size()) + " markers)";
+      p.title = objects[o]->name + " " + s.name + ", " + std::to_string(s.layouts[o].markers.size()) + " markers";
       p.views = objects[o]->views;
       for (std::size_t v = 0; v < p.views.size(); ++v) {
         p.faithful_valid.push_back(s.faithful[o][v].valid);

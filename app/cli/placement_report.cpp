@@ -44,9 +44,9 @@ cv::Mat draw_viewpoint_maps(const std::vector<ViewpointPanel>& panels) {
       cv::circle(img, c, 7, g ? kGreen : kRed, 1, cv::LINE_AA);
     }
     char line[160];
-    std::snprintf(line, sizeof line, "%s: %d/%zu valid, fast agrees on %d", panel.title.c_str(), valid,
+    std::snprintf(line, sizeof line, "%s: %d/%zu valid (fast agrees: %d)", panel.title.c_str(), valid,
                   panel.views.size(), agree);
-    text(img, line, origin + cv::Point(0, -14), 0.5);
+    text(img, line, origin + cv::Point(-30, -14), 0.42);
     for (int deg = -180; deg <= 180; deg += 90) {
       const cv::Point at = to_px(deg * std::numbers::pi / 180, el_min);
       text(img, std::to_string(deg), at + cv::Point(-12, 16));

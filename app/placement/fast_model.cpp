@@ -112,6 +112,34 @@ PointSet PointSet::of(std::span<const Eigen::Vector3d> points) {
   return s;
 }
 
+void PointSet::index(double tolerance_mm) {
+  const std::size_t n = points.size();
+  std::vector<std::uint32_t> order;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) order.push_back(static_cast<std::uint32_t>(i * n + j));
+  std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
+    return distances[x] != distances[y] ? distances[x] < distances[y] : x < y;
+  });
+  sorted_distance.resize(order.size());
+  sorted_a.resize(order.size());
+  sorted_b.resize(order.size());
+  for (std::size_t r = 0; r < order.size(); ++r) {
+    sorted_distance[r] = distances[order[r]];
+    sorted_a[r] = static_cast<std::uint16_t>(order[r] / n);
+    sorted_b[r] = static_cast<std::uint16_t>(order[r] % n);
+  }
+  window_lo.assign(n * n, 0);
+  window_hi.assign(n * n, 0);
+  const auto tol = static_cast<float>(tolerance_mm);
+  std::size_t lo = 0, hi = 0;
+  for (std::size_t r = 0; r < order.size(); ++r) {  // two pointers over the sorted distances
+    while (sorted_distance[lo] < sorted_distance[r] - tol) ++lo;
+    while (hi < order.size() && sorted_distance[hi] <= sorted_distance[r] + tol) ++hi;
+    window_lo[order[r]] = static_cast<std::uint16_t>(lo);
+    window_hi[order[r]] = static_cast<std::uint16_t>(hi);
+  }
+}
+
 PointSet PointSet::of(const CandidateSites& sites, const Genome& genome) {
   std::vector<Eigen::Vector3d> points;
   points.reserve(genome.size());
@@ -138,6 +166,51 @@ bool FastModel::has_rival(const PointSet& own, const int* visible, int k, const 
   return search.extend(0);
 }
 
+bool FastModel::has_rival_indexed(const PointSet& own, const int* visible, int k, const PointSet& target,
+                                  bool same) const {
+  if (static_cast<int>(target.points.size()) < k) return false;
+  const std::size_t n = own.points.size();
+  const auto tol = static_cast<float>(config_.distance_tolerance_mm);
+  // The visible pair with the fewest distance-compatible pairs in the target.
+  int best_p = 0, best_q = 1;
+  std::size_t best_lo = 0, best_hi = target.sorted_distance.size() + 1;
+  for (int p = 0; p < k; ++p)
+    for (int q = p + 1; q < k; ++q) {
+      const auto a = static_cast<std::size_t>(std::min(visible[p], visible[q]));
+      const auto b = static_cast<std::size_t>(std::max(visible[p], visible[q]));
+      std::size_t lo = 0, hi = 0;
+      if (same) {
+        lo = own.window_lo[a * n + b], hi = own.window_hi[a * n + b];
+      } else {
+        const float d = own.distances[a * n + b];
+        lo = static_cast<std::size_t>(std::lower_bound(target.sorted_distance.begin(), target.sorted_distance.end(), d - tol) -
+                                      target.sorted_distance.begin());
+        hi = static_cast<std::size_t>(std::upper_bound(target.sorted_distance.begin(), target.sorted_distance.end(), d + tol) -
+                                      target.sorted_distance.begin());
+      }
+      if (hi - lo < best_hi - best_lo) best_p = p, best_q = q, best_lo = lo, best_hi = hi;
+    }
+  // That pair first, then the others in their order.
+  int reordered[kMaxMarkers];
+  reordered[0] = visible[best_p];
+  reordered[1] = visible[best_q];
+  for (int j = 0, r = 2; j < k; ++j)
+    if (j != best_p && j != best_q) reordered[r++] = visible[j];
+  RivalSearch search{own, reordered, k, target, same, config_};
+  for (std::size_t w = best_lo; w < best_hi; ++w) {
+    const int u = target.sorted_a[w], v = target.sorted_b[w];
+    for (int flip = 0; flip < 2; ++flip) {
+      search.assignment[0] = flip ? v : u;
+      search.assignment[1] = flip ? u : v;
+      search.used[u] = search.used[v] = true;
+      const bool found = search.extend(2);
+      search.used[u] = search.used[v] = false;
+      if (found) return true;
+    }
+  }
+  return false;
+}
+
 Verdict FastModel::judge(const PointSet& own, const int* visible, int k, std::span<const PointSet> others) const {
   if (k < config_.min_markers) return Verdict::too_few;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -151,9 +224,15 @@ Verdict FastModel::judge(const PointSet& own, const int* visible, int k, std::sp
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
   eig.computeDirect(cov / k, Eigen::EigenvaluesOnly);
   if (std::sqrt(std::max(0.0, eig.eigenvalues()(1))) < config_.min_spread_mm) return Verdict::degenerate;
-  if (has_rival(own, visible, k, own, true)) return Verdict::ambiguous;
+  auto rival = [&](const PointSet& target, bool same) {
+    const std::size_t m = target.points.size();
+    const bool indexed = config_.pair_index && target.sorted_distance.size() == m * (m - 1) / 2 &&
+                         (!same || !own.window_lo.empty());
+    return indexed ? has_rival_indexed(own, visible, k, target, same) : has_rival(own, visible, k, target, same);
+  };
+  if (rival(own, true)) return Verdict::ambiguous;
   for (const PointSet& other : others)
-    if (has_rival(own, visible, k, other, false)) return Verdict::confusable;
+    if (rival(other, false)) return Verdict::confusable;
   return Verdict::valid;
 }
 
@@ -169,7 +248,8 @@ Fitness FastModel::evaluate(const Genome& genome, std::span<const PointSet> othe
     std::uint64_t* masks = scratch.masks.data();
     for (std::size_t v = 0; v < views; ++v) masks[v] |= row[v] <= code ? bit : 0;
   }
-  const PointSet own = PointSet::of(sites_, genome);
+  PointSet own = PointSet::of(sites_, genome);
+  if (config_.pair_index) own.index(config_.distance_tolerance_mm);
   std::fill(scratch.cache_keys.begin(), scratch.cache_keys.end(), kEmpty);
   const std::size_t cache_mask = scratch.cache_keys.size() - 1;
   Fitness fitness;

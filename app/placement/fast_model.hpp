@@ -40,6 +40,10 @@ struct FastConfig {
   double distinct_rotation_rad = 0.05;
   double distinct_translation_mm = 3;
   int max_search_steps = 20000;  // per viewpoint; beyond it the viewpoint counts as ambiguous
+  // Start each rival search from the visible pair whose distance is rarest in the
+  // target layout (a sorted distance index); false: try every first pair (the
+  // plain search, kept as the reference the benchmark and a test compare with).
+  bool pair_index = true;
 };
 
 enum class Verdict : std::uint8_t { valid, too_few, degenerate, ambiguous, confusable };
@@ -49,6 +53,12 @@ const char* to_string(Verdict v) noexcept;
 struct PointSet {
   std::vector<Eigen::Vector3d> points;
   std::vector<float> distances;  // n x n
+  // All pairs i < j sorted by distance, and for each pair the window of sorted
+  // pairs within the tolerance of its distance (built by index()).
+  std::vector<float> sorted_distance;
+  std::vector<std::uint16_t> sorted_a, sorted_b;
+  std::vector<std::uint16_t> window_lo, window_hi;  // n x n, for i < j
+  void index(double tolerance_mm);
   static PointSet of(const CandidateSites& sites, const Genome& genome);
   static PointSet of(std::span<const Eigen::Vector3d> points);
 };
@@ -80,6 +90,7 @@ class FastModel {
  private:
   Verdict judge(const PointSet& own, const int* visible, int k, std::span<const PointSet> others) const;
   bool has_rival(const PointSet& own, const int* visible, int k, const PointSet& target, bool same) const;
+  bool has_rival_indexed(const PointSet& own, const int* visible, int k, const PointSet& target, bool same) const;
 
   const CandidateSites& sites_;
   const VisibilityTable& table_;

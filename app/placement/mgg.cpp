@@ -95,7 +95,10 @@ void Mgg::evaluate(Individual& ind, int thread) {
   auto& scratch = scratch_[static_cast<std::size_t>(thread)];
   std::vector<PointSet> sets;
   if (objects_.size() > 1)
-    for (std::size_t o = 0; o < objects_.size(); ++o) sets.push_back(PointSet::of(*objects_[o].sites, ind.genomes[o]));
+    for (std::size_t o = 0; o < objects_.size(); ++o) {
+      sets.push_back(PointSet::of(*objects_[o].sites, ind.genomes[o]));
+      sets.back().index(objects_[o].model->config().distance_tolerance_mm);
+    }
   ind.per_object.assign(objects_.size(), {});
   ind.fitness = {};
   std::vector<PointSet> others;

@@ -20,3 +20,9 @@ if(APRILTAG_LIBRARY AND APRILTAG_INCLUDE_DIR)
   target_link_libraries(registration_bench PRIVATE ${APRILTAG_LIBRARY})
   target_compile_definitions(registration_bench PRIVATE FABMARK_HAVE_APRILTAG)
 endif()
+
+# Genetic placement: fitness evaluations per second of the fast validity model,
+# the indexed rival search against the plain one in the same process.
+add_executable(placement_bench placement_bench.cpp)
+target_link_libraries(placement_bench PRIVATE fabmark_placement fabmark_sim benchmark::benchmark_main fabmark_warnings)
+target_compile_definitions(placement_bench PRIVATE FABMARK_BUNNY_PLY="${PROJECT_SOURCE_DIR}/tests/data/bunny.ply")

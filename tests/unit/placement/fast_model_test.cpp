@@ -108,3 +108,32 @@ TEST(FastModel, AnotherObjectWithTheSameMarkersMakesEveryViewpointConfusable) {
 
 }  // namespace
 }  // namespace fabmark::placement
+
+namespace fabmark::placement {
+namespace {
+
+TEST(FastModel, TheIndexedRivalSearchGivesThePlainSearchsVerdicts) {
+  const testing::ConeProblem cone(64);
+  FastConfig plain_config;
+  plain_config.pair_index = false;
+  const FastModel plain(cone.sites, *cone.table, plain_config);
+  auto s1 = cone.model->make_scratch();
+  auto s2 = plain.make_scratch();
+  int compared = 0, ambiguous = 0;
+  for (std::uint64_t l = 0; l < 12; ++l) {
+    Rng rng(21, 1, l);
+    // Crowded layouts have more coincidental distances, so both searches have work.
+    const Genome g = random_genome(cone.sites, 10 + static_cast<int>(l) * 3, 1.0, rng);
+    std::vector<Verdict> a(cone.views.size()), b(cone.views.size());
+    EXPECT_EQ(cone.model->evaluate(g, {}, s1, a), plain.evaluate(g, {}, s2, b));
+    for (std::size_t v = 0; v < a.size(); ++v, ++compared) {
+      EXPECT_EQ(a[v], b[v]) << "layout " << l << " viewpoint " << v;
+      ambiguous += a[v] == Verdict::ambiguous ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(compared, 12 * 64);
+  EXPECT_GT(ambiguous, 0);  // the comparison covered ambiguous viewpoints too
+}
+
+}  // namespace
+}  // namespace fabmark::placement
