@@ -8,6 +8,7 @@
 // faithful one said yes (and the tracker's status the other way round).
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "app/cli/args.hpp"
@@ -15,6 +16,7 @@
 #include "app/cli/placement_setup.hpp"
 #include "app/geometry/bvh.hpp"
 #include "app/markers/detector.hpp"
+#include "app/markers/layout_io.hpp"
 #include "app/placement/rng.hpp"
 #include "app/sim/virtual_rig.hpp"
 
@@ -23,7 +25,8 @@ namespace {
 
 int usage() {
   std::fprintf(stderr,
-               "usage: fabmark eval placement [--object cone,bunny] [--layouts N (6)] [--markers N (20)] [--json] [--sweep] [--detections]\n%s",
+               "usage: fabmark eval placement [--object cone,bunny] [--layouts N (6)] [--markers N (20)] [--layout L.yaml] [--json] "
+               "[--sweep] [--detections]\n%s",
                placement_option_help());
   return 2;
 }
@@ -125,7 +128,9 @@ void detection_study(const PlacementObject& o, const PlacementOptions& options,
   }
   std::printf("%s: detection rate by tilt (markers in the image, facing, unoccluded)\n", o.name.c_str());
   for (int b = 0; b < kBins; ++b)
-    if (seen[b]) std::printf("  %2d-%2d deg: %5d of %5d (%.1f%%)\n", 5 * b, 5 * b + 5, found[b], seen[b], 100.0 * found[b] / seen[b]);
+    if (seen[b])
+      std::printf("  %2d-%2d deg: %5d of %5d (%.1f%%)\n", 5 * b, 5 * b + 5, found[b], seen[b],
+                  100.0 * found[b] / seen[b]);
   std::printf("%s: detection rate by the ring's apparent minor axis\n", o.name.c_str());
   for (int b = 0; b < kBins; ++b)
     if (minor_seen[b])
@@ -141,7 +146,7 @@ int cmd_eval_placement(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"json", "sweep", "detections"});
   if (!args || !args->positional().empty()) return usage();
   std::set<std::string> known = placement_option_names();
-  known.insert({"layouts", "markers", "json", "sweep", "detections"});
+  known.insert({"layouts", "markers", "layout", "json", "sweep", "detections"});
   if (const Status s = args->reject_unknown(known); !s) {
     std::fprintf(stderr, "fabmark eval: %s\n", s.c_str());
     return usage();
@@ -176,10 +181,19 @@ int cmd_eval_placement(int argc, char** argv) {
     auto scratch = o.model->make_scratch();
     std::vector<placement::Genome> genomes;
     std::vector<std::vector<placement::FaithfulResult>> judged;
-    for (long long l = 0; l < *layouts; ++l) {
+    std::optional<placement::Genome> given;
+    if (args->has("layout")) {
+      auto layout = markers::read_layout(args->get("layout", ""));
+      if (!layout) {
+        std::fprintf(stderr, "fabmark eval: %s\n", layout.status().c_str());
+        return 1;
+      }
+      given = placement::nearest_genome(o.sites, *layout);
+    }
+    for (long long l = 0; l < (given ? 1 : *layouts); ++l) {
       placement::Rng rng(options->mgg.seed, 0xa9ee, static_cast<std::uint64_t>(l));
       const placement::Genome g =
-          placement::random_genome(o.sites, static_cast<int>(*count), options->mgg.gap_mm, rng);
+          given ? *given : placement::random_genome(o.sites, static_cast<int>(*count), options->mgg.gap_mm, rng);
       std::vector<placement::Verdict> verdicts(o.views.size());
       std::vector<int> visible(o.views.size());
       (void)o.model->evaluate(g, {}, scratch, verdicts, visible);
@@ -216,10 +230,11 @@ int cmd_eval_placement(int argc, char** argv) {
     std::printf("{\"cases\": [");
     for (std::size_t i = 0; i < results.size(); ++i) {
       const auto& a = results[i];
-      std::printf("%s\n  {\"object\": \"%s\", \"viewpoints\": %d, \"agreement\": %.4f, \"both_valid\": %d, "
-                  "\"both_invalid\": %d, \"fast_only\": %d, \"faithful_only\": %d}",
-                  i ? "," : "", a.object.c_str(), a.total(), a.rate(), a.both_valid, a.both_invalid, a.fast_only,
-                  a.faithful_only);
+      std::printf(
+          "%s\n  {\"object\": \"%s\", \"viewpoints\": %d, \"agreement\": %.4f, \"both_valid\": %d, "
+          "\"both_invalid\": %d, \"fast_only\": %d, \"faithful_only\": %d}",
+          i ? "," : "", a.object.c_str(), a.total(), a.rate(), a.both_valid, a.both_invalid, a.fast_only,
+          a.faithful_only);
     }
     std::printf("\n]}\n");
   } else {
@@ -231,8 +246,7 @@ int cmd_eval_placement(int argc, char** argv) {
       std::printf("  markers in both cameras: the fast model counts fewer than the truth at %d, more at %d\n",
                   a.fewer_than_truth, a.more_than_truth);
       for (const auto& [why, n] : a.fast_reasons) std::printf("    faithful valid, fast says %s: %d\n", why.c_str(), n);
-      for (const auto& [why, n] : a.faithful_reasons)
-        std::printf("    fast valid, tracker: %s: %d\n", why.c_str(), n);
+      for (const auto& [why, n] : a.faithful_reasons) std::printf("    fast valid, tracker: %s: %d\n", why.c_str(), n);
     }
   }
   return 0;

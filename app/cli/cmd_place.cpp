@@ -8,8 +8,8 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -32,14 +32,15 @@ std::atomic<bool> g_interrupted{false};  // set by SIGINT/SIGTERM: checkpoint an
 extern "C" void on_interrupt(int) { g_interrupted = true; }
 
 int usage() {
-  std::fprintf(stderr,
-               "usage: fabmark place [--object cone|bunny|MESH.ply[,...]] [--seed N] [--n-seed N] [--n-family N]\n"
-               "                     [--n-loop N] -o LAYOUT.yaml[,...] [--json] [--report PREFIX]\n"
-               "                     [--checkpoint FILE] [--checkpoint-every S] [--resume]\n%s"
-               "  -o                 one layout file per object, comma-separated\n"
-               "  --report PREFIX    PREFIX_viewpoints.png and PREFIX_fitness.png (default: the first -o without .yaml)\n"
-               "  --checkpoint FILE  (default: the first -o + .ckpt); --resume continues the run saved there\n",
-               placement_option_help());
+  std::fprintf(
+      stderr,
+      "usage: fabmark place [--object cone|bunny|MESH.ply[,...]] [--seed N] [--n-seed N] [--n-family N]\n"
+      "                     [--n-loop N] -o LAYOUT.yaml[,...] [--json] [--report PREFIX]\n"
+      "                     [--checkpoint FILE] [--checkpoint-every S] [--resume]\n%s"
+      "  -o                 one layout file per object, comma-separated\n"
+      "  --report PREFIX    PREFIX_viewpoints.png and PREFIX_fitness.png (default: the first -o without .yaml)\n"
+      "  --checkpoint FILE  (default: the first -o + .ckpt); --resume continues the run saved there\n",
+      placement_option_help());
   return 2;
 }
 
@@ -62,34 +63,33 @@ std::uint64_t fingerprint(const PlacementOptions& o, const std::vector<std::uniq
     f.add(obj->mesh.triangles.size());
   }
   const auto& m = o.mgg;
-  for (double v : {double(m.n_seed), double(m.n_family), double(m.n_loop), double(m.markers_min), double(m.markers_max),
-                   double(m.markers_start), m.gap_mm, m.add_probability, m.remove_probability, m.move_share,
-                   m.size_step_mm, double(m.seed), o.sites.size_min_mm, o.sites.size_max_mm, o.detect.max_tilt_rad,
-                   o.detect.min_diameter_px, o.detect.min_minor_px, o.detect.margin_px, o.fast.distance_tolerance_mm,
-                   o.fast.min_spread_mm, double(o.fast.min_markers)})
+  for (double v : {double(m.n_seed),
+                   double(m.n_family),
+                   double(m.n_loop),
+                   double(m.markers_min),
+                   double(m.markers_max),
+                   double(m.markers_start),
+                   m.gap_mm,
+                   m.add_probability,
+                   m.remove_probability,
+                   m.move_share,
+                   m.size_step_mm,
+                   double(m.seed),
+                   o.sites.size_min_mm,
+                   o.sites.size_max_mm,
+                   o.detect.max_tilt_rad,
+                   o.detect.min_diameter_px,
+                   o.detect.min_minor_px,
+                   o.detect.margin_px,
+                   o.fast.distance_tolerance_mm,
+                   o.fast.min_spread_mm,
+                   double(o.fast.min_markers)})
     f.add(v);
   return f.value();
 }
 
-// Moves each marker of a layout to its nearest candidate site, so a layout made
-// elsewhere (the spread baseline) can be scored by the fast model too.
-placement::Genome nearest_genome(const placement::CandidateSites& sites, const markers::MarkerLayout& layout) {
-  placement::Genome g;
-  for (const auto& m : layout.markers) {
-    std::size_t best = 0;
-    double best_d = 1e300;
-    for (std::size_t s = 0; s < sites.sites.size(); ++s) {
-      const double d = (sites.sites[s].marker.centre - m.centre).squaredNorm();
-      if (d < best_d) best_d = d, best = s;
-    }
-    g.push_back({static_cast<std::uint32_t>(best),
-                 static_cast<float>(std::min(m.size, sites.sites[best].max_size_mm))});
-  }
-  return g;
-}
-
 struct Scored {
-  std::string name;  // "GA", "random", "spread"
+  std::string name;                            // "GA", "random", "spread"
   std::vector<markers::MarkerLayout> layouts;  // per object
   std::vector<placement::Genome> genomes;      // per object, on the sites
   std::vector<std::vector<placement::FaithfulResult>> faithful;
@@ -136,7 +136,8 @@ void score(Scored& s, const PlacementOptions& options, const std::vector<std::un
 
 int cmd_place(int argc, char** argv) {
   std::vector<char*> rewritten;  // -o is the one short option
-  for (int i = 0; i < argc; ++i) rewritten.push_back(std::strcmp(argv[i], "-o") == 0 ? const_cast<char*>("--output") : argv[i]);
+  for (int i = 0; i < argc; ++i)
+    rewritten.push_back(std::strcmp(argv[i], "-o") == 0 ? const_cast<char*>("--output") : argv[i]);
   auto args = Args::parse(static_cast<int>(rewritten.size()), rewritten.data(), 0, {"json", "resume"});
   if (!args || !args->positional().empty()) {
     if (!args) std::fprintf(stderr, "fabmark place: %s\n", args.status().c_str());
@@ -265,7 +266,8 @@ int cmd_place(int argc, char** argv) {
     scored[0].genomes.push_back(g);
     scored[0].layouts.push_back(placement::to_layout(obj.sites, g, obj.name));
     placement::Rng rng(options->mgg.seed, 0xba5e, o);
-    scored[1].genomes.push_back(placement::random_genome(obj.sites, static_cast<int>(g.size()), options->mgg.gap_mm, rng));
+    scored[1].genomes.push_back(
+        placement::random_genome(obj.sites, static_cast<int>(g.size()), options->mgg.gap_mm, rng));
     scored[1].layouts.push_back(placement::to_layout(obj.sites, scored[1].genomes.back(), obj.name));
     double mean_size = 0;
     for (const auto& gene : g) mean_size += gene.size_mm;
@@ -273,7 +275,8 @@ int cmd_place(int argc, char** argv) {
     markers::SpreadConfig sc;
     sc.markers = static_cast<int>(g.size());
     Result<markers::MarkerLayout> spread = Status::error(ErrorCode::invalid_argument, "no size fits");
-    for (double size = std::round(mean_size * 2) / 2; size >= options->sites.size_min_mm - 1e-9 && !spread; size -= 0.5) {
+    for (double size = std::round(mean_size * 2) / 2; size >= options->sites.size_min_mm - 1e-9 && !spread;
+         size -= 0.5) {
       sc.size_mm = size;
       spread = markers::spread_markers(obj.mesh, obj.name, sc);
     }
@@ -283,7 +286,7 @@ int cmd_place(int argc, char** argv) {
       continue;
     }
     scored[2].layouts.push_back(*spread);
-    scored[2].genomes.push_back(nearest_genome(obj.sites, *spread));
+    scored[2].genomes.push_back(placement::nearest_genome(obj.sites, *spread));
   }
   for (std::size_t o = 0; o < objects.size(); ++o) {
     if (const Status s = markers::write_layout(outputs[o], scored[0].layouts[o]); !s) {
@@ -311,8 +314,8 @@ int cmd_place(int argc, char** argv) {
     }
   }
   const std::string map_png = report + "_viewpoints.png", history_png = report + "_fitness.png";
-  for (const auto& [path, img] :
-       {std::pair{map_png, draw_viewpoint_maps(panels)}, std::pair{history_png, draw_fitness_history(state.history, views_total)}}) {
+  for (const auto& [path, img] : {std::pair{map_png, draw_viewpoint_maps(panels)},
+                                  std::pair{history_png, draw_fitness_history(state.history, views_total)}}) {
     if (const Status s = image::write_image(path, img); !s) {
       std::fprintf(stderr, "fabmark place: %s\n", s.c_str());
       return 1;
@@ -323,12 +326,12 @@ int cmd_place(int argc, char** argv) {
   if (args->has("json")) {
     auto agree = [&](const Scored& s) { return s.ok && s.views ? static_cast<double>(s.agree) / s.views : 0.0; };
     std::printf("{\"objects\": [");
-    for (std::size_t o = 0; o < objects.size(); ++o)
-      std::printf("%s\"%s\"", o ? ", " : "", objects[o]->name.c_str());
-    std::printf("], \"viewpoints\": %d, \"valid_viewpoints\": %d, \"markers\": %d, \"seconds\": %.1f, "
-                "\"evaluations\": %lld, \"evaluations_per_second\": %.0f, \"loops\": %d,\n",
-                scored[0].views, scored[0].faithful_valid, scored[0].markers, state.seconds, state.evaluations, eps,
-                state.loops_done);
+    for (std::size_t o = 0; o < objects.size(); ++o) std::printf("%s\"%s\"", o ? ", " : "", objects[o]->name.c_str());
+    std::printf(
+        "], \"viewpoints\": %d, \"valid_viewpoints\": %d, \"markers\": %d, \"seconds\": %.1f, "
+        "\"evaluations\": %lld, \"evaluations_per_second\": %.0f, \"loops\": %d,\n",
+        scored[0].views, scored[0].faithful_valid, scored[0].markers, state.seconds, state.evaluations, eps,
+        state.loops_done);
     std::printf(" \"baselines\": {\"random\": %d, \"spread\": %d},\n", scored[1].faithful_valid,
                 scored[2].ok ? scored[2].faithful_valid : -1);
     std::printf(" \"fast_valid\": {\"ga\": %d, \"random\": %d, \"spread\": %d},\n", scored[0].fast_valid,
@@ -345,8 +348,8 @@ int cmd_place(int argc, char** argv) {
       std::printf("%-8s %8d %9d / %-4d %7d / %-4d %9.1f%%\n", s.name.c_str(), s.markers, s.faithful_valid, s.views,
                   s.fast_valid, s.views, s.views ? 100.0 * s.agree / s.views : 0.0);
     }
-    std::printf("search: %d loops, %lld evaluations in %.1f s (%.0f per second)\n", state.loops_done,
-                state.evaluations, state.seconds, eps);
+    std::printf("search: %d loops, %lld evaluations in %.1f s (%.0f per second)\n", state.loops_done, state.evaluations,
+                state.seconds, eps);
   }
   return 0;
 }

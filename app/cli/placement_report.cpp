@@ -26,7 +26,8 @@ cv::Mat draw_viewpoint_maps(const std::vector<ViewpointPanel>& panels) {
     const auto& panel = panels[p];
     const cv::Point origin(static_cast<int>(p % 3) * kW + kLeft, static_cast<int>(p / 3) * kH + kTop);
     double el_min = 1e9, el_max = -1e9;
-    for (const auto& v : panel.views) el_min = std::min(el_min, v.elevation_rad), el_max = std::max(el_max, v.elevation_rad);
+    for (const auto& v : panel.views)
+      el_min = std::min(el_min, v.elevation_rad), el_max = std::max(el_max, v.elevation_rad);
     if (!(el_max > el_min)) el_min -= 0.1, el_max += 0.1;
     auto to_px = [&](double az, double el) {
       return origin + cv::Point(static_cast<int>((az + std::numbers::pi) / (2 * std::numbers::pi) * kPlotW),

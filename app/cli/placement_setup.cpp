@@ -10,9 +10,9 @@ namespace fabmark::cli {
 
 const std::set<std::string>& placement_option_names() {
   static const std::set<std::string> names = {
-      "object",       "rig",         "bunny",     "viewpoints",  "size-min",    "size-max",    "markers-min",
-      "markers-max",  "markers-start", "n-seed",  "n-family",    "n-loop",      "seed",        "threads",
-      "appearance",   "min-visible", "tilt-max",    "diameter-min", "minor-min"};
+      "object",      "rig",           "bunny",    "viewpoints",   "size-min", "size-max", "markers-min",
+      "markers-max", "markers-start", "n-seed",   "n-family",     "n-loop",   "seed",     "threads",
+      "appearance",  "min-visible",   "tilt-max", "diameter-min", "minor-min"};
   return names;
 }
 
@@ -59,18 +59,21 @@ Result<PlacementOptions> read_placement_options(const Args& args) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   double tilt_deg = 65;
   long long seed = 1;
-  if (auto s = args.integer("seed", 1, 0, (1LL << 62)); s) seed = *s; else return s.status();
+  if (auto s = args.integer("seed", 1, 0, (1LL << 62)); s)
+    seed = *s;
+  else
+    return s.status();
   o.mgg.seed = static_cast<std::uint64_t>(seed);
   o.faithful.seed = static_cast<std::uint64_t>(seed) * 7919 + 1;
-  for (Status s : {integer("viewpoints", 240, 1, 4096, o.views.count), integer("n-seed", 1000, 2, 1000000, o.mgg.n_seed),
-                   integer("n-family", 500, 1, 100000, o.mgg.n_family), integer("n-loop", 3000, 0, 10000000, o.mgg.n_loop),
-                   integer("markers-min", 15, 3, 64, o.mgg.markers_min), integer("markers-max", 25, 3, 64, o.mgg.markers_max),
-                   integer("markers-start", 20, 3, 64, o.mgg.markers_start), integer("threads", cores, 1, 256, o.threads),
-                   number("size-min", 8, 1, 100, o.sites.size_min_mm), number("size-max", 14, 1, 100, o.sites.size_max_mm),
-                   integer("min-visible", 3, 3, 64, o.fast.min_markers),
-                   number("tilt-max", 65, 10, 89, tilt_deg),
-                   number("diameter-min", 16, 4, 500, o.detect.min_diameter_px),
-                   number("minor-min", 12, 2, 500, o.detect.min_minor_px)})
+  for (Status s :
+       {integer("viewpoints", 240, 1, 4096, o.views.count), integer("n-seed", 1000, 2, 1000000, o.mgg.n_seed),
+        integer("n-family", 500, 1, 100000, o.mgg.n_family), integer("n-loop", 3000, 0, 10000000, o.mgg.n_loop),
+        integer("markers-min", 15, 3, 64, o.mgg.markers_min), integer("markers-max", 25, 3, 64, o.mgg.markers_max),
+        integer("markers-start", 20, 3, 64, o.mgg.markers_start), integer("threads", cores, 1, 256, o.threads),
+        number("size-min", 8, 1, 100, o.sites.size_min_mm), number("size-max", 14, 1, 100, o.sites.size_max_mm),
+        integer("min-visible", 3, 3, 64, o.fast.min_markers), number("tilt-max", 65, 10, 89, tilt_deg),
+        number("diameter-min", 16, 4, 500, o.detect.min_diameter_px),
+        number("minor-min", 12, 2, 500, o.detect.min_minor_px)})
     if (!s) return s;
   o.detect.max_tilt_rad = tilt_deg * 3.14159265358979 / 180;
   if (o.sites.size_max_mm < o.sites.size_min_mm)

@@ -6,7 +6,6 @@
 #include <limits>
 #include <vector>
 
-
 namespace fabmark::markers {
 
 Result<MarkerLayout> spread_markers(const geometry::TriangleMesh& mesh, const std::string& mesh_name,

@@ -18,3 +18,4 @@ target_link_libraries(fabmark_placement PUBLIC fabmark_markers fabmark_geometry 
 add_library(fabmark_placement_faithful faithful_validity.cpp)
 target_link_libraries(fabmark_placement_faithful PUBLIC fabmark_placement fabmark_sim fabmark_registration
                       PRIVATE fabmark_warnings)
+

@@ -43,8 +43,8 @@ struct FaithfulResult {
   registration::PoseStatus status = registration::PoseStatus::not_found;
   double rotation_error_rad = 0;
   double translation_error_mm = 0;
-  int visible_both = 0;  // markers the truth says both cameras see
-  bool confused = false; // another object's tracker claimed a pose
+  int visible_both = 0;   // markers the truth says both cameras see
+  bool confused = false;  // another object's tracker claimed a pose
 };
 
 // Judges every viewpoint for one layout, the viewpoints spread over the pool's

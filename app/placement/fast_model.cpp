@@ -35,7 +35,8 @@ struct RivalSearch {
   bool used[FastModel::kMaxMarkers] = {};
 
   [[nodiscard]] float own_d(int a, int b) const {
-    return own.distances[static_cast<std::size_t>(visible[a]) * own.points.size() + static_cast<std::size_t>(visible[b])];
+    return own
+        .distances[static_cast<std::size_t>(visible[a]) * own.points.size() + static_cast<std::size_t>(visible[b])];
   }
   [[nodiscard]] float target_d(int u, int v) const {
     return target.distances[static_cast<std::size_t>(u) * target.points.size() + static_cast<std::size_t>(v)];
@@ -62,7 +63,7 @@ struct RivalSearch {
       centroid += measured[j];
     }
     if (std::sqrt(sum / k) > config.max_fit_rms_mm) return false;  // a mirror image, or no rigid match
-    if (!same) return true;                                         // another object: confusable
+    if (!same) return true;                                        // another object: confusable
     // The truth maps every visible marker to itself: the identity pose.
     centroid /= k;
     const double moved = (fit->inverse().apply(centroid) - centroid).norm();
@@ -153,7 +154,8 @@ FastModel::FastModel(const CandidateSites& sites, const VisibilityTable& table, 
 FastModel::Scratch FastModel::make_scratch() const {
   Scratch s;
   s.masks.resize(table_.viewpoints());
-  const std::size_t cache = std::bit_ceil(std::max<std::size_t>(64, 2 * table_.viewpoints()));
+  s.sure_masks.resize(table_.viewpoints());
+  const std::size_t cache = std::bit_ceil(std::max<std::size_t>(64, 4 * table_.viewpoints()));
   s.cache_keys.resize(cache);
   s.cache_values.resize(cache);
   s.order.resize(kMaxMarkers);
@@ -183,10 +185,12 @@ bool FastModel::has_rival_indexed(const PointSet& own, const int* visible, int k
         lo = own.window_lo[a * n + b], hi = own.window_hi[a * n + b];
       } else {
         const float d = own.distances[a * n + b];
-        lo = static_cast<std::size_t>(std::lower_bound(target.sorted_distance.begin(), target.sorted_distance.end(), d - tol) -
-                                      target.sorted_distance.begin());
-        hi = static_cast<std::size_t>(std::upper_bound(target.sorted_distance.begin(), target.sorted_distance.end(), d + tol) -
-                                      target.sorted_distance.begin());
+        lo = static_cast<std::size_t>(
+            std::lower_bound(target.sorted_distance.begin(), target.sorted_distance.end(), d - tol) -
+            target.sorted_distance.begin());
+        hi = static_cast<std::size_t>(
+            std::upper_bound(target.sorted_distance.begin(), target.sorted_distance.end(), d + tol) -
+            target.sorted_distance.begin());
       }
       if (hi - lo < best_hi - best_lo) best_p = p, best_q = q, best_lo = lo, best_hi = hi;
     }
@@ -226,8 +230,8 @@ Verdict FastModel::judge(const PointSet& own, const int* visible, int k, std::sp
   if (std::sqrt(std::max(0.0, eig.eigenvalues()(1))) < config_.min_spread_mm) return Verdict::degenerate;
   auto rival = [&](const PointSet& target, bool same) {
     const std::size_t m = target.points.size();
-    const bool indexed = config_.pair_index && target.sorted_distance.size() == m * (m - 1) / 2 &&
-                         (!same || !own.window_lo.empty());
+    const bool indexed =
+        config_.pair_index && target.sorted_distance.size() == m * (m - 1) / 2 && (!same || !own.window_lo.empty());
     return indexed ? has_rival_indexed(own, visible, k, target, same) : has_rival(own, visible, k, target, same);
   };
   if (rival(own, true)) return Verdict::ambiguous;
@@ -241,38 +245,47 @@ Fitness FastModel::evaluate(const Genome& genome, std::span<const PointSet> othe
   const std::size_t views = table_.viewpoints();
   const std::size_t n = std::min<std::size_t>(genome.size(), kMaxMarkers);
   std::fill(scratch.masks.begin(), scratch.masks.end(), 0);
+  std::fill(scratch.sure_masks.begin(), scratch.sure_masks.end(), 0);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint8_t* row = table_.row(genome[i].site);
+    const std::uint8_t* sure = table_.sure_row(genome[i].site);
     const std::uint8_t code = table_.code(genome[i].size_mm);
     const std::uint64_t bit = std::uint64_t{1} << i;
     std::uint64_t* masks = scratch.masks.data();
-    for (std::size_t v = 0; v < views; ++v) masks[v] |= row[v] <= code ? bit : 0;
+    std::uint64_t* sure_masks = scratch.sure_masks.data();
+    for (std::size_t v = 0; v < views; ++v) {
+      masks[v] |= row[v] <= code ? bit : 0;
+      sure_masks[v] |= sure[v] <= code ? bit : 0;
+    }
   }
   PointSet own = PointSet::of(sites_, genome);
   if (config_.pair_index) own.index(config_.distance_tolerance_mm);
   std::fill(scratch.cache_keys.begin(), scratch.cache_keys.end(), kEmpty);
   const std::size_t cache_mask = scratch.cache_keys.size() - 1;
   Fitness fitness;
+  // A mask's verdict depends on the mask alone: cached for the evaluation.
+  auto verdict_of = [&](std::uint64_t m) {
+    const int k = std::popcount(m);
+    if (k < config_.min_markers) return Verdict::too_few;
+    std::size_t slot = mix(m) & cache_mask;
+    while (scratch.cache_keys[slot] != kEmpty && scratch.cache_keys[slot] != m) slot = (slot + 1) & cache_mask;
+    if (scratch.cache_keys[slot] == m) return static_cast<Verdict>(scratch.cache_values[slot]);
+    int j = 0;
+    for (std::uint64_t rest = m; rest; rest &= rest - 1)
+      scratch.order[static_cast<std::size_t>(j++)] = std::countr_zero(rest);
+    const Verdict verdict = judge(own, scratch.order.data(), k, others);
+    scratch.cache_keys[slot] = m;
+    scratch.cache_values[slot] = static_cast<std::uint8_t>(verdict);
+    return verdict;
+  };
   for (std::size_t v = 0; v < views; ++v) {
     const std::uint64_t m = scratch.masks[v];
     const int k = std::popcount(m);
-    Verdict verdict = Verdict::too_few;
-    if (k >= config_.min_markers) {
-      std::size_t slot = mix(m) & cache_mask;
-      while (scratch.cache_keys[slot] != kEmpty && scratch.cache_keys[slot] != m) slot = (slot + 1) & cache_mask;
-      if (scratch.cache_keys[slot] == m) {
-        verdict = static_cast<Verdict>(scratch.cache_values[slot]);
-      } else {
-        int j = 0;
-        for (std::uint64_t rest = m; rest; rest &= rest - 1) scratch.order[static_cast<std::size_t>(j++)] = std::countr_zero(rest);
-        verdict = judge(own, scratch.order.data(), k, others);
-        scratch.cache_keys[slot] = m;
-        scratch.cache_values[slot] = static_cast<std::uint8_t>(verdict);
-      }
-    }
+    const Verdict verdict = verdict_of(m);
     if (verdict == Verdict::valid) {
       ++fitness.valid;
-      fitness.robust += std::min(k - config_.min_markers, 3);
+      const std::uint64_t sure = scratch.sure_masks[v] & m;
+      fitness.robust += sure == m || verdict_of(sure) == Verdict::valid ? 1 : 0;
     }
     if (!verdicts.empty()) verdicts[v] = verdict;
     if (!visible.empty()) visible[v] = k;

@@ -72,6 +72,7 @@ class FastModel {
   // Per-thread working memory, sized once.
   struct Scratch {
     std::vector<std::uint64_t> masks;       // per viewpoint: visible genes
+    std::vector<std::uint64_t> sure_masks;  // per viewpoint: surely detected genes
     std::vector<std::uint64_t> cache_keys;  // open addressing, mask -> verdict
     std::vector<std::uint8_t> cache_values;
     std::vector<int> order;

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "app/placement/genome.hpp"
 
+#include <algorithm>
+
 #include "app/placement/rng.hpp"
 
 namespace fabmark::placement {
@@ -27,6 +29,21 @@ bool add_random_gene(Genome& g, const CandidateSites& sites, double gap_mm, Rng&
 Genome random_genome(const CandidateSites& sites, int count, double gap_mm, Rng& rng) {
   Genome g;
   while (static_cast<int>(g.size()) < count && add_random_gene(g, sites, gap_mm, rng)) {
+  }
+  return g;
+}
+
+Genome nearest_genome(const CandidateSites& sites, const markers::MarkerLayout& layout) {
+  Genome g;
+  for (const auto& m : layout.markers) {
+    std::size_t best = 0;
+    double best_d = 1e300;
+    for (std::size_t s = 0; s < sites.sites.size(); ++s) {
+      const double d = (sites.sites[s].marker.centre - m.centre).squaredNorm();
+      if (d < best_d) best_d = d, best = s;
+    }
+    const double size = std::clamp(m.size, sites.size_min_mm, sites.sites[best].max_size_mm);
+    g.push_back({static_cast<std::uint32_t>(best), static_cast<float>(size)});
   }
   return g;
 }

@@ -22,9 +22,11 @@ struct Gene {
 
 using Genome = std::vector<Gene>;
 
-// Valid viewpoints first (the paper's fitness), then `robust`: the sum over valid
-// viewpoints of min(visible markers - minimum, 3), which prefers layouts whose
-// valid viewpoints do not hang on a single marker. Higher is better.
+// Valid viewpoints first (the paper's fitness), then `robust`: the valid
+// viewpoints that stay valid on their surely detected markers alone (the
+// visibility table's "sure" thresholds). A subset that identifies the pose
+// uniquely keeps doing so whatever else is detected, so these viewpoints do not
+// hang on a marker the detector may miss. Higher is better.
 struct Fitness {
   int valid = 0;
   int robust = 0;
@@ -53,6 +55,10 @@ class Rng;
 bool add_random_gene(Genome& g, const CandidateSites& sites, double gap_mm, Rng& rng, int tries = 200);
 // Up to `count` random non-overlapping genes (fewer when the object is full).
 Genome random_genome(const CandidateSites& sites, int count, double gap_mm, Rng& rng);
+
+// A layout made elsewhere (the spread baseline, a file) on the sites: each marker
+// moves to its nearest site, its size clamped to that site's range.
+Genome nearest_genome(const CandidateSites& sites, const markers::MarkerLayout& layout);
 
 // The marker layout a genome describes (distances computed).
 markers::MarkerLayout to_layout(const CandidateSites& sites, const Genome& genome, const std::string& mesh_name);

@@ -44,7 +44,8 @@ Status Mgg::check() const {
 
 Individual Mgg::random_individual(Rng& rng) const {
   Individual ind;
-  for (const auto& o : objects_) ind.genomes.push_back(random_genome(*o.sites, config_.markers_start, config_.gap_mm, rng));
+  for (const auto& o : objects_)
+    ind.genomes.push_back(random_genome(*o.sites, config_.markers_start, config_.gap_mm, rng));
   return ind;
 }
 
@@ -54,7 +55,8 @@ void Mgg::repair(Genome& g, const CandidateSites& sites, Rng& rng) const {
   for (const Gene& gene : g)
     if (fits(kept, sites, gene, kept.size(), config_.gap_mm)) kept.push_back(gene);
   g.swap(kept);
-  while (static_cast<int>(g.size()) > config_.markers_max) g.erase(g.begin() + rng.below(static_cast<std::uint32_t>(g.size())));
+  while (static_cast<int>(g.size()) > config_.markers_max)
+    g.erase(g.begin() + rng.below(static_cast<std::uint32_t>(g.size())));
   while (static_cast<int>(g.size()) < config_.markers_min && add_random_gene(g, sites, config_.gap_mm, rng)) {
   }
 }
@@ -65,7 +67,9 @@ void Mgg::crossover(const Genome& a, const Genome& b, const CandidateSites& site
   // The plane passes through a random marker of either parent, so it cuts the
   // markers' spread rather than missing it.
   const Genome& pick = rng.chance(0.5) || b.empty() ? a : b;
-  const double h = pick.empty() ? 0 : u.dot(sites.sites[pick[rng.below(static_cast<std::uint32_t>(pick.size()))].site].marker.centre);
+  const double h =
+      pick.empty() ? 0
+                   : u.dot(sites.sites[pick[rng.below(static_cast<std::uint32_t>(pick.size()))].site].marker.centre);
   first.clear();
   second.clear();
   for (const Gene& g : a) (u.dot(sites.sites[g.site].marker.centre) >= h ? first : second).push_back(g);
@@ -86,7 +90,8 @@ void Mgg::mutate(Genome& g, const CandidateSites& sites, Rng& rng) const {
         std::clamp(static_cast<double>(changed.size_mm), sites.size_min_mm, sites.sites[changed.site].max_size_mm));
     if (fits(g, sites, changed, i, config_.gap_mm)) g[i] = changed;
   }
-  if (static_cast<int>(g.size()) < config_.markers_max && rng.chance(config_.add_probability)) add_random_gene(g, sites, config_.gap_mm, rng);
+  if (static_cast<int>(g.size()) < config_.markers_max && rng.chance(config_.add_probability))
+    add_random_gene(g, sites, config_.gap_mm, rng);
   if (static_cast<int>(g.size()) > config_.markers_min && rng.chance(config_.remove_probability))
     g.erase(g.begin() + rng.below(static_cast<std::uint32_t>(g.size())));
 }

@@ -33,9 +33,9 @@ namespace fabmark::placement {
 
 struct ViewpointConfig {
   int count = 240;
-  double elevation_min_rad = -0.785;  // -45 degrees
-  double elevation_max_rad = 1.396;   // 80 degrees
-  double roll_max_rad = 0.698;        // 40 degrees
+  double elevation_min_rad = -0.785;                            // -45 degrees
+  double elevation_max_rad = 1.396;                             // 80 degrees
+  double roll_max_rad = 0.698;                                  // 40 degrees
   Eigen::Vector3d offset_min = Eigen::Vector3d(-75, -75, -25);  // grid axes (x baseline, y down, z depth), mm
   Eigen::Vector3d offset_max = Eigen::Vector3d(75, 75, 75);
 };

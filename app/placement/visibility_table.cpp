@@ -6,7 +6,6 @@
 #include <cmath>
 #include <thread>
 
-
 namespace fabmark::placement {
 MarkerView view_marker(const geometry::PinholeCamera& camera, const geometry::RigidTransform& model_to_camera,
                        const markers::MarkerPlacement& marker, const geometry::Bvh& bvh, double margin_px) {
@@ -30,16 +29,18 @@ MarkerView view_marker(const geometry::PinholeCamera& camera, const geometry::Ri
   const Eigen::Vector3d centre_model = model_to_camera.inverse().t;
   const Eigen::Vector3d to_marker = marker.centre - centre_model;
   const double length = to_marker.norm();
-  view.occluded = bvh.occluded(centre_model.cast<float>(), (to_marker / length).cast<float>(),
-                               static_cast<float>(length - 1.0));
+  view.occluded =
+      bvh.occluded(centre_model.cast<float>(), (to_marker / length).cast<float>(), static_cast<float>(length - 1.0));
   return view;
 }
 
-double min_detectable_size(const MarkerView& view, const DetectabilityConfig& config) {
-  if (!view.in_image || !view.facing || view.occluded || view.tilt_rad > config.max_tilt_rad) return -1;
+double min_detectable_size(const MarkerView& view, const DetectabilityConfig& config, bool sure) {
+  const double max_tilt = sure ? config.sure_max_tilt_rad : config.max_tilt_rad;
+  if (!view.in_image || !view.facing || view.occluded || view.tilt_rad > max_tilt) return -1;
   const double cos_tilt = std::cos(view.tilt_rad);
+  const double minor = sure ? config.sure_min_minor_px : config.min_minor_px;
   return std::max(config.min_diameter_px * view.depth_mm / view.focal_px,
-                  config.min_minor_px * view.depth_mm / (view.focal_px * cos_tilt));
+                  minor * view.depth_mm / (view.focal_px * cos_tilt));
 }
 
 VisibilityTable::VisibilityTable(const geometry::TriangleMesh& mesh, const CandidateSites& sites,
@@ -47,6 +48,7 @@ VisibilityTable::VisibilityTable(const geometry::TriangleMesh& mesh, const Candi
                                  const DetectabilityConfig& config, int threads)
     : sites_(sites.sites.size()), views_(views.size()), unit_(std::max(sites.size_max_mm, 1.0) / 250.0) {
   table_.assign(sites_ * views_, kNever);
+  sure_.assign(sites_ * views_, kNever);
   const geometry::Bvh bvh(mesh);
   std::atomic<std::size_t> next{0};
   auto work = [&] {
@@ -55,12 +57,16 @@ VisibilityTable::VisibilityTable(const geometry::TriangleMesh& mesh, const Candi
       const geometry::RigidTransform to_right = pair.right_from_left * to_left;
       for (std::size_t s = 0; s < sites_; ++s) {
         const auto& marker = sites.sites[s].marker;
-        const double l = min_detectable_size(view_marker(pair.left, to_left, marker, bvh, config.margin_px), config);
-        if (l < 0) continue;
-        const double r = min_detectable_size(view_marker(pair.right, to_right, marker, bvh, config.margin_px), config);
-        if (r < 0) continue;
-        const double need = std::ceil(std::max(l, r) / unit_);
-        if (need < kNever) table_[s * views_ + v] = static_cast<std::uint8_t>(need);
+        const MarkerView left = view_marker(pair.left, to_left, marker, bvh, config.margin_px);
+        const MarkerView right = view_marker(pair.right, to_right, marker, bvh, config.margin_px);
+        const std::size_t at = s * views_ + v;
+        for (const bool sure : {false, true}) {
+          const double l = min_detectable_size(left, config, sure);
+          const double r = min_detectable_size(right, config, sure);
+          if (l < 0 || r < 0) continue;
+          const double need = std::ceil(std::max(l, r) / unit_);
+          if (need < kNever) (sure ? sure_ : table_)[at] = static_cast<std::uint8_t>(need);
+        }
       }
     }
   };

@@ -41,6 +41,10 @@ struct DetectabilityConfig {
   double max_tilt_rad = 1.134;  // 65 degrees
   double min_diameter_px = 16;
   double min_minor_px = 12;
+  // "Surely detected" (robust fitness, genome.hpp): the detector found 95% of the
+  // rings with a minor axis over 24 px and 86% of those tilted under 45 degrees.
+  double sure_max_tilt_rad = 0.785;  // 45 degrees
+  double sure_min_minor_px = 24;
 };
 
 // How one camera sees one marker site (the geometry the table is made of).
@@ -55,8 +59,9 @@ struct MarkerView {
 };
 MarkerView view_marker(const geometry::PinholeCamera& camera, const geometry::RigidTransform& model_to_camera,
                        const markers::MarkerPlacement& marker, const geometry::Bvh& bvh, double margin_px);
-// The smallest detectable size for a view (mm), or a negative number if none is.
-double min_detectable_size(const MarkerView& view, const DetectabilityConfig& config);
+// The smallest detectable size for a view (mm), or a negative number if none is;
+// `sure`: with the surely-detected thresholds.
+double min_detectable_size(const MarkerView& view, const DetectabilityConfig& config, bool sure = false);
 
 class VisibilityTable {
  public:
@@ -70,6 +75,10 @@ class VisibilityTable {
   [[nodiscard]] double size_unit_mm() const noexcept { return unit_; }
   // The smallest detectable size per viewpoint for one site (viewpoints() entries).
   [[nodiscard]] const std::uint8_t* row(std::size_t site) const noexcept { return table_.data() + site * views_; }
+  // The same for "surely detected" (DetectabilityConfig::sure_*).
+  [[nodiscard]] const std::uint8_t* sure_row(std::size_t site) const noexcept {
+    return sure_.data() + site * views_;
+  }
   // A gene size in table units (a marker of this size is visible where row <= it).
   [[nodiscard]] std::uint8_t code(double size_mm) const noexcept;
 
@@ -77,6 +86,7 @@ class VisibilityTable {
   std::size_t sites_ = 0, views_ = 0;
   double unit_ = 0.1;
   std::vector<std::uint8_t> table_;  // [site][viewpoint]
+  std::vector<std::uint8_t> sure_;   // [site][viewpoint]
 };
 
 }  // namespace fabmark::placement

@@ -27,7 +27,8 @@ struct Problem {
     mesh = *markers::make_paper_bunny(FABMARK_BUNNY_PLY);
     sites = *placement::make_candidate_sites(mesh, "bunny", {});
     views = placement::make_viewpoints(rig.ir, rig.working_centre_left, mesh.bounds().centre().cast<double>(), {});
-    table = std::make_unique<placement::VisibilityTable>(mesh, sites, views, rig.ir, placement::DetectabilityConfig{}, 2);
+    table =
+        std::make_unique<placement::VisibilityTable>(mesh, sites, views, rig.ir, placement::DetectabilityConfig{}, 2);
   }
 };
 
@@ -53,7 +54,8 @@ void evaluate(benchmark::State& state, bool indexed) {
     valid += model.evaluate(genomes[i++ % genomes.size()], {}, scratch).valid;
     benchmark::DoNotOptimize(valid);
   }
-  state.counters["evaluations_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["evaluations_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_FastEvaluatePlain(benchmark::State& state) { evaluate(state, false); }

@@ -52,9 +52,9 @@ TEST(FastModel, ASymmetricLayoutScoresLowAndARandomOneDoesNot) {
     ambiguous += verdicts[v] == Verdict::ambiguous ? 1 : 0;
     collinear += verdicts[v] == Verdict::degenerate ? 1 : 0;  // one marker per ring, on one line of the cone
   }
-  EXPECT_GT(enough, 30);                          // the markers are seen...
-  EXPECT_GT(ambiguous, enough / 2);               // ...and their pattern repeats every 60 degrees,
-  EXPECT_GE(ambiguous + collinear, enough - 2);   // or they lie on one line
+  EXPECT_GT(enough, 30);                         // the markers are seen...
+  EXPECT_GT(ambiguous, enough / 2);              // ...and their pattern repeats every 60 degrees,
+  EXPECT_GE(ambiguous + collinear, enough - 2);  // or they lie on one line
   EXPECT_LE(sym.valid, 2);
 
   // The same count at random sites of the real cone is valid from most viewpoints.

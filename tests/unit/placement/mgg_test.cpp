@@ -116,3 +116,35 @@ TEST(Mgg, RejectsCountsOutsideTheRange) {
 
 }  // namespace
 }  // namespace fabmark::placement
+
+namespace fabmark::placement {
+namespace {
+
+TEST(Mgg, SeveralObjectsAreScoredTogetherAndAgainstEachOther) {
+  const testing::ConeProblem a(24), b(24);
+  MggConfig c = small_config();
+  c.n_loop = 5;
+  WorkerPool pool(2);
+  Mgg mgg({{&a.sites, a.model.get()}, {&b.sites, b.model.get()}}, c, pool);
+  auto state = mgg.initialise();
+  ASSERT_TRUE(state) << state.status().c_str();
+  for (int i = 0; i < c.n_loop; ++i) mgg.step(*state);
+  auto sa = a.model->make_scratch();
+  for (const auto& ind : state->population) {
+    ASSERT_EQ(ind.genomes.size(), 2u);
+    ASSERT_EQ(ind.per_object.size(), 2u);
+    EXPECT_EQ(ind.fitness.valid, ind.per_object[0].valid + ind.per_object[1].valid);
+    // Object A's share is its fast fitness with object B's markers as the rival layout.
+    PointSet other = PointSet::of(b.sites, ind.genomes[1]);
+    other.index(b.model->config().distance_tolerance_mm);
+    EXPECT_EQ(a.model->evaluate(ind.genomes[0], std::span<const PointSet>(&other, 1), sa), ind.per_object[0]);
+  }
+  // An individual whose two layouts are the same markers is worth nothing.
+  Individual twins;
+  twins.genomes = {state->population[0].genomes[0], state->population[0].genomes[0]};
+  mgg.evaluate(twins, 0);
+  EXPECT_EQ(twins.fitness.valid, 0);
+}
+
+}  // namespace
+}  // namespace fabmark::placement
