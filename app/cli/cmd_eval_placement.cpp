@@ -25,7 +25,8 @@ namespace {
 
 int usage() {
   std::fprintf(stderr,
-               "usage: fabmark eval placement [--object cone,bunny] [--layouts N (6)] [--markers N (20)] [--layout L.yaml] [--json] "
+               "usage: fabmark eval placement [--object cone,bunny] [--layouts N (6)] [--markers N (20)] [--layout "
+               "L.yaml] [--json] "
                "[--sweep] [--detections]\n%s",
                placement_option_help());
   return 2;

@@ -9,7 +9,8 @@
 namespace fabmark::cli {
 namespace {
 
-const cv::Scalar kBlack(0, 0, 0), kGrey(200, 200, 200), kGreen(60, 170, 60), kRed(60, 60, 220), kBlue(200, 110, 40);
+const cv::Scalar kOrange(30, 140, 240), kBlack(0, 0, 0), kGrey(200, 200, 200), kGreen(60, 170, 60), kRed(60, 60, 220),
+    kBlue(200, 110, 40);
 
 void text(cv::Mat& img, const std::string& s, cv::Point at, double scale = 0.45) {
   cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, kBlack, 1, cv::LINE_AA);
@@ -72,26 +73,32 @@ cv::Mat draw_fitness_history(const std::vector<placement::HistoryPoint>& history
   cv::rectangle(img, origin, origin + cv::Point(kPlotW, kPlotH), kGrey, 1);
   const double n = std::max<double>(1, static_cast<double>(history.size()) - 1);
   double lo = viewpoints, hi = 0;
-  for (const auto& h : history) lo = std::min(lo, h.mean_valid), hi = std::max(hi, static_cast<double>(h.best.valid));
+  for (const auto& h : history) {
+    lo = std::min({lo, h.mean_valid, static_cast<double>(h.best.robust)});
+    hi = std::max(hi, static_cast<double>(h.best.valid));
+  }
   lo = std::floor(std::max(0.0, lo - 2));
   hi = std::ceil(std::min<double>(viewpoints, hi + 2));
   if (!(hi > lo)) hi = lo + 1;
   auto to_px = [&](double i, double v) {
     return origin + cv::Point(static_cast<int>(i / n * kPlotW), static_cast<int>((hi - v) / (hi - lo) * kPlotH));
   };
-  std::vector<cv::Point> best, mean;
+  std::vector<cv::Point> best, robust, mean;
   // At most one point per pixel column: 3000 loops on 660 pixels.
   const std::size_t step = std::max<std::size_t>(1, history.size() / kPlotW);
   for (std::size_t i = 0; i < history.size(); i += step) {
     best.push_back(to_px(static_cast<double>(i), history[i].best.valid));
+    robust.push_back(to_px(static_cast<double>(i), history[i].best.robust));
     mean.push_back(to_px(static_cast<double>(i), history[i].mean_valid));
   }
   if (!history.empty()) {
     best.push_back(to_px(n, history.back().best.valid));
+    robust.push_back(to_px(n, history.back().best.robust));
     mean.push_back(to_px(n, history.back().mean_valid));
   }
   cv::polylines(img, best, false, kGreen, 2, cv::LINE_AA);
   cv::polylines(img, mean, false, kBlue, 2, cv::LINE_AA);
+  cv::polylines(img, robust, false, kOrange, 2, cv::LINE_AA);
   char s[128];
   std::snprintf(s, sizeof s, "fitness (fast model): valid viewpoints of %d, over %zu loops", viewpoints,
                 history.empty() ? std::size_t{0} : history.size() - 1);
@@ -104,10 +111,15 @@ cv::Mat draw_fitness_history(const std::vector<placement::HistoryPoint>& history
     text(img, s, to_px(n * k / 4, lo) + cv::Point(-10, 18));
   }
   text(img, "loop", cv::Point(kLeft + kPlotW / 2 - 15, kH - 12), 0.5);
-  cv::line(img, {kLeft + 20, kTop + 15}, {kLeft + 50, kTop + 15}, kGreen, 2);
-  text(img, "best", {kLeft + 56, kTop + 20});
-  cv::line(img, {kLeft + 110, kTop + 15}, {kLeft + 140, kTop + 15}, kBlue, 2);
-  text(img, "population mean", {kLeft + 146, kTop + 20});
+  // The legend sits low on the right, under the curves that climb to the top.
+  const cv::Point legend(kLeft + kPlotW - 370, kTop + kPlotH - 20);
+  const std::pair<cv::Scalar, const char*> entries[] = {
+      {kGreen, "best"}, {kOrange, "best: robust"}, {kBlue, "population mean"}};
+  for (int k = 0; k < 3; ++k) {
+    const cv::Point at = legend + cv::Point(k == 0 ? 0 : (k == 1 ? 80 : 225), 0);
+    cv::line(img, at, at + cv::Point(24, 0), entries[k].first, 2);
+    text(img, entries[k].second, at + cv::Point(30, 5));
+  }
   return img;
 }
 

@@ -76,9 +76,7 @@ class VisibilityTable {
   // The smallest detectable size per viewpoint for one site (viewpoints() entries).
   [[nodiscard]] const std::uint8_t* row(std::size_t site) const noexcept { return table_.data() + site * views_; }
   // The same for "surely detected" (DetectabilityConfig::sure_*).
-  [[nodiscard]] const std::uint8_t* sure_row(std::size_t site) const noexcept {
-    return sure_.data() + site * views_;
-  }
+  [[nodiscard]] const std::uint8_t* sure_row(std::size_t site) const noexcept { return sure_.data() + site * views_; }
   // A gene size in table units (a marker of this size is visible where row <= it).
   [[nodiscard]] std::uint8_t code(double size_mm) const noexcept;
 

@@ -1,0 +1,107 @@
+// SPDX-License-Identifier: MIT
+// `fabmark place` as a user runs it, at a tiny size: the layout file, the JSON
+// summary, the two pictures, resuming from the checkpoint, and refusals.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "app/image/image_io.hpp"
+#include "app/markers/layout_io.hpp"
+#include "platform/atomic_file.hpp"
+
+namespace fabmark {
+namespace {
+
+struct CommandRun {
+  int status = -1;
+  std::string out;  // stdout and stderr
+};
+
+CommandRun run(const std::string& args) {
+  CommandRun r;
+  const std::string command = std::string(FABMARK_BIN) + " " + args + " 2>&1";
+  FILE* p = popen(command.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buffer{};
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), p)) > 0) r.out.append(buffer.data(), n);
+  const int status = pclose(p);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+int json_int(const std::string& text, const std::string& key) {
+  const auto at = text.find("\"" + key + "\": ");
+  return at == std::string::npos ? -1 : std::stoi(text.substr(at + key.size() + 4));
+}
+
+class PlaceCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("fabmark_place_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::filesystem::path dir_;
+};
+
+constexpr const char* kTiny = "--n-seed 8 --n-family 3 --n-loop 4 --viewpoints 12 --markers-min 8 --markers-start 10";
+
+TEST_F(PlaceCli, WritesTheLayoutTheReportAndResumes) {
+  const std::string layout = path("cone.yaml");
+  const CommandRun r = run(std::string("place --object cone ") + kTiny + " -o " + layout + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const int markers = json_int(r.out, "markers");
+  EXPECT_EQ(json_int(r.out, "viewpoints"), 12);
+  EXPECT_EQ(json_int(r.out, "evaluations"), 8 + 4 * 6);
+  const int valid = json_int(r.out, "valid_viewpoints");
+  EXPECT_GE(valid, 0);
+  EXPECT_LE(valid, 12);
+  EXPECT_NE(r.out.find("\"baselines\": {\"random\": "), std::string::npos);
+  auto read = markers::read_layout(layout);
+  ASSERT_TRUE(read) << read.status().c_str();
+  EXPECT_EQ(static_cast<int>(read->markers.size()), markers);
+  EXPECT_GE(markers, 8);
+  EXPECT_LE(markers, 25);
+  for (const char* png : {"cone_viewpoints.png", "cone_fitness.png"}) {
+    auto img = image::read_image(path(png));
+    ASSERT_TRUE(img) << png;
+    EXPECT_GT(img->cols, 400);
+  }
+  // Resuming the finished run gives the same layout, byte for byte.
+  const auto first = read_file(layout);
+  ASSERT_TRUE(first);
+  const CommandRun again = run(std::string("place --object cone ") + kTiny + " -o " + layout + " --json --resume");
+  ASSERT_EQ(again.status, 0) << again.out;
+  EXPECT_NE(again.out.find("resumed"), std::string::npos);
+  EXPECT_EQ(*read_file(layout), *first);
+  // A checkpoint from another run is refused, and says why.
+  const CommandRun other = run(std::string("place --object cone ") + kTiny + " --seed 2 -o " + layout + " --resume");
+  EXPECT_EQ(other.status, 1);
+  EXPECT_NE(other.out.find("belongs to a run with other"), std::string::npos) << other.out;
+}
+
+TEST_F(PlaceCli, RefusesBadInputWithAMessage) {
+  CommandRun r = run(std::string("place --object cone ") + kTiny + " -o " + path("a.yaml") + "," + path("b.yaml"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("one layout file per object"), std::string::npos) << r.out;
+  r = run(std::string("place --object cone --n-seed 1 -o ") + path("a.yaml"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("--n-seed 1"), std::string::npos) << r.out;
+  r = run(std::string("place --object no_such_mesh.ply -o ") + path("a.yaml"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("no_such_mesh.ply"), std::string::npos) << r.out;
+  ASSERT_TRUE(write_file_atomic(path("bad.ckpt"), std::string_view("garbage")));
+  r = run(std::string("place --object cone ") + kTiny + " -o " + path("a.yaml") + " --checkpoint " + path("bad.ckpt") +
+          " --resume");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("bad.ckpt"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(path("a.yaml")));  // nothing written on a refusal
+}
+
+}  // namespace
+}  // namespace fabmark
