@@ -7,8 +7,20 @@ add_library(fabmark_compensation
   calibration_files.cpp
   reflectance_atlas.cpp
   compensator.cpp
+  step_kernel.cpp
   target_appearance.cpp
 )
+# The step's vector and single-lane paths must agree bit for bit, on every target:
+# no fused multiply-adds (which aarch64 compilers would otherwise form in one path
+# and not the other).
+set_source_files_properties(step_kernel.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# x86-64: the same kernel with 8-lane vectors, in its own file built for AVX2 and
+# chosen at run time (kernel::best_path()); the default build stays baseline x86-64.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(fabmark_compensation PRIVATE step_kernel_avx2.cpp)
+  set_source_files_properties(step_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+  target_compile_definitions(fabmark_compensation PRIVATE FABMARK_HAVE_AVX2_KERNEL=1)
+endif()
 target_link_libraries(fabmark_compensation PUBLIC fabmark_geometry opencv_core Eigen3::Eigen PRIVATE fabmark_warnings)
 
 # The virtual rig's RGB capture (app/sim), built here until app/sim has its own

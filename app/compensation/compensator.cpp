@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace fabmark::compensation {
 
@@ -26,6 +27,10 @@ Result<Compensator> Compensator::create(const PixelMap& map, const ColourMixing&
                          static_cast<double>(options.initial_reflectance), static_cast<double>(options.max_step_ratio),
                          static_cast<double>(options.min_radiance));
   }
+  if (static_cast<long>(map.camera_width) * map.camera_height < 2) {
+    return Status::error(ErrorCode::invalid_argument, "compensator: a %dx%d camera (at least two pixels)",
+                         map.camera_width, map.camera_height);
+  }
   Compensator c;
   c.options_ = options;
   c.projector_width_ = map.projector_width;
@@ -33,61 +38,88 @@ Result<Compensator> Compensator::create(const PixelMap& map, const ColourMixing&
   c.camera_width_ = map.camera_width;
   c.camera_height_ = map.camera_height;
   c.plane_distance_ = static_cast<float>(mixing.plane_distance_mm);
+  c.path_ = kernel::best_path();
   const auto np = map.camera_of_projector.size();
-  c.pixels_.assign(np, Pixel{});
-  c.models_.assign(np, PixelModel{});
-  c.state_.assign(np, PixelState{});
+  const auto usable = [&](std::size_t j) {
+    const std::int32_t cam = map.camera_of_projector[j];
+    return cam >= 0 && mixing.valid[static_cast<std::size_t>(cam)] != 0;
+  };
+  // Compact numbering and the runs of each row.
+  c.compact_of_projector_.assign(np, -1);
+  c.row_runs_.assign(static_cast<std::size_t>(c.projector_height_) + 1, 0);
+  for (int y = 0; y < c.projector_height_; ++y) {
+    c.row_runs_[static_cast<std::size_t>(y)] = c.runs_.size();
+    for (int x = 0; x < c.projector_width_; ++x) {
+      const auto j =
+          static_cast<std::size_t>(y) * static_cast<std::size_t>(c.projector_width_) + static_cast<std::size_t>(x);
+      if (!usable(j)) continue;
+      if (c.runs_.empty() || c.row_runs_[static_cast<std::size_t>(y)] == c.runs_.size() || c.runs_.back().x1 != x)
+        c.runs_.push_back(Run{x, x, c.camera_.size()});
+      ++c.runs_.back().x1;
+      c.compact_of_projector_[j] = static_cast<std::int32_t>(c.camera_.size());
+      c.camera_.push_back(map.camera_of_projector[j]);
+    }
+  }
+  c.row_runs_.back() = c.runs_.size();
+  const std::size_t n = c.camera_.size();
+  constexpr auto kLanes = static_cast<std::size_t>(kernel::kLanes);
+  c.model_.assign((n + kLanes - 1) / kLanes, kernel::ModelBlock{});
+  c.state_.assign(c.model_.size(), kernel::StateBlock{});
+
   // One fixed-point scale for every matrix: the largest entry of V, V^-1 and E
   // maps to 30000 of int16's 32767.
   float largest = 1e-6f;
-  std::vector<Eigen::Matrix3f> inverses(np, Eigen::Matrix3f::Zero());
-  for (std::size_t j = 0; j < np; ++j) {
-    const std::int32_t cam = map.camera_of_projector[j];
-    if (cam < 0 || mixing.valid[static_cast<std::size_t>(cam)] == 0) continue;
-    const auto ci = static_cast<std::size_t>(cam);
-    inverses[j] = mixing.V[ci].inverse();
-    largest = std::max({largest, inverses[j].cwiseAbs().maxCoeff(), (inverses[j] * mixing.E[ci]).cwiseAbs().maxCoeff(),
+  std::vector<Eigen::Matrix3f> inverses(n);
+  for (std::size_t p = 0; p < n; ++p) {
+    const auto ci = static_cast<std::size_t>(c.camera_[p]);
+    inverses[p] = mixing.V[ci].inverse();
+    largest = std::max({largest, inverses[p].cwiseAbs().maxCoeff(), (inverses[p] * mixing.E[ci]).cwiseAbs().maxCoeff(),
                         mixing.V[ci].cwiseAbs().maxCoeff(), mixing.E[ci].cwiseAbs().maxCoeff()});
   }
   c.matrix_scale_ = 30000.f / largest;
   const auto fix = [&](float v) { return static_cast<std::int16_t>(std::lround(v * c.matrix_scale_)); };
-  for (std::size_t j = 0; j < np; ++j) {
-    const std::int32_t cam = map.camera_of_projector[j];
-    if (cam < 0 || mixing.valid[static_cast<std::size_t>(cam)] == 0) continue;
-    const auto ci = static_cast<std::size_t>(cam);
+  for (std::size_t p = 0; p < n; ++p) {
+    const auto ci = static_cast<std::size_t>(c.camera_[p]);
     const Eigen::Matrix3f& V = mixing.V[ci];
-    const Eigen::Vector3f v_inv_e = inverses[j] * mixing.E[ci];
-    Pixel& p = c.pixels_[j];
-    p.camera = cam;
-    p.inv_calibration_distance = 1.f / mixing.distance_mm[ci];
+    const Eigen::Vector3f v_inv_e = inverses[p] * mixing.E[ci];
+    kernel::ModelBlock& m = c.model_[p / kLanes];
+    const std::size_t l = p % kLanes;
+    m.inv_distance[l] = 1.f / mixing.distance_mm[ci];
     for (int r = 0; r < 3; ++r) {
       for (int k = 0; k < 3; ++k) {
-        p.v_inv[3 * r + k] = fix(inverses[j](r, k));
-        c.models_[j].v[3 * r + k] = fix(V(r, k));
+        m.v_inv[3 * r + k][l] = fix(inverses[p](r, k));
+        m.v[3 * r + k][l] = fix(V(r, k));
       }
-      p.v_inv_e[r] = fix(v_inv_e[r]);
-      c.models_[j].e[r] = fix(mixing.E[ci][r]);
+      m.v_inv_e[r][l] = fix(v_inv_e[r]);
+      m.e[r][l] = fix(mixing.E[ci][r]);
     }
   }
-  c.reciprocal_.resize(65536);
-  c.reciprocal_[0] = 0.f;  // never read: A and the predicted light are bounded away from 0 before use
-  for (std::size_t v = 1; v < c.reciprocal_.size(); ++v) c.reciprocal_[v] = 1.f / static_cast<float>(v);
   c.reset();
   return c;
 }
 
+float Compensator::fixed_initial_reflectance() const noexcept {
+  // Inside the bounds every other A obeys, so 1 / A(0) is finite.
+  const float a_min = std::max(1.f, options_.min_reflectance * kernel::kFixed);
+  const float a_max = std::min(65534.f, options_.max_reflectance * kernel::kFixed);
+  return std::clamp(std::round(options_.initial_reflectance * kernel::kFixed), a_min, a_max);
+}
+
 void Compensator::reset() noexcept {
-  const auto a0 = static_cast<std::uint16_t>(std::lround(options_.initial_reflectance * kFixed));
+  const auto a0 = static_cast<std::uint16_t>(fixed_initial_reflectance());
   for (auto& s : state_) {
-    s = PixelState{};
-    std::fill(std::begin(s.a), std::end(s.a), a0);
+    s = kernel::StateBlock{};
+    for (auto& channel : s.a) std::fill(std::begin(channel), std::end(channel), a0);
   }
   previous_roi_ = cv::Rect();
 }
 
 Eigen::Vector3f Compensator::reflectance(int projector_index) const noexcept {
-  const auto& s = state_[static_cast<std::size_t>(projector_index)];
-  return Eigen::Vector3f(s.a[0], s.a[1], s.a[2]) / kFixed;
+  const std::int32_t p = compact_of_projector_[static_cast<std::size_t>(projector_index)];
+  if (p < 0) return Eigen::Vector3f::Constant(fixed_initial_reflectance() / kernel::kFixed);
+  const auto& s = state_[static_cast<std::size_t>(p) / kernel::kLanes];
+  const auto l = static_cast<std::size_t>(p) % kernel::kLanes;
+  return Eigen::Vector3f(s.a[0][l], s.a[1][l], s.a[2][l]) / kernel::kFixed;
 }
 
 Status Compensator::check(const CompensationFrame& f, const cv::Mat& out) const noexcept {
@@ -117,6 +149,103 @@ Status Compensator::check(const CompensationFrame& f, const cv::Mat& out) const 
   return Status::ok();
 }
 
+namespace {
+
+// Black over row y's columns [x0, x1) (clipped to the frame's width).
+void black(std::uint8_t* row, int x0, int x1) noexcept {
+  if (x1 > x0) std::memset(row + 3 * x0, 0, 3 * static_cast<std::size_t>(x1 - x0));
+}
+
+}  // namespace
+
+void Compensator::gather(const CompensationFrame& f, std::size_t first, int count, kernel::Tile& t) const noexcept {
+  const std::int32_t* cam = camera_.data() + first;
+  const auto last = static_cast<std::size_t>(camera_width_) * static_cast<std::size_t>(camera_height_) - 1;
+  // One word per pixel: the 4 bytes from the pixel's first; at the image's last
+  // pixel, whose fourth byte would lie past the buffer, the 4 ending with its last,
+  // shifted down. Constant-size loads, no branch.
+  const auto rgb = [last](const std::uint8_t* image, std::size_t c) {
+    const std::size_t at_end = c == last ? 1 : 0;
+    std::uint32_t w;
+    std::memcpy(&w, image + 3 * c - at_end, 4);
+    return w >> (8 * at_end);
+  };
+  const auto* target = f.target.ptr<std::uint8_t>();
+  const auto* distance = f.distance_mm.ptr<float>();
+  for (int i = 0; i < count; ++i) {
+    const auto c = static_cast<std::size_t>(cam[i]);
+    t.distance[i] = distance[c];
+    t.target[i] = rgb(target, c);
+  }
+  if (!f.surface_key.empty()) {
+    const auto* keys = f.surface_key.ptr<std::int32_t>();
+    for (int i = 0; i < count; ++i) t.key[i] = static_cast<std::uint32_t>(keys[cam[i]]);
+  } else {
+    std::fill(t.key, t.key + count, 1u);  // the surface never changes
+  }
+  if (!f.capture.empty()) {
+    const auto* capture = f.capture.ptr<std::uint8_t>();
+    for (int i = 0; i < count; ++i) t.capture[i] = rgb(capture, static_cast<std::size_t>(cam[i]));
+  }
+  if (options_.foreshortening && options_.method == Method::proposed) {
+    const auto* cos_t = f.cos_incidence.ptr<float>();
+    for (int i = 0; i < count; ++i) t.cos_incidence[i] = cos_t[cam[i]];
+  }
+}
+
+// The atlas's part of a surface change, pixel by pixel in projector order (a pixel
+// may fetch what its neighbour just stored): the last A goes to the voxel the pixel
+// leaves, the new voxel's A (or A(0)) comes in; one pixel in kAtlasStride also
+// writes its A back every step, so the atlas is at most that many steps behind.
+void Compensator::atlas_fixup(const kernel::StepConstants& k, std::size_t first, int count, std::size_t projector_first,
+                              kernel::Tile& t, kernel::Counts& counts) noexcept {
+  const std::size_t phase = (step_count_ - 1) % kAtlasStride;
+  for (int i = 0; i < count; ++i) {
+    const std::size_t p = first + static_cast<std::size_t>(i);
+    kernel::StateBlock& s = state_[p / kernel::kLanes];
+    const std::size_t l = p % kernel::kLanes;
+    const std::uint32_t previous = s.key[l];
+    const std::uint32_t key = t.key[i];
+    const bool lit_before = s.radiance[0][l] != kernel::kNoRadiance;
+    const float latest[3] = {t.a_updated[0][i] / kernel::kFixed, t.a_updated[1][i] / kernel::kFixed,
+                             t.a_updated[2][i] / kernel::kFixed};
+    if (k.update && lit_before && previous != 0 &&
+        (projector_first + static_cast<std::size_t>(i)) % kAtlasStride == phase)
+      (void)atlas_->store(previous, latest);  // a full probe window drops the estimate: A is relearnt
+    if (!kernel::has_surface(t.distance[i], key)) {
+      if (previous != 0) (void)atlas_->store(previous, latest);
+      s.key[l] = 0;
+      continue;
+    }
+    if (key == previous) continue;
+    if (previous != 0 && lit_before) (void)atlas_->store(previous, latest);
+    const float* stored = atlas_->find(key);
+    for (int c = 0; c < 3; ++c) {
+      const float a = stored != nullptr ? std::clamp(std::round(stored[c] * kernel::kFixed), k.a_min, k.a_max) : k.a0;
+      s.a[c][l] = static_cast<std::uint16_t>(a);
+    }
+    counts.reset += previous != 0 ? 1 : 0;
+    s.key[l] = key;
+  }
+}
+
+void Compensator::process(const CompensationFrame& frame, const kernel::StepConstants& k, std::size_t first, int count,
+                          int y, int x, std::uint8_t* row, kernel::Tile& tile, kernel::Counts& counts) noexcept {
+  gather(frame, first, count, tile);
+  kernel::update_reflectance(k, tile, state_.data(), first, count, path_, counts);
+  if (atlas_ != nullptr) {
+    const std::size_t j0 =
+        static_cast<std::size_t>(y) * static_cast<std::size_t>(projector_width_) + static_cast<std::size_t>(x);
+    atlas_fixup(k, first, count, j0, tile, counts);
+  }
+  kernel::project(k, tile, model_.data(), state_.data(), first, count, path_, counts);
+  // A word per pixel, each overwriting the byte its predecessor wrote past its own
+  // three; the last pixel writes three, so nothing beyond the stretch changes.
+  std::uint8_t* o = row + 3 * x;
+  for (int i = 0; i + 1 < count; ++i) std::memcpy(o + 3 * i, &tile.out[i], 4);
+  std::memcpy(o + 3 * (count - 1), &tile.out[count - 1], 3);
+}
+
 Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats& stats) noexcept {
   FABMARK_TRY(check(frame, out));
   stats = StepStats{};
@@ -126,148 +255,57 @@ Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats
   // Black where the last step lit and this one will not look.
   for (int y = previous_roi_.y; y < previous_roi_.y + previous_roi_.height; ++y) {
     auto* row = out.ptr<std::uint8_t>(y);
-    for (int x = previous_roi_.x; x < previous_roi_.x + previous_roi_.width; ++x) {
-      if (roi.contains(cv::Point(x, y))) continue;
-      row[3 * x] = row[3 * x + 1] = row[3 * x + 2] = 0;
+    const int x0 = previous_roi_.x, x1 = previous_roi_.x + previous_roi_.width;
+    if (y < roi.y || y >= roi.y + roi.height) {
+      black(row, x0, x1);
+    } else {
+      black(row, x0, std::min(x1, roi.x));
+      black(row, std::max(x0, roi.x + roi.width), x1);
     }
   }
   previous_roi_ = roi;
 
-  const auto* capture = frame.capture.empty() ? nullptr : frame.capture.ptr<std::uint8_t>();
-  const auto* target = frame.target.ptr<std::uint8_t>();
-  const auto* distance = frame.distance_mm.ptr<float>();
-  const auto* keys = frame.surface_key.empty() ? nullptr : frame.surface_key.ptr<std::int32_t>();
-  const bool proposed = options_.method == Method::proposed;
-  const float* cos_t = proposed && options_.foreshortening ? frame.cos_incidence.ptr<float>() : nullptr;
-  const float min_cos = options_.min_cos;
-  const float a0 = std::round(options_.initial_reflectance * kFixed);
+  kernel::StepConstants k;
+  k.update = !frame.capture.empty();
+  k.reset_on_change = atlas_ == nullptr;
+  k.proposed = options_.method == Method::proposed;
+  k.foreshortening = k.proposed && options_.foreshortening;
+  k.a0 = fixed_initial_reflectance();
   // Bounds in fixed point; the top stays below kNoRadiance's value.
-  const float a_min = std::max(1.f, options_.min_reflectance * kFixed);
-  const float a_max = std::min(65534.f, options_.max_reflectance * kFixed);
-  const float ratio = options_.max_step_ratio;
-  const float inv_ratio = 1.f / ratio;
-  const float sat = static_cast<float>(options_.saturation_level);
-  const float min_radiance = options_.min_radiance * kFixed;
-  const float unscale = 1.f / matrix_scale_;
-  constexpr float kInv255 = 1.f / 255.f;
-  const float* reciprocal = reciprocal_.data();
-  const std::size_t atlas_phase = step_count_++ % kAtlasStride;
+  k.a_min = std::max(1.f, options_.min_reflectance * kernel::kFixed);
+  k.a_max = std::min(65534.f, options_.max_reflectance * kernel::kFixed);
+  k.ratio = options_.max_step_ratio;
+  k.inv_ratio = 1.f / options_.max_step_ratio;
+  k.saturation = static_cast<float>(options_.saturation_level);
+  k.min_radiance = options_.min_radiance * kernel::kFixed;
+  k.unscale = 1.f / matrix_scale_;
+  k.plane_distance = plane_distance_;
+  k.min_cos = options_.min_cos;
+  ++step_count_;
 
+  kernel::Tile tile{};  // zeroed once: planes a step does not gather are read but never used
+  kernel::Counts counts;
+  const int roi_x1 = roi.x + roi.width;
   for (int y = roi.y; y < roi.y + roi.height; ++y) {
     auto* row = out.ptr<std::uint8_t>(y);
-    for (int x = roi.x; x < roi.x + roi.width; ++x) {
-      const auto j =
-          static_cast<std::size_t>(y) * static_cast<std::size_t>(projector_width_) + static_cast<std::size_t>(x);
-      const Pixel& px = pixels_[j];
-      std::uint8_t* o = row + 3 * x;
-      if (px.camera < 0) {
-        o[0] = o[1] = o[2] = 0;
-        continue;
+    int cursor = roi.x;  // columns before it are written
+    for (std::size_t r = row_runs_[static_cast<std::size_t>(y)]; r < row_runs_[static_cast<std::size_t>(y) + 1]; ++r) {
+      const Run& run = runs_[r];
+      const int x0 = std::max(run.x0, roi.x), x1 = std::min(run.x1, roi_x1);
+      if (x0 >= x1) continue;
+      black(row, cursor, x0);  // no calibrated camera pixel: black
+      for (int x = x0; x < x1; x += kernel::kTile) {
+        const int count = std::min(kernel::kTile, x1 - x);
+        process(frame, k, run.first + static_cast<std::size_t>(x - run.x0), count, y, x, row, tile, counts);
       }
-      const auto c = static_cast<std::size_t>(px.camera);
-      PixelState& st = state_[j];
-      const float dt = distance[c];
-      const auto key = keys != nullptr ? static_cast<std::uint32_t>(keys[c]) : 1u;
-      const bool surface = dt > 0.f && dt < 1e30f && key != 0;
-      if (!surface && st.radiance[0] == kNoRadiance) {  // dark before and now: nothing to learn or light
-        o[0] = o[1] = o[2] = 0;
-        continue;
-      }
-
-      // Eq. (4), A(t) = A(t-1) C(t) / C, written against the light predicted for the
-      // projection actually shown (equal to C / A(t-1) unless P was clamped).
-      float a[3] = {static_cast<float>(st.a[0]), static_cast<float>(st.a[1]), static_cast<float>(st.a[2])};
-      if (capture != nullptr && st.radiance[0] != kNoRadiance) {
-        const std::uint8_t* ct = capture + 3 * c;
-        bool clipped = false;
-        for (int k = 0; k < 3; ++k) {
-          if (static_cast<float>(st.radiance[k]) < min_radiance) continue;  // unlit: A is not observable
-          const float measured = ct[k];
-          // A in fixed point: (measured / 255) / (radiance / kFixed) * kFixed.
-          float e = measured * (kInv255 * kFixed * kFixed) * reciprocal[st.radiance[k]];
-          // A clipped capture only bounds A from below.
-          if (measured >= sat) {
-            e = std::max(e, a[k]);
-            clipped = true;
-          }
-          e = std::clamp(e, a[k] * inv_ratio, a[k] * ratio);
-          a[k] = std::clamp(e, a_min, a_max);
-        }
-        stats.saturated += clipped ? 1 : 0;
-        for (int k = 0; k < 3; ++k) st.a[k] = static_cast<std::uint16_t>(a[k] + 0.5f);
-        // Write-back to the atlas: where the surface under the pixel changes (below),
-        // and otherwise for one pixel in kAtlasStride per step, so a steady scene costs
-        // 1/kAtlasStride of the random writes and the atlas is at most that many
-        // steps behind when the object moves.
-        if (atlas_ != nullptr && st.key != 0 && (j % kAtlasStride) == atlas_phase) {
-          const float stored[3] = {a[0] / kFixed, a[1] / kFixed, a[2] / kFixed};
-          atlas_->store(st.key, stored);
-        }
-      }
-
-      if (!surface) {  // no surface: nothing to light
-        if (atlas_ != nullptr && st.key != 0) {
-          const float latest[3] = {a[0] / kFixed, a[1] / kFixed, a[2] / kFixed};
-          atlas_->store(st.key, latest);
-        }
-        o[0] = o[1] = o[2] = 0;
-        st.radiance[0] = st.radiance[1] = st.radiance[2] = kNoRadiance;
-        st.key = 0;
-        continue;
-      }
-      if (key != st.key) {
-        if (atlas_ != nullptr && st.key != 0 && st.radiance[0] != kNoRadiance) {
-          const float latest[3] = {a[0] / kFixed, a[1] / kFixed, a[2] / kFixed};
-          atlas_->store(st.key, latest);
-        }
-        const float* stored = atlas_ != nullptr ? atlas_->find(key) : nullptr;
-        for (int k = 0; k < 3; ++k) {
-          a[k] = stored != nullptr ? std::clamp(std::round(stored[k] * kFixed), a_min, a_max) : a0;
-          st.a[k] = static_cast<std::uint16_t>(a[k]);
-        }
-        stats.reset += st.key != 0 ? 1 : 0;
-        st.key = key;
-      }
-      ++stats.lit;
-
-      // Eq. (5) (eq. (3) for the previous method: no distance term).
-      const float r = dt * px.inv_calibration_distance;
-      float s_inv = proposed ? r * r : 1.f;
-      if (cos_t != nullptr) s_inv *= plane_distance_ * px.inv_calibration_distance / std::max(cos_t[c], min_cos);
-      const std::uint8_t* tc = target + 3 * c;
-      float q[3];  // A^-1 C
-      for (int k = 0; k < 3; ++k) q[k] = tc[k] * (kInv255 * kFixed) * reciprocal[st.a[k]];
-      float p[3];
-      bool clamped = false;
-      const float gain = s_inv * unscale;
-      for (int k = 0; k < 3; ++k) {
-        const float v =
-            gain * (static_cast<float>(px.v_inv[3 * k]) * q[0] + static_cast<float>(px.v_inv[3 * k + 1]) * q[1] +
-                    static_cast<float>(px.v_inv[3 * k + 2]) * q[2] - static_cast<float>(px.v_inv_e[k]));
-        const float pc = std::clamp(v, 0.f, 1.f);
-        clamped = clamped || pc != v;
-        p[k] = pc;
-        o[k] = static_cast<std::uint8_t>(pc * 255.f + 0.5f);
-      }
-      float radiance[3];
-      if (clamped) {
-        // The light the clamped projection will give: (d / d(t))^2 V P + E.
-        const PixelModel& m = models_[j];
-        const float s = unscale / s_inv;
-        for (int k = 0; k < 3; ++k) {
-          radiance[k] = s * (static_cast<float>(m.v[3 * k]) * p[0] + static_cast<float>(m.v[3 * k + 1]) * p[1] +
-                             static_cast<float>(m.v[3 * k + 2]) * p[2]) +
-                        static_cast<float>(m.e[k]) * unscale;
-        }
-        ++stats.clamped;
-      } else {
-        for (int k = 0; k < 3; ++k) radiance[k] = q[k];
-      }
-      for (int k = 0; k < 3; ++k) {
-        st.radiance[k] = static_cast<std::uint16_t>(std::clamp(radiance[k] * kFixed + 0.5f, 0.f, 65534.f));
-      }
+      cursor = x1;
     }
+    black(row, cursor, roi_x1);
   }
+  stats.lit = counts.lit;
+  stats.clamped = counts.clamped;
+  stats.saturated = counts.saturated;
+  stats.reset = counts.reset;
   return Status::ok();
 }
 

@@ -14,6 +14,7 @@
 //
 // Set-up allocates every buffer; step() allocates nothing and touches only the
 // projector pixels inside the region of interest (the model's silhouette bounds).
+// The per-pixel arithmetic is step_kernel.hpp: branch-free, on vectors of pixels.
 #pragma once
 
 #include <cstdint>
@@ -23,6 +24,7 @@
 #include "app/compensation/colour_mixing.hpp"
 #include "app/compensation/pixel_map.hpp"
 #include "app/compensation/reflectance_atlas.hpp"
+#include "app/compensation/step_kernel.hpp"
 #include "platform/status.hpp"
 
 namespace fabmark::compensation {
@@ -80,44 +82,40 @@ class Compensator {
   [[nodiscard]] Eigen::Vector3f reflectance(int projector_index) const noexcept;
 
  private:
-  // Per projector pixel, packed so a step streams as few bytes as possible (the
-  // step is memory-bound): 32 bytes read, 16 read and written, 24 more where P
-  // was clamped. Matrices are int16 fixed point with one scale per compensator,
-  // A and the predicted light 4.12 fixed point (resolution 1/4096, range 16).
-  struct Pixel {  // read every step
-    std::int32_t camera = -1;
-    float inv_calibration_distance = 0;  // 1 / d (per pixel, along the ray)
-    std::int16_t v_inv[9] = {};          // V^-1, times matrix_scale_
-    std::int16_t v_inv_e[3] = {};        // V^-1 E, so eq. (5) is one 3x3 product
+  // Projector pixels with a calibrated camera pixel are numbered in row-major order
+  // ("compact" indices); a row's compact pixels form runs of consecutive x. Model
+  // and state are blocks of kernel::kLanes compact pixels, so a step streams two
+  // arrays and the arithmetic runs on whole vectors (step_kernel.hpp).
+  struct Run {
+    int x0 = 0, x1 = 0;     // projector columns [x0, x1)
+    std::size_t first = 0;  // compact index of x0
   };
-  struct PixelModel {        // read only where P was clamped
-    std::int16_t v[9] = {};  // V, times matrix_scale_
-    std::int16_t e[3] = {};  // E, times matrix_scale_
-  };
-  struct PixelState {
-    std::uint16_t a[3] = {4096, 4096, 4096};
-    std::uint16_t radiance[3] = {kNoRadiance, kNoRadiance, kNoRadiance};  // predicted light of the last projection
-    std::uint32_t key = 0;
-  };
-  static constexpr std::uint16_t kNoRadiance = 0xFFFF;
-  static constexpr float kFixed = 4096.f;
   static constexpr std::size_t kAtlasStride = 8;
 
   Compensator() = default;
   Status check(const CompensationFrame& frame, const cv::Mat& projector_rgb) const noexcept;
+  [[nodiscard]] float fixed_initial_reflectance() const noexcept;
+  void process(const CompensationFrame& frame, const kernel::StepConstants& k, std::size_t first, int count, int y,
+               int x, std::uint8_t* row, kernel::Tile& tile, kernel::Counts& counts) noexcept;
+  void gather(const CompensationFrame& frame, std::size_t first, int count, kernel::Tile& tile) const noexcept;
+  void atlas_fixup(const kernel::StepConstants& k, std::size_t first, int count, std::size_t projector_first,
+                   kernel::Tile& tile, kernel::Counts& counts) noexcept;
 
   CompensatorOptions options_;
   int projector_width_ = 0, projector_height_ = 0;
   int camera_width_ = 0, camera_height_ = 0;
-  float matrix_scale_ = 1;         // int16 = value * matrix_scale_
-  float plane_distance_ = 0;       // the calibration plane's depth: cos on the plane = plane / distance
-  std::vector<float> reciprocal_;  // 1 / v for every 4.12 value v: no division on the step
-  std::vector<Pixel> pixels_;
-  std::vector<PixelModel> models_;
-  std::vector<PixelState> state_;
+  float matrix_scale_ = 1;    // int16 = value * matrix_scale_
+  float plane_distance_ = 0;  // the calibration plane's depth: cos on the plane = plane / distance
+  std::vector<Run> runs_;
+  std::vector<std::size_t> row_runs_;               // runs of row y: [row_runs_[y], row_runs_[y + 1])
+  std::vector<std::int32_t> camera_;                // compact pixel -> camera pixel
+  std::vector<std::int32_t> compact_of_projector_;  // -1 = no calibrated camera pixel
+  std::vector<kernel::ModelBlock> model_;
+  std::vector<kernel::StateBlock> state_;
   cv::Rect previous_roi_;
   ReflectanceAtlas* atlas_ = nullptr;
   std::size_t step_count_ = 0;
+  kernel::Path path_ = kernel::Path::portable;
 };
 
 }  // namespace fabmark::compensation
