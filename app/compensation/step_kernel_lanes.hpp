@@ -5,6 +5,9 @@
 #pragma once
 
 #include <cstring>
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
 
 #include "app/compensation/step_kernel.hpp"
 
@@ -46,6 +49,29 @@ template <class F>
   return v < lo ? lo : (hi < v ? hi : v);
 }
 
+// 16-bit lanes widened to float. GCC lowers the 8-lane conversion to two halves;
+// with AVX2 one widening load (vpmovsxwd / vpmovzxwd) does it. Exact either way.
+template <int N>
+[[gnu::always_inline]] inline typename Lanes<N>::F widen(const std::int16_t* p) noexcept {
+#if defined(__AVX2__)
+  if constexpr (N == 8) {
+    const __m256i v = _mm256_cvtepi16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+    return cvt<typename Lanes<N>::F>(typename Lanes<N>::I(v));  // same 32 bytes, as 8 int32
+  }
+#endif
+  return cvt<typename Lanes<N>::F>(cvt<typename Lanes<N>::I>(load<typename Lanes<N>::S>(p)));
+}
+template <int N>
+[[gnu::always_inline]] inline typename Lanes<N>::F widen(const std::uint16_t* p) noexcept {
+#if defined(__AVX2__)
+  if constexpr (N == 8) {
+    const __m256i v = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+    return cvt<typename Lanes<N>::F>(typename Lanes<N>::I(v));  // same 32 bytes, as 8 int32
+  }
+#endif
+  return cvt<typename Lanes<N>::F>(cvt<typename Lanes<N>::I>(load<typename Lanes<N>::H>(p)));
+}
+
 // True if any lane of a mask is set.
 template <class I>
 [[gnu::always_inline]] inline bool any(const I& mask) noexcept {
@@ -69,6 +95,7 @@ struct Acc {  // per-lane counts, as negated masks
   }
 };
 
+constexpr std::size_t kPrefetchBlocks = 4;  // ~1.7 KB ahead: several hundred cycles of work
 constexpr float kInv255 = 1.f / 255.f;
 constexpr float kMeasuredToA = kInv255 * kFixed * kFixed;  // (C(t) / 255) / (L / kFixed) * kFixed
 constexpr float kTargetToFixed = kInv255 * kFixed;
@@ -91,8 +118,8 @@ template <int N>
   const I has = k.update ? lit_before : I{};
   I clipped{};
   for (int c = 0; c < 3; ++c) {
-    const F a = cvt<F>(load<typename L::H>(&s.a[c][lane]));
-    const F light = cvt<F>(load<typename L::H>(&s.radiance[c][lane]));
+    const F a = widen<N>(&s.a[c][lane]);
+    const F light = widen<N>(&s.radiance[c][lane]);
     const F measured = cvt<F>((load<I>(&t.capture[i]) >> (8 * c)) & 0xFF);
     // 1 / max(L, 1) is 1 / L wherever L is used: L below min_radiance (> 1) keeps A.
     F e = measured * kMeasuredToA * (one / vmax(light, one));
@@ -146,16 +173,15 @@ template <int N>
   F q[3];  // A^-1 C in fixed point
   for (int c = 0; c < 3; ++c) {
     const F target = cvt<F>((load<I>(&t.target[i]) >> (8 * c)) & 0xFF);
-    q[c] = target * kTargetToFixed * (one / cvt<F>(load<typename L::H>(&s.a[c][lane])));
+    q[c] = target * kTargetToFixed * (one / widen<N>(&s.a[c][lane]));
   }
   const F gain = s_inv * k.unscale;
   F p[3];
   I clamped{};
   I packed{};  // P as RGB bytes
   for (int c = 0; c < 3; ++c) {
-    const auto row = [&](int col) { return cvt<F>(load<typename L::S>(&m.v_inv[3 * c + col][lane])); };
-    const F v =
-        gain * (row(0) * q[0] + row(1) * q[1] + row(2) * q[2] - cvt<F>(load<typename L::S>(&m.v_inv_e[c][lane])));
+    const auto row = [&](int col) { return widen<N>(&m.v_inv[3 * c + col][lane]); };
+    const F v = gain * (row(0) * q[0] + row(1) * q[1] + row(2) * q[2] - widen<N>(&m.v_inv_e[c][lane]));
     p[c] = vclamp(v, zero, one);
     clamped |= p[c] != v;
     packed |= cvt<I>(p[c] * 255.f + 0.5f) << (8 * c);
@@ -165,15 +191,25 @@ template <int N>
   // so the next A is estimated against what was actually projected.
   const F s_model = k.unscale / s_inv;
   for (int c = 0; c < 3; ++c) {
-    const auto row = [&](int col) { return cvt<F>(load<typename L::S>(&m.v[3 * c + col][lane])); };
-    const F model_light = s_model * (row(0) * p[0] + row(1) * p[1] + row(2) * p[2]) +
-                          cvt<F>(load<typename L::S>(&m.e[c][lane])) * k.unscale;
+    const auto row = [&](int col) { return widen<N>(&m.v[3 * c + col][lane]); };
+    const F model_light =
+        s_model * (row(0) * p[0] + row(1) * p[1] + row(2) * p[2]) + widen<N>(&m.e[c][lane]) * k.unscale;
     const F light = clamped ? model_light : q[c];
     const auto fixed = cvt<typename L::H>(cvt<I>(vclamp(light * kFixed + 0.5f, zero, F{} + 65534.f)));
     store(&s.radiance[c][lane], cvt<typename L::S>(surface) ? fixed : (typename L::H{} + kNoRadiance));
   }
   acc.lit += surface;
   acc.clamped += surface & clamped;
+}
+
+// Asks for the block kPrefetchBlocks after `block`, so its fetch overlaps this
+// block's arithmetic (the step waits on memory more than it computes). Integer
+// address arithmetic: the block may lie past the array, and a prefetch never faults.
+template <int Write, class Block>
+[[gnu::always_inline]] inline void prefetch_ahead(const Block* block) noexcept {
+  const auto ahead = reinterpret_cast<std::uintptr_t>(block) + kPrefetchBlocks * sizeof(Block);
+  for (std::size_t b = 0; b < sizeof(Block); b += 64)
+    __builtin_prefetch(reinterpret_cast<const void*>(ahead + b), Write);
 }
 
 // Compact pixels [first, first + count) with N-lane vectors: single lanes up to an
@@ -193,6 +229,7 @@ void run_update(const StepConstants& k, Tile& tile, StateBlock* state, std::size
   for (; i < count && (first + static_cast<std::size_t>(i)) % N != 0; ++i) single(i);
   for (; i + N <= count; i += N) {
     const std::size_t p = first + static_cast<std::size_t>(i);
+    if (p % kLanes == 0) prefetch_ahead<1>(state + p / kLanes);
     update_lanes<N>(k, tile, state[p / kLanes], static_cast<int>(p % kLanes), i, many);
   }
   for (; i < count; ++i) single(i);
@@ -214,6 +251,7 @@ void run_project(const StepConstants& k, Tile& tile, const ModelBlock* model, St
   for (; i < count && (first + static_cast<std::size_t>(i)) % N != 0; ++i) single(i);
   for (; i + N <= count; i += N) {
     const std::size_t p = first + static_cast<std::size_t>(i);
+    if (p % kLanes == 0) prefetch_ahead<0>(model + p / kLanes);
     project_lanes<N>(k, tile, model[p / kLanes], state[p / kLanes], static_cast<int>(p % kLanes), i, many);
   }
   for (; i < count; ++i) single(i);
