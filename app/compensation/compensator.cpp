@@ -232,13 +232,15 @@ void Compensator::atlas_fixup(const kernel::StepConstants& k, std::size_t first,
 void Compensator::process(const CompensationFrame& frame, const kernel::StepConstants& k, std::size_t first, int count,
                           int y, int x, std::uint8_t* row, kernel::Tile& tile, kernel::Counts& counts) noexcept {
   gather(frame, first, count, tile);
-  kernel::update_reflectance(k, tile, state_.data(), first, count, path_, counts);
-  if (atlas_ != nullptr) {
+  if (atlas_ == nullptr) {
+    kernel::update_and_project(k, tile, model_.data(), state_.data(), first, count, path_, counts);
+  } else {
+    kernel::update_reflectance(k, tile, state_.data(), first, count, path_, counts);
     const std::size_t j0 =
         static_cast<std::size_t>(y) * static_cast<std::size_t>(projector_width_) + static_cast<std::size_t>(x);
     atlas_fixup(k, first, count, j0, tile, counts);
+    kernel::project(k, tile, model_.data(), state_.data(), first, count, path_, counts);
   }
-  kernel::project(k, tile, model_.data(), state_.data(), first, count, path_, counts);
   // A word per pixel, each overwriting the byte its predecessor wrote past its own
   // three; the last pixel writes three, so nothing beyond the stretch changes.
   std::uint8_t* o = row + 3 * x;

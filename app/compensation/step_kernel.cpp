@@ -11,6 +11,8 @@ void update_reflectance_avx2(const StepConstants& k, Tile& tile, StateBlock* sta
                              Counts& counts) noexcept;
 void project_avx2(const StepConstants& k, Tile& tile, const ModelBlock* model, StateBlock* state, std::size_t first,
                   int count, Counts& counts) noexcept;
+void update_and_project_avx2(const StepConstants& k, Tile& tile, const ModelBlock* model, StateBlock* state,
+                             std::size_t first, int count, Counts& counts) noexcept;
 #endif
 
 bool available(Path path) noexcept {
@@ -43,6 +45,17 @@ void project(const StepConstants& k, Tile& tile, const ModelBlock* model, StateB
     case Path::avx2: return project_avx2(k, tile, model, state, first, count, counts);
 #endif
     default: return run_project<4>(k, tile, model, state, first, count, counts);
+  }
+}
+
+void update_and_project(const StepConstants& k, Tile& tile, const ModelBlock* model, StateBlock* state,
+                        std::size_t first, int count, Path path, Counts& counts) noexcept {
+  switch (path) {
+    case Path::single_lane: return run_fused<1>(k, tile, model, state, first, count, counts);
+#if defined(FABMARK_HAVE_AVX2_KERNEL)
+    case Path::avx2: return update_and_project_avx2(k, tile, model, state, first, count, counts);
+#endif
+    default: return run_fused<4>(k, tile, model, state, first, count, counts);
   }
 }
 

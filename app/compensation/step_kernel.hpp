@@ -98,6 +98,11 @@ void update_reflectance(const StepConstants& k, Tile& tile, StateBlock* state, s
 void project(const StepConstants& k, Tile& tile, const ModelBlock* model, StateBlock* state, std::size_t first,
              int count, Path path, Counts& counts) noexcept;
 
+// update_reflectance then project, pixel by pixel in one pass: the same results,
+// for k.reset_on_change (no atlas between the two).
+void update_and_project(const StepConstants& k, Tile& tile, const ModelBlock* model, StateBlock* state,
+                        std::size_t first, int count, Path path, Counts& counts) noexcept;
+
 // The surface test both functions use: a finite positive distance and a key.
 inline bool has_surface(float distance, std::uint32_t key) noexcept {
   return distance > 0.f && distance < 1e30f && key != 0;

@@ -17,4 +17,9 @@ void project_avx2(const StepConstants& k, Tile& tile, const ModelBlock* model, S
   run_project<8>(k, tile, model, state, first, count, counts);
 }
 
+void update_and_project_avx2(const StepConstants& k, Tile& tile, const ModelBlock* model, StateBlock* state,
+                             std::size_t first, int count, Counts& counts) noexcept {
+  run_fused<8>(k, tile, model, state, first, count, counts);
+}
+
 }  // namespace fabmark::compensation::kernel

@@ -259,5 +259,36 @@ void run_project(const StepConstants& k, Tile& tile, const ModelBlock* model, St
   many.add_to(counts);
 }
 
+// Both in one pass over the pixels, for the step without an atlas (nothing has to
+// happen between them): the state and tile entries of a vector are loaded once.
+template <int N>
+void run_fused(const StepConstants& k, Tile& tile, const ModelBlock* model, StateBlock* state, std::size_t first,
+               int count, Counts& counts) noexcept {
+  static_assert(kLanes % N == 0);
+  Acc<1> one;
+  Acc<N> many;
+  int i = 0;
+  const auto single = [&](int at) {
+    const std::size_t p = first + static_cast<std::size_t>(at);
+    const int lane = static_cast<int>(p % kLanes);
+    update_lanes<1>(k, tile, state[p / kLanes], lane, at, one);
+    project_lanes<1>(k, tile, model[p / kLanes], state[p / kLanes], lane, at, one);
+  };
+  for (; i < count && (first + static_cast<std::size_t>(i)) % N != 0; ++i) single(i);
+  for (; i + N <= count; i += N) {
+    const std::size_t p = first + static_cast<std::size_t>(i);
+    if (p % kLanes == 0) {
+      prefetch_ahead<0>(model + p / kLanes);
+      prefetch_ahead<1>(state + p / kLanes);
+    }
+    const int lane = static_cast<int>(p % kLanes);
+    update_lanes<N>(k, tile, state[p / kLanes], lane, i, many);
+    project_lanes<N>(k, tile, model[p / kLanes], state[p / kLanes], lane, i, many);
+  }
+  for (; i < count; ++i) single(i);
+  one.add_to(counts);
+  many.add_to(counts);
+}
+
 }  // namespace
 }  // namespace fabmark::compensation::kernel

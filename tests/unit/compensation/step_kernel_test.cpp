@@ -111,46 +111,51 @@ TEST(StepKernel, VectorPathMatchesTheSingleLaneReferenceBitForBit) {
       Counts cr;
       update_reflectance(k, reference.tile, reference.state.data(), first, count, Path::single_lane, cr);
       project(k, reference.tile, reference.model.data(), reference.state.data(), first, count, Path::single_lane, cr);
-      for (const Path path : {Path::portable, Path::avx2}) {
-        if (!available(path)) continue;  // AVX2: compiled on x86-64, run where the CPU has it
-        Pixels vector = start;
-        Counts cv;
-        update_reflectance(k, vector.tile, vector.state.data(), first, count, path, cv);
-        project(k, vector.tile, vector.model.data(), vector.state.data(), first, count, path, cv);
-        SCOPED_TRACE(::testing::Message() << "variant " << variant << ", first " << first << ", count " << count
-                                          << ", path " << static_cast<int>(path));
-        EXPECT_TRUE(same_bytes(reference.state.data(), vector.state.data(), blocks * sizeof(StateBlock)));
-        EXPECT_TRUE(same_bytes(reference.tile.out, vector.tile.out, 4 * static_cast<std::size_t>(count)));
-        // A after eq. (4) is defined where the pixel was lit before (the atlas reads it only there).
-        for (int i = 0; i < count; ++i) {
-          const std::size_t p = first + static_cast<std::size_t>(i);
-          if (start.state[p / kLanes].radiance[0][p % kLanes] == kNoRadiance) continue;
-          for (int c = 0; c < 3; ++c)
-            EXPECT_TRUE(same_bytes(&reference.tile.a_updated[c][i], &vector.tile.a_updated[c][i], sizeof(float)));
-        }
-        EXPECT_EQ(cr.lit, cv.lit);
-        EXPECT_EQ(cr.clamped, cv.clamped);
-        EXPECT_EQ(cr.saturated, cv.saturated);
-        EXPECT_EQ(cr.reset, cv.reset);
-        // The state outside the range is untouched.
-        for (std::size_t p = 0; p < blocks * kLanes; ++p) {
-          if (p >= first && p < first + static_cast<std::size_t>(count)) continue;
-          const auto& a = start.state[p / kLanes];
-          const auto& b = vector.state[p / kLanes];
-          const std::size_t l = p % kLanes;
-          EXPECT_EQ(a.a[0][l], b.a[0][l]);
-          EXPECT_EQ(a.radiance[0][l], b.radiance[0][l]);
-          EXPECT_EQ(a.key[l], b.key[l]);
-        }
-        // Some of every guard happened.
-        if (count == kTile) {
-          if (k.update) {
-            EXPECT_GT(cv.saturated, 0);
+      for (const Path path : {Path::portable, Path::avx2})
+        for (int fused = 0; fused < (k.reset_on_change ? 2 : 1); ++fused) {  // one pass: the step without an atlas
+          if (!available(path)) continue;  // AVX2: compiled on x86-64, run where the CPU has it
+          Pixels vector = start;
+          Counts cv;
+          if (fused != 0) {
+            update_and_project(k, vector.tile, vector.model.data(), vector.state.data(), first, count, path, cv);
+          } else {
+            update_reflectance(k, vector.tile, vector.state.data(), first, count, path, cv);
+            project(k, vector.tile, vector.model.data(), vector.state.data(), first, count, path, cv);
           }
-          EXPECT_GT(cv.clamped, 0);
-          EXPECT_LT(cv.lit, count);
+          SCOPED_TRACE(::testing::Message() << "variant " << variant << ", first " << first << ", count " << count
+                                            << ", path " << static_cast<int>(path) << ", fused " << fused);
+          EXPECT_TRUE(same_bytes(reference.state.data(), vector.state.data(), blocks * sizeof(StateBlock)));
+          EXPECT_TRUE(same_bytes(reference.tile.out, vector.tile.out, 4 * static_cast<std::size_t>(count)));
+          // A after eq. (4) is defined where the pixel was lit before (the atlas reads it only there).
+          for (int i = 0; i < count; ++i) {
+            const std::size_t p = first + static_cast<std::size_t>(i);
+            if (start.state[p / kLanes].radiance[0][p % kLanes] == kNoRadiance) continue;
+            for (int c = 0; c < 3; ++c)
+              EXPECT_TRUE(same_bytes(&reference.tile.a_updated[c][i], &vector.tile.a_updated[c][i], sizeof(float)));
+          }
+          EXPECT_EQ(cr.lit, cv.lit);
+          EXPECT_EQ(cr.clamped, cv.clamped);
+          EXPECT_EQ(cr.saturated, cv.saturated);
+          EXPECT_EQ(cr.reset, cv.reset);
+          // The state outside the range is untouched.
+          for (std::size_t p = 0; p < blocks * kLanes; ++p) {
+            if (p >= first && p < first + static_cast<std::size_t>(count)) continue;
+            const auto& a = start.state[p / kLanes];
+            const auto& b = vector.state[p / kLanes];
+            const std::size_t l = p % kLanes;
+            EXPECT_EQ(a.a[0][l], b.a[0][l]);
+            EXPECT_EQ(a.radiance[0][l], b.radiance[0][l]);
+            EXPECT_EQ(a.key[l], b.key[l]);
+          }
+          // Some of every guard happened.
+          if (count == kTile) {
+            if (k.update) {
+              EXPECT_GT(cv.saturated, 0);
+            }
+            EXPECT_GT(cv.clamped, 0);
+            EXPECT_LT(cv.lit, count);
+          }
         }
-      }
       ++cases;
     }
   }
