@@ -75,6 +75,13 @@ Rgb surface_error(const cv::Mat& capture, const cv::Mat& target, const sim::Surf
 
 double mean3(const Rgb& e) { return (e[0] + e[1] + e[2]) / 3.0; }
 
+// The section 4.3 claims as numbers, per appearance: iteration 1 of each proposed
+// variant over the previous method's, and iteration 2 over the last iteration.
+struct Targets {
+  double first_ratio_proposed = 0, first_ratio_cos = 0;
+  double second_over_last[3] = {0, 0, 0};  // previous, proposed, proposed+cos
+};
+
 Status save_rgb(const std::string& path, const cv::Mat& rgb) {
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
@@ -285,6 +292,20 @@ int cmd_eval_compensation(int argc, char** argv) {
     }
   }
 
+  // cases holds previous, proposed, proposed+cos for each appearance in turn.
+  std::vector<Targets> targets;
+  for (std::size_t a = 0; a + 2 < cases.size(); a += 3) {
+    Targets t;
+    const double previous_first = mean3(cases[a].errors.front());
+    t.first_ratio_proposed = mean3(cases[a + 1].errors.front()) / previous_first;
+    t.first_ratio_cos = mean3(cases[a + 2].errors.front()) / previous_first;
+    for (std::size_t v = 0; v < 3; ++v) {
+      const auto& e = cases[a + v].errors;
+      t.second_over_last[v] = mean3(e[1]) / mean3(e.back()) - 1.0;
+    }
+    targets.push_back(t);
+  }
+
   const cv::Mat plot =
       plot_error_series(series, "Compensation error on the cone (rainbow target)", "mean |C(t) - C|, 0-255 (RGB mean)");
   cv::Mat plot_bgr = plot;  // drawn in BGR already
@@ -310,6 +331,16 @@ int cmd_eval_compensation(int argc, char** argv) {
     print_cases(false);
     std::printf("], \"extensions\": [");
     print_cases(true);
+    std::printf("], \"targets\": [");
+    for (std::size_t a = 0; a < targets.size(); ++a) {
+      const auto& t = targets[a];
+      std::printf(
+          "%s{\"appearance\": \"%s\", \"iteration1_over_previous\": {\"proposed\": %.3f, "
+          "\"proposed_foreshortening\": %.3f}, \"iteration2_over_last_minus_1\": {\"previous\": %.3f, "
+          "\"proposed\": %.3f, \"proposed_foreshortening\": %.3f}}",
+          a ? ", " : "", markers::to_string(cases[3 * a].appearance), t.first_ratio_proposed, t.first_ratio_cos,
+          t.second_over_last[0], t.second_over_last[1], t.second_over_last[2]);
+    }
     std::printf("], \"after_move\": [");
     const char* names[] = {"camera_space_reset", "model_space_atlas", "camera_space_no_reset"};
     for (std::size_t a = 0; a < move_results.size(); ++a) {
@@ -339,6 +370,18 @@ int cmd_eval_compensation(int argc, char** argv) {
         std::printf(" | %5.1f %5.1f %5.1f       ", e[0], e[1], e[2]);
       }
       std::printf("\n");
+    }
+    std::printf(
+        "\niteration 1 over the previous method's (target <= 0.5) and iteration 2 over iteration %d (target <= "
+        "+10%%):\n",
+        n_iter);
+    for (std::size_t a = 0; a < targets.size(); ++a) {
+      const auto& t = targets[a];
+      std::printf(
+          "%-9s iteration 1: proposed (eq. 5) %.2f, proposed+cos %.2f | iteration 2: previous %+.1f%%, proposed "
+          "(eq. 5) %+.1f%%, proposed+cos %+.1f%%\n",
+          markers::to_string(cases[3 * a].appearance), t.first_ratio_proposed, t.first_ratio_cos,
+          100 * t.second_over_last[0], 100 * t.second_over_last[1], 100 * t.second_over_last[2]);
     }
     std::printf("\nafter a move (6 deg about the axis, 4 mm sideways), mean error of iterations 1..5:\n");
     for (const auto& mv : move_results) {

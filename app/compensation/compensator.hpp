@@ -78,6 +78,13 @@ class Compensator {
   void reset() noexcept;
   [[nodiscard]] const CompensatorOptions& options() const noexcept { return options_; }
   void set_method(Method m) noexcept { options_.method = m; }
+  // The kernel instantiation the step runs (default kernel::best_path()); false if
+  // this build or CPU lacks it. For tests and benchmarks: every path gives the same bits.
+  bool set_kernel_path(kernel::Path path) noexcept {
+    if (!kernel::available(path)) return false;
+    path_ = path;
+    return true;
+  }
   // A at a projector pixel (RGB), for inspection and tests.
   [[nodiscard]] Eigen::Vector3f reflectance(int projector_index) const noexcept;
 

@@ -89,10 +89,15 @@ Setup& setup() {
   return *s;
 }
 
-void run(benchmark::State& state, const Scene& scene, compensation::ReflectanceAtlas* atlas) {
+void run(benchmark::State& state, const Scene& scene, compensation::ReflectanceAtlas* atlas,
+         compensation::kernel::Path path = compensation::kernel::best_path()) {
   Setup& s = setup();
   auto comp = compensation::Compensator::create(s.map, s.mixing, compensation::CompensatorOptions{});
   if (!comp) std::abort();
+  if (!comp->set_kernel_path(path)) {
+    state.SkipWithError("kernel path not available on this CPU");
+    return;
+  }
   comp->set_atlas(atlas);
   compensation::StepStats stats;
   const compensation::CompensationFrame frame{scene.capture, scene.target, scene.distance,
@@ -164,5 +169,15 @@ BENCHMARK(BM_CompensationStepFullFrameAtlas)->Unit(benchmark::kMillisecond)->Rep
 
 void BM_CompensationStepCone700mm(benchmark::State& state) { run(state, cone(), nullptr); }
 BENCHMARK(BM_CompensationStepCone700mm)->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
+
+// The 4-lane path (SSE2 here; NEON on the aarch64 appliance) where the CPU would
+// otherwise take the 8-lane AVX2 one.
+void BM_CompensationStepCone700mmPortable(benchmark::State& state) {
+  run(state, cone(), nullptr, compensation::kernel::Path::portable);
+}
+BENCHMARK(BM_CompensationStepCone700mmPortable)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true);
 
 }  // namespace

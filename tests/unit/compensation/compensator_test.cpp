@@ -266,6 +266,54 @@ TEST(Compensator, SurfaceChangeResetsAOrFetchesItFromTheAtlas) {
   }
 }
 
+// The whole step, every kernel path this CPU has against the single-lane one: the
+// same projector frames, A and statistics over a closed loop, with an ROI whose
+// edges fall inside the pixel blocks and a surface change half way.
+TEST(Compensator, EveryKernelPathGivesTheSameLoop) {
+  Loop a(700), b(700);
+  for (const kernel::Path path : {kernel::Path::portable, kernel::Path::avx2}) {
+    if (!kernel::available(path)) continue;
+    for (int with_atlas = 0; with_atlas < 2; ++with_atlas) {
+      a.projector.setTo(cv::Scalar::all(0));
+      b.projector.setTo(cv::Scalar::all(0));
+      auto ca = *Compensator::create(a.map, a.mixing, CompensatorOptions{});
+      auto cb = *Compensator::create(b.map, b.mixing, CompensatorOptions{});
+      ReflectanceAtlas atlas_a(16), atlas_b(16);
+      if (with_atlas != 0) {
+        ca.set_atlas(&atlas_a);
+        cb.set_atlas(&atlas_b);
+      }
+      ASSERT_TRUE(ca.set_kernel_path(kernel::Path::single_lane));
+      ASSERT_TRUE(cb.set_kernel_path(path));
+      cv::Mat keys(a.target.size(), CV_32S);
+      for (int i = 0; i < keys.rows * keys.cols; ++i) keys.ptr<std::int32_t>()[i] = 1 + i / 7;
+      for (int t = 0; t < 4; ++t) {
+        if (t == 2) keys += cv::Scalar(3);  // the surface moves under every pixel
+        const cv::Rect roi(13, 7, 301, 203);
+        StepStats sa, sb;
+        ASSERT_TRUE(
+            ca.step({t == 0 ? cv::Mat() : a.captured, a.target, a.distance, keys, roi, cv::Mat()}, a.projector, sa)
+                .is_ok());
+        ASSERT_TRUE(
+            cb.step({t == 0 ? cv::Mat() : b.captured, b.target, b.distance, keys, roi, cv::Mat()}, b.projector, sb)
+                .is_ok());
+        EXPECT_EQ(cv::norm(a.projector, b.projector, cv::NORM_INF), 0) << "path " << static_cast<int>(path);
+        EXPECT_EQ(sa.lit, sb.lit);
+        EXPECT_EQ(sa.clamped, sb.clamped);
+        EXPECT_EQ(sa.saturated, sb.saturated);
+        EXPECT_EQ(sa.reset, sb.reset);
+        EXPECT_GT(sa.lit, 10000);
+        sim::RgbCaptureStats cs;
+        ASSERT_TRUE(a.camera.capture(a.surface, a.base, a.projector, a.captured, cs).is_ok());
+        b.captured = a.captured.clone();  // one capture for both, so only the kernels differ
+      }
+      for (int j = 0; j < a.projector.rows * a.projector.cols; j += 97) {
+        EXPECT_EQ(ca.reflectance(j), cb.reflectance(j));
+      }
+    }
+  }
+}
+
 TEST(Compensator, RejectsInputsOfTheWrongShape) {
   Tiny tiny;
   auto c = *Compensator::create(tiny.map, tiny.mixing, CompensatorOptions{});
