@@ -151,7 +151,7 @@ Status Compensator::check(const CompensationFrame& f, const cv::Mat& out) const 
 
 namespace {
 
-// Black over row y's columns [x0, x1) (clipped to the frame's width).
+// Black over columns [x0, x1) of a projector row (nothing if the range is empty).
 void black(std::uint8_t* row, int x0, int x1) noexcept {
   if (x1 > x0) std::memset(row + 3 * x0, 0, 3 * static_cast<std::size_t>(x1 - x0));
 }
