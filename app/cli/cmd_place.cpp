@@ -115,10 +115,17 @@ void score(Scored& s, const PlacementOptions& options, const std::vector<std::un
     std::vector<placement::Verdict> verdicts(obj.views.size());
     auto scratch = obj.model->make_scratch();
     const auto fit = obj.model->evaluate(s.genomes[o], others, scratch, verdicts);
-    std::fprintf(stderr, "  %s %s: fast %d/%zu valid; rendering and tracking every viewpoint...\n", s.name.c_str(),
-                 obj.name.c_str(), fit.valid, obj.views.size());
-    auto faithful = placement::judge_faithfully(options.rig, obj.mesh, s.layouts[o], obj.views, options.faithful, pool,
-                                                other_layouts);
+    ProgressBar bar("  " + s.name + " " + obj.name + ": render + track");
+    auto faithful =
+        placement::judge_faithfully(options.rig, obj.mesh, s.layouts[o], obj.views, options.faithful, pool,
+                                    other_layouts, [&](std::size_t done, std::size_t total) {
+                                      bar.update(static_cast<double>(done), static_cast<double>(total),
+                                                 "viewpoint " + std::to_string(done) + "/" + std::to_string(total));
+                                    });
+    int valid = 0;
+    for (const auto& r : faithful) valid += r.valid ? 1 : 0;
+    bar.finish(std::to_string(valid) + "/" + std::to_string(obj.views.size()) +
+               " valid (fast: " + std::to_string(fit.valid) + ")");
     for (std::size_t v = 0; v < obj.views.size(); ++v) {
       const bool fv = faithful[v].valid, gv = verdicts[v] == placement::Verdict::valid;
       s.faithful_valid += fv ? 1 : 0;

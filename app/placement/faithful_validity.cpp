@@ -2,6 +2,7 @@
 #include "app/placement/faithful_validity.hpp"
 
 #include <memory>
+#include <mutex>
 #include <opencv2/core.hpp>
 
 #include "app/sim/virtual_rig.hpp"
@@ -28,10 +29,13 @@ struct ThreadState {
 std::vector<FaithfulResult> judge_faithfully(const sim::RigDescription& rig, const geometry::TriangleMesh& mesh,
                                              const markers::MarkerLayout& layout, std::span<const Viewpoint> views,
                                              const FaithfulConfig& config, WorkerPool& pool,
-                                             std::span<const markers::MarkerLayout> others) {
+                                             std::span<const markers::MarkerLayout> others,
+                                             const FaithfulProgress& progress) {
   std::vector<FaithfulResult> results(views.size());
   std::vector<std::unique_ptr<ThreadState>> states(static_cast<std::size_t>(pool.threads()));
   const Eigen::Vector3d centre = mesh.bounds().centre().cast<double>();
+  std::mutex progress_mutex;
+  std::size_t done = 0;
   pool.run(views.size(), [&](std::size_t v, int thread) {
     auto& state = states[static_cast<std::size_t>(thread)];
     if (!state) state = std::make_unique<ThreadState>(rig, mesh, layout, config, others);
@@ -51,6 +55,10 @@ std::vector<FaithfulResult> judge_faithfully(const sim::RigDescription& rig, con
     for (const auto& rival : state->rivals)
       if (rival->estimate(state->left, state->right).status == registration::PoseStatus::ok) r.confused = true;
     if (r.confused) r.valid = false;
+    if (progress) {
+      const std::lock_guard lock(progress_mutex);
+      progress(++done, views.size());
+    }
   });
   return results;
 }

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -49,9 +50,13 @@ struct FaithfulResult {
 
 // Judges every viewpoint for one layout, the viewpoints spread over the pool's
 // threads (each renders with its own virtual rig).
+// `progress`, if given, is called after each viewpoint with (done, total), from
+// one thread at a time.
+using FaithfulProgress = std::function<void(std::size_t, std::size_t)>;
 std::vector<FaithfulResult> judge_faithfully(const sim::RigDescription& rig, const geometry::TriangleMesh& mesh,
                                              const markers::MarkerLayout& layout, std::span<const Viewpoint> views,
                                              const FaithfulConfig& config, WorkerPool& pool,
-                                             std::span<const markers::MarkerLayout> others = {});
+                                             std::span<const markers::MarkerLayout> others = {},
+                                             const FaithfulProgress& progress = {});
 
 }  // namespace fabmark::placement
