@@ -240,7 +240,8 @@ Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name) {
         double v = 0;
         if (p.is_list) {
           double count = 0;
-          if (!read_value(p.count_type, count) || count < 0 || count != std::floor(count)) {
+          // The bound keeps the conversion below defined (an ASCII count can say 1e300).
+          if (!read_value(p.count_type, count) || count < 0 || count != std::floor(count) || count > 4294967295.0) {
             return Status::error(ErrorCode::parse_error,
                                  "%.*s: element '%s' entry %llu: list '%s' has no valid count "
                                  "(file truncated?)",

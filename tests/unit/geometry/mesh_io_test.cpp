@@ -130,6 +130,8 @@ TEST(MeshIo, BadPlyInputIsRejectedWithAClearMessage) {
       {"NaN", h + vtx + face1 + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n", "finite"},
       {"index out of range", h + vtx + face1 + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", "vertex 7"},
       {"negative index", h + vtx + face1 + "0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n", "vertex -1"},
+      // Found by fuzz_mesh_reader: a list count too large for any integer.
+      {"huge list count", h + vtx + face1 + "0 0 0\n1 0 0\n0 1 0\n1e300 0 1 2\n", "no valid count"},
       {"big endian", "ply\nformat binary_big_endian 1.0\nend_header\n", "big_endian"},
       {"no xyz", h + "element vertex 1\nproperty float q\n" + face1 + "1\n3 0 0 0\n", "lacks"},
       {"bad type", h + "element vertex 1\nproperty flot x\nend_header\n", "unknown property type"},
