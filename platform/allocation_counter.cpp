@@ -46,12 +46,14 @@ bool AllocationCounter::counts_malloc() noexcept { return FABMARK_COUNT_MALLOC !
 #if FABMARK_COUNT_MALLOC
 // glibc's own entry points: defining malloc in the executable interposes it for
 // every shared library, and these reach the real allocator.
+// NOLINTBEGIN(bugprone-reserved-identifier): these are glibc's names, not ours.
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
 void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
 void __libc_free(void*);
+// NOLINTEND(bugprone-reserved-identifier)
 
 void* malloc(std::size_t n) {
   note();

@@ -25,10 +25,10 @@ std::uint64_t mix(std::uint64_t x) {  // splitmix64's finaliser: spreads a mask 
 // with matching distances; on each complete one, `accept` decides.
 struct RivalSearch {
   const PointSet& own;
-  const int* visible;
-  int k;
+  const int* visible = nullptr;
+  int k = 0;
   const PointSet& target;
-  bool same;
+  bool same = false;
   const FastConfig& config;
   int steps = 0;
   int assignment[FastModel::kMaxMarkers] = {};

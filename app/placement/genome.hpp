@@ -30,7 +30,8 @@ using Genome = std::vector<Gene>;
 struct Fitness {
   int valid = 0;
   int robust = 0;
-  friend auto operator<=>(const Fitness&, const Fitness&) = default;
+  // clang-tidy 14 takes the defaulted <=>'s comparison with 0 for a null pointer.
+  friend auto operator<=>(const Fitness&, const Fitness&) = default;  // NOLINT(modernize-use-nullptr)
 };
 
 struct Individual {

@@ -183,6 +183,7 @@ Status LibdrmDevice::set_crtc(std::uint32_t crtc_id, std::uint32_t fb_id, std::u
 
 Status LibdrmDevice::page_flip(std::uint32_t crtc_id, std::uint32_t fb_id, std::uint64_t user_data) {
   if (drmModePageFlip(fd_.get(), crtc_id, fb_id, DRM_MODE_PAGE_FLIP_EVENT,
+                      // NOLINTNEXTLINE(performance-no-int-to-ptr): libdrm carries the flip tag as a pointer
                       reinterpret_cast<void*>(static_cast<std::uintptr_t>(user_data))) != 0) {
     // EBUSY: a flip is still queued on this CRTC (mapped to ErrorCode::busy).
     Status s = sys_error(path(), "drmModePageFlip", errno);
@@ -265,6 +266,7 @@ Status LibdrmDevice::atomic_commit(const AtomicPipe& p, std::uint32_t fb_id, con
     flags = DRM_MODE_ATOMIC_ALLOW_MODESET;
   }
   drmModeAtomicAddProperty(r, p.plane, p.plane_fb_id, fb_id);
+  // NOLINTNEXTLINE(performance-no-int-to-ptr): libdrm carries the flip tag as a pointer
   if (drmModeAtomicCommit(fd_.get(), r, flags, reinterpret_cast<void*>(static_cast<std::uintptr_t>(user_data))) != 0) {
     const int err = errno;
     if (new_blob != 0) drmModeDestroyPropertyBlob(fd_.get(), new_blob);

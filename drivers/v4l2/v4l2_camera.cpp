@@ -177,7 +177,8 @@ void V4l2Camera::close_device() noexcept {
       // pipeline releases frames within a frame time, so that mapping goes.
       retired_[i] = std::move(s);
     }
-    s.map.reset();
+    // The slot is reset to a known empty state, moved from or not.
+    s.map.reset();  // NOLINT(bugprone-use-after-move)
     s.queued = false;
     s.held = false;
   }

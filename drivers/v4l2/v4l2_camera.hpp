@@ -77,7 +77,6 @@ class V4l2Camera final : public hal::Camera {
   hal::CameraMode mode_;
   int stride_ = 0;
   std::uint32_t image_bytes_ = 0;
-  bool soe_timestamps_ = false;
   UniqueFd fd_;
   std::array<Slot, kMaxSlots> slots_;
   // Buffers still held by the pipeline when the device was lost: the mapping
