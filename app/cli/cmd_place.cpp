@@ -177,6 +177,19 @@ int cmd_place(int argc, char** argv) {
   const std::string report = args->get("report", stem);
   const std::string checkpoint = args->get("checkpoint", outputs.front() + ".ckpt");
 
+  // A long search must not end in an unwritable path: check the folders first.
+  std::vector<std::string> written = outputs;
+  written.push_back(checkpoint);
+  written.push_back(report + "_viewpoints.png");
+  for (const auto& file : written) {
+    const std::filesystem::path folder = std::filesystem::path(file).parent_path();
+    std::error_code ec;
+    if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) {
+      std::fprintf(stderr, "fabmark place: %s: the folder %s does not exist\n", file.c_str(), folder.c_str());
+      return 2;
+    }
+  }
+
   std::vector<std::unique_ptr<PlacementObject>> objects;
   std::vector<placement::ObjectSpace> spaces;
   std::vector<const placement::CandidateSites*> site_sets;

@@ -92,6 +92,9 @@ TEST_F(PlaceCli, RefusesBadInputWithAMessage) {
   r = run(std::string("place --object cone --n-seed 1 -o ") + path("a.yaml"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("--n-seed 1"), std::string::npos) << r.out;
+  r = run(std::string("place --object cone ") + kTiny + " -o " + path("no/such/folder/a.yaml"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("does not exist"), std::string::npos) << r.out;
   r = run(std::string("place --object no_such_mesh.ply -o ") + path("a.yaml"));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("no_such_mesh.ply"), std::string::npos) << r.out;
