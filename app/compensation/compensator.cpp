@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 namespace fabmark::compensation {
 
@@ -65,6 +66,7 @@ Result<Compensator> Compensator::create(const PixelMap& map, const ColourMixing&
   constexpr auto kLanes = static_cast<std::size_t>(kernel::kLanes);
   c.model_.assign((n + kLanes - 1) / kLanes, kernel::ModelBlock{});
   c.state_.assign(c.model_.size(), kernel::StateBlock{});
+  c.lit_.assign(static_cast<std::size_t>(c.projector_height_), Span{});
 
   // One fixed-point scale for every matrix: the largest entry of V, V^-1 and E
   // maps to 30000 of int16's 32767.
@@ -111,7 +113,7 @@ void Compensator::reset() noexcept {
     s = kernel::StateBlock{};
     for (auto& channel : s.a) std::fill(std::begin(channel), std::end(channel), a0);
   }
-  previous_roi_ = cv::Rect();
+  std::fill(lit_.begin(), lit_.end(), Span{});
 }
 
 Eigen::Vector3f Compensator::reflectance(int projector_index) const noexcept {
@@ -172,24 +174,79 @@ void Compensator::gather(const CompensationFrame& f, std::size_t first, int coun
   };
   const auto* target = f.target.ptr<std::uint8_t>();
   const auto* distance = f.distance_mm.ptr<float>();
-  for (int i = 0; i < count; ++i) {
-    const auto c = static_cast<std::size_t>(cam[i]);
-    t.distance[i] = distance[c];
-    t.target[i] = rgb(target, c);
-  }
-  if (!f.surface_key.empty()) {
-    const auto* keys = f.surface_key.ptr<std::int32_t>();
-    for (int i = 0; i < count; ++i) t.key[i] = static_cast<std::uint32_t>(keys[cam[i]]);
+  const auto* keys = f.surface_key.empty() ? nullptr : f.surface_key.ptr<std::int32_t>();
+  const auto* capture = f.capture.empty() ? nullptr : f.capture.ptr<std::uint8_t>();
+  // One pass over the camera pixels for every plane a step reads, the optional
+  // planes chosen once per tile: the camera index is loaded once per pixel.
+  const auto pass = [&](auto with_keys, auto with_capture) {
+    for (int i = 0; i < count; ++i) {
+      const auto c = static_cast<std::size_t>(cam[i]);
+      t.distance[i] = distance[c];
+      t.target[i] = rgb(target, c);
+      if constexpr (with_keys) {
+        t.key[i] = static_cast<std::uint32_t>(keys[c]);
+      } else {
+        t.key[i] = 1u;  // the surface never changes
+      }
+      if constexpr (with_capture) t.capture[i] = rgb(capture, c);
+    }
+  };
+  using yes = std::true_type;
+  using no = std::false_type;
+  if (keys != nullptr) {
+    capture != nullptr ? pass(yes{}, yes{}) : pass(yes{}, no{});
   } else {
-    std::fill(t.key, t.key + count, 1u);  // the surface never changes
-  }
-  if (!f.capture.empty()) {
-    const auto* capture = f.capture.ptr<std::uint8_t>();
-    for (int i = 0; i < count; ++i) t.capture[i] = rgb(capture, static_cast<std::size_t>(cam[i]));
+    capture != nullptr ? pass(no{}, yes{}) : pass(no{}, no{});
   }
   if (options_.foreshortening && options_.method == Method::proposed) {
     const auto* cos_t = f.cos_incidence.ptr<float>();
     for (int i = 0; i < count; ++i) t.cos_incidence[i] = cos_t[cam[i]];
+  }
+}
+
+// The hull of row y's surface pixels in columns [x0, x1): scanned in from both
+// ends, so the pixels read are those off the surface at the row's two ends.
+Compensator::Span Compensator::surface_span(const CompensationFrame& f, int y, int x0, int x1) const noexcept {
+  const auto* distance = f.distance_mm.ptr<float>();
+  const auto* keys = f.surface_key.empty() ? nullptr : f.surface_key.ptr<std::int32_t>();
+  const auto on_surface = [&](const Run& run, int x) {
+    const auto c = static_cast<std::size_t>(camera_[run.first + static_cast<std::size_t>(x - run.x0)]);
+    return kernel::has_surface(distance[c], keys != nullptr ? static_cast<std::uint32_t>(keys[c]) : 1u);
+  };
+  const std::size_t r0 = row_runs_[static_cast<std::size_t>(y)], r1 = row_runs_[static_cast<std::size_t>(y) + 1];
+  Span span{x1, x0};
+  for (std::size_t r = r0; r < r1 && span.empty(); ++r) {
+    const Run& run = runs_[r];
+    for (int x = std::max(run.x0, x0); x < std::min(run.x1, x1); ++x) {
+      if (on_surface(run, x)) {
+        span.x0 = x;
+        break;
+      }
+    }
+  }
+  if (span.x0 >= x1) return Span{};
+  for (std::size_t r = r1; r > r0; --r) {
+    const Run& run = runs_[r - 1];
+    for (int x = std::min(run.x1, x1) - 1; x >= std::max(run.x0, x0); --x) {
+      if (on_surface(run, x)) {
+        span.x1 = x + 1;
+        return span;
+      }
+    }
+  }
+  return span;  // not reached: the left scan found a surface pixel
+}
+
+// Columns [x0, x1) of row y are not computed this step although the last one may
+// have lit them: they are marked unlit, so a later step does not learn A from a
+// capture of the black they now get.
+void Compensator::forget(int y, int x0, int x1) noexcept {
+  for (std::size_t r = row_runs_[static_cast<std::size_t>(y)]; r < row_runs_[static_cast<std::size_t>(y) + 1]; ++r) {
+    const Run& run = runs_[r];
+    for (int x = std::max(run.x0, x0); x < std::min(run.x1, x1); ++x) {
+      const std::size_t p = run.first + static_cast<std::size_t>(x - run.x0);
+      for (auto& channel : state_[p / kernel::kLanes].radiance) channel[p % kernel::kLanes] = kernel::kNoRadiance;
+    }
   }
 }
 
@@ -253,19 +310,7 @@ Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats
   stats = StepStats{};
   const cv::Rect full(0, 0, projector_width_, projector_height_);
   const cv::Rect roi = frame.roi.empty() ? full : (frame.roi & full);
-
-  // Black where the last step lit and this one will not look.
-  for (int y = previous_roi_.y; y < previous_roi_.y + previous_roi_.height; ++y) {
-    auto* row = out.ptr<std::uint8_t>(y);
-    const int x0 = previous_roi_.x, x1 = previous_roi_.x + previous_roi_.width;
-    if (y < roi.y || y >= roi.y + roi.height) {
-      black(row, x0, x1);
-    } else {
-      black(row, x0, std::min(x1, roi.x));
-      black(row, std::max(x0, roi.x + roi.width), x1);
-    }
-  }
-  previous_roi_ = roi;
+  const int roi_x1 = roi.x + roi.width;
 
   kernel::StepConstants k;
   k.update = !frame.capture.empty();
@@ -287,20 +332,51 @@ Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats
 
   kernel::Tile tile{};  // zeroed once: planes a step does not gather are read but never used
   kernel::Counts counts;
-  const int roi_x1 = roi.x + roi.width;
-  for (int y = roi.y; y < roi.y + roi.height; ++y) {
+  constexpr auto kLanes = static_cast<std::size_t>(kernel::kLanes);
+  for (int y = 0; y < projector_height_; ++y) {
     auto* row = out.ptr<std::uint8_t>(y);
-    int cursor = roi.x;  // columns before it are written
-    for (std::size_t r = row_runs_[static_cast<std::size_t>(y)]; r < row_runs_[static_cast<std::size_t>(y) + 1]; ++r) {
-      const Run& run = runs_[r];
-      const int x0 = std::max(run.x0, roi.x), x1 = std::min(run.x1, roi_x1);
-      if (x0 >= x1) continue;
-      black(row, cursor, x0);  // no calibrated camera pixel: black
-      for (int x = x0; x < x1; x += kernel::kTile) {
-        const int count = std::min(kernel::kTile, x1 - x);
-        process(frame, k, run.first + static_cast<std::size_t>(x - run.x0), count, y, x, row, tile, counts);
+    Span& lit = lit_[static_cast<std::size_t>(y)];
+    const bool in_roi = y >= roi.y && y < roi.y + roi.height;
+    // What the last step lit outside this step's region: black now, and unlit.
+    const Span keep = in_roi ? Span{std::max(lit.x0, roi.x), std::min(lit.x1, roi_x1)} : Span{};
+    if (!lit.empty() && (keep.empty() || keep.x0 > lit.x0 || keep.x1 < lit.x1)) {
+      for (const Span gone :
+           {Span{lit.x0, keep.empty() ? lit.x1 : keep.x0}, Span{keep.empty() ? lit.x1 : keep.x1, lit.x1}}) {
+        if (gone.empty()) continue;
+        black(row, gone.x0, gone.x1);
+        forget(y, gone.x0, gone.x1);
       }
-      cursor = x1;
+    }
+    if (!in_roi) {
+      lit = Span{};
+      continue;
+    }
+    // Visit the hull of this step's surface and what the last step lit in the region.
+    const Span surface = surface_span(frame, y, roi.x, roi_x1);
+    lit = surface;
+    Span work = surface;
+    if (!keep.empty()) work = work.empty() ? keep : Span{std::min(work.x0, keep.x0), std::max(work.x1, keep.x1)};
+    int cursor = roi.x;  // columns before it are written
+    if (!work.empty()) {
+      for (std::size_t r = row_runs_[static_cast<std::size_t>(y)]; r < row_runs_[static_cast<std::size_t>(y) + 1];
+           ++r) {
+        const Run& run = runs_[r];
+        const int lo = std::max(run.x0, roi.x), hi = std::min(run.x1, roi_x1);
+        int x0 = std::max(lo, work.x0), x1 = std::min(hi, work.x1);
+        if (x0 >= x1) continue;
+        // Widened to whole blocks where the run and the region allow: the extra
+        // pixels have no surface and were not lit (they give black and change
+        // nothing), and the kernel then runs on whole vectors only.
+        x0 = std::max(lo, x0 - static_cast<int>((run.first + static_cast<std::size_t>(x0 - run.x0)) % kLanes));
+        x1 = std::min(hi, x1 + static_cast<int>(
+                                   (kLanes - (run.first + static_cast<std::size_t>(x1 - run.x0)) % kLanes) % kLanes));
+        black(row, cursor, x0);  // no calibrated camera pixel, or nothing to light: black
+        for (int x = x0; x < x1; x += kernel::kTile) {
+          const int count = std::min(kernel::kTile, x1 - x);
+          process(frame, k, run.first + static_cast<std::size_t>(x - run.x0), count, y, x, row, tile, counts);
+        }
+        cursor = x1;
+      }
     }
     black(row, cursor, roi_x1);
   }

@@ -12,8 +12,9 @@
 // only raise A; unlit pixels keep A; A reset (or fetched from the reflectance
 // atlas) where the surface under a pixel changed.
 //
-// Set-up allocates every buffer; step() allocates nothing and touches only the
-// projector pixels inside the region of interest (the model's silhouette bounds).
+// Set-up allocates every buffer; step() allocates nothing and computes only the
+// projector pixels inside the region of interest (the model's silhouette bounds)
+// that lie between a row's first and last surface pixel, now or at the last step.
 // The per-pixel arithmetic is step_kernel.hpp: branch-free, on vectors of pixels.
 #pragma once
 
@@ -97,6 +98,10 @@ class Compensator {
     int x0 = 0, x1 = 0;     // projector columns [x0, x1)
     std::size_t first = 0;  // compact index of x0
   };
+  struct Span {  // projector columns [x0, x1) of one row; empty when x0 >= x1
+    int x0 = 0, x1 = 0;
+    [[nodiscard]] bool empty() const noexcept { return x0 >= x1; }
+  };
   static constexpr std::size_t kAtlasStride = 8;
 
   Compensator() = default;
@@ -104,6 +109,8 @@ class Compensator {
   [[nodiscard]] float fixed_initial_reflectance() const noexcept;
   void process(const CompensationFrame& frame, const kernel::StepConstants& k, std::size_t first, int count, int y,
                int x, std::uint8_t* row, kernel::Tile& tile, kernel::Counts& counts) noexcept;
+  [[nodiscard]] Span surface_span(const CompensationFrame& frame, int y, int x0, int x1) const noexcept;
+  void forget(int y, int x0, int x1) noexcept;
   void gather(const CompensationFrame& frame, std::size_t first, int count, kernel::Tile& tile) const noexcept;
   void atlas_fixup(const kernel::StepConstants& k, std::size_t first, int count, std::size_t projector_first,
                    kernel::Tile& tile, kernel::Counts& counts) noexcept;
@@ -119,7 +126,10 @@ class Compensator {
   std::vector<std::int32_t> compact_of_projector_;  // -1 = no calibrated camera pixel
   std::vector<kernel::ModelBlock> model_;
   std::vector<kernel::StateBlock> state_;
-  cv::Rect previous_roi_;
+  // Per projector row, the columns that may hold a pixel lit by the last step (the
+  // hull of its surface pixels): a step visits the hull of this and the current
+  // surface, not the whole region of interest.
+  std::vector<Span> lit_;
   ReflectanceAtlas* atlas_ = nullptr;
   std::size_t step_count_ = 0;
   kernel::Path path_ = kernel::Path::portable;
