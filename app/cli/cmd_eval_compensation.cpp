@@ -92,6 +92,7 @@ Status save_rgb(const std::string& path, const cv::Mat& rgb) {
 struct ModelInputs {
   cv::Mat target, distance, keys, cos_incidence;
   cv::Rect roi;
+  std::vector<compensation::ColumnSpan> rows;
 };
 
 ModelInputs model_inputs(const sim::SurfaceBuffer& s, const sim::RigDescription& rig,
@@ -101,7 +102,8 @@ ModelInputs model_inputs(const sim::SurfaceBuffer& s, const sim::RigDescription&
   compensation::SurfaceKeying keying{Eigen::Vector3f::Constant(-128.f), 0.25f};
   (void)compensation::render_target(view_of(s), rig.rgb, rainbow, keying, m.target, m.distance, m.keys);
   (void)compensation::render_foreshortening(view_of(s), rig.rgb, m.cos_incidence);
-  m.roi = compensation::surface_roi(m.distance, map.projector_of_camera, map.projector_width);
+  m.rows.resize(static_cast<std::size_t>(map.projector_height));
+  m.roi = compensation::surface_roi(m.distance, map.projector_of_camera, map.projector_width, m.rows);
   return m;
 }
 
@@ -115,7 +117,7 @@ struct Loop {
   // One iteration at the given surface: compensate from the last capture, project, capture.
   Status iterate(const sim::SurfaceBuffer& s, const ModelInputs& m, bool first, Rgb& error) {
     compensation::StepStats stats;
-    FABMARK_TRY(comp.step({first ? cv::Mat() : capture, m.target, m.distance, m.keys, m.roi, m.cos_incidence},
+    FABMARK_TRY(comp.step({first ? cv::Mat() : capture, m.target, m.distance, m.keys, m.roi, m.cos_incidence, m.rows},
                           projector, stats));
     sim::RgbCaptureStats cs;
     FABMARK_TRY(camera.capture(s, kBaseColour, projector, capture, cs));

@@ -68,21 +68,20 @@ Result<Compensator> Compensator::create(const PixelMap& map, const ColourMixing&
   c.state_.assign(c.model_.size(), kernel::StateBlock{});
   c.lit_.assign(static_cast<std::size_t>(c.projector_height_), Span{});
 
-  // One fixed-point scale for every matrix: the largest entry of V, V^-1 and E
+  // One fixed-point scale for every pixel: the largest entry of V^-1 and V^-1 E
   // maps to 30000 of int16's 32767.
   float largest = 1e-6f;
   std::vector<Eigen::Matrix3f> inverses(n);
   for (std::size_t p = 0; p < n; ++p) {
     const auto ci = static_cast<std::size_t>(c.camera_[p]);
     inverses[p] = mixing.V[ci].inverse();
-    largest = std::max({largest, inverses[p].cwiseAbs().maxCoeff(), (inverses[p] * mixing.E[ci]).cwiseAbs().maxCoeff(),
-                        mixing.V[ci].cwiseAbs().maxCoeff(), mixing.E[ci].cwiseAbs().maxCoeff()});
+    largest =
+        std::max({largest, inverses[p].cwiseAbs().maxCoeff(), (inverses[p] * mixing.E[ci]).cwiseAbs().maxCoeff()});
   }
   c.matrix_scale_ = 30000.f / largest;
   const auto fix = [&](float v) { return static_cast<std::int16_t>(std::lround(v * c.matrix_scale_)); };
   for (std::size_t p = 0; p < n; ++p) {
     const auto ci = static_cast<std::size_t>(c.camera_[p]);
-    const Eigen::Matrix3f& V = mixing.V[ci];
     const Eigen::Vector3f v_inv_e = inverses[p] * mixing.E[ci];
     kernel::ModelBlock& m = c.model_[p / kLanes];
     const std::size_t l = p % kLanes;
@@ -90,10 +89,8 @@ Result<Compensator> Compensator::create(const PixelMap& map, const ColourMixing&
     for (int r = 0; r < 3; ++r) {
       for (int k = 0; k < 3; ++k) {
         m.v_inv[3 * r + k][l] = fix(inverses[p](r, k));
-        m.v[3 * r + k][l] = fix(V(r, k));
       }
       m.v_inv_e[r][l] = fix(v_inv_e[r]);
-      m.e[r][l] = fix(mixing.E[ci][r]);
     }
   }
   c.reset();
@@ -142,6 +139,9 @@ Status Compensator::check(const CompensationFrame& f, const cv::Mat& out) const 
       (f.cos_incidence.type() != CV_32F || f.cos_incidence.size() != cam || !f.cos_incidence.isContinuous()))
     return Status::error(ErrorCode::invalid_argument, "compensator: foreshortening needs a %dx%d CV_32F cos_incidence",
                          cam.width, cam.height);
+  if (!f.rows.empty() && f.rows.size() != static_cast<std::size_t>(projector_height_))
+    return Status::error(ErrorCode::invalid_argument, "compensator: %zu row spans for a projector %d rows high",
+                         f.rows.size(), projector_height_);
   if (out.type() != CV_8UC3 || out.cols != projector_width_ || out.rows != projector_height_)
     return Status::error(ErrorCode::invalid_argument, "compensator: projector frame must be %dx%d CV_8UC3",
                          projector_width_, projector_height_);
@@ -352,7 +352,9 @@ Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats
       continue;
     }
     // Visit the hull of this step's surface and what the last step lit in the region.
-    const Span surface = surface_span(frame, y, roi.x, roi_x1);
+    const Span surface = frame.rows.empty() ? surface_span(frame, y, roi.x, roi_x1)
+                                            : Span{std::max(frame.rows[static_cast<std::size_t>(y)].x0, roi.x),
+                                                   std::min(frame.rows[static_cast<std::size_t>(y)].x1, roi_x1)};
     lit = surface;
     Span work = surface;
     if (!keep.empty()) work = work.empty() ? keep : Span{std::min(work.x0, keep.x0), std::max(work.x1, keep.x1)};

@@ -20,9 +20,11 @@
 
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <span>
 #include <vector>
 
 #include "app/compensation/colour_mixing.hpp"
+#include "app/compensation/column_span.hpp"
 #include "app/compensation/pixel_map.hpp"
 #include "app/compensation/reflectance_atlas.hpp"
 #include "app/compensation/step_kernel.hpp"
@@ -56,6 +58,11 @@ struct CompensationFrame {
   cv::Mat surface_key;    // CV_32S (surface_key()); empty = the surface never changes; 0 = none
   cv::Rect roi;           // projector pixels to compute; empty = the whole frame
   cv::Mat cos_incidence;  // CV_32F: dot(normal, -ray) from the model; only with options.foreshortening
+  // Optional, one per projector row: the columns that can have a surface (at least
+  // the hull of the row's surface pixels; surface_roi() fills it while it finds
+  // the roi). Empty = the step finds each row's hull itself by scanning in from
+  // the roi's sides, which costs it about a sixth of its time on the cone.
+  std::span<const ColumnSpan> rows;
 };
 
 struct StepStats {
@@ -98,10 +105,7 @@ class Compensator {
     int x0 = 0, x1 = 0;     // projector columns [x0, x1)
     std::size_t first = 0;  // compact index of x0
   };
-  struct Span {  // projector columns [x0, x1) of one row; empty when x0 >= x1
-    int x0 = 0, x1 = 0;
-    [[nodiscard]] bool empty() const noexcept { return x0 >= x1; }
-  };
+  using Span = ColumnSpan;
   static constexpr std::size_t kAtlasStride = 8;
 
   Compensator() = default;

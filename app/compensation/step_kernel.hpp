@@ -27,12 +27,16 @@ inline constexpr int kTile = 256;  // pixels per tile: the tile's planes stay in
 inline constexpr std::uint16_t kNoRadiance = 0xFFFF;
 inline constexpr float kFixed = 4096.f;  // A and the predicted light are 4.12 fixed point
 
-// V and E of kLanes projector pixels; int16 times the compensator's matrix scale.
+// V and E of kLanes projector pixels as eq. (5) uses them; int16 times the
+// compensator's matrix scale. V itself is not stored: where P is clamped the step
+// needs the light V P + E, and that is q + V (P - P_unclamped) / s with V the
+// inverse of the stored V^-1 (its adjugate over its determinant), computed in
+// registers. The step is bound by memory traffic, and this halves the model (28
+// bytes a pixel instead of 52); the light predicted is also exactly consistent
+// with the V^-1 that computed P.
 struct alignas(32) ModelBlock {
   std::int16_t v_inv[9][kLanes] = {};    // V^-1, row-major
   std::int16_t v_inv_e[3][kLanes] = {};  // V^-1 E, so eq. (5) is one 3x3 product
-  std::int16_t v[9][kLanes] = {};        // V: the light a clamped P gives
-  std::int16_t e[3][kLanes] = {};        // E
   float inv_distance[kLanes] = {};       // 1 / d, the calibration distance along the ray
 };
 

@@ -148,8 +148,8 @@ template <int N>
 }
 
 template <int N>
-[[gnu::always_inline]] inline void project_lanes(const StepConstants& k, Tile& t, const ModelBlock& m, StateBlock& s,
-                                                 int lane, int i, Acc<N>& acc) noexcept {
+[[gnu::always_inline]] inline void project_lanes(const StepConstants& k, Tile& t, const ModelBlock& m_block,
+                                                 StateBlock& s, int lane, int i, Acc<N>& acc) noexcept {
   using L = Lanes<N>;
   using F = typename L::F;
   using I = typename L::I;
@@ -163,7 +163,7 @@ template <int N>
     return;
   }
   const F distance = surface ? raw_distance : one;  // finite everywhere, so no lane computes inf or NaN
-  const F inv_d = load<F>(&m.inv_distance[lane]);
+  const F inv_d = load<F>(&m_block.inv_distance[lane]);
 
   // Eq. (5): (d(t) / d)^2; eq. (3): 1.
   const F r = distance * inv_d;
@@ -176,26 +176,40 @@ template <int N>
     q[c] = target * kTargetToFixed * (one / widen<N>(&s.a[c][lane]));
   }
   const F gain = s_inv * k.unscale;
-  F p[3];
+  F m[9];  // V^-1 in int16 units
+  for (int e = 0; e < 9; ++e) m[e] = widen<N>(&m_block.v_inv[e][lane]);
+  F unclamped[3], p[3];
   I clamped{};
   I packed{};  // P as RGB bytes
   for (int c = 0; c < 3; ++c) {
-    const auto row = [&](int col) { return widen<N>(&m.v_inv[3 * c + col][lane]); };
-    const F v = gain * (row(0) * q[0] + row(1) * q[1] + row(2) * q[2] - widen<N>(&m.v_inv_e[c][lane]));
-    p[c] = vclamp(v, zero, one);
-    clamped |= p[c] != v;
+    unclamped[c] =
+        gain * (m[3 * c] * q[0] + m[3 * c + 1] * q[1] + m[3 * c + 2] * q[2] - widen<N>(&m_block.v_inv_e[c][lane]));
+    p[c] = vclamp(unclamped[c], zero, one);
+    clamped |= p[c] != unclamped[c];
     packed |= cvt<I>(p[c] * 255.f + 0.5f) << (8 * c);
   }
   store(&t.out[i], surface & packed);
-  // The light the projection gives: q itself, or for a clamped P (d / d(t))^2 V P + E,
-  // so the next A is estimated against what was actually projected.
-  const F s_model = k.unscale / s_inv;
+  // The light the projection gives: q itself where P was not clamped; else
+  // (d / d(t))^2 V P + E = q + V (P - P_unclamped) / s with V = adj(V^-1) / det(V^-1)
+  // (so the next A is estimated against what was actually projected). The vector
+  // is skipped where no lane clamped: the correction is zero there.
+  F light[3] = {q[0], q[1], q[2]};
+  if (any(clamped)) {
+    const F adj[9] = {m[4] * m[8] - m[5] * m[7], m[2] * m[7] - m[1] * m[8], m[1] * m[5] - m[2] * m[4],
+                      m[5] * m[6] - m[3] * m[8], m[0] * m[8] - m[2] * m[6], m[2] * m[3] - m[0] * m[5],
+                      m[3] * m[7] - m[4] * m[6], m[1] * m[6] - m[0] * m[7], m[0] * m[4] - m[1] * m[3]};
+    const F det = m[0] * adj[0] + m[1] * adj[3] + m[2] * adj[6];
+    // V^-1 in int16 units has a determinant of order 1e12; a singular one (no
+    // valid calibration gives it) keeps the light at q rather than inf or NaN.
+    const F denominator = det * (k.unscale * s_inv);
+    const I invertible = (det > 1.f) | (det < -1.f);
+    const F inv = invertible ? one / (invertible ? denominator : one) : zero;
+    const F delta[3] = {p[0] - unclamped[0], p[1] - unclamped[1], p[2] - unclamped[2]};
+    for (int c = 0; c < 3; ++c)
+      light[c] = q[c] + (adj[3 * c] * delta[0] + adj[3 * c + 1] * delta[1] + adj[3 * c + 2] * delta[2]) * inv;
+  }
   for (int c = 0; c < 3; ++c) {
-    const auto row = [&](int col) { return widen<N>(&m.v[3 * c + col][lane]); };
-    const F model_light =
-        s_model * (row(0) * p[0] + row(1) * p[1] + row(2) * p[2]) + widen<N>(&m.e[c][lane]) * k.unscale;
-    const F light = clamped ? model_light : q[c];
-    const auto fixed = cvt<typename L::H>(cvt<I>(vclamp(light * kFixed + 0.5f, zero, F{} + 65534.f)));
+    const auto fixed = cvt<typename L::H>(cvt<I>(vclamp(light[c] * kFixed + 0.5f, zero, F{} + 65534.f)));
     store(&s.radiance[c][lane], cvt<typename L::S>(surface) ? fixed : (typename L::H{} + kNoRadiance));
   }
   acc.lit += surface;

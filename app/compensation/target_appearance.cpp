@@ -91,7 +91,15 @@ Status render_foreshortening(const ModelView& view, const geometry::PinholeCamer
 
 cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera, int projector_width,
                      int margin) noexcept {
-  int x0 = std::numeric_limits<int>::max(), y0 = x0, x1 = -1, y1 = -1;
+  return surface_roi(distance_mm, projector_of_camera, projector_width, {}, margin);
+}
+
+cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera, int projector_width,
+                     std::span<ColumnSpan> rows, int margin) noexcept {
+  constexpr int kNone = std::numeric_limits<int>::max();
+  for (auto& r : rows) r = ColumnSpan{kNone, -1};  // min and max of the columns met, as x0 and x1 - 1
+  int x0 = kNone, y0 = x0, x1 = -1, y1 = -1;
+  const auto height = static_cast<int>(rows.size());
   for (int y = 0; y < distance_mm.rows; ++y) {
     const auto* d = distance_mm.ptr<float>(y);
     for (int x = 0; x < distance_mm.cols; ++x) {
@@ -105,6 +113,34 @@ cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> p
       y0 = std::min(y0, py);
       x1 = std::max(x1, px);
       y1 = std::max(y1, py);
+      if (py < height) {
+        ColumnSpan& r = rows[static_cast<std::size_t>(py)];
+        r.x0 = std::min(r.x0, px);
+        r.x1 = std::max(r.x1, px);
+      }
+    }
+  }
+  if (!rows.empty()) {
+    // Widen each row's columns by the margin and take in the rows within the
+    // margin above and below, as the rectangle does: a projector pixel's own camera
+    // pixel can lie a pixel or two from the camera pixels that map onto it. In
+    // place, with the last 2 * margin + 1 raw rows in a fixed ring (no allocation).
+    const auto merge = [](ColumnSpan& into, const ColumnSpan& from) {
+      into.x0 = std::min(into.x0, from.x0);
+      into.x1 = std::max(into.x1, from.x1);
+    };
+    constexpr int kMaxWindow = 17;
+    const int m = std::clamp(margin, 0, (kMaxWindow - 1) / 2);
+    ColumnSpan ring[kMaxWindow];
+    const int window = 2 * m + 1;
+    for (int y = 0; y < height + m; ++y) {
+      if (y < height) ring[y % window] = rows[static_cast<std::size_t>(y)];  // raw span of row y
+      const int out = y - m;  // rows [out - m, out + m] are in the ring now
+      if (out < 0) continue;
+      ColumnSpan hull{kNone, -1};
+      for (int k = std::max(0, out - m); k <= std::min(height - 1, out + m); ++k) merge(hull, ring[k % window]);
+      rows[static_cast<std::size_t>(out)] =
+          hull.x1 < 0 ? ColumnSpan{} : ColumnSpan{std::max(0, hull.x0 - m), std::min(projector_width, hull.x1 + 1 + m)};
     }
   }
   if (x1 < 0) return {};

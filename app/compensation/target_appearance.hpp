@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <span>
 
+#include "app/compensation/column_span.hpp"
 #include "app/geometry/camera_model.hpp"
 #include "platform/status.hpp"
 
@@ -61,5 +62,11 @@ Status render_foreshortening(const ModelView& view, const geometry::PinholeCamer
 // the camera pixels with a surface, mapped through the pixel map (compensator roi).
 cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera, int projector_width,
                      int margin = 2) noexcept;
+
+// The same, and per projector row (rows.size() = the projector's height) the hull of
+// the columns that can receive light, widened by `margin` in both directions like
+// the rectangle: CompensationFrame::rows, so the step need not look for them.
+cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera, int projector_width,
+                     std::span<ColumnSpan> rows, int margin = 2) noexcept;
 
 }  // namespace fabmark::compensation

@@ -28,7 +28,8 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
       keys_(config.rgb.height, config.rgb.width, CV_32S),
       cos_(config.rgb.height, config.rgb.width, CV_32F),
       projector_rgb_(map.projector_height, map.projector_width, CV_8UC3, cv::Scalar::all(0)),
-      capture_(config.rgb.height, config.rgb.width, CV_8UC3, cv::Scalar::all(0)) {
+      capture_(config.rgb.height, config.rgb.width, CV_8UC3, cv::Scalar::all(0)),
+      rows_(static_cast<std::size_t>(map.projector_height)) {
   view_.resize(config.rgb.width, config.rgb.height);
 }
 
@@ -42,11 +43,11 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
     compensation::StepStats stats;
     if (compensation::render_target(mv, config_.rgb, config_.texture, keying_, target_, distance_, keys_).is_ok() &&
         (!config_.options.foreshortening || compensation::render_foreshortening(mv, config_.rgb, cos_).is_ok())) {
-      const cv::Rect roi = compensation::surface_roi(distance_, map_.projector_of_camera, map_.projector_width);
-      target_valid_ =
-          comp_
-              .step({have_capture_ ? capture_ : cv::Mat(), target_, distance_, keys_, roi, cos_}, projector_rgb_, stats)
-              .is_ok();
+      const cv::Rect roi = compensation::surface_roi(distance_, map_.projector_of_camera, map_.projector_width, rows_);
+      target_valid_ = comp_
+                          .step({have_capture_ ? capture_ : cv::Mat(), target_, distance_, keys_, roi, cos_, rows_},
+                                projector_rgb_, stats)
+                          .is_ok();
     }
   }
   if (!target_valid_) {  // neutral: the projector shows black (memset: cv::Mat::setTo allocates)

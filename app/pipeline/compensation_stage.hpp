@@ -10,6 +10,7 @@
 #include <atomic>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "app/compensation/compensator.hpp"
 #include "app/compensation/target_appearance.hpp"
@@ -58,6 +59,7 @@ class CompensationStage final : public ProjectionStage {
   compensation::Compensator comp_;
   compensation::SurfaceKeying keying_;
   cv::Mat target_, distance_, keys_, cos_, projector_rgb_, capture_;
+  std::vector<compensation::ColumnSpan> rows_;  // per projector row, for the step
   bool have_capture_ = false;
   bool target_valid_ = false;
   std::atomic<double> last_error_{-1.0};

@@ -7,6 +7,8 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <span>
+#include <vector>
 
 #include "app/compensation/compensator.hpp"
 #include "app/compensation/target_appearance.hpp"
@@ -25,6 +27,7 @@ struct Scene {
   sim::SurfaceBuffer surface;
   cv::Mat target, distance, keys, capture;
   cv::Rect roi;
+  std::vector<compensation::ColumnSpan> rows;  // per projector row, as surface_roi gives them
 };
 
 struct Setup {
@@ -69,7 +72,8 @@ struct Setup {
     const compensation::ModelView view{sb.width, sb.height, sb.triangle, sb.distance, sb.point_model, sb.normal_cam};
     compensation::SurfaceKeying keying{Eigen::Vector3f::Constant(-128.f), 0.25f};
     (void)compensation::render_target(view, rig.rgb, {}, keying, scene.target, scene.distance, scene.keys);
-    scene.roi = compensation::surface_roi(scene.distance, map.projector_of_camera, map.projector_width);
+    scene.rows.resize(static_cast<std::size_t>(map.projector_height));
+    scene.roi = compensation::surface_roi(scene.distance, map.projector_of_camera, map.projector_width, scene.rows);
     auto comp = compensation::Compensator::create(map, mixing, compensation::CompensatorOptions{});
     auto camera = sim::RgbCapture::create(rig, 1);
     scene.capture.create(rig.rgb.height, rig.rgb.width, CV_8UC3);
@@ -77,7 +81,7 @@ struct Setup {
     sim::RgbCaptureStats cs;
     for (int t = 0; t < 3; ++t) {
       (void)comp->step(
-          {t == 0 ? cv::Mat() : scene.capture, scene.target, scene.distance, scene.keys, scene.roi, cv::Mat()},
+          {t == 0 ? cv::Mat() : scene.capture, scene.target, scene.distance, scene.keys, scene.roi, cv::Mat(), {}},
           projector, stats);
       (void)camera->capture(sb, Eigen::Vector3f(0.95f, 0.93f, 0.9f), projector, scene.capture, cs);
     }
@@ -89,8 +93,9 @@ Setup& setup() {
   return *s;
 }
 
+// `rows`: pass the scene's row spans (as the appliance does) or let the step scan for them.
 void run(benchmark::State& state, const Scene& scene, compensation::ReflectanceAtlas* atlas,
-         compensation::kernel::Path path = compensation::kernel::best_path()) {
+         compensation::kernel::Path path = compensation::kernel::best_path(), bool rows = true) {
   Setup& s = setup();
   auto comp = compensation::Compensator::create(s.map, s.mixing, compensation::CompensatorOptions{});
   if (!comp) std::abort();
@@ -100,10 +105,12 @@ void run(benchmark::State& state, const Scene& scene, compensation::ReflectanceA
   }
   comp->set_atlas(atlas);
   compensation::StepStats stats;
-  const compensation::CompensationFrame frame{scene.capture, scene.target, scene.distance,
-                                              scene.keys,    scene.roi,    cv::Mat()};
+  const std::span<const compensation::ColumnSpan> spans =
+      rows ? std::span<const compensation::ColumnSpan>(scene.rows) : std::span<const compensation::ColumnSpan>();
+  const compensation::CompensationFrame frame{scene.capture, scene.target, scene.distance, scene.keys,
+                                              scene.roi,     cv::Mat(),    spans};
   // The first step has no capture yet; time the steady state.
-  (void)comp->step({cv::Mat(), scene.target, scene.distance, scene.keys, scene.roi, cv::Mat()}, s.projector, stats);
+  (void)comp->step({cv::Mat(), scene.target, scene.distance, scene.keys, scene.roi, cv::Mat(), {}}, s.projector, stats);
   for (auto _ : state) {
     if (!comp->step(frame, s.projector, stats)) std::abort();
     benchmark::DoNotOptimize(s.projector.data);
@@ -169,6 +176,15 @@ BENCHMARK(BM_CompensationStepFullFrameAtlas)->Unit(benchmark::kMillisecond)->Rep
 
 void BM_CompensationStepCone700mm(benchmark::State& state) { run(state, cone(), nullptr); }
 BENCHMARK(BM_CompensationStepCone700mm)->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
+
+// The same without the row spans: the step scans each row in from the roi's sides.
+void BM_CompensationStepCone700mmScanRows(benchmark::State& state) {
+  run(state, cone(), nullptr, compensation::kernel::best_path(), false);
+}
+BENCHMARK(BM_CompensationStepCone700mmScanRows)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true);
 
 // The 4-lane path (SSE2 here; NEON on the aarch64 appliance) where the CPU would
 // otherwise take the 8-lane AVX2 one.

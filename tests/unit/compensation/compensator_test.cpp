@@ -9,7 +9,10 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
+#include <vector>
 
+#include "app/compensation/target_appearance.hpp"
 #include "app/sim/rgb_capture.hpp"
 #include "synthetic_rig.hpp"
 
@@ -76,7 +79,7 @@ struct Loop {
   }
   // One iteration: compensate from the last capture, project, capture.
   void iterate(Compensator& c, bool first) {
-    CompensationFrame f{first ? cv::Mat() : captured, target, distance, cv::Mat(), cv::Rect(), cv::Mat()};
+    CompensationFrame f{first ? cv::Mat() : captured, target, distance, cv::Mat(), cv::Rect(), cv::Mat(), {}};
     StepStats stats;
     ASSERT_TRUE(c.step(f, projector, stats).is_ok());
     sim::RgbCaptureStats cs;
@@ -187,31 +190,31 @@ TEST(Compensator, Equation5AndGuards) {
   cv::Mat distance(1, 2, CV_32F, cv::Scalar(500.f));
   StepStats stats;
   // Eq. (5) with A = 1: P = (500 / 1000)^2 (C - E) / 0.5 = 0.5 (C - E).
-  ASSERT_TRUE(c.step({cv::Mat(), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({cv::Mat(), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
   EXPECT_EQ(out.at<cv::Vec3b>(0, 0)[0], std::lround(0.5 * (102 - 0.05 * 255)));
   EXPECT_EQ(out.at<cv::Vec3b>(0, 1)[0], 0);  // C = 0 < E: clamped at black, no division by zero
   EXPECT_EQ(stats.clamped, 1);
 
   // Capture half the light: A(1) = 0.5; a clipped capture only raises A.
-  ASSERT_TRUE(c.step({rgb(51, 255), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({rgb(51, 255), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
   EXPECT_NEAR(c.reflectance(0)[0], 0.5f, 0.01f);
   EXPECT_GE(c.reflectance(1)[0], 1.f);
   EXPECT_EQ(stats.saturated, 1);
   for (int k = 0; k < 3; ++k) EXPECT_TRUE(std::isfinite(c.reflectance(1)[k]));
 
   // A black capture drives A down, but never below the bound nor by more than 4x.
-  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
   EXPECT_NEAR(c.reflectance(0)[0], 0.125f, 1e-3f);
 
   // No surface under pixel 1: black, and what its camera pixel sees next (not lit
   // by this projection) does not touch A.
   cv::Mat gone = distance.clone();
   gone.at<float>(0, 1) = std::numeric_limits<float>::infinity();
-  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 102), gone, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 102), gone, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
   EXPECT_EQ(out.at<cv::Vec3b>(0, 1), cv::Vec3b(0, 0, 0));
   EXPECT_EQ(stats.lit, 1);
   const float a1 = c.reflectance(1)[0];
-  ASSERT_TRUE(c.step({rgb(0, 200), rgb(102, 102), gone, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({rgb(0, 200), rgb(102, 102), gone, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
   EXPECT_EQ(c.reflectance(1)[0], a1);
 }
 
@@ -226,8 +229,8 @@ TEST(Compensator, ForeshorteningTermDividesByTheModelsCosine) {
   cosine.at<float>(0, 0) = 0.5f;
   cosine.at<float>(0, 1) = 0.01f;  // grazing: bounded by min_cos
   StepStats stats;
-  EXPECT_FALSE(c.step({cv::Mat(), rgb(64, 64), distance, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
-  ASSERT_TRUE(c.step({cv::Mat(), rgb(64, 20), distance, cv::Mat(), cv::Rect(), cosine}, out, stats).is_ok());
+  EXPECT_FALSE(c.step({cv::Mat(), rgb(64, 64), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({cv::Mat(), rgb(64, 20), distance, cv::Mat(), cv::Rect(), cosine, {}}, out, stats).is_ok());
   // P = (C - E) / 0.5 / cos: (64 - 12.75) / 0.5 / 0.5 and (20 - 12.75) / 0.5 / 0.15.
   EXPECT_EQ(out.at<cv::Vec3b>(0, 0)[0], std::lround((64 - 0.05 * 255) / 0.25));
   EXPECT_EQ(out.at<cv::Vec3b>(0, 1)[0], std::lround((20 - 0.05 * 255) / 0.5 / 0.15));
@@ -249,12 +252,12 @@ TEST(Compensator, SurfaceChangeResetsAOrFetchesItFromTheAtlas) {
     if (with_atlas != 0) c.set_atlas(&atlas);
     StepStats stats;
     const cv::Mat target = rgb(100, 100);
-    ASSERT_TRUE(c.step({cv::Mat(), target, distance, keys, cv::Rect(), cv::Mat()}, out, stats).is_ok());
+    ASSERT_TRUE(c.step({cv::Mat(), target, distance, keys, cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
     // Surface 10 reflects 0.4, surface 20 reflects 0.8 of what was predicted.
-    ASSERT_TRUE(c.step({rgb(40, 80), target, distance, keys, cv::Rect(), cv::Mat()}, out, stats).is_ok());
+    ASSERT_TRUE(c.step({rgb(40, 80), target, distance, keys, cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
     EXPECT_NEAR(c.reflectance(0)[1], 0.4f, 0.01f);
     // The object moves: the pixels swap surfaces (no new capture this step).
-    ASSERT_TRUE(c.step({cv::Mat(), target, distance, swapped, cv::Rect(), cv::Mat()}, out, stats).is_ok());
+    ASSERT_TRUE(c.step({cv::Mat(), target, distance, swapped, cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
     EXPECT_EQ(stats.reset, 2);
     if (with_atlas == 0) {
       EXPECT_EQ(c.reflectance(0)[1], 1.f);  // unknown again: A(0)
@@ -292,10 +295,10 @@ TEST(Compensator, EveryKernelPathGivesTheSameLoop) {
         const cv::Rect roi(13, 7, 301, 203);
         StepStats sa, sb;
         ASSERT_TRUE(
-            ca.step({t == 0 ? cv::Mat() : a.captured, a.target, a.distance, keys, roi, cv::Mat()}, a.projector, sa)
+            ca.step({t == 0 ? cv::Mat() : a.captured, a.target, a.distance, keys, roi, cv::Mat(), {}}, a.projector, sa)
                 .is_ok());
         ASSERT_TRUE(
-            cb.step({t == 0 ? cv::Mat() : b.captured, b.target, b.distance, keys, roi, cv::Mat()}, b.projector, sb)
+            cb.step({t == 0 ? cv::Mat() : b.captured, b.target, b.distance, keys, roi, cv::Mat(), {}}, b.projector, sb)
                 .is_ok());
         EXPECT_EQ(cv::norm(a.projector, b.projector, cv::NORM_INF), 0) << "path " << static_cast<int>(path);
         EXPECT_EQ(sa.lit, sb.lit);
@@ -314,6 +317,95 @@ TEST(Compensator, EveryKernelPathGivesTheSameLoop) {
   }
 }
 
+// A disk of surface (distance finite within `radius` px of the camera point
+// (cx, cy), infinite elsewhere) on the synthetic rig: the silhouette the step's row
+// spans have to follow.
+cv::Mat disk_distance(const sim::RigDescription& rig, float cx, float cy, float radius) {
+  cv::Mat d(rig.rgb.height, rig.rgb.width, CV_32F);
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x)
+      d.at<float>(y, x) = std::hypot(x - cx, y - cy) < radius ? 700.f : std::numeric_limits<float>::infinity();
+  return d;
+}
+
+// The row spans surface_roi() gives change nothing but the work: over a disk that
+// moves each step, the step given the spans writes the same projector frames,
+// byte for byte, as the step that scans for them, and black wherever the disk left.
+TEST(Compensator, RowSpansFromSurfaceRoiGiveTheSameFramesAsScanning) {
+  const sim::RigDescription rig = testing::synthetic_rig();
+  const PixelMap& map = shared_map();
+  auto with_rows = *Compensator::create(map, shared_mixing(), CompensatorOptions{});
+  auto scanning = *Compensator::create(map, shared_mixing(), CompensatorOptions{});
+  cv::Mat out_rows = cv::Mat::zeros(rig.projector.height, rig.projector.width, CV_8UC3);
+  cv::Mat out_scan = out_rows.clone();
+  const cv::Mat target(rig.rgb.height, rig.rgb.width, CV_8UC3, cv::Scalar(90, 70, 50));
+  const cv::Mat capture(rig.rgb.height, rig.rgb.width, CV_8UC3, cv::Scalar(80, 75, 60));
+  std::vector<ColumnSpan> rows(static_cast<std::size_t>(rig.projector.height));
+  int lit_total = 0;
+  for (int t = 0; t < 6; ++t) {
+    // Moves 70 px right each step, and shrinks: pixels at the old left edge are left.
+    const cv::Mat distance = disk_distance(rig, 300.f + 70.f * t, 400.f + 15.f * t, 180.f - 10.f * t);
+    const cv::Rect roi = surface_roi(distance, map.projector_of_camera, map.projector_width, rows);
+    ASSERT_FALSE(roi.empty());
+    const cv::Mat cap = t == 0 ? cv::Mat() : capture;
+    StepStats a, b;
+    ASSERT_TRUE(with_rows.step({cap, target, distance, cv::Mat(), roi, cv::Mat(), rows}, out_rows, a).is_ok());
+    ASSERT_TRUE(scanning.step({cap, target, distance, cv::Mat(), roi, cv::Mat(), {}}, out_scan, b).is_ok());
+    EXPECT_EQ(a.lit, b.lit) << "step " << t;
+    EXPECT_EQ(a.clamped, b.clamped) << "step " << t;
+    EXPECT_EQ(cv::norm(out_rows, out_scan, cv::NORM_INF), 0.0) << "step " << t;
+    lit_total += a.lit;
+    // Every projector pixel whose camera pixel sees no surface is black.
+    int stray = 0;
+    for (std::size_t j = 0; j < map.camera_of_projector.size(); ++j) {
+      const std::int32_t c = map.camera_of_projector[j];
+      const bool surface = c >= 0 && std::isfinite(distance.ptr<float>()[c]);
+      const auto* o = out_rows.ptr<std::uint8_t>() + 3 * j;
+      stray += !surface && (o[0] | o[1] | o[2]) != 0 ? 1 : 0;
+    }
+    EXPECT_EQ(stray, 0) << "step " << t;
+  }
+  EXPECT_GT(lit_total, 6 * 50000);  // the disks were really lit (each about 60 000 pixels and more)
+  // A span list of the wrong length is refused, naming both sizes.
+  StepStats stats;
+  const std::vector<ColumnSpan> short_rows(3);
+  const Status s = with_rows.step(
+      {cv::Mat(), target, disk_distance(rig, 300, 400, 100), cv::Mat(), cv::Rect(), cv::Mat(), short_rows}, out_rows,
+      stats);
+  EXPECT_FALSE(s.is_ok());
+  EXPECT_NE(std::string(s.c_str()).find("3 row spans"), std::string::npos) << s.c_str();
+}
+
+// Pixels the step stops visiting (outside the roi) are marked unlit: when the roi
+// comes back, the capture of the black they got in between does not teach A.
+TEST(Compensator, PixelsOutsideTheRoiAreNotLearntFromAfterwards) {
+  const sim::RigDescription rig = testing::synthetic_rig();
+  const PixelMap& map = shared_map();
+  auto c = *Compensator::create(map, shared_mixing(), CompensatorOptions{});
+  cv::Mat out = cv::Mat::zeros(rig.projector.height, rig.projector.width, CV_8UC3);
+  const cv::Mat target(rig.rgb.height, rig.rgb.width, CV_8UC3, cv::Scalar(90, 70, 50));
+  const cv::Mat lit_capture(rig.rgb.height, rig.rgb.width, CV_8UC3, cv::Scalar(80, 62, 44));
+  const cv::Mat dark_capture(rig.rgb.height, rig.rgb.width, CV_8UC3, cv::Scalar(2, 2, 2));
+  const cv::Mat distance = disk_distance(rig, 400, 400, 150);
+  const int centre = map.projector_of_camera[static_cast<std::size_t>(400 * rig.rgb.width + 400)];
+  ASSERT_GE(centre, 0);
+  StepStats stats;
+  ASSERT_TRUE(c.step({cv::Mat(), target, distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({lit_capture, target, distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+  const Eigen::Vector3f learnt = c.reflectance(centre);
+  EXPECT_LT(learnt[0], 0.99f);  // the capture was darker than predicted: A fell
+  const auto* o = out.ptr<std::uint8_t>() + 3 * centre;
+  ASSERT_NE(o[0] | o[1] | o[2], 0);
+  // A step whose roi misses the disk: black there.
+  ASSERT_TRUE(c.step({lit_capture, target, distance, cv::Mat(), cv::Rect(1000, 700, 20, 20), cv::Mat(), {}}, out, stats)
+                  .is_ok());
+  EXPECT_EQ(o[0] | o[1] | o[2], 0);
+  // Back: the capture shows the black of the last projection; A keeps what it knew.
+  ASSERT_TRUE(c.step({dark_capture, target, distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+  for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(c.reflectance(centre)[k], learnt[k]) << "channel " << k;
+  EXPECT_NE(o[0] | o[1] | o[2], 0);
+}
+
 TEST(Compensator, RejectsInputsOfTheWrongShape) {
   Tiny tiny;
   auto c = *Compensator::create(tiny.map, tiny.mixing, CompensatorOptions{});
@@ -321,9 +413,9 @@ TEST(Compensator, RejectsInputsOfTheWrongShape) {
   StepStats stats;
   cv::Mat distance(1, 2, CV_32F, cv::Scalar(1000.f));
   EXPECT_FALSE(
-      c.step({cv::Mat(), cv::Mat(1, 3, CV_8UC3), distance, cv::Mat(), cv::Rect(), cv::Mat()}, out, stats).is_ok());
+      c.step({cv::Mat(), cv::Mat(1, 3, CV_8UC3), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
   cv::Mat small = cv::Mat::zeros(1, 1, CV_8UC3);
-  EXPECT_FALSE(c.step({cv::Mat(), rgb(1, 1), distance, cv::Mat(), cv::Rect(), cv::Mat()}, small, stats).is_ok());
+  EXPECT_FALSE(c.step({cv::Mat(), rgb(1, 1), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, small, stats).is_ok());
   tiny.mixing.width = 3;
   EXPECT_FALSE(Compensator::create(tiny.map, tiny.mixing, CompensatorOptions{}).is_ok());
 }

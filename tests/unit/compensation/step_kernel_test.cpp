@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -29,19 +31,16 @@ Pixels random_pixels(std::mt19937& rng, std::size_t blocks) {
   px.state.resize(blocks);
   std::uniform_int_distribution<int> byte(0, 255), coin(0, 9);
   std::uniform_real_distribution<float> unit(0.f, 1.f);
-  // A V with cross-talk, its inverse, E: quantised as the compensator does (scale 30000 / 1.4).
+  // A V^-1 with cross-talk and V^-1 E: quantised as the compensator does (scale 30000 / 1.4).
   const float scale = 30000.f / 1.4f;
   for (auto& m : px.model) {
     for (int l = 0; l < kLanes; ++l) {
       for (int e = 0; e < 9; ++e) {
         const bool diagonal = e % 4 == 0;
-        m.v[e][l] =
-            static_cast<std::int16_t>(std::lround((diagonal ? 0.5f + 0.4f * unit(rng) : 0.1f * unit(rng)) * scale));
         m.v_inv[e][l] =
             static_cast<std::int16_t>(std::lround((diagonal ? 1.f + 0.4f * unit(rng) : -0.2f * unit(rng)) * scale));
       }
       for (int c = 0; c < 3; ++c) {
-        m.e[c][l] = static_cast<std::int16_t>(std::lround(0.05f * unit(rng) * scale));
         m.v_inv_e[c][l] = static_cast<std::int16_t>(std::lround(0.06f * unit(rng) * scale));
       }
       m.inv_distance[l] = 1.f / (1000.f + 100.f * unit(rng));
@@ -171,9 +170,7 @@ TEST(StepKernel, OnePixelByHand) {
   StateBlock& s = px.state[0];
   // V = 0.5 I, E = 0.05, scale 10000: V^-1 = 2 I, V^-1 E = 0.1.
   for (int c = 0; c < 3; ++c) {
-    m.v[4 * c][0] = 5000;
     m.v_inv[4 * c][0] = 20000;
-    m.e[c][0] = 500;
     m.v_inv_e[c][0] = 1000;
     s.a[c][0] = 4096;
     s.radiance[c][0] = 2048;  // 0.5 predicted
@@ -207,6 +204,52 @@ TEST(StepKernel, OnePixelByHand) {
   EXPECT_NEAR(s.radiance[0][0] / 4096.0, 0.5 / 0.49 * (px.tile.out[0] & 0xFF) / 255.0 + 0.05, 4e-3);
   EXPECT_EQ(counts.lit, 1);
   EXPECT_EQ(counts.clamped, 1);
+}
+
+// The light a clamped P gives with colour cross-talk: the kernel derives V from the
+// stored V^-1 (adjugate over determinant); compared here with V P / s + E from the
+// unquantised V, for every path.
+TEST(StepKernel, ClampedLightUsesTheInverseOfTheStoredMatrix) {
+  Eigen::Matrix3f V;
+  V << 0.62f, 0.09f, 0.03f, 0.11f, 0.58f, 0.07f, 0.02f, 0.14f, 0.55f;
+  const Eigen::Vector3f E(0.04f, 0.05f, 0.03f);
+  const Eigen::Matrix3f V_inv = V.inverse();
+  const Eigen::Vector3f v_inv_e = V_inv * E;
+  const float scale = 30000.f / std::max(V_inv.cwiseAbs().maxCoeff(), v_inv_e.cwiseAbs().maxCoeff());
+  for (const Path path : {Path::single_lane, Path::portable, Path::avx2}) {
+    if (!available(path)) continue;
+    Pixels px;
+    px.model.resize(1);
+    px.state.resize(1);
+    ModelBlock& m = px.model[0];
+    for (int l = 0; l < kLanes; ++l) {
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) m.v_inv[3 * r + c][l] = static_cast<std::int16_t>(std::lround(V_inv(r, c) * scale));
+        m.v_inv_e[r][l] = static_cast<std::int16_t>(std::lround(v_inv_e[r] * scale));
+      }
+      m.inv_distance[l] = 1.f / 1000.f;
+      px.tile.distance[l] = 800.f;
+      px.tile.key[l] = 1;
+      // Saturated red on a white surface: green and blue want less than E gives
+      // (P clamped at 0), and lane l asks for more red, up to past full power.
+      const std::uint32_t red = 120u + 19u * static_cast<std::uint32_t>(l);
+      px.tile.target[l] = red | 8u << 8 | 4u << 16;
+    }
+    StepConstants k;
+    k.unscale = 1.f / scale;
+    Counts counts;
+    project(k, px.tile, px.model.data(), px.state.data(), 0, kLanes, path, counts);
+    EXPECT_EQ(counts.clamped, kLanes);
+    const float s = 0.8f * 0.8f;  // (d(t) / d)^2
+    for (int l = 0; l < kLanes; ++l) {
+      // P as the kernel clamped it, before rounding to bytes: recomputed here.
+      const Eigen::Vector3f q(static_cast<float>(px.tile.target[l] & 0xFF) / 255.f, 8.f / 255.f, 4.f / 255.f);
+      const Eigen::Vector3f p = (s * V_inv * (q - E)).cwiseMax(0.f).cwiseMin(1.f);
+      const Eigen::Vector3f expected = V * p / s + E;
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(px.state[0].radiance[c][l] / 4096.0, expected[c], 1e-3) << "lane " << l << " channel " << c;
+    }
+  }
 }
 
 }  // namespace
