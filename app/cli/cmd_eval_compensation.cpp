@@ -1,18 +1,32 @@
 // SPDX-License-Identifier: MIT
 // `fabmark eval compensation`: the paper's section 4.3 experiment on the virtual
 // rig. The cone (17-marker test layout) with each marker appearance is compensated
-// towards a rainbow target with the previous (eqs. (3), (4)) and the proposed
-// (eq. (5)) method; the error per channel over the projected surface is reported
-// for iterations 1..N, with a plot and Fig. 12-like images. Calibration is run as
-// on the appliance: Gray code and the five uniform projections on a white plane at
-// the calibration distance d; the cone stands nearer (default 700 mm vs 1000 mm),
-// and A(0) = 1, which is where the distance term earns its first iteration. A
-// second experiment moves the object after convergence and compares A kept per
-// camera pixel (reset where the surface changed) with A kept in model space.
+// towards a rainbow target, and the error per channel over the projected surface
+// is reported for iterations 1..N, with a plot and Fig. 12-like images.
+//
+// Two cases per appearance, as the paper compares them:
+//   previous  Fujii et al., eqs. (3), (4), A(0) = 1;
+//   proposed  what the appliance runs: eq. (5)'s distance term, the Lambertian
+//             foreshortening from the same model and pose (the paper assumes a
+//             Lambertian surface; eq. (5) leaves cos(theta) for A to learn), and
+//             A(0) from the printed reflectance (the layout and appearance the
+//             appliance printed, so the loop need not discover its own markers).
+// and three ablations that take the proposed method apart: eq. (5) alone (the
+// paper's formula exactly), eq. (5) with the foreshortening but A(0) = 1, and the
+// previous method with the printed prior.
+//
+// Calibration is run as on the appliance: Gray code and the five uniform
+// projections on a white plane at the calibration distance d; the cone stands
+// nearer (default 700 mm vs 1000 mm), which is where the distance term earns its
+// first iteration. A second experiment moves the object after convergence and
+// compares A kept per camera pixel (reset where the surface changed) with A kept in
+// model space.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
@@ -75,13 +89,6 @@ Rgb surface_error(const cv::Mat& capture, const cv::Mat& target, const sim::Surf
 
 double mean3(const Rgb& e) { return (e[0] + e[1] + e[2]) / 3.0; }
 
-// The section 4.3 claims as numbers, per appearance: iteration 1 of each proposed
-// variant over the previous method's, and iteration 2 over the last iteration.
-struct Targets {
-  double first_ratio_proposed = 0, first_ratio_cos = 0;
-  double second_over_last[3] = {0, 0, 0};  // previous, proposed, proposed+cos
-};
-
 Status save_rgb(const std::string& path, const cv::Mat& rgb) {
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
@@ -93,6 +100,11 @@ struct ModelInputs {
   cv::Mat target, distance, keys, cos_incidence;
   cv::Rect roi;
   std::vector<compensation::ColumnSpan> rows;
+  // The printed reflectance relative to the base colour: what the appliance renders
+  // from its own model of the print (the layout and the appearance's nominal
+  // optics, as pipeline::CompensationStage does). The virtual rig prints with the
+  // same nominal optics, so its render of the object carries the same numbers.
+  cv::Mat prior;
 };
 
 ModelInputs model_inputs(const sim::SurfaceBuffer& s, const sim::RigDescription& rig,
@@ -104,6 +116,8 @@ ModelInputs model_inputs(const sim::SurfaceBuffer& s, const sim::RigDescription&
   (void)compensation::render_foreshortening(view_of(s), rig.rgb, m.cos_incidence);
   m.rows.resize(static_cast<std::size_t>(map.projector_height));
   m.roi = compensation::surface_roi(m.distance, map.projector_of_camera, map.projector_width, m.rows);
+  m.prior.create(s.height, s.width, CV_32F);
+  std::copy(s.albedo_visible.begin(), s.albedo_visible.end(), m.prior.ptr<float>());
   return m;
 }
 
@@ -114,10 +128,12 @@ struct Loop {
   cv::Mat projector, capture;
   int clipped = 0;
 
-  // One iteration at the given surface: compensate from the last capture, project, capture.
-  Status iterate(const sim::SurfaceBuffer& s, const ModelInputs& m, bool first, Rgb& error) {
+  // One iteration at the given surface: compensate from the last capture, project,
+  // capture. `prior`: A(0) from the printed reflectance.
+  Status iterate(const sim::SurfaceBuffer& s, const ModelInputs& m, bool first, bool prior, Rgb& error) {
     compensation::StepStats stats;
-    FABMARK_TRY(comp.step({first ? cv::Mat() : capture, m.target, m.distance, m.keys, m.roi, m.cos_incidence, m.rows},
+    FABMARK_TRY(comp.step({first ? cv::Mat() : capture, m.target, m.distance, m.keys, m.roi, m.cos_incidence, m.rows,
+                           prior ? m.prior : cv::Mat()},
                           projector, stats));
     sim::RgbCaptureStats cs;
     FABMARK_TRY(camera.capture(s, kBaseColour, projector, capture, cs));
@@ -127,12 +143,33 @@ struct Loop {
   }
 };
 
+// One way to compensate: the method and the additions beyond eq. (5).
+struct Variant {
+  const char* key;  // JSON "method" and the label in tables and file names
+  Method method;
+  bool foreshortening;  // the model's cos(theta) divided out too
+  bool prior;           // A(0) from the printed reflectance
+};
+// The two cases the issue and the paper compare, then the ablations.
+constexpr Variant kVariants[] = {
+    {"previous", Method::previous, false, false},      {"proposed", Method::proposed, true, true},
+    {"proposed_eq5", Method::proposed, false, false},  {"proposed_eq5_cos", Method::proposed, true, false},
+    {"previous_prior", Method::previous, false, true},
+};
+constexpr std::size_t kCases = 2;  // kVariants[0, kCases) are the "cases"; the rest "ablations"
+constexpr std::size_t kVariantCount = std::size(kVariants);
+
+compensation::CompensatorOptions options_of(const Variant& v) {
+  compensation::CompensatorOptions o;
+  o.method = v.method;
+  o.foreshortening = v.foreshortening;
+  return o;
+}
+
 struct Case {
   markers::Appearance appearance;
-  Method method;
-  bool foreshortening;  // beyond the paper: the model's cos(theta) divided out too
+  std::size_t variant;  // index into kVariants
   std::vector<Rgb> errors;
-  [[nodiscard]] std::string label() const { return std::string(to_string(method)) + (foreshortening ? "+cos" : ""); }
 };
 
 // The move experiment: converge at the first pose, then turn the cone 6 degrees
@@ -141,33 +178,40 @@ struct Case {
 // surface key changed; in model space (the atlas); per camera pixel, never reset.
 struct Move {
   markers::Appearance appearance;
-  bool foreshortening;
   std::array<std::vector<double>, 3> after;  // reset, atlas, no reset
 };
 
 Status run_move(const sim::RigDescription& rig, const geometry::TriangleMesh& cone, const markers::MarkerLayout& layout,
                 markers::Appearance appearance, double distance, int n_iter, const sim::SurfaceBuffer& surface_a,
-                const ModelInputs& ma, Loop& loop, compensation::ReflectanceAtlas& atlas, Move& out) {
+                const ModelInputs& ma, const Variant& variant, Loop& loop, compensation::ReflectanceAtlas& atlas,
+                Move& out) {
   sim::VirtualRig moved(rig, sim::SceneObject(cone, layout, appearance));
   moved.set_pose(cone_pose(rig, distance, 6.0 * M_PI / 180.0, 4.0));
   const sim::SurfaceBuffer surface_b = moved.surface(sim::CameraId::rgb);
   const ModelInputs mb = model_inputs(surface_b, rig, loop.map);
-  for (std::size_t variant = 0; variant < 3; ++variant) {
+  for (std::size_t way = 0; way < 3; ++way) {
     loop.comp.reset();
     atlas.clear();
-    loop.comp.set_atlas(variant == 1 ? &atlas : nullptr);
+    loop.comp.set_atlas(way == 1 ? &atlas : nullptr);
     ModelInputs a = ma, b = mb;
-    if (variant == 2) a.keys = b.keys = cv::Mat();  // A stays with the camera pixel, never reset
+    if (way == 2) a.keys = b.keys = cv::Mat();  // A stays with the camera pixel, never reset
     Rgb e;
-    for (int t = 0; t < n_iter; ++t) FABMARK_TRY(loop.iterate(surface_a, a, t == 0, e));
+    for (int t = 0; t < n_iter; ++t) FABMARK_TRY(loop.iterate(surface_a, a, t == 0, variant.prior, e));
     for (int t = 0; t < 5; ++t) {
-      FABMARK_TRY(loop.iterate(surface_b, b, false, e));
-      out.after[variant].push_back(mean3(e));
+      FABMARK_TRY(loop.iterate(surface_b, b, false, variant.prior, e));
+      out.after[way].push_back(mean3(e));
     }
   }
   loop.comp.set_atlas(nullptr);
   return Status::ok();
 }
+
+// The section 4.3 claims as numbers, per appearance and variant: iteration 1 over
+// the previous method's, and iteration 2 over the last iteration, minus 1.
+struct Targets {
+  std::array<double, kVariantCount> first_over_previous{};
+  std::array<double, kVariantCount> second_over_last{};
+};
 
 int fail(const Status& s) {
   std::fprintf(stderr, "fabmark eval compensation: %s\n", s.c_str());
@@ -212,7 +256,7 @@ int cmd_eval_compensation(int argc, char** argv) {
   const auto cone = geometry::make_cone();
   const auto layout = sim::cone_test_layout(cone);
   const int n_iter = static_cast<int>(*iterations);
-  std::vector<Case> cases;
+  std::vector<Case> cases;  // kVariantCount per appearance, in kVariants order
   std::vector<PlotSeries> series;
   std::vector<Move> move_results;
   bool wrote_target = false;
@@ -240,69 +284,67 @@ int cmd_eval_compensation(int argc, char** argv) {
     const Rgb raw = surface_error(loop.capture, m.target, surface, cal->map);
     std::fprintf(stderr, "%-9s uncompensated: error %.2f %.2f %.2f\n", name.c_str(), raw[0], raw[1], raw[2]);
 
-    for (int variant = 0; variant < 3; ++variant) {
-      const Method method = variant == 0 ? Method::previous : Method::proposed;
-      compensation::CompensatorOptions options;
-      options.method = method;
-      options.foreshortening = variant == 2;
-      auto made = compensation::Compensator::create(cal->map, cal->mixing, options);
+    for (std::size_t v = 0; v < kVariantCount; ++v) {
+      const Variant& variant = kVariants[v];
+      auto made = compensation::Compensator::create(cal->map, cal->mixing, options_of(variant));
       if (!made) return fail(made.status());
       *comp = std::move(*made);
       loop.projector.setTo(cv::Scalar::all(0));
-      Case c{appearance, method, options.foreshortening, {}};
+      Case c{appearance, v, {}};
       for (int t = 0; t < n_iter; ++t) {
         Rgb e;
-        if (Status s = loop.iterate(surface, m, t == 0, e); !s) return fail(s);
+        if (Status s = loop.iterate(surface, m, t == 0, variant.prior, e); !s) return fail(s);
         c.errors.push_back(e);
-        if (t == 0 || t == n_iter - 1) {
+        if (v < kCases && (t == 0 || t == n_iter - 1)) {
           char file[256];
-          std::snprintf(file, sizeof file, "%s/%s_%s_iter%02d.png", out.c_str(), name.c_str(), c.label().c_str(),
-                        t + 1);
+          std::snprintf(file, sizeof file, "%s/%s_%s_iter%02d.png", out.c_str(), name.c_str(), variant.key, t + 1);
           if (Status s = save_rgb(file, loop.capture); !s) return fail(s);
         }
       }
-      std::fprintf(stderr, "%-9s %-8s: iteration 1 %.2f, 2 %.2f, %d %.2f (clipped pixels at the end: %d)\n",
-                   name.c_str(), c.label().c_str(), mean3(c.errors[0]), mean3(c.errors[1]), n_iter,
-                   mean3(c.errors.back()), loop.clipped);
-      PlotSeries ps{name + " " + c.label(), {}, cv::Scalar(), method == Method::previous, variant == 2 ? 1 : 2};
-      for (const auto& e : c.errors) ps.values.push_back(mean3(e));
-      ps.colour = appearance == markers::Appearance::naive       ? cv::Scalar(40, 40, 220)
-                  : appearance == markers::Appearance::smoothing ? cv::Scalar(40, 160, 40)
-                                                                 : cv::Scalar(200, 90, 20);
-      series.push_back(ps);
+      std::fprintf(stderr, "%-9s %-16s: iteration 1 %.2f, 2 %.2f, %d %.2f (clipped pixels at the end: %d)\n",
+                   name.c_str(), variant.key, mean3(c.errors[0]), mean3(c.errors[1]), n_iter, mean3(c.errors.back()),
+                   loop.clipped);
+      if (v < kCases || std::string(variant.key) == "proposed_eq5") {  // the plot: both cases and the paper's eq. (5)
+        PlotSeries ps{name + " " + variant.key,
+                      {},
+                      cv::Scalar(),
+                      variant.method == Method::previous,
+                      v == 1 ? 3 : (v < kCases ? 2 : 1)};
+        for (const auto& e : c.errors) ps.values.push_back(mean3(e));
+        ps.colour = appearance == markers::Appearance::naive       ? cv::Scalar(40, 40, 220)
+                    : appearance == markers::Appearance::smoothing ? cv::Scalar(40, 160, 40)
+                                                                   : cv::Scalar(200, 90, 20);
+        series.push_back(ps);
+      }
       cases.push_back(std::move(c));
     }
 
-    for (const bool foreshortening : {false, true}) {
-      compensation::CompensatorOptions options;
-      options.foreshortening = foreshortening;
-      auto made = compensation::Compensator::create(cal->map, cal->mixing, options);
-      if (!made) return fail(made.status());
-      *comp = std::move(*made);
-      Move mv{appearance, foreshortening, {}};
-      if (Status s = run_move(rig, cone, layout, appearance, *distance, n_iter, surface, m, loop, atlas, mv); !s)
-        return fail(s);
-      std::fprintf(stderr, "%-9s %s after a move, iterations 1..5: camera space+reset", name.c_str(),
-                   foreshortening ? "proposed+cos" : "proposed");
-      for (double v : mv.after[0]) std::fprintf(stderr, " %.2f", v);
-      std::fprintf(stderr, " | model space (atlas)");
-      for (double v : mv.after[1]) std::fprintf(stderr, " %.2f", v);
-      std::fprintf(stderr, " | camera space, no reset");
-      for (double v : mv.after[2]) std::fprintf(stderr, " %.2f", v);
-      std::fprintf(stderr, "\n");
-      move_results.push_back(mv);
-    }
+    // The move, with the method the appliance runs.
+    const Variant& proposed = kVariants[1];
+    auto made = compensation::Compensator::create(cal->map, cal->mixing, options_of(proposed));
+    if (!made) return fail(made.status());
+    *comp = std::move(*made);
+    Move mv{appearance, {}};
+    if (Status s = run_move(rig, cone, layout, appearance, *distance, n_iter, surface, m, proposed, loop, atlas, mv);
+        !s)
+      return fail(s);
+    std::fprintf(stderr, "%-9s proposed after a move, iterations 1..5: camera space+reset", name.c_str());
+    for (double e : mv.after[0]) std::fprintf(stderr, " %.2f", e);
+    std::fprintf(stderr, " | model space (atlas)");
+    for (double e : mv.after[1]) std::fprintf(stderr, " %.2f", e);
+    std::fprintf(stderr, " | camera space, no reset");
+    for (double e : mv.after[2]) std::fprintf(stderr, " %.2f", e);
+    std::fprintf(stderr, "\n");
+    move_results.push_back(mv);
   }
 
-  // cases holds previous, proposed, proposed+cos for each appearance in turn.
   std::vector<Targets> targets;
-  for (std::size_t a = 0; a + 2 < cases.size(); a += 3) {
+  for (std::size_t a = 0; a + kVariantCount <= cases.size(); a += kVariantCount) {
     Targets t;
     const double previous_first = mean3(cases[a].errors.front());
-    t.first_ratio_proposed = mean3(cases[a + 1].errors.front()) / previous_first;
-    t.first_ratio_cos = mean3(cases[a + 2].errors.front()) / previous_first;
-    for (std::size_t v = 0; v < 3; ++v) {
+    for (std::size_t v = 0; v < kVariantCount; ++v) {
       const auto& e = cases[a + v].errors;
+      t.first_over_previous[v] = mean3(e.front()) / previous_first;
       t.second_over_last[v] = mean3(e[1]) / mean3(e.back()) - 1.0;
     }
     targets.push_back(t);
@@ -314,14 +356,18 @@ int cmd_eval_compensation(int argc, char** argv) {
   if (Status s = image::write_image(out + "/error_per_iteration.png", plot_bgr); !s) return fail(s);
 
   if (json) {
-    std::printf("{\"distance_mm\": %.1f, \"calibration_distance_mm\": %.1f, \"cases\": [", *distance,
-                rig.radiometry.reference_distance_mm);
-    auto print_cases = [&](bool extensions) {
+    std::printf("{\"distance_mm\": %.1f, \"calibration_distance_mm\": %.1f, \"iterations\": %d, \"cases\": [",
+                *distance, rig.radiometry.reference_distance_mm, n_iter);
+    auto print_cases = [&](bool ablations) {
       bool first = true;
       for (const auto& c : cases) {
-        if (c.foreshortening != extensions) continue;
-        std::printf("%s{\"appearance\": \"%s\", \"method\": \"%s\", \"error_per_iteration\": [", first ? "" : ", ",
-                    markers::to_string(c.appearance), extensions ? "proposed_foreshortening" : to_string(c.method));
+        if ((c.variant >= kCases) != ablations) continue;
+        const Variant& v = kVariants[c.variant];
+        std::printf(
+            "%s{\"appearance\": \"%s\", \"method\": \"%s\", \"foreshortening\": %s, "
+            "\"printed_prior\": %s, \"error_per_iteration\": [",
+            first ? "" : ", ", markers::to_string(c.appearance), v.key, v.foreshortening ? "true" : "false",
+            v.prior ? "true" : "false");
         first = false;
         for (std::size_t t = 0; t < c.errors.size(); ++t) {
           const auto& e = c.errors[t];
@@ -331,27 +377,29 @@ int cmd_eval_compensation(int argc, char** argv) {
       }
     };
     print_cases(false);
-    std::printf("], \"extensions\": [");
+    std::printf("], \"ablations\": [");
     print_cases(true);
     std::printf("], \"targets\": [");
     for (std::size_t a = 0; a < targets.size(); ++a) {
       const auto& t = targets[a];
-      std::printf(
-          "%s{\"appearance\": \"%s\", \"iteration1_over_previous\": {\"proposed\": %.3f, "
-          "\"proposed_foreshortening\": %.3f}, \"iteration2_over_last_minus_1\": {\"previous\": %.3f, "
-          "\"proposed\": %.3f, \"proposed_foreshortening\": %.3f}}",
-          a ? ", " : "", markers::to_string(cases[3 * a].appearance), t.first_ratio_proposed, t.first_ratio_cos,
-          t.second_over_last[0], t.second_over_last[1], t.second_over_last[2]);
+      std::printf("%s{\"appearance\": \"%s\", \"iteration1_over_previous\": {", a ? ", " : "",
+                  markers::to_string(cases[kVariantCount * a].appearance));
+      for (std::size_t v = 1; v < kVariantCount; ++v)
+        std::printf("%s\"%s\": %.3f", v > 1 ? ", " : "", kVariants[v].key, t.first_over_previous[v]);
+      std::printf("}, \"iteration2_over_last_minus_1\": {");
+      for (std::size_t v = 0; v < kVariantCount; ++v)
+        std::printf("%s\"%s\": %.3f", v ? ", " : "", kVariants[v].key, t.second_over_last[v]);
+      std::printf("}}");
     }
     std::printf("], \"after_move\": [");
     const char* names[] = {"camera_space_reset", "model_space_atlas", "camera_space_no_reset"};
     for (std::size_t a = 0; a < move_results.size(); ++a) {
       const auto& mv = move_results[a];
-      std::printf("%s{\"appearance\": \"%s\", \"method\": \"%s\"", a ? ", " : "", markers::to_string(mv.appearance),
-                  mv.foreshortening ? "proposed_foreshortening" : "proposed");
-      for (std::size_t v = 0; v < 3; ++v) {
-        std::printf(", \"%s\": [", names[v]);
-        for (std::size_t t = 0; t < mv.after[v].size(); ++t) std::printf("%s%.3f", t ? ", " : "", mv.after[v][t]);
+      std::printf("%s{\"appearance\": \"%s\", \"method\": \"proposed\"", a ? ", " : "",
+                  markers::to_string(mv.appearance));
+      for (std::size_t w = 0; w < 3; ++w) {
+        std::printf(", \"%s\": [", names[w]);
+        for (std::size_t t = 0; t < mv.after[w].size(); ++t) std::printf("%s%.3f", t ? ", " : "", mv.after[w][t]);
         std::printf("]");
       }
       std::printf("}");
@@ -362,36 +410,43 @@ int cmd_eval_compensation(int argc, char** argv) {
         "mean |C(t) - C| per channel (R G B, 0-255) over the projected surface; cone at %.0f mm, calibration at %.0f "
         "mm\n",
         *distance, rig.radiometry.reference_distance_mm);
+    std::printf(
+        "proposed = eq. (5) x foreshortening, A(0) from the printed reflectance; ablations: proposed_eq5 = "
+        "eq. (5) alone, proposed_eq5_cos = without the prior, previous_prior = eq. (3) with the prior\n");
     std::printf("%-4s", "it");
-    for (const auto& c : cases) std::printf(" | %-9s %-13s ", markers::to_string(c.appearance), c.label().c_str());
+    for (const auto& c : cases)
+      std::printf(" | %-9s %-16s", markers::to_string(c.appearance), kVariants[c.variant].key);
     std::printf("\n");
     for (int t = 0; t < n_iter; ++t) {
       std::printf("%-4d", t + 1);
       for (const auto& c : cases) {
         const auto& e = c.errors[static_cast<std::size_t>(t)];
-        std::printf(" | %5.1f %5.1f %5.1f       ", e[0], e[1], e[2]);
+        std::printf(" | %5.1f %5.1f %5.1f         ", e[0], e[1], e[2]);
       }
       std::printf("\n");
     }
     std::printf(
-        "\niteration 1 over the previous method's (target <= 0.5) and iteration 2 over iteration %d (target <= "
-        "+10%%):\n",
+        "\ntargets: iteration 1 over the previous method's (<= 0.5); iteration 2 over iteration %d (<= +10%%)\n",
         n_iter);
+    char last_label[32];
+    std::snprintf(last_label, sizeof last_label, "it2/it%d-1", n_iter);
+    std::printf("%-10s %-18s %12s %12s\n", "appearance", "method", "it1/previous", last_label);
     for (std::size_t a = 0; a < targets.size(); ++a) {
       const auto& t = targets[a];
-      std::printf(
-          "%-9s iteration 1: proposed (eq. 5) %.2f, proposed+cos %.2f | iteration 2: previous %+.1f%%, proposed "
-          "(eq. 5) %+.1f%%, proposed+cos %+.1f%%\n",
-          markers::to_string(cases[3 * a].appearance), t.first_ratio_proposed, t.first_ratio_cos,
-          100 * t.second_over_last[0], 100 * t.second_over_last[1], 100 * t.second_over_last[2]);
+      for (std::size_t v = 0; v < kVariantCount; ++v) {
+        char ratio[32] = "-";
+        if (v > 0) std::snprintf(ratio, sizeof ratio, "%.2f", t.first_over_previous[v]);
+        std::printf("%-10s %-18s %12s %+11.1f%%\n", markers::to_string(cases[kVariantCount * a].appearance),
+                    kVariants[v].key, ratio, 100 * t.second_over_last[v]);
+      }
     }
-    std::printf("\nafter a move (6 deg about the axis, 4 mm sideways), mean error of iterations 1..5:\n");
+    std::printf("\nafter a move (6 deg about the axis, 4 mm sideways), proposed, mean error of iterations 1..5:\n");
     for (const auto& mv : move_results) {
-      std::printf("%-9s %-13s", markers::to_string(mv.appearance), mv.foreshortening ? "proposed+cos" : "proposed");
+      std::printf("%-9s", markers::to_string(mv.appearance));
       const char* labels[] = {"camera+reset", "model space", "camera, stale"};
-      for (std::size_t v = 0; v < 3; ++v) {
-        std::printf(" | %s", labels[v]);
-        for (double e : mv.after[v]) std::printf(" %5.2f", e);
+      for (std::size_t w = 0; w < 3; ++w) {
+        std::printf(" | %s", labels[w]);
+        for (double e : mv.after[w]) std::printf(" %5.2f", e);
       }
       std::printf("\n");
     }

@@ -57,7 +57,12 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
     pipeline::CompensationStageConfig cc;
     cc.rgb = options.rig.rgb;
     cc.rgb_from_left = options.rig.rgb_from_left;
+    // The proposed method as `fabmark eval compensation` measures it: eq. (5), the
+    // model's foreshortening, and A(0) from the printed layout.
     cc.options.method = compensation::Method::proposed;
+    cc.options.foreshortening = true;
+    cc.layout = v->scene_.layout;
+    cc.appearance = v->scene_.appearance;
     auto stage = pipeline::CompensationStage::create(v->scene_.mesh, v->calibration_->map, v->calibration_->mixing, cc);
     if (!stage) return stage.status();
     v->compensation_ = std::move(*stage);

@@ -139,6 +139,10 @@ Status Compensator::check(const CompensationFrame& f, const cv::Mat& out) const 
       (f.cos_incidence.type() != CV_32F || f.cos_incidence.size() != cam || !f.cos_incidence.isContinuous()))
     return Status::error(ErrorCode::invalid_argument, "compensator: foreshortening needs a %dx%d CV_32F cos_incidence",
                          cam.width, cam.height);
+  if (!f.reflectance_prior.empty() && (f.reflectance_prior.type() != CV_32F || f.reflectance_prior.size() != cam ||
+                                       !f.reflectance_prior.isContinuous()))
+    return Status::error(ErrorCode::invalid_argument, "compensator: the reflectance prior must be %dx%d CV_32F",
+                         cam.width, cam.height);
   if (!f.rows.empty() && f.rows.size() != static_cast<std::size_t>(projector_height_))
     return Status::error(ErrorCode::invalid_argument, "compensator: %zu row spans for a projector %d rows high",
                          f.rows.size(), projector_height_);
@@ -201,6 +205,14 @@ void Compensator::gather(const CompensationFrame& f, std::size_t first, int coun
   if (options_.foreshortening && options_.method == Method::proposed) {
     const auto* cos_t = f.cos_incidence.ptr<float>();
     for (int i = 0; i < count; ++i) t.cos_incidence[i] = cos_t[cam[i]];
+  }
+  if (!f.reflectance_prior.empty()) {
+    // Not a number: no prior (1); negative: black ink (A(0) then sits at the bound).
+    const auto* prior = f.reflectance_prior.ptr<float>();
+    for (int i = 0; i < count; ++i) {
+      const float p = prior[cam[i]];
+      t.prior[i] = p == p ? std::clamp(p, 0.f, 16.f) : 1.f;
+    }
   }
 }
 
@@ -278,7 +290,8 @@ void Compensator::atlas_fixup(const kernel::StepConstants& k, std::size_t first,
     if (previous != 0 && lit_before) (void)atlas_->store(previous, latest);
     const float* stored = atlas_->find(key);
     for (int c = 0; c < 3; ++c) {
-      const float a = stored != nullptr ? std::clamp(std::round(stored[c] * kernel::kFixed), k.a_min, k.a_max) : k.a0;
+      const float a0 = k.prior ? std::clamp(std::floor(k.a0 * t.prior[i] + 0.5f), k.a_min, k.a_max) : k.a0;
+      const float a = stored != nullptr ? std::clamp(std::round(stored[c] * kernel::kFixed), k.a_min, k.a_max) : a0;
       s.a[c][l] = static_cast<std::uint16_t>(a);
     }
     counts.reset += previous != 0 ? 1 : 0;
@@ -317,6 +330,7 @@ Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats
   k.reset_on_change = atlas_ == nullptr;
   k.proposed = options_.method == Method::proposed;
   k.foreshortening = k.proposed && options_.foreshortening;
+  k.prior = !frame.reflectance_prior.empty();
   k.a0 = fixed_initial_reflectance();
   // Bounds in fixed point; the top stays below kNoRadiance's value.
   k.a_min = std::max(1.f, options_.min_reflectance * kernel::kFixed);

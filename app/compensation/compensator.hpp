@@ -63,6 +63,11 @@ struct CompensationFrame {
   // the roi). Empty = the step finds each row's hull itself by scanning in from
   // the roi's sides, which costs it about a sixth of its time on the cone.
   std::span<const ColumnSpan> rows;
+  // Optional CV_32F: the printed reflectance under each pixel relative to the
+  // object's base material (markers below 1), rendered from the model's texture at
+  // the pose. Where a surface is new to a pixel A starts at A(0) times this instead
+  // of A(0): the loop does not have to discover markers it printed itself.
+  cv::Mat reflectance_prior;
 };
 
 struct StepStats {

@@ -61,6 +61,7 @@ struct Tile {
   std::uint32_t target[kTile];
   float distance[kTile];
   float cos_incidence[kTile];  // read only with StepConstants::foreshortening
+  float prior[kTile];          // read only with StepConstants::prior: A(0) = a0 x this
   std::uint32_t key[kTile];
   float a_updated[3][kTile];  // A after eq. (4), before a surface change replaces it; where lit before
   std::uint32_t out[kTile];   // P as RGB in bytes 0, 1, 2; byte 3 zero
@@ -71,6 +72,7 @@ struct StepConstants {
   bool reset_on_change = true;  // surface changed: A = a0 here (false: the caller's atlas decides)
   bool proposed = true;         // eq. (5) (false: eq. (3))
   bool foreshortening = false;
+  bool prior = false;                           // A(0) per pixel: a0 times Tile::prior (the printed reflectance)
   float a0 = kFixed, a_min = 1, a_max = 65534;  // fixed point
   float ratio = 4, inv_ratio = 0.25f;
   float saturation = 254;

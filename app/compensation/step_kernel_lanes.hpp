@@ -138,10 +138,14 @@ template <int N>
   const typename L::U previous = load<typename L::U>(&s.key[lane]);
   const I changed = surface & (key != previous);
   const typename L::S changed16 = cvt<typename L::S>(changed);
-  const auto a0 = static_cast<std::uint16_t>(k.a0);
+  // A(0): a0, or a0 times the printed reflectance under the pixel, in the A bounds.
+  const typename L::H a0 =
+      k.prior
+          ? cvt<typename L::H>(cvt<I>(vclamp(F{} + k.a0 * load<F>(&t.prior[i]) + 0.5f, F{} + k.a_min, F{} + k.a_max)))
+          : (typename L::H{} + static_cast<std::uint16_t>(k.a0));
   for (int c = 0; c < 3; ++c) {
     const auto a = load<typename L::H>(&s.a[c][lane]);
-    store(&s.a[c][lane], changed16 ? (typename L::H{} + a0) : a);
+    store(&s.a[c][lane], changed16 ? a0 : a);
   }
   acc.reset += changed & (previous != 0u);
   store(&s.key[lane], surface ? key : typename L::U{});

@@ -18,7 +18,7 @@ Result<std::unique_ptr<CompensationStage>> CompensationStage::create(const geome
 CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const compensation::PixelMap& map,
                                      compensation::Compensator comp, const CompensationStageConfig& config)
     : config_(config),
-      model_(mesh, markers::MarkerLayout{}, markers::Appearance::naive),
+      model_(mesh, config.layout, config.appearance),
       renderer_(config.rgb),
       map_(map),
       comp_(std::move(comp)),
@@ -43,11 +43,16 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
     compensation::StepStats stats;
     if (compensation::render_target(mv, config_.rgb, config_.texture, keying_, target_, distance_, keys_).is_ok() &&
         (!config_.options.foreshortening || compensation::render_foreshortening(mv, config_.rgb, cos_).is_ok())) {
+      // A header over the renderer's printed reflectance: no copy, no allocation.
+      const cv::Mat prior = config_.layout.markers.empty()
+                                ? cv::Mat()
+                                : cv::Mat(view_.height, view_.width, CV_32F, view_.albedo_visible.data());
       const cv::Rect roi = compensation::surface_roi(distance_, map_.projector_of_camera, map_.projector_width, rows_);
-      target_valid_ = comp_
-                          .step({have_capture_ ? capture_ : cv::Mat(), target_, distance_, keys_, roi, cos_, rows_},
-                                projector_rgb_, stats)
-                          .is_ok();
+      target_valid_ =
+          comp_
+              .step({have_capture_ ? capture_ : cv::Mat(), target_, distance_, keys_, roi, cos_, rows_, prior},
+                    projector_rgb_, stats)
+              .is_ok();
     }
   }
   if (!target_valid_) {  // neutral: the projector shows black (memset: cv::Mat::setTo allocates)

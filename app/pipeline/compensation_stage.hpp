@@ -25,6 +25,11 @@ struct CompensationStageConfig {
   geometry::RigidTransform rgb_from_left;
   compensation::CompensatorOptions options;
   compensation::RainbowTexture texture;
+  // What was printed: with a layout, A(0) under each pixel is the printed
+  // reflectance (the appearance's nominal optics) rendered at the pose, so the loop
+  // starts with the markers it printed instead of a white object.
+  markers::MarkerLayout layout;
+  markers::Appearance appearance = markers::Appearance::naive;
 };
 
 class CompensationStage final : public ProjectionStage {
@@ -52,7 +57,7 @@ class CompensationStage final : public ProjectionStage {
                     compensation::Compensator comp, const CompensationStageConfig& config);
 
   CompensationStageConfig config_;
-  sim::SceneObject model_;  // the mesh alone: the appliance knows no marker albedo
+  sim::SceneObject model_;  // the mesh and, if given, the printed layout (for A(0))
   sim::SurfaceRenderer renderer_;
   sim::SurfaceBuffer view_;
   const compensation::PixelMap& map_;

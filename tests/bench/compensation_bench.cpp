@@ -81,7 +81,7 @@ struct Setup {
     sim::RgbCaptureStats cs;
     for (int t = 0; t < 3; ++t) {
       (void)comp->step(
-          {t == 0 ? cv::Mat() : scene.capture, scene.target, scene.distance, scene.keys, scene.roi, cv::Mat(), {}},
+          {t == 0 ? cv::Mat() : scene.capture, scene.target, scene.distance, scene.keys, scene.roi, cv::Mat(), {}, {}},
           projector, stats);
       (void)camera->capture(sb, Eigen::Vector3f(0.95f, 0.93f, 0.9f), projector, scene.capture, cs);
     }
@@ -108,9 +108,10 @@ void run(benchmark::State& state, const Scene& scene, compensation::ReflectanceA
   const std::span<const compensation::ColumnSpan> spans =
       rows ? std::span<const compensation::ColumnSpan>(scene.rows) : std::span<const compensation::ColumnSpan>();
   const compensation::CompensationFrame frame{scene.capture, scene.target, scene.distance, scene.keys,
-                                              scene.roi,     cv::Mat(),    spans};
+                                              scene.roi,     cv::Mat(),    spans,          {}};
   // The first step has no capture yet; time the steady state.
-  (void)comp->step({cv::Mat(), scene.target, scene.distance, scene.keys, scene.roi, cv::Mat(), {}}, s.projector, stats);
+  (void)comp->step({cv::Mat(), scene.target, scene.distance, scene.keys, scene.roi, cv::Mat(), {}, {}}, s.projector,
+                   stats);
   for (auto _ : state) {
     if (!comp->step(frame, s.projector, stats)) std::abort();
     benchmark::DoNotOptimize(s.projector.data);

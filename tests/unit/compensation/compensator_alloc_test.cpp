@@ -61,10 +61,10 @@ TEST(CompensatorAllocation, StepAllocatesNothing) {
     const long before = g_allocations.load();
     for (int t = 0; t < 3; ++t) {
       const CompensationFrame f{t == 0 ? cv::Mat() : capture, target,    distance, keys,
-                                cv::Rect(100, 50, 900, 600),  cv::Mat(), {}};
+                                cv::Rect(100, 50, 900, 600),  cv::Mat(), {},       {}};
       ASSERT_TRUE(c->step(f, out, stats).is_ok());
     }
-    const CompensationFrame full{capture, target, distance, keys, cv::Rect(), cv::Mat(), {}};
+    const CompensationFrame full{capture, target, distance, keys, cv::Rect(), cv::Mat(), {}, {}};
     ASSERT_TRUE(c->step(full, out, stats).is_ok());
     EXPECT_EQ(g_allocations.load() - before, 0) << "atlas " << with_atlas;
     EXPECT_GT(stats.lit, 900000);

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -60,6 +61,7 @@ struct Loop {
   sim::SurfaceBuffer surface;
   Eigen::Vector3f base{0.95f, 0.92f, 0.88f};
   cv::Mat target, distance, projector, captured;
+  cv::Mat prior;  // the printed reflectance, if the test gives one
   sim::RgbCapture camera = *sim::RgbCapture::create(rig, 5);
 
   explicit Loop(double depth) {
@@ -79,7 +81,7 @@ struct Loop {
   }
   // One iteration: compensate from the last capture, project, capture.
   void iterate(Compensator& c, bool first) {
-    CompensationFrame f{first ? cv::Mat() : captured, target, distance, cv::Mat(), cv::Rect(), cv::Mat(), {}};
+    CompensationFrame f{first ? cv::Mat() : captured, target, distance, cv::Mat(), cv::Rect(), cv::Mat(), {}, prior};
     StepStats stats;
     ASSERT_TRUE(c.step(f, projector, stats).is_ok());
     sim::RgbCaptureStats cs;
@@ -157,6 +159,39 @@ TEST(Compensator, DistanceTermHalvesTheFirstIterationError) {
   EXPECT_LT(first[1], 0.5 * first[0]);
 }
 
+// A(0) from the printed reflectance: where the print is dark the loop starts dark,
+// so the first iteration is right on the disks too (with and without the atlas).
+TEST(Compensator, PrintedReflectancePriorSetsTheFirstA) {
+  double first[2] = {0, 0};
+  for (int with_prior = 0; with_prior < 2; ++with_prior) {
+    for (int with_atlas = 0; with_atlas < 2; ++with_atlas) {
+      Loop loop(700);
+      if (with_prior != 0) {
+        loop.prior.create(loop.rig.rgb.height, loop.rig.rgb.width, CV_32F);
+        std::copy(loop.surface.albedo_visible.begin(), loop.surface.albedo_visible.end(), loop.prior.ptr<float>());
+      }
+      auto c = *Compensator::create(loop.map, loop.mixing, CompensatorOptions{});
+      ReflectanceAtlas atlas(16);
+      if (with_atlas != 0) c.set_atlas(&atlas);
+      loop.iterate(c, true);
+      if (with_atlas == 0) first[with_prior] = loop.error(false);
+      // The disk centred at (20, 20) mm on the plane, under the projector.
+      std::size_t best = 0;
+      float nearest = 1e9f;
+      for (std::size_t i = 0; i < loop.surface.point_model.size(); ++i) {
+        const float r = (loop.surface.point_model[i].head<2>() - Eigen::Vector2f(20, 20)).norm();
+        if (loop.map.projector_of_camera[i] >= 0 && r < nearest) nearest = r, best = i;
+      }
+      ASSERT_LT(nearest, 1.f);
+      const Eigen::Vector3f a = c.reflectance(loop.map.projector_of_camera[best]);
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(a[k], with_prior != 0 ? 0.3f : 1.f, 1e-3f) << "prior " << with_prior << " atlas " << with_atlas;
+    }
+  }
+  std::printf("iteration 1, reachable half: A(0) = 1 %.2f, A(0) = printed %.2f levels\n", first[0], first[1]);
+  EXPECT_LT(first[1], 0.5 * first[0]);
+}
+
 // A 2x1 camera and projector with the identity map, V = I, E = 0.05, d = 1000 mm.
 struct Tiny {
   PixelMap map;
@@ -190,31 +225,32 @@ TEST(Compensator, Equation5AndGuards) {
   cv::Mat distance(1, 2, CV_32F, cv::Scalar(500.f));
   StepStats stats;
   // Eq. (5) with A = 1: P = (500 / 1000)^2 (C - E) / 0.5 = 0.5 (C - E).
-  ASSERT_TRUE(c.step({cv::Mat(), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({cv::Mat(), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
   EXPECT_EQ(out.at<cv::Vec3b>(0, 0)[0], std::lround(0.5 * (102 - 0.05 * 255)));
   EXPECT_EQ(out.at<cv::Vec3b>(0, 1)[0], 0);  // C = 0 < E: clamped at black, no division by zero
   EXPECT_EQ(stats.clamped, 1);
 
   // Capture half the light: A(1) = 0.5; a clipped capture only raises A.
-  ASSERT_TRUE(c.step({rgb(51, 255), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+  ASSERT_TRUE(
+      c.step({rgb(51, 255), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
   EXPECT_NEAR(c.reflectance(0)[0], 0.5f, 0.01f);
   EXPECT_GE(c.reflectance(1)[0], 1.f);
   EXPECT_EQ(stats.saturated, 1);
   for (int k = 0; k < 3; ++k) EXPECT_TRUE(std::isfinite(c.reflectance(1)[k]));
 
   // A black capture drives A down, but never below the bound nor by more than 4x.
-  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 0), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
   EXPECT_NEAR(c.reflectance(0)[0], 0.125f, 1e-3f);
 
   // No surface under pixel 1: black, and what its camera pixel sees next (not lit
   // by this projection) does not touch A.
   cv::Mat gone = distance.clone();
   gone.at<float>(0, 1) = std::numeric_limits<float>::infinity();
-  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 102), gone, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({rgb(0, 0), rgb(102, 102), gone, cv::Mat(), cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
   EXPECT_EQ(out.at<cv::Vec3b>(0, 1), cv::Vec3b(0, 0, 0));
   EXPECT_EQ(stats.lit, 1);
   const float a1 = c.reflectance(1)[0];
-  ASSERT_TRUE(c.step({rgb(0, 200), rgb(102, 102), gone, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({rgb(0, 200), rgb(102, 102), gone, cv::Mat(), cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
   EXPECT_EQ(c.reflectance(1)[0], a1);
 }
 
@@ -229,8 +265,9 @@ TEST(Compensator, ForeshorteningTermDividesByTheModelsCosine) {
   cosine.at<float>(0, 0) = 0.5f;
   cosine.at<float>(0, 1) = 0.01f;  // grazing: bounded by min_cos
   StepStats stats;
-  EXPECT_FALSE(c.step({cv::Mat(), rgb(64, 64), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
-  ASSERT_TRUE(c.step({cv::Mat(), rgb(64, 20), distance, cv::Mat(), cv::Rect(), cosine, {}}, out, stats).is_ok());
+  EXPECT_FALSE(
+      c.step({cv::Mat(), rgb(64, 64), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({cv::Mat(), rgb(64, 20), distance, cv::Mat(), cv::Rect(), cosine, {}, {}}, out, stats).is_ok());
   // P = (C - E) / 0.5 / cos: (64 - 12.75) / 0.5 / 0.5 and (20 - 12.75) / 0.5 / 0.15.
   EXPECT_EQ(out.at<cv::Vec3b>(0, 0)[0], std::lround((64 - 0.05 * 255) / 0.25));
   EXPECT_EQ(out.at<cv::Vec3b>(0, 1)[0], std::lround((20 - 0.05 * 255) / 0.5 / 0.15));
@@ -252,12 +289,12 @@ TEST(Compensator, SurfaceChangeResetsAOrFetchesItFromTheAtlas) {
     if (with_atlas != 0) c.set_atlas(&atlas);
     StepStats stats;
     const cv::Mat target = rgb(100, 100);
-    ASSERT_TRUE(c.step({cv::Mat(), target, distance, keys, cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+    ASSERT_TRUE(c.step({cv::Mat(), target, distance, keys, cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
     // Surface 10 reflects 0.4, surface 20 reflects 0.8 of what was predicted.
-    ASSERT_TRUE(c.step({rgb(40, 80), target, distance, keys, cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+    ASSERT_TRUE(c.step({rgb(40, 80), target, distance, keys, cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
     EXPECT_NEAR(c.reflectance(0)[1], 0.4f, 0.01f);
     // The object moves: the pixels swap surfaces (no new capture this step).
-    ASSERT_TRUE(c.step({cv::Mat(), target, distance, swapped, cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+    ASSERT_TRUE(c.step({cv::Mat(), target, distance, swapped, cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
     EXPECT_EQ(stats.reset, 2);
     if (with_atlas == 0) {
       EXPECT_EQ(c.reflectance(0)[1], 1.f);  // unknown again: A(0)
@@ -294,12 +331,12 @@ TEST(Compensator, EveryKernelPathGivesTheSameLoop) {
         if (t == 2) keys += cv::Scalar(3);  // the surface moves under every pixel
         const cv::Rect roi(13, 7, 301, 203);
         StepStats sa, sb;
-        ASSERT_TRUE(
-            ca.step({t == 0 ? cv::Mat() : a.captured, a.target, a.distance, keys, roi, cv::Mat(), {}}, a.projector, sa)
-                .is_ok());
-        ASSERT_TRUE(
-            cb.step({t == 0 ? cv::Mat() : b.captured, b.target, b.distance, keys, roi, cv::Mat(), {}}, b.projector, sb)
-                .is_ok());
+        ASSERT_TRUE(ca.step({t == 0 ? cv::Mat() : a.captured, a.target, a.distance, keys, roi, cv::Mat(), {}, {}},
+                            a.projector, sa)
+                        .is_ok());
+        ASSERT_TRUE(cb.step({t == 0 ? cv::Mat() : b.captured, b.target, b.distance, keys, roi, cv::Mat(), {}, {}},
+                            b.projector, sb)
+                        .is_ok());
         EXPECT_EQ(cv::norm(a.projector, b.projector, cv::NORM_INF), 0) << "path " << static_cast<int>(path);
         EXPECT_EQ(sa.lit, sb.lit);
         EXPECT_EQ(sa.clamped, sb.clamped);
@@ -349,8 +386,8 @@ TEST(Compensator, RowSpansFromSurfaceRoiGiveTheSameFramesAsScanning) {
     ASSERT_FALSE(roi.empty());
     const cv::Mat cap = t == 0 ? cv::Mat() : capture;
     StepStats a, b;
-    ASSERT_TRUE(with_rows.step({cap, target, distance, cv::Mat(), roi, cv::Mat(), rows}, out_rows, a).is_ok());
-    ASSERT_TRUE(scanning.step({cap, target, distance, cv::Mat(), roi, cv::Mat(), {}}, out_scan, b).is_ok());
+    ASSERT_TRUE(with_rows.step({cap, target, distance, cv::Mat(), roi, cv::Mat(), rows, {}}, out_rows, a).is_ok());
+    ASSERT_TRUE(scanning.step({cap, target, distance, cv::Mat(), roi, cv::Mat(), {}, {}}, out_scan, b).is_ok());
     EXPECT_EQ(a.lit, b.lit) << "step " << t;
     EXPECT_EQ(a.clamped, b.clamped) << "step " << t;
     EXPECT_EQ(cv::norm(out_rows, out_scan, cv::NORM_INF), 0.0) << "step " << t;
@@ -370,8 +407,8 @@ TEST(Compensator, RowSpansFromSurfaceRoiGiveTheSameFramesAsScanning) {
   StepStats stats;
   const std::vector<ColumnSpan> short_rows(3);
   const Status s = with_rows.step(
-      {cv::Mat(), target, disk_distance(rig, 300, 400, 100), cv::Mat(), cv::Rect(), cv::Mat(), short_rows}, out_rows,
-      stats);
+      {cv::Mat(), target, disk_distance(rig, 300, 400, 100), cv::Mat(), cv::Rect(), cv::Mat(), short_rows, {}},
+      out_rows, stats);
   EXPECT_FALSE(s.is_ok());
   EXPECT_NE(std::string(s.c_str()).find("3 row spans"), std::string::npos) << s.c_str();
 }
@@ -390,18 +427,19 @@ TEST(Compensator, PixelsOutsideTheRoiAreNotLearntFromAfterwards) {
   const int centre = map.projector_of_camera[static_cast<std::size_t>(400 * rig.rgb.width + 400)];
   ASSERT_GE(centre, 0);
   StepStats stats;
-  ASSERT_TRUE(c.step({cv::Mat(), target, distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
-  ASSERT_TRUE(c.step({lit_capture, target, distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({cv::Mat(), target, distance, cv::Mat(), cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({lit_capture, target, distance, cv::Mat(), cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
   const Eigen::Vector3f learnt = c.reflectance(centre);
   EXPECT_LT(learnt[0], 0.99f);  // the capture was darker than predicted: A fell
   const auto* o = out.ptr<std::uint8_t>() + 3 * centre;
   ASSERT_NE(o[0] | o[1] | o[2], 0);
   // A step whose roi misses the disk: black there.
-  ASSERT_TRUE(c.step({lit_capture, target, distance, cv::Mat(), cv::Rect(1000, 700, 20, 20), cv::Mat(), {}}, out, stats)
-                  .is_ok());
+  ASSERT_TRUE(
+      c.step({lit_capture, target, distance, cv::Mat(), cv::Rect(1000, 700, 20, 20), cv::Mat(), {}, {}}, out, stats)
+          .is_ok());
   EXPECT_EQ(o[0] | o[1] | o[2], 0);
   // Back: the capture shows the black of the last projection; A keeps what it knew.
-  ASSERT_TRUE(c.step({dark_capture, target, distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+  ASSERT_TRUE(c.step({dark_capture, target, distance, cv::Mat(), cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
   for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(c.reflectance(centre)[k], learnt[k]) << "channel " << k;
   EXPECT_NE(o[0] | o[1] | o[2], 0);
 }
@@ -413,9 +451,11 @@ TEST(Compensator, RejectsInputsOfTheWrongShape) {
   StepStats stats;
   cv::Mat distance(1, 2, CV_32F, cv::Scalar(1000.f));
   EXPECT_FALSE(
-      c.step({cv::Mat(), cv::Mat(1, 3, CV_8UC3), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, out, stats).is_ok());
+      c.step({cv::Mat(), cv::Mat(1, 3, CV_8UC3), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}, {}}, out, stats)
+          .is_ok());
   cv::Mat small = cv::Mat::zeros(1, 1, CV_8UC3);
-  EXPECT_FALSE(c.step({cv::Mat(), rgb(1, 1), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}}, small, stats).is_ok());
+  EXPECT_FALSE(
+      c.step({cv::Mat(), rgb(1, 1), distance, cv::Mat(), cv::Rect(), cv::Mat(), {}, {}}, small, stats).is_ok());
   tiny.mixing.width = 3;
   EXPECT_FALSE(Compensator::create(tiny.map, tiny.mixing, CompensatorOptions{}).is_ok());
 }

@@ -82,6 +82,7 @@ Pixels random_pixels(std::mt19937& rng, std::size_t blocks) {
                              : 400.f + 800.f * unit(rng);
     t.key[i] = static_cast<std::uint32_t>(coin(rng) % 4);  // 0: no surface
     t.cos_incidence[i] = coin(rng) == 0 ? 0.f : unit(rng);
+    t.prior[i] = coin(rng) == 0 ? 0.f : 5.f * unit(rng);  // 0: A(0) at the lower bound; > 4: at the upper
   }
   return px;
 }
@@ -92,12 +93,13 @@ TEST(StepKernel, VectorPathMatchesTheSingleLaneReferenceBitForBit) {
   std::mt19937 rng(7);
   const std::size_t blocks = kTile / kLanes + 2;
   int cases = 0;
-  for (int variant = 0; variant < 16; ++variant) {
+  for (int variant = 0; variant < 32; ++variant) {
     StepConstants k;
     k.update = (variant & 1) != 0;
     k.reset_on_change = (variant & 2) != 0;
     k.proposed = (variant & 4) != 0;
     k.foreshortening = k.proposed && (variant & 8) != 0;
+    k.prior = (variant & 16) != 0;
     k.a0 = 4096;
     k.a_min = 82;
     k.a_max = 16384;
@@ -158,7 +160,7 @@ TEST(StepKernel, VectorPathMatchesTheSingleLaneReferenceBitForBit) {
       ++cases;
     }
   }
-  EXPECT_EQ(cases, 96);
+  EXPECT_EQ(cases, 192);
 }
 
 // One pixel by hand: the light and A of eq. (4) and the P of eq. (5), in fixed point.
