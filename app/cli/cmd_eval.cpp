@@ -13,7 +13,7 @@ int cmd_eval(int argc, char** argv) {
   if (argc >= 1 && std::strcmp(argv[0], "placement") == 0) return cmd_eval_placement(argc - 1, argv + 1);
   std::fprintf(stderr,
                "usage: fabmark eval compensation [--out DIR] [--json] [--distance MM] [--iterations N] [--rig FILE]\n"
-               "                                [--seed N]\n"
+               "                                [--seed N] [--prior-contrast F]\n"
                "       fabmark eval pose [--quick] [--json] [--objects cone,bunny] [--repeats N] [--plot OUT.png] ...\n"
                "       fabmark eval placement [--object cone,bunny] [--layouts N] [--markers N] [--json] ...\n");
   return 2;

@@ -107,8 +107,11 @@ struct ModelInputs {
   cv::Mat prior;
 };
 
-ModelInputs model_inputs(const sim::SurfaceBuffer& s, const sim::RigDescription& rig,
-                         const compensation::PixelMap& map) {
+// `prior_contrast` scales how much darker than the base the prior says the print
+// is (1: the nominal print; 0.5: the appliance believes the markers half as dark
+// as printed), to measure what a wrong belief costs.
+ModelInputs model_inputs(const sim::SurfaceBuffer& s, const sim::RigDescription& rig, const compensation::PixelMap& map,
+                         double prior_contrast) {
   ModelInputs m;
   compensation::RainbowTexture rainbow;
   compensation::SurfaceKeying keying{Eigen::Vector3f::Constant(-128.f), 0.25f};
@@ -117,7 +120,9 @@ ModelInputs model_inputs(const sim::SurfaceBuffer& s, const sim::RigDescription&
   m.rows.resize(static_cast<std::size_t>(map.projector_height));
   m.roi = compensation::surface_roi(m.distance, map.projector_of_camera, map.projector_width, m.rows);
   m.prior.create(s.height, s.width, CV_32F);
-  std::copy(s.albedo_visible.begin(), s.albedo_visible.end(), m.prior.ptr<float>());
+  auto* prior = m.prior.ptr<float>();
+  for (std::size_t i = 0; i < s.albedo_visible.size(); ++i)
+    prior[i] = std::max(0.f, 1.f - static_cast<float>(prior_contrast) * (1.f - s.albedo_visible[i]));
   return m;
 }
 
@@ -183,12 +188,12 @@ struct Move {
 
 Status run_move(const sim::RigDescription& rig, const geometry::TriangleMesh& cone, const markers::MarkerLayout& layout,
                 markers::Appearance appearance, double distance, int n_iter, const sim::SurfaceBuffer& surface_a,
-                const ModelInputs& ma, const Variant& variant, Loop& loop, compensation::ReflectanceAtlas& atlas,
-                Move& out) {
+                const ModelInputs& ma, const Variant& variant, double prior_contrast, Loop& loop,
+                compensation::ReflectanceAtlas& atlas, Move& out) {
   sim::VirtualRig moved(rig, sim::SceneObject(cone, layout, appearance));
   moved.set_pose(cone_pose(rig, distance, 6.0 * M_PI / 180.0, 4.0));
   const sim::SurfaceBuffer surface_b = moved.surface(sim::CameraId::rgb);
-  const ModelInputs mb = model_inputs(surface_b, rig, loop.map);
+  const ModelInputs mb = model_inputs(surface_b, rig, loop.map, prior_contrast);
   for (std::size_t way = 0; way < 3; ++way) {
     loop.comp.reset();
     atlas.clear();
@@ -223,13 +228,15 @@ int fail(const Status& s) {
 int cmd_eval_compensation(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"json"});
   if (!args) return fail(args.status());
-  const std::set<std::string> known = {"out", "json", "distance", "iterations", "rig", "seed"};
+  const std::set<std::string> known = {"out", "json", "distance", "iterations", "rig", "seed", "prior-contrast"};
   if (Status s = args->reject_unknown(known); !s) return fail(s);
   const std::string out = args->get("out", "eval_compensation");
   const bool json = args->has("json");
   auto distance = args->number("distance", 700, 200, 3000);
   auto iterations = args->integer("iterations", 15, 2, 100);
   auto seed = args->integer("seed", 1, 0, 1ll << 40);
+  auto prior_contrast = args->number("prior-contrast", 1, 0, 3);
+  if (!prior_contrast) return fail(prior_contrast.status());
   if (!distance) return fail(distance.status());
   if (!iterations) return fail(iterations.status());
   if (!seed) return fail(seed.status());
@@ -265,7 +272,7 @@ int cmd_eval_compensation(int argc, char** argv) {
     sim::VirtualRig vr(rig, sim::SceneObject(cone, layout, appearance));
     vr.set_pose(cone_pose(rig, *distance, 0, 0));
     const sim::SurfaceBuffer surface = vr.surface(sim::CameraId::rgb);
-    const ModelInputs m = model_inputs(surface, rig, cal->map);
+    const ModelInputs m = model_inputs(surface, rig, cal->map, *prior_contrast);
     const std::string name = markers::to_string(appearance);
     if (!wrote_target) {
       if (Status s = save_rgb(out + "/target.png", m.target); !s) return fail(s);
@@ -325,7 +332,8 @@ int cmd_eval_compensation(int argc, char** argv) {
     if (!made) return fail(made.status());
     *comp = std::move(*made);
     Move mv{appearance, {}};
-    if (Status s = run_move(rig, cone, layout, appearance, *distance, n_iter, surface, m, proposed, loop, atlas, mv);
+    if (Status s = run_move(rig, cone, layout, appearance, *distance, n_iter, surface, m, proposed, *prior_contrast,
+                            loop, atlas, mv);
         !s)
       return fail(s);
     std::fprintf(stderr, "%-9s proposed after a move, iterations 1..5: camera space+reset", name.c_str());
@@ -356,8 +364,10 @@ int cmd_eval_compensation(int argc, char** argv) {
   if (Status s = image::write_image(out + "/error_per_iteration.png", plot_bgr); !s) return fail(s);
 
   if (json) {
-    std::printf("{\"distance_mm\": %.1f, \"calibration_distance_mm\": %.1f, \"iterations\": %d, \"cases\": [",
-                *distance, rig.radiometry.reference_distance_mm, n_iter);
+    std::printf(
+        "{\"distance_mm\": %.1f, \"calibration_distance_mm\": %.1f, \"iterations\": %d, \"prior_contrast\": %.3f, "
+        "\"cases\": [",
+        *distance, rig.radiometry.reference_distance_mm, n_iter, *prior_contrast);
     auto print_cases = [&](bool ablations) {
       bool first = true;
       for (const auto& c : cases) {
@@ -412,7 +422,9 @@ int cmd_eval_compensation(int argc, char** argv) {
         *distance, rig.radiometry.reference_distance_mm);
     std::printf(
         "proposed = eq. (5) x foreshortening, A(0) from the printed reflectance; ablations: proposed_eq5 = "
-        "eq. (5) alone, proposed_eq5_cos = without the prior, previous_prior = eq. (3) with the prior\n");
+        "eq. (5) alone, proposed_eq5_cos = without the prior, previous_prior = eq. (3) with the prior; prior "
+        "contrast x%.2f of the print's\n",
+        *prior_contrast);
     std::printf("%-4s", "it");
     for (const auto& c : cases)
       std::printf(" | %-9s %-16s", markers::to_string(c.appearance), kVariants[c.variant].key);

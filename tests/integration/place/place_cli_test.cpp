@@ -11,27 +11,13 @@
 #include "app/image/image_io.hpp"
 #include "app/markers/layout_io.hpp"
 #include "platform/atomic_file.hpp"
+#include "tests/integration/command_run.hpp"
 
 namespace fabmark {
 namespace {
 
-struct CommandRun {
-  int status = -1;
-  std::string out;  // stdout and stderr
-};
-
-CommandRun run(const std::string& args) {
-  CommandRun r;
-  const std::string command = std::string(FABMARK_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(command.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buffer{};
-  std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), p)) > 0) r.out.append(buffer.data(), n);
-  const int status = pclose(p);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using testing::CommandRun;
+CommandRun run(const std::string& args) { return testing::run_fabmark(args); }
 
 int json_int(const std::string& text, const std::string& key) {
   const auto at = text.find("\"" + key + "\": ");

@@ -1,0 +1,34 @@
+// SPDX-License-Identifier: MIT
+// Runs the fabmark binary as a user would (FABMARK_BIN, set by the test's CMake
+// target) and keeps its exit status and everything it printed, for the command
+// line tests.
+#pragma once
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+namespace fabmark::testing {
+
+struct CommandRun {
+  int status = -1;  // exit status; -1 if it did not exit normally
+  std::string out;  // stdout and stderr
+};
+
+// `args` is appended to the binary's path and run by the shell.
+inline CommandRun run_fabmark(const std::string& args, bool with_stderr = true) {
+  CommandRun r;
+  const std::string command = std::string(FABMARK_BIN) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
+  FILE* p = popen(command.c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 4096> buffer{};
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), p)) > 0) r.out.append(buffer.data(), n);
+  const int status = pclose(p);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+}  // namespace fabmark::testing

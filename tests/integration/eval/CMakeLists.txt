@@ -1,0 +1,4 @@
+# `fabmark eval compensation` end to end: the command as a user runs it.
+fabmark_test(eval_compensation_cli_test SOURCES eval_compensation_cli_test.cpp LIBS fabmark_image LABELS integration)
+target_compile_definitions(eval_compensation_cli_test PRIVATE FABMARK_BIN="$<TARGET_FILE:fabmark>")
+add_dependencies(eval_compensation_cli_test fabmark)

@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: MIT
+// `fabmark eval compensation` as a user runs it, cut to two iterations: the JSON
+// the issue asks for (cases with appearance, method and per-iteration RGB errors),
+// the section 4.3 claim the numbers must bear out (the proposed method's first
+// iteration at most half the previous method's), the pictures, and refusals.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "app/image/image_io.hpp"
+#include "tests/integration/command_run.hpp"
+
+namespace fabmark {
+namespace {
+
+struct Case {
+  std::string appearance, method;
+  std::vector<std::vector<double>> errors;  // per iteration, R G B
+};
+
+// The objects of the array under `key` (up to the key `next` that follows it) that
+// carry "appearance", "method" and "error_per_iteration": a reader for exactly
+// what the command prints.
+std::vector<Case> read_cases(const std::string& json, const std::string& key, const std::string& next) {
+  std::vector<Case> cases;
+  std::size_t at = json.find("\"" + key + "\": [");
+  const std::size_t end = json.find("\"" + next + "\": [");
+  if (at == std::string::npos || end == std::string::npos) return cases;
+  const auto string_after = [&](const std::string& field, std::size_t from) {
+    const std::size_t k = json.find("\"" + field + "\": \"", from);
+    if (k == std::string::npos || k > end) return std::string();
+    const std::size_t v = k + field.size() + 5;
+    return json.substr(v, json.find('"', v) - v);
+  };
+  while ((at = json.find("{\"appearance\"", at)) != std::string::npos && at < end) {
+    Case c;
+    c.appearance = string_after("appearance", at);
+    c.method = string_after("method", at);
+    std::size_t p = json.find("\"error_per_iteration\": [", at) + 24;
+    while (json[p] == '[') {
+      std::vector<double> rgb;
+      char* next = nullptr;
+      const char* q = json.c_str() + p + 1;
+      for (int k = 0; k < 3; ++k) {
+        rgb.push_back(std::strtod(q, &next));
+        q = next + (k < 2 ? 2 : 0);  // past ", "
+      }
+      c.errors.push_back(rgb);
+      p = static_cast<std::size_t>(q - json.c_str()) + 1;  // past ']'
+      if (json.compare(p, 2, ", ") == 0) p += 2;
+    }
+    cases.push_back(c);
+    at = p;
+  }
+  return cases;
+}
+
+double mean3(const std::vector<double>& e) { return (e[0] + e[1] + e[2]) / 3.0; }
+
+class EvalCompensationCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("fabmark_evalcomp_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path dir_;
+};
+
+TEST_F(EvalCompensationCli, JsonCasesPicturesAndTheFirstIterationClaim) {
+  const auto r = testing::run_fabmark("eval compensation --iterations 2 --json --out " + dir_.string(), false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::vector<Case> cases = read_cases(r.out, "cases", "ablations");
+  ASSERT_EQ(cases.size(), 6u) << r.out;
+  std::map<std::string, std::map<std::string, const Case*>> by;
+  for (const auto& c : cases) {
+    ASSERT_EQ(c.errors.size(), 2u) << c.appearance << " " << c.method;
+    for (const auto& e : c.errors) {
+      ASSERT_EQ(e.size(), 3u);
+      for (const double v : e) EXPECT_TRUE(v >= 0 && v <= 255) << c.appearance << " " << c.method << ": " << v;
+    }
+    by[c.appearance][c.method] = &c;
+  }
+  for (const char* appearance : {"naive", "smoothing", "covering"}) {
+    SCOPED_TRACE(appearance);
+    ASSERT_TRUE(by[appearance].count("previous") == 1 && by[appearance].count("proposed") == 1);
+    const Case& previous = *by[appearance]["previous"];
+    const Case& proposed = *by[appearance]["proposed"];
+    // Uncompensated the error is 37-53 levels; every method must have brought it
+    // down by its second iteration, and the proposed one by its first already.
+    EXPECT_LT(mean3(previous.errors[1]), 8.0);
+    EXPECT_LT(mean3(proposed.errors[1]), 5.0);
+    EXPECT_LE(mean3(proposed.errors[0]), 0.5 * mean3(previous.errors[0]));
+  }
+  // Eq. (5) alone and the other ablations are there too, apart from the cases.
+  const std::vector<Case> ablations = read_cases(r.out, "ablations", "targets");
+  EXPECT_EQ(ablations.size(), 9u);
+  for (const auto& c : ablations) EXPECT_TRUE(c.method != "previous" && c.method != "proposed") << c.method;
+  EXPECT_NE(r.out.find("\"targets\": [{\"appearance\": \"naive\""), std::string::npos);
+
+  for (const char* name : {"error_per_iteration.png", "target.png", "naive_proposed_iter01.png",
+                           "covering_previous_iter02.png", "smoothing_uncompensated.png"}) {
+    auto image = image::read_image((dir_ / name).string());
+    ASSERT_TRUE(image.is_ok()) << name << ": " << image.status().c_str();
+    EXPECT_GT(image->cols, 300) << name;
+  }
+}
+
+TEST_F(EvalCompensationCli, RefusesBadArguments) {
+  for (const char* args : {"--iterations 1", "--distance 50", "--prior-contrast -1", "--no-such-flag 3"}) {
+    const auto r = testing::run_fabmark(std::string("eval compensation --out ") + dir_.string() + " " + args);
+    EXPECT_EQ(r.status, 1) << args << ": " << r.out;
+    EXPECT_NE(r.out.find("fabmark eval compensation:"), std::string::npos) << args << ": " << r.out;
+  }
+}
+
+}  // namespace
+}  // namespace fabmark
