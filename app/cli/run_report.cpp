@@ -49,7 +49,8 @@ std::string summary_text(const RunSummary& s) {
       "  tracked               %.1f %% of frames\n"
       "  pose error            %s mm (mean marker position error against ground truth)\n"
       "  compensation error    %s (mean |capture - target| over the object, 0-255)\n"
-      "  deadline misses       %llu;  camera frames missed %llu\n"
+      "  deadline misses       %llu;  camera frames missed %llu (sequence gaps and timeouts: here mostly\n"
+      "                        exposures that came while the virtual rig was still rendering the last pair)\n"
       "  steady-state allocs   %s\n"
       "  real-time             %s\n",
       static_cast<unsigned long long>(s.frames), s.seconds, s.fps, s.rate_hz, s.pairs_per_s, s.frame_ms_p50,

@@ -6,8 +6,10 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 #include "app/compensation/compensator.hpp"
+#include "app/compensation/target_appearance.hpp"
 #include "synthetic_rig.hpp"
 
 namespace {
@@ -55,6 +57,10 @@ TEST(CompensatorAllocation, StepAllocatesNothing) {
   cv::Mat keys(rig.rgb.height, rig.rgb.width, CV_32S);
   for (int i = 0; i < keys.rows * keys.cols; ++i) keys.ptr<std::int32_t>()[i] = 1 + i;
   cv::Mat out = cv::Mat::zeros(rig.projector.height, rig.projector.width, CV_8UC3);
+  // The optional inputs the appliance passes too: row spans and the printed prior.
+  cv::Mat prior(rig.rgb.height, rig.rgb.width, CV_32F, cv::Scalar(0.6f));
+  std::vector<ColumnSpan> rows(static_cast<std::size_t>(rig.projector.height));
+  const cv::Rect roi = surface_roi(distance, map.projector_of_camera, map.projector_width, rows);
   StepStats stats;
   for (int with_atlas = 0; with_atlas < 2; ++with_atlas) {
     c->set_atlas(with_atlas != 0 ? &atlas : nullptr);
@@ -66,6 +72,10 @@ TEST(CompensatorAllocation, StepAllocatesNothing) {
     }
     const CompensationFrame full{capture, target, distance, keys, cv::Rect(), cv::Mat(), {}, {}};
     ASSERT_TRUE(c->step(full, out, stats).is_ok());
+    const CompensationFrame appliance{capture, target, distance, keys, roi, cv::Mat(), rows, prior};
+    ASSERT_TRUE(c->step(appliance, out, stats).is_ok());
+    // surface_roi() itself, as the appliance calls it every frame.
+    (void)surface_roi(distance, map.projector_of_camera, map.projector_width, rows);
     EXPECT_EQ(g_allocations.load() - before, 0) << "atlas " << with_atlas;
     EXPECT_GT(stats.lit, 900000);
   }
