@@ -16,6 +16,7 @@
 #include "app/sim/default_scene.hpp"
 #include "app/sim/rgb_capture.hpp"
 #include "app/sim/virtual_rig.hpp"
+#include "tests/unit/compensation/synthetic_rig.hpp"
 
 namespace {
 
@@ -37,33 +38,8 @@ struct Setup {
   cv::Mat projector;
 
   Setup() {
-    map.camera_width = rig.rgb.width;
-    map.camera_height = rig.rgb.height;
-    map.projector_width = rig.projector.width;
-    map.projector_height = rig.projector.height;
-    const auto n = static_cast<std::size_t>(rig.rgb.width * rig.rgb.height);
-    map.projector_of_camera.assign(n, -1);
-    mixing.width = rig.rgb.width;
-    mixing.height = rig.rgb.height;
-    mixing.plane_distance_mm = rig.radiometry.reference_distance_mm;
-    mixing.V.assign(n, Eigen::Matrix3f::Zero());
-    mixing.E.assign(n, rig.radiometry.E.cast<float>());
-    mixing.distance_mm.assign(n, 0.f);
-    mixing.valid.assign(n, 1);
-    for (int y = 0; y < rig.rgb.height; ++y) {
-      for (int x = 0; x < rig.rgb.width; ++x) {
-        const auto i = static_cast<std::size_t>(y * rig.rgb.width + x);
-        const auto ray = *rig.rgb.ray(Eigen::Vector2d(x, y));
-        // The calibration plane's V: (d / d_cal)^2 cos = cos^3 of the ray.
-        mixing.V[i] = rig.radiometry.V.cast<float>() * static_cast<float>(std::pow(ray.z(), 3));
-        mixing.distance_mm[i] = static_cast<float>(mixing.plane_distance_mm / ray.z());
-        const auto p = rig.projector.project(ray);
-        const long u = std::lround(p->x()), v = std::lround(p->y());
-        if (u < 0 || v < 0 || u >= rig.projector.width || v >= rig.projector.height) continue;
-        map.projector_of_camera[i] = static_cast<std::int32_t>(v * rig.projector.width + u);
-      }
-    }
-    compensation::build_inverse(map);
+    map = compensation::testing::geometric_map(rig);
+    mixing = compensation::testing::plane_mixing(rig);
     projector = cv::Mat::zeros(rig.projector.height, rig.projector.width, CV_8UC3);
   }
 

@@ -63,4 +63,25 @@ PixelMap geometric_map(const sim::RigDescription& rig) {
   return m;
 }
 
+ColourMixing plane_mixing(const sim::RigDescription& rig) {
+  ColourMixing m;
+  m.width = rig.rgb.width;
+  m.height = rig.rgb.height;
+  m.plane_distance_mm = rig.radiometry.reference_distance_mm;
+  const auto n = static_cast<std::size_t>(m.width) * static_cast<std::size_t>(m.height);
+  m.V.resize(n);
+  m.E.assign(n, rig.radiometry.E.cast<float>());
+  m.distance_mm.resize(n);
+  m.valid.assign(n, 1);
+  for (int y = 0; y < m.height; ++y) {
+    for (int x = 0; x < m.width; ++x) {
+      const auto i = static_cast<std::size_t>(y) * static_cast<std::size_t>(m.width) + static_cast<std::size_t>(x);
+      const double z = rig.rgb.ray(Eigen::Vector2d(x, y))->z();
+      m.V[i] = rig.radiometry.V.cast<float>() * static_cast<float>(z * z * z);
+      m.distance_mm[i] = static_cast<float>(m.plane_distance_mm / z);
+    }
+  }
+  return m;
+}
+
 }  // namespace fabmark::compensation::testing

@@ -6,6 +6,7 @@
 
 #include <functional>
 
+#include "app/compensation/colour_mixing.hpp"
 #include "app/compensation/pixel_map.hpp"
 #include "app/sim/rig_description.hpp"
 #include "app/sim/surface_buffer.hpp"
@@ -21,5 +22,10 @@ sim::SurfaceBuffer plane(const sim::RigDescription& rig, double depth_mm,
 
 // The exact map from the cameras' geometry: camera pixel -> nearest projector pixel.
 PixelMap geometric_map(const sim::RigDescription& rig);
+
+// V and E as the five-colour calibration on a white plane at the rig's reference
+// distance finds them in the virtual rig, without noise: per pixel, V times the
+// plane's fall-off cos^3 of the ray (inverse square and foreshortening), E as is.
+ColourMixing plane_mixing(const sim::RigDescription& rig);
 
 }  // namespace fabmark::compensation::testing

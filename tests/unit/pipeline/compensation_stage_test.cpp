@@ -26,31 +26,13 @@ namespace {
 struct Bench {
   sim::RigDescription rig = sim::RigDescription::paper_default();
   compensation::PixelMap map = compensation::testing::geometric_map(rig);
-  compensation::ColourMixing mixing;
+  compensation::ColourMixing mixing = compensation::testing::plane_mixing(rig);
   geometry::TriangleMesh cone = geometry::make_cone();
   markers::MarkerLayout layout = sim::cone_test_layout(cone);
   geometry::RigidTransform model_to_left;
   sim::SurfaceBuffer surface;
 
   Bench() {
-    // V and E as the calibration on a white plane at the reference distance finds
-    // them: V falls off as cos^3 of the ray (inverse square and foreshortening).
-    mixing.width = rig.rgb.width;
-    mixing.height = rig.rgb.height;
-    mixing.plane_distance_mm = rig.radiometry.reference_distance_mm;
-    const auto n = static_cast<std::size_t>(rig.rgb.width * rig.rgb.height);
-    mixing.V.resize(n);
-    mixing.E.assign(n, rig.radiometry.E.cast<float>());
-    mixing.distance_mm.resize(n);
-    mixing.valid.assign(n, 1);
-    for (int y = 0; y < rig.rgb.height; ++y) {
-      for (int x = 0; x < rig.rgb.width; ++x) {
-        const auto i = static_cast<std::size_t>(y * rig.rgb.width + x);
-        const double z = rig.rgb.ray(Eigen::Vector2d(x, y))->z();
-        mixing.V[i] = rig.radiometry.V.cast<float>() * static_cast<float>(z * z * z);
-        mixing.distance_mm[i] = static_cast<float>(mixing.plane_distance_mm / z);
-      }
-    }
     // The cone upright in front of the RGB camera at 700 mm, looked down on a
     // little (as `fabmark eval compensation` places it).
     Eigen::Matrix3d up;
