@@ -39,7 +39,8 @@ int usage() {
       "                     [--checkpoint FILE] [--checkpoint-every S] [--resume]\n%s"
       "  -o                 one layout file per object, comma-separated\n"
       "  --report PREFIX    PREFIX_viewpoints.png and PREFIX_fitness.png (default: the first -o without .yaml)\n"
-      "  --checkpoint FILE  (default: the first -o + .ckpt); --resume continues the run saved there\n",
+      "  --checkpoint FILE  (default: the first -o + .ckpt); --resume continues the run saved there, and with a\n"
+      "                     larger --n-loop extends a finished one\n",
       placement_option_help());
   return 2;
 }
@@ -63,9 +64,11 @@ std::uint64_t fingerprint(const PlacementOptions& o, const std::vector<std::uniq
     f.add(obj->mesh.triangles.size());
   }
   const auto& m = o.mgg;
+  // N_loop is left out: resuming with a larger --n-loop extends a finished run, and
+  // since every draw is keyed by (seed, loop, family) the result is the run that
+  // asked for that many loops from the start.
   for (double v : {double(m.n_seed),
                    double(m.n_family),
-                   double(m.n_loop),
                    double(m.markers_min),
                    double(m.markers_max),
                    double(m.markers_start),
@@ -221,6 +224,13 @@ int cmd_place(int argc, char** argv) {
       return 1;
     }
     state = std::move(*resumed);
+    if (state.loops_done > options->mgg.n_loop) {
+      std::fprintf(stderr,
+                   "fabmark place: %s has done %d loops; --n-loop %d would shorten the run (give --n-loop %d or more "
+                   "to resume or extend it)\n",
+                   checkpoint.c_str(), state.loops_done, options->mgg.n_loop, state.loops_done);
+      return 1;
+    }
     std::fprintf(stderr, "resumed %s at loop %d of %d (best %d)\n", checkpoint.c_str(), state.loops_done,
                  options->mgg.n_loop, placement::Mgg::best(state).fitness.valid);
   } else {

@@ -35,7 +35,8 @@ class PlaceCli : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-constexpr const char* kTiny = "--n-seed 8 --n-family 3 --n-loop 4 --viewpoints 12 --markers-min 8 --markers-start 10";
+constexpr const char* kShape = "--n-seed 8 --n-family 3 --viewpoints 12 --markers-min 8 --markers-start 10";
+const std::string kTiny = std::string(kShape) + " --n-loop 4";
 
 TEST_F(PlaceCli, WritesTheLayoutTheReportAndResumes) {
   const std::string layout = path("cone.yaml");
@@ -65,6 +66,21 @@ TEST_F(PlaceCli, WritesTheLayoutTheReportAndResumes) {
   ASSERT_EQ(again.status, 0) << again.out;
   EXPECT_NE(again.out.find("resumed"), std::string::npos);
   EXPECT_EQ(*read_file(layout), *first);
+  // Resuming the finished run with more loops extends it: the same layout, byte for
+  // byte, as a run that asked for 8 loops from the start.
+  const std::string eight = std::string("place --object cone ") + kShape + " --n-loop 8";
+  const CommandRun extended = run(eight + " -o " + layout + " --json --resume");
+  ASSERT_EQ(extended.status, 0) << extended.out;
+  EXPECT_NE(extended.out.find("resumed"), std::string::npos);
+  EXPECT_EQ(json_int(extended.out, "evaluations"), 8 + 8 * 6);
+  const CommandRun direct = run(eight + " -o " + path("direct.yaml") + " --json");
+  ASSERT_EQ(direct.status, 0) << direct.out;
+  EXPECT_EQ(*read_file(layout), *read_file(path("direct.yaml")));
+  // Asking for fewer loops than the checkpoint has done is refused, with the number.
+  const CommandRun shorter =
+      run(std::string("place --object cone ") + kShape + " --n-loop 2 -o " + layout + " --resume");
+  EXPECT_EQ(shorter.status, 1);
+  EXPECT_NE(shorter.out.find("has done 8 loops"), std::string::npos) << shorter.out;
   // A checkpoint from another run is refused, and says why.
   const CommandRun other = run(std::string("place --object cone ") + kTiny + " --seed 2 -o " + layout + " --resume");
   EXPECT_EQ(other.status, 1);
