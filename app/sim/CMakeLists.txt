@@ -8,6 +8,7 @@ add_library(fabmark_sim
   virtual_rig.cpp
   default_scene.cpp
   sim_devices.cpp
+  frame_slots.cpp
   scene_file.cpp
   yaml_file.cpp
 )

@@ -48,8 +48,7 @@ SimCamera::SimCamera(VirtualRig& world, CameraId id, const Trajectory& trajector
                                                                   : world.rig().rgb;
   const bool ten_bit = world.rig().ir_sensor.bits == 10;
   mode_ = {cam.width, cam.height, ten_bit ? hal::PixelFormat::y10 : hal::PixelFormat::grey, timing.frame_interval_s};
-  for (int i = 0; i < std::max(slots, 2); ++i) slots_.emplace_back(cam.height, cam.width, ten_bit ? CV_16UC1 : CV_8UC1);
-  busy_.assign(slots_.size(), false);
+  slots_ = FrameSlots(std::max(slots, 2), cam.height, cam.width, ten_bit ? CV_16UC1 : CV_8UC1);
   render_.create(cam.height, cam.width, ten_bit ? CV_16UC1 : CV_8UC1);
 }
 
@@ -92,36 +91,19 @@ Result<hal::FrameView> SimCamera::wait(MonoNs deadline_ns) {
     if (exposure_counter_ != nullptr) exposure_counter_->store(sequence_, std::memory_order_release);
     return Status::error(fail_code_, "sim camera: injected %s", to_string(fail_code_).data());
   }
-  const auto free_slot = std::find(busy_.begin(), busy_.end(), false);
-  if (free_slot == busy_.end()) {
-    return Status::error(ErrorCode::busy, "sim camera: all %zu slots held; release() frames", busy_.size());
-  }
-  const auto slot = static_cast<std::size_t>(free_slot - busy_.begin());
+  const auto slot = slots_.free_slot("sim camera");
+  if (!slot) return slot.status();
   if (follow_ == nullptr) strobe_.latch(sequence_);
   // The rendering stands in for the sensor; its allocations are not the appliance's.
   const AllocationCounter::Exempt simulator;
   world_.set_pose(trajectory_.at(static_cast<double>(exposure_start - timing_.start_ns) * 1e-9));
-  world_.render_ir(id_, strobe_.lit(sequence_), seed_ + sequence_, slots_[slot]);
-  busy_[slot] = true;
-  const cv::Mat& m = slots_[slot];
-  hal::FrameView f;
-  f.pixels = std::span<const std::byte>(reinterpret_cast<const std::byte*>(m.data),
-                                        m.step[0] * static_cast<std::size_t>(m.rows));
-  f.width = m.cols;
-  f.height = m.rows;
-  f.stride = static_cast<int>(m.step[0]);
-  f.format = mode_.format;
-  f.exposure_start_ns = exposure_start;
-  f.sequence = sequence_++;
-  f.slot = static_cast<int>(slot);
+  world_.render_ir(id_, strobe_.lit(sequence_), seed_ + sequence_, slots_.image(*slot));
+  const hal::FrameView f = slots_.hand_out(*slot, mode_.format, exposure_start, sequence_++);
   if (exposure_counter_ != nullptr) exposure_counter_->store(sequence_, std::memory_order_release);
   return f;
 }
 
-void SimCamera::release(const hal::FrameView& frame) {
-  if (frame.slot >= 0 && static_cast<std::size_t>(frame.slot) < busy_.size())
-    busy_[static_cast<std::size_t>(frame.slot)] = false;
-}
+void SimCamera::release(const hal::FrameView& frame) { slots_.release(frame); }
 
 SimProjector::SimProjector(const geometry::PinholeCamera& projector, const SimTiming& timing, int buffers)
     : mode_{projector.width, projector.height, 1.0 / timing.frame_interval_s}, timing_(timing) {

@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "app/sim/frame_slots.hpp"
 #include "app/sim/trajectory.hpp"
 #include "app/sim/virtual_rig.hpp"
 #include "hal/camera.hpp"
@@ -76,8 +77,7 @@ class SimCamera final : public hal::Camera {
   std::atomic<std::uint32_t>* exposure_counter_;  // advanced by the camera that leads (IR left)
   const std::atomic<std::uint32_t>* follow_;      // the leader's counter, for the follower (IR right)
   hal::CameraMode mode_;
-  std::vector<cv::Mat> slots_;
-  std::vector<bool> busy_;
+  FrameSlots slots_;
   bool streaming_ = false;
   std::uint32_t sequence_ = 0;
   int fail_count_ = 0;

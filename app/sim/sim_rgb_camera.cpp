@@ -29,10 +29,8 @@ SimRgbCamera::SimRgbCamera(const RigDescription& rig, const SceneObject& object,
       projector_(projector),
       capture_(std::move(capture)),
       mode_{rig.rgb.width, rig.rgb.height, hal::PixelFormat::rgb24, timing.frame_interval_s},
-      projector_rgb_(rig.projector.height, rig.projector.width, CV_8UC3) {
-  for (int i = 0; i < 2; ++i) slots_.emplace_back(rig.rgb.height, rig.rgb.width, CV_8UC3);
-  busy_.assign(slots_.size(), false);
-}
+      projector_rgb_(rig.projector.height, rig.projector.width, CV_8UC3),
+      slots_(2, rig.rgb.height, rig.rgb.width, CV_8UC3) {}
 
 Status SimRgbCamera::start() {
   streaming_ = true;
@@ -46,35 +44,19 @@ Status SimRgbCamera::stop() {
 
 Result<hal::FrameView> SimRgbCamera::wait(MonoNs) {
   if (!streaming_) return Status::error(ErrorCode::invalid_argument, "sim rgb camera: wait() before start()");
-  const auto free_slot = std::find(busy_.begin(), busy_.end(), false);
-  if (free_slot == busy_.end()) return Status::error(ErrorCode::busy, "sim rgb camera: all slots held");
-  const auto slot = static_cast<std::size_t>(free_slot - busy_.begin());
+  const auto slot = slots_.free_slot("sim rgb camera");
+  if (!slot) return slot.status();
   // The rendering stands in for the sensor; its allocations are not the appliance's.
   const AllocationCounter::Exempt simulator;
   const MonoNs now = monotonic_now_ns();
   world_.set_pose(trajectory_.at(static_cast<double>(now - timing_.start_ns) * 1e-9));
   cv::cvtColor(projector_.front(), projector_rgb_, cv::COLOR_BGRA2RGB);  // XRGB8888 in memory is B, G, R, X
   RgbCaptureStats stats;
-  FABMARK_TRY(capture_.capture(world_.surface(CameraId::rgb), kBaseColour, projector_rgb_, slots_[slot], stats));
+  FABMARK_TRY(capture_.capture(world_.surface(CameraId::rgb), kBaseColour, projector_rgb_, slots_.image(*slot), stats));
   clipped_ = stats.clipped_pixels;
-  busy_[slot] = true;
-  const cv::Mat& m = slots_[slot];
-  hal::FrameView f;
-  f.pixels = std::span<const std::byte>(reinterpret_cast<const std::byte*>(m.data),
-                                        m.step[0] * static_cast<std::size_t>(m.rows));
-  f.width = m.cols;
-  f.height = m.rows;
-  f.stride = static_cast<int>(m.step[0]);
-  f.format = hal::PixelFormat::rgb24;
-  f.exposure_start_ns = now;
-  f.sequence = sequence_++;
-  f.slot = static_cast<int>(slot);
-  return f;
+  return slots_.hand_out(*slot, hal::PixelFormat::rgb24, now, sequence_++);
 }
 
-void SimRgbCamera::release(const hal::FrameView& frame) {
-  if (frame.slot >= 0 && static_cast<std::size_t>(frame.slot) < busy_.size())
-    busy_[static_cast<std::size_t>(frame.slot)] = false;
-}
+void SimRgbCamera::release(const hal::FrameView& frame) { slots_.release(frame); }
 
 }  // namespace fabmark::sim

@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "app/sim/frame_slots.hpp"
 #include "app/sim/rgb_capture.hpp"
 #include "app/sim/sim_devices.hpp"
 
@@ -39,8 +40,7 @@ class SimRgbCamera final : public hal::Camera {
   RgbCapture capture_;
   hal::CameraMode mode_;
   cv::Mat projector_rgb_;
-  std::vector<cv::Mat> slots_;
-  std::vector<bool> busy_;
+  FrameSlots slots_;
   bool streaming_ = false;
   std::uint32_t sequence_ = 0;
   int clipped_ = 0;
