@@ -29,6 +29,7 @@
 #include <iterator>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app/cli/args.hpp"
@@ -94,6 +95,60 @@ Status save_rgb(const std::string& path, const cv::Mat& rgb) {
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   return image::write_image(path, bgr);
 }
+
+// The paper's Fig. 12 as one picture: a row per appearance of the target, the
+// uncompensated projection, both methods' first iteration and the proposed
+// method's last, each cropped to the object and labelled.
+class Figure12 {
+ public:
+  static constexpr int kCellHeight = 300;
+  static constexpr int kLabelHeight = 26;
+
+  // Starts a row: the crop is the object's bounds in the camera, with a margin.
+  void begin_row(const std::string& name, const sim::SurfaceBuffer& s) {
+    constexpr int kMargin = 12;
+    const int x0 = std::max(0, s.roi_x0 - kMargin), y0 = std::max(0, s.roi_y0 - kMargin);
+    const int x1 = std::min(s.width, s.roi_x1 + kMargin), y1 = std::min(s.height, s.roi_y1 + kMargin);
+    crop_ = x1 > x0 && y1 > y0 ? cv::Rect(x0, y0, x1 - x0, y1 - y0) : cv::Rect(0, 0, s.width, s.height);
+    rows_.push_back({name, {}});
+  }
+  // Adds a cell to the current row from an RGB camera image.
+  void add(const std::string& label, const cv::Mat& rgb) {
+    cv::Mat cell;
+    const double scale = static_cast<double>(kCellHeight) / crop_.height;
+    cv::resize(rgb(crop_), cell, cv::Size(std::max(1, static_cast<int>(crop_.width * scale)), kCellHeight), 0, 0,
+               cv::INTER_AREA);
+    cv::Mat framed(kCellHeight + kLabelHeight, cell.cols, CV_8UC3, cv::Scalar(255, 255, 255));
+    cell.copyTo(framed(cv::Rect(0, kLabelHeight, cell.cols, kCellHeight)));
+    cv::putText(framed, rows_.back().first + ": " + label, cv::Point(6, 18), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    rows_.back().second.push_back(framed);
+  }
+  // The rows stacked (narrower rows padded white), RGB.
+  [[nodiscard]] cv::Mat compose() const {
+    std::vector<cv::Mat> lines;
+    int width = 0;
+    for (const auto& row : rows_) {
+      if (row.second.empty()) continue;
+      cv::Mat line;
+      cv::hconcat(row.second, line);
+      width = std::max(width, line.cols);
+      lines.push_back(line);
+    }
+    if (lines.empty()) return {};
+    for (auto& line : lines) {
+      if (line.cols < width)
+        cv::copyMakeBorder(line, line, 0, 0, 0, width - line.cols, cv::BORDER_CONSTANT, cv::Scalar(255, 255, 255));
+    }
+    cv::Mat figure;
+    cv::vconcat(lines, figure);
+    return figure;
+  }
+
+ private:
+  cv::Rect crop_;
+  std::vector<std::pair<std::string, std::vector<cv::Mat>>> rows_;
+};
 
 // What one frame of the loop needs from the model at a pose.
 struct ModelInputs {
@@ -266,6 +321,7 @@ int cmd_eval_compensation(int argc, char** argv) {
   std::vector<Case> cases;  // kVariantCount per appearance, in kVariants order
   std::vector<PlotSeries> series;
   std::vector<Move> move_results;
+  Figure12 figure;
   bool wrote_target = false;
   for (const auto appearance :
        {markers::Appearance::naive, markers::Appearance::smoothing, markers::Appearance::covering}) {
@@ -288,6 +344,9 @@ int cmd_eval_compensation(int argc, char** argv) {
     sim::RgbCaptureStats cs;
     if (Status s = camera->capture(surface, kBaseColour, loop.projector, loop.capture, cs); !s) return fail(s);
     if (Status s = save_rgb(out + "/" + name + "_uncompensated.png", loop.capture); !s) return fail(s);
+    figure.begin_row(name, surface);
+    figure.add("target", m.target);
+    figure.add("uncompensated", loop.capture);
     const Rgb raw = surface_error(loop.capture, m.target, surface, cal->map);
     std::fprintf(stderr, "%-9s uncompensated: error %.2f %.2f %.2f\n", name.c_str(), raw[0], raw[1], raw[2]);
 
@@ -306,6 +365,8 @@ int cmd_eval_compensation(int argc, char** argv) {
           char file[256];
           std::snprintf(file, sizeof file, "%s/%s_%s_iter%02d.png", out.c_str(), name.c_str(), variant.key, t + 1);
           if (Status s = save_rgb(file, loop.capture); !s) return fail(s);
+          if (t == 0 || v == 1)
+            figure.add(std::string(variant.key) + ", iteration " + std::to_string(t + 1), loop.capture);
         }
       }
       std::fprintf(stderr, "%-9s %-16s: iteration 1 %.2f, 2 %.2f, %d %.2f (clipped pixels at the end: %d)\n",
@@ -362,6 +423,7 @@ int cmd_eval_compensation(int argc, char** argv) {
       plot_error_series(series, "Compensation error on the cone (rainbow target)", "mean |C(t) - C|, 0-255 (RGB mean)");
   cv::Mat plot_bgr = plot;  // drawn in BGR already
   if (Status s = image::write_image(out + "/error_per_iteration.png", plot_bgr); !s) return fail(s);
+  if (Status s = save_rgb(out + "/fig12.png", figure.compose()); !s) return fail(s);
 
   if (json) {
     std::printf(
@@ -462,7 +524,8 @@ int cmd_eval_compensation(int argc, char** argv) {
       }
       std::printf("\n");
     }
-    std::printf("wrote %s/{target,error_per_iteration,*_uncompensated,*_iter01,*_iter%02d}.png\n", out.c_str(), n_iter);
+    std::printf("wrote %s/{fig12,target,error_per_iteration,*_uncompensated,*_iter01,*_iter%02d}.png\n", out.c_str(),
+                n_iter);
   }
   return 0;
 }

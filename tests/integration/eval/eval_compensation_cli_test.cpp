@@ -102,12 +102,18 @@ TEST_F(EvalCompensationCli, JsonCasesPicturesAndTheFirstIterationClaim) {
   for (const auto& c : ablations) EXPECT_TRUE(c.method != "previous" && c.method != "proposed") << c.method;
   EXPECT_NE(r.out.find("\"targets\": [{\"appearance\": \"naive\""), std::string::npos);
 
-  for (const char* name : {"error_per_iteration.png", "target.png", "naive_proposed_iter01.png",
+  for (const char* name : {"fig12.png", "error_per_iteration.png", "target.png", "naive_proposed_iter01.png",
                            "covering_previous_iter02.png", "smoothing_uncompensated.png"}) {
     auto image = image::read_image((dir_ / name).string());
     ASSERT_TRUE(image.is_ok()) << name << ": " << image.status().c_str();
     EXPECT_GT(image->cols, 300) << name;
   }
+  // Fig. 12: a labelled row of 300-pixel cells per appearance, five cells a row
+  // (target, uncompensated, each method's first iteration, proposed's last).
+  auto fig = image::read_image((dir_ / "fig12.png").string());
+  ASSERT_TRUE(fig.is_ok());
+  EXPECT_EQ(fig->rows, 3 * (300 + 26));
+  EXPECT_GT(fig->cols, 5 * 150);
 }
 
 TEST_F(EvalCompensationCli, RefusesBadArguments) {
