@@ -63,12 +63,8 @@ double mean3(const std::vector<double>& e) { return (e[0] + e[1] + e[2]) / 3.0; 
 
 class EvalCompensationCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("fabmark_evalcomp_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::filesystem::path dir_;
+  testing::ScratchDir scratch_{"fabmark_evalcomp_"};
+  const std::filesystem::path& dir_ = scratch_.dir();
 };
 
 TEST_F(EvalCompensationCli, JsonCasesPicturesAndTheFirstIterationClaim) {

@@ -26,13 +26,8 @@ int json_int(const std::string& text, const std::string& key) {
 
 class PlaceCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("fabmark_place_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  std::filesystem::path dir_;
+  std::string path(const std::string& name) const { return scratch_.path(name); }
+  testing::ScratchDir scratch_{"fabmark_place_"};
 };
 
 constexpr const char* kShape = "--n-seed 8 --n-family 3 --viewpoints 12 --markers-min 8 --markers-start 10";
