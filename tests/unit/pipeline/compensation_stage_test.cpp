@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "app/geometry/primitives.hpp"
@@ -92,8 +91,13 @@ std::vector<double> run_loop(CompensationStage& stage, int frames, std::uint64_t
     stage.project(b.pose(), false, back);
     {
       const AllocationCounter::Exempt exempt;  // the virtual camera stands in for hardware
-      // XRGB8888 is B, G, R, X in memory, as SimRgbCamera reads the projector.
-      cv::cvtColor(cv::Mat(ph, pw, CV_8UC4, xrgb.data()), projector, cv::COLOR_BGRA2RGB);
+      // XRGB8888 (B, G, R, X in memory) -> RGB by hand: cv::cvtColor may run on
+      // OpenCV's worker threads, whose allocations this thread's exemption misses.
+      for (int i = 0; i < pw * ph; ++i) {
+        auto* o = projector.ptr<std::uint8_t>() + 3 * i;
+        const auto* s = reinterpret_cast<const std::uint8_t*>(xrgb.data()) + 4 * i;
+        o[0] = s[2], o[1] = s[1], o[2] = s[0];
+      }
       sim::RgbCaptureStats cs;
       EXPECT_TRUE(camera.capture(b.surface, Eigen::Vector3f(0.95f, 0.93f, 0.9f), projector, capture, cs).is_ok());
     }
