@@ -16,6 +16,7 @@ namespace fabmark::hal {
 enum class PixelFormat : std::uint8_t {
   grey,   // V4L2_PIX_FMT_GREY: 8-bit luminance
   y10,    // V4L2_PIX_FMT_Y10: 10-bit luminance in 16-bit little-endian words
+  y12,    // V4L2_PIX_FMT_Y12: 12-bit luminance in 16-bit little-endian words
   y16,    // V4L2_PIX_FMT_Y16: 16-bit luminance, little endian
   yuyv,   // V4L2_PIX_FMT_YUYV: 4:2:2 packed
   rgb24,  // V4L2_PIX_FMT_RGB24: 8-bit R, G, B
@@ -26,6 +27,7 @@ constexpr int bytes_per_pixel(PixelFormat f) noexcept {
   switch (f) {
     case PixelFormat::grey: return 1;
     case PixelFormat::y10:
+    case PixelFormat::y12:
     case PixelFormat::y16:
     case PixelFormat::yuyv: return 2;
     case PixelFormat::rgb24:

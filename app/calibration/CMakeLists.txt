@@ -11,7 +11,6 @@ add_library(fabmark_calibration
   bundle.cpp
   camera_calibration.cpp
   stereo_calibration.cpp
-  rig_file.cpp
   residual_overlay.cpp
 )
 target_link_libraries(fabmark_calibration PUBLIC fabmark_geometry fabmark_image opencv_imgproc Eigen3::Eigen

@@ -3,24 +3,29 @@
 add_library(fabmark_cli_args args.cpp)
 target_link_libraries(fabmark_cli_args PUBLIC fabmark_platform PRIVATE fabmark_warnings)
 
-# The bench's rig file, a library so tests/unit/cli can read example files.
-add_library(fabmark_cli_bench bench_rig.cpp)
-target_link_libraries(fabmark_cli_bench PUBLIC fabmark_driver_v4l2 fabmark_driver_gpiod fabmark_driver_drm
-                      PRIVATE opencv_core fabmark_warnings)
+# Choosing and assembling a rig (the only place that does, ARCHITECTURE.md): the
+# hardware rig over the drivers, the virtual rig over app/sim, the appliance on
+# either. A library so fabmark, fabmarkd and the tests share it.
+add_library(fabmark_cli_assembly hardware_rig.cpp hardware_appliance.cpp virtual_appliance.cpp
+                                 virtual_calibration.cpp rig_option.cpp)
+target_link_libraries(fabmark_cli_assembly PUBLIC fabmark_cli_args fabmark_rig fabmark_driver_v4l2 fabmark_driver_gpiod
+                      fabmark_driver_drm fabmark_sim fabmark_markers fabmark_pipeline_stages
+                      fabmark_pipeline_compensation fabmark_compensation fabmark_sim_rgb
+                      PRIVATE opencv_imgproc fabmark_warnings)
 
-add_executable(fabmark main.cpp cmd_mesh.cpp cmd_sim.cpp cmd_layout.cpp cmd_run.cpp run_report.cpp virtual_appliance.cpp virtual_calibration.cpp
+add_executable(fabmark main.cpp cmd_mesh.cpp cmd_sim.cpp cmd_layout.cpp cmd_run.cpp run_report.cpp
   cmd_calibrate.cpp cmd_bench.cpp cmd_bench_hil.cpp cmd_bench_loop.cpp bench_histogram.cpp
   cmd_eval.cpp cmd_eval_compensation.cpp error_plot.cpp cmd_pose.cpp cmd_eval_pose.cpp eval_plot.cpp
   cmd_place.cpp cmd_eval_placement.cpp placement_setup.cpp placement_report.cpp progress_bar.cpp
   $<TARGET_OBJECTS:fabmark_allocation_counter>)
 target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_image fabmark_sim fabmark_markers
-                                      fabmark_pipeline_stages fabmark_calibration fabmark_cli_bench fabmark_hal_fake
+                                      fabmark_pipeline_stages fabmark_calibration fabmark_cli_assembly fabmark_hal_fake
                                       fabmark_compensation fabmark_sim_rgb fabmark_pipeline_compensation fabmark_registration
                                       fabmark_placement_faithful opencv_imgproc
                                       fabmark_warnings)
 target_compile_definitions(fabmark PRIVATE FABMARK_BUNNY_PLY="${PROJECT_SOURCE_DIR}/tests/data/bunny.ply")
 
-add_executable(fabmarkd fabmarkd.cpp virtual_appliance.cpp virtual_calibration.cpp $<TARGET_OBJECTS:fabmark_allocation_counter>)
-target_link_libraries(fabmarkd PRIVATE fabmark_cli_args fabmark_sim fabmark_markers fabmark_pipeline_stages
+add_executable(fabmarkd fabmarkd.cpp $<TARGET_OBJECTS:fabmark_allocation_counter>)
+target_link_libraries(fabmarkd PRIVATE fabmark_cli_assembly fabmark_cli_args fabmark_sim fabmark_markers fabmark_pipeline_stages
                                        fabmark_pipeline_compensation fabmark_compensation fabmark_sim_rgb opencv_imgproc
                                        fabmark_warnings)

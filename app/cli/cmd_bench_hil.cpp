@@ -13,8 +13,9 @@
 
 #include "app/cli/args.hpp"
 #include "app/cli/bench_histogram.hpp"
-#include "app/cli/bench_rig.hpp"
 #include "app/cli/commands.hpp"
+#include "app/cli/hardware_rig.hpp"
+#include "app/rig/rig_file.hpp"
 #include "drivers/drm/drm_projector.hpp"
 #include "drivers/gpiod/gpiod_strobe.hpp"
 #include "drivers/sys/sys.hpp"
@@ -59,41 +60,31 @@ int usage() {
   return 2;
 }
 
+// The devices the rig file lists, opened as the appliance opens them.
 struct Devices {
-  drivers::RealSys sys;
-  drivers::gpiod::LibgpiodLines lines;
-  drivers::drm::LibdrmDevice kms{sys};
-  std::vector<std::unique_ptr<drivers::v4l2::V4l2Camera>> cameras;
-  std::unique_ptr<drivers::gpiod::GpiodStrobe> strobe;
-  std::unique_ptr<drivers::drm::DrmProjector> projector;
+  std::unique_ptr<HardwareRig> rig;
+  std::vector<drivers::v4l2::V4l2Camera*> cameras;  // in rig-file order: ir_left, ir_right, rgb
+  std::vector<std::string> names;
+  drivers::gpiod::GpiodStrobe* strobe = nullptr;
+  drivers::drm::DrmProjector* projector = nullptr;
+  drivers::RealSys sys;  // the clock the measurements read
 };
 
-Status open_devices(const BenchRig& rig, Devices& d) {
-  for (const auto& c : rig.cameras) {
-    auto cam = drivers::v4l2::V4l2Camera::open(d.sys, c.config);
-    if (!cam) return cam.status();
-    const auto m = (*cam)->mode();
-    std::printf("camera %-10s %s (%s) %dx%d, %.3f ms, %d buffers\n", c.name.c_str(), c.config.path.c_str(),
-                (*cam)->card(), m.width, m.height, m.frame_interval_s * 1e3, (*cam)->buffer_count());
-    d.cameras.push_back(std::move(*cam));
+Status open_devices(const rig::RigDevices& listed, const std::string& file, Devices& d) {
+  // The bench measures whatever is listed; nothing is required.
+  auto r = HardwareRig::open_real(listed, file, HardwareRigNeeds{false, false, false, false});
+  if (!r) return r.status();
+  d.rig = std::move(*r);
+  std::printf("%s", d.rig->summary().c_str());
+  const std::pair<const char*, drivers::v4l2::V4l2Camera*> cams[] = {
+      {"ir_left", d.rig->ir_left()}, {"ir_right", d.rig->ir_right()}, {"rgb", d.rig->rgb()}};
+  for (const auto& [name, cam] : cams) {
+    if (cam == nullptr) continue;
+    d.cameras.push_back(cam);
+    d.names.emplace_back(name);
   }
-  if (rig.strobe) {
-    auto s = drivers::gpiod::GpiodStrobe::open(d.sys, d.lines, *rig.strobe);
-    if (!s) return s.status();
-    std::printf("strobe %s line %s%s\n", rig.strobe->strobe.chip.c_str(),
-                rig.strobe->strobe.name.empty() ? std::to_string(rig.strobe->strobe.offset).c_str()
-                                                : rig.strobe->strobe.name.c_str(),
-                (*s)->has_trigger() ? " with camera trigger" : " (cameras free-running)");
-    d.strobe = std::move(*s);
-  }
-  if (rig.projector) {
-    auto p = drivers::drm::DrmProjector::open(d.sys, d.kms, *rig.projector);
-    if (!p) return p.status();
-    const auto m = (*p)->mode();
-    std::printf("projector %s %dx%d@%.2f Hz, CRTC %u, %s\n", rig.projector->card.c_str(), m.width, m.height,
-                m.refresh_hz, (*p)->crtc_id(), (*p)->atomic() ? "atomic" : "legacy");
-    d.projector = std::move(*p);
-  }
+  d.strobe = d.rig->strobe();
+  d.projector = d.rig->projector();
   return Status::ok();
 }
 
@@ -116,13 +107,19 @@ int cmd_bench_hil(int argc, char** argv) {
     std::fprintf(stderr, "fabmark bench hil: %s\n", frames.status().c_str());
     return 2;
   }
-  auto rig = load_bench_rig(args->positional()[0]);
+  const std::string file = args->positional()[0];
+  auto rig = rig::read_rig_file(file);
+  if (rig && !rig->devices)
+    rig = Status::error(ErrorCode::not_found, "%s: no 'devices' section: nothing to measure", file.c_str());
   if (!rig) {
     std::fprintf(stderr, "fabmark bench hil: %s\n", rig.status().c_str());
     return 1;
   }
+  hal::StrobePulse pulse;
+  if (rig->devices->strobe)
+    pulse = hal::StrobePulse{ms_to_ns(rig->devices->strobe->width_ms), ms_to_ns(rig->devices->strobe->delay_ms)};
   Devices d;
-  if (Status s = open_devices(*rig, d); !s) {
+  if (Status s = open_devices(*rig->devices, file, d); !s) {
     std::fprintf(stderr, "fabmark bench hil: %s\n", s.c_str());
     return 1;
   }
@@ -145,7 +142,7 @@ int cmd_bench_hil(int argc, char** argv) {
   for (long long i = 0; i < *frames && failures < 10; ++i) {
     if (d.strobe) {
       // With a trigger line this starts the exposure; free-running, it marks a moment to compare with.
-      if (Status s = d.strobe->arm(rig->pulse); !s) {
+      if (Status s = d.strobe->arm(pulse); !s) {
         std::fprintf(stderr, "fabmark bench hil: %s\n", s.c_str());
         ++failures;
       }
@@ -189,11 +186,11 @@ int cmd_bench_hil(int argc, char** argv) {
 
   std::printf("\n  %-40s %6s %10s %10s %10s %10s\n", "measurement", "n", "mean", "jitter", "min", "max");
   for (std::size_t k = 0; k < n_cam; ++k) {
-    row(rig->cameras[k].name + " frame interval", interval[k]);
-    std::printf("  %-40s %6llu\n", (rig->cameras[k].name + " dropped frames").c_str(),
+    row(d.names[k] + " frame interval", interval[k]);
+    std::printf("  %-40s %6llu\n", (d.names[k] + " dropped frames").c_str(),
                 static_cast<unsigned long long>(d.cameras[k]->stats().dropped));
   }
-  if (n_cam >= 2) row("stereo exposure skew (" + rig->cameras[1].name + " - " + rig->cameras[0].name + ")", skew);
+  if (n_cam >= 2) row("stereo exposure skew (" + d.names[1] + " - " + d.names[0] + ")", skew);
   if (d.strobe) row("strobe rise - exposure start", strobe_align);
   if (d.projector) {
     row("page-flip interval", flip_interval);
@@ -204,8 +201,7 @@ int cmd_bench_hil(int argc, char** argv) {
   const std::string png = args->get("png", "");
   if (!png.empty()) {
     std::vector<HistogramSeries> plots;
-    for (std::size_t k = 0; k < n_cam; ++k)
-      plots.push_back({rig->cameras[k].name + " frame interval", interval[k].values});
+    for (std::size_t k = 0; k < n_cam; ++k) plots.push_back({d.names[k] + " frame interval", interval[k].values});
     if (n_cam >= 2) plots.push_back({"stereo exposure skew", skew.values});
     if (d.strobe) plots.push_back({"strobe rise - exposure start", strobe_align.values});
     if (d.projector) {

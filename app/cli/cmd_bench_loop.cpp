@@ -40,7 +40,7 @@ int cmd_bench_loop(int argc, char** argv) {
                      .c_str());
     return 2;
   }
-  const sim::RigDescription rig = sim::RigDescription::paper_default();
+  const rig::VirtualWorld rig = rig::VirtualWorld::paper_default();
   auto scene = sim::default_scene(rig);
   auto layout = markers::spread_markers(scene->mesh, "cone", markers::SpreadConfig{});
   if (!scene || !layout) {

@@ -15,11 +15,11 @@
 #include "app/calibration/camera_calibration.hpp"
 #include "app/calibration/chessboard_detector.hpp"
 #include "app/calibration/residual_overlay.hpp"
-#include "app/calibration/rig_file.hpp"
 #include "app/calibration/stereo_calibration.hpp"
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
 #include "app/image/image_io.hpp"
+#include "app/rig/rig_file.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -180,9 +180,9 @@ void print_numbers(const double* v, int n) {
   for (int k = 0; k < n; ++k) std::printf("%s%.10g", k ? ", " : "", v[k]);
 }
 
-void print_json(const calibration::Rig& rig, bool stereo) {
+void print_json(const rig::RigFile& rig, bool stereo) {
   std::printf("{\"cameras\": {");
-  const std::pair<const char*, const std::optional<calibration::RigCamera>*> cams[] = {
+  const std::pair<const char*, const std::optional<rig::CameraBlock>*> cams[] = {
       {"ir_left", &rig.ir_left}, {"ir_right", &rig.ir_right}, {"rgb", &rig.rgb}};
   bool first = true;
   for (const auto& [name, cam] : cams) {
@@ -287,7 +287,7 @@ int cmd_calibrate(int argc, char** argv) {
 
   if (Status s = detect_all(shots, *board, {}); !s) return fail(s);
 
-  calibration::Rig rig;
+  rig::RigFile rig;
   rig.square_size = *square;
   std::map<std::string, calibration::CameraCalibration> calibrated;
   for (const auto& [name, indices] : by_camera) {
@@ -297,7 +297,7 @@ int cmd_calibrate(int argc, char** argv) {
       return fail(c.status());
     }
     calibrated[name] = *c;
-    calibration::RigCamera rc;
+    rig::CameraBlock rc;
     rc.camera = c->camera;
     rc.rms = c->rms;
     rc.views = static_cast<int>(c->views.size());
@@ -307,8 +307,8 @@ int cmd_calibrate(int argc, char** argv) {
   const auto joint = args->has("joint") ? calibration::StereoIntrinsics::refined : calibration::StereoIntrinsics::fixed;
   // The RGB pose always keeps intrinsics fixed: refining IR-left again would
   // make it disagree with the IR stereo pose computed with it.
-  const auto relate = [&](const std::vector<calibration::StereoView>& views, calibration::RigCamera& second,
-                          double& rms, const char* what, calibration::StereoIntrinsics mode) -> Status {
+  const auto relate = [&](const std::vector<calibration::StereoView>& views, rig::CameraBlock& second, double& rms,
+                          const char* what, calibration::StereoIntrinsics mode) -> Status {
     std::fprintf(stderr, "calibrate: %s: stereo from %zu pairs\n", what, views.size());
     auto s = calibration::calibrate_stereo(rig.ir_left->camera, second.camera, views, *board, *square, mode);
     if (!s) {
@@ -344,7 +344,7 @@ int cmd_calibrate(int argc, char** argv) {
   if (args->has("report")) {
     if (Status s = write_report(args->get("report", ""), shots, *board); !s) return fail(s);
   }
-  if (Status s = calibration::write_rig(output, rig); !s) return fail(s);
+  if (Status s = rig::write_rig_file(output, rig); !s) return fail(s);
   std::fprintf(stderr, "calibrate: wrote %s\n", output.c_str());
   if (args->has("json")) {
     print_json(rig, stereo);

@@ -35,6 +35,7 @@
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
 #include "app/cli/error_plot.hpp"
+#include "app/cli/rig_option.hpp"
 #include "app/cli/virtual_calibration.hpp"
 #include "app/compensation/calibration_files.hpp"
 #include "app/compensation/compensator.hpp"
@@ -58,7 +59,7 @@ const Eigen::Vector3f kBaseColour(0.95f, 0.93f, 0.90f);
 // The cone standing upright, seen from the side, its middle `distance` mm in front
 // of the RGB camera, turned `spin` radians about its axis and shifted `shift_mm`
 // sideways (the move experiment). Model z (the axis) points up in the image.
-geometry::RigidTransform cone_pose(const sim::RigDescription& rig, double distance, double spin, double shift_mm) {
+geometry::RigidTransform cone_pose(const rig::VirtualWorld& rig, double distance, double spin, double shift_mm) {
   Eigen::Matrix3d up;
   up << 1, 0, 0, 0, 0, -1, 0, 1, 0;  // model x -> x, y -> z (away), z -> -y (up)
   const Eigen::Matrix3d tilt =
@@ -165,7 +166,7 @@ struct ModelInputs {
 // `prior_contrast` scales how much darker than the base the prior says the print
 // is (1: the nominal print; 0.5: the appliance believes the markers half as dark
 // as printed), to measure what a wrong belief costs.
-ModelInputs model_inputs(const sim::SurfaceBuffer& s, const sim::RigDescription& rig, const compensation::PixelMap& map,
+ModelInputs model_inputs(const sim::SurfaceBuffer& s, const rig::VirtualWorld& rig, const compensation::PixelMap& map,
                          double prior_contrast) {
   ModelInputs m;
   compensation::RainbowTexture rainbow;
@@ -241,7 +242,7 @@ struct Move {
   std::array<std::vector<double>, 3> after;  // reset, atlas, no reset
 };
 
-Status run_move(const sim::RigDescription& rig, const geometry::TriangleMesh& cone, const markers::MarkerLayout& layout,
+Status run_move(const rig::VirtualWorld& rig, const geometry::TriangleMesh& cone, const markers::MarkerLayout& layout,
                 markers::Appearance appearance, double distance, int n_iter, const sim::SurfaceBuffer& surface_a,
                 const ModelInputs& ma, const Variant& variant, double prior_contrast, Loop& loop,
                 compensation::ReflectanceAtlas& atlas, Move& out) {
@@ -299,12 +300,9 @@ int cmd_eval_compensation(int argc, char** argv) {
   std::filesystem::create_directories(out, ec);
   if (ec) return fail(Status::error(ErrorCode::io_error, "--out %s: %s", out.c_str(), ec.message().c_str()));
 
-  sim::RigDescription rig = sim::RigDescription::paper_default();
-  if (args->has("rig")) {
-    auto r = sim::read_rig(args->get("rig", ""));
-    if (!r) return fail(r.status());
-    rig = *r;
-  }
+  auto world = virtual_world_option(*args);
+  if (!world) return fail(world.status());
+  const rig::VirtualWorld rig = *world;
   auto camera = sim::RgbCapture::create(rig, static_cast<std::uint64_t>(*seed));
   if (!camera) return fail(camera.status());
   auto cal = calibrate(rig, *camera, out);

@@ -25,13 +25,14 @@
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
 #include "app/cli/eval_plot.hpp"
+#include "app/cli/rig_option.hpp"
 #include "app/image/image_io.hpp"
 #include "app/markers/layout_io.hpp"
 #include "app/markers/paper_objects.hpp"
 #include "app/markers/spread.hpp"
 #include "app/registration/registration.hpp"
+#include "app/rig/virtual_world.hpp"
 #include "app/sim/default_scene.hpp"
-#include "app/sim/rig_description.hpp"
 #include "app/sim/virtual_rig.hpp"
 
 namespace fabmark::cli {
@@ -64,7 +65,7 @@ struct Object {
 
 // Grid axes in the IR-left frame: x along the baseline, z along the bisector of
 // the two optical axes' directions to the working centre.
-Eigen::Matrix3d grid_axes(const sim::RigDescription& rig) {
+Eigen::Matrix3d grid_axes(const rig::VirtualWorld& rig) {
   const Eigen::Vector3d c_right = -(rig.ir.right_from_left.R.transpose() * rig.ir.right_from_left.t);
   const Eigen::Vector3d z = (rig.working_centre_left - 0.5 * c_right).normalized();
   const Eigen::Vector3d x = (c_right - c_right.dot(z) * z).normalized();
@@ -73,7 +74,7 @@ Eigen::Matrix3d grid_axes(const sim::RigDescription& rig) {
   return axes;
 }
 
-std::vector<geometry::RigidTransform> poses(const sim::RigDescription& rig, const Object& obj, bool quick) {
+std::vector<geometry::RigidTransform> poses(const rig::VirtualWorld& rig, const Object& obj, bool quick) {
   const Eigen::Matrix3d G = grid_axes(rig);
   // Base orientation: up (+z) to the image's up, tipped 20 degrees towards the
   // cameras, turned so the markers' side faces the pair (as the sim's default).
@@ -126,8 +127,8 @@ Result<Object> make_object(const std::string& name, const Args& args) {
   return obj;
 }
 
-void run_case(const sim::RigDescription& rig, const Object& obj, markers::Appearance appearance, int repeats,
-              bool quick, bool verbose, const std::string& dump, CaseResult& out) {
+void run_case(const rig::VirtualWorld& rig, const Object& obj, markers::Appearance appearance, int repeats, bool quick,
+              bool verbose, const std::string& dump, CaseResult& out) {
   sim::VirtualRig world(rig, sim::SceneObject(obj.mesh, obj.layout, appearance));
   registration::Registration reg(rig.ir, obj.layout, {});
   sim::GroundTruth truth;
@@ -217,8 +218,7 @@ int cmd_eval_pose(int argc, char** argv) {
     std::fprintf(stderr, "fabmark eval: %s\n", repeats.status().c_str());
     return 2;
   }
-  auto rig = args->has("rig") ? sim::read_rig(args->get("rig", ""))
-                              : Result<sim::RigDescription>(sim::RigDescription::paper_default());
+  auto rig = virtual_world_option(*args);
   if (!rig) {
     std::fprintf(stderr, "fabmark eval: %s\n", rig.status().c_str());
     return 1;

@@ -7,10 +7,11 @@
 
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
+#include "app/cli/rig_option.hpp"
 #include "app/image/image_io.hpp"
 #include "app/markers/layout_io.hpp"
 #include "app/registration/registration.hpp"
-#include "app/sim/rig_description.hpp"
+#include "app/rig/rig_file.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -54,8 +55,10 @@ int cmd_pose(int argc, char** argv) {
     return usage();
   }
   if (!args->has("layout") || !args->has("left") || !args->has("right")) return usage();
-  auto rig = args->has("rig") ? sim::read_rig(args->get("rig", ""))
-                              : Result<sim::RigDescription>(sim::RigDescription::paper_default());
+  // The calibrated IR pair: what a real rig measured, never the simulator's truth.
+  auto file = rig_file_option(*args);
+  auto rig =
+      file ? rig::stereo_pair(*file, args->get("rig", "built-in rig")) : Result<geometry::StereoPair>(file.status());
   auto layout = markers::read_layout(args->get("layout", ""));
   auto left = load_grey(args->get("left", ""));
   auto right = load_grey(args->get("right", ""));
@@ -65,11 +68,11 @@ int cmd_pose(int argc, char** argv) {
       return 1;
     }
   }
-  if (left->size() != cv::Size(rig->ir.left.width, rig->ir.left.height) ||
-      right->size() != cv::Size(rig->ir.right.width, rig->ir.right.height)) {
+  if (left->size() != cv::Size(rig->left.width, rig->left.height) ||
+      right->size() != cv::Size(rig->right.width, rig->right.height)) {
     std::fprintf(stderr, "fabmark pose: the images are %dx%d and %dx%d; the rig's cameras are %dx%d and %dx%d\n",
-                 left->cols, left->rows, right->cols, right->rows, rig->ir.left.width, rig->ir.left.height,
-                 rig->ir.right.width, rig->ir.right.height);
+                 left->cols, left->rows, right->cols, right->rows, rig->left.width, rig->left.height, rig->right.width,
+                 rig->right.height);
     return 1;
   }
   if (args->has("verbose")) {  // what each detector stage kept and dropped
@@ -79,7 +82,7 @@ int cmd_pose(int argc, char** argv) {
     std::fprintf(stderr, "contours %d with hole %d: size %d shape %d hole %d offset %d corner %d accepted %d\n",
                  c.contours, c.with_hole, c.size, c.shape, c.hole, c.offset, c.corner, c.accepted);
   }
-  registration::Registration reg(rig->ir, *layout, {});
+  registration::Registration reg(*rig, *layout, {});
   const registration::PoseEstimate& e = reg.estimate(*left, *right);
   const auto used = reg.markers_used();
   const auto& R = e.pose.R;

@@ -16,6 +16,8 @@
 
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
+#include "app/cli/hardware_appliance.hpp"
+#include "app/cli/rig_option.hpp"
 #include "app/cli/run_report.hpp"
 #include "app/cli/virtual_appliance.hpp"
 #include "app/image/image_io.hpp"
@@ -32,13 +34,15 @@ std::atomic<bool>* stop_flag() {
 extern "C" void on_stop_signal(int) { stop_flag()->store(true); }
 
 int usage() {
-  std::fprintf(stderr,
-               "usage: fabmark run [--seconds N] [--out DIR] [--json] [--rate HZ] [--rig RIG.yaml]\n"
-               "                   [--appearance naive|smoothing|covering] [--seed N] [--compensation]\n"
-               "  Runs the appliance on the virtual rig for N seconds (default 10) with the cone moving,\n"
-               "  prints a live status line, and writes a report to DIR (default fabmark-run). The projector\n"
-               "  paints a cross-hair on every marker at the estimated pose; --compensation runs the closed-loop\n"
-               "  radiometric compensation instead (slow here: the simulated RGB camera renders on the CPU).\n");
+  std::fprintf(
+      stderr,
+      "usage: fabmark run [--seconds N] [--out DIR] [--json] [--rate HZ] [--rig RIG.yaml] [--layout L.yaml]\n"
+      "                   [--appearance naive|smoothing|covering] [--seed N] [--compensation]\n"
+      "  Runs the appliance for N seconds (default 10): on the devices of RIG.yaml when it has a\n"
+      "  'devices' section (--layout: the printed object's markers), else on the virtual rig with the cone moving,\n"
+      "  prints a live status line, and writes a report to DIR (default fabmark-run). The projector\n"
+      "  paints a cross-hair on every marker at the estimated pose; --compensation runs the closed-loop\n"
+      "  radiometric compensation instead (slow here: the simulated RGB camera renders on the CPU).\n");
   return 2;
 }
 
@@ -53,7 +57,10 @@ Status make_directory(const std::string& dir) {
 // The IR pair at one instant with what the tracker found drawn on it: green
 // circles on detections, red crosses at the layout's markers reprojected with the
 // estimated pose.
-Status write_ir_snapshot(const std::string& dir, sim::SimRig& sim, const sim::Scene& scene, double t) {
+// The tracker and the reprojection use the rig file's calibration (`calibrated`),
+// as the appliance does; the simulator only renders the pair.
+Status write_ir_snapshot(const std::string& dir, sim::SimRig& sim, const sim::Scene& scene, double t,
+                         const geometry::StereoPair& calibrated) {
   sim::VirtualRig& world = sim.world();
   world.set_pose(scene.trajectory.at(t));
   cv::Mat left, right;
@@ -63,7 +70,7 @@ Status write_ir_snapshot(const std::string& dir, sim::SimRig& sim, const sim::Sc
     left.convertTo(l8, CV_8U, 255.0 / 1023);
     right.convertTo(r8, CV_8U, 255.0 / 1023);
   }
-  registration::Registration reg(world.rig().ir, scene.layout, {});
+  registration::Registration reg(calibrated, scene.layout, {});
   const auto& est = reg.estimate(l8, r8);
   markers::MarkerDetector detector({}, l8.cols, l8.rows);
   const cv::Mat* images[2] = {&l8, &r8};
@@ -76,8 +83,8 @@ Status write_ir_snapshot(const std::string& dir, sim::SimRig& sim, const sim::Sc
                  cv::Scalar(60, 220, 60), 2, cv::LINE_AA);
     }
     if (est.status == registration::PoseStatus::ok) {
-      const geometry::RigidTransform to_cam = k == 0 ? est.pose : world.rig().ir.right_from_left * est.pose;
-      const auto& cam = k == 0 ? world.rig().ir.left : world.rig().ir.right;
+      const geometry::RigidTransform to_cam = k == 0 ? est.pose : calibrated.right_from_left * est.pose;
+      const auto& cam = k == 0 ? calibrated.left : calibrated.right;
       for (const auto& m : scene.layout.markers) {
         const auto p = cam.project(to_cam.apply(m.centre));
         if (!p || (to_cam.R * m.normal).dot(to_cam.apply(m.centre)) >= 0) continue;
@@ -94,12 +101,97 @@ Status write_ir_snapshot(const std::string& dir, sim::SimRig& sim, const sim::Sc
   return Status::ok();
 }
 
+// The appliance on the rig file's devices: the same loop, a status line without
+// truth (a real rig has none), the summary in the report folder.
+int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::string& layout, double seconds,
+                   double rate, const std::string& out, bool json, bool compensation) {
+  if (Status s = make_directory(out); !s) {
+    std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
+    return 1;
+  }
+  HardwareApplianceOptions o;
+  o.rig = std::move(file);
+  o.rig_name = rig_name;
+  o.layout_path = layout;
+  o.compensation = compensation;
+  o.rate_hz = rate;
+  pipeline::ApplianceConfig config;
+  auto built = HardwareAppliance::create(o, config);
+  if (!built) {
+    std::fprintf(stderr, "fabmark run: %s\n", built.status().c_str());
+    return 1;
+  }
+  HardwareAppliance& h = **built;
+  std::fprintf(stderr, "fabmark run: devices of %s, %zu markers, %.1f Hz for %.1f s\n%s", rig_name.c_str(),
+               h.layout().markers.size(), h.rate_hz(), seconds, h.devices().summary().c_str());
+  pipeline::Appliance& appliance = h.appliance();
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  const auto frames = static_cast<std::uint64_t>(seconds * h.rate_hz());
+  Status result = Status::ok();
+  const MonoNs t0 = monotonic_now_ns();
+  std::thread loop([&] { result = appliance.run(*stop_flag(), frames); });
+  std::atomic<bool>& stop = *stop_flag();
+  while (true) {
+    const timespec ts{0, 250'000'000};
+    nanosleep(&ts, nullptr);
+    const double el = ns_to_ms(monotonic_now_ns() - t0) / 1000;
+    pipeline::PoseSample pose;
+    const bool have = appliance.latest_pose(pose);
+    const std::uint64_t presented = appliance.progress();
+    std::fprintf(stderr, "\r  %5.1f s  %5.1f fps  pose %s  markers %2d  misses %llu   ", el,
+                 static_cast<double>(presented) / el,
+                 have ? (pose.state == pipeline::TrackState::held ? "held " : "track") : "none ",
+                 have ? pose.markers : 0, static_cast<unsigned long long>(appliance.stats().deadline_misses));
+    if (presented >= frames || stop.load() || el > seconds * 3 + 5) break;
+  }
+  stop = true;
+  loop.join();
+  std::fprintf(stderr, "\n");
+  if (!result) {
+    std::fprintf(stderr, "fabmark run: the appliance stopped: %s\n", result.c_str());
+    return 1;
+  }
+  const double elapsed = ns_to_ms(monotonic_now_ns() - t0) / 1000;
+  const auto& st = appliance.stats();
+  RunSummary summary;
+  summary.seconds = elapsed;
+  summary.frames = st.frames_presented;
+  summary.rate_hz = h.rate_hz();
+  summary.fps = static_cast<double>(st.frames_presented) / elapsed;
+  summary.pairs_per_s = static_cast<double>(st.pairs_captured) / elapsed;
+  summary.frame_ms_p50 = st.work_ms.percentile_ms(0.5);
+  summary.frame_ms_p99 = st.work_ms.percentile_ms(0.99);
+  summary.latency_ms_p50 = st.latency_ms.percentile_ms(0.5);
+  summary.latency_ms_p99 = st.latency_ms.percentile_ms(0.99);
+  summary.jitter_ms_p99 = st.period_jitter_ms.percentile_ms(0.99);
+  summary.tracked_fraction =
+      st.pairs_captured > 0 ? static_cast<double>(st.tracked) / static_cast<double>(st.pairs_captured) : 0;
+  summary.deadline_misses = st.deadline_misses;
+  summary.frames_missed = st.frames_missed;
+  summary.realtime_note = st.realtime_note;
+  for (const Status& s : {write_file_atomic(out + "/summary.txt", summary_text(summary)),
+                          write_file_atomic(out + "/summary.json", summary_json(summary) + "\n")}) {
+    if (!s) {
+      std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
+      return 1;
+    }
+  }
+  if (json) {
+    std::printf("%s\n", summary_json(summary).c_str());
+  } else {
+    std::printf("%s  report: %s/ (summary.txt summary.json)\n", summary_text(summary).c_str(), out.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int cmd_run(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"json", "compensation"});
   if (!args || !args->positional().empty()) return usage();
-  if (Status s = args->reject_unknown({"seconds", "out", "json", "rate", "rig", "appearance", "seed", "compensation"});
+  if (Status s = args->reject_unknown(
+          {"seconds", "out", "json", "rate", "rig", "layout", "appearance", "seed", "compensation"});
       !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return usage();
@@ -108,20 +200,28 @@ int cmd_run(int argc, char** argv) {
   auto rate = args->number("rate", 0, 0, 1000);
   auto seed = args->integer("seed", 1, 0, 1LL << 62);
   for (const Status& s : {seconds.status(), rate.status(), seed.status()}) {
-    if (!seconds || !rate || !seed) {
+    if (!s) {
       std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
       return 2;
     }
   }
-  auto desc = args->has("rig") ? sim::read_rig(args->get("rig", ""))
-                               : Result<sim::RigDescription>(sim::RigDescription::paper_default());
-  if (!desc) {
-    std::fprintf(stderr, "fabmark run: %s\n", desc.status().c_str());
+  auto file = rig_file_option(*args);
+  if (!file) {
+    std::fprintf(stderr, "fabmark run: %s\n", file.status().c_str());
     return 1;
   }
+  const std::string rig_name = args->get("rig", "built-in virtual rig");
+  if (file->devices) {
+    return run_on_devices(std::move(*file), rig_name, args->get("layout", ""), *seconds, *rate,
+                          args->get("out", "fabmark-run"), args->has("json"), args->has("compensation"));
+  }
+  auto desc = Result<rig::VirtualWorld>(rig::virtual_world(*file));
   if (*rate > 0) desc->frame_rate_hz = *rate;
   VirtualApplianceOptions options;
-  options.rig = *desc;
+  options.rig = std::move(*file);
+  options.rig_name = rig_name;
+  options.rate_hz = desc->frame_rate_hz;
+  options.layout_path = args->get("layout", "");
   options.seconds = *seconds;
   options.seed = static_cast<std::uint64_t>(*seed);
   if (args->has("appearance") && !markers::parse_appearance(args->get("appearance", ""), options.appearance)) {
@@ -224,7 +324,7 @@ int cmd_run(int argc, char** argv) {
 
   // Report folder (after the loop: nothing here touches the real-time path).
   std::vector<Status> writes;
-  writes.push_back(write_ir_snapshot(out, sim, *scene, *seconds / 2));
+  writes.push_back(write_ir_snapshot(out, sim, *scene, *seconds / 2, v.calibration().ir));
   {
     cv::Mat bgr;
     cv::cvtColor(sim.projector().front(), bgr, cv::COLOR_BGRA2BGR);

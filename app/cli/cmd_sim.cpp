@@ -11,9 +11,11 @@
 
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
+#include "app/cli/rig_option.hpp"
 #include "app/geometry/mesh_io.hpp"
 #include "app/geometry/primitives.hpp"
 #include "app/image/image_io.hpp"
+#include "app/markers/layout_io.hpp"
 #include "app/sim/default_scene.hpp"
 #include "app/sim/scene_file.hpp"
 #include "app/sim/virtual_rig.hpp"
@@ -88,8 +90,7 @@ int cmd_sim(int argc, char** argv) {
     std::fprintf(stderr, "fabmark sim: %s\n", (!frames ? frames.status() : seed.status()).c_str());
     return 2;
   }
-  auto rig = args->has("rig") ? sim::read_rig(args->get("rig", ""))
-                              : Result<sim::RigDescription>(sim::RigDescription::paper_default());
+  auto rig = virtual_world_option(*args);
   if (!rig) {
     std::fprintf(stderr, "fabmark sim: %s\n", rig.status().c_str());
     return 1;
@@ -106,6 +107,11 @@ int cmd_sim(int argc, char** argv) {
   }
   const std::string out = args->get("out", "sim_out");
   if (Status s = make_directory(out); !s) {
+    std::fprintf(stderr, "fabmark sim: %s\n", s.c_str());
+    return 1;
+  }
+  // The layout the frames show, so `fabmark pose --layout OUT/layout.yaml` can track them.
+  if (Status s = markers::write_layout(out + "/layout.yaml", scene->layout); !s) {
     std::fprintf(stderr, "fabmark sim: %s\n", s.c_str());
     return 1;
   }

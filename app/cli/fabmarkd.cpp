@@ -1,31 +1,38 @@
 // SPDX-License-Identifier: MIT
-// `fabmarkd --config FILE`: the boot-to-projection daemon. Runs the appliance until
-// SIGTERM/SIGINT (exit 0 after finishing the frame) or until the projector is lost
-// (exit 1, so the supervisor restarts it). Speaks systemd's notify protocol:
-// READY=1 once the loop runs, WATCHDOG=1 at half the watchdog interval while
-// frames are being presented, STATUS= with the frame rate and tracking state.
+// `fabmarkd --config FILE`: the boot-to-projection daemon. Runs the appliance on
+// the rig its config names, until SIGTERM/SIGINT (exit 0 after finishing the
+// frame, CRTC restored) or until the projector is lost (exit 1, so systemd
+// restarts the unit). Speaks systemd's notify protocol: READY=1 once the loop
+// runs, WATCHDOG=1 at half the watchdog interval only while the loop presents
+// frames (a stalled loop lets the watchdog fire), STATUS= with the frame rate and
+// the tracking state. Exit 2: the config or the command line is wrong.
 //
-// Config (YAML, cv::FileStorage):
-//   rig: virtual            the virtual rig (the only rig fabmarkd drives so far)
-//   rig_file: PATH          optional rig description for the virtual rig
-//   object: cone | bunny | PATH.ply
-//   appearance: naive | smoothing | covering
-//   rate_hz: 60
-//   seed: 1
-//   compensation: 0 | 1     closed-loop compensation (1) or cross-hairs on the markers (0)
-//   calibration_dir: PATH   where the compensation's calibration files are written
+// Config (YAML; every key is checked, unknown keys are refused):
+//   rig: virtual | RIG.yaml   the rig file; one with a `devices:` section runs on
+//                             those devices, one without on the virtual rig;
+//                             `virtual` (the default) is the built-in virtual rig
+//   layout: L.yaml            the printed object's marker layout (required on devices;
+//                             on the virtual rig the evenly spread layout by default)
+//   object: cone | bunny | MESH   the virtual rig's object
+//   appearance: naive | smoothing | covering   the virtual rig's printed markers
+//   rate_hz: 60               loop rate (default: the rig's)
+//   seed: 1                   the virtual rig's noise
+//   compensation: 0 | 1       closed-loop compensation (virtual rig only so far)
+//   calibration_dir: PATH     where the virtual rig's compensation calibration goes
+//   hold_pose_s: 0.5          keep projecting the last pose this long after losing it
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <ctime>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <thread>
 
 #include "app/cli/args.hpp"
+#include "app/cli/hardware_appliance.hpp"
 #include "app/cli/virtual_appliance.hpp"
-#include "app/sim/yaml_file.hpp"
-#include "platform/atomic_file.hpp"
+#include "app/rig/yaml_file.hpp"
 #include "platform/sd_notify.hpp"
 
 namespace {
@@ -38,50 +45,115 @@ std::atomic<bool>* stop_flag() {
 }
 extern "C" void on_signal(int) { stop_flag()->store(true); }
 
-Result<cli::VirtualApplianceOptions> read_config(const std::string& path) {
+struct DaemonConfig {
+  std::string rig = "virtual";
+  std::string layout;
+  std::string object = "cone";
+  markers::Appearance appearance = markers::Appearance::naive;
+  double rate_hz = 0;
+  int seed = 1;
+  bool compensation = false;
+  std::string calibration_dir = ".";
+  double hold_pose_s = 0.5;
+};
+
+Result<DaemonConfig> read_config(const std::string& path) {
   cv::FileStorage fs;
-  FABMARK_TRY(sim::open_yaml(path, 1 << 20, fs));
+  FABMARK_TRY(yaml::open_yaml(path, 1 << 20, fs));
+  const yaml::Fields f(path, fs.root(), "");
+  FABMARK_TRY(f.only_keys({"rig", "rig_file", "layout", "object", "appearance", "rate_hz", "seed", "compensation",
+                           "calibration_dir", "hold_pose_s"}));
+  DaemonConfig c;
+  FABMARK_TRY(f.text("rig", c.rig));
+  if (f.has("rig_file")) {  // the spelling before one rig file: `rig: virtual` + `rig_file: PATH`
+    if (c.rig != "virtual")
+      return f.error(ErrorCode::invalid_argument, "rig_file", "give the rig file as 'rig:' alone");
+    FABMARK_TRY(f.text("rig_file", c.rig));
+  }
+  FABMARK_TRY(f.text("layout", c.layout));
+  FABMARK_TRY(f.text("object", c.object));
+  std::string appearance = "naive";
+  FABMARK_TRY(f.text("appearance", appearance));
+  if (!markers::parse_appearance(appearance, c.appearance))
+    return f.error(ErrorCode::invalid_argument, "appearance", "'%s': expected naive, smoothing or covering",
+                   appearance.c_str());
+  FABMARK_TRY(f.number("rate_hz", 1, 1000, c.rate_hz));
+  FABMARK_TRY(f.integer("seed", 0, 1 << 30, c.seed));
+  FABMARK_TRY(f.flag("compensation", c.compensation));
+  FABMARK_TRY(f.text("calibration_dir", c.calibration_dir));
+  FABMARK_TRY(f.number("hold_pose_s", 0, 60, c.hold_pose_s));
+  return c;
+}
+
+// Either assembly, behind the loop they share.
+struct Assembled {
+  std::unique_ptr<cli::VirtualAppliance> virtual_rig;
+  std::unique_ptr<cli::HardwareAppliance> hardware_rig;
+  pipeline::Appliance* appliance = nullptr;
+  std::string description;
+};
+
+Result<Assembled> assemble(const DaemonConfig& c) {
+  rig::RigFile file = rig::perfect_rig_file(rig::VirtualWorld::paper_default());
+  std::string name = "built-in virtual rig";
+  if (c.rig != "virtual") {
+    auto read = rig::read_rig_file(c.rig);
+    if (!read) return read.status();
+    file = std::move(*read);
+    name = c.rig;
+  }
+  pipeline::ApplianceConfig config;
+  config.hold_pose_s = c.hold_pose_s;
+  Assembled a;
+  if (file.devices) {
+    cli::HardwareApplianceOptions o;
+    o.rig = std::move(file);
+    o.rig_name = name;
+    o.layout_path = c.layout;
+    o.compensation = c.compensation;
+    o.rate_hz = c.rate_hz;
+    auto h = cli::HardwareAppliance::create(o, config);
+    if (!h) return h.status();
+    a.description = "devices of " + name + ":\n" + (*h)->devices().summary();
+    a.hardware_rig = std::move(*h);
+    a.appliance = &a.hardware_rig->appliance();
+    return a;
+  }
   cli::VirtualApplianceOptions o;
+  o.rig = std::move(file);
+  o.rig_name = name;
   o.seconds = 0;
-  const cv::FileNode rig = fs["rig"];
-  if (!rig.empty() && (!rig.isString() || static_cast<std::string>(rig) != "virtual")) {
-    return Status::error(ErrorCode::unsupported, "%s: key 'rig': only 'virtual' is supported by fabmarkd",
-                         path.c_str());
-  }
-  if (!fs["rig_file"].empty()) {
-    auto r = sim::read_rig(static_cast<std::string>(fs["rig_file"]));
-    if (!r) return r.status();
-    o.rig = *r;
-  }
-  if (!fs["object"].empty()) o.object = static_cast<std::string>(fs["object"]);
-  if (!fs["appearance"].empty() &&
-      !markers::parse_appearance(static_cast<std::string>(fs["appearance"]), o.appearance)) {
-    return Status::error(ErrorCode::parse_error, "%s: key 'appearance': expected naive, smoothing or covering",
-                         path.c_str());
-  }
-  if (!fs["rate_hz"].empty()) {
-    const double r = static_cast<double>(fs["rate_hz"]);
-    if (!(r >= 1 && r <= 1000))
-      return Status::error(ErrorCode::out_of_range, "%s: key 'rate_hz': expected 1 to 1000", path.c_str());
-    o.rig.frame_rate_hz = r;
-  }
-  if (!fs["compensation"].empty()) o.compensation = static_cast<int>(fs["compensation"]) != 0;
-  if (!fs["calibration_dir"].empty()) o.calibration_dir = static_cast<std::string>(fs["calibration_dir"]);
-  if (!fs["seed"].empty()) o.seed = static_cast<std::uint64_t>(static_cast<int>(fs["seed"]));
-  return o;
+  o.object = c.object;
+  o.layout_path = c.layout;
+  o.appearance = c.appearance;
+  o.seed = static_cast<std::uint64_t>(c.seed);
+  o.compensation = c.compensation;
+  o.calibration_dir = c.calibration_dir;
+  o.rate_hz = c.rate_hz;
+  config.frame_rate_hz = c.rate_hz > 0 ? c.rate_hz : rig::virtual_world(o.rig).frame_rate_hz;
+  auto v = cli::VirtualAppliance::create(o, config);
+  if (!v) return v.status();
+  a.description = "virtual rig (" + name + "), " + c.object;
+  a.virtual_rig = std::move(*v);
+  a.appliance = &a.virtual_rig->appliance();
+  return a;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // First: a SIGTERM during start-up (systemd stopping a unit that is still
+  // starting) must end in a clean exit 0, not death by the signal.
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_signal);
   auto args = cli::Args::parse(argc, argv, 1, {});
-  if (!args || !args->has("config")) {
+  if (!args || !args->has("config") || !args->positional().empty() || !args->reject_unknown({"config"})) {
     std::fprintf(stderr, "usage: fabmarkd --config FILE\n");
     return 2;
   }
-  auto options = read_config(args->get("config", ""));
-  if (!options) {
-    std::fprintf(stderr, "fabmarkd: %s\n", options.status().c_str());
+  auto config = read_config(args->get("config", ""));
+  if (!config) {
+    std::fprintf(stderr, "fabmarkd: %s\n", config.status().c_str());
     return 2;
   }
   auto notifier = SdNotifier::from_environment();
@@ -89,36 +161,42 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "fabmarkd: %s\n", notifier.status().c_str());
     return 2;
   }
-  pipeline::ApplianceConfig config;
-  config.frame_rate_hz = options->rig.frame_rate_hz;
-  auto built = cli::VirtualAppliance::create(*options, config);
+  auto built = assemble(*config);
   if (!built) {
     std::fprintf(stderr, "fabmarkd: %s\n", built.status().c_str());
     return 1;
   }
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
-  cli::VirtualAppliance& v = **built;
+  if (stop_flag()->load()) return 0;  // stopped while starting: nothing was shown yet
+  std::fprintf(stderr, "fabmarkd: %s\n", built->description.c_str());
+  pipeline::Appliance& appliance = *built->appliance;
   Status result = Status::ok();
   std::atomic<bool> finished{false};
   std::thread loop([&] {
-    result = v.appliance().run(*stop_flag());
+    result = appliance.run(*stop_flag());
     finished = true;
   });
+  // READY once the first frame is on screen (or the loop already ended), so
+  // `systemctl start` returns when the projector shows something.
+  while (appliance.progress() == 0 && !finished.load() && !stop_flag()->load()) {
+    const timespec ts{0, 5'000'000};
+    nanosleep(&ts, nullptr);
+  }
   (void)notifier->notify("READY=1\nSTATUS=projecting");
   const double ping = notifier->watchdog_s() > 0 ? notifier->watchdog_s() / 2 : 1.0;
-  std::uint64_t last_frames = 0;
+  std::uint64_t last_frames = appliance.progress();
   double since_ping = 0;
   while (!finished.load()) {
-    const timespec ts{0, 50'000'000};  // 50 ms: the stop request is seen well within 100 ms
+    const timespec ts{0, 20'000'000};  // 20 ms: a stop request is acted on well within 100 ms
     nanosleep(&ts, nullptr);
-    since_ping += 0.05;
+    since_ping += 0.02;
     if (since_ping >= ping) {
       since_ping = 0;
-      const auto frames = static_cast<std::uint64_t>(v.sim().projector().flips());
+      const std::uint64_t frames = appliance.progress();
       pipeline::PoseSample pose;
-      const bool tracking = v.appliance().latest_pose(pose);
+      const bool tracking = appliance.latest_pose(pose);
       char status[128];
+      // The watchdog is fed only while the loop presents frames: a stalled loop
+      // (a hung driver call, a stopped process) lets systemd restart us.
       std::snprintf(status, sizeof status, "%sSTATUS=%.1f fps, %s", frames > last_frames ? "WATCHDOG=1\n" : "",
                     static_cast<double>(frames - last_frames) / ping, tracking ? "tracking" : "searching");
       (void)notifier->notify(status);  // a failed notification must not stop the projection

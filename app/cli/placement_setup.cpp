@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "app/cli/placement_setup.hpp"
 
+#include "app/cli/rig_option.hpp"
+
 #include <cstdio>
 #include <thread>
 
@@ -29,13 +31,9 @@ const char* placement_option_help() {
 
 Result<PlacementOptions> read_placement_options(const Args& args) {
   PlacementOptions o;
-  if (args.has("rig")) {
-    auto rig = sim::read_rig(args.get("rig", ""));
-    if (!rig) return rig.status();
-    o.rig = *rig;
-  } else {
-    o.rig = sim::RigDescription::paper_default();
-  }
+  auto world = virtual_world_option(args);
+  if (!world) return world.status();
+  o.rig = *world;
   const std::string list = args.get("object", "bunny");
   for (std::size_t a = 0; a <= list.size();) {
     const std::size_t b = std::min(list.find(',', a), list.size());

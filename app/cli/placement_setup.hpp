@@ -16,12 +16,12 @@
 #include "app/placement/mgg.hpp"
 #include "app/placement/viewpoints.hpp"
 #include "app/placement/visibility_table.hpp"
-#include "app/sim/rig_description.hpp"
+#include "app/rig/virtual_world.hpp"
 
 namespace fabmark::cli {
 
 struct PlacementOptions {
-  sim::RigDescription rig;
+  rig::VirtualWorld rig;
   std::vector<std::string> objects;  // "cone", "bunny" or mesh files
   std::string bunny_ply;
   placement::SiteConfig sites;

@@ -16,6 +16,7 @@
 #include "app/pipeline/compensation_stage.hpp"
 #include "app/pipeline/crosshair_stage.hpp"
 #include "app/pipeline/registration_stage.hpp"
+#include "app/rig/rig_file.hpp"
 #include "app/sim/scene_file.hpp"
 #include "app/sim/sim_devices.hpp"
 #include "app/sim/sim_rgb_camera.hpp"
@@ -64,8 +65,13 @@ class TruthProbe final : public pipeline::PoseStage {
 };
 
 struct VirtualApplianceOptions {
-  sim::RigDescription rig = sim::RigDescription::paper_default();
+  // The rig file: the appliance reads its cameras and projector from the
+  // calibration blocks, the simulator renders the `virtual:` world.
+  rig::RigFile rig = rig::perfect_rig_file(rig::VirtualWorld::paper_default());
+  std::string rig_name = "built-in virtual rig";
+  double rate_hz = 0;  // 0: the world's frame rate
   std::string object = "cone";
+  std::string layout_path;  // the object's layout file; empty: the evenly spread layout
   markers::Appearance appearance = markers::Appearance::naive;
   double seconds = 10;  // sizes the probe's record; 0 = a record of one hour
   std::uint64_t seed = 1;
@@ -83,12 +89,18 @@ class VirtualAppliance {
   pipeline::Appliance& appliance() noexcept { return *appliance_; }
   sim::SimRig& sim() noexcept { return *sim_; }
   const sim::Scene& scene() const noexcept { return scene_; }
+  // The world the simulator renders (truth: for rendering and scoring only).
+  const rig::VirtualWorld& world() const noexcept { return world_; }
+  // What the appliance estimates with (the rig file's calibration).
+  const rig::ApplianceCalibration& calibration() const noexcept { return estimate_; }
   TruthProbe& probe() noexcept { return *probe_; }
   // Null when compensation is off.
   pipeline::CompensationStage* compensation() noexcept { return compensation_.get(); }
 
  private:
   VirtualAppliance() = default;
+  rig::VirtualWorld world_;
+  rig::ApplianceCalibration estimate_;
   sim::Scene scene_;
   std::unique_ptr<sim::SimRig> sim_;
   std::unique_ptr<pipeline::RegistrationStage> tracker_;

@@ -31,7 +31,7 @@ sim::SurfaceBuffer white_plane(const geometry::PinholeCamera& cam, double depth_
   return s;
 }
 
-Result<Calibrated> calibrate(const sim::RigDescription& rig, sim::RgbCapture& camera, const std::string& out) {
+Result<Calibrated> calibrate(const rig::VirtualWorld& rig, sim::RgbCapture& camera, const std::string& out) {
   const double d = rig.radiometry.reference_distance_mm;
   const auto plane = white_plane(rig.rgb, d);
   cv::Mat capture(rig.rgb.height, rig.rgb.width, CV_8UC3), pattern, frame;

@@ -22,6 +22,6 @@ struct Calibrated {
 };
 
 // Writes pixel_map.bin and colour_mixing.bin to `out` (an existing folder).
-Result<Calibrated> calibrate(const sim::RigDescription& rig, sim::RgbCapture& camera, const std::string& out);
+Result<Calibrated> calibrate(const rig::VirtualWorld& rig, sim::RgbCapture& camera, const std::string& out);
 
 }  // namespace fabmark::cli

@@ -55,6 +55,20 @@ void Appliance::capture_loop(const std::atomic<bool>& stop) {
   const auto timeout = static_cast<MonoNs>(config_.camera_timeout_periods * static_cast<double>(period));
   if (!left.start().is_ok()) recover_camera(left, stop);
   if (!right.start().is_ok()) recover_camera(right, stop);
+  // A camera wait is cut into slices so a stop request is seen within one slice
+  // (the daemon must exit within 100 ms of SIGTERM); a slice that times out
+  // before the frame's deadline is not a missed frame, the wait goes on.
+  const MonoNs slice = std::min<MonoNs>(timeout, ms_to_ns(20));
+  auto wait_frame = [&](hal::Camera& camera, MonoNs deadline) {
+    while (true) {
+      const MonoNs until = std::min(deadline, monotonic_now_ns() + slice);
+      auto f = camera.wait(until);
+      // A timeout before the slice ended is the camera's own verdict: pass it on.
+      if (f || f.status().code() != ErrorCode::timeout || until >= deadline || monotonic_now_ns() < until ||
+          stop.load(std::memory_order_acquire))
+        return f;
+    }
+  };
   std::uint32_t index = 0;
   std::int64_t last_left_seq = -1;
   auto release_done = [&] {
@@ -67,7 +81,7 @@ void Appliance::capture_loop(const std::atomic<bool>& stop) {
     release_done();
     (void)rig_.ir->arm(config_.strobe);  // a refused pulse shows up as a dark frame, counted downstream
     const MonoNs deadline = monotonic_now_ns() + timeout;
-    auto l = left.wait(deadline);
+    auto l = wait_frame(left, deadline);
     if (!l) {
       if (l.status().code() == ErrorCode::device_lost) {
         recover_camera(left, stop);
@@ -79,7 +93,11 @@ void Appliance::capture_loop(const std::atomic<bool>& stop) {
       }
       continue;
     }
-    auto r = right.wait(deadline);
+    if (stop.load(std::memory_order_acquire)) {  // stopping: do not wait for the partner frame
+      left.release(*l);
+      break;
+    }
+    auto r = wait_frame(right, deadline);
     if (!r) {
       left.release(*l);
       if (r.status().code() == ErrorCode::device_lost)
@@ -193,6 +211,7 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
     last_vblank = vblank;
     if (newest && pose.state == TrackState::tracking) stats_.latency_ms.add(vblank - newest->left.exposure_start_ns);
     ++presented;
+    progress_.store(presented, std::memory_order_relaxed);
     if (rig_.rgb != nullptr) {
       auto rgb = rig_.rgb->wait(monotonic_now_ns() + period);
       if (rgb) {

@@ -72,6 +72,9 @@ class Appliance {
 
   // The newest pose, from any thread.
   [[nodiscard]] bool latest_pose(PoseSample& out) const noexcept { return poses_.read(out); }
+  // Frames presented so far, from any thread: the loop's progress (the daemon's
+  // watchdog is fed only while this grows).
+  [[nodiscard]] std::uint64_t progress() const noexcept { return progress_.load(std::memory_order_relaxed); }
   // Counters are only consistent after run() returned, or approximate during it.
   [[nodiscard]] const ApplianceStats& stats() const noexcept { return stats_; }
 
@@ -93,6 +96,7 @@ class Appliance {
   std::atomic<std::uint64_t> missed_count_{0};
   std::atomic<std::uint64_t> recoveries_count_{0};
   std::atomic<bool> cameras_down_{false};
+  std::atomic<std::uint64_t> progress_{0};
 };
 
 }  // namespace fabmark::pipeline

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "app/pipeline/compensation_stage.hpp"
 
+#include "app/pipeline/frame_convert.hpp"
+
 #include <cmath>
 #include <cstring>
 
@@ -75,9 +77,11 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
 }
 
 void CompensationStage::observe(const hal::FrameView& rgb) {
-  if (rgb.format != hal::PixelFormat::rgb24 || rgb.width != capture_.cols || rgb.height != capture_.rows) return;
-  for (int y = 0; y < rgb.height; ++y) {
-    std::memcpy(capture_.ptr<std::uint8_t>(y), rgb.line(y), static_cast<std::size_t>(rgb.width) * 3);
+  // A frame of the wrong size or format is counted, never read: assembly checked
+  // the camera's mode (rgb_format_supported), so a count here means it changed.
+  if (rgb.width != capture_.cols || rgb.height != capture_.rows || !to_rgb8(rgb, capture_)) {
+    rejected_frames_.fetch_add(1, std::memory_order_relaxed);
+    return;
   }
   have_capture_ = true;
   if (!target_valid_) return;

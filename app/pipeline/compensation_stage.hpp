@@ -51,6 +51,8 @@ class CompensationStage final : public ProjectionStage {
   }
   [[nodiscard]] const cv::Mat& target() const noexcept { return target_; }
   [[nodiscard]] const cv::Mat& capture() const noexcept { return capture_; }
+  // RGB frames that could not be read (size or format unlike the camera's mode).
+  [[nodiscard]] std::uint64_t rejected_frames() const noexcept { return rejected_frames_.load(); }
 
  private:
   CompensationStage(const geometry::TriangleMesh& mesh, const compensation::PixelMap& map,
@@ -66,6 +68,7 @@ class CompensationStage final : public ProjectionStage {
   cv::Mat target_, distance_, keys_, cos_, projector_rgb_, capture_;
   std::vector<compensation::ColumnSpan> rows_;  // per projector row, for the step
   bool have_capture_ = false;
+  std::atomic<std::uint64_t> rejected_frames_{0};
   bool target_valid_ = false;
   std::atomic<double> last_error_{-1.0};
   std::atomic<double> error_sum_{0.0};

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The loop's track stage on top of registration::Registration: wraps the IR
-// frames as images without copying (8-bit) or converts into a preallocated
-// buffer (10/16-bit), runs detection, stereo, identification and pose, and turns
+// frames as images without copying (GREY) or converts into a preallocated
+// buffer (frame_convert.hpp), runs detection, stereo, identification and pose, and turns
 // the estimate into a PoseSample.
 #pragma once
 
@@ -20,8 +20,6 @@ class RegistrationStage final : public PoseStage {
   [[nodiscard]] const registration::Registration& registration() const noexcept { return registration_; }
 
  private:
-  cv::Mat as_grey8(const hal::FrameView& f, cv::Mat& scratch) const;
-
   registration::Registration registration_;
   cv::Mat left8_, right8_;
 };

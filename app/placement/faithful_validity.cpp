@@ -11,7 +11,7 @@ namespace fabmark::placement {
 namespace {
 
 struct ThreadState {
-  ThreadState(const sim::RigDescription& rig, const geometry::TriangleMesh& mesh, const markers::MarkerLayout& layout,
+  ThreadState(const rig::VirtualWorld& rig, const geometry::TriangleMesh& mesh, const markers::MarkerLayout& layout,
               const FaithfulConfig& config, std::span<const markers::MarkerLayout> others)
       : world(rig, sim::SceneObject(mesh, layout, config.appearance)), own(rig.ir, layout, config.registration) {
     for (const auto& o : others)
@@ -26,7 +26,7 @@ struct ThreadState {
 
 }  // namespace
 
-std::vector<FaithfulResult> judge_faithfully(const sim::RigDescription& rig, const geometry::TriangleMesh& mesh,
+std::vector<FaithfulResult> judge_faithfully(const rig::VirtualWorld& rig, const geometry::TriangleMesh& mesh,
                                              const markers::MarkerLayout& layout, std::span<const Viewpoint> views,
                                              const FaithfulConfig& config, WorkerPool& pool,
                                              std::span<const markers::MarkerLayout> others,

@@ -27,7 +27,7 @@
 #include "app/placement/viewpoints.hpp"
 #include "app/placement/worker_pool.hpp"
 #include "app/registration/registration.hpp"
-#include "app/sim/rig_description.hpp"
+#include "app/rig/virtual_world.hpp"
 
 namespace fabmark::placement {
 
@@ -53,7 +53,7 @@ struct FaithfulResult {
 // `progress`, if given, is called after each viewpoint with (done, total), from
 // one thread at a time.
 using FaithfulProgress = std::function<void(std::size_t, std::size_t)>;
-std::vector<FaithfulResult> judge_faithfully(const sim::RigDescription& rig, const geometry::TriangleMesh& mesh,
+std::vector<FaithfulResult> judge_faithfully(const rig::VirtualWorld& rig, const geometry::TriangleMesh& mesh,
                                              const markers::MarkerLayout& layout, std::span<const Viewpoint> views,
                                              const FaithfulConfig& config, WorkerPool& pool,
                                              std::span<const markers::MarkerLayout> others = {},

@@ -47,7 +47,7 @@ std::uint64_t NoiseSource::seed_for(std::uint64_t seed, std::uint64_t stream) no
   return splitmix64(s);
 }
 
-IrImager::IrImager(const RigDescription& rig, const geometry::RigidTransform& camera_from_left) : rig_(rig) {
+IrImager::IrImager(const rig::VirtualWorld& rig, const geometry::RigidTransform& camera_from_left) : rig_(rig) {
   for (const auto& s : rig.ir_sources) {
     sources_.push_back(camera_from_left.apply(s.position_left).cast<float>());
     intensities_.push_back(static_cast<float>(s.intensity));

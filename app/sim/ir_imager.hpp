@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "app/geometry/rigid_transform.hpp"
-#include "app/sim/rig_description.hpp"
+#include "app/rig/virtual_world.hpp"
 #include "app/sim/surface_buffer.hpp"
 #include "app/sim/surface_renderer.hpp"
 
@@ -35,14 +35,14 @@ class NoiseSource {
 class IrImager {
  public:
   // camera_from_left: this camera's pose relative to IR-left (identity for the left).
-  IrImager(const RigDescription& rig, const geometry::RigidTransform& camera_from_left);
+  IrImager(const rig::VirtualWorld& rig, const geometry::RigidTransform& camera_from_left);
 
   // `out` becomes CV_8UC1 (8-bit sensor) or CV_16UC1 holding 0..1023 (10-bit).
   void expose(const SurfaceBuffer& view, const SurfaceRenderer& renderer, bool strobe_lit, std::uint64_t seed,
               cv::Mat& out);
 
  private:
-  const RigDescription& rig_;
+  const rig::VirtualWorld& rig_;
   std::vector<Eigen::Vector3f> sources_;  // in this camera's frame
   std::vector<float> intensities_;
   NoiseSource noise_;

@@ -23,7 +23,7 @@ std::vector<float> gaussian_kernel(double sigma) {
 
 }  // namespace
 
-Result<RgbCapture> RgbCapture::create(const RigDescription& rig, std::uint64_t seed) {
+Result<RgbCapture> RgbCapture::create(const rig::VirtualWorld& rig, std::uint64_t seed) {
   const auto& cam = rig.rgb;
   const auto& proj = rig.projector;
   if (cam.width <= 0 || cam.height <= 0 || proj.width <= 0 || proj.height <= 0) {

@@ -18,7 +18,7 @@
 #include <random>
 #include <vector>
 
-#include "app/sim/rig_description.hpp"
+#include "app/rig/virtual_world.hpp"
 #include "app/sim/surface_buffer.hpp"
 #include "platform/status.hpp"
 
@@ -31,7 +31,7 @@ struct RgbCaptureStats {
 
 class RgbCapture {
  public:
-  static Result<RgbCapture> create(const RigDescription& rig, std::uint64_t seed);
+  static Result<RgbCapture> create(const rig::VirtualWorld& rig, std::uint64_t seed);
 
   // `projector_rgb`: CV_8UC3, RGB, projector size, linear in light. `out_rgb`:
   // CV_8UC3, RGB, camera size, allocated by the caller. Pixels that see no object
@@ -41,14 +41,14 @@ class RgbCapture {
 
   // Noise off: the expected capture, for tests that need exact values.
   void set_noise(bool on) noexcept { noise_ = on; }
-  [[nodiscard]] const Radiometry& radiometry() const noexcept { return radiometry_; }
+  [[nodiscard]] const rig::Radiometry& radiometry() const noexcept { return radiometry_; }
 
  private:
   RgbCapture() = default;
   void blur(std::vector<float>& image, int width, int height, const std::vector<float>& kernel) noexcept;
 
-  Radiometry radiometry_;
-  SensorModel sensor_;
+  rig::Radiometry radiometry_;
+  rig::SensorModel sensor_;
   int camera_width_ = 0, camera_height_ = 0;
   int projector_width_ = 0, projector_height_ = 0;
   std::vector<float> map_x_, map_y_;  // projector coordinates of each camera pixel's ray; < -1 = none

@@ -6,8 +6,8 @@
 #include "app/geometry/mesh_io.hpp"
 #include "app/geometry/primitives.hpp"
 #include "app/markers/paper_objects.hpp"
+#include "app/rig/yaml_file.hpp"
 #include "app/sim/default_scene.hpp"
-#include "app/sim/yaml_file.hpp"
 #include "platform/atomic_file.hpp"
 
 namespace fabmark::sim {
@@ -18,7 +18,7 @@ namespace {
 #define FABMARK_DATA_DIR "tests/data"
 #endif
 
-geometry::RigidTransform default_pose(const RigDescription& rig) {
+geometry::RigidTransform default_pose(const rig::VirtualWorld& rig) {
   geometry::RigidTransform p;
   // Apex up (-y in the camera frame) and leaning towards the cameras by 0.5 rad, so
   // the IR pair looks onto the lateral surface (6-7 markers of a 17-marker layout
@@ -58,7 +58,7 @@ Result<geometry::TriangleMesh> load_object(const std::string& name) {
   return geometry::read_mesh(name);
 }
 
-Result<Scene> default_scene(const RigDescription& rig) {
+Result<Scene> default_scene(const rig::VirtualWorld& rig) {
   Scene s;
   s.mesh = geometry::make_cone();
   s.layout = cone_test_layout(s.mesh);
@@ -66,9 +66,9 @@ Result<Scene> default_scene(const RigDescription& rig) {
   return s;
 }
 
-Result<Scene> read_scene(const std::string& path, const RigDescription& rig) {
+Result<Scene> read_scene(const std::string& path, const rig::VirtualWorld& rig) {
   cv::FileStorage fs;
-  FABMARK_TRY(open_yaml(path, 1 << 20, fs));
+  FABMARK_TRY(yaml::open_yaml(path, 1 << 20, fs));
   Scene s;
   const cv::FileNode obj = fs["object"];
   if (!obj.empty()) {

@@ -15,7 +15,7 @@
 #include "app/geometry/mesh.hpp"
 #include "app/markers/layout.hpp"
 #include "app/markers/marker_geometry.hpp"
-#include "app/sim/rig_description.hpp"
+#include "app/rig/virtual_world.hpp"
 #include "app/sim/trajectory.hpp"
 #include "platform/status.hpp"
 
@@ -31,8 +31,8 @@ struct Scene {
 
 // The cone with its test layout, base towards the cameras' right and tilted so most
 // markers face the IR pair, at the working volume's centre, still.
-Result<Scene> default_scene(const RigDescription& rig);
-Result<Scene> read_scene(const std::string& path, const RigDescription& rig);
+Result<Scene> default_scene(const rig::VirtualWorld& rig);
+Result<Scene> read_scene(const std::string& path, const rig::VirtualWorld& rig);
 // Loads a named primitive, "bunny" (tests/data/bunny.ply as the paper's
 // 127 x 99 x 126 mm object, markers::make_paper_bunny) or a mesh file.
 Result<geometry::TriangleMesh> load_object(const std::string& name);

@@ -5,7 +5,7 @@
 
 namespace fabmark::sim {
 
-VirtualRig::VirtualRig(RigDescription rig, SceneObject object)
+VirtualRig::VirtualRig(rig::VirtualWorld rig, SceneObject object)
     : rig_(std::move(rig)), object_(std::move(object)), surfaces_(3), fresh_(3, false) {
   renderers_.emplace_back(rig_.ir.left);
   renderers_.emplace_back(rig_.ir.right);

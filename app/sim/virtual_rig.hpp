@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "app/geometry/rigid_transform.hpp"
+#include "app/rig/virtual_world.hpp"
 #include "app/sim/ir_imager.hpp"
-#include "app/sim/rig_description.hpp"
 #include "app/sim/scene_object.hpp"
 #include "app/sim/surface_buffer.hpp"
 #include "app/sim/surface_renderer.hpp"
@@ -35,7 +35,7 @@ struct GroundTruth {
 
 class VirtualRig {
  public:
-  VirtualRig(RigDescription rig, SceneObject object);
+  VirtualRig(rig::VirtualWorld rig, SceneObject object);
 
   void set_pose(const geometry::RigidTransform& model_to_left);
   [[nodiscard]] const geometry::RigidTransform& pose() const noexcept { return pose_; }
@@ -49,7 +49,7 @@ class VirtualRig {
   // Fills `out` (resized only when the layout grew); visibility needs the IR surfaces.
   void truth(GroundTruth& out);
 
-  [[nodiscard]] const RigDescription& rig() const noexcept { return rig_; }
+  [[nodiscard]] const rig::VirtualWorld& rig() const noexcept { return rig_; }
   [[nodiscard]] const SceneObject& object() const noexcept { return object_; }
   [[nodiscard]] const SurfaceRenderer& renderer(CameraId camera) const noexcept {
     return renderers_[static_cast<int>(camera)];
@@ -58,7 +58,7 @@ class VirtualRig {
   [[nodiscard]] geometry::RigidTransform model_to(CameraId camera) const noexcept;
 
  private:
-  RigDescription rig_;
+  rig::VirtualWorld rig_;
   SceneObject object_;
   geometry::RigidTransform pose_;
   std::vector<SurfaceRenderer> renderers_;

@@ -66,7 +66,7 @@ Status LibdrmDevice::open(const char* path) {
   close();
   path_ = path;
   const int fd = sys_.open(path, O_RDWR | O_NONBLOCK);
-  if (fd < 0) return sys_error(path, "open", errno);
+  if (fd < 0) return open_error(path, errno, "video");
   fd_ = UniqueFd(sys_, fd);
   return Status::ok();
 }
@@ -240,6 +240,26 @@ Result<AtomicPipe> LibdrmDevice::atomic_pipe(std::uint32_t crtc_id, std::uint32_
 
 Status LibdrmDevice::atomic_commit(const AtomicPipe& p, std::uint32_t fb_id, const drmModeModeInfo* mode,
                                    std::uint64_t user_data) {
+  if (mode == nullptr) {
+    // A page flip: one property of one object. libdrm's drmModeAtomicCommit copies
+    // and sorts its request on the heap at every call, so the flip goes to the
+    // ioctl directly with its arrays on the stack: nothing is allocated per frame.
+    std::uint32_t objects[1] = {p.plane};
+    std::uint32_t counts[1] = {1};
+    std::uint32_t props[1] = {p.plane_fb_id};
+    std::uint64_t values[1] = {fb_id};
+    drm_mode_atomic atomic{};
+    atomic.flags = DRM_MODE_ATOMIC_NONBLOCK | DRM_MODE_PAGE_FLIP_EVENT;
+    atomic.count_objs = 1;
+    atomic.objs_ptr = reinterpret_cast<std::uintptr_t>(objects);
+    atomic.count_props_ptr = reinterpret_cast<std::uintptr_t>(counts);
+    atomic.props_ptr = reinterpret_cast<std::uintptr_t>(props);
+    atomic.prop_values_ptr = reinterpret_cast<std::uintptr_t>(values);
+    atomic.user_data = user_data;
+    if (drmIoctl(fd_.get(), DRM_IOCTL_MODE_ATOMIC, &atomic) != 0)
+      return sys_error(path(), "DRM_IOCTL_MODE_ATOMIC (page flip)", errno);
+    return Status::ok();
+  }
   std::unique_ptr<drmModeAtomicReq, FreeAtomic> req(drmModeAtomicAlloc());
   if (!req) return Status::error(ErrorCode::io_error, "%s: drmModeAtomicAlloc: out of memory", path());
   drmModeAtomicReq* r = req.get();

@@ -23,7 +23,12 @@ Result<int> LibgpiodLines::request_output(const LineSpec& spec, const char* cons
   if (slot < 0) return Status::error(ErrorCode::out_of_range, "gpiod: more than %d lines requested", kMaxLines);
   const char* chip_name = spec.chip.c_str();
   gpiod_chip* chip = gpiod_chip_open_lookup(chip_name);
-  if (chip == nullptr) return sys_error(chip_name, "gpiod_chip_open_lookup", errno);
+  if (chip == nullptr) {
+    // A bare name is looked up under /dev; name the node so the hint can stat it.
+    const std::string node = std::strchr(chip_name, '/') != nullptr ? chip_name : std::string("/dev/") + chip_name;
+    if (errno == EACCES || errno == EBUSY) return open_error(node.c_str(), errno, "gpio");
+    return sys_error(chip_name, "gpiod_chip_open_lookup", errno);
+  }
 
   gpiod_line* line = nullptr;
   if (!spec.name.empty()) {

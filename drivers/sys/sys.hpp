@@ -52,6 +52,12 @@ ErrorCode error_code_for_errno(int err) noexcept;
 // "DEVICE: CALL: strerror(err)" with the code error_code_for_errno(err) picks.
 Status sys_error(const char* device, const char* call, int err) noexcept;
 
+// open() failed with `err`: the kernel's reason and what a person can do about it.
+// EACCES names the group that owns the node (`group_hint` when it cannot be read);
+// EBUSY names the processes holding the node, as /proc/PID/fd shows them; ENOENT
+// asks whether the device is plugged in. Cold path only: it reads /proc and /etc.
+Status open_error(const char* device, int err, const char* group_hint) noexcept;
+
 // ioctl() retried on EINTR (a signal arriving mid-call is not a device error).
 int xioctl(Sys& sys, int fd, unsigned long request, void* arg) noexcept;
 

@@ -53,7 +53,7 @@ Result<std::unique_ptr<V4l2Camera>> V4l2Camera::open(Sys& sys, const V4l2Config&
 Status V4l2Camera::open_device() {
   // Non-blocking: DQBUF returns EAGAIN instead of sleeping, poll() owns the wait.
   const int fd = sys_.open(path(), O_RDWR | O_NONBLOCK);
-  if (fd < 0) return sys_error(path(), "open", errno);
+  if (fd < 0) return open_error(path(), errno, "video");
   fd_ = UniqueFd(sys_, fd);
 
   v4l2_capability cap{};
@@ -88,6 +88,23 @@ Status V4l2Camera::open_device() {
   return map_buffers();
 }
 
+void V4l2Camera::offered_formats(char* out, std::size_t cap) const {
+  std::size_t used = 0;
+  out[0] = '\0';
+  // Bounded: a driver lists a handful of formats; 32 is far beyond any camera's.
+  for (std::uint32_t i = 0; i < 32; ++i) {
+    v4l2_fmtdesc d{};
+    d.index = i;
+    d.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+    if (xioctl(sys_, fd_.get(), VIDIOC_ENUM_FMT, &d) == -1) break;
+    char f[5];
+    const int n = std::snprintf(out + used, cap - used, "%s%s", i ? ", " : "", fourcc_text(d.pixelformat, f));
+    if (n < 0 || static_cast<std::size_t>(n) >= cap - used) break;
+    used += static_cast<std::size_t>(n);
+  }
+  if (used == 0) std::snprintf(out, cap, "nothing VIDIOC_ENUM_FMT lists");
+}
+
 Status V4l2Camera::negotiate_format() {
   const std::uint32_t want = fourcc_of(config_.mode.format);
   v4l2_format fmt{};
@@ -101,8 +118,11 @@ Status V4l2Camera::negotiate_format() {
   // returns it, so the answer is what must be checked.
   if (fmt.fmt.pix.pixelformat != want) {
     char a[5], b[5];
-    return Status::error(ErrorCode::unsupported, "%s (%s): VIDIOC_S_FMT: asked for %s, driver offers %s", path(), card_,
-                         fourcc_text(want, a), fourcc_text(fmt.fmt.pix.pixelformat, b));
+    char offered[96];
+    offered_formats(offered, sizeof offered);
+    return Status::error(ErrorCode::unsupported,
+                         "%s (%s): format %s not offered (VIDIOC_S_FMT substituted %s); the camera offers %s", path(),
+                         card_, fourcc_text(want, a), fourcc_text(fmt.fmt.pix.pixelformat, b), offered);
   }
   if (static_cast<int>(fmt.fmt.pix.width) != config_.mode.width ||
       static_cast<int>(fmt.fmt.pix.height) != config_.mode.height) {

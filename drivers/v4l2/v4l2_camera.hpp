@@ -62,6 +62,8 @@ class V4l2Camera final : public hal::Camera {
   V4l2Camera(Sys& sys, V4l2Config config);
   Status open_device();
   Status negotiate_format();
+  // "GREY, YUYV": what VIDIOC_ENUM_FMT lists, for the message when a format is refused.
+  void offered_formats(char* out, std::size_t cap) const;
   Status negotiate_interval();
   Status map_buffers();
   void close_device() noexcept;

@@ -32,7 +32,7 @@ struct Scene {
 };
 
 struct Setup {
-  sim::RigDescription rig = sim::RigDescription::paper_default();
+  rig::VirtualWorld rig = rig::VirtualWorld::paper_default();
   compensation::PixelMap map;
   compensation::ColourMixing mixing;
   cv::Mat projector;

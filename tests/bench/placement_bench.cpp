@@ -11,7 +11,7 @@
 #include "app/markers/paper_objects.hpp"
 #include "app/placement/fast_model.hpp"
 #include "app/placement/rng.hpp"
-#include "app/sim/rig_description.hpp"
+#include "app/rig/virtual_world.hpp"
 
 namespace {
 
@@ -23,7 +23,7 @@ struct Problem {
   std::vector<placement::Viewpoint> views;
   std::unique_ptr<placement::VisibilityTable> table;
   Problem() {
-    const auto rig = sim::RigDescription::paper_default();
+    const auto rig = rig::VirtualWorld::paper_default();
     mesh = *markers::make_paper_bunny(FABMARK_BUNNY_PLY);
     sites = *placement::make_candidate_sites(mesh, "bunny", {});
     views = placement::make_viewpoints(rig.ir, rig.working_centre_left, mesh.bounds().centre().cast<double>(), {});

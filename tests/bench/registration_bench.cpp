@@ -30,7 +30,7 @@ namespace {
 using namespace fabmark;
 
 struct Frame {
-  sim::RigDescription rig = sim::RigDescription::paper_default();
+  rig::VirtualWorld rig = rig::VirtualWorld::paper_default();
   markers::MarkerLayout layout;
   cv::Mat left, right;
 };

@@ -13,7 +13,7 @@ using namespace fabmark;
 
 sim::VirtualRig& bunny_rig() {
   static sim::VirtualRig* rig = [] {
-    const auto desc = sim::RigDescription::paper_default();
+    const auto desc = rig::VirtualWorld::paper_default();
     auto mesh = sim::load_object("bunny");
     if (!mesh) std::abort();
     auto* r = new sim::VirtualRig(desc, sim::SceneObject(*mesh, {}, markers::Appearance::naive));

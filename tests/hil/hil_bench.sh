@@ -12,11 +12,12 @@ echo 1 >$sim/live
 chip=$(cat $sim/bank0/chip_name)
 cat >/tmp/rig.yaml <<RIG
 %YAML:1.0
-cameras:
-  - { name: ir_left, path: /dev/video0, width: 640, height: 480, format: GREY, interval_s: 0.04, buffers: 4 }
-  - { name: ir_right, path: /dev/video2, width: 640, height: 480, format: GREY, interval_s: 0.04, buffers: 4 }
-strobe: { chip: $chip, line: ir-strobe, trigger_line: cam-trigger, width_ms: 2.0, delay_ms: 0.5 }
-projector: { card: /dev/dri/card0, buffers: 2 }
+fabmark_rig_version: 2
+devices:
+  ir_left: { path: /dev/video0, width: 640, height: 480, format: GREY, interval_s: 0.04, buffers: 4 }
+  ir_right: { path: /dev/video2, width: 640, height: 480, format: GREY, interval_s: 0.04, buffers: 4 }
+  strobe: { chip: $chip, line: ir-strobe, trigger_line: cam-trigger, trigger_mode: external, width_ms: 2.0, delay_ms: 0.5 }
+  projector: { card: /dev/dri/card0, buffers: 2 }
 RIG
 /bin/fabmark bench hil /tmp/rig.yaml --frames 50 --png /tmp/bench.png >/tmp/bench.txt 2>&1
 code=$?

@@ -46,7 +46,7 @@ class ScoredTracker final : public pipeline::PoseStage {
 };
 
 TEST(ApplianceOnVirtualRig, TracksTheMovingConeWithoutAllocatingOver1000Frames) {
-  const sim::RigDescription rig = sim::RigDescription::paper_default();
+  const rig::VirtualWorld rig = rig::VirtualWorld::paper_default();
   auto scene = sim::default_scene(rig);
   ASSERT_TRUE(scene.is_ok());
   auto layout = markers::spread_markers(scene->mesh, "cone", markers::SpreadConfig{});

@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
-#include "app/calibration/rig_file.hpp"
 #include "app/cli/commands.hpp"
 #include "app/image/image_io.hpp"
+#include "app/rig/rig_file.hpp"
 #include "opencv_reference.hpp"
 #include "synthetic_rig.hpp"
 
@@ -59,7 +59,7 @@ TEST(CalibrateCommand, StereoPairsGiveARigFileJsonAndReport) {
   }
   EXPECT_TRUE(contains(r.err, "[26/26]"));     // progress
   EXPECT_TRUE(contains(r.err, "left02.jpg"));  // the table
-  const auto rig = read_rig(dir + "/rig.yaml");
+  const auto rig = rig::read_rig_file(dir + "/rig.yaml");
   ASSERT_TRUE(rig.is_ok()) << rig.status().message();
   ASSERT_TRUE(rig->ir_left && rig->ir_right);
   EXPECT_NEAR(rig->ir_right->from_ir_left.t.norm(), testing::reference_stereo().baseline, 0.02);
@@ -80,7 +80,7 @@ TEST(CalibrateCommand, RgbPoseComesFromPairsWithIrLeft) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "\"rgb\": {\"rms\": ")) << r.out;
   EXPECT_TRUE(contains(r.out, "\"rgb_from_ir_left\": {\"rms\": ")) << r.out;
-  const auto rig = read_rig(dir + "/rig.yaml");
+  const auto rig = rig::read_rig_file(dir + "/rig.yaml");
   ASSERT_TRUE(rig.is_ok()) << rig.status().message();
   ASSERT_TRUE(rig->ir_left && rig->rgb);
   EXPECT_FALSE(rig->ir_right);

@@ -20,7 +20,7 @@
 namespace fabmark::compensation {
 namespace {
 
-ColourMixing calibrate(const sim::RigDescription& rig) {
+ColourMixing calibrate(const rig::VirtualWorld& rig) {
   const auto white = testing::plane(rig, rig.radiometry.reference_distance_mm, [](float, float) { return 1.f; });
   auto capture = sim::RgbCapture::create(rig, 3);
   std::vector<cv::Mat> five;
@@ -55,7 +55,7 @@ float disk_albedo(float x, float y, float* edge) {
 }
 
 struct Loop {
-  sim::RigDescription rig = testing::synthetic_rig();
+  rig::VirtualWorld rig = testing::synthetic_rig();
   const ColourMixing& mixing = shared_mixing();
   const PixelMap& map = shared_map();
   sim::SurfaceBuffer surface;
@@ -357,7 +357,7 @@ TEST(Compensator, EveryKernelPathGivesTheSameLoop) {
 // A disk of surface (distance finite within `radius` px of the camera point
 // (cx, cy), infinite elsewhere) on the synthetic rig: the silhouette the step's row
 // spans have to follow.
-cv::Mat disk_distance(const sim::RigDescription& rig, float cx, float cy, float radius) {
+cv::Mat disk_distance(const rig::VirtualWorld& rig, float cx, float cy, float radius) {
   cv::Mat d(rig.rgb.height, rig.rgb.width, CV_32F);
   for (int y = 0; y < d.rows; ++y)
     for (int x = 0; x < d.cols; ++x)
@@ -369,7 +369,7 @@ cv::Mat disk_distance(const sim::RigDescription& rig, float cx, float cy, float 
 // moves each step, the step given the spans writes the same projector frames,
 // byte for byte, as the step that scans for them, and black wherever the disk left.
 TEST(Compensator, RowSpansFromSurfaceRoiGiveTheSameFramesAsScanning) {
-  const sim::RigDescription rig = testing::synthetic_rig();
+  const rig::VirtualWorld rig = testing::synthetic_rig();
   const PixelMap& map = shared_map();
   auto with_rows = *Compensator::create(map, shared_mixing(), CompensatorOptions{});
   auto scanning = *Compensator::create(map, shared_mixing(), CompensatorOptions{});
@@ -416,7 +416,7 @@ TEST(Compensator, RowSpansFromSurfaceRoiGiveTheSameFramesAsScanning) {
 // Pixels the step stops visiting (outside the roi) are marked unlit: when the roi
 // comes back, the capture of the black they got in between does not teach A.
 TEST(Compensator, PixelsOutsideTheRoiAreNotLearntFromAfterwards) {
-  const sim::RigDescription rig = testing::synthetic_rig();
+  const rig::VirtualWorld rig = testing::synthetic_rig();
   const PixelMap& map = shared_map();
   auto c = *Compensator::create(map, shared_mixing(), CompensatorOptions{});
   cv::Mat out = cv::Mat::zeros(rig.projector.height, rig.projector.width, CV_8UC3);

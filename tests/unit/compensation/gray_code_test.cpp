@@ -40,7 +40,7 @@ TEST(GrayCode, LayoutAndPatternBits) {
 class GrayCodeRig : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    rig_ = new sim::RigDescription(testing::synthetic_rig());
+    rig_ = new rig::VirtualWorld(testing::synthetic_rig());
     // A plane at 800 mm with dark marker-like disks: decoding must not depend on albedo.
     const auto surface = testing::plane(*rig_, 800, [](float x, float y) {
       const float fx = std::fmod(std::fabs(x), 40.f) - 20.f, fy = std::fmod(std::fabs(y), 40.f) - 20.f;
@@ -67,10 +67,10 @@ class GrayCodeRig : public ::testing::Test {
     delete rig_;
     delete decoded_;
   }
-  static sim::RigDescription* rig_;
+  static rig::VirtualWorld* rig_;
   static PixelMap* decoded_;
 };
-sim::RigDescription* GrayCodeRig::rig_ = nullptr;
+rig::VirtualWorld* GrayCodeRig::rig_ = nullptr;
 PixelMap* GrayCodeRig::decoded_ = nullptr;
 
 TEST_F(GrayCodeRig, DecodesTheRigsProjectorMapExactlyWhereValid) {

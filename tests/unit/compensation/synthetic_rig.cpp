@@ -5,8 +5,8 @@
 
 namespace fabmark::compensation::testing {
 
-sim::RigDescription synthetic_rig() {
-  sim::RigDescription rig;
+rig::VirtualWorld synthetic_rig() {
+  rig::VirtualWorld rig;
   rig.rgb = geometry::PinholeCamera{1400, 1400, 639.5, 479.5, {}, 1280, 960};
   rig.projector = geometry::PinholeCamera{1250, 1250, 639.5, 399.5, {}, 1280, 800};
   rig.radiometry.V << 0.42, 0.05, 0.02,  //
@@ -15,11 +15,11 @@ sim::RigDescription synthetic_rig() {
   rig.radiometry.E = Eigen::Vector3d(0.03, 0.03, 0.035);
   rig.radiometry.reference_distance_mm = 1000;
   rig.radiometry.projector_psf_sigma_px = 0.7;
-  rig.rgb_sensor = sim::SensorModel{8, 0.8, 0.04, 0.6};
+  rig.rgb_sensor = rig::SensorModel{8, 0.8, 0.04, 0.6};
   return rig;
 }
 
-sim::SurfaceBuffer plane(const sim::RigDescription& rig, double depth_mm,
+sim::SurfaceBuffer plane(const rig::VirtualWorld& rig, double depth_mm,
                          const std::function<float(float, float)>& albedo) {
   sim::SurfaceBuffer s;
   s.resize(rig.rgb.width, rig.rgb.height);
@@ -41,7 +41,7 @@ sim::SurfaceBuffer plane(const sim::RigDescription& rig, double depth_mm,
   return s;
 }
 
-PixelMap geometric_map(const sim::RigDescription& rig) {
+PixelMap geometric_map(const rig::VirtualWorld& rig) {
   PixelMap m;
   m.camera_width = rig.rgb.width;
   m.camera_height = rig.rgb.height;
@@ -63,7 +63,7 @@ PixelMap geometric_map(const sim::RigDescription& rig) {
   return m;
 }
 
-ColourMixing plane_mixing(const sim::RigDescription& rig) {
+ColourMixing plane_mixing(const rig::VirtualWorld& rig) {
   ColourMixing m;
   m.width = rig.rgb.width;
   m.height = rig.rgb.height;

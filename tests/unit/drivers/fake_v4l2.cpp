@@ -80,6 +80,12 @@ int FakeV4l2::ioctl(int fd, unsigned long request, void* arg) {
       c->device_caps = caps;
       return 0;
     }
+    case VIDIOC_ENUM_FMT: {
+      auto* d = static_cast<v4l2_fmtdesc*>(arg);
+      if (d->index >= formats.size()) return errno = EINVAL, -1;
+      d->pixelformat = formats[d->index];
+      return 0;
+    }
     case VIDIOC_S_FMT: {
       auto* f = static_cast<v4l2_format*>(arg);
       auto& pix = f->fmt.pix;

@@ -84,7 +84,7 @@ TEST_F(V4l2CameraTest, EachHalFormatNegotiatesItsFourcc) {
 }
 
 TEST_F(V4l2CameraTest, SubstitutedFormatIsAnErrorNamingBoth) {
-  device.formats = {V4L2_PIX_FMT_YUYV};
+  device.formats = {V4L2_PIX_FMT_YUYV, V4L2_PIX_FMT_Y16};
   auto cam = V4l2Camera::open(sys, grey_vga());
   ASSERT_FALSE(cam);
   EXPECT_EQ(cam.status().code(), ErrorCode::unsupported);
@@ -92,6 +92,8 @@ TEST_F(V4l2CameraTest, SubstitutedFormatIsAnErrorNamingBoth) {
   EXPECT_THAT(cam.status().c_str(), HasSubstr("VIDIOC_S_FMT"));
   EXPECT_THAT(cam.status().c_str(), HasSubstr("GREY"));
   EXPECT_THAT(cam.status().c_str(), HasSubstr("YUYV"));
+  // Every format the camera lists (VIDIOC_ENUM_FMT), so the person can pick one.
+  EXPECT_THAT(cam.status().c_str(), HasSubstr("the camera offers YUYV, Y16"));
   EXPECT_EQ(device.open_fds, 0);
 }
 
@@ -108,7 +110,9 @@ TEST_F(V4l2CameraTest, OpenFailureNamesPathCallAndErrno) {
   auto cam = V4l2Camera::open(sys, c);
   ASSERT_FALSE(cam);
   EXPECT_EQ(cam.status().code(), ErrorCode::not_found);
-  EXPECT_STREQ(cam.status().c_str(), "/dev/v4l/by-id/usb-missing-video-index0: open: No such file or directory");
+  EXPECT_STREQ(cam.status().c_str(),
+               "/dev/v4l/by-id/usb-missing-video-index0: open: No such file or directory: is the device plugged in and "
+               "its driver loaded?");
 }
 
 TEST_F(V4l2CameraTest, IoctlErrorsCarryTheCall) {

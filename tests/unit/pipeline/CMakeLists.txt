@@ -4,3 +4,4 @@ fabmark_test(pipeline_test SOURCES appliance_test.cpp LIBS fabmark_pipeline fabm
 fabmark_test(compensation_stage_test
   SOURCES compensation_stage_test.cpp ../compensation/synthetic_rig.cpp
   LIBS fabmark_pipeline_compensation fabmark_sim_rgb fabmark_allocation_counter)
+fabmark_test(frame_convert_test SOURCES frame_convert_test.cpp LIBS fabmark_pipeline)

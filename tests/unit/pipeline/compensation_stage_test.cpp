@@ -24,7 +24,7 @@ namespace fabmark::pipeline {
 namespace {
 
 struct Bench {
-  sim::RigDescription rig = sim::RigDescription::paper_default();
+  rig::VirtualWorld rig = rig::VirtualWorld::paper_default();
   compensation::PixelMap map = compensation::testing::geometric_map(rig);
   compensation::ColourMixing mixing = compensation::testing::plane_mixing(rig);
   geometry::TriangleMesh cone = geometry::make_cone();

@@ -10,12 +10,12 @@
 #include "app/placement/fast_model.hpp"
 #include "app/placement/viewpoints.hpp"
 #include "app/placement/visibility_table.hpp"
-#include "app/sim/rig_description.hpp"
+#include "app/rig/virtual_world.hpp"
 
 namespace fabmark::placement::testing {
 
 struct ConeProblem {
-  sim::RigDescription rig = sim::RigDescription::paper_default();
+  rig::VirtualWorld rig = rig::VirtualWorld::paper_default();
   geometry::TriangleMesh mesh = geometry::make_cone();
   CandidateSites sites;
   std::vector<Viewpoint> views;

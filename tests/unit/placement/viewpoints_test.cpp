@@ -6,13 +6,13 @@
 #include <cmath>
 #include <numbers>
 
-#include "app/sim/rig_description.hpp"
+#include "app/rig/virtual_world.hpp"
 
 namespace fabmark::placement {
 namespace {
 
 TEST(Viewpoints, CoverTheWorkingVolumeAndOrientationsAsDocumented) {
-  const auto rig = sim::RigDescription::paper_default();
+  const auto rig = rig::VirtualWorld::paper_default();
   const Eigen::Vector3d centre(0, 0, 50);
   ViewpointConfig config;
   const auto views = make_viewpoints(rig.ir, rig.working_centre_left, centre, config);

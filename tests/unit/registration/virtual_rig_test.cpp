@@ -31,7 +31,7 @@ TEST_P(VirtualRigPose, BunnyWithinTargets) {
   sc.markers = 22;
   auto layout = markers::spread_markers(*bunny, "bunny", sc);
   ASSERT_TRUE(layout.is_ok());
-  const auto rig = sim::RigDescription::paper_default();
+  const auto rig = rig::VirtualWorld::paper_default();
   sim::VirtualRig world(rig, sim::SceneObject(*bunny, *layout, c.appearance));
   Registration reg(rig.ir, *layout, {});
   sim::GroundTruth truth;

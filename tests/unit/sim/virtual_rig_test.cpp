@@ -25,8 +25,8 @@ SceneObject plate_with_marker(double size_mm, markers::Appearance appearance = m
   return SceneObject(geometry::make_plate(120, 120, 3), layout, appearance);
 }
 
-RigDescription noise_free_rig() {
-  RigDescription rig = RigDescription::paper_default();
+rig::VirtualWorld noise_free_rig() {
+  rig::VirtualWorld rig = rig::VirtualWorld::paper_default();
   rig.ir_sensor.read_noise = 0;
   rig.ir_sensor.shot_noise = 0;
   rig.ir_sensor.bits = 10;  // finer quantisation for the sub-pixel measure
@@ -76,7 +76,7 @@ TEST(VirtualRig, MarkerCentreLiesOnItsAnalyticProjectionInBothCameras) {
   // Uniform light: an illumination gradient across the marker moves the saddle of
   // the intensity (a physical effect the detector must live with), not the
   // rendered geometry this test checks.
-  RigDescription desc = noise_free_rig();
+  rig::VirtualWorld desc = noise_free_rig();
   desc.ir_sources.clear();
   desc.ir_ambient = 0.8;
   VirtualRig rig(desc, plate_with_marker(14));
@@ -105,7 +105,7 @@ TEST(VirtualRig, MarkerCentreLiesOnItsAnalyticProjectionInBothCameras) {
 }
 
 TEST(VirtualRig, StrobeOffGivesADarkFrame) {
-  VirtualRig rig(RigDescription::paper_default(), plate_with_marker(14));
+  VirtualRig rig(rig::VirtualWorld::paper_default(), plate_with_marker(14));
   geometry::RigidTransform pose;
   pose.R = geometry::rotation_from_axis_angle(Eigen::Vector3d(M_PI, 0, 0));
   pose.t = Eigen::Vector3d(0, 0, 500);
@@ -141,7 +141,7 @@ TEST(VirtualRig, IlluminationFallsOffWithDistanceFromTheSources) {
 
 TEST(VirtualRig, SameSeedSameImageOtherSeedOtherNoise) {
   const auto cone = geometry::make_cone();
-  VirtualRig rig(RigDescription::paper_default(),
+  VirtualRig rig(rig::VirtualWorld::paper_default(),
                  SceneObject(cone, cone_test_layout(cone), markers::Appearance::naive));
   cv::Mat a, b, c, unused;
   rig.render_ir_pair(true, 7, a, unused);
@@ -153,7 +153,7 @@ TEST(VirtualRig, SameSeedSameImageOtherSeedOtherNoise) {
 
 TEST(VirtualRig, GroundTruthSeesFrontMarkersAndNotBackOnes) {
   const auto cone = geometry::make_cone();
-  VirtualRig rig(RigDescription::paper_default(),
+  VirtualRig rig(rig::VirtualWorld::paper_default(),
                  SceneObject(cone, cone_test_layout(cone), markers::Appearance::naive));
   geometry::RigidTransform pose;
   // Apex towards the cameras' up (-y), base away: the cone lies on its side.

@@ -4,21 +4,23 @@
 
 #include <filesystem>
 
-#include "app/sim/rig_description.hpp"
+#include "app/rig/rig_file.hpp"
 #include "platform/atomic_file.hpp"
 
-namespace fabmark::sim {
+namespace fabmark::rig {
 namespace {
 
 std::string temp_path(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("fabmark_rig_" + std::to_string(::getpid()) + name)).string();
 }
 
-TEST(RigFile, DefaultRigRoundTrips) {
-  const RigDescription rig = RigDescription::paper_default();
+TEST(VirtualWorld, DefaultRigRoundTrips) {
+  const VirtualWorld rig = VirtualWorld::paper_default();
   const std::string path = temp_path(".yaml");
-  ASSERT_TRUE(write_rig(path, rig).is_ok());
-  const auto back = read_rig(path);
+  ASSERT_TRUE(write_rig_file(path, perfect_rig_file(rig)).is_ok());
+  const auto file = read_rig_file(path);
+  ASSERT_TRUE(file.is_ok()) << file.status().message();
+  const Result<VirtualWorld> back = virtual_world(*file);
   ASSERT_TRUE(back.is_ok()) << back.status().message();
   EXPECT_DOUBLE_EQ(back->ir.left.fx, rig.ir.left.fx);
   EXPECT_DOUBLE_EQ(back->ir.right.distortion.k1, rig.ir.right.distortion.k1);
@@ -30,8 +32,8 @@ TEST(RigFile, DefaultRigRoundTrips) {
   std::filesystem::remove(path);
 }
 
-TEST(RigFile, DefaultRigMatchesThePapersGeometry) {
-  const RigDescription rig = RigDescription::paper_default();
+TEST(VirtualWorld, DefaultRigMatchesThePapersGeometry) {
+  const VirtualWorld rig = VirtualWorld::paper_default();
   // The working centre is 500 mm from both IR cameras.
   EXPECT_NEAR(rig.working_centre_left.norm(), 500, 1e-9);
   EXPECT_NEAR(rig.ir.right_from_left.apply(rig.working_centre_left).norm(), 500, 1e-9);
@@ -46,33 +48,33 @@ TEST(RigFile, DefaultRigMatchesThePapersGeometry) {
   EXPECT_NEAR(in_rgb.y(), 0, 1e-6);
 }
 
-TEST(RigFile, BadFilesAreRejectedNamingTheKey) {
+TEST(VirtualWorld, BadFilesAreRejectedNamingTheKey) {
   const std::string path = temp_path("_bad.yaml");
   struct Case {
     std::string text;
     const char* expect;
   };
-  const std::string head = "%YAML:1.0\n---\n";
+  const std::string head = "%YAML:1.0\n---\nfabmark_rig_version: 2\n";
   const std::string cam =
       "  camera_matrix: !!opencv-matrix\n    rows: 3\n    cols: 3\n    dt: d\n    data: [1800, 0, 640, 0, 1800, 480, "
       "0, 0, 1]\n"
       "  image_size: [1280, 960]\n";
   const Case cases[] = {
-      {"", "YAML"},
-      {head + "ir_right:\n" + cam, "ir_left"},
+      {"", "empty"},
+      {head + "ir_right:\n" + cam, "ir_right/distortion_coefficients: missing"},
       {head + "ir_left:\n  image_size: [1280, 960]\nir_right:\n" + cam, "ir_left/camera_matrix"},
-      {head + "ir_left:\n" + cam + "ir_right:\n" + cam, "ir_right/R"},
+      {head + "ir_left:\n" + cam + "  distortion_coefficients: [0, 0, 0, 0, 0]\n", "ir_left/R: missing"},
       {head + "ir_left:\n  camera_matrix: [1, 2, 3]\n  image_size: [1280, 960]\n", "ir_left/camera_matrix"},
   };
   for (const auto& c : cases) {
     ASSERT_TRUE(write_file_atomic(path, c.text).is_ok());
-    const auto r = read_rig(path);
+    const auto r = read_rig_file(path);
     ASSERT_FALSE(r.is_ok()) << c.expect;
     EXPECT_NE(r.status().message().find(c.expect), std::string_view::npos) << r.status().message();
   }
   std::filesystem::remove(path);
-  EXPECT_EQ(read_rig("/no/such/rig.yaml").status().code(), ErrorCode::not_found);
+  EXPECT_EQ(read_rig_file("/no/such/rig.yaml").status().code(), ErrorCode::not_found);
 }
 
 }  // namespace
-}  // namespace fabmark::sim
+}  // namespace fabmark::rig

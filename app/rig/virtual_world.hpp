@@ -1,20 +1,20 @@
 // SPDX-License-Identifier: MIT
-// What the virtual rig simulates: cameras, projector, IR sources and the sensor and
-// radiometric constants, as read from a rig file (YAML, cv::FileStorage) or the
-// built-in default, the paper's rig (section 4.1): two 1280x960 IR cameras, a
-// 1280x960 RGB camera coaxial with a 1280x800 projector, two IR sources off axis.
+// The `virtual:` section of the rig file: what the virtual rig simulates. Its
+// cameras, projector, IR sources and radiometry are the simulator's truth, used to
+// render and to score, never handed to the appliance (ARCHITECTURE.md: no truth on
+// the estimation side). The built-in world is the paper's rig (section 4.1): two
+// 1280x960 IR cameras, a 1280x960 RGB camera coaxial with a 1280x800 projector,
+// two IR sources off axis.
 #pragma once
 
 #include <Eigen/Core>
-#include <string>
 #include <vector>
 
 #include "app/geometry/camera_model.hpp"
 #include "app/geometry/rigid_transform.hpp"
 #include "app/geometry/stereo.hpp"
-#include "platform/status.hpp"
 
-namespace fabmark::sim {
+namespace fabmark::rig {
 
 struct IrSource {
   Eigen::Vector3d position_left = Eigen::Vector3d::Zero();  // in the IR-left camera frame, mm
@@ -38,7 +38,7 @@ struct Radiometry {
   double projector_psf_sigma_px = 0.7;              // projector blur, projector pixels
 };
 
-struct RigDescription {
+struct VirtualWorld {
   geometry::StereoPair ir;                 // left, right, right_from_left
   geometry::PinholeCamera rgb;             // the RGB camera (coaxial with the projector)
   geometry::RigidTransform rgb_from_left;  // X_rgb = R X_left + t
@@ -54,11 +54,8 @@ struct RigDescription {
   // The working volume's centre (paper Fig. 7: cell 5, 500 mm from the cameras).
   Eigen::Vector3d working_centre_left = Eigen::Vector3d(0, 0, 500);
 
-  // The built-in rig.
-  static RigDescription paper_default();
+  // The built-in world.
+  static VirtualWorld paper_default();
 };
 
-Result<RigDescription> read_rig(const std::string& path);
-Status write_rig(const std::string& path, const RigDescription& rig);
-
-}  // namespace fabmark::sim
+}  // namespace fabmark::rig

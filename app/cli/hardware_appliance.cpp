@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: MIT
+#include "app/cli/hardware_appliance.hpp"
+
+#include <algorithm>
+
+#include "app/markers/layout_io.hpp"
+#include "app/pipeline/frame_convert.hpp"
+
+namespace fabmark::cli {
+namespace {
+
+Status same_size(const std::string& file, const char* camera, const hal::CameraMode& mode,
+                 const geometry::PinholeCamera& calibrated) {
+  if (mode.width == calibrated.width && mode.height == calibrated.height) return Status::ok();
+  return Status::error(ErrorCode::invalid_argument,
+                       "%s: devices/%s delivers %dx%d but the %s block was calibrated at %dx%d: set the device's "
+                       "width/height to the calibration's, or calibrate at this size",
+                       file.c_str(), camera, mode.width, mode.height, camera, calibrated.width, calibrated.height);
+}
+
+}  // namespace
+
+Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const HardwareApplianceOptions& options,
+                                                                     pipeline::ApplianceConfig config,
+                                                                     RigOpener open_rig, void* context) {
+  const std::string& file = options.rig_name;
+  if (!options.rig.devices)
+    return Status::error(ErrorCode::not_found, "%s: no 'devices' section: nothing to open on this machine",
+                         file.c_str());
+  if (options.compensation)
+    return Status::error(ErrorCode::unsupported,
+                         "%s: the closed loop on the hardware rig needs the RGB-to-projector map and V, E measured on "
+                         "this rig, which fabmark cannot calibrate on devices yet: run with compensation off "
+                         "(cross-hairs on the markers)",
+                         file.c_str());
+  auto cal = rig::appliance_calibration(options.rig, file);
+  if (!cal) return cal.status();
+  std::unique_ptr<HardwareAppliance> h(new HardwareAppliance());
+  if (options.layout_path.empty())
+    return Status::error(ErrorCode::not_found,
+                         "no marker layout: name the printed object's layout file (fabmarkd: 'layout:', fabmark run: "
+                         "--layout)");
+  auto layout = markers::read_layout(options.layout_path);
+  if (!layout) return layout.status();
+  h->layout_ = std::move(*layout);
+
+  HardwareRigNeeds needs;
+  auto devices = open_rig != nullptr ? open_rig(*options.rig.devices, file, needs, context)
+                                     : HardwareRig::open_real(*options.rig.devices, file, needs);
+  if (!devices) return devices.status();
+  h->devices_ = std::move(*devices);
+  HardwareRig& d = *h->devices_;
+  FABMARK_TRY(same_size(file, "ir_left", d.ir_left()->mode(), cal->ir.left));
+  FABMARK_TRY(same_size(file, "ir_right", d.ir_right()->mode(), cal->ir.right));
+  const hal::DisplayMode shown = d.projector()->mode();
+  if (shown.width != cal->projector.width || shown.height != cal->projector.height)
+    return Status::error(ErrorCode::invalid_argument,
+                         "%s: the projector shows %dx%d but the projector block was calibrated at %dx%d: set "
+                         "devices/projector width/height to the calibration's",
+                         file.c_str(), shown.width, shown.height, cal->projector.width, cal->projector.height);
+  const double camera_hz = 1.0 / d.ir_left()->mode().frame_interval_s;
+  h->rate_hz_ = options.rate_hz > 0 ? options.rate_hz : std::min(camera_hz, shown.refresh_hz);
+  config.frame_rate_hz = h->rate_hz_;
+  const rig::StrobeDevice& s = *options.rig.devices->strobe;
+  config.strobe = hal::StrobePulse{ms_to_ns(s.width_ms), ms_to_ns(s.delay_ms)};
+  h->tracker_ = std::make_unique<pipeline::RegistrationStage>(cal->ir, h->layout_);
+  h->projection_ = std::make_unique<pipeline::CrosshairStage>(cal->projector, cal->projector_from_left, h->layout_);
+  hal::Rig rig = d.rig();
+  rig.rgb = nullptr;  // the cross-hair projection does not observe the RGB camera
+  h->appliance_ = std::make_unique<pipeline::Appliance>(rig, *h->tracker_, *h->projection_, config);
+  return h;
+}
+
+}  // namespace fabmark::cli

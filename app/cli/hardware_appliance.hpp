@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: MIT
+// The appliance assembled on real devices: the rig file's calibration for the
+// tracker and the projector, the marker layout of the printed object, the devices
+// of its `devices:` section. The same loop and stages as on the virtual rig
+// (virtual_appliance.hpp); only the rig under them differs.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "app/cli/hardware_rig.hpp"
+#include "app/markers/layout.hpp"
+#include "app/pipeline/appliance.hpp"
+#include "app/pipeline/crosshair_stage.hpp"
+#include "app/pipeline/registration_stage.hpp"
+#include "app/rig/rig_file.hpp"
+
+namespace fabmark::cli {
+
+struct HardwareApplianceOptions {
+  rig::RigFile rig;
+  std::string rig_name;
+  std::string layout_path;  // the printed object's marker layout (fabmark layout / fabmark place)
+  bool compensation = false;
+  double rate_hz = 0;  // 0: the slower of the IR cameras' rate and the projector's refresh
+};
+
+class HardwareAppliance {
+ public:
+  // Opens the devices (`open_rig` turns the devices section into a HardwareRig: the
+  // real kernel in the daemon, fakes in tests) and checks them against the
+  // calibration: image sizes, the projector's mode, the cameras' formats.
+  using RigOpener = Result<std::unique_ptr<HardwareRig>> (*)(const rig::RigDevices&, const std::string&,
+                                                             const HardwareRigNeeds&, void* context);
+  static Result<std::unique_ptr<HardwareAppliance>> create(const HardwareApplianceOptions& options,
+                                                           pipeline::ApplianceConfig config,
+                                                           RigOpener open_rig = nullptr, void* context = nullptr);
+  pipeline::Appliance& appliance() noexcept { return *appliance_; }
+  HardwareRig& devices() noexcept { return *devices_; }
+  const markers::MarkerLayout& layout() const noexcept { return layout_; }
+  double rate_hz() const noexcept { return rate_hz_; }
+
+ private:
+  HardwareAppliance() = default;
+  markers::MarkerLayout layout_;
+  std::unique_ptr<HardwareRig> devices_;
+  std::unique_ptr<pipeline::RegistrationStage> tracker_;
+  std::unique_ptr<pipeline::CrosshairStage> projection_;
+  std::unique_ptr<pipeline::Appliance> appliance_;
+  double rate_hz_ = 0;
+};
+
+}  // namespace fabmark::cli

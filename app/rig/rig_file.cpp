@@ -1,0 +1,234 @@
+// SPDX-License-Identifier: MIT
+// The rig file's top level: version, calibration blocks, projector, radiometry,
+// and the optional devices and virtual sections.
+#include "app/rig/rig_file.hpp"
+
+#include <cmath>
+
+#include "app/rig/rig_file_io.hpp"
+#include "platform/atomic_file.hpp"
+
+namespace fabmark::rig {
+namespace {
+
+constexpr std::size_t kMaxRigFileBytes = std::size_t{4} << 20;
+
+// The keys a version-1 file had at its top level for the simulator.
+constexpr const char* kVersion1SimKeys[] = {"ir_sources", "ir_ambient", "ir_background", "frame_rate_hz",
+                                            "ir_sensor",  "rgb_sensor", "radiometry"};
+
+Result<ProjectorBlock> read_projector(const yaml::Fields& f, bool version1) {
+  ProjectorBlock p;
+  if (version1) {
+    // Version 1 (the simulator's writer) had only the intrinsics of a projector
+    // coaxial with the RGB camera.
+    FABMARK_TRY(io::read_intrinsics(f, p.camera, false));
+    return p;
+  }
+  FABMARK_TRY(
+      f.only_keys({"model", "image_size", "camera_matrix", "distortion_coefficients", "R", "T", "reprojection_error"}));
+  std::string model;
+  FABMARK_TRY(f.text("model", model, yaml::Need::required));
+  if (model == "coaxial") {
+    p.model = ProjectorModel::coaxial;
+    FABMARK_TRY(io::read_intrinsics(f, p.camera, false));
+  } else if (model == "pinhole") {
+    p.model = ProjectorModel::pinhole;
+    FABMARK_TRY(io::read_intrinsics(f, p.camera, true));
+    FABMARK_TRY(io::read_pose(f, p.from_ir_left, yaml::Need::required));
+  } else {
+    return f.error(ErrorCode::invalid_argument, "model",
+                   "'%s': expected coaxial (shares the RGB camera's optics) or "
+                   "pinhole (its own intrinsics, distortion, R and T)",
+                   model.c_str());
+  }
+  FABMARK_TRY(f.number("reprojection_error", 0, 1e4, p.rms));
+  return p;
+}
+
+Result<RadiometryBlock> read_radiometry(const yaml::Fields& f) {
+  FABMARK_TRY(f.only_keys({"V", "E", "reference_distance_mm"}));
+  RadiometryBlock r;
+  cv::Mat v, e;
+  FABMARK_TRY(f.matrix("V", 3, 3, v));
+  FABMARK_TRY(f.matrix("E", 3, 1, e));
+  r.V = io::to_matrix3(v);
+  r.E = io::to_vector3(e);
+  FABMARK_TRY(f.number("reference_distance_mm", 1, 1e5, r.reference_distance_mm, yaml::Need::required));
+  if (std::abs(r.V.determinant()) < 1e-9)
+    return f.error(ErrorCode::invalid_argument, "V", "the colour-mixing matrix is singular (re-run its calibration)");
+  return r;
+}
+
+}  // namespace
+
+Result<RigFile> parse_rig_file(const std::string& text, const std::string& name) {
+  cv::FileStorage fs;
+  FABMARK_TRY(yaml::parse_yaml(text, name, fs));
+  const yaml::Fields root(name, fs.root(), "");
+  int version = 0;
+  FABMARK_TRY(root.integer("fabmark_rig_version", 1, 1000, version, yaml::Need::required));
+  if (version > kRigFileVersion) {
+    return root.error(ErrorCode::unsupported, "fabmark_rig_version",
+                      "%d is newer than this fabmark reads (%d): update fabmark", version, kRigFileVersion);
+  }
+  const bool v1 = version == 1;
+  if (!v1) {
+    FABMARK_TRY(
+        root.only_keys({"fabmark_rig_version", "square_size", "stereo_reprojection_error", "rgb_reprojection_error",
+                        "ir_left", "ir_right", "rgb", "projector", "radiometry", "devices", "virtual"}));
+  }
+  RigFile rig;
+  rig.read_version = version;
+  FABMARK_TRY(root.number("square_size", 1e-6, 1e6, rig.square_size));
+  FABMARK_TRY(root.number("stereo_reprojection_error", 0, 1e4, rig.stereo_rms));
+  FABMARK_TRY(root.number("rgb_reprojection_error", 0, 1e4, rig.rgb_rms));
+  for (auto [key, slot] : {std::pair{"ir_left", &rig.ir_left}, {"ir_right", &rig.ir_right}, {"rgb", &rig.rgb}}) {
+    if (!root.has(key)) continue;
+    auto c = io::read_camera_block(root.child(key));
+    if (!c) return c.status();
+    *slot = *c;
+  }
+  if (rig.ir_left && !rig.ir_left->from_ir_left.R.isIdentity(1e-9))
+    return root.error(ErrorCode::invalid_argument, "ir_left/R", "ir_left is the reference: R must be the identity");
+  if (rig.ir_right && rig.ir_right->pose_calibrated && !(rig.ir_right->from_ir_left.t.norm() > 1e-6))
+    return root.error(ErrorCode::invalid_argument, "ir_right/T", "zero baseline: the IR cameras must stand apart");
+  if (root.has("projector")) {
+    auto p = read_projector(root.child("projector"), v1);
+    if (!p) return p.status();
+    rig.projector = *p;
+  }
+  if (!v1 && root.has("radiometry")) {
+    auto r = read_radiometry(root.child("radiometry"));
+    if (!r) return r.status();
+    rig.radiometry = *r;
+  }
+  if (!v1 && root.has("devices")) {
+    RigDevices d;
+    FABMARK_TRY(io::read_devices(root.child("devices"), d));
+    rig.devices = std::move(d);
+  }
+  bool has_virtual = !v1 && root.has("virtual");
+  if (v1) {
+    for (const char* k : kVersion1SimKeys) has_virtual = has_virtual || root.has(k);
+  }
+  if (has_virtual) {
+    VirtualWorld w = VirtualWorld::paper_default();
+    io::overlay_calibration(rig, w);
+    FABMARK_TRY(io::read_virtual(v1 ? root : root.child("virtual"), v1, w));
+    rig.virtual_world = std::move(w);
+  }
+  if (!rig.ir_left && !rig.ir_right && !rig.rgb && !rig.virtual_world) {
+    return Status::error(ErrorCode::not_found, "%s: no camera block (expected ir_left, ir_right and/or rgb)",
+                         name.c_str());
+  }
+  return rig;
+}
+
+Result<RigFile> read_rig_file(const std::string& path) {
+  auto text = read_file(path, kMaxRigFileBytes);
+  if (!text) return text.status();
+  return parse_rig_file(*text, path);
+}
+
+Result<std::string> format_rig_file(const RigFile& rig) {
+  try {
+    cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+    fs << "fabmark_rig_version" << kRigFileVersion << "square_size" << rig.square_size << "stereo_reprojection_error"
+       << rig.stereo_rms << "rgb_reprojection_error" << rig.rgb_rms;
+    if (rig.ir_left) io::write_camera_block(fs, "ir_left", *rig.ir_left);
+    if (rig.ir_right) io::write_camera_block(fs, "ir_right", *rig.ir_right);
+    if (rig.rgb) io::write_camera_block(fs, "rgb", *rig.rgb);
+    if (rig.projector) {
+      const ProjectorBlock& p = *rig.projector;
+      const bool pinhole = p.model == ProjectorModel::pinhole;
+      fs << "projector"
+         << "{"
+         << "model" << (pinhole ? "pinhole" : "coaxial");
+      io::write_intrinsics(fs, p.camera, pinhole);
+      if (pinhole) io::write_pose(fs, p.from_ir_left);
+      fs << "reprojection_error" << p.rms << "}";
+    }
+    if (rig.radiometry) {
+      fs << "radiometry"
+         << "{"
+         << "V" << io::to_mat(rig.radiometry->V) << "E" << io::to_mat(rig.radiometry->E) << "reference_distance_mm"
+         << rig.radiometry->reference_distance_mm << "}";
+    }
+    if (rig.devices) io::write_devices(fs, *rig.devices);
+    if (rig.virtual_world) io::write_virtual(fs, *rig.virtual_world);
+    return fs.releaseAndGetString();
+  } catch (const cv::Exception& e) {
+    return Status::error(ErrorCode::internal, "rig file: cv::FileStorage failed: %s", e.msg.c_str());
+  }
+}
+
+Status write_rig_file(const std::string& path, const RigFile& rig) {
+  if (!rig.ir_left && !rig.ir_right && !rig.rgb)
+    return Status::error(ErrorCode::invalid_argument, "%s: a rig file needs at least one camera", path.c_str());
+  auto text = format_rig_file(rig);
+  if (!text) return text.status();
+  return write_file_atomic(path, std::string_view(*text));
+}
+
+Result<geometry::StereoPair> stereo_pair(const RigFile& file, const std::string& name) {
+  if (!file.ir_left || !file.ir_right)
+    return Status::error(ErrorCode::not_found, "%s: no %s block: calibrate the IR pair (fabmark calibrate)",
+                         name.c_str(), file.ir_left ? "ir_right" : "ir_left");
+  if (!file.ir_right->pose_calibrated)
+    return Status::error(ErrorCode::not_found,
+                         "%s: ir_right/pose_calibrated is 0: the IR pair's R, T were not measured (calibrate with "
+                         "--left/--right pairs)",
+                         name.c_str());
+  return geometry::StereoPair{file.ir_left->camera, file.ir_right->camera, file.ir_right->from_ir_left};
+}
+
+Result<ApplianceCalibration> appliance_calibration(const RigFile& file, const std::string& name) {
+  ApplianceCalibration c;
+  auto ir = stereo_pair(file, name);
+  if (!ir) return ir.status();
+  c.ir = *ir;
+  if (!file.projector)
+    return Status::error(ErrorCode::not_found,
+                         "%s: no 'projector' block: the appliance cannot project without the projector's model "
+                         "(app/rig/README.md shows the block)",
+                         name.c_str());
+  c.projector_model = file.projector->model;
+  c.projector = file.projector->camera;
+  if (file.rgb) {
+    c.rgb = file.rgb->camera;
+    c.rgb_from_left = file.rgb->from_ir_left;
+  }
+  if (c.projector_model == ProjectorModel::coaxial) {
+    if (!file.rgb || !file.rgb->pose_calibrated)
+      return Status::error(ErrorCode::not_found,
+                           "%s: the projector is coaxial with the RGB camera, but the rgb block (with its measured "
+                           "R, T) is missing",
+                           name.c_str());
+    c.projector_from_left = file.rgb->from_ir_left;
+  } else {
+    c.projector_from_left = file.projector->from_ir_left;
+  }
+  c.radiometry = file.radiometry;
+  return c;
+}
+
+VirtualWorld virtual_world(const RigFile& file) {
+  if (file.virtual_world) return *file.virtual_world;
+  VirtualWorld w = VirtualWorld::paper_default();
+  io::overlay_calibration(file, w);
+  return w;
+}
+
+RigFile perfect_rig_file(const VirtualWorld& world) {
+  RigFile f;
+  f.ir_left = CameraBlock{world.ir.left, {}, 0, 0, true};
+  f.ir_right = CameraBlock{world.ir.right, world.ir.right_from_left, 0, 0, true};
+  f.rgb = CameraBlock{world.rgb, world.rgb_from_left, 0, 0, true};
+  f.projector = ProjectorBlock{ProjectorModel::coaxial, world.projector, world.rgb_from_left, 0};
+  f.radiometry = RadiometryBlock{world.radiometry.V, world.radiometry.E, world.radiometry.reference_distance_mm};
+  f.virtual_world = world;
+  return f;
+}
+
+}  // namespace fabmark::rig

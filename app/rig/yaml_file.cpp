@@ -1,0 +1,176 @@
+// SPDX-License-Identifier: MIT
+#include "app/rig/yaml_file.hpp"
+
+#include <strings.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <vector>
+
+#include "platform/atomic_file.hpp"
+
+namespace fabmark::yaml {
+namespace {
+
+bool blank(const std::string& text) {
+  return std::all_of(text.begin(), text.end(), [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; });
+}
+
+// Levenshtein distance, for "did you mean" on a misspelt key.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
+Status parse_yaml(const std::string& text, const std::string& name, cv::FileStorage& fs) {
+  if (blank(text)) return Status::error(ErrorCode::parse_error, "%s: the file is empty (expected YAML)", name.c_str());
+  // OpenCV insists on its "%YAML:1.0" directive; a hand-written file rarely has it.
+  const std::string with_header = text.rfind("%YAML", 0) == 0 ? text : "%YAML:1.0\n---\n" + text;
+  try {
+    if (!fs.open(with_header, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML)) {
+      return Status::error(ErrorCode::parse_error, "%s: not a YAML file cv::FileStorage can read", name.c_str());
+    }
+  } catch (const cv::Exception& e) {
+    // e.msg is the parser's own sentence ("... : Missing ':'" with the line).
+    return Status::error(ErrorCode::parse_error, "%s: YAML syntax error: %s", name.c_str(), e.msg.c_str());
+  }
+  if (!fs.root().isMap()) {
+    return Status::error(ErrorCode::parse_error, "%s: expected a YAML map of keys at the top level", name.c_str());
+  }
+  return Status::ok();
+}
+
+Status open_yaml(const std::string& path, std::size_t max_bytes, cv::FileStorage& fs) {
+  auto text = read_file(path, max_bytes);
+  if (!text) return text.status();
+  return parse_yaml(*text, path, fs);
+}
+
+Fields::Fields(std::string file, const cv::FileNode& node, std::string where)
+    : file_(std::move(file)), node_(node), where_(std::move(where)) {}
+
+bool Fields::has(const char* key) const { return node_.isMap() && !node_[key].empty(); }
+
+Fields Fields::child(const char* key) const { return Fields(file_, node_[key], path_of(key)); }
+
+std::string Fields::path_of(const char* key) const { return where_.empty() ? key : where_ + "/" + key; }
+
+Status Fields::error(ErrorCode code, const char* key, const char* format, ...) const {
+  char text[Status::kMessageCapacity];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(text, sizeof text, format, args);
+  va_end(args);
+  return Status::error(code, "%s: %s: %s", file_.c_str(), path_of(key).c_str(), text);
+}
+
+Status Fields::number(const char* key, double lo, double hi, double& out, Need need) const {
+  const cv::FileNode n = node_[key];
+  if (n.empty()) {
+    return need == Need::required ? error(ErrorCode::not_found, key, "missing (a number from %g to %g)", lo, hi)
+                                  : Status::ok();
+  }
+  if (!n.isReal() && !n.isInt()) return error(ErrorCode::parse_error, key, "expected a number from %g to %g", lo, hi);
+  const double v = static_cast<double>(n);
+  if (!(v >= lo && v <= hi)) return error(ErrorCode::out_of_range, key, "%g is outside %g to %g", v, lo, hi);
+  out = v;
+  return Status::ok();
+}
+
+Status Fields::integer(const char* key, long long lo, long long hi, int& out, Need need) const {
+  const cv::FileNode n = node_[key];
+  if (n.empty()) {
+    return need == Need::required ? error(ErrorCode::not_found, key, "missing (an integer from %lld to %lld)", lo, hi)
+                                  : Status::ok();
+  }
+  const double v = n.isInt() || n.isReal() ? static_cast<double>(n) : std::nan("");
+  if (!(v == std::floor(v))) return error(ErrorCode::parse_error, key, "expected an integer from %lld to %lld", lo, hi);
+  if (v < static_cast<double>(lo) || v > static_cast<double>(hi))
+    return error(ErrorCode::out_of_range, key, "%g is outside %lld to %lld", v, lo, hi);
+  out = static_cast<int>(v);
+  return Status::ok();
+}
+
+Status Fields::text(const char* key, std::string& out, Need need) const {
+  const cv::FileNode n = node_[key];
+  if (n.empty()) return need == Need::required ? error(ErrorCode::not_found, key, "missing (a string)") : Status::ok();
+  if (!n.isString()) return error(ErrorCode::parse_error, key, "expected a string");
+  out = static_cast<std::string>(n);
+  return Status::ok();
+}
+
+Status Fields::flag(const char* key, bool& out, Need need) const {
+  const cv::FileNode n = node_[key];
+  if (n.empty()) return need == Need::required ? error(ErrorCode::not_found, key, "missing (0 or 1)") : Status::ok();
+  if (n.isInt() && (static_cast<int>(n) == 0 || static_cast<int>(n) == 1)) {
+    out = static_cast<int>(n) == 1;
+    return Status::ok();
+  }
+  if (n.isString()) {
+    const std::string s = static_cast<std::string>(n);
+    for (const char* yes : {"true", "yes", "on"})
+      if (strcasecmp(s.c_str(), yes) == 0) return out = true, Status::ok();
+    for (const char* no : {"false", "no", "off"})
+      if (strcasecmp(s.c_str(), no) == 0) return out = false, Status::ok();
+  }
+  return error(ErrorCode::parse_error, key, "expected 0 or 1 (or true/false, yes/no, on/off)");
+}
+
+Status Fields::matrix(const char* key, int rows, int cols, cv::Mat& out, Need need) const {
+  const cv::FileNode n = node_[key];
+  if (n.empty()) {
+    if (need == Need::optional) return Status::ok();
+    return error(ErrorCode::not_found, key, "missing (a %dx%d matrix)", rows, cols);
+  }
+  cv::Mat m;
+  if (n.isSeq()) {
+    std::vector<double> v;
+    for (const auto& e : n) v.push_back(e.isReal() || e.isInt() ? static_cast<double>(e) : std::nan(""));
+    if (static_cast<int>(v.size()) == rows * cols) m = cv::Mat(v, true).reshape(1, rows);
+  } else if (n.isMap()) {
+    try {
+      n >> m;
+    } catch (const cv::Exception&) {
+      m.release();
+    }
+  }
+  if (m.empty() || m.total() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols)) {
+    return error(ErrorCode::parse_error, key, "expected a %dx%d matrix (%d numbers)", rows, cols, rows * cols);
+  }
+  m.convertTo(out, CV_64F);
+  out = out.reshape(1, rows);
+  if (!cv::checkRange(out)) return error(ErrorCode::invalid_argument, key, "values must be finite numbers");
+  return Status::ok();
+}
+
+Status Fields::only_keys(std::initializer_list<const char*> known) const {
+  if (!node_.isMap()) return Status::ok();
+  for (const std::string& key : node_.keys()) {
+    if (std::any_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) continue;
+    const char* nearest = nullptr;
+    std::size_t best = 1000;
+    for (const char* k : known) {
+      const std::size_t d = edit_distance(key, k);
+      if (d < best) best = d, nearest = k;
+    }
+    if (nearest != nullptr && best <= std::max<std::size_t>(2, key.size() / 3))
+      return error(ErrorCode::invalid_argument, key.c_str(), "unknown key; did you mean '%s'?", nearest);
+    return error(ErrorCode::invalid_argument, key.c_str(), "unknown key");
+  }
+  return Status::ok();
+}
+
+}  // namespace fabmark::yaml

@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: MIT
+// The one YAML opener and the typed field reads every fabmark file uses (rig file,
+// daemon config, scene). Files are read size-limited (bad input never makes us
+// allocate without bound) and parsed from memory; OpenCV's parse exceptions and
+// assertions become a Status that names the file. Every field error names the
+// file and the key's path, e.g. "rig.yaml: devices/ir_left/width: expected ...".
+#pragma once
+
+#include <cstddef>
+#include <initializer_list>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "platform/status.hpp"
+
+namespace fabmark::yaml {
+
+// Opens `path` for reading. A file a person wrote without OpenCV's `%YAML:1.0`
+// first line is read as YAML all the same; an empty file gets a message of ours.
+Status open_yaml(const std::string& path, std::size_t max_bytes, cv::FileStorage& fs);
+// The same from text already in memory; `name` is used in messages.
+Status parse_yaml(const std::string& text, const std::string& name, cv::FileStorage& fs);
+
+enum class Need : bool { optional, required };
+
+// Typed reads below one map node. `where` is the node's key path ("" for the root).
+class Fields {
+ public:
+  Fields(std::string file, const cv::FileNode& node, std::string where);
+
+  [[nodiscard]] bool has(const char* key) const;
+  [[nodiscard]] cv::FileNode node(const char* key) const { return node_[key]; }
+  [[nodiscard]] Fields child(const char* key) const;
+  [[nodiscard]] const std::string& where() const noexcept { return where_; }
+  [[nodiscard]] const std::string& file() const noexcept { return file_; }
+
+  // Leaves `out` unchanged when the key is absent and optional.
+  Status number(const char* key, double lo, double hi, double& out, Need need = Need::optional) const;
+  Status integer(const char* key, long long lo, long long hi, int& out, Need need = Need::optional) const;
+  Status text(const char* key, std::string& out, Need need = Need::optional) const;
+  // 0/1, true/false, yes/no, on/off; anything else is refused (never "any string is true").
+  Status flag(const char* key, bool& out, Need need = Need::optional) const;
+  // A rows x cols matrix: an `!!opencv-matrix` or a flat list of rows*cols numbers.
+  // Values must be finite.
+  Status matrix(const char* key, int rows, int cols, cv::Mat& out, Need need = Need::required) const;
+  // Refuses a key that is not in `known`, naming the nearest known one.
+  Status only_keys(std::initializer_list<const char*> known) const;
+
+  // "FILE: WHERE/KEY: " + message, with `code`.
+  [[gnu::format(printf, 4, 5)]] Status error(ErrorCode code, const char* key, const char* format, ...) const;
+
+ private:
+  std::string path_of(const char* key) const;
+  std::string file_;
+  cv::FileNode node_;
+  std::string where_;
+};
+
+}  // namespace fabmark::yaml

@@ -1,0 +1,165 @@
+// SPDX-License-Identifier: MIT
+// fabmark's commands end to end: what a user sees (exit code, message, JSON).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "tests/integration/command_run.hpp"
+
+namespace fabmark {
+namespace {
+
+using testing::run_fabmark;
+using testing::ScratchDir;
+
+bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+double json_number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\":");
+  if (at == std::string::npos) return std::nan("");
+  return std::strtod(json.c_str() + at + key.size() + 3, nullptr);
+}
+
+TEST(CommandsCli, RunOnTheVirtualRigWritesItsReport) {
+  ScratchDir tmp("fabmark_run_cli_");
+  // 1.5 s at 20 Hz: the virtual rig renders an IR pair in about 40 ms on one core,
+  // so 20 Hz keeps every pair while the test stays short.
+  const auto r = run_fabmark("run --seconds 1.5 --rate 20 --json --out " + tmp.path("report"), false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(has(r.out, "\"pairs_per_s\"")) << r.out;
+  // The cone stays in view along the whole trajectory: most pairs are tracked,
+  // each within a millimetre (the tracker's eval gives 0.06 mm on this rig).
+  EXPECT_GT(json_number(r.out, "tracked_fraction"), 0.5) << r.out;
+  const auto at = r.out.find("\"pose_error_mm\": {\"mean\":");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const double err = std::strtod(r.out.c_str() + at + 26, nullptr);
+  EXPECT_GE(err, 0) << r.out;
+  EXPECT_LT(err, 1.0) << r.out;
+  for (const char* f :
+       {"ir_left.png", "ir_right.png", "projector.png", "pose_error.png", "summary.txt", "summary.json"})
+    EXPECT_TRUE(std::filesystem::is_regular_file(tmp.path("report") + "/" + f)) << f;
+}
+
+TEST(CommandsCli, RunRefusesBadArguments) {
+  ScratchDir tmp("fabmark_run_bad_");
+  auto r = run_fabmark("run --rate -5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.out, "--rate")) << r.out;
+  r = run_fabmark("run --rig " + tmp.path("no_such_rig.yaml"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(has(r.out, "no_such_rig.yaml")) << r.out;
+  r = run_fabmark("run --colour red");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.out, "colour")) << r.out;
+}
+
+TEST(CommandsCli, RunOnAHardwareRigWhoseDevicesAreAbsentSaysWhichDevice) {
+  ScratchDir tmp("fabmark_run_hw_");
+  // A calibrated rig (the built-in one, written out) with a devices section whose
+  // camera does not exist on this machine.
+  auto sim = run_fabmark("sim render --frames 1 --out " + tmp.path("sim"));
+  ASSERT_EQ(sim.status, 0) << sim.out;
+  const std::string rig = tmp.path("rig.yaml");
+  {
+    std::ofstream f(rig);
+    f << "fabmark_rig_version: 2\n"
+         "ir_left: { image_size: [1280, 960], camera_matrix: [1800, 0, 639.5, 0, 1800, 479.5, 0, 0, 1],\n"
+         "  distortion_coefficients: [0, 0, 0, 0, 0], R: [1, 0, 0, 0, 1, 0, 0, 0, 1], T: [0, 0, 0] }\n"
+         "ir_right: { image_size: [1280, 960], camera_matrix: [1800, 0, 639.5, 0, 1800, 479.5, 0, 0, 1],\n"
+         "  distortion_coefficients: [0, 0, 0, 0, 0], R: [1, 0, 0, 0, 1, 0, 0, 0, 1], T: [-200, 0, 0],\n"
+         "  pose_calibrated: 1 }\n"
+         "projector: { model: pinhole, image_size: [1280, 800], camera_matrix: [3200, 0, 639.5, 0, 3200, 399.5, 0, 0, "
+         "1],\n  distortion_coefficients: [0, 0, 0, 0, 0], R: [1, 0, 0, 0, 1, 0, 0, 0, 1], T: [0, -100, 0] }\n"
+         "devices:\n"
+         "  ir_left: { path: /dev/v4l/by-id/fabmark-test-absent-camera, format: GREY, width: 1280, height: 960 }\n"
+         "  ir_right: { path: /dev/v4l/by-id/fabmark-test-absent-camera-2, format: GREY, width: 1280, height: 960 }\n"
+         "  strobe: { chip: gpiochip0, line: IR }\n"
+         "  projector: { card: /dev/dri/card0 }\n";
+  }
+  const auto r = run_fabmark("run --seconds 1 --rig " + rig + " --layout " + tmp.path("sim/layout.yaml") + " --out " +
+                             tmp.path("report"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_TRUE(has(r.out, "devices/ir_left")) << r.out;
+  EXPECT_TRUE(has(r.out, "fabmark-test-absent-camera")) << r.out;
+  EXPECT_TRUE(has(r.out, "plugged in")) << r.out;
+  // Without a layout the message says what to give.
+  const auto nolayout = run_fabmark("run --seconds 1 --rig " + rig + " --out " + tmp.path("report"));
+  EXPECT_EQ(nolayout.status, 1);
+  EXPECT_TRUE(has(nolayout.out, "--layout")) << nolayout.out;
+}
+
+TEST(CommandsCli, SimRenderThenPoseFindsTheRenderedPose) {
+  ScratchDir tmp("fabmark_pose_cli_");
+  const auto sim = run_fabmark("sim render --frames 1 --out " + tmp.path("sim"));
+  ASSERT_EQ(sim.status, 0) << sim.out;
+  for (const char* f :
+       {"0000_ir_left.png", "0000_ir_right.png", "0000_depth_left.png", "0000_truth.yaml", "layout.yaml"})
+    ASSERT_TRUE(std::filesystem::is_regular_file(tmp.path("sim") + "/" + f)) << f;
+  const std::string d = tmp.path("sim") + "/";
+  const auto r = run_fabmark(
+      "pose --layout " + d + "layout.yaml --left " + d + "0000_ir_left.png --right " + d + "0000_ir_right.png --json",
+      false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(has(r.out, "\"status\": \"ok\"")) << r.out;
+  cv::FileStorage truth(d + "0000_truth.yaml", cv::FileStorage::READ);
+  cv::Mat t;
+  truth["pose"]["t"] >> t;
+  ASSERT_EQ(t.total(), 3u);
+  const auto at = r.out.find("\"t\": [");
+  ASSERT_NE(at, std::string::npos);
+  double est[3];
+  ASSERT_EQ(std::sscanf(r.out.c_str() + at, "\"t\": [%lf, %lf, %lf]", &est[0], &est[1], &est[2]), 3);
+  // The tracker's error on this rig is well below a millimetre (eval pose: 0.06 mm
+  // mean over markers); the model origin sits inside the object, so 1 mm holds.
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(est[i], t.at<double>(i), 1.0) << i;
+  // Exit codes: a missing image is 1 with its name; missing flags are usage (2).
+  const auto missing =
+      run_fabmark("pose --layout " + d + "layout.yaml --left " + d + "nope.png --right " + d + "0000_ir_right.png");
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_TRUE(has(missing.out, "nope.png")) << missing.out;
+  EXPECT_EQ(run_fabmark("pose --left x.png").status, 2);
+}
+
+TEST(CommandsCli, LayoutSpreadAndInfo) {
+  ScratchDir tmp("fabmark_layout_cli_");
+  const auto r = run_fabmark("layout spread --object cone --markers 12 --size 10 -o " + tmp.path("l.yaml"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(has(r.out, "12 markers")) << r.out;
+  const auto info = run_fabmark("layout info " + tmp.path("l.yaml"));
+  ASSERT_EQ(info.status, 0) << info.out;
+  EXPECT_TRUE(has(info.out, "12 markers")) << info.out;
+  EXPECT_NE(run_fabmark("layout info " + tmp.path("missing.yaml")).status, 0);
+  EXPECT_EQ(run_fabmark("layout spread --object teapot -o " + tmp.path("t.yaml")).status, 1);
+}
+
+TEST(CommandsCli, MeshInfoAndConvert) {
+  ScratchDir tmp("fabmark_mesh_cli_");
+  const auto info = run_fabmark("mesh info cone");
+  ASSERT_EQ(info.status, 0) << info.out;
+  const auto conv = run_fabmark("mesh convert cone " + tmp.path("cone.obj"));
+  ASSERT_EQ(conv.status, 0) << conv.out;
+  const auto back = run_fabmark("mesh info " + tmp.path("cone.obj"));
+  ASSERT_EQ(back.status, 0) << back.out;
+  // The same triangle count both ways: the first number after "triangles".
+  const auto tri = [](const std::string& s) {
+    const auto at = s.find("triangles");
+    return at == std::string::npos ? std::string() : s.substr(at, 20);
+  };
+  EXPECT_FALSE(tri(info.out).empty()) << info.out;
+  EXPECT_EQ(tri(info.out), tri(back.out));
+  EXPECT_NE(run_fabmark("mesh info " + tmp.path("none.ply")).status, 0);
+}
+
+TEST(CommandsCli, BenchLoopReportsItsTimes) {
+  const auto r = run_fabmark("bench loop --seconds 1 --frames-rendered 4 --json", false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(has(r.out, "{")) << r.out;
+  EXPECT_EQ(run_fabmark("bench loop --rate 0").status, 2);
+}
+
+}  // namespace
+}  // namespace fabmark

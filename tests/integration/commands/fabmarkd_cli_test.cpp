@@ -1,0 +1,207 @@
+// SPDX-License-Identifier: MIT
+// fabmarkd as systemd runs it: config errors (exit 2 with the key), a hardware
+// rig whose devices are absent (exit 1 naming the device), the virtual rig
+// started with a notify socket (READY=1, then WATCHDOG=1 while frames are
+// presented), SIGTERM after READY and during start-up (exit 0 both times).
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "tests/integration/command_run.hpp"
+
+namespace fabmark {
+namespace {
+
+using testing::ScratchDir;
+
+bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+testing::CommandRun run_daemon(const std::string& args) {
+  testing::CommandRun r;
+  const std::string command = std::string(FABMARKD_BIN) + " " + args + " 2>&1";
+  FILE* p = popen(command.c_str(), "r");
+  if (p == nullptr) return r;
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof buffer, p)) > 0) r.out.append(buffer, n);
+  const int status = pclose(p);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+TEST(FabmarkdCli, ConfigErrorsNameTheKeyAndExitTwo) {
+  ScratchDir tmp("fabmarkd_cfg_");
+  struct Case {
+    std::string config;
+    std::string expect;
+  };
+  const Case cases[] = {
+      {"rig: virtual\nrate_hzz: 5\n", "rate_hzz: unknown key; did you mean 'rate_hz'?"},
+      {"seed: abc\n", "seed: expected an integer"},
+      {"compensation: maybe\n", "compensation: expected 0 or 1"},
+      {"rate_hz: 0\n", "rate_hz: 0 is outside 1 to 1000"},
+      {"appearance: glossy\n", "appearance: 'glossy'"},
+      {"", "the file is empty"},
+      {"rig: [unclosed\n", "YAML syntax error"},
+  };
+  for (const auto& c : cases) {
+    write(tmp.path("d.yaml"), c.config);
+    const auto r = run_daemon("--config " + tmp.path("d.yaml"));
+    EXPECT_EQ(r.status, 2) << c.config << r.out;
+    EXPECT_TRUE(has(r.out, c.expect)) << c.config << " -> " << r.out;
+  }
+  EXPECT_EQ(run_daemon("").status, 2);
+  EXPECT_EQ(run_daemon("--config " + tmp.path("missing.yaml")).status, 2);
+  EXPECT_EQ(run_daemon("--config " + tmp.path("d.yaml") + " --verbose").status, 2);
+}
+
+TEST(FabmarkdCli, HardwareRigWithAbsentDevicesExitsOneNamingTheDevice) {
+  ScratchDir tmp("fabmarkd_hw_");
+  write(tmp.path("rig.yaml"),
+        "fabmark_rig_version: 2\n"
+        "ir_left: { image_size: [640, 480], camera_matrix: [600, 0, 319.5, 0, 600, 239.5, 0, 0, 1],\n"
+        "  distortion_coefficients: [0, 0, 0, 0, 0], R: [1, 0, 0, 0, 1, 0, 0, 0, 1], T: [0, 0, 0] }\n"
+        "ir_right: { image_size: [640, 480], camera_matrix: [600, 0, 319.5, 0, 600, 239.5, 0, 0, 1],\n"
+        "  distortion_coefficients: [0, 0, 0, 0, 0], R: [1, 0, 0, 0, 1, 0, 0, 0, 1], T: [-120, 0, 0],\n"
+        "  pose_calibrated: 1 }\n"
+        "projector: { model: pinhole, image_size: [1024, 768], camera_matrix: [1500, 0, 511.5, 0, 1500, 383.5, 0, 0, "
+        "1],\n  distortion_coefficients: [0, 0, 0, 0, 0], R: [1, 0, 0, 0, 1, 0, 0, 0, 1], T: [60, -80, 0] }\n"
+        "devices:\n"
+        "  ir_left: { card: 'no such camera', bus_info: 'platform:nowhere', width: 640, height: 480 }\n"
+        "  ir_right: { path: /dev/video99, width: 640, height: 480 }\n"
+        "  strobe: { chip: gpiochip0, line: IR }\n"
+        "  projector: { card: /dev/dri/card9 }\n");
+  write(tmp.path("layout.yaml"), "");
+  // The layout is read before the devices are opened: give a real one.
+  ASSERT_EQ(testing::run_fabmark("layout spread --object cone --markers 8 -o " + tmp.path("layout.yaml")).status, 0);
+  write(tmp.path("d.yaml"), "rig: " + tmp.path("rig.yaml") + "\nlayout: " + tmp.path("layout.yaml") + "\n");
+  const auto r = run_daemon("--config " + tmp.path("d.yaml"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_TRUE(has(r.out, "devices/ir_left: no V4L2 capture node with card 'no such camera'")) << r.out;
+  // Compensation on devices is refused with the reason, before any device is opened.
+  write(tmp.path("d.yaml"),
+        "rig: " + tmp.path("rig.yaml") + "\nlayout: " + tmp.path("layout.yaml") + "\ncompensation: 1\n");
+  const auto c = run_daemon("--config " + tmp.path("d.yaml"));
+  EXPECT_EQ(c.status, 1) << c.out;
+  EXPECT_TRUE(has(c.out, "closed loop on the hardware rig")) << c.out;
+}
+
+// A datagram socket standing in for systemd's NOTIFY_SOCKET.
+class NotifySocket {
+ public:
+  explicit NotifySocket(const std::string& path) : path_(path) {
+    fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
+    ::unlink(path.c_str());
+    bound_ = fd_ >= 0 && ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+  }
+  ~NotifySocket() {
+    if (fd_ >= 0) ::close(fd_);
+    ::unlink(path_.c_str());
+  }
+  NotifySocket(const NotifySocket&) = delete;
+  NotifySocket& operator=(const NotifySocket&) = delete;
+  [[nodiscard]] bool bound() const { return bound_; }
+  // Everything received until `want` appears in one message or `timeout_ms` passes.
+  std::string wait_for(const std::string& want, int timeout_ms) {
+    std::string all;
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+    while (std::chrono::steady_clock::now() < end) {
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, 100) <= 0) continue;
+      char buf[512];
+      const ssize_t n = ::recv(fd_, buf, sizeof buf - 1, 0);
+      if (n <= 0) continue;
+      buf[n] = '\0';
+      all += std::string(buf) + "|";
+      if (has(buf, want)) break;
+    }
+    return all;
+  }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  bool bound_ = false;
+};
+
+pid_t spawn_daemon(const std::string& config, const std::string& socket, const std::string& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setenv("NOTIFY_SOCKET", socket.c_str(), 1);
+    ::setenv("WATCHDOG_USEC", "1000000", 1);  // ping every 0.5 s
+    if (std::freopen(log.c_str(), "w", stderr) == nullptr) ::_exit(127);
+    ::execl(FABMARKD_BIN, FABMARKD_BIN, "--config", config.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_exit(pid_t pid, double* seconds) {
+  const auto t0 = std::chrono::steady_clock::now();
+  int status = 0;
+  for (int i = 0; i < 1000; ++i) {  // at most 10 s
+    if (::waitpid(pid, &status, WNOHANG) == pid) {
+      *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    ::usleep(10'000);
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return -1;
+}
+
+TEST(FabmarkdCli, VirtualRigNotifiesReadyFeedsTheWatchdogAndStopsCleanlyOnSigterm) {
+  ScratchDir tmp("fabmarkd_run_");
+  write(tmp.path("d.yaml"), "rig: virtual\nrate_hz: 20\n");
+  NotifySocket sock(tmp.path("notify.sock"));
+  ASSERT_TRUE(sock.bound());
+  const pid_t pid = spawn_daemon(tmp.path("d.yaml"), tmp.path("notify.sock"), tmp.path("log.txt"));
+  ASSERT_GT(pid, 0);
+  const std::string ready = sock.wait_for("READY=1", 60'000);
+  ASSERT_TRUE(has(ready, "READY=1")) << ready;
+  // The watchdog is fed only while the loop presents frames.
+  const std::string pings = sock.wait_for("WATCHDOG=1", 5'000);
+  EXPECT_TRUE(has(pings, "WATCHDOG=1")) << pings;
+  EXPECT_TRUE(has(pings, "fps")) << pings;
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  double seconds = 0;
+  EXPECT_EQ(wait_exit(pid, &seconds), 0);
+  std::printf("fabmarkd: SIGTERM to exit %.0f ms\n", seconds * 1e3);  // the 100 ms, reported, not asserted
+  EXPECT_TRUE(has(sock.wait_for("STOPPING=1", 1'000), "STOPPING=1"));
+}
+
+TEST(FabmarkdCli, SigtermDuringStartUpIsACleanExit) {
+  ScratchDir tmp("fabmarkd_early_");
+  write(tmp.path("d.yaml"), "rig: virtual\nrate_hz: 20\n");
+  NotifySocket sock(tmp.path("notify.sock"));
+  ASSERT_TRUE(sock.bound());
+  const pid_t pid = spawn_daemon(tmp.path("d.yaml"), tmp.path("notify.sock"), tmp.path("log.txt"));
+  ASSERT_GT(pid, 0);
+  // 0.4 s: past exec and the dynamic loader, inside start-up (assembling the
+  // virtual rig takes over a second: the layout is spread, the world built).
+  ::usleep(400'000);
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  double seconds = 0;
+  EXPECT_EQ(wait_exit(pid, &seconds), 0);
+  // The signal arrived before READY (else this test would prove nothing).
+  EXPECT_FALSE(has(sock.wait_for("READY=1", 200), "READY=1"));
+}
+
+}  // namespace
+}  // namespace fabmark

@@ -1,0 +1,244 @@
+// SPDX-License-Identifier: MIT
+// Rig files: round trip of every section, version 1 files, and a message naming
+// the key for each kind of damage.
+#include "app/rig/rig_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace fabmark::rig {
+namespace {
+
+RigFile sample_rig() {
+  RigFile rig;
+  rig.square_size = 25;
+  rig.stereo_rms = 0.42;
+  CameraBlock left;
+  left.camera.fx = 536.1;
+  left.camera.fy = 536.0;
+  left.camera.cx = 342.3;
+  left.camera.cy = 235.5;
+  left.camera.width = 640;
+  left.camera.height = 480;
+  left.camera.distortion = {-0.26, -0.05, 0.0018, -0.0003, 0.25};
+  left.rms = 0.41;
+  left.views = 13;
+  left.pose_calibrated = true;
+  rig.ir_left = left;
+  CameraBlock right = left;
+  right.camera.fx = 542.3;
+  right.from_ir_left.R = geometry::rotation_from_axis_angle(Eigen::Vector3d(0.0003, 0.0035, -0.0041));
+  right.from_ir_left.t = Eigen::Vector3d(-83.6, 1.04, 1.3);
+  rig.ir_right = right;
+  return rig;
+}
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+TEST(RigFile, RoundTripKeepsEveryValue) {
+  const std::string path = ::testing::TempDir() + "/rig_round_trip.yaml";
+  const RigFile rig = sample_rig();
+  ASSERT_TRUE(write_rig_file(path, rig).is_ok());
+  const auto back = read_rig_file(path);
+  ASSERT_TRUE(back.is_ok()) << back.status().message();
+  ASSERT_TRUE(back->ir_left && back->ir_right);
+  EXPECT_FALSE(back->rgb);
+  EXPECT_EQ(back->square_size, 25);
+  EXPECT_EQ(back->stereo_rms, 0.42);
+  const auto& a = rig.ir_right->camera;
+  const auto& b = back->ir_right->camera;
+  EXPECT_EQ(a.fx, b.fx);
+  EXPECT_EQ(a.cy, b.cy);
+  EXPECT_EQ(a.distortion.k3, b.distortion.k3);
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_LT((rig.ir_right->from_ir_left.R - back->ir_right->from_ir_left.R).norm(), 1e-15);
+  EXPECT_EQ(rig.ir_right->from_ir_left.t, back->ir_right->from_ir_left.t);
+  EXPECT_EQ(back->ir_left->views, 13);
+  EXPECT_TRUE(back->ir_left->pose_calibrated);
+}
+
+TEST(RigFile, ErrorsNameTheFileAndTheKey) {
+  const auto text = format_rig_file(sample_rig());
+  ASSERT_TRUE(text.is_ok());
+  struct Case {
+    std::string text;
+    std::string expect;
+  };
+  const std::string k = "   camera_matrix: !!opencv-matrix\n      rows: 3";
+  const Case cases[] = {
+      {replace(*text, "fabmark_rig_version: 2", "fabmark_rig_version: 7"), "rig.yaml: fabmark_rig_version: 7 is newer"},
+      {replace(*text, k, "   camera_matrix_typo: !!opencv-matrix\n      rows: 3"),
+       "ir_left/camera_matrix_typo: unknown key; did you mean 'camera_matrix'?"},
+      {replace(*text, "image_size: [ 640, 480 ]", "image_size: [ 640 ]"), "ir_left/image_size"},
+      {replace(*text, "dt: d\n      data: [ 5.361", "dt: d\n      data: [ -5.361"), "ir_left/camera_matrix"},
+      {replace(*text, "data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ]", "data: [ 2., 0., 0., 0., 1., 0., 0., 0., 1. ]"),
+       "ir_left/R: expected a rotation matrix"},
+      {replace(*text, "      rows: 5\n      cols: 1", "      rows: 4\n      cols: 1"),
+       "ir_left/distortion_coefficients"},
+      {"%YAML:1.0\n---\nfabmark_rig_version: 2\n", "no camera block"},
+      {"this: [is: not, yaml", "rig.yaml"},
+  };
+  for (const auto& c : cases) {
+    const auto r = parse_rig_file(c.text, "rig.yaml");
+    ASSERT_FALSE(r.is_ok()) << c.expect;
+    EXPECT_NE(r.status().message().find(c.expect), std::string::npos) << r.status().message();
+  }
+}
+
+TEST(RigFile, MissingFileAndEmptyRigAreErrors) {
+  EXPECT_FALSE(read_rig_file(::testing::TempDir() + "/no_such_rig.yaml").is_ok());
+  const std::string path = ::testing::TempDir() + "/empty_rig.yaml";
+  EXPECT_FALSE(write_rig_file(path, RigFile{}).is_ok());
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+// Every section of a version-2 file survives a write and a read.
+TEST(RigFile, DevicesProjectorRadiometryAndVirtualRoundTrip) {
+  RigFile rig = sample_rig();
+  rig.projector = ProjectorBlock{ProjectorModel::pinhole, rig.ir_left->camera, rig.ir_right->from_ir_left, 0.37};
+  rig.projector->camera.distortion.k1 = 0.02;
+  rig.radiometry = RadiometryBlock{Eigen::Matrix3d::Identity() * 0.8, Eigen::Vector3d(0.01, 0.02, 0.03), 950};
+  RigDevices d;
+  d.ir_left = CameraDevice{"/dev/v4l/by-path/pci-0000:00:14.0-usb-0:1:1.0-video-index0",
+                           "",
+                           "",
+                           -1,
+                           {1280, 960, hal::PixelFormat::y12, 1.0 / 120},
+                           6,
+                           800,
+                           4};
+  d.ir_right = CameraDevice{"", "IR cam B",   "usb-0000:00:14.0-2", 1, {1280, 960, hal::PixelFormat::grey, 1.0 / 120},
+                            4,  std::nullopt, std::nullopt};
+  d.rgb = CameraDevice{"/dev/video4", "", "", -1, {1280, 960, hal::PixelFormat::yuyv, 1.0 / 30}, 4, {}, {}};
+  d.strobe = StrobeDevice{"fabmark-gpio", "ir-strobe", -1, true, "cam-trigger", -1, TriggerMode::external, 1.5, 0.25};
+  d.projector = ProjectorDevice{"/dev/dri/card1", "HDMI-A-1", 1280, 800, 120, 3, false};
+  rig.devices = d;
+  rig.virtual_world = VirtualWorld::paper_default();
+  rig.virtual_world->ir_ambient = 0.07;
+  const std::string path = ::testing::TempDir() + "/rig_all_sections.yaml";
+  ASSERT_TRUE(write_rig_file(path, rig).is_ok());
+  const auto back = read_rig_file(path);
+  ASSERT_TRUE(back.is_ok()) << back.status().message();
+  EXPECT_EQ(back->read_version, 2);
+  ASSERT_TRUE(back->projector && back->radiometry && back->devices && back->virtual_world);
+  EXPECT_EQ(back->projector->model, ProjectorModel::pinhole);
+  EXPECT_EQ(back->projector->camera.distortion.k1, 0.02);
+  EXPECT_EQ(back->projector->rms, 0.37);
+  EXPECT_EQ(back->projector->from_ir_left.t, rig.ir_right->from_ir_left.t);
+  EXPECT_EQ(back->radiometry->E, rig.radiometry->E);
+  EXPECT_EQ(back->radiometry->reference_distance_mm, 950);
+  const RigDevices& b = *back->devices;
+  ASSERT_TRUE(b.ir_left && b.ir_right && b.rgb && b.strobe && b.projector);
+  EXPECT_EQ(b.ir_left->path, d.ir_left->path);
+  EXPECT_EQ(b.ir_left->mode.format, hal::PixelFormat::y12);
+  EXPECT_EQ(b.ir_left->buffers, 6);
+  EXPECT_EQ(b.ir_left->exposure_us, 800);
+  EXPECT_EQ(b.ir_left->gain, 4);
+  EXPECT_DOUBLE_EQ(b.ir_left->mode.frame_interval_s, 1.0 / 120);
+  EXPECT_EQ(b.ir_right->card, "IR cam B");
+  EXPECT_EQ(b.ir_right->bus_info, "usb-0000:00:14.0-2");
+  EXPECT_EQ(b.ir_right->input, 1);
+  EXPECT_FALSE(b.ir_right->exposure_us);
+  EXPECT_EQ(b.rgb->mode.format, hal::PixelFormat::yuyv);
+  EXPECT_EQ(b.strobe->trigger_mode, TriggerMode::external);
+  EXPECT_TRUE(b.strobe->active_low);
+  EXPECT_EQ(b.strobe->width_ms, 1.5);
+  EXPECT_EQ(b.projector->connector, "HDMI-A-1");
+  EXPECT_EQ(b.projector->buffers, 3);
+  EXPECT_FALSE(b.projector->atomic);
+  EXPECT_EQ(back->virtual_world->ir_ambient, 0.07);
+  EXPECT_EQ(back->virtual_world->ir_sources.size(), 2u);
+}
+
+// A version-1 file (the simulator's writer before the one rig file) is read: the
+// simulator's top-level keys become the virtual world, the projector is coaxial.
+TEST(RigFile, VersionOneFileIsRead) {
+  const std::string v1 =
+      "%YAML:1.0\n---\nfabmark_rig_version: 1\nsquare_size: 1.\n"
+      "ir_left:\n  camera_matrix: [1800, 0, 639.5, 0, 1800, 479.5, 0, 0, 1]\n  distortion_coefficients: [0, 0, 0, 0, "
+      "0]\n"
+      "  image_size: [1280, 960]\n  R: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n  T: [0, 0, 0]\n  pose_calibrated: 1\n"
+      "ir_right:\n  camera_matrix: [1790, 0, 641, 0, 1790, 478, 0, 0, 1]\n  distortion_coefficients: [0, 0, 0, 0, 0]\n"
+      "  image_size: [1280, 960]\n  R: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n  T: [-200, 0, 0]\n  pose_calibrated: 1\n"
+      "projector:\n  camera_matrix: [3100, 0, 639.5, 0, 3100, 399.5, 0, 0, 1]\n  image_size: [1280, 800]\n"
+      "ir_ambient: 0.05\nframe_rate_hz: 90\n";
+  const auto r = parse_rig_file(v1, "old.yaml");
+  ASSERT_TRUE(r.is_ok()) << r.status().message();
+  EXPECT_EQ(r->read_version, 1);
+  ASSERT_TRUE(r->projector && r->virtual_world);
+  EXPECT_EQ(r->projector->model, ProjectorModel::coaxial);
+  EXPECT_EQ(r->projector->camera.fx, 3100);
+  EXPECT_EQ(r->virtual_world->ir_ambient, 0.05);
+  EXPECT_EQ(r->virtual_world->frame_rate_hz, 90);
+  // The world's cameras are the file's (the perfect calibration of version 1).
+  EXPECT_EQ(r->virtual_world->ir.right.fx, 1790);
+  EXPECT_EQ(r->virtual_world->projector.fx, 3100);
+  EXPECT_EQ(r->virtual_world->ir.right_from_left.t, Eigen::Vector3d(-200, 0, 0));
+}
+
+// Values no physical rig has are refused with the reason (issue: reliability).
+TEST(RigFile, PhysicallyImpossibleValuesAreRefused) {
+  const auto text = format_rig_file(sample_rig());
+  ASSERT_TRUE(text.is_ok());
+  struct Case {
+    std::string text;
+    std::string expect;
+  };
+  const std::string k = "data: [ 5.3610000000000002e+02, 0., 3.4230000000000001e+02, 0.,";
+  const Case cases[] = {
+      {replace(*text, k, "data: [ 5.3610000000000002e+02, 500., 3.4230000000000001e+02, 0.,"), "zero skew"},
+      {replace(*text, k, "data: [ 1e-300, 0., 3.4230000000000001e+02, 0.,"), "focal length"},
+      {replace(*text, k, "data: [ 1e300, 0., 3.4230000000000001e+02, 0.,"), "focal length"},
+      {replace(*text, k, "data: [ 5.3610000000000002e+02, 0., 1e9, 0.,"), "principal point"},
+      {replace(*text, "data: [ -2.6000000000000001e-01,", "data: [ 1e6,"), "distortion_coefficients"},
+      {replace(*text, "data: [ -8.3599999999999994e+01,", "data: [ .nan,"), "ir_right/T"},
+      {replace(*text, "data: [ -8.3599999999999994e+01, 1.0400000000000000e+00,\n          1.3000000000000000e+00 ]",
+               "data: [ 0., 0., 0. ]"),
+       "zero baseline"},
+      {replace(*text, "fabmark_rig_version: 2", "fabmark_rig_verison: 2"), "fabmark_rig_version: missing"},
+      {replace(*text, "square_size: 25.", "squaresize: 25.\nfabmark: 1"), "did you mean 'square_size'"},
+      {*text + "devices:\n  ir_left: { path: /dev/video0, width: 640, height: 480, format: MJPG }\n",
+       "devices/ir_left/format: 'MJPG'"},
+      {*text + "devices:\n  ir_left: { width: 640, height: 480 }\n", "devices/ir_left/path: missing"},
+      {*text + "devices:\n  projector: { atomic: maybe }\n", "devices/projector/atomic: expected 0 or 1"},
+      {*text + "devices:\n  strobe: { line: x, trigger_mode: external }\n", "external needs trigger_line"},
+      {*text + "projector: { model: fisheye }\n", "projector/model: 'fisheye'"},
+      {"", "the file is empty"},
+  };
+  for (const auto& c : cases) {
+    const auto r = parse_rig_file(c.text, "rig.yaml");
+    ASSERT_FALSE(r.is_ok()) << c.expect;
+    EXPECT_NE(r.status().message().find(c.expect), std::string::npos) << r.status().message();
+  }
+}
+
+TEST(RigFile, HandWrittenFileWithoutTheYamlDirectiveIsRead) {
+  const auto text = format_rig_file(sample_rig());
+  ASSERT_TRUE(text.is_ok());
+  ASSERT_EQ(text->rfind("%YAML:1.0\n---\n", 0), 0u);
+  const auto r = parse_rig_file(text->substr(std::string("%YAML:1.0\n---\n").size()), "hand.yaml");
+  ASSERT_TRUE(r.is_ok()) << r.status().message();
+  EXPECT_EQ(r->ir_right->camera.fx, 542.3);
+}
+
+TEST(RigFile, ApplianceCalibrationSaysWhatIsMissing) {
+  RigFile rig = sample_rig();
+  auto c = appliance_calibration(rig, "rig.yaml");
+  ASSERT_FALSE(c.is_ok());
+  EXPECT_NE(c.status().message().find("no 'projector' block"), std::string::npos) << c.status().message();
+  rig.projector = ProjectorBlock{};
+  c = appliance_calibration(rig, "rig.yaml");
+  ASSERT_FALSE(c.is_ok());
+  EXPECT_NE(c.status().message().find("coaxial"), std::string::npos) << c.status().message();
+  rig.ir_right->pose_calibrated = false;
+  EXPECT_NE(stereo_pair(rig, "rig.yaml").status().message().find("pose_calibrated is 0"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fabmark::rig
