@@ -59,7 +59,15 @@ Status GpiodStrobe::pulse(const hal::StrobePulse& p, bool with_trigger) {
     edges[n++] = {t0 + config_.trigger_width_ns, trigger_, 0};
   }
   // Ties keep falling edges after rising ones of the same instant by list order.
-  std::stable_sort(edges.begin(), edges.begin() + n, [](const Edge& a, const Edge& b) { return a.at < b.at; });
+  // Insertion sort, stable, in place: std::stable_sort takes a heap buffer at
+  // every call, and arm() runs once a frame.
+  for (int i = 1; i < n; ++i) {
+    const Edge e = edges[static_cast<std::size_t>(i)];
+    int j = i - 1;
+    for (; j >= 0 && edges[static_cast<std::size_t>(j)].at > e.at; --j)
+      edges[static_cast<std::size_t>(j + 1)] = edges[static_cast<std::size_t>(j)];
+    edges[static_cast<std::size_t>(j + 1)] = e;
+  }
   Status failed;
   for (int i = 0; i < n; ++i) {
     sys_.sleep_until_ns(edges[i].at);

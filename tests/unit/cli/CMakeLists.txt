@@ -1,0 +1,6 @@
+# SPDX-License-Identifier: MIT
+# cli: the hardware rig over the drivers' fakes (devices opened, errors named,
+# the loop on it without a heap allocation).
+fabmark_test(hardware_rig_test
+  SOURCES hardware_rig_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/drivers/fake_v4l2.cpp
+  LIBS fabmark_cli_assembly fabmark_pipeline fabmark_allocation_counter)
