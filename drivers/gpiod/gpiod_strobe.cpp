@@ -61,12 +61,12 @@ Status GpiodStrobe::pulse(const hal::StrobePulse& p, bool with_trigger) {
   // Ties keep falling edges after rising ones of the same instant by list order.
   // Insertion sort, stable, in place: std::stable_sort takes a heap buffer at
   // every call, and arm() runs once a frame.
-  for (int i = 1; i < n; ++i) {
-    const Edge e = edges[static_cast<std::size_t>(i)];
-    int j = i - 1;
-    for (; j >= 0 && edges[static_cast<std::size_t>(j)].at > e.at; --j)
-      edges[static_cast<std::size_t>(j + 1)] = edges[static_cast<std::size_t>(j)];
-    edges[static_cast<std::size_t>(j + 1)] = e;
+  const auto count = static_cast<std::size_t>(n);
+  for (std::size_t i = 1; i < count; ++i) {
+    const Edge e = edges[i];
+    std::size_t j = i;
+    for (; j > 0 && edges[j - 1].at > e.at; --j) edges[j] = edges[j - 1];
+    edges[j] = e;
   }
   Status failed;
   for (int i = 0; i < n; ++i) {
