@@ -11,7 +11,8 @@ add_library(fabmark_calibration
   bundle.cpp
   camera_calibration.cpp
   stereo_calibration.cpp
+  projector_calibration.cpp
   residual_overlay.cpp
 )
-target_link_libraries(fabmark_calibration PUBLIC fabmark_geometry fabmark_image opencv_imgproc Eigen3::Eigen
+target_link_libraries(fabmark_calibration PUBLIC fabmark_geometry fabmark_image fabmark_compensation opencv_imgproc Eigen3::Eigen
                       PRIVATE fabmark_warnings)

@@ -5,6 +5,7 @@
 // optionally draws a report PNG per image, and writes the rig file atomically,
 // only when every step succeeded.
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -54,17 +55,6 @@ struct Camera {
   std::vector<int> shots;  // indices into the shot list, input order
   calibration::CameraCalibration result;
 };
-
-Result<BoardSize> parse_board(const std::string& text) {
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 2 || h < 2 ||
-      w > 100 || h > 100) {
-    return Status::error(ErrorCode::invalid_argument,
-                         "--board %s: expected inner corners as WxH, e.g. 9x6 (2 to 100 each)", text.c_str());
-  }
-  return BoardSize{w, h};
-}
 
 std::string base_name(const std::string& path) { return std::filesystem::path(path).filename().string(); }
 
@@ -219,7 +209,19 @@ int fail(const Status& s) {
 
 }  // namespace
 
+Result<calibration::BoardSize> parse_board(const std::string& text) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 2 || h < 2 ||
+      w > 100 || h > 100) {
+    return Status::error(ErrorCode::invalid_argument,
+                         "--board %s: expected inner corners as WxH, e.g. 9x6 (2 to 100 each)", text.c_str());
+  }
+  return calibration::BoardSize{w, h};
+}
+
 int cmd_calibrate(int argc, char** argv) {
+  if (argc > 0 && std::strcmp(argv[0], "projector") == 0) return cmd_calibrate_projector(argc - 1, argv + 1);
   auto args = Args::parse(argc, argv, 0, {"json", "joint", "help"});
   if (!args) return std::fprintf(stderr, "fabmark calibrate: %s\n", args.status().c_str()), usage();
   if (args->has("help")) return usage(), 0;

@@ -10,6 +10,7 @@ int cmd_sim(int argc, char** argv);
 int cmd_layout(int argc, char** argv);
 int cmd_run(int argc, char** argv);
 int cmd_calibrate(int argc, char** argv);
+int cmd_calibrate_projector(int argc, char** argv);
 int cmd_bench(int argc, char** argv);
 int cmd_bench_loop(int argc, char** argv);
 int cmd_bench_hil(int argc, char** argv);

@@ -154,6 +154,76 @@ TEST(CommandsCli, MeshInfoAndConvert) {
   EXPECT_NE(run_fabmark("mesh info " + tmp.path("none.ply")).status, 0);
 }
 
+// Real Gray-code captures of a real projector on a chessboard (shared/data, five
+// poses): the camera and the projector calibrate.
+TEST(CommandsCli, CalibrateProjectorFromRealCaptures) {
+  ScratchDir tmp("fabmark_procam_");
+  const std::string d = std::string(FABMARK_SHARED_DATA) + "/procam_graycode/capture_";
+  const std::string dirs = d + "0 " + d + "1 " + d + "2 " + d + "3 " + d + "4";
+  const auto r = run_fabmark(
+      "calibrate projector --board 9x7 --projector 1024x768 --json --report " + tmp.path("report") + " " + dirs, false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto value = [&](const std::string& block, const std::string& key) {
+    const auto at = r.out.find("\"" + block + "\": {");
+    const auto k = r.out.find("\"" + key + "\": ", at);
+    return at == std::string::npos || k == std::string::npos ? std::nan("")
+                                                             : std::strtod(r.out.c_str() + k + key.size() + 4, nullptr);
+  };
+  // Corner localisation on a real, slightly defocused board is good to a few
+  // tenths of a pixel (OpenCV's own stereo samples calibrate to 0.41-0.46 px).
+  EXPECT_LT(value("camera", "rms_px"), 0.5) << r.out;
+  // The target for projectors (issue 15): 0.6 px; Huang et al. report 0.64 px and
+  // Moreno and Taubin 1.59 px on their data.
+  EXPECT_LT(value("projector", "rms_px"), 0.6) << r.out;
+  EXPECT_LT(value("stereo", "rms_px"), 0.6) << r.out;
+  // The data's README: a lens of about 21 degrees across 1280 pixels, i.e.
+  // fx = 640 / tan(10.5 deg) = 3453 px; "about" allows a few percent.
+  const auto k = r.out.find("\"K\": [");
+  ASSERT_NE(k, std::string::npos);
+  EXPECT_NEAR(std::strtod(r.out.c_str() + k + 6, nullptr), 3453, 0.05 * 3453) << r.out;
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_TRUE(
+        std::filesystem::is_regular_file(tmp.path("report") + "/capture_" + std::to_string(i) + "_decoded.png"));
+    EXPECT_TRUE(std::filesystem::is_regular_file(tmp.path("report") + "/capture_" + std::to_string(i) + "_camera.png"));
+  }
+  // Refusals: a folder without the sequence, -o without --rig, too few poses.
+  auto bad = run_fabmark("calibrate projector --board 9x7 --projector 1024x768 " + tmp.path("report") + " " + dirs);
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_TRUE(has(bad.out, "graycode_00.png")) << bad.out;
+  bad = run_fabmark("calibrate projector --board 9x7 --projector 1024x768 -o " + tmp.path("o.yaml") + " " + dirs);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_TRUE(has(bad.out, "-o needs --rig")) << bad.out;
+  bad = run_fabmark("calibrate projector --board 9x7 --projector 1024x768 " + d + "0 " + d + "1");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_TRUE(has(bad.out, "at least 3")) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(tmp.path("o.yaml")));
+  // Into a rig file: the capturing camera is the rig's rgb, posed 100 mm right of
+  // IR-left; the projector lands in the file as a pinhole posed from IR-left.
+  {
+    std::ofstream f(tmp.path("in.yaml"));
+    f << "fabmark_rig_version: 2\n"
+         "rgb: { image_size: [1280, 1024], camera_matrix: [3440, 0, 590, 0, 3440, 530, 0, 0, 1],\n"
+         "  distortion_coefficients: [0, 0, 0, 0, 0], R: [1, 0, 0, 0, 1, 0, 0, 0, 1], T: [-100, 0, 0],\n"
+         "  pose_calibrated: 1 }\n";
+  }
+  const auto w = run_fabmark("calibrate projector --board 9x7 --projector 1024x768 --rig " + tmp.path("in.yaml") +
+                             " -o " + tmp.path("out.yaml") + " " + dirs);
+  ASSERT_EQ(w.status, 0) << w.out;
+  cv::FileStorage out(tmp.path("out.yaml"), cv::FileStorage::READ);
+  ASSERT_TRUE(out.isOpened());
+  EXPECT_EQ(static_cast<std::string>(out["projector"]["model"]), "pinhole");
+  cv::Mat t_proj;
+  const cv::FileNode size = out["projector"]["image_size"];
+  out["projector"]["T"] >> t_proj;
+  ASSERT_TRUE(size.isSeq());
+  EXPECT_EQ(static_cast<int>(size[0]), 1024);
+  EXPECT_EQ(static_cast<int>(size[1]), 768);
+  EXPECT_LT(static_cast<double>(out["projector"]["reprojection_error"]), 0.6);
+  // T composed through the rgb pose: X_p = R_pc (X_left + (-100, 0, 0)) + t_pc.
+  ASSERT_EQ(t_proj.total(), 3u);
+  EXPECT_TRUE(std::isfinite(t_proj.at<double>(0)));
+}
+
 TEST(CommandsCli, BenchLoopReportsItsTimes) {
   const auto r = run_fabmark("bench loop --seconds 1 --frames-rendered 4 --json", false);
   ASSERT_EQ(r.status, 0) << r.out;

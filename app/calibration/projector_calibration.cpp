@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: MIT
+#include "app/calibration/projector_calibration.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+
+#include "app/calibration/homography.hpp"
+
+namespace fabmark::calibration {
+namespace {
+
+Eigen::Vector2d apply(const Eigen::Matrix3d& h, const Eigen::Vector2d& p) {
+  const Eigen::Vector3d q = h * Eigen::Vector3d(p.x(), p.y(), 1);
+  return q.head<2>() / q.z();
+}
+
+// A decoding error (a flipped bit at a stripe edge, an inter-reflection) is a
+// speckle or a thin line: its code disagrees with the median code of its 3 x 3
+// neighbourhood, which a smooth surface keeps within a pixel or two of each code.
+bool agrees_with_neighbours(const compensation::PixelMap& map, int x, int y, double tolerance_px) {
+  std::array<int, 9> xs{}, ys{};
+  int n = 0;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int u = x + dx, v = y + dy;
+      if (u < 0 || v < 0 || u >= map.camera_width || v >= map.camera_height) continue;
+      const std::int32_t p = map.projector_of_camera[static_cast<std::size_t>(v) * map.camera_width + u];
+      if (p < 0) continue;
+      xs[static_cast<std::size_t>(n)] = p % map.projector_width;
+      ys[static_cast<std::size_t>(n)] = p / map.projector_width;
+      ++n;
+    }
+  }
+  if (n < 3) return false;  // too few decoded neighbours to vouch for it
+  const auto mid = static_cast<std::ptrdiff_t>(n / 2);
+  const std::int32_t self = map.projector_of_camera[static_cast<std::size_t>(y) * map.camera_width + x];
+  std::nth_element(xs.begin(), xs.begin() + mid, xs.begin() + n);
+  std::nth_element(ys.begin(), ys.begin() + mid, ys.begin() + n);
+  return std::abs(self % map.projector_width - xs[static_cast<std::size_t>(mid)]) <= tolerance_px + 1 &&
+         std::abs(self / map.projector_width - ys[static_cast<std::size_t>(mid)]) <= tolerance_px + 1;
+}
+
+}  // namespace
+
+Result<ProjectorCorners> corners_in_projector(const BoardCorners& camera_corners, const compensation::PixelMap& map,
+                                              const LocalHomographyOptions& options, const std::string& name) {
+  ProjectorCorners out;
+  std::vector<Eigen::Vector2d> cam, proj, cam_in, proj_in;
+  double sum_sq = 0;
+  std::size_t fitted = 0;
+  for (std::size_t k = 0; k < camera_corners.size(); ++k) {
+    const Eigen::Vector2d& c = camera_corners[k];
+    const int cx = static_cast<int>(std::lround(c.x())), cy = static_cast<int>(std::lround(c.y()));
+    cam.clear();
+    proj.clear();
+    for (int y = std::max(0, cy - options.half_window); y <= std::min(map.camera_height - 1, cy + options.half_window);
+         ++y) {
+      for (int x = std::max(0, cx - options.half_window); x <= std::min(map.camera_width - 1, cx + options.half_window);
+           ++x) {
+        const std::int32_t p = map.projector_of_camera[static_cast<std::size_t>(y) * map.camera_width + x];
+        if (p < 0 || !agrees_with_neighbours(map, x, y, options.outlier_px)) continue;
+        cam.emplace_back(x, y);
+        proj.emplace_back(p % map.projector_width, p / map.projector_width);
+      }
+    }
+    if (static_cast<int>(cam.size()) < options.min_points) {
+      out.failed_corner = static_cast<int>(k);
+      return Status::error(ErrorCode::not_found,
+                           "%s: corner %zu at (%.0f, %.0f): %zu decoded pixels around it (need %d): the projector "
+                           "does not light this part of the board, or the Gray code has too little contrast there",
+                           name.c_str(), k, c.x(), c.y(), cam.size(), options.min_points);
+    }
+    auto h = fit_homography(cam, proj);
+    if (!h) return Status(h.status()).prefix("%s: corner %zu: ", name.c_str(), k);
+    // Refits without the codes that disagree: the cut starts at three times the
+    // median residual (gross errors of a flipped high bit pull a least-squares fit
+    // far off) and tightens to `outlier_px` over a few passes.
+    std::vector<double> residuals;
+    double cut = 0;
+    for (int pass = 0; pass < 6 && cut != options.outlier_px; ++pass) {
+      residuals.clear();
+      for (std::size_t i = 0; i < cam.size(); ++i) residuals.push_back((apply(*h, cam[i]) - proj[i]).norm());
+      std::vector<double> sorted = residuals;
+      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+      cut = std::max(options.outlier_px, 3 * sorted[sorted.size() / 2]);
+      cam_in.clear();
+      proj_in.clear();
+      for (std::size_t i = 0; i < cam.size(); ++i) {
+        if (residuals[i] > cut) continue;
+        cam_in.push_back(cam[i]);
+        proj_in.push_back(proj[i]);
+      }
+      if (static_cast<int>(cam_in.size()) < options.min_points) break;
+      h = fit_homography(cam_in, proj_in);
+      if (!h) return Status(h.status()).prefix("%s: corner %zu: ", name.c_str(), k);
+    }
+    if (static_cast<int>(cam_in.size()) < options.min_points) {
+      out.failed_corner = static_cast<int>(k);
+      return Status::error(ErrorCode::not_found,
+                           "%s: corner %zu at (%.0f, %.0f): only %zu of %zu decoded pixels agree with one plane: the "
+                           "decoding is noisy there (raise the projector's brightness or lower the ambient light)",
+                           name.c_str(), k, c.x(), c.y(), cam_in.size(), cam.size());
+    }
+    for (std::size_t i = 0; i < cam_in.size(); ++i) sum_sq += (apply(*h, cam_in[i]) - proj_in[i]).squaredNorm();
+    fitted += cam_in.size();
+    // Projector pixel centres at integers, as the decoded codes are (the camera's
+    // convention, ARCHITECTURE.md).
+    out.projector.push_back(apply(*h, c));
+  }
+  out.fit_rms_px = fitted > 0 ? std::sqrt(sum_sq / static_cast<double>(fitted)) : 0;
+  return out;
+}
+
+Result<ProjectorCalibration> calibrate_projector(const std::vector<ProjectorView>& views, BoardSize size, double square,
+                                                 int camera_width, int camera_height, int projector_width,
+                                                 int projector_height) {
+  if (views.size() < 3)
+    return Status::error(ErrorCode::invalid_argument,
+                         "projector calibration: %zu board poses; Zhang's method needs at least 3 (5 or more tilted "
+                         "differently is better)",
+                         views.size());
+  std::vector<BoardCorners> cam, proj;
+  std::vector<StereoView> pairs;
+  for (const auto& v : views) {
+    cam.push_back(v.camera);
+    proj.push_back(v.projector);
+    pairs.push_back(StereoView{v.camera, v.projector});
+  }
+  ProjectorCalibration out;
+  auto c = calibrate_camera(cam, size, square, camera_width, camera_height);
+  if (!c) return Status(c.status()).prefix("camera: ");
+  out.camera = std::move(*c);
+  auto p = calibrate_camera(proj, size, square, projector_width, projector_height);
+  if (!p) return Status(p.status()).prefix("projector: ");
+  out.projector = std::move(*p);
+  auto s = calibrate_stereo(out.camera.camera, out.projector.camera, pairs, size, square, StereoIntrinsics::refined);
+  if (!s) return Status(s.status()).prefix("camera-projector pair: ");
+  out.stereo = std::move(*s);
+  return out;
+}
+
+}  // namespace fabmark::calibration
