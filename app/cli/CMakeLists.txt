@@ -11,12 +11,12 @@ target_link_libraries(fabmark_cli_bench PUBLIC fabmark_driver_v4l2 fabmark_drive
 add_executable(fabmark main.cpp cmd_mesh.cpp cmd_sim.cpp cmd_layout.cpp cmd_run.cpp run_report.cpp virtual_appliance.cpp virtual_calibration.cpp
   cmd_calibrate.cpp cmd_bench.cpp cmd_bench_hil.cpp cmd_bench_loop.cpp bench_histogram.cpp
   cmd_eval.cpp cmd_eval_compensation.cpp error_plot.cpp cmd_pose.cpp cmd_eval_pose.cpp eval_plot.cpp
-  cmd_place.cpp cmd_eval_placement.cpp placement_setup.cpp placement_report.cpp progress_bar.cpp
+  cmd_place.cpp cmd_export.cpp cmd_eval_placement.cpp placement_setup.cpp placement_report.cpp progress_bar.cpp
   $<TARGET_OBJECTS:fabmark_allocation_counter>)
 target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_image fabmark_sim fabmark_markers
                                       fabmark_pipeline_stages fabmark_calibration fabmark_cli_bench fabmark_hal_fake
                                       fabmark_compensation fabmark_sim_rgb fabmark_pipeline_compensation fabmark_registration
-                                      fabmark_placement_faithful opencv_imgproc
+                                      fabmark_placement_faithful fabmark_fabrication opencv_imgproc
                                       fabmark_warnings)
 target_compile_definitions(fabmark PRIVATE FABMARK_BUNNY_PLY="${PROJECT_SOURCE_DIR}/tests/data/bunny.ply")
 

@@ -19,5 +19,6 @@ int cmd_pose(int argc, char** argv);
 int cmd_eval_pose(int argc, char** argv);
 int cmd_eval_placement(int argc, char** argv);
 int cmd_place(int argc, char** argv);
+int cmd_export(int argc, char** argv);
 
 }  // namespace fabmark::cli

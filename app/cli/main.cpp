@@ -23,6 +23,7 @@ constexpr Command kCommands[] = {
     {"calibrate", fabmark::cli::cmd_calibrate, "calibrate the rig's cameras from chessboard photos"},
     {"bench", fabmark::cli::cmd_bench, "bench hil RIG.yaml: timing of the real cameras, strobe and projector"},
     {"place", fabmark::cli::cmd_place, "place markers with the genetic algorithm (paper section 3.2.2)"},
+    {"export", fabmark::cli::cmd_export, "printable files with the markers in them, and a print report"},
     {"eval", fabmark::cli::cmd_eval, "evaluations on the virtual rig (pose, compensation, placement)"},
 };
 

@@ -57,6 +57,13 @@ Status TriangleMesh::validate() const {
   if (!normals.empty() && normals.size() != vertices.size()) {
     return Status::error(ErrorCode::invalid_argument, "%zu normals for %zu vertices", normals.size(), vertices.size());
   }
+  if (!colours.empty() && colours.size() != vertices.size()) {
+    return Status::error(ErrorCode::invalid_argument, "%zu colours for %zu vertices", colours.size(), vertices.size());
+  }
+  if (!corner_uvs.empty() && corner_uvs.size() != triangles.size()) {
+    return Status::error(ErrorCode::invalid_argument, "texture coordinates for %zu faces but there are %zu faces",
+                         corner_uvs.size(), triangles.size());
+  }
   for (std::size_t i = 0; i < triangles.size(); ++i) {
     const auto& t = triangles[i];
     for (auto v : t) {

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// An indexed triangle mesh in model coordinates (mm), with per-vertex normals.
+// An indexed triangle mesh in model coordinates (mm), with per-vertex normals and,
+// when a file carries them, per-vertex colours or per-corner texture coordinates.
 #pragma once
 
 #include <Eigen/Core>
@@ -32,6 +33,10 @@ struct TriangleMesh {
   std::vector<Eigen::Vector3f> vertices;
   std::vector<Eigen::Vector3f> normals;  // per vertex; empty until computed or read
   std::vector<Triangle> triangles;
+  // Optional: per-vertex colour (RGB 0-255; PLY red, green, blue), empty when absent.
+  std::vector<std::array<std::uint8_t, 3>> colours;
+  // Optional: texture coordinates of each triangle's corners (OBJ vt), empty when absent.
+  std::vector<std::array<Eigen::Vector2f, 3>> corner_uvs;
 
   [[nodiscard]] Bounds bounds() const noexcept;
   [[nodiscard]] Eigen::Vector3f face_normal(std::size_t triangle) const noexcept;  // unit

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Mesh files: PLY (ascii and binary little endian), OBJ and STL (ascii and binary)
-// in; PLY (binary little endian) and OBJ out. Readers treat the file as hostile:
+// in; PLY (binary little endian) and OBJ out. PLY carries per-vertex colour (uchar
+// red, green, blue) both ways; the OBJ reader keeps texture coordinates (vt). Readers treat the file as hostile:
 // every count is checked against the bytes that remain before anything is
 // reserved, every index against the vertex count, every coordinate for NaN, and
 // every error names the file, the element and what was expected.

@@ -69,6 +69,9 @@ Result<TriangleMesh> parse_obj(std::string_view bytes, std::string_view name) {
   TextScanner sc(bytes);
   std::string_view line;
   std::vector<std::uint32_t> polygon;
+  std::vector<std::int64_t> polygon_uv;  // index into uvs per corner, -1 without one
+  std::vector<Eigen::Vector2f> uvs;
+  bool any_uv = false;
   while (sc.next_line(line)) {
     const auto w = split_words<8>(line);
     if (w.count == 0 || w.word[0].front() == '#') continue;
@@ -92,9 +95,25 @@ Result<TriangleMesh> parse_obj(std::string_view bytes, std::string_view name) {
         p(k) = static_cast<float>(*d);
       }
       mesh.vertices.push_back(p);
+    } else if (key == "vt") {
+      if (w.count < 3) {
+        return Status::error(ErrorCode::parse_error, "%.*s: line %zu: 'vt' needs u v", nl, name.data(),
+                             sc.line_number());
+      }
+      Eigen::Vector2f uv;
+      for (int k = 0; k < 2; ++k) {
+        const auto d = parse_double(w.word[static_cast<std::size_t>(k) + 1]);
+        if (!d || !std::isfinite(*d)) {
+          return Status::error(ErrorCode::invalid_argument, "%.*s: line %zu: texture coordinate is not a finite number",
+                               nl, name.data(), sc.line_number());
+        }
+        uv(k) = static_cast<float>(*d);
+      }
+      uvs.push_back(uv);
     } else if (key == "f") {
       // Faces may have more corners than split_words stores: rescan the line.
       polygon.clear();
+      polygon_uv.clear();
       TextScanner fs(line);
       std::string_view tok;
       fs.next_token(tok);  // "f"
@@ -110,16 +129,41 @@ Result<TriangleMesh> parse_obj(std::string_view bytes, std::string_view name) {
                                static_cast<long long>(nv), static_cast<long long>(nv));
         }
         polygon.push_back(static_cast<std::uint32_t>(*idx > 0 ? *idx - 1 : nv + *idx));
+        // v/vt, v/vt/vn or v//vn: the texture coordinate index, when there is one.
+        std::int64_t uv_index = -1;
+        if (slash != std::string_view::npos) {
+          const auto rest = tok.substr(slash + 1);
+          const auto uv_text = rest.substr(0, rest.find('/'));
+          if (!uv_text.empty()) {
+            const auto t = parse_int64(uv_text);
+            const auto nt = static_cast<std::int64_t>(uvs.size());
+            if (!t || *t == 0 || *t > nt || *t < -nt) {
+              return Status::error(ErrorCode::out_of_range,
+                                   "%.*s: line %zu: face corner '%.*s' names texture coordinate outside 1 to %lld", nl,
+                                   name.data(), sc.line_number(), static_cast<int>(tok.size()), tok.data(),
+                                   static_cast<long long>(nt));
+            }
+            uv_index = *t > 0 ? *t - 1 : nt + *t;
+            any_uv = true;
+          }
+        }
+        polygon_uv.push_back(uv_index);
       }
       if (polygon.size() < 3) {
         return Status::error(ErrorCode::parse_error, "%.*s: line %zu: a face needs at least 3 corners", nl, name.data(),
                              sc.line_number());
       }
-      for (std::size_t j = 1; j + 1 < polygon.size(); ++j)
+      for (std::size_t j = 1; j + 1 < polygon.size(); ++j) {
         mesh.triangles.push_back({polygon[0], polygon[j], polygon[j + 1]});
+        auto uv_of = [&](std::size_t c) {
+          return polygon_uv[c] >= 0 ? uvs[static_cast<std::size_t>(polygon_uv[c])] : Eigen::Vector2f(0, 0);
+        };
+        mesh.corner_uvs.push_back({uv_of(0), uv_of(j), uv_of(j + 1)});
+      }
     }
-    // vn, vt, o, g, s, usemtl, mtllib: not needed for geometry (normals are recomputed).
+    // vn, o, g, s, usemtl, mtllib: not needed for geometry (normals are recomputed).
   }
+  if (!any_uv) mesh.corner_uvs.clear();
   return finish(std::move(mesh), name);
 }
 
@@ -217,12 +261,15 @@ Status write_ply(const std::string& path, const TriangleMesh& mesh) {
   out += "element vertex " + std::to_string(mesh.vertices.size()) + "\n";
   out += "property float x\nproperty float y\nproperty float z\n";
   if (normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
+  const bool colours = mesh.colours.size() == mesh.vertices.size();
+  if (colours) out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   out += "element face " + std::to_string(mesh.triangles.size()) + "\n";
   out += "property list uchar uint vertex_indices\nend_header\n";
   auto put = [&out](const void* p, std::size_t n) { out.append(static_cast<const char*>(p), n); };
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
     put(mesh.vertices[i].data(), 12);
     if (normals) put(mesh.normals[i].data(), 12);
+    if (colours) put(mesh.colours[i].data(), 3);
   }
   for (const auto& t : mesh.triangles) {
     const unsigned char three = 3;

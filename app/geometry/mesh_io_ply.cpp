@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // PLY reader (Turk's format: header of elements and typed properties, then data).
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -211,7 +212,7 @@ Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name) {
       }
       mesh.vertices.reserve(e.count);
     }
-    int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, iidx = -1;
+    int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, iidx = -1, ired = -1, igreen = -1, iblue = -1;
     for (int k = 0; k < static_cast<int>(e.properties.size()); ++k) {
       const auto& pn = e.properties[static_cast<std::size_t>(k)].name;
       if (pn == "x") ix = k;
@@ -220,6 +221,9 @@ Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name) {
       if (pn == "nx") inx = k;
       if (pn == "ny") iny = k;
       if (pn == "nz") inz = k;
+      if (pn == "red") ired = k;
+      if (pn == "green") igreen = k;
+      if (pn == "blue") iblue = k;
       if ((pn == "vertex_indices" || pn == "vertex_index") && e.properties[static_cast<std::size_t>(k)].is_list)
         iidx = k;
     }
@@ -232,9 +236,12 @@ Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name) {
     }
     const bool with_normals = is_vertex && inx >= 0 && iny >= 0 && inz >= 0;
     if (with_normals) mesh.normals.reserve(e.count);
+    const bool with_colours = is_vertex && ired >= 0 && igreen >= 0 && iblue >= 0;
+    if (with_colours) mesh.colours.reserve(e.count);
     std::uint32_t polygon[64];
     for (std::uint64_t i = 0; i < e.count; ++i) {
       Eigen::Vector3f pos = Eigen::Vector3f::Zero(), nor = Eigen::Vector3f::Zero();
+      std::array<std::uint8_t, 3> colour{};
       for (int k = 0; k < static_cast<int>(e.properties.size()); ++k) {
         const Property& p = e.properties[static_cast<std::size_t>(k)];
         double v = 0;
@@ -293,10 +300,19 @@ Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name) {
           if (k == inx) nor.x() = static_cast<float>(v);
           if (k == iny) nor.y() = static_cast<float>(v);
           if (k == inz) nor.z() = static_cast<float>(v);
+          if (k == ired || k == igreen || k == iblue) {
+            if (p.type != ScalarType::uint8 || v < 0 || v > 255 || v != std::floor(v)) {
+              return Status::error(ErrorCode::invalid_argument,
+                                   "%.*s: vertex %llu: colour '%s' must be a uchar from 0 to 255", nl, name.data(),
+                                   static_cast<unsigned long long>(i), p.name.c_str());
+            }
+            colour[k == ired ? 0 : k == igreen ? 1 : 2] = static_cast<std::uint8_t>(v);
+          }
         }
       }
       if (is_vertex) {
         mesh.vertices.push_back(pos);
+        if (with_colours) mesh.colours.push_back(colour);
         if (with_normals)
           mesh.normals.push_back(nor.allFinite() && nor.norm() > 0 ? Eigen::Vector3f(nor.normalized())
                                                                    : Eigen::Vector3f::UnitZ());

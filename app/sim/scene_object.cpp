@@ -6,10 +6,14 @@
 namespace fabmark::sim {
 
 AppearanceOptics AppearanceOptics::of(markers::Appearance a, double smoothing_sigma_s) {
+  // What is printed is markers::printed_marker's; covering's layer changes how it looks.
+  const markers::PrintedMarker printed = markers::printed_marker(a, smoothing_sigma_s);
   AppearanceOptics o;
+  o.ir_reflectance = o.visible_reflectance = printed.reflectance;
+  o.ir_blur_s = o.visible_blur_s = printed.blur_sigma_s;
   switch (a) {
-    case markers::Appearance::naive: break;
-    case markers::Appearance::smoothing: o.ir_blur_s = o.visible_blur_s = smoothing_sigma_s; break;
+    case markers::Appearance::naive:
+    case markers::Appearance::smoothing: break;
     case markers::Appearance::covering:
       o.ir_reflectance = 0.45;
       o.ir_blur_s = 0.03;

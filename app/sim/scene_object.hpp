@@ -11,6 +11,7 @@
 #include "app/geometry/mesh.hpp"
 #include "app/markers/layout.hpp"
 #include "app/markers/marker_geometry.hpp"
+#include "app/markers/printed_marker.hpp"
 
 namespace fabmark::sim {
 
@@ -27,13 +28,13 @@ struct AppearanceOptics {
   // layer over the marker scatters light, far more in the visible band (the marker
   // nearly vanishes) than in IR, where it stays detectable but softer (paper 3.2.1,
   // Fig. 6 bottom row).
-  static AppearanceOptics of(markers::Appearance a, double smoothing_sigma_s = 0.04);
+  static AppearanceOptics of(markers::Appearance a, double smoothing_sigma_s = markers::kDefaultSmoothingSigmaS);
 };
 
 class SceneObject {
  public:
   SceneObject(geometry::TriangleMesh mesh, markers::MarkerLayout layout, markers::Appearance appearance,
-              double smoothing_sigma_s = 0.04);
+              double smoothing_sigma_s = markers::kDefaultSmoothingSigmaS);
 
   [[nodiscard]] const geometry::TriangleMesh& mesh() const noexcept { return mesh_; }
   [[nodiscard]] const markers::MarkerLayout& layout() const noexcept { return layout_; }

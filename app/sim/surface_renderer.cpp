@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "app/markers/printed_marker.hpp"
+
 namespace fabmark::sim {
 namespace {
 
@@ -257,15 +259,8 @@ void SurfaceRenderer::shade_markers(const SceneObject& object, const geometry::R
           const Eigen::Vector3f p = out.point_model[i] + ox * jx + oy * jy;
           float ir_s = 1.0f, vis_s = 1.0f;
           for (const std::uint32_t m : near) {
-            const auto& mk = markers[m];
-            const Eigen::Vector3f rel = p - mk.centre.cast<float>();
-            const double a = rel.dot(mk.tangent.cast<float>()) / mk.size;
-            const double b = rel.dot(mk.bitangent().cast<float>()) / mk.size;
-            if (std::abs(a) >= markers::MarkerTexture::kExtent || std::abs(b) >= markers::MarkerTexture::kExtent) {
-              continue;
-            }
-            // Only the side of the surface the marker is printed on.
-            if (std::abs(rel.dot(mk.normal.cast<float>())) > 0.25 * mk.size) continue;
+            double a = 0, b = 0;
+            if (!markers::marker_coordinates(markers[m], p, a, b)) continue;
             ir_s = std::min(ir_s, object.ir_texture().sample(a, b));
             vis_s = std::min(vis_s, object.visible_texture().sample(a, b));
           }

@@ -1,0 +1,142 @@
+// SPDX-License-Identifier: MIT
+#include "app/fabrication/exporter.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <vector>
+
+#include "app/fabrication/layout_check.hpp"
+#include "app/fabrication/marker_paint.hpp"
+#include "app/fabrication/refine.hpp"
+#include "app/fabrication/texture_atlas.hpp"
+#include "app/fabrication/textured_obj.hpp"
+#include "app/geometry/mesh_io.hpp"
+#include "app/image/image_io.hpp"
+#include "app/markers/marker_geometry.hpp"
+#include "platform/atomic_file.hpp"
+
+namespace fabmark::fabrication {
+namespace {
+
+std::string stem_of(const std::string& object) {
+  const std::string stem = std::filesystem::path(object).stem().string();
+  return stem.empty() ? "object" : stem;
+}
+
+std::vector<RefineRegion> regions(const MarkerPaint& paint, auto max_edge_of) {
+  std::vector<RefineRegion> out;
+  const auto& markers = paint.layout().markers;
+  for (std::size_t m = 0; m < markers.size(); ++m) {
+    RefineRegion r;
+    r.centre = markers[m].centre.cast<float>();
+    // The texture square's corner: everything the marker can paint.
+    r.radius_mm = static_cast<float>(1.4143 * paint.reach_mm(m));
+    r.max_edge_mm = static_cast<float>(max_edge_of(markers[m]));
+    out.push_back(r);
+  }
+  return out;
+}
+
+Status write_text(const std::string& dir, const std::string& name, const std::string& text) {
+  return write_file_atomic((std::filesystem::path(dir) / name).string(), text);
+}
+
+Status export_fullcolour(const ExportRequest& rq, const MarkerPaint& paint, PrintReport& report,
+                         const std::function<void(const std::string&)>& say, cv::Mat& atlas_bgr,
+                         std::vector<Chart>& charts) {
+  const auto& o = rq.options;
+  const std::string stem = stem_of(rq.object);
+  const auto dir = std::filesystem::path(rq.out_dir);
+
+  say("refining the mesh under the markers for the atlas charts");
+  const auto chart_mesh = refine_near(
+      rq.mesh, regions(paint, [](const markers::MarkerPlacement& m) { return kChartEdgeFraction * m.size; }));
+  say("baking the atlas at " + std::to_string(static_cast<int>(o.dpi)) + " dpi");
+  auto textured = bake_atlas(chart_mesh, paint, o);
+  if (!textured) return textured.status();
+  atlas_bgr = atlas_colours(textured->darkness, o);
+  charts = textured->charts;
+  report.atlas_size = atlas_bgr.size();
+  report.textured_triangles = textured->mesh.triangles.size();
+  const std::string png = stem + "_atlas.png", mtl = stem + "_textured.mtl", obj = stem + "_textured.obj";
+  FABMARK_TRY(image::write_image((dir / png).string(), atlas_bgr));
+  FABMARK_TRY(write_text(rq.out_dir, mtl, encode_mtl(png)));
+  FABMARK_TRY(write_text(rq.out_dir, obj, encode_textured_obj(*textured, mtl)));
+  report.files.push_back({obj, "textured mesh (OBJ), texture coordinates into the atlas"});
+  report.files.push_back({mtl, "its material: map_Kd = the atlas"});
+  report.files.push_back({png, "the atlas, charts baked at the print resolution"});
+
+  say("refining the mesh under the markers for vertex colours");
+  const auto colour_edge = [](const markers::MarkerPlacement& m) {
+    return kColourEdgeOfFeature * (markers::kRingInner - markers::kCheckerRadius) * m.size;
+  };
+  auto coloured = refine_near(rq.mesh, regions(paint, colour_edge));
+  coloured.colours.resize(coloured.vertices.size());
+  for (std::size_t v = 0; v < coloured.vertices.size(); ++v)
+    coloured.colours[v] =
+        mix_colour(o.background_rgb, o.marker_rgb, paint.darkness_at(coloured.vertices[v], coloured.normals[v]));
+  report.coloured_vertices = coloured.vertices.size();
+  report.coloured_triangles = coloured.triangles.size();
+  double edge = 0;
+  for (const auto& m : rq.layout.markers) edge = std::max(edge, colour_edge(m));
+  report.coloured_max_edge_mm = edge;
+  const std::string ply = stem + "_vertex_colour.ply";
+  FABMARK_TRY(geometry::write_ply((dir / ply).string(), coloured));
+  report.files.push_back({ply, "per-vertex colour (PLY, binary), refined under the markers"});
+  return Status::ok();
+}
+
+}  // namespace
+
+Result<PrintReport> export_print(const ExportRequest& rq, const std::function<void(const std::string&)>& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
+  const auto& o = rq.options;
+  if (o.printer == Printer::fullcolour && o.appearance == markers::Appearance::covering) {
+    return Status::error(ErrorCode::invalid_argument,
+                         "--appearance covering needs --printer dual-fdm: the cover is a layer of the white material "
+                         "(paper section 3.2.1)");
+  }
+  if (o.printer == Printer::dual_fdm && o.appearance != markers::Appearance::covering) {
+    return Status::error(ErrorCode::invalid_argument,
+                         "--printer dual-fdm prints --appearance covering only: two filaments have no gradations for "
+                         "smoothing, and an uncovered inlay is the naive marker a full-colour printer makes");
+  }
+  if (const Status s = rq.mesh.validate(); !s) return Status(s).prefix("%s: ", rq.object.c_str());
+  auto check = check_layout(rq.mesh, rq.layout, o, rq.layout_name);
+  if (!check) return check.status();
+  std::error_code ec;
+  std::filesystem::create_directories(rq.out_dir, ec);
+  if (ec) {
+    return Status::error(ErrorCode::io_error, "%s: cannot create the output folder: %s", rq.out_dir.c_str(),
+                         ec.message().c_str());
+  }
+
+  PrintReport report;
+  report.object = rq.object;
+  report.layout_name = rq.layout_name;
+  report.options = o;
+  report.check = std::move(*check);
+  const MarkerPaint paint(rq.layout, o.printed());
+  cv::Mat atlas_bgr;
+  std::vector<Chart> charts;
+  if (o.printer == Printer::fullcolour) {
+    FABMARK_TRY(export_fullcolour(rq, paint, report, say, atlas_bgr, charts));
+  } else {
+    return Status::error(ErrorCode::unsupported, "--printer dual-fdm: not yet");
+  }
+
+  report.files.push_back({"print_report.txt", "this report"});
+  report.files.push_back({"print_report.json", "this report for programs"});
+  report.files.push_back({"print_report.png", "every marker's chart, warnings framed in red"});
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  FABMARK_TRY(write_text(rq.out_dir, "print_report.txt", report_text(report)));
+  FABMARK_TRY(write_text(rq.out_dir, "print_report.json", report_json(report)));
+  FABMARK_TRY(image::write_image((std::filesystem::path(rq.out_dir) / "print_report.png").string(),
+                                 report_picture(report, atlas_bgr, charts)));
+  return report;
+}
+
+}  // namespace fabmark::fabrication

@@ -1,0 +1,266 @@
+// SPDX-License-Identifier: MIT
+// Full-colour export of the paper's cone, re-imported through the project's mesh
+// readers: every marker's printed centre (the centroid of its darkness, which is
+// the centre because the marker is point-symmetric: ring, and checker quadrants I
+// and III) lands on the layout's centre, no ink falls outside the markers, and
+// the atlas charts cannot bleed into each other at the mipmap levels the gutter
+// promises.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <cstdio>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "app/fabrication/exporter.hpp"
+#include "app/fabrication/marker_paint.hpp"
+#include "app/fabrication/refine.hpp"
+#include "app/fabrication/texture_atlas.hpp"
+#include "app/geometry/mesh_io.hpp"
+#include "app/geometry/primitives.hpp"
+#include "app/image/image_io.hpp"
+#include "tests/unit/fabrication/fabrication_fixture.hpp"
+
+namespace fabmark::fabrication {
+namespace {
+
+class FullColourExport : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scratch_ = new testing::ScratchDir("fabmark_fullcolour_");
+    layout_ = new markers::MarkerLayout(testing::cone_layout(12));
+    ExportRequest rq;
+    rq.mesh = geometry::make_cone();
+    rq.object = "cone";
+    rq.layout = *layout_;
+    rq.layout_name = "cone.yaml";
+    rq.out_dir = scratch_->dir();
+    auto r = export_print(rq);
+    status_ = new Status(r.is_ok() ? Status::ok() : r.status());
+    if (r.is_ok()) report_ = new PrintReport(*r);
+  }
+  static void TearDownTestSuite() {
+    delete report_;
+    delete status_;
+    delete layout_;
+    delete scratch_;
+  }
+  void SetUp() override { ASSERT_TRUE(status_->is_ok()) << status_->c_str(); }
+
+  static testing::ScratchDir* scratch_;
+  static markers::MarkerLayout* layout_;
+  static Status* status_;
+  static PrintReport* report_;
+};
+testing::ScratchDir* FullColourExport::scratch_ = nullptr;
+markers::MarkerLayout* FullColourExport::layout_ = nullptr;
+Status* FullColourExport::status_ = nullptr;
+PrintReport* FullColourExport::report_ = nullptr;
+
+// The darkness-weighted centroid of each marker's neighbourhood, and the largest
+// darkness found outside every marker's neighbourhood.
+struct InkCentroids {
+  std::vector<Eigen::Vector3d> moment;
+  std::vector<double> mass;
+  double stray = 0;
+
+  explicit InkCentroids(std::size_t n) : moment(n, Eigen::Vector3d::Zero()), mass(n, 0) {}
+  // Adds darkness f over area dA at p.
+  void add(const markers::MarkerLayout& l, const Eigen::Vector3d& p, double f, double area) {
+    for (std::size_t m = 0; m < l.markers.size(); ++m) {
+      if ((p - l.markers[m].centre).norm() < 0.8 * 1.4143 * l.markers[m].size) {
+        moment[m] += f * area * p;
+        mass[m] += f * area;
+        return;
+      }
+    }
+    stray = std::max(stray, f);
+  }
+  // The centroid's offset from the layout centre in the marker's tangent plane
+  // (the normal component is the surface's sagitta, not a printing error).
+  [[nodiscard]] double in_plane_error(const markers::MarkerPlacement& mk, std::size_t m) const {
+    const Eigen::Vector3d d = moment[m] / mass[m] - mk.centre;
+    return std::hypot(d.dot(mk.tangent), d.dot(mk.bitangent()));
+  }
+};
+
+float bilinear(const cv::Mat& grey, double x, double y) {
+  x = std::clamp(x, 0.0, grey.cols - 1.001);
+  y = std::clamp(y, 0.0, grey.rows - 1.001);
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const double fx = x - x0, fy = y - y0;
+  auto at = [&](int yy, int xx) { return static_cast<double>(grey.at<std::uint8_t>(yy, xx)); };
+  return static_cast<float>((at(y0, x0) * (1 - fx) + at(y0, x0 + 1) * fx) * (1 - fy) +
+                            (at(y0 + 1, x0) * (1 - fx) + at(y0 + 1, x0 + 1) * fx) * fy);
+}
+
+TEST_F(FullColourExport, ObjAtlasPutsEveryMarkerCentreWithinOneTexel) {
+  auto mesh = geometry::read_mesh(scratch_->path("cone_textured.obj"));
+  ASSERT_TRUE(mesh.is_ok()) << mesh.status().c_str();
+  ASSERT_EQ(mesh->corner_uvs.size(), mesh->triangles.size());
+  EXPECT_TRUE(mesh->is_watertight());
+  auto atlas = image::read_image(scratch_->path("cone_atlas.png"));
+  ASSERT_TRUE(atlas.is_ok()) << atlas.status().c_str();
+  std::vector<cv::Mat> bgr;
+  cv::split(*atlas, bgr);
+  const cv::Mat& green = bgr[1];
+  const ExportOptions o;
+  const double texel = o.texel_mm();
+  InkCentroids ink(layout_->markers.size());
+  for (std::size_t t = 0; t < mesh->triangles.size(); ++t) {
+    const auto& tri = mesh->triangles[t];
+    const Eigen::Vector3d a = mesh->vertices[tri[0]].cast<double>(), b = mesh->vertices[tri[1]].cast<double>(),
+                          c = mesh->vertices[tri[2]].cast<double>();
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    const auto& uv = mesh->corner_uvs[t];
+    const Eigen::Vector2d size(green.cols, green.rows);
+    auto texels = [&](int i, int j) { return (uv[i] - uv[j]).cast<double>().cwiseProduct(size).norm(); };
+    const double longest = std::max({texels(0, 1), texels(1, 2), texels(2, 0)});
+    // Midpoint rule on sub-triangles half a texel across in the atlas: finer than its texels.
+    const int n = std::max(1, static_cast<int>(std::ceil(longest / 0.5)));
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; i + j < n; ++j) {
+        for (int up = 0; up < 2 && (up == 0 || i + j + 1 < n); ++up) {
+          // Centroid of sub-triangle (i, j) pointing up (0) or down (1), in barycentrics.
+          const double l1 = up == 0 ? (i + 1.0 / 3) / n : (i + 2.0 / 3) / n;
+          const double l2 = up == 0 ? (j + 1.0 / 3) / n : (j + 2.0 / 3) / n;
+          const double l0 = 1 - l1 - l2;
+          const Eigen::Vector3d p = l0 * a + l1 * b + l2 * c;
+          const Eigen::Vector2d u = l0 * uv[0].cast<double>() + l1 * uv[1].cast<double>() + l2 * uv[2].cast<double>();
+          const float g = bilinear(green, u.x() * green.cols - 0.5, (1 - u.y()) * green.rows - 0.5);
+          const double f = (o.background_rgb[1] - g) / (o.background_rgb[1] - o.marker_rgb[1]);
+          ink.add(*layout_, p, f, area / (n * n));
+        }
+      }
+    }
+  }
+  for (std::size_t m = 0; m < layout_->markers.size(); ++m) {
+    const auto& mk = layout_->markers[m];
+    ASSERT_GT(ink.mass[m], 0) << "marker " << m << " has no ink";
+    // The dark area of a marker: ring + two checker quadrants = pi s^2 (0.5^2 - 0.38^2 + 0.28^2 / 2).
+    const double dark_area = M_PI * mk.size * mk.size * (0.25 - 0.1444 + 0.0392);
+    // The print covers more surface than the plane pattern by 1 / cos of the side's
+    // tilt from the marker plane: at most 0.894 * 6 / 30 = 0.18 rad at the ring's
+    // edge (r >= 30 mm here), 1.6%.
+    EXPECT_NEAR(ink.mass[m], dark_area, 0.02 * dark_area) << "marker " << m;
+    // Half an atlas texel at 600 dpi (0.021 mm): a chart snapped to the texel grid
+    // would be off by up to that; ours is placed exactly, so the bound has room, and
+    // a chart one texel out fails.
+    EXPECT_LT(ink.in_plane_error(mk, m), 0.5 * texel) << "marker " << m;
+    std::printf("obj marker %zu: centre off by %.4f mm, dark area %.3f mm^2 (pattern %.3f)\n", m,
+                ink.in_plane_error(mk, m), ink.mass[m], dark_area);
+  }
+  // Outside the markers the atlas is the background (below one 8-bit level of 178).
+  EXPECT_LT(ink.stray, 1.0 / 178);
+}
+
+TEST_F(FullColourExport, PlyVertexColoursPutEveryMarkerCentreWithinATenthOfAMillimetre) {
+  auto mesh = geometry::read_mesh(scratch_->path("cone_vertex_colour.ply"));
+  ASSERT_TRUE(mesh.is_ok()) << mesh.status().c_str();
+  ASSERT_EQ(mesh->colours.size(), mesh->vertices.size());
+  EXPECT_TRUE(mesh->is_watertight());
+  const ExportOptions o;
+  std::vector<double> f(mesh->vertices.size());
+  double darkest = 0;
+  for (std::size_t v = 0; v < f.size(); ++v) {
+    f[v] = testing::darkness_of(mesh->colours[v], o);
+    darkest = std::max(darkest, f[v]);
+  }
+  EXPECT_NEAR(darkest, 1.0, 1e-9);  // a naive marker's inside is exactly RGB (77, 77, 77)
+  InkCentroids ink(layout_->markers.size());
+  for (const auto& t : mesh->triangles) {
+    const Eigen::Vector3d x[3] = {mesh->vertices[t[0]].cast<double>(), mesh->vertices[t[1]].cast<double>(),
+                                  mesh->vertices[t[2]].cast<double>()};
+    const double area = 0.5 * (x[1] - x[0]).cross(x[2] - x[0]).norm();
+    const double fs = f[t[0]] + f[t[1]] + f[t[2]];
+    if (fs <= 0) continue;
+    // Exact for colour linear over the triangle: the integral of f is A * mean(f),
+    // of f x is A / 12 * (sum f_i x_i + sum f_i * sum x_i).
+    const Eigen::Vector3d first =
+        area / 12 * (f[t[0]] * x[0] + f[t[1]] * x[1] + f[t[2]] * x[2] + fs * (x[0] + x[1] + x[2]));
+    const double mass = area * fs / 3;
+    ink.add(*layout_, first / mass, mass, 1.0);
+  }
+  for (std::size_t m = 0; m < layout_->markers.size(); ++m) {
+    // The requirement for a printed centre. Vertex colour blurs each edge
+    // over one edge (a quarter of the 1.2 mm gap: 0.3 mm), symmetrically for a
+    // point-symmetric marker, so the centroid stays far inside it.
+    EXPECT_LT(ink.in_plane_error(layout_->markers[m], m), 0.1) << "marker " << m;
+    std::printf("ply marker %zu: centre off by %.4f mm\n", m, ink.in_plane_error(layout_->markers[m], m));
+  }
+  EXPECT_LT(ink.stray, 1.0 / 178);
+}
+
+TEST_F(FullColourExport, ReportCountsTheMarkersAndItsFiles) {
+  std::printf("%s", report_text(*report_).c_str());
+  EXPECT_EQ(report_->check.markers.size(), 6u);
+  EXPECT_NEAR(report_->check.smallest_feature_mm, 1.2, 1e-9);
+  for (const char* f : {"cone_textured.obj", "cone_textured.mtl", "cone_atlas.png", "cone_vertex_colour.ply",
+                        "print_report.txt", "print_report.json", "print_report.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(scratch_->path(f))) << f;
+  }
+}
+
+TEST(Atlas, ChartsWithTheirGuttersNeverOverlap) {
+  const auto layout = testing::cone_layout(12);
+  ExportOptions o;
+  o.dpi = 300;
+  const MarkerPaint paint(layout, o.printed());
+  std::vector<RefineRegion> regions;
+  for (const auto& m : layout.markers) regions.push_back({m.centre.cast<float>(), static_cast<float>(m.size), 1.2f});
+  auto atlas = bake_atlas(refine_near(geometry::make_cone(), regions), paint, o);
+  ASSERT_TRUE(atlas.is_ok()) << atlas.status().c_str();
+  const cv::Rect whole(0, 0, atlas->darkness.cols, atlas->darkness.rows);
+  const int g = o.gutter_texels;
+  for (std::size_t i = 0; i < atlas->charts.size(); ++i) {
+    const cv::Rect a(atlas->charts[i].texels.x - g, atlas->charts[i].texels.y - g,
+                     atlas->charts[i].texels.width + 2 * g, atlas->charts[i].texels.height + 2 * g);
+    EXPECT_EQ((a & whole), a) << "chart " << i << " leaves the atlas";
+    for (std::size_t j = i + 1; j < atlas->charts.size(); ++j) {
+      const cv::Rect b(atlas->charts[j].texels.x - g, atlas->charts[j].texels.y - g,
+                       atlas->charts[j].texels.width + 2 * g, atlas->charts[j].texels.height + 2 * g);
+      // A mip texel of level log2(g) holding a chart texel reaches at most g - 1
+      // texels out: inside the chart's own gutter when the gutters are disjoint.
+      EXPECT_EQ((a & b).area(), 0) << "charts " << i << " and " << j;
+    }
+  }
+  // Every texture coordinate of a chart's triangle falls inside its chart.
+  for (std::size_t t = 0; t < atlas->mesh.triangles.size(); ++t) {
+    const cv::Rect r = atlas->charts[static_cast<std::size_t>(atlas->triangle_chart[t])].texels;
+    for (const auto& uv : atlas->mesh.corner_uvs[t]) {
+      const double x = uv.x() * atlas->darkness.cols, y = (1 - uv.y()) * atlas->darkness.rows;
+      ASSERT_GE(x, r.x);
+      ASSERT_LE(x, r.x + r.width);
+      ASSERT_GE(y, r.y);
+      ASSERT_LE(y, r.y + r.height);
+    }
+  }
+}
+
+TEST(MarkerColour, IsConfigurable) {
+  testing::ScratchDir scratch("fabmark_colour_");
+  ExportRequest rq;
+  rq.mesh = geometry::make_cone();
+  rq.object = "cone";
+  rq.layout = testing::cone_layout(12);
+  rq.layout_name = "cone.yaml";
+  rq.out_dir = scratch.dir();
+  rq.options.marker_rgb = {20, 40, 160};
+  rq.options.background_rgb = {250, 245, 240};
+  auto r = export_print(rq);
+  ASSERT_TRUE(r.is_ok()) << r.status().c_str();
+  auto mesh = geometry::read_mesh(scratch.path("cone_vertex_colour.ply"));
+  ASSERT_TRUE(mesh.is_ok()) << mesh.status().c_str();
+  bool marker = false, background = false;
+  for (const auto& c : mesh->colours) {
+    marker |= c == Rgb{20, 40, 160};
+    background |= c == Rgb{250, 245, 240};
+  }
+  EXPECT_TRUE(marker);
+  EXPECT_TRUE(background);
+}
+
+}  // namespace
+}  // namespace fabmark::fabrication
