@@ -9,6 +9,10 @@ add_library(fabmark_fabrication
   textured_obj.cpp
   print_report.cpp
   exporter.cpp
+  planar_region.cpp
+  inlay_bodies.cpp
+  zip_writer.cpp
+  threemf.cpp
 )
 target_link_libraries(fabmark_fabrication PUBLIC fabmark_markers fabmark_geometry fabmark_image opencv_core
                       PRIVATE opencv_imgproc fabmark_warnings)

@@ -5,14 +5,17 @@
 #include <filesystem>
 #include <vector>
 
+#include "app/fabrication/inlay_bodies.hpp"
 #include "app/fabrication/layout_check.hpp"
 #include "app/fabrication/marker_paint.hpp"
 #include "app/fabrication/refine.hpp"
 #include "app/fabrication/texture_atlas.hpp"
 #include "app/fabrication/textured_obj.hpp"
+#include "app/fabrication/threemf.hpp"
 #include "app/geometry/mesh_io.hpp"
 #include "app/image/image_io.hpp"
 #include "app/markers/marker_geometry.hpp"
+#include "app/markers/printed_marker.hpp"
 #include "platform/atomic_file.hpp"
 
 namespace fabmark::fabrication {
@@ -59,12 +62,19 @@ Status export_fullcolour(const ExportRequest& rq, const MarkerPaint& paint, Prin
   report.atlas_size = atlas_bgr.size();
   report.textured_triangles = textured->mesh.triangles.size();
   const std::string png = stem + "_atlas.png", mtl = stem + "_textured.mtl", obj = stem + "_textured.obj";
-  FABMARK_TRY(image::write_image((dir / png).string(), atlas_bgr));
+  auto png_bytes = image::encode_image(atlas_bgr, "png");
+  if (!png_bytes) return png_bytes.status();
+  FABMARK_TRY(write_file_atomic((dir / png).string(), *png_bytes));
   FABMARK_TRY(write_text(rq.out_dir, mtl, encode_mtl(png)));
   FABMARK_TRY(write_text(rq.out_dir, obj, encode_textured_obj(*textured, mtl)));
   report.files.push_back({obj, "textured mesh (OBJ), texture coordinates into the atlas"});
   report.files.push_back({mtl, "its material: map_Kd = the atlas"});
   report.files.push_back({png, "the atlas, charts baked at the print resolution"});
+  auto package = encode_3mf_textured(*textured, *png_bytes, stem);
+  if (!package) return package.status();
+  const std::string threemf = stem + "_textured.3mf";
+  FABMARK_TRY(write_file_atomic((dir / threemf).string(), *package));
+  report.files.push_back({threemf, "3MF, the atlas as a texture2dgroup (Materials Extension)"});
 
   say("refining the mesh under the markers for vertex colours");
   const auto colour_edge = [](const markers::MarkerPlacement& m) {
@@ -84,6 +94,45 @@ Status export_fullcolour(const ExportRequest& rq, const MarkerPaint& paint, Prin
   FABMARK_TRY(geometry::write_ply((dir / ply).string(), coloured));
   report.files.push_back({ply, "per-vertex colour (PLY, binary), refined under the markers"});
   return Status::ok();
+}
+
+Status export_dual_fdm(const ExportRequest& rq, PrintReport& report,
+                       const std::function<void(const std::string&)>& say) {
+  const auto& o = rq.options;
+  const std::string stem = stem_of(rq.object);
+  const auto dir = std::filesystem::path(rq.out_dir);
+  say("sinking the inlays under the cover");
+  auto bodies = make_inlay_bodies(rq.mesh, rq.layout, o, rq.layout_name);
+  if (!bodies) return bodies.status();
+  report.original_volume_mm3 = bodies->original_volume_mm3;
+  report.white_volume_mm3 = bodies->white_volume_mm3;
+  report.inlay_volume_mm3 = bodies->inlay_volume_mm3;
+  report.white_triangles = bodies->white.triangles.size();
+  report.inlay_triangles = bodies->inlays.triangles.size();
+  const std::string white = stem + "_white.stl", inlays = stem + "_inlays.stl", threemf = stem + "_dual.3mf";
+  FABMARK_TRY(geometry::write_stl((dir / white).string(), bodies->white));
+  FABMARK_TRY(geometry::write_stl((dir / inlays).string(), bodies->inlays));
+  const ThreeMfBody parts[] = {{"white", &bodies->white, o.background_rgb}, {"inlays", &bodies->inlays, o.marker_rgb}};
+  auto package = encode_3mf_bodies(parts);
+  if (!package) return package.status();
+  FABMARK_TRY(write_file_atomic((dir / threemf).string(), *package));
+  report.files.push_back({white, "white body (binary STL): the object with a cavity per inlay"});
+  report.files.push_back({inlays, "grey inlays (binary STL), under the cover"});
+  report.files.push_back({threemf, "3MF: both bodies, two base materials"});
+  return Status::ok();
+}
+
+// The picture of a dual-FDM print shows what the inlays cover: the sharp marker.
+void bake_picture_atlas(const ExportRequest& rq, cv::Mat& atlas_bgr, std::vector<Chart>& charts) {
+  ExportOptions o = rq.options;
+  o.dpi = 150;
+  const MarkerPaint sharp(rq.layout, markers::printed_marker(markers::Appearance::naive));
+  const auto chart_mesh = refine_near(
+      rq.mesh, regions(sharp, [](const markers::MarkerPlacement& m) { return kChartEdgeFraction * m.size; }));
+  auto textured = bake_atlas(chart_mesh, sharp, o);
+  if (!textured) return;  // the picture is a courtesy; the bodies are the output
+  atlas_bgr = atlas_colours(textured->darkness, o);
+  charts = textured->charts;
 }
 
 }  // namespace
@@ -125,7 +174,8 @@ Result<PrintReport> export_print(const ExportRequest& rq, const std::function<vo
   if (o.printer == Printer::fullcolour) {
     FABMARK_TRY(export_fullcolour(rq, paint, report, say, atlas_bgr, charts));
   } else {
-    return Status::error(ErrorCode::unsupported, "--printer dual-fdm: not yet");
+    FABMARK_TRY(export_dual_fdm(rq, report, say));
+    bake_picture_atlas(rq, atlas_bgr, charts);
   }
 
   report.files.push_back({"print_report.txt", "this report"});
@@ -134,8 +184,10 @@ Result<PrintReport> export_print(const ExportRequest& rq, const std::function<vo
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   FABMARK_TRY(write_text(rq.out_dir, "print_report.txt", report_text(report)));
   FABMARK_TRY(write_text(rq.out_dir, "print_report.json", report_json(report)));
-  FABMARK_TRY(image::write_image((std::filesystem::path(rq.out_dir) / "print_report.png").string(),
-                                 report_picture(report, atlas_bgr, charts)));
+  if (!atlas_bgr.empty()) {
+    FABMARK_TRY(image::write_image((std::filesystem::path(rq.out_dir) / "print_report.png").string(),
+                                   report_picture(report, atlas_bgr, charts)));
+  }
   return report;
 }
 

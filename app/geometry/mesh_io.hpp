@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Mesh files: PLY (ascii and binary little endian), OBJ and STL (ascii and binary)
-// in; PLY (binary little endian) and OBJ out. PLY carries per-vertex colour (uchar
+// in; PLY (binary little endian), OBJ and binary STL out. PLY carries per-vertex colour (uchar
 // red, green, blue) both ways; the OBJ reader keeps texture coordinates (vt). Readers treat the file as hostile:
 // every count is checked against the bytes that remain before anything is
 // reserved, every index against the vertex count, every coordinate for NaN, and
@@ -26,5 +26,8 @@ Result<TriangleMesh> parse_stl(std::string_view bytes, std::string_view name);
 // Written atomically (temporary file, fsync, rename).
 Status write_ply(const std::string& path, const TriangleMesh& mesh);
 Status write_obj(const std::string& path, const TriangleMesh& mesh);
+// Binary STL: 80-byte header, triangle count, per triangle its unit normal and corners.
+std::string encode_stl(const TriangleMesh& mesh);
+Status write_stl(const std::string& path, const TriangleMesh& mesh);
 
 }  // namespace fabmark::geometry

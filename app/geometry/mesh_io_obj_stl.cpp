@@ -294,4 +294,25 @@ Status write_obj(const std::string& path, const TriangleMesh& mesh) {
   return write_file_atomic(path, out);
 }
 
+std::string encode_stl(const TriangleMesh& mesh) {
+  std::string out(80, '\0');
+  const char header[] = "binary STL written by fabmark";
+  std::copy(header, header + sizeof header - 1, out.begin());
+  const auto count = static_cast<std::uint32_t>(mesh.triangles.size());
+  out.append(reinterpret_cast<const char*>(&count), 4);  // little endian, as the file
+  out.reserve(84 + static_cast<std::size_t>(count) * 50);
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const Eigen::Vector3f n = mesh.face_normal(i);
+    out.append(reinterpret_cast<const char*>(n.data()), 12);
+    for (const auto v : mesh.triangles[i]) out.append(reinterpret_cast<const char*>(mesh.vertices[v].data()), 12);
+    out.append(2, '\0');  // attribute byte count
+  }
+  return out;
+}
+
+Status write_stl(const std::string& path, const TriangleMesh& mesh) {
+  if (Status s = mesh.validate(); !s) return s.prefix("%s: refusing to write an invalid mesh: ", path.c_str());
+  return write_file_atomic(path, encode_stl(mesh));
+}
+
 }  // namespace fabmark::geometry

@@ -22,6 +22,7 @@
 #include "app/geometry/primitives.hpp"
 #include "app/image/image_io.hpp"
 #include "tests/unit/fabrication/fabrication_fixture.hpp"
+#include "tests/unit/fabrication/ink_measure.hpp"
 
 namespace fabmark::fabrication {
 namespace {
@@ -59,43 +60,6 @@ markers::MarkerLayout* FullColourExport::layout_ = nullptr;
 Status* FullColourExport::status_ = nullptr;
 PrintReport* FullColourExport::report_ = nullptr;
 
-// The darkness-weighted centroid of each marker's neighbourhood, and the largest
-// darkness found outside every marker's neighbourhood.
-struct InkCentroids {
-  std::vector<Eigen::Vector3d> moment;
-  std::vector<double> mass;
-  double stray = 0;
-
-  explicit InkCentroids(std::size_t n) : moment(n, Eigen::Vector3d::Zero()), mass(n, 0) {}
-  // Adds darkness f over area dA at p.
-  void add(const markers::MarkerLayout& l, const Eigen::Vector3d& p, double f, double area) {
-    for (std::size_t m = 0; m < l.markers.size(); ++m) {
-      if ((p - l.markers[m].centre).norm() < 0.8 * 1.4143 * l.markers[m].size) {
-        moment[m] += f * area * p;
-        mass[m] += f * area;
-        return;
-      }
-    }
-    stray = std::max(stray, f);
-  }
-  // The centroid's offset from the layout centre in the marker's tangent plane
-  // (the normal component is the surface's sagitta, not a printing error).
-  [[nodiscard]] double in_plane_error(const markers::MarkerPlacement& mk, std::size_t m) const {
-    const Eigen::Vector3d d = moment[m] / mass[m] - mk.centre;
-    return std::hypot(d.dot(mk.tangent), d.dot(mk.bitangent()));
-  }
-};
-
-float bilinear(const cv::Mat& grey, double x, double y) {
-  x = std::clamp(x, 0.0, grey.cols - 1.001);
-  y = std::clamp(y, 0.0, grey.rows - 1.001);
-  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-  const double fx = x - x0, fy = y - y0;
-  auto at = [&](int yy, int xx) { return static_cast<double>(grey.at<std::uint8_t>(yy, xx)); };
-  return static_cast<float>((at(y0, x0) * (1 - fx) + at(y0, x0 + 1) * fx) * (1 - fy) +
-                            (at(y0 + 1, x0) * (1 - fx) + at(y0 + 1, x0 + 1) * fx) * fy);
-}
-
 TEST_F(FullColourExport, ObjAtlasPutsEveryMarkerCentreWithinOneTexel) {
   auto mesh = geometry::read_mesh(scratch_->path("cone_textured.obj"));
   ASSERT_TRUE(mesh.is_ok()) << mesh.status().c_str();
@@ -103,39 +67,9 @@ TEST_F(FullColourExport, ObjAtlasPutsEveryMarkerCentreWithinOneTexel) {
   EXPECT_TRUE(mesh->is_watertight());
   auto atlas = image::read_image(scratch_->path("cone_atlas.png"));
   ASSERT_TRUE(atlas.is_ok()) << atlas.status().c_str();
-  std::vector<cv::Mat> bgr;
-  cv::split(*atlas, bgr);
-  const cv::Mat& green = bgr[1];
   const ExportOptions o;
   const double texel = o.texel_mm();
-  InkCentroids ink(layout_->markers.size());
-  for (std::size_t t = 0; t < mesh->triangles.size(); ++t) {
-    const auto& tri = mesh->triangles[t];
-    const Eigen::Vector3d a = mesh->vertices[tri[0]].cast<double>(), b = mesh->vertices[tri[1]].cast<double>(),
-                          c = mesh->vertices[tri[2]].cast<double>();
-    const double area = 0.5 * (b - a).cross(c - a).norm();
-    const auto& uv = mesh->corner_uvs[t];
-    const Eigen::Vector2d size(green.cols, green.rows);
-    auto texels = [&](int i, int j) { return (uv[i] - uv[j]).cast<double>().cwiseProduct(size).norm(); };
-    const double longest = std::max({texels(0, 1), texels(1, 2), texels(2, 0)});
-    // Midpoint rule on sub-triangles half a texel across in the atlas: finer than its texels.
-    const int n = std::max(1, static_cast<int>(std::ceil(longest / 0.5)));
-    for (int i = 0; i < n; ++i) {
-      for (int j = 0; i + j < n; ++j) {
-        for (int up = 0; up < 2 && (up == 0 || i + j + 1 < n); ++up) {
-          // Centroid of sub-triangle (i, j) pointing up (0) or down (1), in barycentrics.
-          const double l1 = up == 0 ? (i + 1.0 / 3) / n : (i + 2.0 / 3) / n;
-          const double l2 = up == 0 ? (j + 1.0 / 3) / n : (j + 2.0 / 3) / n;
-          const double l0 = 1 - l1 - l2;
-          const Eigen::Vector3d p = l0 * a + l1 * b + l2 * c;
-          const Eigen::Vector2d u = l0 * uv[0].cast<double>() + l1 * uv[1].cast<double>() + l2 * uv[2].cast<double>();
-          const float g = bilinear(green, u.x() * green.cols - 0.5, (1 - u.y()) * green.rows - 0.5);
-          const double f = (o.background_rgb[1] - g) / (o.background_rgb[1] - o.marker_rgb[1]);
-          ink.add(*layout_, p, f, area / (n * n));
-        }
-      }
-    }
-  }
+  const testing::InkCentroids ink = testing::atlas_ink(*mesh, *atlas, *layout_, o);
   for (std::size_t m = 0; m < layout_->markers.size(); ++m) {
     const auto& mk = layout_->markers[m];
     ASSERT_GT(ink.mass[m], 0) << "marker " << m << " has no ink";
@@ -169,7 +103,7 @@ TEST_F(FullColourExport, PlyVertexColoursPutEveryMarkerCentreWithinATenthOfAMill
     darkest = std::max(darkest, f[v]);
   }
   EXPECT_NEAR(darkest, 1.0, 1e-9);  // a naive marker's inside is exactly RGB (77, 77, 77)
-  InkCentroids ink(layout_->markers.size());
+  testing::InkCentroids ink(layout_->markers.size());
   for (const auto& t : mesh->triangles) {
     const Eigen::Vector3d x[3] = {mesh->vertices[t[0]].cast<double>(), mesh->vertices[t[1]].cast<double>(),
                                   mesh->vertices[t[2]].cast<double>()};
