@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // `fabmark export --object MESH|cone|bunny --layout L.yaml --appearance A --printer P -o DIR [--json]`:
 // printable files with the layout's markers in them, and the print report.
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -10,6 +11,7 @@
 #include "app/fabrication/exporter.hpp"
 #include "app/markers/layout_io.hpp"
 #include "app/markers/paper_objects.hpp"
+#include "app/sim/rig_description.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -19,8 +21,10 @@ int usage() {
                "usage: fabmark export --object MESH|cone|bunny --layout L.yaml --appearance naive|smoothing|covering\n"
                "                      --printer fullcolour|dual-fdm -o DIR [--json]\n"
                "                      [--dpi 600] [--marker-rgb 77,77,77] [--background-rgb 255,255,255]\n"
-               "                      [--sigma 0.04 (smoothing, units of the marker size)] [--gutter 8]\n"
-               "                      [--cover 0.4] [--inlay-depth 1.0] [--nozzle 0.4] [--bunny PLY]\n");
+               "                      [--sigma 0.04|auto] [--rig R] [--gutter 8]\n"
+               "                      [--cover 0.4] [--inlay-depth 1.0] [--nozzle 0.4] [--bunny PLY]\n"
+               "  --sigma: smoothing blur in units of the marker size; auto: per size, the largest the IR camera\n"
+               "           of --rig R (default: the virtual rig's) still detects (paper section 3.2.1)\n");
   return 2;
 }
 
@@ -50,9 +54,16 @@ Status read_options(const Args& args, fabrication::ExportOptions& o) {
     double min, max;
   };
   double gutter = o.gutter_texels;
-  const NumberFlag numbers[] = {{"dpi", &o.dpi, 50, 4800},         {"sigma", &o.smoothing_sigma_s, 0, 0.25},
-                                {"cover", &o.cover_mm, 0.05, 5},   {"inlay-depth", &o.inlay_depth_mm, 0.1, 20},
-                                {"nozzle", &o.nozzle_mm, 0.05, 2}, {"gutter", &gutter, 1, 64}};
+  if (args.get("sigma", "") != "auto") {
+    const auto sigma = args.number("sigma", o.smoothing_sigma_s, 0, 0.25);
+    if (!sigma) return sigma.status();
+    o.smoothing_sigma_s = *sigma;
+  }
+  const NumberFlag numbers[] = {{"dpi", &o.dpi, 50, 4800},
+                                {"cover", &o.cover_mm, 0.05, 5},
+                                {"inlay-depth", &o.inlay_depth_mm, 0.1, 20},
+                                {"nozzle", &o.nozzle_mm, 0.05, 2},
+                                {"gutter", &gutter, 1, 64}};
   for (const auto& f : numbers) {
     const auto v = args.number(f.name, *f.value, f.min, f.max);
     if (!v) return v.status();
@@ -85,7 +96,7 @@ int cmd_export(int argc, char** argv) {
   if (!args || !args->positional().empty()) return usage();
   if (const Status s =
           args->reject_unknown({"object", "layout", "appearance", "printer", "o", "json", "dpi", "marker-rgb",
-                                "background-rgb", "sigma", "gutter", "cover", "inlay-depth", "nozzle", "bunny"});
+                                "background-rgb", "sigma", "gutter", "cover", "inlay-depth", "nozzle", "bunny", "rig"});
       !s) {
     std::fprintf(stderr, "fabmark export: %s\n", s.c_str());
     return 2;
@@ -115,6 +126,36 @@ int cmd_export(int argc, char** argv) {
   if (layout->mesh != rq.object) {
     std::fprintf(stderr, "fabmark export: note: %s was made for '%s', exporting it on '%s'\n", rq.layout_name.c_str(),
                  layout->mesh.c_str(), rq.object.c_str());
+  }
+  if (args->get("sigma", "") == "auto") {
+    if (rq.options.appearance != markers::Appearance::smoothing) {
+      std::fprintf(stderr, "fabmark export: --sigma auto is for --appearance smoothing\n");
+      return 2;
+    }
+    // Paper 3.2.1: the largest blur the rig's IR cameras still detect, per size.
+    fabrication::SmoothingDesignConfig design;
+    if (args->has("rig")) {
+      auto rig = sim::read_rig(args->get("rig", ""));
+      if (!rig) {
+        std::fprintf(stderr, "fabmark export: %s\n", rig.status().c_str());
+        return 1;
+      }
+      design.camera = rig->ir.left;
+    } else {
+      design.camera = sim::RigDescription::paper_default().ir.left;
+    }
+    std::vector<double> sizes;
+    for (const auto& m : layout->markers)
+      if (std::find(sizes.begin(), sizes.end(), m.size) == sizes.end()) sizes.push_back(m.size);
+    for (const double size : sizes) {
+      std::fprintf(stderr, "designing the smoothing blur for %.1f mm markers ...\n", size);
+      auto d = fabrication::design_smoothing(size, design);
+      if (!d) {
+        std::fprintf(stderr, "fabmark export: %s\n", d.status().c_str());
+        return 1;
+      }
+      rq.smoothing.push_back(*d);
+    }
   }
   rq.mesh = std::move(*mesh);
   rq.layout = std::move(*layout);

@@ -13,6 +13,7 @@ add_library(fabmark_fabrication
   inlay_bodies.cpp
   zip_writer.cpp
   threemf.cpp
+  smoothing_design.cpp
 )
 target_link_libraries(fabmark_fabrication PUBLIC fabmark_markers fabmark_geometry fabmark_image opencv_core
                       PRIVATE opencv_imgproc fabmark_warnings)

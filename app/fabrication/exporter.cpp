@@ -2,6 +2,7 @@
 #include "app/fabrication/exporter.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <vector>
 
@@ -168,7 +169,15 @@ Result<PrintReport> export_print(const ExportRequest& rq, const std::function<vo
   report.layout_name = rq.layout_name;
   report.options = o;
   report.check = std::move(*check);
-  const MarkerPaint paint(rq.layout, o.printed());
+  report.smoothing = rq.smoothing;
+  std::vector<markers::PrintedMarker> printed;
+  for (const auto& m : rq.layout.markers) {
+    double sigma = o.smoothing_sigma_s;
+    for (const auto& d : rq.smoothing)
+      if (d.detectable && std::abs(d.size_mm - m.size) < 1e-6) sigma = d.sigma_s;
+    printed.push_back(markers::printed_marker(o.appearance, sigma));
+  }
+  const MarkerPaint paint(rq.layout, printed);
   cv::Mat atlas_bgr;
   std::vector<Chart> charts;
   if (o.printer == Printer::fullcolour) {

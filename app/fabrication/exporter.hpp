@@ -12,9 +12,11 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "app/fabrication/export_options.hpp"
 #include "app/fabrication/print_report.hpp"
+#include "app/fabrication/smoothing_design.hpp"
 #include "app/geometry/mesh.hpp"
 #include "app/markers/layout.hpp"
 #include "platform/status.hpp"
@@ -28,6 +30,9 @@ struct ExportRequest {
   std::string layout_name;  // the layout file: starts every message about it
   ExportOptions options;
   std::string out_dir;
+  // Smoothing blur per marker size (smoothing_design.hpp); a size without one
+  // prints with options.smoothing_sigma_s.
+  std::vector<SmoothingDesign> smoothing;
 };
 
 // The edge limits under the markers. Charts: a tenth of the marker, so a chart is

@@ -18,7 +18,10 @@ namespace fabmark::fabrication {
 
 class MarkerPaint {
  public:
+  // Every marker printed alike.
   MarkerPaint(const markers::MarkerLayout& layout, const markers::PrintedMarker& printed);
+  // Marker m printed as per_marker[m] (smoothing designed per size).
+  MarkerPaint(const markers::MarkerLayout& layout, std::vector<markers::PrintedMarker> per_marker);
 
   // Ink goes only on surface facing the marker's way: cos of the angle between the
   // surface normal and the marker's above this (about 78 degrees). A ring that
@@ -35,12 +38,13 @@ class MarkerPaint {
   // marker's contrast (less than one 8-bit level of the 77-on-255 difference).
   [[nodiscard]] double reach_mm(std::size_t m) const;
   [[nodiscard]] const markers::MarkerLayout& layout() const noexcept { return layout_; }
-  [[nodiscard]] const markers::PrintedMarker& printed() const noexcept { return printed_; }
+  [[nodiscard]] const markers::PrintedMarker& printed(std::size_t m) const { return printed_[m]; }
 
  private:
   markers::MarkerLayout layout_;
-  markers::PrintedMarker printed_;
-  markers::MarkerTexture coverage_;  // 1 - darkness, in units of s
+  std::vector<markers::PrintedMarker> printed_;   // per marker
+  std::vector<markers::MarkerTexture> coverage_;  // 1 - darkness, units of s: one per distinct blur
+  std::vector<std::size_t> texture_of_;           // per marker, into coverage_
 };
 
 // background * (1 - darkness) + marker * darkness, rounded.

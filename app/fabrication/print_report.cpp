@@ -70,6 +70,12 @@ std::string report_text(const PrintReport& r) {
         r.inlay_volume_mm3, r.inlay_triangles, r.white_volume_mm3, r.white_triangles, r.original_volume_mm3, o.cover_mm,
         o.inlay_depth_mm);
   }
+  for (const auto& d : r.smoothing) {
+    s += format("smoothing for %.1f mm markers: sigma %.3f s (%.3f mm), the largest the detector still finds%s:",
+                d.size_mm, d.sigma_s, d.sigma_s * d.size_mm, d.detectable ? "" : " (NOT EVEN SHARP)");
+    for (const auto& t : d.trials) s += format(" %.2f:%d/%d,%.2fpx", t.sigma_s, t.found, t.views, t.max_error_px);
+    s += "\n";
+  }
   s += "  #   size mm  feature mm  off surface mm  normal deg  plane dev mm  normal spread deg\n";
   for (std::size_t m = 0; m < r.check.markers.size(); ++m) {
     const auto& c = r.check.markers[m];
@@ -113,6 +119,19 @@ std::string report_json(const PrintReport& r) {
     s += format("  \"original_volume_mm3\": %.3f,\n  \"white_volume_mm3\": %.3f,\n  \"inlay_volume_mm3\": %.3f,\n",
                 r.original_volume_mm3, r.white_volume_mm3, r.inlay_volume_mm3);
   }
+  s += "  \"smoothing_designs\": [";
+  for (std::size_t i = 0; i < r.smoothing.size(); ++i) {
+    const auto& d = r.smoothing[i];
+    s += format("%s{\"size_mm\": %.4f, \"sigma_s\": %.4f, \"detectable\": %s, \"trials\": [", i ? ", " : "", d.size_mm,
+                d.sigma_s, d.detectable ? "true" : "false");
+    for (std::size_t k = 0; k < d.trials.size(); ++k) {
+      const auto& t = d.trials[k];
+      s += format("%s{\"sigma_s\": %.4f, \"found\": %d, \"views\": %d, \"max_error_px\": %.4f}", k ? ", " : "",
+                  t.sigma_s, t.found, t.views, t.max_error_px);
+    }
+    s += "]}";
+  }
+  s += "],\n";
   s += "  \"markers\": [\n";
   for (std::size_t m = 0; m < r.check.markers.size(); ++m) {
     const auto& c = r.check.markers[m];

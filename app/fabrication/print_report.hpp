@@ -11,6 +11,7 @@
 
 #include "app/fabrication/export_options.hpp"
 #include "app/fabrication/layout_check.hpp"
+#include "app/fabrication/smoothing_design.hpp"
 #include "app/fabrication/texture_atlas.hpp"
 
 namespace fabmark::fabrication {
@@ -34,6 +35,7 @@ struct PrintReport {
   // Dual FDM
   double original_volume_mm3 = 0, white_volume_mm3 = 0, inlay_volume_mm3 = 0;
   std::size_t white_triangles = 0, inlay_triangles = 0;
+  std::vector<SmoothingDesign> smoothing;  // when the blur was designed per size
   double seconds = 0;
 };
 

@@ -110,8 +110,9 @@ cv::Size pack(std::vector<ChartBuild>& charts, int gutter) {
 }
 
 void bake_triangle(const geometry::TriangleMesh& mesh, std::uint32_t t, const std::array<Eigen::Vector2d, 3>& xy,
-                   const MarkerPaint& paint, std::span<const std::uint32_t> neighbours, cv::Mat& darkness,
-                   cv::Mat& baked) {
+                   const markers::MarkerPlacement& owner, float texel_mm, const MarkerPaint& paint,
+                   std::span<const std::uint32_t> neighbours, cv::Mat& darkness, cv::Mat& baked) {
+  const Eigen::Vector3f tangent = owner.tangent.cast<float>(), bitangent = owner.bitangent().cast<float>();
   const auto& tri = mesh.triangles[t];
   const double area = (xy[1] - xy[0]).x() * (xy[2] - xy[0]).y() - (xy[1] - xy[0]).y() * (xy[2] - xy[0]).x();
   if (std::abs(area) < 1e-12) return;  // edge-on to the plane: its neighbours' texels cover it
@@ -136,12 +137,16 @@ void bake_triangle(const geometry::TriangleMesh& mesh, std::uint32_t t, const st
     for (int x = x0; x <= x1; ++x) {
       const Eigen::Vector3d l = barycentric(x + 0.5, y + 0.5);
       if (l.minCoeff() < -1e-9) continue;
+      // The texel's own surface point, then 2 x 2 samples around it offset in the
+      // chart's plane (a quarter texel each way): the owner marker sees exactly
+      // the texel's footprint, and nothing is extrapolated past a sliver's edge.
+      const Eigen::Vector3f p0 =
+          static_cast<float>(l.x()) * a + static_cast<float>(l.y()) * b + static_cast<float>(l.z()) * c;
       float sum = 0;
-      for (int s = 0; s < 4; ++s) {  // 2 x 2 samples over the texel, on the triangle's plane
-        const Eigen::Vector3d ls = barycentric(x + 0.25 + 0.5 * (s & 1), y + 0.25 + 0.5 * (s >> 1));
-        const Eigen::Vector3f p =
-            static_cast<float>(ls.x()) * a + static_cast<float>(ls.y()) * b + static_cast<float>(ls.z()) * c;
-        sum += paint.darkness_at(p, n, neighbours);
+      for (int s = 0; s < 4; ++s) {
+        const float du = (s & 1 ? 0.25f : -0.25f) * texel_mm, dv = (s & 2 ? 0.25f : -0.25f) * texel_mm;
+        // Image rows run against the bitangent (see bake_atlas).
+        sum += paint.darkness_at(p0 + du * tangent - dv * bitangent, n, neighbours);
       }
       row[x] = sum / 4;
       done[x] = 1;
@@ -149,33 +154,22 @@ void bake_triangle(const geometry::TriangleMesh& mesh, std::uint32_t t, const st
   }
 }
 
-// Each pass sets every unbaked texel of `slot` next to a baked one to its baked
-// neighbours' mean. A slot holds one chart and its gutter, so no pass can carry a
-// texel of one chart into another's.
-void dilate(cv::Mat& darkness_atlas, cv::Mat& baked_atlas, const cv::Rect& slot, int passes) {
-  cv::Mat darkness = darkness_atlas(slot), baked = baked_atlas(slot);
-  for (int pass = 0; pass < passes; ++pass) {
-    const cv::Mat before = baked.clone();
-    const cv::Mat values = darkness.clone();
-    for (int y = 0; y < darkness.rows; ++y) {
-      for (int x = 0; x < darkness.cols; ++x) {
-        if (before.at<std::uint8_t>(y, x) != 0) continue;
-        float sum = 0;
-        int count = 0;
-        for (int dy = -1; dy <= 1; ++dy) {
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int yy = y + dy, xx = x + dx;
-            if (yy < 0 || xx < 0 || yy >= darkness.rows || xx >= darkness.cols) continue;
-            if (before.at<std::uint8_t>(yy, xx) == 0) continue;
-            sum += values.at<float>(yy, xx);
-            ++count;
-          }
-        }
-        if (count > 0) {
-          darkness.at<float>(y, x) = sum / static_cast<float>(count);
-          baked.at<std::uint8_t>(y, x) = 1;
-        }
-      }
+// Texels of a chart's slot that no triangle covers (the chart's ragged border and
+// its gutter) take the marker's appearance on its tangent plane, which is what the
+// print continues into beyond the chart: mip levels mixing them see the marker's
+// own surroundings (background, here), never another chart, and no dark ring
+// texel is smeared outwards as edge dilation would.
+void pad_slot(const markers::MarkerPlacement& mk, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
+              const cv::Rect& chart, const cv::Rect& slot, double ppm, const MarkerPaint& paint,
+              std::span<const std::uint32_t> neighbours, cv::Mat& darkness, const cv::Mat& baked) {
+  const Eigen::Vector3f n = mk.normal.cast<float>();
+  for (int y = slot.y; y < slot.y + slot.height; ++y) {
+    for (int x = slot.x; x < slot.x + slot.width; ++x) {
+      if (baked.at<std::uint8_t>(y, x) != 0) continue;
+      // Inverse of the chart map in bake_atlas.
+      const double a = lo.x() + (x - chart.x) / ppm, b = hi.y() - (y - chart.y) / ppm;
+      const Eigen::Vector3f p = (mk.centre + a * mk.tangent + b * mk.bitangent()).cast<float>();
+      darkness.at<float>(y, x) = paint.darkness_at(p, n, neighbours);
     }
   }
 }
@@ -258,13 +252,16 @@ Result<TexturedMesh> bake_atlas(geometry::TriangleMesh mesh, const MarkerPaint& 
       }
       out.triangle_chart[t] = static_cast<int>(ci);
       mesh.corner_uvs[t] = {to_uv(xy[0]), to_uv(xy[1]), to_uv(xy[2])};
-      bake_triangle(mesh, t, xy, paint, chart.neighbours, out.darkness, baked);
+      bake_triangle(mesh, t, xy, mk, static_cast<float>(1.0 / ppm), paint, chart.neighbours, out.darkness, baked);
     }
   }
-  for (const auto& chart : out.charts) {
-    const cv::Rect slot(chart.texels.x - gutter, chart.texels.y - gutter, chart.texels.width + 2 * gutter,
-                        chart.texels.height + 2 * gutter);
-    dilate(out.darkness, baked, slot & cv::Rect(0, 0, size.width, size.height), gutter);
+  for (std::size_t ci = 0; ci < charts.size(); ++ci) {
+    const auto& chart = charts[ci];
+    if (chart.marker < 0) continue;  // the background patch and its gutter are background already
+    const cv::Rect& rect = out.charts[ci].texels;
+    const cv::Rect slot(rect.x - gutter, rect.y - gutter, rect.width + 2 * gutter, rect.height + 2 * gutter);
+    pad_slot(markers[static_cast<std::size_t>(chart.marker)], chart.lo, chart.hi, rect,
+             slot & cv::Rect(0, 0, size.width, size.height), ppm, paint, chart.neighbours, out.darkness, baked);
   }
   out.mesh = std::move(mesh);
   return out;

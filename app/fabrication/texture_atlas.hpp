@@ -8,9 +8,9 @@
 // distortion where the marker is printed. Each texel is baked by finding the
 // surface point it maps to (rasterising the chart's triangles) and asking the
 // MarkerPaint there, supersampled 2 x 2. Charts sit in slots with a gutter of
-// `gutter_texels` on every side, filled by dilating the chart's border texels
-// outwards (each ring of the gutter the mean of its baked neighbours), so mipmap
-// levels up to log2(gutter) never mix two charts. The surface beyond every
+// `gutter_texels` on every side; texels no triangle covers (the chart's border and
+// the gutter) take the marker's appearance on its tangent plane, which is what the
+// print continues into, so mipmap levels up to log2(gutter) never mix two charts. The surface beyond every
 // marker's reach is uniform background, which needs no resolution: its triangles
 // all map into one background patch.
 #pragma once

@@ -141,7 +141,7 @@ TEST(Atlas, ChartsWithTheirGuttersNeverOverlap) {
   const auto layout = testing::cone_layout(12);
   ExportOptions o;
   o.dpi = 300;
-  const MarkerPaint paint(layout, o.printed());
+  const MarkerPaint paint(layout, o.printed());  // every marker alike
   std::vector<RefineRegion> regions;
   for (const auto& m : layout.markers) regions.push_back({m.centre.cast<float>(), static_cast<float>(m.size), 1.2f});
   auto atlas = bake_atlas(refine_near(geometry::make_cone(), regions), paint, o);
