@@ -20,6 +20,7 @@ namespace {
 // circles within kChordMm of the true circle.
 constexpr double kSpacingMm = 0.5;
 constexpr double kChordMm = 0.01;
+constexpr double kCoverToleranceMm = 0.02;
 
 int segments_for(double radius) {
   const double by_spacing = 2 * std::numbers::pi * radius / kSpacingMm;
@@ -74,19 +75,35 @@ Status add_inlay(const geometry::TriangleMesh& mesh, const geometry::Bvh& bvh, c
     const Eigen::Vector3f surface = origin - hit->t * mk.normal.cast<float>();
     const Eigen::Vector3f normal = mesh.face_normal(hit->triangle);
     top[i] = surface - static_cast<float>(o.cover_mm) * normal;
+    // Where the surface is concave a neighbouring facet comes nearer than the
+    // cover: sink the point along -n until the nearest surface is a cover away.
+    for (int step = 0; step < 8; ++step) {
+      const float gap = static_cast<float>(o.cover_mm) - bvh.closest_point(top[i]).distance;
+      if (gap <= 1e-4f) break;
+      top[i] -= gap * mk.normal.cast<float>();
+    }
     bottom[i] = top[i] - static_cast<float>(o.inlay_depth_mm) * mk.normal.cast<float>();
   }
-  // Every inlay point inside the object and at least the cover (less 1e-3 mm, the
-  // float rounding of a 100 mm object with room) from every side of it, the back
-  // of a thin part too, or the grey shows through there.
+  // Every inlay point inside the object. The top keeps the full cover from every
+  // surface (the markers' side is the one seen); the bottom keeps one FDM layer
+  // (kMinFloorMm) from any surface, so a marker near an edge or on a thin part is
+  // still closed off where the cover is not seen (the base, the inside of a
+  // rim). kCoverToleranceMm: where the surface is concave the cover laid along
+  // one facet's normal comes a little nearer its neighbour; a tenth of a 0.2 mm
+  // layer is below what the printer can lay.
   for (std::uint32_t i = 0; i < n; ++i) {
-    for (const Eigen::Vector3f& p : {top[i], bottom[i]}) {
-      const float depth = bvh.closest_point(p).distance;
-      if (!inside(bvh, p) || depth < o.cover_mm - 1e-3) {
+    for (int side = 0; side < 2; ++side) {
+      const Eigen::Vector3f& p = side == 0 ? top[i] : bottom[i];
+      const double need = side == 0 ? o.cover_mm : kMinFloorMm;
+      const bool in = inside(bvh, p);
+      const float depth = in ? bvh.closest_point(p).distance : 0.0f;
+      if (!in || depth < need - kCoverToleranceMm) {
         return Status::error(ErrorCode::invalid_argument,
-                             "%s: markers[%zu]: its inlay (%.2f mm deep under a %.2f mm cover) would come within %.3f "
-                             "mm of the surface; the object is too thin or too curved there",
-                             name.c_str(), index, o.inlay_depth_mm, o.cover_mm, inside(bvh, p) ? depth : 0.0f);
+                             "%s: markers[%zu]: its inlay's %s (%.2f mm deep under a %.2f mm cover) would come "
+                             "within %.3f mm of a surface; expected %.2f mm: move the marker from the edge or lower "
+                             "--inlay-depth/--cover",
+                             name.c_str(), index, side == 0 ? "top" : "bottom", o.inlay_depth_mm, o.cover_mm, depth,
+                             need);
       }
     }
   }

@@ -26,6 +26,8 @@
 namespace fabmark::fabrication {
 
 constexpr double kCheckerInsetMm = 0.025;
+// The least material under an inlay's bottom: one 0.2 mm FDM layer.
+constexpr double kMinFloorMm = 0.2;
 
 struct InlayBodies {
   geometry::TriangleMesh white;   // outer surface + one cavity per inlay
@@ -39,7 +41,7 @@ struct InlayBodies {
 double enclosed_volume(const geometry::TriangleMesh& mesh);
 
 // The mesh must be closed; refuses (naming the marker) an inlay that would not lie
-// wholly inside the object under a full cover.
+// inside the object with the full cover over its top and kMinFloorMm under it.
 Result<InlayBodies> make_inlay_bodies(const geometry::TriangleMesh& mesh, const markers::MarkerLayout& layout,
                                       const ExportOptions& options, const std::string& name);
 

@@ -216,7 +216,8 @@ TEST(FullColourThreeMf, TextureGroupPutsEveryMarkerCentreWithinHalfATexel) {
 }
 
 TEST(DualFdm, RefusesAnOpenMeshAndAnInlayThroughAThinWall) {
-  // A plate 1 mm thick cannot hold a 1 mm inlay under a 0.4 mm cover.
+  // A plate 1 mm thick cannot hold a 1 mm inlay under a 0.4 mm cover (nor 0.45 mm:
+  // the floor under it would be 0.15 mm, less than one 0.2 mm layer).
   const auto plate = geometry::make_plate(60, 60, 1.0);
   markers::MarkerLayout l;
   l.mesh = "plate";
@@ -229,8 +230,11 @@ TEST(DualFdm, RefusesAnOpenMeshAndAnInlayThroughAThinWall) {
   auto r = make_inlay_bodies(plate, l, o, "plate.yaml");
   ASSERT_FALSE(r.is_ok());
   EXPECT_NE(r.status().message().find("plate.yaml: markers[0]"), std::string::npos) << r.status().c_str();
-  // The inlay keeps the cover from every side, the back too: 0.4 + 0.15 leaves 0.45 mm.
-  o.inlay_depth_mm = 0.15;
+  o.inlay_depth_mm = 0.45;
+  r = make_inlay_bodies(plate, l, o, "plate.yaml");
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_NE(r.status().message().find("markers[0]: its inlay's bottom"), std::string::npos) << r.status().c_str();
+  o.inlay_depth_mm = 0.35;  // 0.25 mm of floor
   r = make_inlay_bodies(plate, l, o, "plate.yaml");
   EXPECT_TRUE(r.is_ok()) << r.status().c_str();
   auto open = plate;
