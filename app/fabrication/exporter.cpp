@@ -33,9 +33,10 @@ std::vector<RefineRegion> regions(const MarkerPaint& paint, auto max_edge_of) {
   for (std::size_t m = 0; m < markers.size(); ++m) {
     RefineRegion r;
     r.centre = markers[m].centre.cast<float>();
-    // The texture square's corner: everything the marker can paint.
-    r.radius_mm = static_cast<float>(1.4143 * paint.reach_mm(m));
+    // Everything the marker paints (its reach), and one edge more so a triangle
+    // that enters the reach is refined through.
     r.max_edge_mm = static_cast<float>(max_edge_of(markers[m]));
+    r.radius_mm = static_cast<float>(paint.reach_mm(m)) + r.max_edge_mm;
     out.push_back(r);
   }
   return out;

@@ -56,9 +56,9 @@ std::string report_text(const PrintReport& r) {
   if (o.printer == Printer::fullcolour) {
     s += format("colours: marker RGB (%d, %d, %d) on (%d, %d, %d), %s", o.marker_rgb[0], o.marker_rgb[1],
                 o.marker_rgb[2], o.background_rgb[0], o.background_rgb[1], o.background_rgb[2],
-                o.appearance == markers::Appearance::smoothing
-                    ? format("Gaussian blur sigma %.3f s\n", r.options.smoothing_sigma_s).c_str()
-                    : "sharp edges\n");
+                o.appearance != markers::Appearance::smoothing ? "sharp edges\n"
+                : r.smoothing.empty() ? format("Gaussian blur sigma %.3f s\n", r.options.smoothing_sigma_s).c_str()
+                                      : "Gaussian blur designed per marker size (below)\n");
     s += format("atlas: %d x %d texels at %.0f dpi (%.4f mm a texel), gutter %d texels; textured mesh %zu triangles\n",
                 r.atlas_size.width, r.atlas_size.height, o.dpi, o.texel_mm(), o.gutter_texels, r.textured_triangles);
     s += format("vertex colours: %zu vertices, %zu triangles, edges up to %.3f mm under the markers\n",
@@ -110,7 +110,7 @@ std::string report_json(const PrintReport& r) {
     s += format("  \"dpi\": %.1f,\n  \"texel_mm\": %.5f,\n  \"atlas\": [%d, %d],\n  \"gutter_texels\": %d,\n", o.dpi,
                 o.texel_mm(), r.atlas_size.width, r.atlas_size.height, o.gutter_texels);
     s += format("  \"smoothing_sigma_s\": %.4f,\n",
-                o.appearance == markers::Appearance::smoothing ? o.smoothing_sigma_s : 0.0);
+                o.appearance != markers::Appearance::smoothing || !r.smoothing.empty() ? 0.0 : o.smoothing_sigma_s);
     s += format("  \"textured_triangles\": %zu,\n  \"coloured_vertices\": %zu,\n  \"coloured_triangles\": %zu,\n",
                 r.textured_triangles, r.coloured_vertices, r.coloured_triangles);
     s += format("  \"coloured_max_edge_mm\": %.4f,\n", r.coloured_max_edge_mm);
