@@ -103,20 +103,7 @@ TEST_F(FullColourExport, PlyVertexColoursPutEveryMarkerCentreWithinATenthOfAMill
     darkest = std::max(darkest, f[v]);
   }
   EXPECT_NEAR(darkest, 1.0, 1e-9);  // a naive marker's inside is exactly RGB (77, 77, 77)
-  testing::InkCentroids ink(layout_->markers.size());
-  for (const auto& t : mesh->triangles) {
-    const Eigen::Vector3d x[3] = {mesh->vertices[t[0]].cast<double>(), mesh->vertices[t[1]].cast<double>(),
-                                  mesh->vertices[t[2]].cast<double>()};
-    const double area = 0.5 * (x[1] - x[0]).cross(x[2] - x[0]).norm();
-    const double fs = f[t[0]] + f[t[1]] + f[t[2]];
-    if (fs <= 0) continue;
-    // Exact for colour linear over the triangle: the integral of f is A * mean(f),
-    // of f x is A / 12 * (sum f_i x_i + sum f_i * sum x_i).
-    const Eigen::Vector3d first =
-        area / 12 * (f[t[0]] * x[0] + f[t[1]] * x[1] + f[t[2]] * x[2] + fs * (x[0] + x[1] + x[2]));
-    const double mass = area * fs / 3;
-    ink.add(*layout_, first / mass, mass, 1.0);
-  }
+  const testing::InkCentroids ink = testing::vertex_colour_ink(*mesh, f, *layout_);
   for (std::size_t m = 0; m < layout_->markers.size(); ++m) {
     // The requirement for a printed centre. Vertex colour blurs each edge
     // over one edge (a quarter of the 1.2 mm gap: 0.3 mm), symmetrically for a
@@ -194,6 +181,57 @@ TEST(MarkerColour, IsConfigurable) {
   }
   EXPECT_TRUE(marker);
   EXPECT_TRUE(background);
+}
+
+TEST(SmoothingExport, BlurredMarkersKeepTheirCentres) {
+  testing::ScratchDir scratch("fabmark_smoothing_");
+  ExportRequest rq;
+  rq.mesh = geometry::make_cone();
+  rq.object = "cone";
+  rq.layout = testing::cone_layout(12);
+  rq.layout_name = "cone.yaml";
+  rq.out_dir = scratch.dir();
+  rq.options.appearance = markers::Appearance::smoothing;
+  rq.options.smoothing_sigma_s = 0.05;  // what --sigma auto chose for 12 mm on the virtual rig
+  auto r = export_print(rq);
+  ASSERT_TRUE(r.is_ok()) << r.status().c_str();
+  auto mesh = geometry::read_mesh(scratch.path("cone_vertex_colour.ply"));
+  ASSERT_TRUE(mesh.is_ok()) << mesh.status().c_str();
+  std::vector<double> f(mesh->vertices.size());
+  double darkest = 0;
+  for (std::size_t v = 0; v < f.size(); ++v) {
+    f[v] = testing::darkness_of(mesh->colours[v], rq.options);
+    darkest = std::max(darkest, f[v]);
+  }
+  // The darkest point is inside a checker quadrant (the ring, 0.12 s wide, peaks at
+  // 2 Phi(0.06 / 0.05) - 1 = 0.77): the quadrant {a, b > 0, r < 0.28} convolved
+  // with the Gaussian, integrated here numerically at points near its middle.
+  const double sigma = 0.05;
+  double expected = 0;
+  for (double pa = 0.10; pa <= 0.17; pa += 0.005) {
+    for (double pb = pa; pb <= 0.17; pb += 0.005) {
+      double sum = 0, weight = 0;
+      for (double u = -4 * sigma; u <= 4 * sigma; u += sigma / 10) {
+        for (double v = -4 * sigma; v <= 4 * sigma; v += sigma / 10) {
+          const double g = std::exp(-(u * u + v * v) / (2 * sigma * sigma));
+          const double a = pa + u, b = pb + v;
+          sum += (a > 0 && b > 0 && a * a + b * b < 0.28 * 0.28) ? g : 0;
+          weight += g;
+        }
+      }
+      expected = std::max(expected, sum / weight);
+    }
+  }
+  // Tolerance: one 8-bit level of the 178-level difference, the grid steps (0.005
+  // s; sigma / 10) and the vertex spacing (0.025 s) on a flat maximum: 0.01.
+  EXPECT_NEAR(darkest, expected, 0.01) << "expected " << expected;
+  const auto ink = testing::vertex_colour_ink(*mesh, f, rq.layout);
+  for (std::size_t m = 0; m < rq.layout.markers.size(); ++m) {
+    // The blur is point-symmetric too: the 0.1 mm holds.
+    EXPECT_LT(ink.in_plane_error(rq.layout.markers[m], m), 0.1) << "marker " << m;
+  }
+  // The tails reach 0.5 s + 3 sigma; beyond, under one 8-bit level.
+  EXPECT_LT(ink.stray, 1.0 / 178);
 }
 
 }  // namespace

@@ -91,4 +91,26 @@ inline InkCentroids atlas_ink(const geometry::TriangleMesh& mesh_in, const cv::M
   return ink;
 }
 
+// The ink of a vertex-coloured mesh, darkness f per vertex, integrated exactly for
+// colour linear over each triangle.
+inline InkCentroids vertex_colour_ink(const geometry::TriangleMesh& mesh_in, const std::vector<double>& f,
+                                      const markers::MarkerLayout& layout) {
+  const geometry::TriangleMesh* mesh = &mesh_in;
+  InkCentroids ink(layout.markers.size());
+  for (const auto& t : mesh->triangles) {
+    const Eigen::Vector3d x[3] = {mesh->vertices[t[0]].cast<double>(), mesh->vertices[t[1]].cast<double>(),
+                                  mesh->vertices[t[2]].cast<double>()};
+    const double area = 0.5 * (x[1] - x[0]).cross(x[2] - x[0]).norm();
+    const double fs = f[t[0]] + f[t[1]] + f[t[2]];
+    if (fs <= 0) continue;
+    // Exact for colour linear over the triangle: the integral of f is A * mean(f),
+    // of f x is A / 12 * (sum f_i x_i + sum f_i * sum x_i).
+    const Eigen::Vector3d first =
+        area / 12 * (f[t[0]] * x[0] + f[t[1]] * x[1] + f[t[2]] * x[2] + fs * (x[0] + x[1] + x[2]));
+    const double mass = area * fs / 3;
+    ink.add(layout, first / mass, mass, 1.0);
+  }
+  return ink;
+}
+
 }  // namespace fabmark::fabrication::testing

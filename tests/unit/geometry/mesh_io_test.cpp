@@ -60,6 +60,36 @@ std::string binary_stl(const TriangleMesh& m) {
   return s;
 }
 
+TEST(MeshIo, PlyVertexColoursAndObjTextureCoordinatesComeBack) {
+  TriangleMesh cube = make_cube(10);
+  for (std::size_t i = 0; i < cube.vertices.size(); ++i)
+    cube.colours.push_back({static_cast<std::uint8_t>(i), 77, static_cast<std::uint8_t>(255 - i)});
+  const std::string ply = temp_path("colour.ply");
+  ASSERT_TRUE(write_ply(ply, cube));
+  auto back = read_mesh(ply);
+  std::filesystem::remove(ply);
+  ASSERT_TRUE(back.is_ok()) << back.status().message();
+  EXPECT_EQ(back->colours, cube.colours);
+  // A colour that is not a uchar is refused, naming the vertex.
+  const std::string bad =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nproperty float red\nproperty float green\nproperty float blue\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0 1 2 3\n1 0 0 1 2 3\n0 1 0 1 2 3\n3 0 1 2\n";
+  const auto refused = parse_ply(bad, "bad.ply");
+  ASSERT_FALSE(refused.is_ok());
+  EXPECT_NE(refused.status().message().find("vertex 0: colour 'red'"), std::string_view::npos);
+  // OBJ: v/vt, v/vt/vn and v//vn corners; a quad is split with its coordinates.
+  const std::string obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2/1 3/3 4/4\n";
+  const auto textured = parse_obj(obj, "quad.obj");
+  ASSERT_TRUE(textured.is_ok()) << textured.status().message();
+  ASSERT_EQ(textured->corner_uvs.size(), 2u);
+  EXPECT_EQ(textured->corner_uvs[1][1], Eigen::Vector2f(1, 1));
+  EXPECT_EQ(textured->corner_uvs[1][2], Eigen::Vector2f(0, 1));
+  EXPECT_TRUE(parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1//1 2//1 3//1\n", "n.obj")->corner_uvs.empty());
+  EXPECT_FALSE(parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/2 2/1 3/1\n", "vt.obj").is_ok());
+}
+
 TEST(MeshIo, StlBinaryAndAsciiAreWeldedIntoAWatertightMesh) {
   const TriangleMesh cube = make_cube(20);
   const auto bin = parse_stl(binary_stl(cube), "cube.stl");
