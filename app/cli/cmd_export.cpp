@@ -8,10 +8,10 @@
 
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
+#include "app/cli/rig_option.hpp"
 #include "app/fabrication/exporter.hpp"
 #include "app/markers/layout_io.hpp"
 #include "app/markers/paper_objects.hpp"
-#include "app/sim/rig_description.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -134,16 +134,16 @@ int cmd_export(int argc, char** argv) {
     }
     // Paper 3.2.1: the largest blur the rig's IR cameras still detect, per size.
     fabrication::SmoothingDesignConfig design;
-    if (args->has("rig")) {
-      auto rig = sim::read_rig(args->get("rig", ""));
-      if (!rig) {
-        std::fprintf(stderr, "fabmark export: %s\n", rig.status().c_str());
-        return 1;
-      }
-      design.camera = rig->ir.left;
-    } else {
-      design.camera = sim::RigDescription::paper_default().ir.left;
+    // The rig file's calibrated IR-left camera (the built-in rig's without --rig).
+    auto rig = rig_file_option(*args);
+    if (rig && !rig->ir_left)
+      rig = Status::error(ErrorCode::not_found, "%s: no ir_left block: the design needs the IR camera's model",
+                          args->get("rig", "").c_str());
+    if (!rig) {
+      std::fprintf(stderr, "fabmark export: %s\n", rig.status().c_str());
+      return 1;
     }
+    design.camera = rig->ir_left->camera;
     std::vector<double> sizes;
     for (const auto& m : layout->markers)
       if (std::find(sizes.begin(), sizes.end(), m.size) == sizes.end()) sizes.push_back(m.size);
