@@ -118,7 +118,8 @@ Result<RigFile> parse_rig_file(const std::string& text, const std::string& name)
     FABMARK_TRY(io::read_virtual(v1 ? root : root.child("virtual"), v1, w));
     rig.virtual_world = std::move(w);
   }
-  if (!rig.ir_left && !rig.ir_right && !rig.rgb && !rig.virtual_world) {
+  // A file of devices alone is what `fabmark bench hil` measures before any calibration.
+  if (!rig.ir_left && !rig.ir_right && !rig.rgb && !rig.virtual_world && !rig.devices) {
     return Status::error(ErrorCode::not_found, "%s: no camera block (expected ir_left, ir_right and/or rgb)",
                          name.c_str());
   }
