@@ -36,6 +36,20 @@ constexpr int bytes_per_pixel(PixelFormat f) noexcept {
   return 0;
 }
 
+// The format's V4L2 fourcc as text ("GREY", "RGB3"), for messages and files.
+constexpr const char* fourcc_name(PixelFormat f) noexcept {
+  switch (f) {
+    case PixelFormat::grey: return "GREY";
+    case PixelFormat::y10: return "Y10";
+    case PixelFormat::y12: return "Y12";
+    case PixelFormat::y16: return "Y16";
+    case PixelFormat::yuyv: return "YUYV";
+    case PixelFormat::rgb24: return "RGB3";
+    case PixelFormat::bgr24: return "BGR3";
+  }
+  return "?";
+}
+
 struct CameraMode {
   int width = 0;
   int height = 0;

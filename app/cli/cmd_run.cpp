@@ -101,6 +101,26 @@ Status write_ir_snapshot(const std::string& dir, sim::SimRig& sim, const sim::Sc
   return Status::ok();
 }
 
+// The numbers both rigs report from the loop's own counters.
+RunSummary loop_summary(const pipeline::ApplianceStats& st, double elapsed, double rate_hz) {
+  RunSummary summary;
+  summary.seconds = elapsed;
+  summary.frames = st.frames_presented;
+  summary.rate_hz = rate_hz;
+  summary.fps = static_cast<double>(st.frames_presented) / elapsed;
+  summary.pairs_per_s = static_cast<double>(st.pairs_captured) / elapsed;
+  summary.frame_ms_p50 = st.work_ms.percentile_ms(0.5);
+  summary.frame_ms_p99 = st.work_ms.percentile_ms(0.99);
+  summary.latency_ms_p50 = st.latency_ms.percentile_ms(0.5);
+  summary.latency_ms_p99 = st.latency_ms.percentile_ms(0.99);
+  summary.jitter_ms_p99 = st.period_jitter_ms.percentile_ms(0.99);
+  summary.deadline_misses = st.deadline_misses;
+  summary.frames_missed = st.frames_missed;
+  summary.steady_state_allocations = st.steady_state_allocations;
+  summary.realtime_note = st.realtime_note;
+  return summary;
+}
+
 // The appliance on the rig file's devices: the same loop, a status line without
 // truth (a real rig has none), the summary in the report folder.
 int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::string& layout, double seconds,
@@ -154,22 +174,9 @@ int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::st
   }
   const double elapsed = ns_to_ms(monotonic_now_ns() - t0) / 1000;
   const auto& st = appliance.stats();
-  RunSummary summary;
-  summary.seconds = elapsed;
-  summary.frames = st.frames_presented;
-  summary.rate_hz = h.rate_hz();
-  summary.fps = static_cast<double>(st.frames_presented) / elapsed;
-  summary.pairs_per_s = static_cast<double>(st.pairs_captured) / elapsed;
-  summary.frame_ms_p50 = st.work_ms.percentile_ms(0.5);
-  summary.frame_ms_p99 = st.work_ms.percentile_ms(0.99);
-  summary.latency_ms_p50 = st.latency_ms.percentile_ms(0.5);
-  summary.latency_ms_p99 = st.latency_ms.percentile_ms(0.99);
-  summary.jitter_ms_p99 = st.period_jitter_ms.percentile_ms(0.99);
+  RunSummary summary = loop_summary(st, elapsed, h.rate_hz());
   summary.tracked_fraction =
       st.pairs_captured > 0 ? static_cast<double>(st.tracked) / static_cast<double>(st.pairs_captured) : 0;
-  summary.deadline_misses = st.deadline_misses;
-  summary.frames_missed = st.frames_missed;
-  summary.realtime_note = st.realtime_note;
   for (const Status& s : {write_file_atomic(out + "/summary.txt", summary_text(summary)),
                           write_file_atomic(out + "/summary.json", summary_json(summary) + "\n")}) {
     if (!s) {
@@ -294,17 +301,7 @@ int cmd_run(int argc, char** argv) {
     return 1;
   }
   const auto& st = appliance.stats();
-  RunSummary summary;
-  summary.seconds = elapsed;
-  summary.frames = st.frames_presented;
-  summary.rate_hz = desc->frame_rate_hz;
-  summary.fps = static_cast<double>(st.frames_presented) / elapsed;
-  summary.pairs_per_s = static_cast<double>(st.pairs_captured) / elapsed;
-  summary.frame_ms_p50 = st.work_ms.percentile_ms(0.5);
-  summary.frame_ms_p99 = st.work_ms.percentile_ms(0.99);
-  summary.latency_ms_p50 = st.latency_ms.percentile_ms(0.5);
-  summary.latency_ms_p99 = st.latency_ms.percentile_ms(0.99);
-  summary.jitter_ms_p99 = st.period_jitter_ms.percentile_ms(0.99);
+  RunSummary summary = loop_summary(st, elapsed, desc->frame_rate_hz);
   const std::vector<float> errors = probe.errors();
   double sum = 0;
   int n = 0;
@@ -316,10 +313,6 @@ int cmd_run(int argc, char** argv) {
   }
   summary.pose_error_mm_mean = n > 0 ? sum / n : -1;
   summary.tracked_fraction = errors.empty() ? 0 : static_cast<double>(n) / static_cast<double>(errors.size());
-  summary.deadline_misses = st.deadline_misses;
-  summary.frames_missed = st.frames_missed;
-  summary.steady_state_allocations = st.steady_state_allocations;
-  summary.realtime_note = st.realtime_note;
   if (v.compensation() != nullptr) summary.compensation_error_mean = v.compensation()->mean_error();
 
   // Report folder (after the loop: nothing here touches the real-time path).

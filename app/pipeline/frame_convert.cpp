@@ -8,19 +8,6 @@
 namespace fabmark::pipeline {
 namespace {
 
-const char* name_of(hal::PixelFormat f) {
-  switch (f) {
-    case hal::PixelFormat::grey: return "GREY";
-    case hal::PixelFormat::y10: return "Y10";
-    case hal::PixelFormat::y12: return "Y12";
-    case hal::PixelFormat::y16: return "Y16";
-    case hal::PixelFormat::yuyv: return "YUYV";
-    case hal::PixelFormat::rgb24: return "RGB3";
-    case hal::PixelFormat::bgr24: return "BGR3";
-  }
-  return "?";
-}
-
 // Luma from R, G, B with BT.601 weights in 8.8 fixed point (77 + 150 + 29 = 256).
 inline std::uint8_t luma(unsigned r, unsigned g, unsigned b) {
   return static_cast<std::uint8_t>((77 * r + 150 * g + 29 * b + 128) >> 8);
@@ -47,7 +34,7 @@ Status rgb_format_supported(hal::PixelFormat format, const char* camera) {
     default:
       return Status::error(ErrorCode::unsupported,
                            "%s: format %s has no colour: the closed loop needs RGB3, BGR3 or YUYV from the RGB camera",
-                           camera, name_of(format));
+                           camera, hal::fourcc_name(format));
   }
 }
 

@@ -21,18 +21,7 @@ std::optional<hal::PixelFormat> parse_pixel_format(const std::string& name) noex
   return std::nullopt;
 }
 
-const char* pixel_format_name(hal::PixelFormat format) noexcept {
-  switch (format) {
-    case hal::PixelFormat::grey: return "GREY";
-    case hal::PixelFormat::y10: return "Y10";
-    case hal::PixelFormat::y12: return "Y12";
-    case hal::PixelFormat::y16: return "Y16";
-    case hal::PixelFormat::yuyv: return "YUYV";
-    case hal::PixelFormat::rgb24: return "RGB3";
-    case hal::PixelFormat::bgr24: return "BGR3";
-  }
-  return "?";
-}
+const char* pixel_format_name(hal::PixelFormat format) noexcept { return hal::fourcc_name(format); }
 
 namespace io {
 namespace {
