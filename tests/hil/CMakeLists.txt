@@ -34,3 +34,16 @@ add_test(NAME hil_bench
                  --with $<TARGET_FILE:fabmark> --module "vivid n_devs=2 node_types=0x101,0x101"
                  --module gpio-sim --module vkms)
 set_tests_properties(hil_bench PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 400)
+
+# Boot to projection: a Debian 12 userland with systemd as init, fabmarkd.service
+# enabled with the virtual rig, the bench's modules loaded by systemd-modules-load
+# (toolchain/hil/boot-systemd); hil_boot.sh checks READY, restarts and the watchdog.
+add_test(NAME hil_boot
+         COMMAND ${PROJECT_SOURCE_DIR}/toolchain/hil/boot-systemd boot ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot.sh
+                 --file $<TARGET_FILE:fabmarkd>:/usr/local/bin/fabmarkd
+                 --file ${PROJECT_SOURCE_DIR}/toolchain/fabmarkd.service:/etc/systemd/system/fabmarkd.service
+                 --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot_watchdog.conf:/etc/systemd/system/fabmarkd.service.d/hil.conf
+                 --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot.yaml:/etc/fabmark/fabmarkd.yaml
+                 --enable fabmarkd.service
+                 --module "vivid n_devs=2 node_types=0x101,0x101" --module gpio-sim --module vkms)
+set_tests_properties(hil_boot PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 400)
