@@ -38,6 +38,10 @@ set_tests_properties(hil_bench PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT
 # Boot to projection: a Debian 12 userland with systemd as init, fabmarkd.service
 # enabled with the virtual rig, the bench's modules loaded by systemd-modules-load
 # (toolchain/hil/boot-systemd); hil_boot.sh checks READY, restarts and the watchdog.
+# Two vCPUs, as on the appliance's multi-core board: fabmarkd's frame loop runs
+# SCHED_FIFO, and under TCG a frame takes longer than its period, so with one vCPU
+# the loop would hold the only CPU and its watchdog pinger would get nothing but
+# the kernel's RT-throttling slack (the watchdog then fires on a healthy daemon).
 add_test(NAME hil_boot
          COMMAND ${PROJECT_SOURCE_DIR}/toolchain/hil/boot-systemd boot ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot.sh
                  --file $<TARGET_FILE:fabmarkd>:/usr/local/bin/fabmarkd
@@ -45,5 +49,5 @@ add_test(NAME hil_boot
                  --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot_watchdog.conf:/etc/systemd/system/fabmarkd.service.d/hil.conf
                  --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot.yaml:/etc/fabmark/fabmarkd.yaml
                  --enable fabmarkd.service
-                 --module "vivid n_devs=2 node_types=0x101,0x101" --module gpio-sim --module vkms)
+                 --module "vivid n_devs=2 node_types=0x101,0x101" --module gpio-sim --module vkms --smp 2)
 set_tests_properties(hil_boot PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 400)

@@ -21,11 +21,17 @@ prop() { systemctl show -p "$1" --value "$unit"; }
 now_us() { awk '{printf "%.0f", $1 * 1000000}' /proc/uptime; }
 secs() { awk -v us="$1" 'BEGIN {printf "%.2f", us / 1000000}'; }
 
+# Deadlines are on the clock, not counted in polls: one `systemctl show` can take
+# a good part of a second in the emulated machine.
+deadline_in() { echo $(($(now_us) + $1 * 1000000)); }
+before() { [ "$(now_us)" -lt "$1" ]; }
+
 # Waits until the unit is active with a main process other than $2, entered
 # after $1 (µs); prints the ActiveEnterTimestampMonotonic. Gives up after $3 s.
 wait_active_since() {
-  local since=$1 old_pid=$2 limit=$3 n=0 entered
-  while [ "$n" -lt $((limit * 10)) ]; do
+  local since=$1 old_pid=$2 end entered
+  end=$(deadline_in "$3")
+  while before "$end"; do
     if [ "$(systemctl is-active "$unit" || true)" = active ]; then
       entered=$(prop ActiveEnterTimestampMonotonic)
       if [ "$entered" -gt "$since" ] && [ "$(prop MainPID)" != "$old_pid" ]; then
@@ -34,7 +40,6 @@ wait_active_since() {
       fi
     fi
     sleep 0.1
-    n=$((n + 1))
   done
   return 1
 }
@@ -42,15 +47,15 @@ wait_active_since() {
 # "Projecting": fabmarkd's STATUS= reports a non-zero frame rate (it is sent with
 # each watchdog ping, so at most half a watchdog interval after READY).
 wait_projecting() {
-  local limit=$1 n=0 status
-  while [ "$n" -lt $((limit * 10)) ]; do
+  local end status=""
+  end=$(deadline_in "$1")
+  while before "$end"; do
     status=$(prop StatusText)
     if [[ $status =~ ^([0-9.]+)\ fps ]] && [ "${BASH_REMATCH[1]}" != 0.0 ]; then
       echo "$status"
       return 0
     fi
-    sleep 0.1
-    n=$((n + 1))
+    sleep 0.2
   done
   echo "${status:-no status}"
   return 1
@@ -116,9 +121,10 @@ t0=$(now_us)
 kill -STOP "$pid"
 if entered=$(wait_active_since "$t0" "$pid" $((wd_s * 3 + 120))); then
   fired=$(journalctl -b -u "$unit" -o short-monotonic --no-pager |
-    awk -v t0="$t0" '/[Ww]atchdog timeout/ {gsub(/[\[\]]/, "", $1); if ($1 * 1000000 > t0) {print $1 * 1000000; exit}}')
+    awk -v t0="$t0" '/[Ww]atchdog timeout/ && match($0, /^\[ *[0-9]+\.[0-9]+\]/) {
+      t = substr($0, 2, RLENGTH - 2) * 1000000; if (t > t0) {printf "%.0f\n", t; exit}}')
   if [ -n "$fired" ]; then
-    ok "kill -STOP $pid: watchdog fired after $(secs $((${fired%.*} - t0))) s, active again (pid $(prop MainPID)) after $(secs $((entered - t0))) s"
+    ok "kill -STOP $pid: watchdog fired after $(secs $((fired - t0))) s, active again (pid $(prop MainPID)) after $(secs $((entered - t0))) s"
     if status=$(wait_projecting $((wd_s + 30))); then ok "projecting again: $status"; else bad "no frames after the watchdog restart: $status"; fi
   else
     bad "kill -STOP: restarted, but the journal has no watchdog timeout for $unit"
@@ -128,17 +134,22 @@ else
 fi
 
 # 5. systemctl stop: SIGTERM, the loop finishes its frame and the daemon exits 0.
+# On a board that is within 100 ms (issue 14); here a frame alone can take a few
+# hundred ms of emulated CPU, so the bound is 10 s: far below TimeoutStopSec
+# (90 s, after which systemd would SIGKILL), and a daemon that ignored SIGTERM or
+# hung in its shutdown would miss it.
 t0=$(now_us)
 if systemctl stop "$unit"; then
-  t1=$(now_us)
+  t1=$(prop InactiveEnterTimestampMonotonic)
   code=$(prop ExecMainCode)
   status=$(prop ExecMainStatus)
   result=$(prop Result)
+  took=$(secs $((t1 - t0)))
   # ExecMainCode 1 is CLD_EXITED (a normal exit, not a signal).
-  if [ "$code" = 1 ] && [ "$status" = 0 ] && [ "$result" = success ]; then
-    ok "systemctl stop: exit 0 after $(secs $((t1 - t0))) s"
+  if [ "$code" = 1 ] && [ "$status" = 0 ] && [ "$result" = success ] && [ $((t1 - t0)) -lt 10000000 ]; then
+    ok "systemctl stop: exit 0, inactive $took s after the request"
   else
-    bad "systemctl stop: code $code status $status result $result after $(secs $((t1 - t0))) s"
+    bad "systemctl stop: code $code status $status result $result, inactive after $took s"
   fi
 else
   bad "systemctl stop $unit failed"
