@@ -81,7 +81,8 @@ done
 
 # 1. Boot to READY.
 if ready=$(wait_active_since 0 0 240); then
-  ok "boot to READY: $(secs "$ready") s after kernel start (TCG)"
+  started=$(prop ExecMainStartTimestampMonotonic)
+  ok "boot to READY: $(secs "$ready") s after kernel start (TCG; fabmarkd started at $(secs "$started") s, its own start-up $(secs $((ready - started))) s)"
 else
   bad "$unit not active 240 s after boot: $(systemctl is-active "$unit" || true)"
   systemctl status "$unit" --no-pager 2>&1 | sed 's/^/[hil] /' || true
@@ -106,7 +107,7 @@ fi
 # 3. kill -9: systemd restarts the unit (Restart=on-failure).
 pid=$(prop MainPID)
 t0=$(now_us)
-kill -9 "$pid"
+kill -9 "$pid" || { echo "[hil] FAIL kill -9 $pid"; echo "HIL-FAIL boot"; exit 1; }
 if entered=$(wait_active_since "$t0" "$pid" 120); then
   ok "kill -9 $pid: active again (pid $(prop MainPID)) after $(secs $((entered - t0))) s (RestartSec included)"
   if status=$(wait_projecting $((wd_s + 30))); then ok "projecting again: $status"; else bad "no frames after kill -9: $status"; fi
@@ -118,7 +119,7 @@ fi
 # after TimeoutAbortSec) and restarts the unit.
 pid=$(prop MainPID)
 t0=$(now_us)
-kill -STOP "$pid"
+kill -STOP "$pid" || { echo "[hil] FAIL kill -STOP $pid"; echo "HIL-FAIL boot"; exit 1; }
 if entered=$(wait_active_since "$t0" "$pid" $((wd_s * 3 + 120))); then
   fired=$(journalctl -b -u "$unit" -o short-monotonic --no-pager |
     awk -v t0="$t0" '/[Ww]atchdog timeout/ && match($0, /^\[ *[0-9]+\.[0-9]+\]/) {
