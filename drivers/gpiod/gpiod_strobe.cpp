@@ -59,7 +59,15 @@ Status GpiodStrobe::pulse(const hal::StrobePulse& p, bool with_trigger) {
     edges[n++] = {t0 + config_.trigger_width_ns, trigger_, 0};
   }
   // Ties keep falling edges after rising ones of the same instant by list order.
-  std::stable_sort(edges.begin(), edges.begin() + n, [](const Edge& a, const Edge& b) { return a.at < b.at; });
+  // Insertion sort, stable, in place: std::stable_sort takes a heap buffer at
+  // every call, and arm() runs once a frame.
+  const auto count = static_cast<std::size_t>(n);
+  for (std::size_t i = 1; i < count; ++i) {
+    const Edge e = edges[i];
+    std::size_t j = i;
+    for (; j > 0 && edges[j - 1].at > e.at; --j) edges[j] = edges[j - 1];
+    edges[j] = e;
+  }
   Status failed;
   for (int i = 0; i < n; ++i) {
     sys_.sleep_until_ns(edges[i].at);
