@@ -48,6 +48,26 @@ add_test(NAME hil_boot
                  --file ${PROJECT_SOURCE_DIR}/toolchain/fabmarkd.service:/etc/systemd/system/fabmarkd.service
                  --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot_watchdog.conf:/etc/systemd/system/fabmarkd.service.d/hil.conf
                  --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot.yaml:/etc/fabmark/fabmarkd.yaml
+                 --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_systemd.sh:/usr/local/libexec/fabmark-hil/hil_systemd.sh
                  --enable fabmarkd.service
                  --module "vivid n_devs=2 node_types=0x101,0x101" --module gpio-sim --module vkms --smp 2)
 set_tests_properties(hil_boot PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 400)
+
+# Boot to projection on devices: the same guest, fabmarkd on the hardware rig of
+# boot_devices/rig.yaml (three vivid instances, the gpio-sim strobe, vkms), with
+# vivid's error injection mid-run (hil_boot_devices.sh).
+set(_bd ${CMAKE_CURRENT_SOURCE_DIR}/boot_devices)
+add_test(NAME hil_boot_devices
+         COMMAND ${PROJECT_SOURCE_DIR}/toolchain/hil/boot-systemd boot_devices ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot_devices.sh
+                 --file $<TARGET_FILE:fabmarkd>:/usr/local/bin/fabmarkd
+                 --file $<TARGET_FILE:fabmark>:/usr/local/bin/fabmark
+                 --file ${PROJECT_SOURCE_DIR}/toolchain/fabmarkd.service:/etc/systemd/system/fabmarkd.service
+                 --file ${_bd}/fabmarkd-hil.conf:/etc/systemd/system/fabmarkd.service.d/hil.conf
+                 --file ${_bd}/fabmarkd.yaml:/etc/fabmark/fabmarkd.yaml
+                 --file ${_bd}/rig.yaml:/etc/fabmark/rig.yaml
+                 --file ${_bd}/fabmark-hil-rig.service:/etc/systemd/system/fabmark-hil-rig.service
+                 --file ${_bd}/rig-setup.sh:/usr/local/libexec/fabmark-hil/rig-setup.sh
+                 --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_systemd.sh:/usr/local/libexec/fabmark-hil/hil_systemd.sh
+                 --enable fabmarkd.service --enable fabmark-hil-rig.service
+                 --module "vivid n_devs=3 node_types=0x101,0x101,0x101" --module gpio-sim --module vkms --smp 2)
+set_tests_properties(hil_boot_devices PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 400)

@@ -11,62 +11,9 @@
 # Times are the guest's CLOCK_MONOTONIC (systemd's *TimestampMonotonic and
 # /proc/uptime) in an emulated machine (qemu TCG): they are far slower than a board.
 set -euo pipefail
-unit=fabmarkd.service
-fail=0
-ok() { echo "[hil] ok   $*"; }
-bad() { echo "[hil] FAIL $*"; fail=1; }
-prop() { systemctl show -p "$1" --value "$unit"; }
-# /proc/uptime in microseconds (10 ms resolution), the clock systemd's
-# *TimestampMonotonic values are on.
-now_us() { awk '{printf "%.0f", $1 * 1000000}' /proc/uptime; }
-secs() { awk -v us="$1" 'BEGIN {printf "%.2f", us / 1000000}'; }
-
-# Deadlines are on the clock, not counted in polls: one `systemctl show` can take
-# a good part of a second in the emulated machine.
-deadline_in() { echo $(($(now_us) + $1 * 1000000)); }
-before() { [ "$(now_us)" -lt "$1" ]; }
-
-# Waits until the unit is active with a main process other than $2, entered
-# after $1 (µs); prints the ActiveEnterTimestampMonotonic. Gives up after $3 s.
-wait_active_since() {
-  local since=$1 old_pid=$2 end entered
-  end=$(deadline_in "$3")
-  while before "$end"; do
-    if [ "$(systemctl is-active "$unit" || true)" = active ]; then
-      entered=$(prop ActiveEnterTimestampMonotonic)
-      if [ "$entered" -gt "$since" ] && [ "$(prop MainPID)" != "$old_pid" ]; then
-        echo "$entered"
-        return 0
-      fi
-    fi
-    sleep 0.1
-  done
-  return 1
-}
-
-# "Projecting": fabmarkd's STATUS= reports a non-zero frame rate (it is sent with
-# each watchdog ping, so at most half a watchdog interval after READY).
-wait_projecting() {
-  local end status=""
-  end=$(deadline_in "$1")
-  while before "$end"; do
-    status=$(prop StatusText)
-    if [[ $status =~ ^([0-9.]+)\ fps ]] && [ "${BASH_REMATCH[1]}" != 0.0 ]; then
-      echo "$status"
-      return 0
-    fi
-    sleep 0.2
-  done
-  echo "${status:-no status}"
-  return 1
-}
-
-# WatchdogUSec reads like "10s", "1min 30s" or "500ms": whole seconds, rounded up.
-wd_s=$(prop WatchdogUSec | awk '{t = 0; for (i = 1; i <= NF; i++) { v = $i;
-  if (v ~ /min$/) t += v * 60; else if (v ~ /ms$/) t += v / 1000; else if (v ~ /us$/) t += v / 1e6; else t += v }
-  printf "%d", (t == int(t)) ? t : int(t) + 1 }')
-echo "[hil] $unit: WatchdogSec=${wd_s}s Restart=$(prop Restart) RestartSec=$(prop RestartUSec)"
-[ "$wd_s" -gt 0 ] || { echo "[hil] FAIL $unit has no WatchdogSec"; echo "HIL-FAIL boot"; exit 1; }
+hil_name=boot
+# shellcheck source=tests/hil/hil_systemd.sh
+. /usr/local/libexec/fabmark-hil/hil_systemd.sh
 
 # 0. The bench's devices, from modules systemd-modules-load loaded out of
 # /lib/modules (options from /etc/modprobe.d): vivid's nodes, vkms' card, gpio-sim.

@@ -1,0 +1,106 @@
+#!/bin/bash
+# SPDX-License-Identifier: MIT
+# Boot to projection on devices under systemd (toolchain/hil/boot-systemd):
+# fabmarkd.service runs the hardware rig of tests/hil/boot_devices/rig.yaml
+# (vivid IR-left, IR-right and RGB cameras named by card + bus_info, the gpio-sim
+# strobe and trigger, the vkms projector). Checks:
+#   - boot to READY on devices (READY comes once the first frame is on screen)
+#   - active, not restarted, presenting frames across a watchdog interval
+#   - vivid's error injection on IR-left mid-run: a buffer flagged
+#     V4L2_BUF_FLAG_ERROR, a fatal streaming error (every later VIDIOC_DQBUF
+#     fails with EIO) and a disconnect (ENODEV; the node comes back when the last
+#     user closes it): after each the daemon is still active, was not restarted,
+#     and presents frames
+#   - kill -9: restarted by systemd and presenting again on vkms
+#   - systemctl stop (SIGTERM): exit 0
+# vivid shows its test pattern, not markers, so the loop searches throughout:
+# tracking after a fault and the cross-hairs' accuracy are not checked here.
+set -euo pipefail
+hil_name=boot_devices
+# shellcheck source=tests/hil/hil_systemd.sh
+. /usr/local/libexec/fabmark-hil/hil_systemd.sh
+
+if [ "$(systemctl is-active fabmark-hil-rig.service || true)" = active ] && [ -s /var/lib/fabmark/layout.yaml ]; then
+  ok "rig set-up: gpio-sim chip fabmark-hil, layout of $(wc -c </var/lib/fabmark/layout.yaml) bytes"
+else
+  bad "fabmark-hil-rig.service: $(systemctl is-active fabmark-hil-rig.service || true)"
+  journalctl -b -u fabmark-hil-rig.service --no-pager | tail -n 20 | sed 's/^/[hil] /'
+fi
+
+# 1. Boot to READY on the devices.
+if ready=$(wait_active_since 0 0 240); then
+  started=$(prop ExecMainStartTimestampMonotonic)
+  ok "boot to READY on devices: $(secs "$ready") s after kernel start (TCG; fabmarkd's own start-up to its first frame on vkms $(secs $((ready - started))) s)"
+else
+  bad "$unit not active 240 s after boot: $(systemctl is-active "$unit" || true)"
+  journalctl -b -u "$unit" --no-pager | tail -n 30 | sed 's/^/[hil] /'
+  echo "HIL-FAIL $hil_name"
+  exit 1
+fi
+journalctl -b -u "$unit" --no-pager -o cat | grep -m 3 '^fabmarkd' | sed 's/^/[hil] /' || true
+if status=$(wait_projecting $((wd_s + 30))); then ok "projecting on vkms: $status"; else bad "no frames: $status"; fi
+
+# Active, not restarted (NRestarts as given) and presenting frames, $1 s from now.
+still_running() {
+  local what=$1 restarts=$2 state now_restarts status
+  sleep "$3"
+  state=$(systemctl is-active "$unit" || true)
+  now_restarts=$(prop NRestarts)
+  if [ "$state" = active ] && [ "$now_restarts" = "$restarts" ]; then
+    if status=$(wait_projecting $((wd_s + 10))); then
+      ok "$what: active, not restarted, $status"
+    else
+      bad "$what: active but no frames ($status)"
+    fi
+  else
+    bad "$what: is-active $state, NRestarts $now_restarts (was $restarts)"
+  fi
+}
+restarts=$(prop NRestarts)
+still_running "after a watchdog interval" "$restarts" $((wd_s + 1))
+
+# 2. vivid's error injection on IR-left, one fault at a time. The control sits on
+# the capture node fabmarkd streams from; v4l2-ctl opens it beside the daemon.
+ir_left=/dev/video0
+for fault in inject_v4l2_buf_flag_error inject_fatal_streaming_error disconnect; do
+  if v4l2-ctl -d "$ir_left" -c "$fault=1"; then
+    echo "[hil] injected $fault on $ir_left at $(secs "$(now_us)") s"
+    # Several seconds: the camera is reopened with a back-off of up to 1 s, and
+    # the emulated machine runs a few frames a second.
+    still_running "after $fault" "$restarts" 8
+  else
+    bad "v4l2-ctl -d $ir_left -c $fault=1 failed"
+  fi
+done
+journalctl -b -u "$unit" --no-pager -o cat | grep -i -E 'ir_left|video0|camera' | tail -n 8 | sed 's/^/[hil] daemon: /' || true
+
+# 3. kill -9: systemd restarts it and it takes the devices again.
+pid=$(prop MainPID)
+t0=$(now_us)
+kill -9 "$pid" || { echo "[hil] FAIL kill -9 $pid"; echo "HIL-FAIL $hil_name"; exit 1; }
+if entered=$(wait_active_since "$t0" "$pid" 120); then
+  ok "kill -9 $pid: first frame on vkms again (pid $(prop MainPID)) after $(secs $((entered - t0))) s (RestartSec included)"
+  if status=$(wait_projecting $((wd_s + 30))); then ok "projecting again: $status"; else bad "no frames after kill -9: $status"; fi
+else
+  bad "kill -9: $unit not active again within 120 s ($(systemctl is-active "$unit" || true))"
+fi
+
+# 4. systemctl stop: exit 0 (the bound and its reason as in hil_boot.sh).
+t0=$(now_us)
+if systemctl stop "$unit"; then
+  t1=$(prop InactiveEnterTimestampMonotonic)
+  if [ "$(prop ExecMainCode)" = 1 ] && [ "$(prop ExecMainStatus)" = 0 ] && [ $((t1 - t0)) -lt 10000000 ]; then
+    ok "systemctl stop: exit 0, inactive $(secs $((t1 - t0))) s after the request"
+  else
+    bad "systemctl stop: code $(prop ExecMainCode) status $(prop ExecMainStatus) after $(secs $((t1 - t0))) s"
+  fi
+else
+  bad "systemctl stop $unit failed"
+fi
+
+if [ $fail -ne 0 ]; then
+  journalctl -b -u "$unit" --no-pager -o short-monotonic | tail -n 40 | sed 's/^/[hil] /'
+  echo "HIL-FAIL $hil_name"
+  exit 1
+fi
+echo "HIL-PASS $hil_name"
