@@ -20,6 +20,9 @@ hil_name=boot_devices
 # shellcheck source=tests/hil/hil_systemd.sh
 . /usr/local/libexec/fabmark-hil/hil_systemd.sh
 
+# The set-up runs beside this driver: wait for it (fabmark layout takes seconds here).
+end=$(deadline_in 120)
+while before "$end" && [ "$(systemctl is-active fabmark-hil-rig.service || true)" = activating ]; do sleep 0.5; done
 if [ "$(systemctl is-active fabmark-hil-rig.service || true)" = active ] && [ -s /var/lib/fabmark/layout.yaml ]; then
   ok "rig set-up: gpio-sim chip fabmark-hil, layout of $(wc -c </var/lib/fabmark/layout.yaml) bytes"
 else

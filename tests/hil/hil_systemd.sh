@@ -58,9 +58,13 @@ wait_projecting() {
   return 1
 }
 
-# WatchdogUSec reads like "10s", "1min 30s" or "500ms": whole seconds, rounded up.
-wd_s=$(prop WatchdogUSec | awk '{t = 0; for (i = 1; i <= NF; i++) { v = $i;
-  if (v ~ /min$/) t += v * 60; else if (v ~ /ms$/) t += v / 1000; else if (v ~ /us$/) t += v / 1e6; else t += v }
-  printf "%d", (t == int(t)) ? t : int(t) + 1 }')
+# WatchdogSec as the unit files set it (the last assignment wins, drop-ins come
+# last). `systemctl show -p WatchdogUSec` is not used: while the unit waits for
+# a dependency it can read "infinity". Plain seconds ("10" or "10s") only.
+wd_s=$(systemctl cat "$unit" | sed -n 's/^WatchdogSec=\([0-9]*\)s\{0,1\}$/\1/p' | tail -n 1)
+if ! [[ $wd_s =~ ^[0-9]+$ ]] || [ "$wd_s" -lt 1 ] || [ "$wd_s" -gt 600 ]; then
+  echo "[hil] FAIL $unit: WatchdogSec '$wd_s': expected whole seconds, 1 to 600"
+  echo "HIL-FAIL $hil_name"
+  exit 1
+fi
 echo "[hil] $unit: WatchdogSec=${wd_s}s Restart=$(prop Restart) RestartSec=$(prop RestartUSec)"
-[ "$wd_s" -gt 0 ] || { echo "[hil] FAIL $unit has no WatchdogSec"; echo "HIL-FAIL $hil_name"; exit 1; }

@@ -13,18 +13,22 @@ ir_left:
    image_size: [ 640, 480 ]
    camera_matrix: !!opencv-matrix { rows: 3, cols: 3, dt: d, data: [ 800., 0., 319.5, 0., 800., 239.5, 0., 0., 1. ] }
    distortion_coefficients: !!opencv-matrix { rows: 1, cols: 5, dt: d, data: [ 0., 0., 0., 0., 0. ] }
+   R: !!opencv-matrix { rows: 3, cols: 3, dt: d, data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ] }
+   T: !!opencv-matrix { rows: 3, cols: 1, dt: d, data: [ 0., 0., 0. ] }
 ir_right:
    image_size: [ 640, 480 ]
    camera_matrix: !!opencv-matrix { rows: 3, cols: 3, dt: d, data: [ 800., 0., 319.5, 0., 800., 239.5, 0., 0., 1. ] }
    distortion_coefficients: !!opencv-matrix { rows: 1, cols: 5, dt: d, data: [ 0., 0., 0., 0., 0. ] }
    R: !!opencv-matrix { rows: 3, cols: 3, dt: d, data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ] }
    T: !!opencv-matrix { rows: 3, cols: 1, dt: d, data: [ -120., 0., 0. ] }
+   pose_calibrated: 1
 rgb:
    image_size: [ 640, 480 ]
    camera_matrix: !!opencv-matrix { rows: 3, cols: 3, dt: d, data: [ 800., 0., 319.5, 0., 800., 239.5, 0., 0., 1. ] }
    distortion_coefficients: !!opencv-matrix { rows: 1, cols: 5, dt: d, data: [ 0., 0., 0., 0., 0. ] }
    R: !!opencv-matrix { rows: 3, cols: 3, dt: d, data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ] }
    T: !!opencv-matrix { rows: 3, cols: 1, dt: d, data: [ -60., 0., 0. ] }
+   pose_calibrated: 1
 projector:
    model: coaxial
    image_size: [ 1024, 768 ]
