@@ -10,7 +10,7 @@
 #     V4L2_BUF_FLAG_ERROR, a fatal streaming error (every later VIDIOC_DQBUF
 #     fails with EIO) and a disconnect (ENODEV; the node comes back when the last
 #     user closes it): after each the daemon is still active, was not restarted,
-#     and presents frames
+#     and presents frames; after the disconnect it holds the re-registered node
 #   - kill -9: restarted by systemd and presenting again on vkms
 #   - systemctl stop (SIGTERM): exit 0
 # vivid shows its test pattern, not markers, so the loop searches throughout:
@@ -71,6 +71,17 @@ for fault in inject_v4l2_buf_flag_error inject_fatal_streaming_error disconnect;
     # Several seconds: the camera is reopened with a back-off of up to 1 s, and
     # the emulated machine runs a few frames a second.
     still_running "after $fault" "$restarts" 8
+    if [ "$fault" = disconnect ]; then
+      # The unplugged node is gone (the daemon's old descriptor reads "(deleted)")
+      # and vivid registers it again once that descriptor is closed: a daemon that
+      # reopened holds the new node.
+      links=$(find "/proc/$(prop MainPID)/fd" -type l -exec readlink {} + 2>/dev/null | grep '^/dev/video0' || true)
+      if [ -n "$links" ] && ! grep -q deleted <<<"$links"; then
+        ok "after disconnect: IR-left reopened ($(wc -l <<<"$links") descriptor on the new $ir_left)"
+      else
+        bad "after disconnect: the daemon's IR-left descriptors: ${links:-none}"
+      fi
+    fi
   else
     bad "v4l2-ctl -d $ir_left -c $fault=1 failed"
   fi
