@@ -13,6 +13,14 @@ chip=$(cat $sim/bank0/chip_name)
 cat >/tmp/rig.yaml <<RIG
 %YAML:1.0
 fabmark_rig_version: 2
+# The rig file's reader wants at least one camera block; the bench measures only
+# the devices, so a nominal IR-left at the cameras' size is enough.
+ir_left:
+  image_size: [ 640, 480 ]
+  camera_matrix: !!opencv-matrix { rows: 3, cols: 3, dt: d, data: [ 800., 0., 319.5, 0., 800., 239.5, 0., 0., 1. ] }
+  distortion_coefficients: !!opencv-matrix { rows: 1, cols: 5, dt: d, data: [ 0., 0., 0., 0., 0. ] }
+  R: !!opencv-matrix { rows: 3, cols: 3, dt: d, data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ] }
+  T: !!opencv-matrix { rows: 3, cols: 1, dt: d, data: [ 0., 0., 0. ] }
 devices:
   ir_left: { path: /dev/video0, width: 640, height: 480, format: GREY, interval_s: 0.04, buffers: 4 }
   ir_right: { path: /dev/video2, width: 640, height: 480, format: GREY, interval_s: 0.04, buffers: 4 }
