@@ -10,6 +10,7 @@ int cmd_sim(int argc, char** argv);
 int cmd_layout(int argc, char** argv);
 int cmd_run(int argc, char** argv);
 int cmd_calibrate(int argc, char** argv);
+int cmd_calibrate_projector(int argc, char** argv);
 int cmd_bench(int argc, char** argv);
 int cmd_bench_loop(int argc, char** argv);
 int cmd_bench_hil(int argc, char** argv);
@@ -19,5 +20,6 @@ int cmd_pose(int argc, char** argv);
 int cmd_eval_pose(int argc, char** argv);
 int cmd_eval_placement(int argc, char** argv);
 int cmd_place(int argc, char** argv);
+int cmd_export(int argc, char** argv);
 
 }  // namespace fabmark::cli
