@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "app/fabrication/texture_atlas.hpp"
 
+#include <unordered_map>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -264,6 +266,23 @@ Result<TexturedMesh> bake_atlas(geometry::TriangleMesh mesh, const MarkerPaint& 
              slot & cv::Rect(0, 0, size.width, size.height), ppm, paint, chart.neighbours, out.darkness, baked);
   }
   out.mesh = std::move(mesh);
+  return out;
+}
+
+TextureCorners texture_corners(const TexturedMesh& textured) {
+  const auto& mesh = textured.mesh;
+  TextureCorners out;
+  out.face_uv.resize(mesh.triangles.size());
+  std::unordered_map<std::uint64_t, std::uint32_t> corner_index;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const std::uint64_t key = (static_cast<std::uint64_t>(mesh.triangles[t][k]) << 20) |
+                                static_cast<std::uint64_t>(textured.triangle_chart[t]);
+      const auto [it, fresh] = corner_index.emplace(key, static_cast<std::uint32_t>(out.uvs.size()));
+      if (fresh) out.uvs.push_back(mesh.corner_uvs[t][k]);
+      out.face_uv[t][k] = it->second;
+    }
+  }
   return out;
 }
 

@@ -15,6 +15,9 @@
 // all map into one background patch.
 #pragma once
 
+#include <array>
+#include <cstdint>
+
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -37,6 +40,14 @@ struct TexturedMesh {
   std::vector<int> triangle_chart;  // index into charts per triangle
   double texels_per_mm = 0;
 };
+
+// The texture coordinates a file stores: one per vertex and chart (a vertex on a
+// chart's border has one in each chart), and per triangle corner its index.
+struct TextureCorners {
+  std::vector<Eigen::Vector2f> uvs;
+  std::vector<std::array<std::uint32_t, 3>> face_uv;
+};
+TextureCorners texture_corners(const TexturedMesh& textured);
 
 // The largest atlas side accepted (a 16k texture is what slicers and GPUs take).
 constexpr int kMaxAtlasSide = 16384;

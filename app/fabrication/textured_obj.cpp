@@ -2,7 +2,6 @@
 #include "app/fabrication/textured_obj.hpp"
 
 #include <cstdio>
-#include <unordered_map>
 #include <vector>
 
 namespace fabmark::fabrication {
@@ -17,23 +16,12 @@ std::string encode_textured_obj(const TexturedMesh& textured, const std::string&
     out += buf;
   }
   // A vertex has one texture coordinate per chart it belongs to.
-  std::unordered_map<std::uint64_t, std::uint32_t> corner_index;
-  std::vector<std::array<std::uint32_t, 3>> face_uv(mesh.triangles.size());
-  std::uint32_t next = 0;
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    for (int k = 0; k < 3; ++k) {
-      const std::uint64_t key = (static_cast<std::uint64_t>(mesh.triangles[t][k]) << 20) |
-                                static_cast<std::uint64_t>(textured.triangle_chart[t]);
-      const auto [it, fresh] = corner_index.emplace(key, next);
-      if (fresh) {
-        const Eigen::Vector2f& uv = mesh.corner_uvs[t][k];
-        std::snprintf(buf, sizeof buf, "vt %.9g %.9g\n", uv.x(), uv.y());
-        out += buf;
-        ++next;
-      }
-      face_uv[t][k] = it->second;
-    }
+  const TextureCorners corners = texture_corners(textured);
+  for (const Eigen::Vector2f& uv : corners.uvs) {
+    std::snprintf(buf, sizeof buf, "vt %.9g %.9g\n", uv.x(), uv.y());
+    out += buf;
   }
+  const auto& face_uv = corners.face_uv;
   out += "usemtl print\n";
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& f = mesh.triangles[t];

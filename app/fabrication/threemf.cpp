@@ -2,7 +2,6 @@
 #include "app/fabrication/threemf.hpp"
 
 #include <cstdio>
-#include <unordered_map>
 #include <vector>
 
 #include "app/fabrication/zip_writer.hpp"
@@ -124,24 +123,13 @@ Result<std::string> encode_3mf_textured(const TexturedMesh& textured, const std:
   model += kAtlasPart;
   model += "\" contenttype=\"image/png\" tilestyleu=\"clamp\" tilestylev=\"clamp\" filter=\"auto\"/>\n";
   model += "  <m:texture2dgroup id=\"2\" texid=\"1\">\n";
-  std::unordered_map<std::uint64_t, std::uint32_t> corner_index;
-  std::vector<std::array<std::uint32_t, 3>> face_uv(mesh.triangles.size());
   char buf[160];
-  std::uint32_t next = 0;
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    for (int k = 0; k < 3; ++k) {
-      const std::uint64_t key = (static_cast<std::uint64_t>(mesh.triangles[t][k]) << 20) |
-                                static_cast<std::uint64_t>(textured.triangle_chart[t]);
-      const auto [it, fresh] = corner_index.emplace(key, next);
-      if (fresh) {
-        const Eigen::Vector2f& uv = mesh.corner_uvs[t][k];
-        std::snprintf(buf, sizeof buf, "   <m:tex2coord u=\"%.9g\" v=\"%.9g\"/>\n", uv.x(), uv.y());
-        model += buf;
-        ++next;
-      }
-      face_uv[t][k] = it->second;
-    }
+  const TextureCorners corners = texture_corners(textured);
+  for (const Eigen::Vector2f& uv : corners.uvs) {
+    std::snprintf(buf, sizeof buf, "   <m:tex2coord u=\"%.9g\" v=\"%.9g\"/>\n", uv.x(), uv.y());
+    model += buf;
   }
+  const auto& face_uv = corners.face_uv;
   model += "  </m:texture2dgroup>\n";
   model += "  <object id=\"3\" type=\"model\" name=\"" + xml_escape(name) + "\" pid=\"2\" pindex=\"0\">\n  <mesh>\n";
   append_vertices(model, mesh);
