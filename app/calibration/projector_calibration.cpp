@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <opencv2/imgproc.hpp>
 
 #include "app/calibration/homography.hpp"
 
@@ -138,6 +139,43 @@ Result<ProjectorCalibration> calibrate_projector(const std::vector<ProjectorView
   auto s = calibrate_stereo(out.camera.camera, out.projector.camera, pairs, size, square, StereoIntrinsics::refined);
   if (!s) return Status(s.status()).prefix("camera-projector pair: ");
   out.stereo = std::move(*s);
+  return out;
+}
+
+// The share of camera pixels inside the board's outer corners that decoded.
+double decoded_fraction_in_board(const BoardCorners& c, BoardSize b, const compensation::PixelMap& m) {
+  const int w = b.columns, h = b.rows;
+  const std::vector<cv::Point> hull = {{static_cast<int>(c[0].x()), static_cast<int>(c[0].y())},
+                                       {static_cast<int>(c[w - 1].x()), static_cast<int>(c[w - 1].y())},
+                                       {static_cast<int>(c[w * h - 1].x()), static_cast<int>(c[w * h - 1].y())},
+                                       {static_cast<int>(c[w * (h - 1)].x()), static_cast<int>(c[w * (h - 1)].y())}};
+  cv::Mat mask = cv::Mat::zeros(m.camera_height, m.camera_width, CV_8U);
+  cv::fillConvexPoly(mask, hull, cv::Scalar(255));
+  std::size_t inside = 0, decoded = 0;
+  for (int y = 0; y < mask.rows; ++y) {
+    for (int x = 0; x < mask.cols; ++x) {
+      if (mask.at<std::uint8_t>(y, x) == 0) continue;
+      ++inside;
+      decoded += m.projector_of_camera[static_cast<std::size_t>(y) * m.camera_width + x] >= 0 ? 1 : 0;
+    }
+  }
+  return inside > 0 ? static_cast<double>(decoded) / static_cast<double>(inside) : 0;
+}
+
+// The decoded map as a picture: projector column in red, row in green, black where
+// nothing decoded; the board's corners as white dots.
+cv::Mat decoded_map_picture(const compensation::PixelMap& m, const BoardCorners& corners) {
+  cv::Mat out(m.camera_height, m.camera_width, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int y = 0; y < out.rows; ++y) {
+    for (int x = 0; x < out.cols; ++x) {
+      const std::int32_t p = m.projector_of_camera[static_cast<std::size_t>(y) * m.camera_width + x];
+      if (p < 0) continue;
+      out.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(96, static_cast<std::uint8_t>(255 * (p / m.projector_width) / m.projector_height),
+                    static_cast<std::uint8_t>(255 * (p % m.projector_width) / m.projector_width));
+    }
+  }
+  for (const auto& k : corners) cv::circle(out, cv::Point2d(k.x(), k.y()), 3, cv::Scalar(255, 255, 255), -1);
   return out;
 }
 

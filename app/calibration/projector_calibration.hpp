@@ -10,6 +10,7 @@
 // then calibrates it, and the camera-projector pair is calibrated as a stereo pair.
 #pragma once
 
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -59,5 +60,11 @@ struct ProjectorCalibration {
 Result<ProjectorCalibration> calibrate_projector(const std::vector<ProjectorView>& views, BoardSize size, double square,
                                                  int camera_width, int camera_height, int projector_width,
                                                  int projector_height);
+
+// The share of camera pixels inside the board's outer corners that decoded.
+double decoded_fraction_in_board(const BoardCorners& corners, BoardSize size, const compensation::PixelMap& map);
+// The decoded map as a picture: projector column in red, row in green, black where
+// nothing decoded; the board's corners (if any) as white dots. BGR.
+cv::Mat decoded_map_picture(const compensation::PixelMap& map, const BoardCorners& corners);
 
 }  // namespace fabmark::calibration

@@ -7,14 +7,14 @@ target_link_libraries(fabmark_cli_args PUBLIC fabmark_platform PRIVATE fabmark_w
 # hardware rig over the drivers, the virtual rig over app/sim, the appliance on
 # either. A library so fabmark, fabmarkd and the tests share it.
 add_library(fabmark_cli_assembly hardware_rig.cpp hardware_appliance.cpp virtual_appliance.cpp
-                                 virtual_calibration.cpp rig_option.cpp)
+                                 virtual_calibration.cpp rig_option.cpp rig_calibration_run.cpp)
 target_link_libraries(fabmark_cli_assembly PUBLIC fabmark_cli_args fabmark_rig fabmark_driver_v4l2 fabmark_driver_gpiod
                       fabmark_driver_drm fabmark_sim fabmark_markers fabmark_pipeline_stages
-                      fabmark_pipeline_compensation fabmark_compensation fabmark_sim_rgb
+                      fabmark_pipeline_compensation fabmark_compensation fabmark_sim_rgb fabmark_pipeline_calibration
                       PRIVATE opencv_imgproc fabmark_warnings)
 
 add_executable(fabmark main.cpp cmd_mesh.cpp cmd_sim.cpp cmd_layout.cpp cmd_run.cpp run_report.cpp
-  cmd_calibrate.cpp cmd_calibrate_projector.cpp cmd_bench.cpp cmd_bench_hil.cpp cmd_bench_loop.cpp bench_histogram.cpp
+  cmd_calibrate.cpp cmd_calibrate_projector.cpp cmd_calibrate_rig.cpp cmd_bench.cpp cmd_bench_hil.cpp cmd_bench_loop.cpp bench_histogram.cpp
   cmd_eval.cpp cmd_eval_compensation.cpp error_plot.cpp cmd_pose.cpp cmd_eval_pose.cpp eval_plot.cpp
   cmd_place.cpp cmd_export.cpp cmd_eval_placement.cpp placement_setup.cpp placement_report.cpp progress_bar.cpp
   $<TARGET_OBJECTS:fabmark_allocation_counter>)

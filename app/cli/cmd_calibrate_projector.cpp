@@ -48,44 +48,6 @@ struct Capture {
   calibration::ProjectorCorners projector;
 };
 
-// The share of camera pixels inside the board's outer corners that decoded.
-double decoded_inside(const calibration::BoardCorners& c, calibration::BoardSize b, const compensation::PixelMap& m) {
-  const int w = b.columns, h = b.rows;
-  const std::vector<cv::Point> hull = {{static_cast<int>(c[0].x()), static_cast<int>(c[0].y())},
-                                       {static_cast<int>(c[w - 1].x()), static_cast<int>(c[w - 1].y())},
-                                       {static_cast<int>(c[w * h - 1].x()), static_cast<int>(c[w * h - 1].y())},
-                                       {static_cast<int>(c[w * (h - 1)].x()), static_cast<int>(c[w * (h - 1)].y())}};
-  cv::Mat mask = cv::Mat::zeros(m.camera_height, m.camera_width, CV_8U);
-  cv::fillConvexPoly(mask, hull, cv::Scalar(255));
-  std::size_t inside = 0, decoded = 0;
-  for (int y = 0; y < mask.rows; ++y) {
-    for (int x = 0; x < mask.cols; ++x) {
-      if (mask.at<std::uint8_t>(y, x) == 0) continue;
-      ++inside;
-      decoded += m.projector_of_camera[static_cast<std::size_t>(y) * m.camera_width + x] >= 0 ? 1 : 0;
-    }
-  }
-  return inside > 0 ? static_cast<double>(decoded) / static_cast<double>(inside) : 0;
-}
-
-// The decoded map as a picture: projector column in red, row in green, black where
-// nothing decoded; the board's corners as white dots.
-cv::Mat map_picture(const Capture& c) {
-  const auto& m = c.map;
-  cv::Mat out(m.camera_height, m.camera_width, CV_8UC3, cv::Scalar(0, 0, 0));
-  for (int y = 0; y < out.rows; ++y) {
-    for (int x = 0; x < out.cols; ++x) {
-      const std::int32_t p = m.projector_of_camera[static_cast<std::size_t>(y) * m.camera_width + x];
-      if (p < 0) continue;
-      out.at<cv::Vec3b>(y, x) =
-          cv::Vec3b(96, static_cast<std::uint8_t>(255 * (p / m.projector_width) / m.projector_height),
-                    static_cast<std::uint8_t>(255 * (p % m.projector_width) / m.projector_width));
-    }
-  }
-  for (const auto& k : c.corners) cv::circle(out, cv::Point2d(k.x(), k.y()), 3, cv::Scalar(255, 255, 255), -1);
-  return out;
-}
-
 Result<Capture> read_capture(const std::string& dir, const compensation::GrayCodeLayout& layout,
                              calibration::BoardSize board, double contrast,
                              const calibration::LocalHomographyOptions& local) {
@@ -127,7 +89,7 @@ Result<Capture> read_capture(const std::string& dir, const compensation::GrayCod
   auto map = compensation::decode_gray_code(layout, std::span<const cv::Mat>(images.data(), patterns), opt);
   if (!map) return Status(map.status()).prefix("%s: ", dir.c_str());
   c.map = std::move(*map);
-  c.decoded_fraction = decoded_inside(c.corners, board, c.map);
+  c.decoded_fraction = calibration::decoded_fraction_in_board(c.corners, board, c.map);
   auto pc = calibration::corners_in_projector(c.corners, c.map, local, dir);
   if (!pc) {
     return Status(pc.status()).prefix("(decoded %.0f%% of the board) ", 100 * c.decoded_fraction);
@@ -233,7 +195,8 @@ int cmd_calibrate_projector(int argc, char** argv) {
       for (const Status& s : {image::write_image(report + "/" + c.name + "_camera.png",
                                                  calibration::draw_residuals(c.white, *board, c.corners,
                                                                              cal->camera.views[i].residuals, {})),
-                              image::write_image(report + "/" + c.name + "_decoded.png", map_picture(c))}) {
+                              image::write_image(report + "/" + c.name + "_decoded.png",
+                                                 calibration::decoded_map_picture(c.map, c.corners))}) {
         if (!s) return fail(s, 1);
       }
     }

@@ -20,7 +20,7 @@ constexpr Command kCommands[] = {
     {"sim", fabmark::cli::cmd_sim, "render what the virtual rig sees (IR pair, depth, ground truth)"},
     {"layout", fabmark::cli::cmd_layout, "place markers evenly on an object; inspect a layout file"},
     {"pose", fabmark::cli::cmd_pose, "6-DOF pose of the object in one IR stereo pair"},
-    {"calibrate", fabmark::cli::cmd_calibrate, "calibrate the rig's cameras from chessboard photos"},
+    {"calibrate", fabmark::cli::cmd_calibrate, "calibrate the cameras from photos; calibrate rig: the whole rig on its devices"},
     {"bench", fabmark::cli::cmd_bench, "bench hil RIG.yaml: timing of the real cameras, strobe and projector"},
     {"place", fabmark::cli::cmd_place, "place markers with the genetic algorithm (paper section 3.2.2)"},
     {"export", fabmark::cli::cmd_export, "printable files with the markers in them, and a print report"},

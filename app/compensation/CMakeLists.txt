@@ -25,5 +25,5 @@ target_link_libraries(fabmark_compensation PUBLIC fabmark_geometry opencv_core E
 
 # The virtual rig's RGB capture (app/sim), built here until app/sim has its own
 # library, so this branch never edits app/sim/CMakeLists.txt.
-add_library(fabmark_sim_rgb ../sim/rgb_capture.cpp ../sim/sim_rgb_camera.cpp)
+add_library(fabmark_sim_rgb ../sim/rgb_capture.cpp ../sim/sim_rgb_camera.cpp ../sim/calibration_rig.cpp)
 target_link_libraries(fabmark_sim_rgb PUBLIC fabmark_sim fabmark_geometry opencv_core Eigen3::Eigen PRIVATE opencv_imgproc fabmark_warnings)

@@ -11,3 +11,10 @@ target_link_libraries(fabmark_pipeline_stages PUBLIC fabmark_pipeline fabmark_re
 add_library(fabmark_pipeline_compensation compensation_stage.cpp)
 target_link_libraries(fabmark_pipeline_compensation PUBLIC fabmark_pipeline fabmark_compensation fabmark_sim
                       opencv_core PRIVATE fabmark_warnings)
+
+# The offline calibration on the rig: drives the HAL like the loop, feeds the
+# calibration and compensation algorithms.
+add_library(fabmark_pipeline_calibration rig_capture.cpp rig_calibration_common.cpp rig_calibration_cameras.cpp
+                                         rig_calibration_projector.cpp rig_calibration_surface.cpp)
+target_link_libraries(fabmark_pipeline_calibration PUBLIC fabmark_pipeline fabmark_calibration fabmark_compensation
+                      fabmark_hal opencv_core PRIVATE fabmark_image opencv_imgproc fabmark_warnings)

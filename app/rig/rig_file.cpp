@@ -25,8 +25,8 @@ Result<ProjectorBlock> read_projector(const yaml::Fields& f, bool version1) {
     FABMARK_TRY(io::read_intrinsics(f, p.camera, false));
     return p;
   }
-  FABMARK_TRY(
-      f.only_keys({"model", "image_size", "camera_matrix", "distortion_coefficients", "R", "T", "reprojection_error"}));
+  FABMARK_TRY(f.only_keys({"model", "image_size", "camera_matrix", "distortion_coefficients", "R", "T",
+                           "reprojection_error", "pixel_map"}));
   std::string model;
   FABMARK_TRY(f.text("model", model, yaml::Need::required));
   if (model == "coaxial") {
@@ -43,11 +43,12 @@ Result<ProjectorBlock> read_projector(const yaml::Fields& f, bool version1) {
                    model.c_str());
   }
   FABMARK_TRY(f.number("reprojection_error", 0, 1e4, p.rms));
+  FABMARK_TRY(f.text("pixel_map", p.pixel_map, yaml::Need::optional));
   return p;
 }
 
 Result<RadiometryBlock> read_radiometry(const yaml::Fields& f) {
-  FABMARK_TRY(f.only_keys({"V", "E", "reference_distance_mm"}));
+  FABMARK_TRY(f.only_keys({"V", "E", "reference_distance_mm", "colour_mixing"}));
   RadiometryBlock r;
   cv::Mat v, e;
   FABMARK_TRY(f.matrix("V", 3, 3, v));
@@ -55,6 +56,7 @@ Result<RadiometryBlock> read_radiometry(const yaml::Fields& f) {
   r.V = io::to_matrix3(v);
   r.E = io::to_vector3(e);
   FABMARK_TRY(f.number("reference_distance_mm", 1, 1e5, r.reference_distance_mm, yaml::Need::required));
+  FABMARK_TRY(f.text("colour_mixing", r.colour_mixing, yaml::Need::optional));
   if (std::abs(r.V.determinant()) < 1e-9)
     return f.error(ErrorCode::invalid_argument, "V", "the colour-mixing matrix is singular (re-run its calibration)");
   return r;
@@ -129,7 +131,12 @@ Result<RigFile> parse_rig_file(const std::string& text, const std::string& name)
 Result<RigFile> read_rig_file(const std::string& path) {
   auto text = read_file(path, kMaxRigFileBytes);
   if (!text) return text.status();
-  return parse_rig_file(*text, path);
+  auto rig = parse_rig_file(*text, path);
+  if (rig) {
+    const auto slash = path.rfind('/');
+    rig->directory = slash == std::string::npos ? "" : path.substr(0, slash);
+  }
+  return rig;
 }
 
 Result<std::string> format_rig_file(const RigFile& rig) {
@@ -148,13 +155,17 @@ Result<std::string> format_rig_file(const RigFile& rig) {
          << "model" << (pinhole ? "pinhole" : "coaxial");
       io::write_intrinsics(fs, p.camera, pinhole);
       if (pinhole) io::write_pose(fs, p.from_ir_left);
-      fs << "reprojection_error" << p.rms << "}";
+      fs << "reprojection_error" << p.rms;
+      if (!p.pixel_map.empty()) fs << "pixel_map" << p.pixel_map;
+      fs << "}";
     }
     if (rig.radiometry) {
       fs << "radiometry"
          << "{"
          << "V" << io::to_mat(rig.radiometry->V) << "E" << io::to_mat(rig.radiometry->E) << "reference_distance_mm"
-         << rig.radiometry->reference_distance_mm << "}";
+         << rig.radiometry->reference_distance_mm;
+      if (!rig.radiometry->colour_mixing.empty()) fs << "colour_mixing" << rig.radiometry->colour_mixing;
+      fs << "}";
     }
     if (rig.devices) io::write_devices(fs, *rig.devices);
     if (rig.virtual_world) io::write_virtual(fs, *rig.virtual_world);
@@ -170,6 +181,11 @@ Status write_rig_file(const std::string& path, const RigFile& rig) {
   auto text = format_rig_file(rig);
   if (!text) return text.status();
   return write_file_atomic(path, std::string_view(*text));
+}
+
+std::string rig_relative_path(const RigFile& file, const std::string& name) {
+  if (name.empty() || name[0] == '/' || file.directory.empty()) return name;
+  return file.directory + "/" + name;
 }
 
 Result<geometry::StereoPair> stereo_pair(const RigFile& file, const std::string& name) {
@@ -226,8 +242,8 @@ RigFile perfect_rig_file(const VirtualWorld& world) {
   f.ir_left = CameraBlock{world.ir.left, {}, 0, 0, true};
   f.ir_right = CameraBlock{world.ir.right, world.ir.right_from_left, 0, 0, true};
   f.rgb = CameraBlock{world.rgb, world.rgb_from_left, 0, 0, true};
-  f.projector = ProjectorBlock{ProjectorModel::coaxial, world.projector, world.rgb_from_left, 0};
-  f.radiometry = RadiometryBlock{world.radiometry.V, world.radiometry.E, world.radiometry.reference_distance_mm};
+  f.projector = ProjectorBlock{ProjectorModel::coaxial, world.projector, world.rgb_from_left, 0, ""};
+  f.radiometry = RadiometryBlock{world.radiometry.V, world.radiometry.E, world.radiometry.reference_distance_mm, ""};
   f.virtual_world = world;
   return f;
 }

@@ -43,12 +43,18 @@ struct ProjectorBlock {
   geometry::PinholeCamera camera;         // intrinsics (distortion only for pinhole)
   geometry::RigidTransform from_ir_left;  // pinhole only: X_projector = R X_ir_left + T
   double rms = 0;                         // reprojection_error of its calibration, projector px (0: not measured)
+  // The Gray-code map between RGB-camera and projector pixels (compensation's
+  // pixel_map.bin), a file name relative to the rig file; empty: not measured.
+  std::string pixel_map;
 };
 
 struct RadiometryBlock {
   Eigen::Matrix3d V = Eigen::Matrix3d::Identity();
   Eigen::Vector3d E = Eigen::Vector3d::Zero();
   double reference_distance_mm = 1000;
+  // V and E per RGB-camera pixel (compensation's colour_mixing.bin), relative to
+  // the rig file; empty: only the medians above were measured.
+  std::string colour_mixing;
 };
 
 struct RigFile {
@@ -63,7 +69,11 @@ struct RigFile {
   std::optional<RigDevices> devices;
   std::optional<VirtualWorld> virtual_world;  // the `virtual:` section
   int read_version = kRigFileVersion;         // the version the file was read as
+  std::string directory;                      // the folder it was read from: the files it names are there
 };
+
+// A file the rig file names (pixel_map, colour_mixing), as a path to open.
+std::string rig_relative_path(const RigFile& file, const std::string& name);
 
 // What the appliance estimates with: the calibrated cameras and the projector's
 // model. Messages say which block is missing and which command writes it.

@@ -9,6 +9,7 @@ add_library(fabmark_sim
   sim_devices.cpp
   frame_slots.cpp
   scene_file.cpp
+  board_scene.cpp
 )
 target_link_libraries(fabmark_sim PUBLIC fabmark_rig fabmark_markers fabmark_geometry fabmark_hal opencv_core
                       PRIVATE opencv_imgproc fabmark_warnings)

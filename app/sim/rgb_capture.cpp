@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 namespace fabmark::sim {
 namespace {
@@ -60,39 +61,17 @@ Result<RgbCapture> RgbCapture::create(const rig::VirtualWorld& rig, std::uint64_
   c.projected_.assign(3 * static_cast<std::size_t>(proj.width) * static_cast<std::size_t>(proj.height), 0.f);
   c.irradiance_.assign(3 * n, 0.f);
   c.scratch_.assign(3 * std::max(n, static_cast<std::size_t>(proj.width) * static_cast<std::size_t>(proj.height)), 0.f);
-  c.rng_.seed(seed);
+  c.noise_state_ = NoiseSource::seed_for(seed, 0x5267625f);  // "Rgb_": a stream of its own
   return c;
 }
 
 void RgbCapture::blur(std::vector<float>& image, int w, int h, const std::vector<float>& kernel) noexcept {
-  const int r = static_cast<int>(kernel.size() / 2);
-  if (r == 0) return;
-  // Separable Gaussian, edges clamped; horizontal into scratch_, vertical back.
-  for (int y = 0; y < h; ++y) {
-    const float* src = &image[3 * static_cast<std::size_t>(y) * static_cast<std::size_t>(w)];
-    float* dst = &scratch_[3 * static_cast<std::size_t>(y) * static_cast<std::size_t>(w)];
-    for (int x = 0; x < w; ++x) {
-      float acc[3] = {0, 0, 0};
-      for (int i = -r; i <= r; ++i) {
-        const int xs = std::clamp(x + i, 0, w - 1);
-        const float k = kernel[static_cast<std::size_t>(i + r)];
-        for (int ch = 0; ch < 3; ++ch) acc[ch] += k * src[3 * xs + ch];
-      }
-      for (int ch = 0; ch < 3; ++ch) dst[3 * x + ch] = acc[ch];
-    }
-  }
-  const auto stride = 3 * static_cast<std::size_t>(w);
-  for (int y = 0; y < h; ++y) {
-    float* dst = &image[static_cast<std::size_t>(y) * stride];
-    for (std::size_t x = 0; x < stride; ++x) {
-      float acc = 0;
-      for (int i = -r; i <= r; ++i) {
-        const int ys = std::clamp(y + i, 0, h - 1);
-        acc += kernel[static_cast<std::size_t>(i + r)] * scratch_[static_cast<std::size_t>(ys) * stride + x];
-      }
-      dst[x] = acc;
-    }
-  }
+  if (kernel.size() < 3) return;
+  // Separable Gaussian, edges clamped (BORDER_REPLICATE), over headers on our buffers.
+  const cv::Mat k(static_cast<int>(kernel.size()), 1, CV_32F, const_cast<float*>(kernel.data()));
+  cv::Mat src(h, w, CV_32FC3, image.data()), dst(h, w, CV_32FC3, scratch_.data());
+  cv::sepFilter2D(src, dst, CV_32F, k, k, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+  dst.copyTo(src);
 }
 
 Status RgbCapture::capture(const SurfaceBuffer& surface, const Eigen::Vector3f& base_colour,
@@ -167,7 +146,8 @@ Status RgbCapture::capture(const SurfaceBuffer& surface, const Eigen::Vector3f& 
       for (int ch = 0; ch < 3; ++ch) {
         float level = c[ch] * full;
         clipped = clipped || level > full;
-        if (noise_) level += normal_(rng_) * std::sqrt(read * read + shot * shot * std::max(level, 0.f));
+        if (noise_)
+          level += noise_table_.gaussian(noise_state_) * std::sqrt(read * read + shot * shot * std::max(level, 0.f));
         row[3 * x + ch] = static_cast<std::uint8_t>(std::clamp(level * to8 + 0.5f, 0.f, 255.f));
       }
       stats.clipped_pixels += clipped ? 1 : 0;

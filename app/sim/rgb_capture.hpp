@@ -15,10 +15,10 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <opencv2/core.hpp>
-#include <random>
 #include <vector>
 
 #include "app/rig/virtual_world.hpp"
+#include "app/sim/ir_imager.hpp"
 #include "app/sim/surface_buffer.hpp"
 #include "platform/status.hpp"
 
@@ -56,8 +56,8 @@ class RgbCapture {
   std::vector<float> projected_;   // projector frame in [0, 1], 3 floats a pixel
   std::vector<float> irradiance_;  // camera image before the sensor, 3 floats a pixel
   std::vector<float> scratch_;
-  std::mt19937_64 rng_;
-  std::normal_distribution<float> normal_{0.f, 1.f};
+  NoiseSource noise_table_;  // table-driven normal samples (ir_imager.hpp): cheap per pixel
+  std::uint64_t noise_state_ = 0;
   bool noise_ = true;
 };
 

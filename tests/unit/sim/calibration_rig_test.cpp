@@ -1,0 +1,113 @@
+// SPDX-License-Identifier: MIT
+// The virtual rig's calibration scene: the chessboard's corners, detected in what
+// each virtual camera records, lie where the world's truth projects them; the
+// projector's frames reach the RGB camera from the vblank on.
+#include "app/sim/calibration_rig.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "app/calibration/chessboard_detector.hpp"
+#include "app/pipeline/rig_capture.hpp"
+
+namespace fabmark::sim {
+namespace {
+
+struct Fixture {
+  rig::VirtualWorld world = rig::VirtualWorld::paper_default();
+  ChessboardTarget board;
+  std::unique_ptr<CalibrationRig> rig;
+  Fixture() {
+    auto r = CalibrationRig::create(world, board, 10, 3);
+    EXPECT_TRUE(r) << r.status().c_str();
+    rig = std::move(*r);
+  }
+  // RMS distance between detected corners and the truth's projection, px.
+  double corner_error(int camera, const cv::Mat& image) {
+    const calibration::BoardSize size{board.columns, board.rows};
+    auto found = calibration::find_chessboard(image, size, {}, "virtual");
+    EXPECT_TRUE(found) << found.status().c_str();
+    if (!found) return 1e9;
+    const BoardScene scene = rig->person().scene_at(rig->now_s());
+    const geometry::RigidTransform from_left = camera == 0   ? geometry::RigidTransform{}
+                                               : camera == 1 ? world.ir.right_from_left
+                                                             : world.rgb_from_left;
+    const geometry::PinholeCamera& cam = camera == 0 ? world.ir.left : camera == 1 ? world.ir.right : world.rgb;
+    const geometry::RigidTransform to_cam = from_left * *scene.board_to_left;
+    const auto points = calibration::board_points(size, board.square_mm);
+    double sum = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const auto p = cam.project(to_cam.apply(points[i]));
+      sum += (*p - (*found)[i]).squaredNorm();
+    }
+    return std::sqrt(sum / static_cast<double>(points.size()));
+  }
+};
+
+// Sub-pixel refinement (cv::cornerSubPix) of a sharp, low-noise corner is good to
+// a few hundredths of a pixel, but a foreshortened corner is not symmetric in its
+// 23 x 23 window and is biased by up to ~0.15 px; 0.25 px bounds that. A board
+// rendered through the wrong camera model, pose or lens (the right camera's
+// distortion is 0.08 at the corners: tens of pixels) is off by far more.
+constexpr double kCornerPx = 0.25;
+
+TEST(CalibrationRig, CornersLieWhereTheTruthProjectsThemInAllThreeCameras) {
+  Fixture f;
+  const hal::Rig rig = f.rig->rig();
+  ASSERT_TRUE(rig.complete());
+  ASSERT_TRUE(rig.ir_left->start());
+  ASSERT_TRUE(rig.ir_right->start());
+  ASSERT_TRUE(rig.rgb->start());
+  ASSERT_TRUE(rig.ir->arm({}));
+  ASSERT_TRUE(pipeline::show_uniform(*rig.out, {160, 160, 160}));
+  for (int pose = 0; pose < 3; ++pose) {
+    f.rig->person().ask(OperatorTask::hold_board, pose, f.rig->now_s());
+    for (int k = 0; k < 12; ++k) {  // 1.2 s: the move (0.6 s) is over
+      auto fr = pipeline::grab(*rig.ir_left, 0, false, "ir_left");
+      ASSERT_TRUE(fr);
+    }
+    auto left = pipeline::grab(*rig.ir_left, 0, false, "ir_left");
+    ASSERT_TRUE(left);
+    EXPECT_LT(f.corner_error(0, left->image), kCornerPx) << "pose " << pose;
+    auto right = pipeline::grab(*rig.ir_right, left->exposure_start_ns, false, "ir_right");
+    ASSERT_TRUE(right);
+    EXPECT_EQ(right->exposure_start_ns, left->exposure_start_ns);
+    EXPECT_LT(f.corner_error(1, right->image), kCornerPx) << "pose " << pose;
+    auto rgb = pipeline::grab(*rig.rgb, left->exposure_start_ns, true, "rgb");
+    ASSERT_TRUE(rgb);
+    EXPECT_LT(f.corner_error(2, rgb->image), kCornerPx) << "pose " << pose;
+  }
+}
+
+TEST(CalibrationRig, AProjectedFrameReachesTheRgbCameraFromItsVblank) {
+  Fixture f;
+  const hal::Rig rig = f.rig->rig();
+  ASSERT_TRUE(rig.rgb->start());
+  f.rig->person().ask(OperatorTask::clear_surface, 0, f.rig->now_s());
+  auto dark = pipeline::show_uniform(*rig.out, {0, 0, 0});
+  ASSERT_TRUE(dark);
+  auto before = pipeline::grab(*rig.rgb, *dark, true, "rgb");
+  ASSERT_TRUE(before);
+  auto lit = pipeline::show_uniform(*rig.out, {200, 200, 200});
+  ASSERT_TRUE(lit);
+  EXPECT_GT(*lit, before->exposure_start_ns);
+  auto after = pipeline::grab(*rig.rgb, *lit, true, "rgb");
+  ASSERT_TRUE(after);
+  EXPECT_GE(after->exposure_start_ns, *lit);
+  // The white surface at the reference distance: C = V P + E with P = 200/255 on
+  // the centre pixel, against E alone with the projector dark (rgb_capture.hpp);
+  // 4 levels is the sum of a few noise SDs of the 8-bit sensor.
+  const int cx = after->image.cols / 2, cy = after->image.rows / 2;
+  const auto& w = f.world.radiometry;
+  const double albedo = 0.9;  // BoardScene::wall_albedo
+  for (int c = 0; c < 3; ++c) {
+    const double expect_dark = 255 * albedo * w.E(c);
+    const double expect_lit = 255 * albedo * (w.V.row(c).sum() * 200.0 / 255.0 + w.E(c));
+    EXPECT_NEAR(before->image.at<cv::Vec3b>(cy, cx)[c], expect_dark, 4) << "channel " << c;
+    EXPECT_NEAR(after->image.at<cv::Vec3b>(cy, cx)[c], expect_lit, 4 + 0.03 * expect_lit) << "channel " << c;
+  }
+}
+
+}  // namespace
+}  // namespace fabmark::sim
