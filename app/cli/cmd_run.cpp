@@ -212,12 +212,15 @@ int cmd_run(int argc, char** argv) {
       return 2;
     }
   }
-  auto file = rig_file_option(*args);
-  if (!file) {
-    std::fprintf(stderr, "fabmark run: %s\n", file.status().c_str());
+  // The appliance's calibration: the rig file, or the virtual rig as calibration on
+  // the rig measured it (never the simulator's truth, unless asked: --rig perfect).
+  auto chosen = appliance_rig_option(*args, true);
+  if (!chosen) {
+    std::fprintf(stderr, "fabmark run: %s\n", chosen.status().c_str());
     return 1;
   }
-  const std::string rig_name = args->get("rig", "built-in virtual rig");
+  auto file = Result<rig::RigFile>(std::move(chosen->file));
+  const std::string rig_name = chosen->name;
   if (file->devices) {
     return run_on_devices(std::move(*file), rig_name, args->get("layout", ""), *seconds, *rate,
                           args->get("out", "fabmark-run"), args->has("json"), args->has("compensation"));

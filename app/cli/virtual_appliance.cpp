@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "app/cli/virtual_appliance.hpp"
 
+#include "app/compensation/calibration_files.hpp"
 #include "app/markers/layout_io.hpp"
 #include "app/markers/spread.hpp"
 
@@ -61,13 +62,28 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
   hal::Rig rig = v->sim_->rig();
   pipeline::ProjectionStage* projection = v->projection_.get();
   if (options.compensation) {
-    // Offline calibration first, as on the appliance: Gray code and V, E on a white
-    // plane at the calibration distance, through the simulated RGB camera.
-    auto camera = sim::RgbCapture::create(world, options.seed + 7);
-    if (!camera) return camera.status();
-    auto measured = calibrate(world, *camera, options.calibration_dir);
-    if (!measured) return measured.status();
-    v->calibration_ = std::make_unique<Calibrated>(std::move(*measured));
+    // The offline calibration is what `fabmark calibrate rig` measured on this rig
+    // and saved beside the rig file: the Gray-code pixel map and V, E per pixel.
+    const rig::RigFile& file = options.rig;
+    if (!file.projector || file.projector->pixel_map.empty() || !file.radiometry ||
+        file.radiometry->colour_mixing.empty())
+      return Status::error(ErrorCode::not_found,
+                           "%s: no measured pixel map and colour mixing (projector/pixel_map, radiometry/"
+                           "colour_mixing): compensation needs them; run fabmark calibrate rig --rig %s -o CALIBRATED.yaml",
+                           options.rig_name.c_str(), options.rig_name.c_str());
+    auto map = compensation::read_pixel_map(rig::rig_relative_path(file, file.projector->pixel_map));
+    if (!map) return Status(map.status()).prefix("%s: projector/pixel_map: ", options.rig_name.c_str());
+    auto mixing = compensation::read_colour_mixing(rig::rig_relative_path(file, file.radiometry->colour_mixing));
+    if (!mixing) return Status(mixing.status()).prefix("%s: radiometry/colour_mixing: ", options.rig_name.c_str());
+    if (map->camera_width != cal.rgb.width || map->camera_height != cal.rgb.height ||
+        map->projector_width != cal.projector.width || map->projector_height != cal.projector.height)
+      return Status::error(ErrorCode::invalid_argument,
+                           "%s: the pixel map is %dx%d -> %dx%d, the rig's RGB camera and projector %dx%d and %dx%d: "
+                           "recalibrate (fabmark calibrate rig)",
+                           options.rig_name.c_str(), map->camera_width, map->camera_height, map->projector_width,
+                           map->projector_height, cal.rgb.width, cal.rgb.height, cal.projector.width,
+                           cal.projector.height);
+    v->calibration_ = std::make_unique<Calibrated>(Calibrated{std::move(*map), std::move(*mixing)});
     auto rgb =
         sim::SimRgbCamera::create(world, sim::SceneObject(v->scene_.mesh, v->scene_.layout, v->scene_.appearance),
                                   v->sim_->trajectory(), v->sim_->timing(), v->sim_->projector(), options.seed + 11);
