@@ -4,7 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 
+#include "app/markers/spread.hpp"
+#include "app/placement/rng.hpp"
 #include "placement_fixture.hpp"
 
 namespace fabmark::placement {
@@ -83,9 +87,59 @@ TEST(Mgg, KeepsThePopulationSizeTheGeneBoundsAndItsBest) {
   }
   EXPECT_EQ(state->evaluations, 16 + 25 * 12);
   EXPECT_EQ(state->history.size(), 26u);
-  // The search improves on the random start.
-  EXPECT_GT(state->history.back().best.valid + state->history.back().best.robust,
-            state->history.front().best.valid + state->history.front().best.robust - 1);
+}
+
+// The layouts `fabmark place` scores the GA against, built here the same way
+// (cmd_place.cpp) for a genome of `g`'s marker count: random sites and sizes, and
+// the farthest-point spread at the GA's mean size (0.5 mm smaller until it fits).
+Genome random_baseline(const CandidateSites& sites, const Genome& g, double gap_mm, std::uint64_t stream) {
+  Rng rng(7, 0xba5e, stream);  // a stream the search never draws from
+  return random_genome(sites, static_cast<int>(g.size()), gap_mm, rng);
+}
+
+Genome spread_baseline(const testing::ConeProblem& p, const Genome& g) {
+  double mean_size = 0;
+  for (const Gene& gene : g) mean_size += gene.size_mm;
+  mean_size /= static_cast<double>(g.size());
+  markers::SpreadConfig sc;
+  sc.markers = static_cast<int>(g.size());
+  for (double size = std::round(mean_size * 2) / 2; size >= p.sites.size_min_mm - 1e-9; size -= 0.5) {
+    sc.size_mm = size;
+    if (auto spread = markers::spread_markers(p.mesh, "cone", sc)) return nearest_genome(p.sites, *spread);
+  }
+  ADD_FAILURE() << "no spread layout of " << g.size() << " markers fits the cone";
+  return {};
+}
+
+TEST(Mgg, BeatsTheRandomAndTheSpreadLayoutsByMoreThanTheFastModelsError) {
+  const testing::ConeProblem p(32);
+  const MggConfig c = small_config();
+  const MggState state = run(p, c, 2, c.n_loop);
+  const Individual& best = Mgg::best(state);
+  const Genome& g = best.genomes.at(0);
+  auto scratch = p.model->make_scratch();
+  // The GA maximises the fast model's count, which disagrees with the faithful
+  // check (render and track) on 5.3% of the cone's viewpoints (README, `fabmark
+  // eval placement`: 94.7% agreement on random layouts). A win within that,
+  // 0.053 * 32 = 1.7 viewpoints, could be the search finding the model's mistakes
+  // rather than a better layout, so the GA must win by at least ceil(1.7) = 2.
+  const int views = static_cast<int>(p.views.size());
+  const int margin = static_cast<int>(std::ceil((1 - 0.947) * views));
+  const Fitness spread = p.model->evaluate(spread_baseline(p, g), {}, scratch);
+  std::printf("GA %d valid (%zu markers); spread %d; random", best.fitness.valid, g.size(), spread.valid);
+  // Random layouts: more than one, since one draw may be lucky or unlucky; the GA
+  // must beat the best of them, as its own 16 random starting layouts are beaten
+  // only by searching (elitism alone keeps the best start, it does not improve it).
+  int random_best = 0;
+  for (std::uint64_t k = 0; k < 16; ++k) {
+    const Fitness r = p.model->evaluate(random_baseline(p.sites, g, c.gap_mm, k), {}, scratch);
+    random_best = std::max(random_best, r.valid);
+    std::printf(" %d", r.valid);
+  }
+  std::printf("; GA's best start %d\n", state.history.front().best.valid);
+  EXPECT_GE(best.fitness.valid, spread.valid + margin);
+  EXPECT_GE(best.fitness.valid, random_best + margin);
+  EXPECT_GE(best.fitness.valid, state.history.front().best.valid + margin);
 }
 
 TEST(Mgg, IsTheSameForASeedWhateverTheThreadCount) {
