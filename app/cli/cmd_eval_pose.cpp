@@ -14,7 +14,10 @@
 // centres of the markers the left camera sees (what the paper measured on the
 // surface with projected cross-hairs); (c) identifications: correct, ambiguous,
 // wrong (a pose with a marker over 5 mm off, or a marker used that neither camera
-// sees), not found.
+// sees), not found. The means of (a) and (b) are over the correct frames only, so
+// they are reported beside the rates that say how many frames they leave out:
+// wrong_rate = wrong / frames, lost_rate = (not found + ambiguous) / frames (no
+// pose given: the appliance would keep its last one).
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
@@ -48,12 +51,28 @@ struct Stat {
   [[nodiscard]] double sd() const { return n > 1 ? std::sqrt(std::max(0.0, (sum_sq - sum * sum / n) / (n - 1))) : 0; }
 };
 
+// A mean over no correct frame is no number: null in JSON, "-" in the table.
+std::string mean_sd_json(const Stat& s) {
+  if (s.n == 0) return "{\"mean\": null, \"sd\": null}";
+  char text[64];
+  std::snprintf(text, sizeof text, "{\"mean\": %.4f, \"sd\": %.4f}", s.mean(), s.sd());
+  return text;
+}
+std::string mean_sd_text(const Stat& s) {
+  if (s.n == 0) return "-";
+  char text[64];
+  std::snprintf(text, sizeof text, "%8.3f (SD %5.3f)", s.mean(), s.sd());
+  return text;
+}
+
 struct CaseResult {
   std::string object, appearance;
   Stat reprojection, position;
   int correct = 0, ambiguous = 0, wrong = 0, not_found = 0;
   double registration_ms = 0;
   int frames = 0;
+  [[nodiscard]] double wrong_rate() const { return frames ? static_cast<double>(wrong) / frames : 0.0; }
+  [[nodiscard]] double lost_rate() const { return frames ? static_cast<double>(not_found + ambiguous) / frames : 0.0; }
 };
 
 struct Object {
@@ -251,23 +270,27 @@ int cmd_eval_pose(int argc, char** argv) {
     for (std::size_t i = 0; i < results.size(); ++i) {
       const auto& r = results[i];
       std::printf(
-          "%s\n  {\"object\": \"%s\", \"appearance\": \"%s\", \"reprojection_px\": {\"mean\": %.4f, \"sd\": "
-          "%.4f}, \"position_mm\": {\"mean\": %.4f, \"sd\": %.4f}, \"identifications\": {\"correct\": %d, "
-          "\"ambiguous\": %d, \"wrong\": %d, \"not_found\": %d}, \"frames\": %d, \"mean_ms\": %.3f}",
-          i ? "," : "", r.object.c_str(), r.appearance.c_str(), r.reprojection.mean(), r.reprojection.sd(),
-          r.position.mean(), r.position.sd(), r.correct, r.ambiguous, r.wrong, r.not_found, r.frames,
-          r.frames ? r.registration_ms / r.frames : 0.0);
+          "%s\n  {\"object\": \"%s\", \"appearance\": \"%s\", \"reprojection_px\": %s, \"position_mm\": %s, "
+          "\"identifications\": {\"correct\": %d, \"ambiguous\": %d, \"wrong\": %d, \"not_found\": %d}, "
+          "\"wrong_rate\": %.4f, \"lost_rate\": %.4f, \"frames\": %d, \"mean_ms\": %.3f}",
+          i ? "," : "", r.object.c_str(), r.appearance.c_str(), mean_sd_json(r.reprojection).c_str(),
+          mean_sd_json(r.position).c_str(), r.correct, r.ambiguous, r.wrong, r.not_found, r.wrong_rate(), r.lost_rate(),
+          r.frames, r.frames ? r.registration_ms / r.frames : 0.0);
     }
     std::printf("\n]}\n");
   } else {
-    std::printf("%-18s %18s %18s %8s %9s %6s %9s %8s\n", "case", "reprojection px", "position mm", "correct",
-                "ambiguous", "wrong", "not found", "ms/frame");
+    // The means are over the correct frames; the two rates beside them say what they leave out.
+    std::printf("%-18s %18s %18s %8s %9s %6s %9s %10s %9s %8s\n", "case", "reprojection px", "position mm", "correct",
+                "ambiguous", "wrong", "not found", "wrong rate", "lost rate", "ms/frame");
     for (const auto& r : results) {
-      std::printf("%-18s %8.3f (SD %5.3f) %8.3f (SD %5.3f) %8d %9d %6d %9d %8.2f\n",
-                  (r.object + "-" + r.appearance).c_str(), r.reprojection.mean(), r.reprojection.sd(),
-                  r.position.mean(), r.position.sd(), r.correct, r.ambiguous, r.wrong, r.not_found,
+      std::printf("%-18s %18s %18s %8d %9d %6d %9d %9.1f%% %8.1f%% %8.2f\n", (r.object + "-" + r.appearance).c_str(),
+                  mean_sd_text(r.reprojection).c_str(), mean_sd_text(r.position).c_str(), r.correct, r.ambiguous,
+                  r.wrong, r.not_found, 100.0 * r.wrong_rate(), 100.0 * r.lost_rate(),
                   r.frames ? r.registration_ms / r.frames : 0.0);
     }
+    std::printf(
+        "means over the correct frames; wrong rate = wrong / frames, lost rate = (not found + ambiguous) / "
+        "frames\n");
   }
   for (const auto& r : results) {
     reprojection.push_back({r.object + "-" + r.appearance, r.reprojection.mean(), r.reprojection.sd()});
