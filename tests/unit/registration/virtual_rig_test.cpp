@@ -2,6 +2,12 @@
 // Registration end to end on the virtual rig: the paper bunny with 22 evenly
 // spread markers at the working centre, each appearance, from scratch and then
 // tracked, within the targets (naive, smoothing: 0.5 px, 0.5 mm; covering: 0.8).
+// Every frame after the first must come from the tracking fast path: between
+// frames the bunny moves 0.5 mm and turns 0.01 rad, so a marker (at most 102 mm
+// from the centre of the 127 x 99 x 126 mm box) moves at most 1.5 mm: 5.5 px on
+// the IR images (f = 1800 px at 500 mm), inside the 12 px gate
+// (RegistrationConfig::track_gate_px). A fall-back to full identification there
+// is a failure of the fast path, not bad luck.
 #include <gtest/gtest.h>
 
 #include <numbers>
@@ -18,7 +24,6 @@ namespace {
 struct Case {
   markers::Appearance appearance;
   double max_px, max_mm;
-  int min_tracked;  // of frames 1 and 2
 };
 
 class VirtualRigPose : public ::testing::TestWithParam<Case> {};
@@ -36,7 +41,6 @@ TEST_P(VirtualRigPose, BunnyWithinTargets) {
   Registration reg(rig.ir, *layout, {});
   sim::GroundTruth truth;
   cv::Mat left, right;
-  int tracked = 0;  // a tracking failure falls back to full identification: allowed, but not always
   for (int frame = 0; frame < 3; ++frame) {
     const Eigen::Matrix3d R = geometry::rotation_from_axis_angle(Eigen::Vector3d(std::numbers::pi / 2 - 0.35, 0, 0)) *
                               geometry::rotation_from_axis_angle(Eigen::Vector3d(0, 0, -0.6 + 0.01 * frame));
@@ -46,8 +50,7 @@ TEST_P(VirtualRigPose, BunnyWithinTargets) {
     world.truth(truth);
     const PoseEstimate& e = reg.process(left, right);
     ASSERT_EQ(e.status, PoseStatus::ok) << "frame " << frame;
-    EXPECT_FALSE(frame == 0 && e.tracked);
-    tracked += e.tracked ? 1 : 0;
+    EXPECT_EQ(e.tracked, frame > 0) << "frame " << frame;  // the first from scratch, then tracked
     double sum = 0;
     int seen = 0;
     for (std::size_t m = 0; m < layout->markers.size(); ++m) {
@@ -62,15 +65,12 @@ TEST_P(VirtualRigPose, BunnyWithinTargets) {
     EXPECT_LT(e.reprojection_px, c.max_px);
     EXPECT_LT(sum / seen, c.max_mm);
   }
-  EXPECT_GE(tracked, c.min_tracked);
 }
 
 INSTANTIATE_TEST_SUITE_P(Appearances, VirtualRigPose,
-                         ::testing::Values(Case{markers::Appearance::naive, 0.5, 0.5, 1},
-                                           Case{markers::Appearance::smoothing, 0.5, 0.5, 1},
-                                           // Covering's soft rings: tracking on the bunny falls back to
-                                           // full identification (a known gap of the fast path).
-                                           Case{markers::Appearance::covering, 0.8, 0.8, 0}));
+                         ::testing::Values(Case{markers::Appearance::naive, 0.5, 0.5},
+                                           Case{markers::Appearance::smoothing, 0.5, 0.5},
+                                           Case{markers::Appearance::covering, 0.8, 0.8}));
 
 }  // namespace
 }  // namespace fabmark::registration
