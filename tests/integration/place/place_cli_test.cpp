@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -19,9 +21,15 @@ namespace {
 using testing::CommandRun;
 CommandRun run(const std::string& args) { return testing::run_fabmark(args); }
 
-int json_int(const std::string& text, const std::string& key) {
-  const auto at = text.find("\"" + key + "\": ");
-  return at == std::string::npos ? -1 : std::stoi(text.substr(at + key.size() + 4));
+// The number after `"key": `, searched from `section`'s key on (empty: the start).
+double json_number(const std::string& text, const std::string& key, const std::string& section = "") {
+  const auto from = section.empty() ? 0 : text.find("\"" + section + "\": ");
+  if (from == std::string::npos) return -1;
+  const auto at = text.find("\"" + key + "\": ", from);
+  return at == std::string::npos ? -1 : std::stod(text.substr(at + key.size() + 4));
+}
+int json_int(const std::string& text, const std::string& key, const std::string& section = "") {
+  return static_cast<int>(json_number(text, key, section));
 }
 
 class PlaceCli : public ::testing::Test {
@@ -40,10 +48,22 @@ TEST_F(PlaceCli, WritesTheLayoutTheReportAndResumes) {
   const int markers = json_int(r.out, "markers");
   EXPECT_EQ(json_int(r.out, "viewpoints"), 12);
   EXPECT_EQ(json_int(r.out, "evaluations"), 8 + 4 * 6);
+  // The search is worth running even at this size: on the faithful check (render,
+  // track, compare with the truth; the same viewpoints for all three layouts) the
+  // GA's layout beats both baselines of its marker count by at least
+  // ceil(0.053 * 12) = 1 viewpoint. 5.3% is the share of the cone's viewpoints on
+  // which the fast model the GA searched on and the faithful check disagree
+  // (94.7% agreement, app/placement/README.md), mostly where one render's noise
+  // decides; a tie would show nothing. Measured: GA 10, random 9, spread 9 of 12.
   const int valid = json_int(r.out, "valid_viewpoints");
-  EXPECT_GE(valid, 0);
-  EXPECT_LE(valid, 12);
-  EXPECT_NE(r.out.find("\"baselines\": {\"random\": "), std::string::npos);
+  const int margin = static_cast<int>(std::ceil((1 - 0.947) * 12));
+  EXPECT_GE(valid, json_int(r.out, "random", "baselines") + margin) << r.out;
+  EXPECT_GE(valid, json_int(r.out, "spread", "baselines") + margin) << r.out;
+  // The faithful and fast counts of the GA's layout differ by no more than the
+  // viewpoints on which the two verdicts disagree (the reported agreement).
+  const int fast = json_int(r.out, "ga", "fast_valid");
+  const auto disagree = static_cast<int>(std::lround((1 - json_number(r.out, "ga", "agreement")) * 12));
+  EXPECT_LE(std::abs(valid - fast), disagree) << r.out;
   auto read = markers::read_layout(layout);
   ASSERT_TRUE(read) << read.status().c_str();
   EXPECT_EQ(static_cast<int>(read->markers.size()), markers);
