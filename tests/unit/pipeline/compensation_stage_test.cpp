@@ -1,21 +1,28 @@
 // SPDX-License-Identifier: MIT
 // The appliance's compensation stage on the paper rig, closed through the virtual
 // rig's RGB camera: the projector frame it writes (XRGB8888) is captured and
-// handed back, as the loop does. Checks that the loop converges through the stage,
-// that the printed prior reaches the compensator (a lower first error than
-// without a layout), black on a neutral frame, and no heap allocation in project()
-// and observe() once running (this binary counts them).
+// handed back, as the loop does. The stage gets what the appliance would: a pose
+// with a tracker-sized error and V, E calibrated from noisy captures. Checks that
+// the loop's first and converged errors stay within what the method can reach
+// (a budget computed per pixel from the rig's models, below), iteration 2 within
+// 10% of the last, that the printed prior reaches the compensator (a lower first
+// error than without a layout, by what the budget predicts), black on a neutral
+// frame, and no heap allocation in project() and observe() once running (this
+// binary counts them).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "app/geometry/primitives.hpp"
 #include "app/pipeline/compensation_stage.hpp"
 #include "app/sim/default_scene.hpp"
 #include "app/sim/rgb_capture.hpp"
+#include "app/sim/surface_renderer.hpp"
 #include "app/sim/virtual_rig.hpp"
 #include "platform/allocation_counter.hpp"
 #include "tests/unit/compensation/synthetic_rig.hpp"
@@ -23,14 +30,49 @@
 namespace fabmark::pipeline {
 namespace {
 
+// The pose the stage is handed: the true pose moved by 0.3 mm across the RGB
+// camera's view and turned by 0.05 degrees about the object's centre. That is
+// between two and three times the tracker's mean marker error on the virtual rig
+// (0.11-0.13 mm on the cone, `fabmark eval pose --objects cone --quick`) and inside
+// the paper's 0.5 mm target: an error the appliance can be given. At 700 mm and
+// f = 3600 px it moves the target about 1.5 px on the image.
+constexpr double kPoseErrorMm = 0.3;
+constexpr double kPoseErrorDeg = 0.05;
+// The object's base colour in the virtual world; the stage assumes white (A(0) = 1).
+const Eigen::Vector3f kBaseColour(0.95f, 0.93f, 0.9f);
+
+// V and E as the appliance measures them: the five uniform projections on a white
+// plane at the calibration distance, captured with sensor noise, at 200 of 255
+// (the paper rig's full white clips green there; as `fabmark eval compensation`).
+compensation::ColourMixing measured_mixing(const rig::VirtualWorld& rig) {
+  const double d = rig.radiometry.reference_distance_mm;
+  const auto white = compensation::testing::plane(rig, d, [](float, float) { return 1.f; });
+  auto camera = *sim::RgbCapture::create(rig, 5);
+  compensation::ColourMixingOptions options;
+  options.level = 200;
+  std::vector<cv::Mat> five;
+  for (int k = 0; k < compensation::kCalibrationColours; ++k) {
+    const auto p = compensation::calibration_projection(static_cast<compensation::CalibrationColour>(k), options.level);
+    const cv::Mat frame(rig.projector.height, rig.projector.width, CV_8UC3, cv::Scalar(p[0], p[1], p[2]));
+    cv::Mat img(rig.rgb.height, rig.rgb.width, CV_8UC3);
+    sim::RgbCaptureStats stats;
+    EXPECT_TRUE(camera.capture(white, Eigen::Vector3f::Ones(), frame, img, stats).is_ok());
+    five.push_back(img);
+  }
+  auto m = compensation::calibrate_colour_mixing(five, rig.rgb, d, options);
+  EXPECT_TRUE(m.is_ok()) << m.status().c_str();
+  return std::move(*m);
+}
+
 struct Bench {
   rig::VirtualWorld rig = rig::VirtualWorld::paper_default();
   compensation::PixelMap map = compensation::testing::geometric_map(rig);
-  compensation::ColourMixing mixing = compensation::testing::plane_mixing(rig);
+  compensation::ColourMixing mixing = measured_mixing(rig);
   geometry::TriangleMesh cone = geometry::make_cone();
   markers::MarkerLayout layout = sim::cone_test_layout(cone);
-  geometry::RigidTransform model_to_left;
-  sim::SurfaceBuffer surface;
+  geometry::RigidTransform model_to_left, estimated_to_left;
+  sim::SurfaceBuffer surface;    // the truth the RGB camera sees
+  sim::SurfaceBuffer estimated;  // the model at the estimated pose, as the stage renders it
 
   Bench() {
     // The cone upright in front of the RGB camera at 700 mm, looked down on a
@@ -40,9 +82,19 @@ struct Bench {
     const Eigen::Matrix3d R = geometry::rotation_from_axis_angle(Eigen::Vector3d(0.2, 0, 0)) * up;
     const geometry::RigidTransform model_to_rgb{R, Eigen::Vector3d(0, 0, 700) - R * Eigen::Vector3d(0, 0, 50)};
     model_to_left = rig.rgb_from_left.inverse() * model_to_rgb;
-    sim::VirtualRig vr(rig, sim::SceneObject(cone, layout, markers::Appearance::naive));
+    const sim::SceneObject object(cone, layout, markers::Appearance::naive);
+    sim::VirtualRig vr(rig, object);
     vr.set_pose(model_to_left);
     surface = vr.surface(sim::CameraId::rgb);
+    // The error across the RGB camera's view (its x axis) and about its y axis.
+    const Eigen::Matrix3d to_left = rig.rgb_from_left.R.transpose();
+    const Eigen::Vector3d centre = cone.bounds().centre().cast<double>();
+    const Eigen::Matrix3d turn =
+        geometry::rotation_from_axis_angle(to_left * Eigen::Vector3d(0, kPoseErrorDeg * std::numbers::pi / 180, 0));
+    const Eigen::Vector3d at = model_to_left.apply(centre) + to_left * Eigen::Vector3d(kPoseErrorMm, 0, 0);
+    estimated_to_left = {turn * model_to_left.R, at - turn * model_to_left.R * centre};
+    sim::SurfaceRenderer renderer(rig.rgb);
+    renderer.render(object, rig.rgb_from_left * estimated_to_left, estimated);
   }
 
   CompensationStageConfig config(bool printed) const {
@@ -61,10 +113,7 @@ struct Bench {
   PoseSample pose() const {
     PoseSample p;
     p.state = TrackState::tracking;
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) p.R[3 * i + j] = model_to_left.R(i, j);
-      p.t[i] = model_to_left.t(i);
-    }
+    p.set_pose(estimated_to_left);
     return p;
   }
 };
@@ -99,7 +148,7 @@ std::vector<double> run_loop(CompensationStage& stage, int frames, std::uint64_t
         o[0] = s[2], o[1] = s[1], o[2] = s[0];
       }
       sim::RgbCaptureStats cs;
-      EXPECT_TRUE(camera.capture(b.surface, Eigen::Vector3f(0.95f, 0.93f, 0.9f), projector, capture, cs).is_ok());
+      EXPECT_TRUE(camera.capture(b.surface, kBaseColour, projector, capture, cs).is_ok());
     }
     const hal::FrameView view{
         std::span<const std::byte>(reinterpret_cast<const std::byte*>(capture.data), capture.total() * 3),
@@ -117,6 +166,86 @@ std::vector<double> run_loop(CompensationStage& stage, int frames, std::uint64_t
   return errors;
 }
 
+// What the method can reach, per camera pixel the stage scores (the model at the
+// estimated pose, with a projector pixel), in levels (0-255, mean of R, G, B):
+//   reach  the compensation done exactly, with the true V and E and the stage's
+//          d(t) and cos from the estimated pose: P = V^-1 ((C / A - E) (d(t) / d)^2
+//          / max(cos, min_cos)) clamped to [0, 1] (the projector's range: the
+//          compensation's clipping), the capture A_true ((d / d_true)^2 cos_true V P
+//          + E) clipped at full scale; A is what the stage assumes (A(0): white
+//          times the printed prior) or, converged, the true A. Pixels of the
+//          estimated silhouette that the true object does not cover see black:
+//          the pose error's share.
+//   noise  the sensor's mean absolute noise at that capture level: SD =
+//          sqrt(read^2 + shot^2 level) (the rig's rgb_sensor), with the 8-bit
+//          quantisation's 1/12 level^2, times sqrt(2/pi); converged, the last
+//          capture's noise is in A too (eq. (4) divides by it), so twice the
+//          variance; plus the projector's own 8-bit step (1/12 of a P level, times
+//          the pixel's gain A V (d / d_true)^2 cos).
+//   blur   what a per-pixel compensation cannot undo: the reachable image against
+//          itself blurred by the projector's PSF (0.7 projector px, in camera px
+//          scaled by the focal lengths) and the camera's (0.5 px), at the marker
+//          edges and the silhouette.
+// Each is an upper bound on its share (|a + b| <= |a| + |b| per pixel), so the
+// stage's error must stay below their sum.
+struct Budget {
+  double reach = 0, noise = 0, blur = 0;
+  [[nodiscard]] double total() const { return reach + noise + blur; }
+};
+
+Budget budget(const Bench& b, const cv::Mat& target, bool printed, bool converged) {
+  const auto& rad = b.rig.radiometry;
+  const auto& sensor = b.rig.rgb_sensor;
+  const Eigen::Matrix3f V = rad.V.cast<float>(), Vinv = V.inverse();
+  const Eigen::Vector3f E = rad.E.cast<float>();
+  const auto d_ref = static_cast<float>(rad.reference_distance_mm);
+  const float min_cos = compensation::CompensatorOptions{}.min_cos;
+  const int w = b.rig.rgb.width, h = b.rig.rgb.height;
+  cv::Mat reached(h, w, CV_32FC3, cv::Scalar::all(0));
+  std::vector<std::size_t> scored;
+  Budget out;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(w) * static_cast<std::size_t>(h); ++i) {
+    const float dt = b.estimated.distance[i];
+    if (!b.estimated.covered(i) || !(dt > 0 && std::isfinite(dt)) || b.map.projector_of_camera[i] < 0) continue;
+    scored.push_back(i);
+    const auto* t = target.ptr<std::uint8_t>() + 3 * i;
+    const Eigen::Vector3f C(t[0] / 255.f, t[1] / 255.f, t[2] / 255.f);
+    Eigen::Vector3f X = Eigen::Vector3f::Zero(), gain = Eigen::Vector3f::Zero();
+    if (b.surface.covered(i)) {
+      const Eigen::Vector3f a_true = b.surface.albedo_visible[i] * kBaseColour;
+      const Eigen::Vector3f a =
+          converged ? a_true : Eigen::Vector3f::Constant(printed ? b.estimated.albedo_visible[i] : 1.f);
+      const float assumed = (d_ref / dt) * (d_ref / dt) * std::max(b.estimated.cos_incidence[i], min_cos);
+      const float d_true = b.surface.distance[i];
+      const float actual = (d_ref / d_true) * (d_ref / d_true) * std::max(b.surface.cos_incidence[i], 0.f);
+      const Eigen::Vector3f P =
+          (Vinv * ((C.array() / a.array().max(1e-3f)).matrix() - E) / assumed).cwiseMax(0.f).cwiseMin(1.f);
+      X = (a_true.array() * (actual * (V * P) + E).array()).matrix().cwiseMin(1.f);
+      gain = actual * a_true.cwiseProduct(V.diagonal());
+    }
+    auto* r = reached.ptr<float>() + 3 * i;
+    for (int ch = 0; ch < 3; ++ch) {
+      r[ch] = X[ch];
+      out.reach += std::abs(C[ch] - X[ch]) * 255 / 3;
+      const double level = 255.0 * X[ch];
+      const double camera =
+          sensor.read_noise * sensor.read_noise + sensor.shot_noise * sensor.shot_noise * level + 1.0 / 12;
+      const double variance = (converged ? 2 : 1) * camera + gain[ch] * gain[ch] / 12;
+      out.noise += std::sqrt(2 / std::numbers::pi) * std::sqrt(variance) / 3;
+    }
+  }
+  const double psf = rad.projector_psf_sigma_px * b.rig.rgb.fx / b.rig.projector.fx;
+  const double sigma = std::sqrt(psf * psf + sensor.blur_sigma_px * sensor.blur_sigma_px);
+  cv::Mat blurred;
+  cv::GaussianBlur(reached, blurred, cv::Size(), sigma, sigma, cv::BORDER_REPLICATE);
+  for (std::size_t i : scored)
+    for (int ch = 0; ch < 3; ++ch)
+      out.blur += std::abs(blurred.ptr<float>()[3 * i + ch] - reached.ptr<float>()[3 * i + ch]) * 255 / 3;
+  const auto n = static_cast<double>(std::max<std::size_t>(1, scored.size()));
+  out.reach /= n, out.noise /= n, out.blur /= n;
+  return out;
+}
+
 TEST(CompensationStage, ConvergesThroughTheStageWithThePrintedPriorAndAllocatesNothing) {
   const Bench& b = bench();
   auto printed = CompensationStage::create(b.cone, b.map, b.mixing, b.config(true));
@@ -129,13 +258,25 @@ TEST(CompensationStage, ConvergesThroughTheStageWithThePrintedPriorAndAllocatesN
   std::printf("error per frame, printed prior:");
   for (double v : e) std::printf(" %.2f", v);
   std::printf("; no layout: %.2f %.2f\n", e0[0], e0[1]);
-  // Uncompensated the cone is 40-50 levels off; `fabmark eval compensation` (the
-  // same pose, calibrated through Gray code instead of the geometric map) gives
-  // 8.54, 3.57 ... 3.37 for the proposed method on the naive cone.
-  EXPECT_LT(e[0], 10.0);
-  EXPECT_LT(e[1], 4.2);
-  EXPECT_LT(e.back(), 3.8);
-  EXPECT_LT(e[0], e0[0] - 1.0);  // the layout's markers reached A(0)
+  const Budget first = budget(b, (*printed)->target(), true, false);
+  const Budget last = budget(b, (*printed)->target(), true, true);
+  const Budget first_blank = budget(b, (*blank)->target(), false, false);
+  std::printf(
+      "budget, first frame: reach %.2f noise %.2f blur %.2f = %.2f; converged: %.2f %.2f %.2f = %.2f; "
+      "first without layout: reach %.2f, total %.2f\n",
+      first.reach, first.noise, first.blur, first.total(), last.reach, last.noise, last.blur, last.total(),
+      first_blank.reach, first_blank.total());
+  EXPECT_LT(e[0], first.total());
+  EXPECT_LT(e.back(), last.total());
+  // Iteration 2 within 10% of the last: the paper's target for the proposed method
+  // (compensation README), which the printed A(0) makes hold on sharp markers. The
+  // last here is frame 6, not 15, so this is if anything looser than the target.
+  EXPECT_LT(e[1], 1.1 * e.back());
+  // The layout's markers reached A(0): the first frame must gain at least what the
+  // reach budget says the prior is worth (with A(0) = 1 the stage projects evenly
+  // over the markers; with the prior it lights them up to the projector's range).
+  // Both runs draw the same sensor noise (camera seed 9), so no allowance for it.
+  EXPECT_LT(e[0], e0[0] - (first_blank.reach - first.reach));
   EXPECT_EQ(allocations, 0u);
 }
 
