@@ -42,9 +42,11 @@ TEST(FastVersusFaithful, AgreeOnRandomConeLayouts) {
     }
   }
   // The valid poses are not merely under the 2 mm cut that defines them: on
-  // average they meet the paper's pose target, 0.5 mm (section 4.2; the tracker
-  // measures 0.06 mm on the virtual rig, `fabmark eval pose`), so a tracker that
-  // drifted towards the cut would fail here while the verdicts still agreed.
+  // average they meet the paper's pose target, 0.5 mm (issue 16; the tracker's
+  // mean marker error on the cone is 0.11-0.13 mm, `fabmark eval pose --objects
+  // cone --quick`, and this case measures 0.067 mm at the object's centre), so a
+  // tracker that drifted towards the cut would fail here while the verdicts still
+  // agreed.
   ASSERT_GT(faithful_valid, 0);
   const double mean_translation = translation_sum / faithful_valid;
   std::printf("agreement %d of %d, faithful valid %d, tracked %d, mean translation error %.3f mm\n", agree, total,
