@@ -57,11 +57,15 @@ TEST_F(PlaceCli, WritesTheLayoutTheReportAndResumes) {
   // decides; a tie would show nothing. Measured: GA 10, random 9, spread 9 of 12.
   const int valid = json_int(r.out, "valid_viewpoints");
   const int margin = static_cast<int>(std::ceil((1 - 0.947) * 12));
-  EXPECT_GE(valid, json_int(r.out, "random", "baselines") + margin) << r.out;
-  EXPECT_GE(valid, json_int(r.out, "spread", "baselines") + margin) << r.out;
+  const int random = json_int(r.out, "random", "baselines"), spread = json_int(r.out, "spread", "baselines");
+  ASSERT_GE(random, 0) << r.out;  // -1: missing, or (spread) could not be made
+  ASSERT_GE(spread, 0) << r.out;
+  EXPECT_GE(valid, random + margin) << r.out;
+  EXPECT_GE(valid, spread + margin) << r.out;
   // The faithful and fast counts of the GA's layout differ by no more than the
   // viewpoints on which the two verdicts disagree (the reported agreement).
   const int fast = json_int(r.out, "ga", "fast_valid");
+  ASSERT_GE(fast, 0) << r.out;
   const auto disagree = static_cast<int>(std::lround((1 - json_number(r.out, "ga", "agreement")) * 12));
   EXPECT_LE(std::abs(valid - fast), disagree) << r.out;
   auto read = markers::read_layout(layout);
