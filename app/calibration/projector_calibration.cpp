@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "app/calibration/projector_calibration.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -176,6 +177,84 @@ cv::Mat decoded_map_picture(const compensation::PixelMap& m, const BoardCorners&
     }
   }
   for (const auto& k : corners) cv::circle(out, cv::Point2d(k.x(), k.y()), 3, cv::Scalar(255, 255, 255), -1);
+  return out;
+}
+
+}  // namespace fabmark::calibration
+
+namespace fabmark::calibration {
+
+Result<CoaxialProjector> coaxial_projector(const compensation::PixelMap& map, const geometry::PinholeCamera& camera,
+                                           int stride) {
+  std::vector<Eigen::Vector2d> rays, pixels;
+  for (int y = 0; y < map.camera_height; y += stride) {
+    for (int x = 0; x < map.camera_width; x += stride) {
+      const std::int32_t code = map.projector_of_camera[static_cast<std::size_t>(y) * map.camera_width + x];
+      if (code < 0) continue;
+      const auto n = camera.pixel_to_normalized(Eigen::Vector2d(x, y));
+      if (!n) continue;
+      rays.push_back(*n);
+      // A decoded code is the projector pixel whose area holds the point: its centre.
+      pixels.push_back(Eigen::Vector2d(code % map.projector_width, code / map.projector_width));
+    }
+  }
+  if (rays.size() < 100)
+    return Status::error(ErrorCode::not_found, "coaxial projector: only %zu decoded pixels (100 needed)", rays.size());
+  // DLT on Hartley-normalised coordinates, through the 9 x 9 normal matrix.
+  const auto normaliser = [](const std::vector<Eigen::Vector2d>& p) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& q : p) mean += q;
+    mean /= static_cast<double>(p.size());
+    double spread = 0;
+    for (const auto& q : p) spread += (q - mean).norm();
+    const double s = std::sqrt(2.0) * static_cast<double>(p.size()) / std::max(spread, 1e-12);
+    Eigen::Matrix3d T;
+    T << s, 0, -s * mean.x(), 0, s, -s * mean.y(), 0, 0, 1;
+    return T;
+  };
+  const Eigen::Matrix3d Ta = normaliser(rays), Tb = normaliser(pixels);
+  Eigen::Matrix<double, 9, 9> ata = Eigen::Matrix<double, 9, 9>::Zero();
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const Eigen::Vector3d a = Ta * rays[i].homogeneous(), b = Tb * pixels[i].homogeneous();
+    Eigen::Matrix<double, 9, 1> r1, r2;
+    r1 << 0, 0, 0, -a.x(), -a.y(), -a.z(), b.y() * a.x(), b.y() * a.y(), b.y() * a.z();
+    r2 << a.x(), a.y(), a.z(), 0, 0, 0, -b.x() * a.x(), -b.x() * a.y(), -b.x() * a.z();
+    ata += r1 * r1.transpose() + r2 * r2.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eig(ata);
+  const Eigen::Matrix<double, 9, 1> h = eig.eigenvectors().col(0);
+  Eigen::Matrix3d Hn;
+  Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
+  Eigen::Matrix3d H = Tb.inverse() * Hn * Ta;
+  if (H.determinant() < 0) H = -H;
+  // RQ: H = K R with K upper triangular (positive diagonal), R a rotation.
+  Eigen::Matrix3d P;
+  P << 0, 0, 1, 0, 1, 0, 1, 0, 0;
+  const Eigen::Matrix3d A = P * H;
+  Eigen::HouseholderQR<Eigen::Matrix3d> qr(A.transpose());
+  const Eigen::Matrix3d Q = qr.householderQ();
+  const Eigen::Matrix3d U = qr.matrixQR().triangularView<Eigen::Upper>();
+  Eigen::Matrix3d K = P * U.transpose() * P, R = P * Q.transpose();
+  const Eigen::Matrix3d D = K.diagonal().cwiseSign().asDiagonal();
+  K = K * D;
+  R = D * R;
+  if (R.determinant() < 0) R = -R;  // H is known up to sign
+  K /= K(2, 2);
+  CoaxialProjector out;
+  out.projector.width = map.projector_width;
+  out.projector.height = map.projector_height;
+  out.projector.fx = K(0, 0);
+  out.projector.fy = K(1, 1);
+  out.projector.cx = K(0, 2);
+  out.projector.cy = K(1, 2);
+  out.R_from_camera = R;
+  double sum = 0;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const Eigen::Vector3d q = K * R * rays[i].homogeneous();
+    sum += (q.hnormalized() - pixels[i]).squaredNorm();
+  }
+  out.points = rays.size();
+  out.rms_px = std::sqrt(sum / static_cast<double>(rays.size()));
   return out;
 }
 

@@ -68,3 +68,22 @@ double decoded_fraction_in_board(const BoardCorners& corners, BoardSize size, co
 cv::Mat decoded_map_picture(const compensation::PixelMap& map, const BoardCorners& corners);
 
 }  // namespace fabmark::calibration
+
+namespace fabmark::calibration {
+
+// A projector coaxial with the camera (the paper's beam splitter) is a camera at
+// the same centre: it sends the camera ray r to the pixel K_p R r. The dense Gray-
+// code map on any surface gives that homography from the camera's undistorted
+// rays (its calibrated lens) to projector pixels; an RQ split gives the
+// projector's intrinsics and its rotation relative to the camera, far better
+// conditioned than Zhang's fit on a few board poses at a narrow field of view.
+struct CoaxialProjector {
+  geometry::PinholeCamera projector;                            // no distortion of its own is modelled
+  Eigen::Matrix3d R_from_camera = Eigen::Matrix3d::Identity();  // X_projector = R X_camera
+  double rms_px = 0;                                            // of the map against the model
+  std::size_t points = 0;
+};
+Result<CoaxialProjector> coaxial_projector(const compensation::PixelMap& map, const geometry::PinholeCamera& camera,
+                                           int stride = 4);
+
+}  // namespace fabmark::calibration

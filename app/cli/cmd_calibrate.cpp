@@ -222,7 +222,6 @@ Result<calibration::BoardSize> parse_board(const std::string& text) {
 
 int cmd_calibrate(int argc, char** argv) {
   if (argc > 0 && std::strcmp(argv[0], "projector") == 0) return cmd_calibrate_projector(argc - 1, argv + 1);
-  if (argc > 0 && std::strcmp(argv[0], "rig") == 0) return cmd_calibrate_rig(argc - 1, argv + 1);
   auto args = Args::parse(argc, argv, 0, {"json", "joint", "help"});
   if (!args) return std::fprintf(stderr, "fabmark calibrate: %s\n", args.status().c_str()), usage();
   if (args->has("help")) return usage(), 0;

@@ -152,6 +152,9 @@ int cmd_calibrate_rig(int argc, char** argv) {
       r.projector.projector.width, r.projector.projector.height, r.projector.projector.fx, r.projector.projector.fy,
       r.projector.projector.cx, r.projector.projector.cy, r.projector.reprojection_px, r.projector.stereo_rms_px,
       r.projector.optical_centre_offset_mm, r.model == rig::ProjectorModel::coaxial ? "coaxial" : "pinhole");
+  if (r.coaxial_rms_px >= 0)
+    std::printf("          coaxial: intrinsics from the dense map on the white surface, %.3f px RMS against it\n",
+                r.coaxial_rms_px);
   std::printf("decoded   ");
   for (double f : r.projector.decoded_fraction) std::printf(" %.0f%%", 100 * f);
   std::printf(" of the board per pose; %.0f%% of the image on the white surface\n", 100 * r.surface.decoded_fraction);

@@ -11,10 +11,12 @@ int cmd_eval(int argc, char** argv) {
   if (argc >= 1 && std::strcmp(argv[0], "compensation") == 0) return cmd_eval_compensation(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "pose") == 0) return cmd_eval_pose(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "placement") == 0) return cmd_eval_placement(argc - 1, argv + 1);
+  if (argc >= 1 && std::strcmp(argv[0], "calibration") == 0) return cmd_eval_calibration(argc - 1, argv + 1);
   std::fprintf(stderr,
                "usage: fabmark eval compensation [--out DIR] [--json] [--distance MM] [--iterations N] [--rig FILE]\n"
                "                                [--seed N] [--prior-contrast F]\n"
                "       fabmark eval pose [--quick] [--json] [--objects cone,bunny] [--repeats N] [--plot OUT.png] ...\n"
+               "       fabmark eval calibration [--json] [--views N] [--projector-poses N] [--seconds S] [--out DIR]\n"
                "       fabmark eval placement [--object cone,bunny] [--layouts N] [--markers N] [--json] ...\n");
   return 2;
 }

@@ -57,8 +57,7 @@ int cmd_pose(int argc, char** argv) {
   if (!args->has("layout") || !args->has("left") || !args->has("right")) return usage();
   // The calibrated IR pair: what a real rig measured, never the simulator's truth.
   auto file = appliance_rig_option(*args, !args->has("json"));
-  auto rig =
-      file ? rig::stereo_pair(file->file, file->name) : Result<geometry::StereoPair>(file.status());
+  auto rig = file ? rig::stereo_pair(file->file, file->name) : Result<geometry::StereoPair>(file.status());
   auto layout = markers::read_layout(args->get("layout", ""));
   auto left = load_grey(args->get("left", ""));
   auto right = load_grey(args->get("right", ""));

@@ -12,6 +12,7 @@ int cmd_run(int argc, char** argv);
 int cmd_calibrate(int argc, char** argv);
 int cmd_calibrate_projector(int argc, char** argv);
 int cmd_calibrate_rig(int argc, char** argv);
+int cmd_eval_calibration(int argc, char** argv);
 int cmd_bench(int argc, char** argv);
 int cmd_bench_loop(int argc, char** argv);
 int cmd_bench_hil(int argc, char** argv);

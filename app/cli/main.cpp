@@ -20,7 +20,8 @@ constexpr Command kCommands[] = {
     {"sim", fabmark::cli::cmd_sim, "render what the virtual rig sees (IR pair, depth, ground truth)"},
     {"layout", fabmark::cli::cmd_layout, "place markers evenly on an object; inspect a layout file"},
     {"pose", fabmark::cli::cmd_pose, "6-DOF pose of the object in one IR stereo pair"},
-    {"calibrate", fabmark::cli::cmd_calibrate, "calibrate the cameras from photos; calibrate rig: the whole rig on its devices"},
+    {"calibrate", fabmark::cli::cmd_calibrate,
+     "calibrate the cameras from photos; calibrate rig: the whole rig on its devices"},
     {"bench", fabmark::cli::cmd_bench, "bench hil RIG.yaml: timing of the real cameras, strobe and projector"},
     {"place", fabmark::cli::cmd_place, "place markers with the genetic algorithm (paper section 3.2.2)"},
     {"export", fabmark::cli::cmd_export, "printable files with the markers in them, and a print report"},
@@ -38,6 +39,10 @@ int usage(std::FILE* out) {
 int main(int argc, char** argv) {
   if (argc < 2) return usage(stderr);
   if (std::strcmp(argv[1], "help") == 0 || std::strcmp(argv[1], "--help") == 0) return usage(stdout);
+  // `calibrate rig` drives devices: it lives with the rig assembly, not with the
+  // file-based calibrate (which the calibration tests link alone).
+  if (argc >= 3 && std::strcmp(argv[1], "calibrate") == 0 && std::strcmp(argv[2], "rig") == 0)
+    return fabmark::cli::cmd_calibrate_rig(argc - 3, argv + 3);
   for (const auto& c : kCommands) {
     if (std::strcmp(argv[1], c.name) == 0) return c.run(argc - 2, argv + 2);
   }

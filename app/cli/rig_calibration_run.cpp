@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "app/calibration/projector_calibration.hpp"
 #include "app/compensation/calibration_files.hpp"
 #include "app/sim/calibration_rig.hpp"
 
@@ -19,7 +20,7 @@ namespace {
 
 // Bump when the procedure changes what it measures: cached virtual calibrations
 // made by an older procedure are then redone.
-constexpr int kProcedureVersion = 1;
+constexpr int kProcedureVersion = 2;
 
 class TerminalOperator : public pipeline::CalibrationOperator {
  public:
@@ -136,6 +137,25 @@ Result<RigCalibrationReport> calibrate_rig(const hal::Rig& rig, pipeline::Calibr
 
   auto surface = pipeline::calibrate_surface_on_rig(rig, person, o, *cameras);
   if (!surface) return Status(surface.status()).prefix("(cameras and projector saved in %s) ", out_path.c_str());
+  if (report.model == rig::ProjectorModel::coaxial) {
+    // Coaxial: the dense map on the white surface fixes the projector's intrinsics
+    // (and its rotation about the shared centre) better than the board poses did.
+    auto coaxial = calibration::coaxial_projector(surface->map, cameras->rgb.camera);
+    if (!coaxial) return Status(coaxial.status()).prefix("(cameras and projector saved in %s) ", out_path.c_str());
+    report.coaxial_rms_px = coaxial->rms_px;
+    const double turn = geometry::RigidTransform{coaxial->R_from_camera, {}}.rotation_angle_to({}) * 180 / M_PI;
+    out.projector->camera = coaxial->projector;
+    report.projector.projector = coaxial->projector;
+    out.projector->rms = coaxial->rms_px;
+    if (turn > 0.05) {
+      // Turned about the shared centre (a beam splitter's alignment): the pinhole
+      // block holds that pose; the map still holds at every depth.
+      report.model = rig::ProjectorModel::pinhole;
+      out.projector->model = rig::ProjectorModel::pinhole;
+      out.projector->from_ir_left =
+          geometry::RigidTransform{coaxial->R_from_camera, Eigen::Vector3d::Zero()} * cameras->rgb.from_ir_left;
+    }
+  }
   const std::string stem = stem_of(out_path);
   FABMARK_TRY(compensation::write_pixel_map(stem + ".pixel_map.bin", surface->map));
   FABMARK_TRY(compensation::write_colour_mixing(stem + ".colour_mixing.bin", surface->mixing));

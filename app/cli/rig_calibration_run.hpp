@@ -29,7 +29,8 @@ struct RigCalibrationReport {
   pipeline::ProjectorResult projector;
   pipeline::SurfaceResult surface;
   rig::ProjectorModel model = rig::ProjectorModel::coaxial;
-  double seconds = 0;  // wall time of the whole run
+  double coaxial_rms_px = -1;  // the coaxial model against the dense map (-1: not coaxial)
+  double seconds = 0;          // wall time of the whole run
 };
 
 // Calibrates `rig` and writes `out_path` (and OUT.pixel_map.bin,

@@ -4,8 +4,8 @@
 // (for comparisons only: no real rig has it).
 #pragma once
 
-#include "app/cli/args.hpp"
 #include <string>
+#include "app/cli/args.hpp"
 
 #include "app/rig/rig_file.hpp"
 

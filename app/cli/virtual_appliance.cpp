@@ -67,10 +67,11 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
     const rig::RigFile& file = options.rig;
     if (!file.projector || file.projector->pixel_map.empty() || !file.radiometry ||
         file.radiometry->colour_mixing.empty())
-      return Status::error(ErrorCode::not_found,
-                           "%s: no measured pixel map and colour mixing (projector/pixel_map, radiometry/"
-                           "colour_mixing): compensation needs them; run fabmark calibrate rig --rig %s -o CALIBRATED.yaml",
-                           options.rig_name.c_str(), options.rig_name.c_str());
+      return Status::error(
+          ErrorCode::not_found,
+          "%s: no measured pixel map and colour mixing (projector/pixel_map, radiometry/"
+          "colour_mixing): compensation needs them; run fabmark calibrate rig --rig %s -o CALIBRATED.yaml",
+          options.rig_name.c_str(), options.rig_name.c_str());
     auto map = compensation::read_pixel_map(rig::rig_relative_path(file, file.projector->pixel_map));
     if (!map) return Status(map.status()).prefix("%s: projector/pixel_map: ", options.rig_name.c_str());
     auto mixing = compensation::read_colour_mixing(rig::rig_relative_path(file, file.radiometry->colour_mixing));

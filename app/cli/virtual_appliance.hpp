@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,7 @@ class TruthProbe final : public pipeline::PoseStage {
         for (const auto& m : layout_.markers) sum += (est.apply(m.centre) - truth.apply(m.centre)).norm();
         e = static_cast<float>(sum / static_cast<double>(std::max<std::size_t>(1, layout_.markers.size())));
         last_error_.store(e, std::memory_order_relaxed);
+        if (projection_) score_projection(i, est, truth);
       }
       errors_[i] = e;
       count_.store(i + 1, std::memory_order_release);
@@ -53,15 +55,75 @@ class TruthProbe final : public pipeline::PoseStage {
     return {errors_.begin(), errors_.begin() + static_cast<std::ptrdiff_t>(count_.load())};
   }
   [[nodiscard]] float last_error() const { return last_error_.load(std::memory_order_relaxed); }
+
+  // Where the projection lands: the appliance aims each marker's centre through
+  // its calibrated projector at the estimated pose; the true projector's ray
+  // through that pixel meets the marker's true tangent plane some distance from
+  // the true centre (mm on the object), seen by the true RGB camera (px).
+  struct ProjectionTruth {
+    geometry::PinholeCamera estimated_projector;
+    geometry::RigidTransform estimated_projector_from_left;
+    geometry::PinholeCamera projector;
+    geometry::RigidTransform projector_from_left;
+    geometry::PinholeCamera rgb;
+    geometry::RigidTransform rgb_from_left;
+  };
+  void score_projection_with(const ProjectionTruth& truth) {
+    projection_ = truth;
+    misregistration_mm_.assign(errors_.size(), -1.0f);
+    misregistration_px_.assign(errors_.size(), -1.0f);
+  }
+  // Per frame (in order; -1 where not tracked or not scored).
+  [[nodiscard]] std::vector<float> misregistration_mm() const {
+    return {misregistration_mm_.begin(), misregistration_mm_.begin() + static_cast<std::ptrdiff_t>(std::min(
+                                                                           count_.load(), misregistration_mm_.size()))};
+  }
+  [[nodiscard]] std::vector<float> misregistration_px() const {
+    return {misregistration_px_.begin(), misregistration_px_.begin() + static_cast<std::ptrdiff_t>(std::min(
+                                                                           count_.load(), misregistration_px_.size()))};
+  }
   [[nodiscard]] std::size_t count() const { return count_.load(std::memory_order_acquire); }
 
  private:
+  void score_projection(std::size_t i, const geometry::RigidTransform& est, const geometry::RigidTransform& truth) {
+    const ProjectionTruth& t = *projection_;
+    const geometry::RigidTransform left_from_projector = t.projector_from_left.inverse();
+    double mm = 0, px = 0;
+    int n = 0;
+    for (const auto& m : layout_.markers) {
+      const Eigen::Vector3d x = truth.apply(m.centre), normal = truth.R * m.normal;
+      // Markers lit at more than 60 degrees from their normal are left out: there a
+      // pose error of microns slides the light millimetres along the surface, and
+      // the detector does not see them either (markers/detector.hpp).
+      if (normal.dot((left_from_projector.t - x).normalized()) < 0.5) continue;
+      const auto aimed = t.estimated_projector.project(t.estimated_projector_from_left.apply(est.apply(m.centre)));
+      if (!aimed) continue;
+      const auto ray = t.projector.ray(*aimed);
+      if (!ray) continue;
+      const Eigen::Vector3d d = left_from_projector.R * *ray, o = left_from_projector.t;
+      const double den = normal.dot(d);
+      if (std::abs(den) < 1e-9) continue;
+      const Eigen::Vector3d y = o + d * (normal.dot(x - o) / den);
+      const auto seen = t.rgb.project(t.rgb_from_left.apply(y)), centre = t.rgb.project(t.rgb_from_left.apply(x));
+      if (!seen || !centre) continue;
+      mm += (y - x).norm();
+      px += (*seen - *centre).norm();
+      ++n;
+    }
+    if (n > 0) {
+      misregistration_mm_[i] = static_cast<float>(mm / n);
+      misregistration_px_[i] = static_cast<float>(px / n);
+    }
+  }
+
   pipeline::PoseStage& inner_;
   const sim::SimRig& sim_;
   const markers::MarkerLayout& layout_;
   std::vector<float> errors_;
   std::atomic<std::size_t> count_{0};
   std::atomic<float> last_error_{-1.0f};
+  std::optional<ProjectionTruth> projection_;
+  std::vector<float> misregistration_mm_, misregistration_px_;
 };
 
 struct VirtualApplianceOptions {

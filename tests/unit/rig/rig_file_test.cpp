@@ -101,9 +101,11 @@ TEST(RigFile, MissingFileAndEmptyRigAreErrors) {
 // Every section of a version-2 file survives a write and a read.
 TEST(RigFile, DevicesProjectorRadiometryAndVirtualRoundTrip) {
   RigFile rig = sample_rig();
-  rig.projector = ProjectorBlock{ProjectorModel::pinhole, rig.ir_left->camera, rig.ir_right->from_ir_left, 0.37};
+  rig.projector = ProjectorBlock{ProjectorModel::pinhole, rig.ir_left->camera, rig.ir_right->from_ir_left, 0.37,
+                                 "rig.pixel_map.bin"};
   rig.projector->camera.distortion.k1 = 0.02;
-  rig.radiometry = RadiometryBlock{Eigen::Matrix3d::Identity() * 0.8, Eigen::Vector3d(0.01, 0.02, 0.03), 950};
+  rig.radiometry = RadiometryBlock{Eigen::Matrix3d::Identity() * 0.8, Eigen::Vector3d(0.01, 0.02, 0.03), 950,
+                                   "maps/rig.colour_mixing.bin"};
   RigDevices d;
   d.ir_left = CameraDevice{"/dev/v4l/by-path/pci-0000:00:14.0-usb-0:1:1.0-video-index0",
                            "",
@@ -133,6 +135,11 @@ TEST(RigFile, DevicesProjectorRadiometryAndVirtualRoundTrip) {
   EXPECT_EQ(back->projector->from_ir_left.t, rig.ir_right->from_ir_left.t);
   EXPECT_EQ(back->radiometry->E, rig.radiometry->E);
   EXPECT_EQ(back->radiometry->reference_distance_mm, 950);
+  // The per-pixel files it names, and where they are opened: beside the rig file.
+  EXPECT_EQ(back->projector->pixel_map, "rig.pixel_map.bin");
+  EXPECT_EQ(back->radiometry->colour_mixing, "maps/rig.colour_mixing.bin");
+  EXPECT_EQ(rig_relative_path(*back, back->radiometry->colour_mixing),
+            ::testing::TempDir() + "/maps/rig.colour_mixing.bin");
   const RigDevices& b = *back->devices;
   ASSERT_TRUE(b.ir_left && b.ir_right && b.rgb && b.strobe && b.projector);
   EXPECT_EQ(b.ir_left->path, d.ir_left->path);
