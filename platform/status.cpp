@@ -20,6 +20,7 @@ std::string_view to_string(ErrorCode code) noexcept {
     case ErrorCode::busy: return "busy";
     case ErrorCode::unsupported: return "unsupported";
     case ErrorCode::ambiguous: return "ambiguous";
+    case ErrorCode::cancelled: return "cancelled";
     case ErrorCode::internal: return "internal error";
   }
   return "unknown error";

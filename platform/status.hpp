@@ -28,6 +28,7 @@ enum class ErrorCode {
   busy,              // try again later (EBUSY, EAGAIN)
   unsupported,       // the device or file asks for what fabmark does not do
   ambiguous,         // more than one answer fits equally well
+  cancelled,         // stopped on request (a signal, the user) before it finished
   internal,          // a bug: an invariant did not hold
 };
 

@@ -3,6 +3,8 @@
 # (real kernel drivers in an emulated machine), fuzz/ (libFuzzer, clang only).
 include(GoogleTest)
 
+set(FABMARK_TEST_CACHE ${CMAKE_BINARY_DIR}/fabmark-cache)
+
 # fabmark_test(NAME SOURCES ... LIBS ... [LABELS ...])
 function(fabmark_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
@@ -15,7 +17,13 @@ function(fabmark_test name)
   endif()
   # One label per test binary: gtest_discover_tests flattens a label list into
   # separate property arguments.
-  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 120)
+  # Every test shares one cache of calibrated virtual rigs; the integration tests
+  # (fabmark run, fabmarkd on the virtual rig) need it filled first, once.
+  set(_props LABELS "${T_LABELS}" ENVIRONMENT "FABMARK_CACHE=${FABMARK_TEST_CACHE}")
+  if(T_LABELS STREQUAL "integration")
+    list(APPEND _props FIXTURES_REQUIRED virtual_rig_calibration)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES ${_props} DISCOVERY_TIMEOUT 120)
 endfunction()
 
 foreach(kind unit integration)

@@ -25,7 +25,10 @@ int usage() {
                "  and the radiometry (white surface) through the rig's devices: the real ones when RIG.yaml has\n"
                "  a devices: section, else the virtual rig (its world from RIG.yaml's virtual: section, or the\n"
                "  built-in one). OUT.yaml is written after each step; OUT.pixel_map.bin and\n"
-               "  OUT.colour_mixing.bin beside it.\n");
+               "  OUT.colour_mixing.bin beside it.\n"
+               "       fabmark calibrate rig --cached\n"
+               "  Calibrates the built-in virtual rig into the cache (what fabmark run uses without --rig) if it\n"
+               "  is not there yet, and prints the rig file's path.\n");
   return 2;
 }
 
@@ -40,13 +43,21 @@ void print_camera(const char* name, const pipeline::CameraResult& c) {
 }  // namespace
 
 int cmd_calibrate_rig(int argc, char** argv) {
-  auto args = Args::parse(argc, argv, 0, {"json", "help"});
+  auto args = Args::parse(argc, argv, 0, {"json", "help", "cached"});
   if (!args) return std::fprintf(stderr, "fabmark calibrate rig: %s\n", args.status().c_str()), usage();
   if (args->has("help")) return usage(), 0;
   if (Status s = args->reject_unknown({"rig", "output", "board", "square", "views", "projector-poses",
-                                       "projector-model", "report", "seed", "json", "help"});
+                                       "projector-model", "report", "seed", "json", "help", "cached"});
       !s)
     return std::fprintf(stderr, "fabmark calibrate rig: %s\n", s.c_str()), usage();
+  if (args->has("cached")) {
+    // What `fabmark run` uses without --rig: the built-in virtual rig, calibrated
+    // once into the cache (rig_calibration_run.hpp); prints the rig file's path.
+    auto path = cached_virtual_calibration(rig::VirtualWorld::paper_default(), default_cache_dir(), true);
+    if (!path) return std::fprintf(stderr, "fabmark calibrate rig: %s\n", path.status().c_str()), 1;
+    std::printf("%s\n", path->c_str());
+    return 0;
+  }
   std::string output = args->get("output", "");
   const auto& pos = args->positional();
   if (pos.size() == 2 && pos[0] == "-o" && output.empty()) {

@@ -244,7 +244,6 @@ int cmd_run(int argc, char** argv) {
     return 1;
   }
   options.compensation = args->has("compensation");
-  options.calibration_dir = out;
   const bool json = args->has("json");
   pipeline::ApplianceConfig config;
   config.frame_rate_hz = desc->frame_rate_hz;

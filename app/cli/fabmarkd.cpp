@@ -18,7 +18,8 @@
 //   rate_hz: 60               loop rate (default: the rig's)
 //   seed: 1                   the virtual rig's noise
 //   compensation: 0 | 1       closed-loop compensation (virtual rig only so far)
-//   calibration_dir: PATH     where the virtual rig's compensation calibration goes
+//   calibration_dir: PATH     where the virtual rig's calibration is cached (default: the
+//                             cache directory, $CACHE_DIRECTORY under systemd)
 //   hold_pose_s: 0.5          keep projecting the last pose this long after losing it
 #include <atomic>
 #include <csignal>
@@ -31,6 +32,7 @@
 
 #include "app/cli/args.hpp"
 #include "app/cli/hardware_appliance.hpp"
+#include "app/cli/rig_calibration_run.hpp"
 #include "app/cli/virtual_appliance.hpp"
 #include "app/rig/yaml_file.hpp"
 #include "platform/sd_notify.hpp"
@@ -53,7 +55,7 @@ struct DaemonConfig {
   double rate_hz = 0;
   int seed = 1;
   bool compensation = false;
-  std::string calibration_dir = ".";
+  std::string calibration_dir;  // empty: cli::default_cache_dir()
   double hold_pose_s = 0.5;
 };
 
@@ -94,9 +96,19 @@ struct Assembled {
 };
 
 Result<Assembled> assemble(const DaemonConfig& c) {
-  rig::RigFile file = rig::perfect_rig_file(rig::VirtualWorld::paper_default());
-  std::string name = "built-in virtual rig";
-  if (c.rig != "virtual") {
+  rig::RigFile file;
+  std::string name;
+  if (c.rig == "virtual") {
+    // The built-in virtual rig as calibration on the rig measured it (once, cached),
+    // never the world's truth; a stop request ends the calibration too.
+    const std::string cache = c.calibration_dir.empty() ? cli::default_cache_dir() : c.calibration_dir;
+    auto path = cli::cached_virtual_calibration(rig::VirtualWorld::paper_default(), cache, true, stop_flag());
+    if (!path) return path.status();
+    auto read = rig::read_rig_file(*path);
+    if (!read) return read.status();
+    file = std::move(*read);
+    name = *path;
+  } else {
     auto read = rig::read_rig_file(c.rig);
     if (!read) return read.status();
     file = std::move(*read);
@@ -128,7 +140,6 @@ Result<Assembled> assemble(const DaemonConfig& c) {
   o.appearance = c.appearance;
   o.seed = static_cast<std::uint64_t>(c.seed);
   o.compensation = c.compensation;
-  o.calibration_dir = c.calibration_dir;
   o.rate_hz = c.rate_hz;
   config.frame_rate_hz = c.rate_hz > 0 ? c.rate_hz : rig::virtual_world(o.rig).frame_rate_hz;
   auto v = cli::VirtualAppliance::create(o, config);
@@ -162,6 +173,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   auto built = assemble(*config);
+  if (!built && stop_flag()->load()) return 0;  // stopped while calibrating or starting
   if (!built) {
     std::fprintf(stderr, "fabmarkd: %s\n", built.status().c_str());
     return 1;

@@ -24,7 +24,9 @@ constexpr int kProcedureVersion = 2;
 
 class TerminalOperator : public pipeline::CalibrationOperator {
  public:
-  explicit TerminalOperator(bool progress) : progress_(progress), tty_(isatty(STDERR_FILENO) == 1) {}
+  TerminalOperator(bool progress, const std::atomic<bool>* stop)
+      : progress_(progress), tty_(isatty(STDERR_FILENO) == 1), stop_(stop) {}
+  [[nodiscard]] bool cancelled() const override { return stop_ != nullptr && stop_->load(); }
   void cue(pipeline::CalibrationCue, int, const std::string& instruction) override {
     if (!progress_) return;
     std::fprintf(stderr, "%s-> %s\n", shown_ ? "\n" : "", instruction.c_str());
@@ -50,6 +52,7 @@ class TerminalOperator : public pipeline::CalibrationOperator {
 
  private:
   bool progress_, tty_;
+  const std::atomic<bool>* stop_;
   bool shown_ = false;
   MonoNs last_ = 0;
 };
@@ -57,7 +60,8 @@ class TerminalOperator : public pipeline::CalibrationOperator {
 // On the virtual rig the cues also move the scripted person.
 class VirtualPersonOperator final : public TerminalOperator {
  public:
-  VirtualPersonOperator(sim::CalibrationRig& rig, bool progress) : TerminalOperator(progress), rig_(rig) {}
+  VirtualPersonOperator(sim::CalibrationRig& rig, bool progress, const std::atomic<bool>* stop)
+      : TerminalOperator(progress, stop), rig_(rig) {}
   void cue(pipeline::CalibrationCue cue, int index, const std::string& instruction) override {
     TerminalOperator::cue(cue, index, instruction);
     sim::OperatorTask task = sim::OperatorTask::idle;
@@ -177,7 +181,7 @@ Result<RigCalibrationReport> calibrate_virtual_rig(const rig::VirtualWorld& worl
   board.square_mm = run.options.square_mm;
   auto rig = sim::CalibrationRig::create(world, board, frame_rate_hz, seed);
   if (!rig) return rig.status();
-  VirtualPersonOperator person(**rig, run.progress);
+  VirtualPersonOperator person(**rig, run.progress, run.stop);
   rig::RigFile base;
   base.virtual_world = world;
   auto report = calibrate_rig((*rig)->rig(), person, run, base, out_path);
@@ -187,13 +191,14 @@ Result<RigCalibrationReport> calibrate_virtual_rig(const rig::VirtualWorld& worl
 
 std::string default_cache_dir() {
   if (const char* c = std::getenv("FABMARK_CACHE"); c && *c) return c;
+  if (const char* s = std::getenv("CACHE_DIRECTORY"); s && *s) return s;
   if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/fabmark";
   if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/fabmark";
   return "/tmp/fabmark-cache";
 }
 
 Result<std::string> cached_virtual_calibration(const rig::VirtualWorld& world, const std::string& cache_dir,
-                                               bool progress) {
+                                               bool progress, const std::atomic<bool>* stop) {
   rig::RigFile described;
   described.virtual_world = world;
   auto text = rig::format_rig_file(described);
@@ -230,6 +235,7 @@ Result<std::string> cached_virtual_calibration(const rig::VirtualWorld& world, c
                  path.c_str());
   RigCalibrationRun run;
   run.progress = progress;
+  run.stop = stop;
   auto report = calibrate_virtual_rig(world, run, 10.0, 1, path);
   if (!report) return Status(report.status()).prefix("calibrating the virtual rig: ");
   if (progress)

@@ -6,6 +6,7 @@
 // `fabmark run` and the evals call to get a calibrated virtual rig.
 #pragma once
 
+#include <atomic>
 #include <string>
 
 #include "app/pipeline/rig_calibration.hpp"
@@ -21,7 +22,8 @@ struct RigCalibrationRun {
   // A projector whose optical centre is this close to the RGB camera's is coaxial
   // (the paper's beam splitter): the pixel map then holds at every depth.
   double coaxial_within_mm = 5;
-  bool progress = true;  // a live status line on stderr
+  bool progress = true;                     // a live status line on stderr
+  const std::atomic<bool>* stop = nullptr;  // set (by a signal handler): the run ends with ErrorCode::cancelled
 };
 
 struct RigCalibrationReport {
@@ -49,10 +51,10 @@ Result<RigCalibrationReport> calibrate_virtual_rig(const rig::VirtualWorld& worl
 // in `cache_dir` named by a hash of the world's description, so a changed world is
 // calibrated again. Concurrent callers wait for one another (a lock file).
 Result<std::string> cached_virtual_calibration(const rig::VirtualWorld& world, const std::string& cache_dir,
-                                               bool progress);
+                                               bool progress, const std::atomic<bool>* stop = nullptr);
 
-// Where cached calibrations go: $FABMARK_CACHE, else $XDG_CACHE_HOME/fabmark, else
-// ~/.cache/fabmark.
+// Where cached calibrations go: $FABMARK_CACHE, else systemd's $CACHE_DIRECTORY (the
+// unit's CacheDirectory=), else $XDG_CACHE_HOME/fabmark, else ~/.cache/fabmark.
 std::string default_cache_dir();
 
 }  // namespace fabmark::cli

@@ -141,7 +141,6 @@ struct VirtualApplianceOptions {
   // Closed-loop compensation in the loop (the RGB camera and the compensator);
   // off: the projector paints cross-hairs on the markers instead.
   bool compensation = false;
-  std::string calibration_dir = ".";  // where pixel_map.bin and colour_mixing.bin go
 };
 
 class VirtualAppliance {

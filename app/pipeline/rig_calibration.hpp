@@ -49,7 +49,13 @@ class CalibrationOperator {
   virtual void cue(CalibrationCue cue, int index, const std::string& instruction) = 0;
   // A live status line (views kept, coverage, the pattern being shown), often.
   virtual void status(const std::string& line) = 0;
+  // True when the calibration must stop now (a signal, the person gave up): every
+  // step checks it at each frame and returns ErrorCode::cancelled.
+  [[nodiscard]] virtual bool cancelled() const { return false; }
 };
+
+// The status a step returns when person.cancelled().
+Status calibration_cancelled(const char* step);
 
 struct RigCalibrationOptions {
   calibration::BoardSize board{9, 7};

@@ -127,6 +127,7 @@ Result<CamerasResult> calibrate_cameras_on_rig(const hal::Rig& rig, CalibrationO
   };
   const hal::StrobePulse pulse;
   for (; result.frames < options.max_frames && !enough(); ++result.frames) {
+    if (person.cancelled()) return calibration_cancelled("cameras");
     FABMARK_TRY(rig.ir->arm(pulse));
     auto left = grab(*rig.ir_left, 0, false, "ir_left");
     if (!left) return left.status();

@@ -10,6 +10,10 @@
 
 namespace fabmark::pipeline {
 
+Status calibration_cancelled(const char* step) {
+  return Status::error(ErrorCode::cancelled, "%s: calibration interrupted; nothing of this step was saved", step);
+}
+
 double corner_motion_px(const calibration::BoardCorners& a, const calibration::BoardCorners& b) {
   if (a.size() != b.size() || a.empty()) return std::numeric_limits<double>::infinity();
   double sum = 0;
@@ -23,6 +27,7 @@ Result<StillBoard> wait_for_still_board(hal::Camera& camera, bool colour, const 
   calibration::BoardCorners previous;
   char line[200];
   for (int frames = 1; frames <= options.max_frames; ++frames) {
+    if (person.cancelled()) return calibration_cancelled(what.c_str());
     auto c = grab(camera, 0, colour, name);
     if (!c) return c.status();
     auto found = calibration::find_chessboard(c->image, options.board, {}, name);
@@ -45,6 +50,11 @@ Result<StillBoard> wait_for_still_board(hal::Camera& camera, bool colour, const 
                        what.c_str(), name, options.board.columns, options.board.rows, options.max_frames);
 }
 
+double saturated_fraction(const cv::Mat& grey) {
+  if (grey.empty()) return 0;
+  return static_cast<double>(cv::countNonZero(grey >= 254)) / static_cast<double>(grey.total());
+}
+
 Result<std::vector<cv::Mat>> capture_gray_code(const hal::Rig& rig, const compensation::GrayCodeLayout& layout,
                                                CalibrationOperator& person, const std::string& what) {
   const int n = layout.pattern_count();
@@ -52,6 +62,7 @@ Result<std::vector<cv::Mat>> capture_gray_code(const hal::Rig& rig, const compen
   cv::Mat pattern;
   char line[160];
   for (int i = 0; i < n + 2; ++i) {
+    if (person.cancelled()) return calibration_cancelled(what.c_str());
     if (i < n) {
       FABMARK_TRY(compensation::render_gray_code_pattern(layout, i, pattern));
     } else {

@@ -30,6 +30,9 @@ Result<StillBoard> wait_for_still_board(hal::Camera& camera, bool colour, const 
                                         const RigCalibrationOptions& options, CalibrationOperator& person,
                                         const std::string& what);
 
+// The share of pixels at the sensor's top (254 or more of 255).
+double saturated_fraction(const cv::Mat& grey);
+
 // Projects the Gray-code patterns and their inverses, then white and black, and
 // returns the RGB camera's frame of each (exposed after its vblank), as grey.
 Result<std::vector<cv::Mat>> capture_gray_code(const hal::Rig& rig, const compensation::GrayCodeLayout& layout,

@@ -51,6 +51,14 @@ Result<ProjectorResult> calibrate_projector_on_rig(const hal::Rig& rig, Calibrat
         FABMARK_TRY(image::write_image(options.report_dir + "/projector_pose" + std::to_string(k + 1) + "_decoded.png",
                                        calibration::decoded_map_picture(*map, *after)));
       }
+      const double saturated = saturated_fraction(white);
+      if (fraction < options.min_board_decoded && saturated > 0.05)
+        return Status::error(
+            ErrorCode::invalid_argument,
+            "%s: Gray code decoded on %.0f%% of the board (%.0f%% needed) and the RGB camera saturates "
+            "on %.0f%% of the image under the projector's white: lower its exposure or gain (or the "
+            "projector's brightness)",
+            what, 100 * fraction, 100 * options.min_board_decoded, 100 * saturated);
       if (fraction < options.min_board_decoded)
         return Status::error(ErrorCode::not_found,
                              "%s: Gray code decoded on %.0f%% of the board (%.0f%% needed): too little contrast "

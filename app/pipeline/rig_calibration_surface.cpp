@@ -69,6 +69,7 @@ Result<SurfaceResult> calibrate_surface_on_rig(const hal::Rig& rig, CalibrationO
     if (frames >= options.max_frames)
       return Status::error(ErrorCode::busy,
                            "white surface: the board is still in the RGB camera's view after %d frames", frames);
+    if (person.cancelled()) return calibration_cancelled("white surface");
     auto c = grab(*rig.rgb, 0, true, "rgb");
     if (!c) return c.status();
     if (!calibration::find_chessboard(c->image, options.board, {}, "rgb")) break;
@@ -89,6 +90,14 @@ Result<SurfaceResult> calibrate_surface_on_rig(const hal::Rig& rig, CalibrationO
   if (!options.report_dir.empty())
     FABMARK_TRY(
         image::write_image(options.report_dir + "/surface_decoded.png", calibration::decoded_map_picture(*map, {})));
+  const double saturated = saturated_fraction((*images)[static_cast<std::size_t>(layout.pattern_count())]);
+  if (result.decoded_fraction < options.min_surface_decoded && saturated > 0.05)
+    return Status::error(
+        ErrorCode::invalid_argument,
+        "white surface: Gray code decoded on %.0f%% of the RGB image (%.0f%% needed) and the RGB camera "
+        "saturates on %.0f%% of it under the projector's white: lower its exposure or gain (or the "
+        "projector's brightness)",
+        100 * result.decoded_fraction, 100 * options.min_surface_decoded, 100 * saturated);
   if (result.decoded_fraction < options.min_surface_decoded)
     return Status::error(
         ErrorCode::not_found,

@@ -42,16 +42,22 @@ set_tests_properties(hil_bench PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT
 # SCHED_FIFO, and under TCG a frame takes longer than its period, so with one vCPU
 # the loop would hold the only CPU and its watchdog pinger would get nothing but
 # the kernel's RT-throttling slack (the watchdog then fires on a healthy daemon).
+# The guest's appliance estimates with a rig file that `fabmark calibrate rig` wrote
+# on the virtual rig (calibrating inside the emulated machine would take minutes).
+add_test(NAME hil_virtual_rig
+         COMMAND $<TARGET_FILE:fabmark> calibrate rig -o ${CMAKE_CURRENT_BINARY_DIR}/hil-virtual-rig.yaml --views 8)
+set_tests_properties(hil_virtual_rig PROPERTIES LABELS hil FIXTURES_SETUP hil_virtual_rig TIMEOUT 400)
 add_test(NAME hil_boot
          COMMAND ${PROJECT_SOURCE_DIR}/toolchain/hil/boot-systemd boot ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot.sh
                  --file $<TARGET_FILE:fabmarkd>:/usr/local/bin/fabmarkd
                  --file ${PROJECT_SOURCE_DIR}/toolchain/fabmarkd.service:/etc/systemd/system/fabmarkd.service
                  --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot_watchdog.conf:/etc/systemd/system/fabmarkd.service.d/hil.conf
                  --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot.yaml:/etc/fabmark/fabmarkd.yaml
+                 --file ${CMAKE_CURRENT_BINARY_DIR}/hil-virtual-rig.yaml:/etc/fabmark/rig.yaml
                  --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_systemd.sh:/usr/local/libexec/fabmark-hil/hil_systemd.sh
                  --enable fabmarkd.service
                  --module "vivid n_devs=2 node_types=0x101,0x101" --module gpio-sim --module vkms --smp 2)
-set_tests_properties(hil_boot PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 400)
+set_tests_properties(hil_boot PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 400 FIXTURES_REQUIRED hil_virtual_rig)
 
 # Boot to projection on devices: the same guest, fabmarkd on the hardware rig of
 # boot_devices/rig.yaml (three vivid instances, the gpio-sim strobe, vkms), with

@@ -7,3 +7,9 @@ fabmark_test(commands_cli_test SOURCES commands_cli_test.cpp fabmarkd_cli_test.c
 target_compile_definitions(commands_cli_test PRIVATE FABMARK_BIN="$<TARGET_FILE:fabmark>"
                                                      FABMARKD_BIN="$<TARGET_FILE:fabmarkd>")
 add_dependencies(commands_cli_test fabmark fabmarkd)
+
+# The built-in virtual rig calibrated by `fabmark calibrate rig` (what `fabmark run`
+# and fabmarkd estimate with), once per build tree, before the integration tests.
+add_test(NAME virtual_rig_calibration COMMAND $<TARGET_FILE:fabmark> calibrate rig --cached)
+set_tests_properties(virtual_rig_calibration PROPERTIES FIXTURES_SETUP virtual_rig_calibration LABELS integration
+                     ENVIRONMENT "FABMARK_CACHE=${FABMARK_TEST_CACHE}" TIMEOUT 600)

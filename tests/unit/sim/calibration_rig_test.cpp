@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "app/calibration/chessboard_detector.hpp"
+#include "app/pipeline/rig_calibration.hpp"
 #include "app/pipeline/rig_capture.hpp"
 
 namespace fabmark::sim {
@@ -107,6 +108,79 @@ TEST(CalibrationRig, AProjectedFrameReachesTheRgbCameraFromItsVblank) {
     EXPECT_NEAR(before->image.at<cv::Vec3b>(cy, cx)[c], expect_dark, 4) << "channel " << c;
     EXPECT_NEAR(after->image.at<cv::Vec3b>(cy, cx)[c], expect_lit, 4 + 0.03 * expect_lit) << "channel " << c;
   }
+}
+
+}  // namespace
+}  // namespace fabmark::sim
+
+namespace fabmark::sim {
+namespace {
+
+// An operator that says nothing to the virtual person (it never moves) and may
+// ask the steps to stop.
+struct SilentOperator final : pipeline::CalibrationOperator {
+  bool stop = false;
+  void cue(pipeline::CalibrationCue, int, const std::string&) override {}
+  void status(const std::string&) override {}
+  [[nodiscard]] bool cancelled() const override { return stop; }
+};
+
+TEST(RigCalibrationSteps, NoBoardEverSaysSoAndWhatToDo) {
+  Fixture f;
+  SilentOperator person;
+  pipeline::RigCalibrationOptions options;
+  options.max_frames = 20;
+  auto r = pipeline::calibrate_cameras_on_rig(f.rig->rig(), person, options);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.status().code(), ErrorCode::not_found);
+  EXPECT_NE(std::string(r.status().c_str()).find("in only 0 views after 20 frames"), std::string::npos)
+      << r.status().c_str();
+  EXPECT_NE(std::string(r.status().c_str()).find("hold the whole 9x7 board"), std::string::npos);
+}
+
+TEST(RigCalibrationSteps, AStopRequestEndsAStepAtOnce) {
+  Fixture f;
+  SilentOperator person;
+  person.stop = true;
+  auto r = pipeline::calibrate_cameras_on_rig(f.rig->rig(), person, {});
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.status().code(), ErrorCode::cancelled);
+}
+
+// A camera that clips the white surface (V three times the paper rig's: white at
+// 255 is 2.4 x 0.9 = 2.2 of full scale): the Gray code's stripes bleed, and the
+// step says the camera saturates and what to lower, not that contrast is low.
+TEST(RigCalibrationSteps, ASaturatingCameraIsToldToLowerItsExposure) {
+  rig::VirtualWorld world = rig::VirtualWorld::paper_default();
+  world.radiometry.V *= 3;
+  auto made = CalibrationRig::create(world, ChessboardTarget{}, 10, 5);
+  ASSERT_TRUE(made);
+  CalibrationRig& rig = **made;
+  struct Person final : pipeline::CalibrationOperator {
+    CalibrationRig& rig;
+    explicit Person(CalibrationRig& r) : rig(r) {}
+    void cue(pipeline::CalibrationCue cue, int, const std::string&) override {
+      rig.person().ask(cue == pipeline::CalibrationCue::board_on_surface ? OperatorTask::board_on_surface
+                                                                         : OperatorTask::clear_surface,
+                       0, rig.now_s());
+    }
+    void status(const std::string&) override {}
+  } person(rig);
+  // The cameras as calibrated (the world's own: this test is about the surface step).
+  pipeline::CamerasResult cameras;
+  cameras.ir_left.camera = world.ir.left;
+  cameras.ir_right.camera = world.ir.right;
+  cameras.ir_right.from_ir_left = world.ir.right_from_left;
+  cameras.rgb.camera = world.rgb;
+  cameras.rgb.from_ir_left = world.rgb_from_left;
+  const hal::Rig hal = rig.rig();
+  ASSERT_TRUE(hal.ir_left->start());
+  ASSERT_TRUE(hal.ir_right->start());
+  ASSERT_TRUE(hal.rgb->start());
+  auto r = pipeline::calibrate_surface_on_rig(hal, person, {}, cameras);
+  ASSERT_FALSE(r);
+  EXPECT_NE(std::string(r.status().c_str()).find("saturates"), std::string::npos) << r.status().c_str();
+  EXPECT_NE(std::string(r.status().c_str()).find("lower its exposure or gain"), std::string::npos);
 }
 
 }  // namespace
