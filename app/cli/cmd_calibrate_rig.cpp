@@ -143,12 +143,14 @@ int cmd_calibrate_rig(int argc, char** argv) {
         "}, \"stereo_rms_px\": %.4f, \"joint_rms_px\": %.4f, \"baseline_mm\": %.4f, \"projector\": {\"model\": "
         "\"%s\", \"reprojection_px\": %.4f, \"stereo_rms_px\": %.4f, \"centre_offset_mm\": %.3f, "
         "\"fx\": %.3f, \"fy\": %.3f, \"cx\": %.3f, \"cy\": %.3f}, \"surface\": {\"distance_mm\": %.3f, "
-        "\"distance_rgb_mm\": %.3f, \"decoded_fraction\": %.4f, \"level\": %d}, \"seconds\": %.1f}\n",
+        "\"distance_rgb_mm\": %.3f, \"decoded_fraction\": %.4f, \"level\": %d, \"gamma\": [%.4f, %.4f, %.4f]}, "
+        "\"seconds\": %.1f}\n",
         r.cameras.stereo_rms_px, r.cameras.joint_rms_px, r.cameras.ir_right.from_ir_left.t.norm(),
         r.model == rig::ProjectorModel::coaxial ? "coaxial" : "pinhole", r.projector.reprojection_px,
         r.projector.stereo_rms_px, r.projector.optical_centre_offset_mm, r.projector.projector.fx,
         r.projector.projector.fy, r.projector.projector.cx, r.projector.projector.cy, r.surface.distance_mm,
-        r.surface.distance_rgb_mm, r.surface.decoded_fraction, r.surface.level, r.seconds);
+        r.surface.distance_rgb_mm, r.surface.decoded_fraction, r.surface.level, r.surface.gamma(0), r.surface.gamma(1),
+        r.surface.gamma(2), r.seconds);
     return 0;
   }
   print_camera("ir_left", r.cameras.ir_left);
@@ -173,6 +175,8 @@ int cmd_calibrate_rig(int argc, char** argv) {
       "surface   %.1f mm from the RGB camera by IR stereo (%.1f mm by the RGB camera's board pose); V, E at "
       "level %d on %zu pixels\n",
       r.surface.distance_mm, r.surface.distance_rgb_mm, r.surface.level, r.surface.mixing.valid_pixels());
+  std::printf("response  gamma %.3f %.3f %.3f (R, G, B; fit %.4f of the range RMS): the appliance linearises with it\n",
+              r.surface.gamma(0), r.surface.gamma(1), r.surface.gamma(2), r.surface.response_rms);
   std::printf("wrote %s in %.0f s\n", output.c_str(), r.seconds);
   return 0;
 }

@@ -98,6 +98,7 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
     cc.options.method = compensation::Method::proposed;
     cc.options.foreshortening = true;
     cc.layout = v->scene_.layout;
+    if (cal.radiometry && !cal.radiometry->gamma.isOnes()) cc.linearise = rig::linearising_table(*cal.radiometry);
     cc.appearance = v->scene_.appearance;
     auto stage = pipeline::CompensationStage::create(v->scene_.mesh, v->calibration_->map, v->calibration_->mixing, cc);
     if (!stage) return stage.status();

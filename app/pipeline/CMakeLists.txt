@@ -16,5 +16,5 @@ target_link_libraries(fabmark_pipeline_compensation PUBLIC fabmark_pipeline fabm
 # calibration and compensation algorithms.
 add_library(fabmark_pipeline_calibration rig_capture.cpp rig_calibration_common.cpp rig_calibration_cameras.cpp
                                          rig_calibration_projector.cpp rig_calibration_surface.cpp)
-target_link_libraries(fabmark_pipeline_calibration PUBLIC fabmark_pipeline fabmark_calibration fabmark_compensation
+target_link_libraries(fabmark_pipeline_calibration PUBLIC fabmark_pipeline fabmark_calibration fabmark_compensation fabmark_rig
                       fabmark_hal opencv_core PRIVATE fabmark_image opencv_imgproc fabmark_warnings)

@@ -62,15 +62,18 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
       std::memset(projector_rgb_.ptr<std::uint8_t>(y), 0, static_cast<std::size_t>(projector_rgb_.cols) * 3);
     }
   }
-  // RGB -> XRGB8888 (memory order B, G, R, X).
+  // RGB -> XRGB8888 (memory order B, G, R, X), through the projector's inverse
+  // response when it was measured (the compensator's P is linear light).
   const int w = std::min(out.width, projector_rgb_.cols), h = std::min(out.height, projector_rgb_.rows);
+  const auto* lut = config_.linearise ? &*config_.linearise : nullptr;
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* src = projector_rgb_.ptr<std::uint8_t>(y);
     auto* dst = reinterpret_cast<std::uint8_t*>(out.line(y));
     for (int x = 0; x < w; ++x) {
-      dst[4 * x + 0] = src[3 * x + 2];
-      dst[4 * x + 1] = src[3 * x + 1];
-      dst[4 * x + 2] = src[3 * x + 0];
+      const std::uint8_t r = src[3 * x + 0], g = src[3 * x + 1], b = src[3 * x + 2];
+      dst[4 * x + 0] = lut ? (*lut)[2][b] : b;
+      dst[4 * x + 1] = lut ? (*lut)[1][g] : g;
+      dst[4 * x + 2] = lut ? (*lut)[0][r] : r;
       dst[4 * x + 3] = 0;
     }
   }

@@ -7,6 +7,10 @@
 // Everything is allocated at creation; project() and observe() allocate nothing.
 #pragma once
 
+#include <array>
+#include <cstdint>
+#include <optional>
+
 #include <atomic>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -30,6 +34,9 @@ struct CompensationStageConfig {
   // starts with the markers it printed instead of a white object.
   markers::MarkerLayout layout;
   markers::Appearance appearance = markers::Appearance::naive;
+  // Linear light to the byte the projector needs for it, per channel (the measured
+  // response inverted, rig::linearising_table); empty: the projector is linear.
+  std::optional<std::array<std::array<std::uint8_t, 256>, 3>> linearise;
 };
 
 class CompensationStage final : public ProjectionStage {

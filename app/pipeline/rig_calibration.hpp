@@ -18,6 +18,7 @@
 // virtual rig's scripted person.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <optional>
 #include <string>
@@ -111,7 +112,13 @@ struct SurfaceResult {
   int level = 255;                                  // the five images' lit level (lowered until nothing clipped)
   Eigen::Matrix3d V = Eigen::Matrix3d::Identity();  // per-channel medians of the per-pixel fit
   Eigen::Vector3d E = Eigen::Vector3d::Zero();
+  // The projector's response per channel (rig_file.hpp: byte v gives (v / 255)^gamma
+  // above black), and the normalised readings it was fitted to, at kResponseLevels.
+  Eigen::Vector3d gamma = Eigen::Vector3d::Ones();
+  std::array<std::array<double, 9>, 3> response{};
+  double response_rms = 0;  // of the fit, in units of the channel's range
 };
+inline constexpr std::array<int, 9> kResponseLevels = {0, 32, 64, 96, 128, 160, 192, 224, 255};
 
 Result<CamerasResult> calibrate_cameras_on_rig(const hal::Rig& rig, CalibrationOperator& person,
                                                const RigCalibrationOptions& options);

@@ -11,6 +11,7 @@
 #include "app/image/image_io.hpp"
 #include "app/pipeline/rig_calibration.hpp"
 #include "app/pipeline/rig_calibration_common.hpp"
+#include "app/rig/rig_file.hpp"
 
 namespace fabmark::pipeline {
 namespace {
@@ -107,15 +108,77 @@ Result<SurfaceResult> calibrate_surface_on_rig(const hal::Rig& rig, CalibrationO
         100 * result.decoded_fraction, 100 * options.min_surface_decoded);
   result.map = std::move(*map);
 
+  // The projector's response per channel: each channel alone at nine levels, read
+  // in the camera's same channel over the pixels the projector reaches. The light at
+  // byte 0 (the projector's black and the room) is E's; above it the reading is
+  // normalised to the top level and (v / 255)^gamma fitted.
+  double fit_sum = 0;
+  for (int c = 0; c < 3; ++c) {
+    std::array<double, 9> mean{};
+    for (std::size_t k = 0; k < kResponseLevels.size(); ++k) {
+      std::array<std::uint8_t, 3> p{0, 0, 0};
+      p[static_cast<std::size_t>(c)] = static_cast<std::uint8_t>(kResponseLevels[k]);
+      auto vblank = show_uniform(*rig.out, p);
+      if (!vblank) return vblank.status();
+      auto img = grab(*rig.rgb, *vblank, true, "rgb");
+      if (!img) return img.status();
+      double sum = 0;
+      std::size_t n = 0;
+      for (int y = 0; y < img->image.rows; y += 2) {
+        for (int x = 0; x < img->image.cols; x += 2) {
+          if (result.map.projector_of_camera[static_cast<std::size_t>(y) * result.map.camera_width + x] < 0) continue;
+          sum += img->image.at<cv::Vec3b>(y, x)[c];
+          ++n;
+        }
+      }
+      mean[k] = n ? sum / static_cast<double>(n) : 0;
+      person.status("white surface: projector response, channel " + std::to_string(c) + " level " +
+                    std::to_string(kResponseLevels[k]));
+    }
+    const double range = mean.back() - mean.front();
+    if (!(range > 8))
+      return Status::error(ErrorCode::not_found,
+                           "white surface: the RGB camera's channel %d changes by %.1f levels between the projector's "
+                           "channel %d off and full: the projector does not reach the surface, or the camera's "
+                           "exposure is far too low",
+                           c, range, c);
+    auto& r = result.response[static_cast<std::size_t>(c)];
+    for (std::size_t k = 0; k < mean.size(); ++k) r[k] = (mean[k] - mean.front()) / range;
+    // One parameter on [0.2, 5]: a golden-section search on the squared residual.
+    const auto cost = [&](double g) {
+      double e = 0;
+      for (std::size_t k = 1; k + 1 < r.size(); ++k) {
+        const double d = r[k] - std::pow(kResponseLevels[k] / 255.0, g);
+        e += d * d;
+      }
+      return e;
+    };
+    double lo = 0.2, hi = 5.0;
+    const double phi = (std::sqrt(5.0) - 1) / 2;
+    for (int it = 0; it < 60; ++it) {
+      const double a = hi - phi * (hi - lo), b = lo + phi * (hi - lo);
+      (cost(a) < cost(b) ? hi : lo) = cost(a) < cost(b) ? b : a;
+    }
+    result.gamma(c) = 0.5 * (lo + hi);
+    fit_sum += cost(result.gamma(c));
+  }
+  result.response_rms = std::sqrt(fit_sum / (3.0 * (kResponseLevels.size() - 2)));
+
   // The five uniform projections (paper section 3.4), at the highest level that
   // clips no calibrated pixel: V and E are linear in P, so any level recovers them.
+  // Each level is sent through the measured response, so P is linear light.
+  rig::RadiometryBlock measured;
+  measured.gamma = result.gamma;
+  const auto linear = rig::linearising_table(measured);
   compensation::ColourMixingOptions mixing_options;
   for (const int level : {255, 224, 200, 176, 152, 128}) {
     mixing_options.level = static_cast<std::uint8_t>(level);
     std::vector<cv::Mat> five;
     for (int k = 0; k < compensation::kCalibrationColours; ++k) {
-      const auto p =
+      auto p =
           compensation::calibration_projection(static_cast<compensation::CalibrationColour>(k), mixing_options.level);
+      for (int c = 0; c < 3; ++c)
+        p[static_cast<std::size_t>(c)] = linear[static_cast<std::size_t>(c)][p[static_cast<std::size_t>(c)]];
       auto vblank = show_uniform(*rig.out, p);
       if (!vblank) return vblank.status();
       auto c = grab(*rig.rgb, *vblank, true, "rgb");

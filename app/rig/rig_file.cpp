@@ -3,6 +3,7 @@
 // and the optional devices and virtual sections.
 #include "app/rig/rig_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "app/rig/rig_file_io.hpp"
@@ -48,7 +49,7 @@ Result<ProjectorBlock> read_projector(const yaml::Fields& f, bool version1) {
 }
 
 Result<RadiometryBlock> read_radiometry(const yaml::Fields& f) {
-  FABMARK_TRY(f.only_keys({"V", "E", "reference_distance_mm", "colour_mixing"}));
+  FABMARK_TRY(f.only_keys({"V", "E", "reference_distance_mm", "colour_mixing", "gamma"}));
   RadiometryBlock r;
   cv::Mat v, e;
   FABMARK_TRY(f.matrix("V", 3, 3, v));
@@ -57,6 +58,16 @@ Result<RadiometryBlock> read_radiometry(const yaml::Fields& f) {
   r.E = io::to_vector3(e);
   FABMARK_TRY(f.number("reference_distance_mm", 1, 1e5, r.reference_distance_mm, yaml::Need::required));
   FABMARK_TRY(f.text("colour_mixing", r.colour_mixing, yaml::Need::optional));
+  if (f.has("gamma")) {
+    cv::Mat g;
+    FABMARK_TRY(f.matrix("gamma", 3, 1, g));
+    r.gamma = io::to_vector3(g);
+    for (int c = 0; c < 3; ++c) {
+      if (!(r.gamma(c) >= 0.2 && r.gamma(c) <= 5))
+        return f.error(ErrorCode::invalid_argument, "gamma", "%g: a projector's response exponent is within 0.2 to 5",
+                       r.gamma(c));
+    }
+  }
   if (std::abs(r.V.determinant()) < 1e-9)
     return f.error(ErrorCode::invalid_argument, "V", "the colour-mixing matrix is singular (re-run its calibration)");
   return r;
@@ -165,6 +176,7 @@ Result<std::string> format_rig_file(const RigFile& rig) {
          << "V" << io::to_mat(rig.radiometry->V) << "E" << io::to_mat(rig.radiometry->E) << "reference_distance_mm"
          << rig.radiometry->reference_distance_mm;
       if (!rig.radiometry->colour_mixing.empty()) fs << "colour_mixing" << rig.radiometry->colour_mixing;
+      fs << "gamma" << io::to_mat(rig.radiometry->gamma);
       fs << "}";
     }
     if (rig.devices) io::write_devices(fs, *rig.devices);
@@ -181,6 +193,18 @@ Status write_rig_file(const std::string& path, const RigFile& rig) {
   auto text = format_rig_file(rig);
   if (!text) return text.status();
   return write_file_atomic(path, std::string_view(*text));
+}
+
+std::array<std::array<std::uint8_t, 256>, 3> linearising_table(const RadiometryBlock& radiometry) {
+  std::array<std::array<std::uint8_t, 256>, 3> t{};
+  for (int c = 0; c < 3; ++c) {
+    for (int k = 0; k < 256; ++k) {
+      const double v = 255.0 * std::pow(k / 255.0, 1.0 / radiometry.gamma(c));
+      t[static_cast<std::size_t>(c)][static_cast<std::size_t>(k)] =
+          static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+    }
+  }
+  return t;
 }
 
 std::string rig_relative_path(const RigFile& file, const std::string& name) {
@@ -243,7 +267,8 @@ RigFile perfect_rig_file(const VirtualWorld& world) {
   f.ir_right = CameraBlock{world.ir.right, world.ir.right_from_left, 0, 0, true};
   f.rgb = CameraBlock{world.rgb, world.rgb_from_left, 0, 0, true};
   f.projector = ProjectorBlock{ProjectorModel::coaxial, world.projector, world.rgb_from_left, 0, ""};
-  f.radiometry = RadiometryBlock{world.radiometry.V, world.radiometry.E, world.radiometry.reference_distance_mm, ""};
+  f.radiometry = RadiometryBlock{world.radiometry.V, world.radiometry.E, world.radiometry.reference_distance_mm,
+                                 Eigen::Vector3d::Constant(world.radiometry.projector_gamma), ""};
   f.virtual_world = world;
   return f;
 }

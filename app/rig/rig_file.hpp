@@ -11,6 +11,8 @@
 // documented in app/rig/README.md. One reader, one writer; writing is atomic.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -52,6 +54,10 @@ struct RadiometryBlock {
   Eigen::Matrix3d V = Eigen::Matrix3d::Identity();
   Eigen::Vector3d E = Eigen::Vector3d::Zero();
   double reference_distance_mm = 1000;
+  // The projector's response per channel: byte v gives (v / 255)^gamma of the
+  // channel's light above its black (the light at byte 0 is part of E, as the
+  // room's is). 1: linear (or not measured).
+  Eigen::Vector3d gamma = Eigen::Vector3d::Ones();
   // V and E per RGB-camera pixel (compensation's colour_mixing.bin), relative to
   // the rig file; empty: only the medians above were measured.
   std::string colour_mixing;
@@ -71,6 +77,10 @@ struct RigFile {
   int read_version = kRigFileVersion;         // the version the file was read as
   std::string directory;                      // the folder it was read from: the files it names are there
 };
+
+// The bytes to send so the projector emits a linear ramp: table[c][k] is the byte
+// whose light is k / 255 of channel c's range (the inverse of `gamma`).
+std::array<std::array<std::uint8_t, 256>, 3> linearising_table(const RadiometryBlock& radiometry);
 
 // A file the rig file names (pixel_map, colour_mixing), as a path to open.
 std::string rig_relative_path(const RigFile& file, const std::string& name);

@@ -36,6 +36,11 @@ struct Radiometry {
   Eigen::Vector3d E = Eigen::Vector3d::Zero();      // environment light, camera RGB
   double reference_distance_mm = 1000;              // d: where V and E hold as written
   double projector_psf_sigma_px = 0.7;              // projector blur, projector pixels
+  // The projector's response: a byte v emits black + (1 - black) (v / 255)^gamma of
+  // its full light. Off (1, 0) in the built-in world; a DLP or LCD projector in its
+  // sRGB-like mode has gamma about 2.2 and a black of 0.1-0.5 % of white.
+  double projector_gamma = 1.0;
+  double projector_black = 0.0;
 };
 
 struct VirtualWorld {

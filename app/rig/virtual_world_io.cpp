@@ -95,7 +95,8 @@ Status read_virtual(const yaml::Fields& f, bool version1, VirtualWorld& w) {
   if (f.has("rgb_sensor")) FABMARK_TRY(read_sensor(f.child("rgb_sensor"), w.rgb_sensor));
   if (f.has("radiometry")) {
     const yaml::Fields rad = f.child("radiometry");
-    FABMARK_TRY(rad.only_keys({"V", "E", "reference_distance_mm", "projector_psf_sigma_px"}));
+    FABMARK_TRY(rad.only_keys(
+        {"V", "E", "reference_distance_mm", "projector_psf_sigma_px", "projector_gamma", "projector_black"}));
     cv::Mat v, e;
     FABMARK_TRY(rad.matrix("V", 3, 3, v));
     FABMARK_TRY(rad.matrix("E", 3, 1, e));
@@ -103,6 +104,8 @@ Status read_virtual(const yaml::Fields& f, bool version1, VirtualWorld& w) {
     w.radiometry.E = to_vector3(e);
     FABMARK_TRY(rad.number("reference_distance_mm", 1, 1e5, w.radiometry.reference_distance_mm));
     FABMARK_TRY(rad.number("projector_psf_sigma_px", 0, 10, w.radiometry.projector_psf_sigma_px));
+    FABMARK_TRY(rad.number("projector_gamma", 0.2, 5, w.radiometry.projector_gamma));
+    FABMARK_TRY(rad.number("projector_black", 0, 0.5, w.radiometry.projector_black));
     if (std::abs(w.radiometry.V.determinant()) < 1e-9)
       return rad.error(ErrorCode::invalid_argument, "V", "the colour-mixing matrix is singular");
   }
@@ -143,7 +146,8 @@ void write_virtual(cv::FileStorage& fs, const VirtualWorld& w) {
   fs << "radiometry"
      << "{"
      << "V" << to_mat(w.radiometry.V) << "E" << to_mat(w.radiometry.E) << "reference_distance_mm"
-     << w.radiometry.reference_distance_mm << "projector_psf_sigma_px" << w.radiometry.projector_psf_sigma_px << "}";
+     << w.radiometry.reference_distance_mm << "projector_psf_sigma_px" << w.radiometry.projector_psf_sigma_px
+     << "projector_gamma" << w.radiometry.projector_gamma << "projector_black" << w.radiometry.projector_black << "}";
   fs << "}";
 }
 

@@ -56,6 +56,13 @@ Result<RgbCapture> RgbCapture::create(const rig::VirtualWorld& rig, std::uint64_
       c.map_y_[i] = static_cast<float>(p->y());
     }
   }
+  // The projector's response (virtual_world.hpp): light emitted per byte.
+  c.response_.resize(256);
+  for (int v = 0; v < 256; ++v) {
+    const double b = rig.radiometry.projector_black;
+    c.response_[static_cast<std::size_t>(v)] =
+        static_cast<float>(b + (1 - b) * std::pow(v / 255.0, rig.radiometry.projector_gamma));
+  }
   c.projector_kernel_ = gaussian_kernel(rig.radiometry.projector_psf_sigma_px);
   c.camera_kernel_ = gaussian_kernel(rig.rgb_sensor.blur_sigma_px);
   c.projected_.assign(3 * static_cast<std::size_t>(proj.width) * static_cast<std::size_t>(proj.height), 0.f);
@@ -93,7 +100,7 @@ Status RgbCapture::capture(const SurfaceBuffer& surface, const Eigen::Vector3f& 
   for (int y = 0; y < projector_height_; ++y) {
     const auto* row = projector_rgb.ptr<std::uint8_t>(y);
     float* dst = &projected_[3 * static_cast<std::size_t>(y) * static_cast<std::size_t>(projector_width_)];
-    for (int x = 0; x < 3 * projector_width_; ++x) dst[x] = row[x] / 255.f;
+    for (int x = 0; x < 3 * projector_width_; ++x) dst[x] = response_[row[x]];
   }
   blur(projected_, projector_width_, projector_height_, projector_kernel_);
 

@@ -52,6 +52,7 @@ class RgbCapture {
   int camera_width_ = 0, camera_height_ = 0;
   int projector_width_ = 0, projector_height_ = 0;
   std::vector<float> map_x_, map_y_;  // projector coordinates of each camera pixel's ray; < -1 = none
+  std::vector<float> response_;       // projector light per byte, [0, 1]
   std::vector<float> projector_kernel_, camera_kernel_;
   std::vector<float> projected_;   // projector frame in [0, 1], 3 floats a pixel
   std::vector<float> irradiance_;  // camera image before the sensor, 3 floats a pixel

@@ -105,7 +105,7 @@ TEST(RigFile, DevicesProjectorRadiometryAndVirtualRoundTrip) {
                                  "rig.pixel_map.bin"};
   rig.projector->camera.distortion.k1 = 0.02;
   rig.radiometry = RadiometryBlock{Eigen::Matrix3d::Identity() * 0.8, Eigen::Vector3d(0.01, 0.02, 0.03), 950,
-                                   "maps/rig.colour_mixing.bin"};
+                                   Eigen::Vector3d(2.2, 2.1, 2.3), "maps/rig.colour_mixing.bin"};
   RigDevices d;
   d.ir_left = CameraDevice{"/dev/v4l/by-path/pci-0000:00:14.0-usb-0:1:1.0-video-index0",
                            "",
@@ -135,6 +135,7 @@ TEST(RigFile, DevicesProjectorRadiometryAndVirtualRoundTrip) {
   EXPECT_EQ(back->projector->from_ir_left.t, rig.ir_right->from_ir_left.t);
   EXPECT_EQ(back->radiometry->E, rig.radiometry->E);
   EXPECT_EQ(back->radiometry->reference_distance_mm, 950);
+  EXPECT_EQ(back->radiometry->gamma, Eigen::Vector3d(2.2, 2.1, 2.3));
   // The per-pixel files it names, and where they are opened: beside the rig file.
   EXPECT_EQ(back->projector->pixel_map, "rig.pixel_map.bin");
   EXPECT_EQ(back->radiometry->colour_mixing, "maps/rig.colour_mixing.bin");

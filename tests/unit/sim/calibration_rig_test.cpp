@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "app/calibration/chessboard_detector.hpp"
 #include "app/pipeline/rig_calibration.hpp"
@@ -181,6 +182,62 @@ TEST(RigCalibrationSteps, ASaturatingCameraIsToldToLowerItsExposure) {
   ASSERT_FALSE(r);
   EXPECT_NE(std::string(r.status().c_str()).find("saturates"), std::string::npos) << r.status().c_str();
   EXPECT_NE(std::string(r.status().c_str()).find("lower its exposure or gain"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fabmark::sim
+
+namespace fabmark::sim {
+namespace {
+
+// A projector with the usual sRGB-like response (gamma 2.2, black at 0.4 % of
+// white): the surface step measures the exponent per channel, and V, E measured
+// through the inverted response come out as the world's (relative to the white
+// surface's 0.9).
+TEST(RigCalibrationSteps, TheProjectorsResponseIsMeasuredAndVAndEStayLinear) {
+  rig::VirtualWorld world = rig::VirtualWorld::paper_default();
+  world.radiometry.projector_gamma = 2.2;
+  world.radiometry.projector_black = 0.004;
+  auto made = CalibrationRig::create(world, ChessboardTarget{}, 10, 7);
+  ASSERT_TRUE(made);
+  CalibrationRig& rig = **made;
+  struct Person final : pipeline::CalibrationOperator {
+    CalibrationRig& rig;
+    explicit Person(CalibrationRig& r) : rig(r) {}
+    void cue(pipeline::CalibrationCue cue, int, const std::string&) override {
+      rig.person().ask(cue == pipeline::CalibrationCue::board_on_surface ? OperatorTask::board_on_surface
+                                                                         : OperatorTask::clear_surface,
+                       0, rig.now_s());
+    }
+    void status(const std::string&) override {}
+  } person(rig);
+  pipeline::CamerasResult cameras;  // the world's own: this test is about the surface step
+  cameras.ir_left.camera = world.ir.left;
+  cameras.ir_right.camera = world.ir.right;
+  cameras.ir_right.from_ir_left = world.ir.right_from_left;
+  cameras.rgb.camera = world.rgb;
+  cameras.rgb.from_ir_left = world.rgb_from_left;
+  const hal::Rig hal = rig.rig();
+  ASSERT_TRUE(hal.ir_left->start());
+  ASSERT_TRUE(hal.ir_right->start());
+  ASSERT_TRUE(hal.rgb->start());
+  auto r = pipeline::calibrate_surface_on_rig(hal, person, {}, cameras);
+  ASSERT_TRUE(r) << r.status().c_str();
+  // Each normalised reading is a mean over ~10^5 pixels of an 8-bit camera dithered
+  // by its 0.6-level noise: good to ~0.002 of the channel's ~180-level range. At
+  // mid-grey (x = 0.5, x^2.2 = 0.22) d(gamma) = dr / (r |ln x|) is ~0.013 per 0.002:
+  // 0.05 is four of those.
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(r->gamma(c), 2.2, 0.05) << "channel " << c;
+  // Without linearising, V at level 255 would still be right but every other level
+  // of the fit would be off by (L/255)^1.2: the median V would be far from the truth.
+  // The white surface reflects 0.9 (BoardScene::wall_albedo). The median V over the
+  // image also carries each pixel's off-axis light, cos^3 of its angle (cos of the
+  // incidence, cos^2 of the longer ray): 12 degrees at the corners, a median near
+  // 0.98. 4 % is that 2 % plus twice it for the fit's noise.
+  const Eigen::Matrix3d truth = 0.9 * world.radiometry.V;
+  EXPECT_LT((r->V - truth).norm() / truth.norm(), 0.04) << r->V;
+  std::printf("measured gamma %.3f %.3f %.3f (fit rms %.4f), V %.2f %% off\n", r->gamma(0), r->gamma(1), r->gamma(2),
+              r->response_rms, 100 * (r->V - truth).norm() / truth.norm());
 }
 
 }  // namespace
