@@ -42,6 +42,33 @@ void print_camera(const char* name, const pipeline::CameraResult& c) {
 
 }  // namespace
 
+Status parse_rig_calibration(const Args& args, RigCalibrationRun& run) {
+  auto board = parse_board(args.get("board", "9x7"));
+  if (!board) return board.status();
+  run.options.board = *board;
+  auto square = args.number("square", 20, 1, 500);
+  auto views = args.integer("views", 12, 4, 200);
+  auto poses = args.integer("projector-poses", 4, 3, 20);
+  for (const Status& s : {square.status(), views.status(), poses.status()}) {
+    if (!s) return s;
+  }
+  run.options.square_mm = *square;
+  run.options.views = static_cast<int>(*views);
+  run.options.projector_poses = static_cast<int>(*poses);
+  const std::string model = args.get("projector-model", "auto");
+  if (model == "auto") {
+    run.projector = ProjectorChoice::automatic;
+  } else if (model == "coaxial") {
+    run.projector = ProjectorChoice::coaxial;
+  } else if (model == "pinhole") {
+    run.projector = ProjectorChoice::pinhole;
+  } else {
+    return Status::error(ErrorCode::invalid_argument,
+                         "--projector-model %s: expected auto, coaxial (a beam splitter) or pinhole", model.c_str());
+  }
+  return Status::ok();
+}
+
 int cmd_calibrate_rig(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"json", "help", "cached"});
   if (!args) return std::fprintf(stderr, "fabmark calibrate rig: %s\n", args.status().c_str()), usage();
@@ -71,31 +98,9 @@ int cmd_calibrate_rig(int argc, char** argv) {
     return 1;
   };
   RigCalibrationRun run;
-  auto board = parse_board(args->get("board", "9x7"));
-  if (!board) return fail(board.status());
-  run.options.board = *board;
-  auto square = args->number("square", 20, 1, 500);
-  auto views = args->integer("views", 12, 4, 200);
-  auto poses = args->integer("projector-poses", 4, 3, 20);
   auto seed = args->integer("seed", 1, 0, 1LL << 40);
-  for (const Status& s : {square.status(), views.status(), poses.status(), seed.status()}) {
-    if (!s) return fail(s);
-  }
-  run.options.square_mm = *square;
-  run.options.views = static_cast<int>(*views);
-  run.options.projector_poses = static_cast<int>(*poses);
-  const std::string model = args->get("projector-model", "auto");
-  if (model == "auto") {
-    run.projector = ProjectorChoice::automatic;
-  } else if (model == "coaxial") {
-    run.projector = ProjectorChoice::coaxial;
-  } else if (model == "pinhole") {
-    run.projector = ProjectorChoice::pinhole;
-  } else {
-    return fail(Status::error(ErrorCode::invalid_argument,
-                              "--projector-model %s: expected auto, coaxial (a beam splitter) or pinhole",
-                              model.c_str()));
-  }
+  if (!seed) return fail(seed.status());
+  if (Status s = parse_rig_calibration(*args, run); !s) return fail(s);
   run.options.report_dir = args->get("report", "");
   if (!run.options.report_dir.empty()) {
     std::error_code ec;

@@ -97,18 +97,18 @@ int cmd_eval_calibration(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"json", "help"});
   if (!args || !args->positional().empty()) return usage();
   if (args->has("help")) return usage(), 0;
-  if (Status s = args->reject_unknown({"json", "views", "projector-poses", "seconds", "out", "seed", "rig", "help"});
+  if (Status s = args->reject_unknown({"json", "views", "projector-poses", "projector-model", "board", "square",
+                                       "seconds", "out", "seed", "rig", "help"});
       !s)
     return std::fprintf(stderr, "fabmark eval calibration: %s\n", s.c_str()), usage();
   const auto fail = [](const Status& s) {
     std::fprintf(stderr, "fabmark eval calibration: %s\n", s.c_str());
     return 1;
   };
-  auto views = args->integer("views", 12, 4, 200);
-  auto poses = args->integer("projector-poses", 4, 3, 20);
+  RigCalibrationRun run;
   auto seconds = args->number("seconds", 4, 0.5, 600);
   auto seed = args->integer("seed", 1, 0, 1LL << 40);
-  for (const Status& s : {views.status(), poses.status(), seconds.status(), seed.status()}) {
+  for (const Status& s : {seconds.status(), seed.status(), parse_rig_calibration(*args, run)}) {
     if (!s) return fail(s);
   }
   auto world = virtual_world_option(*args);
@@ -117,9 +117,6 @@ int cmd_eval_calibration(int argc, char** argv) {
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) return fail(Status::error(ErrorCode::io_error, "--out %s: %s", out.c_str(), ec.message().c_str()));
-  RigCalibrationRun run;
-  run.options.views = static_cast<int>(*views);
-  run.options.projector_poses = static_cast<int>(*poses);
   run.options.report_dir = out + "/report";
   std::filesystem::create_directories(run.options.report_dir, ec);
   const std::string path = out + "/rig.yaml";

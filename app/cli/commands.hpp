@@ -3,7 +3,12 @@
 // returns the process exit code (0 ok, 1 failed, 2 bad usage).
 #pragma once
 
+#include "platform/status.hpp"
+
 namespace fabmark::cli {
+
+class Args;
+struct RigCalibrationRun;
 
 int cmd_mesh(int argc, char** argv);
 int cmd_sim(int argc, char** argv);
@@ -12,6 +17,9 @@ int cmd_run(int argc, char** argv);
 int cmd_calibrate(int argc, char** argv);
 int cmd_calibrate_projector(int argc, char** argv);
 int cmd_calibrate_rig(int argc, char** argv);
+// The options `calibrate rig` and `eval calibration` share: --board, --square,
+// --views, --projector-poses, --projector-model.
+Status parse_rig_calibration(const Args& args, RigCalibrationRun& run);
 int cmd_eval_calibration(int argc, char** argv);
 int cmd_bench(int argc, char** argv);
 int cmd_bench_loop(int argc, char** argv);

@@ -164,9 +164,8 @@ Result<RigCalibrationReport> calibrate_rig(const hal::Rig& rig, pipeline::Calibr
   FABMARK_TRY(compensation::write_pixel_map(stem + ".pixel_map.bin", surface->map));
   FABMARK_TRY(compensation::write_colour_mixing(stem + ".colour_mixing.bin", surface->mixing));
   out.projector->pixel_map = base_name(stem) + ".pixel_map.bin";
-  out.radiometry =
-      rig::RadiometryBlock{surface->V, surface->E, surface->distance_mm, surface->gamma,
-                           base_name(stem) + ".colour_mixing.bin"};
+  out.radiometry = rig::RadiometryBlock{surface->V, surface->E, surface->distance_mm, surface->gamma,
+                                        base_name(stem) + ".colour_mixing.bin"};
   FABMARK_TRY(rig::write_rig_file(out_path, out));
   report.surface = std::move(*surface);
   report.seconds = static_cast<double>(monotonic_now_ns() - t0) * 1e-9;

@@ -148,14 +148,12 @@ TEST(RigCalibrationSteps, AStopRequestEndsAStepAtOnce) {
   EXPECT_EQ(r.status().code(), ErrorCode::cancelled);
 }
 
-// A camera that clips the white surface (V three times the paper rig's: white at
-// 255 is 2.4 x 0.9 = 2.2 of full scale): the Gray code's stripes bleed, and the
-// step says the camera saturates and what to lower, not that contrast is low.
-TEST(RigCalibrationSteps, ASaturatingCameraIsToldToLowerItsExposure) {
-  rig::VirtualWorld world = rig::VirtualWorld::paper_default();
-  world.radiometry.V *= 3;
-  auto made = CalibrationRig::create(world, ChessboardTarget{}, 10, 5);
-  ASSERT_TRUE(made);
+// The surface step alone on `world`, with the world's own cameras standing in for
+// calibrated ones (these tests are about the surface step), and a person who lays
+// the board on the surface and takes it away when asked.
+Result<pipeline::SurfaceResult> surface_step(const rig::VirtualWorld& world, std::uint64_t seed) {
+  auto made = CalibrationRig::create(world, ChessboardTarget{}, 10, seed);
+  if (!made) return made.status();
   CalibrationRig& rig = **made;
   struct Person final : pipeline::CalibrationOperator {
     CalibrationRig& rig;
@@ -167,7 +165,6 @@ TEST(RigCalibrationSteps, ASaturatingCameraIsToldToLowerItsExposure) {
     }
     void status(const std::string&) override {}
   } person(rig);
-  // The cameras as calibrated (the world's own: this test is about the surface step).
   pipeline::CamerasResult cameras;
   cameras.ir_left.camera = world.ir.left;
   cameras.ir_right.camera = world.ir.right;
@@ -175,20 +172,23 @@ TEST(RigCalibrationSteps, ASaturatingCameraIsToldToLowerItsExposure) {
   cameras.rgb.camera = world.rgb;
   cameras.rgb.from_ir_left = world.rgb_from_left;
   const hal::Rig hal = rig.rig();
-  ASSERT_TRUE(hal.ir_left->start());
-  ASSERT_TRUE(hal.ir_right->start());
-  ASSERT_TRUE(hal.rgb->start());
-  auto r = pipeline::calibrate_surface_on_rig(hal, person, {}, cameras);
+  FABMARK_TRY(hal.ir_left->start());
+  FABMARK_TRY(hal.ir_right->start());
+  FABMARK_TRY(hal.rgb->start());
+  return pipeline::calibrate_surface_on_rig(hal, person, {}, cameras);
+}
+
+// A camera that clips the white surface (V three times the paper rig's: white at
+// 255 is 2.4 x 0.9 = 2.2 of full scale): the Gray code's stripes bleed, and the
+// step says the camera saturates and what to lower, not that contrast is low.
+TEST(RigCalibrationSteps, ASaturatingCameraIsToldToLowerItsExposure) {
+  rig::VirtualWorld world = rig::VirtualWorld::paper_default();
+  world.radiometry.V *= 3;
+  auto r = surface_step(world, 5);
   ASSERT_FALSE(r);
   EXPECT_NE(std::string(r.status().c_str()).find("saturates"), std::string::npos) << r.status().c_str();
   EXPECT_NE(std::string(r.status().c_str()).find("lower its exposure or gain"), std::string::npos);
 }
-
-}  // namespace
-}  // namespace fabmark::sim
-
-namespace fabmark::sim {
-namespace {
 
 // A projector with the usual sRGB-like response (gamma 2.2, black at 0.4 % of
 // white): the surface step measures the exponent per channel, and V, E measured
@@ -198,30 +198,7 @@ TEST(RigCalibrationSteps, TheProjectorsResponseIsMeasuredAndVAndEStayLinear) {
   rig::VirtualWorld world = rig::VirtualWorld::paper_default();
   world.radiometry.projector_gamma = 2.2;
   world.radiometry.projector_black = 0.004;
-  auto made = CalibrationRig::create(world, ChessboardTarget{}, 10, 7);
-  ASSERT_TRUE(made);
-  CalibrationRig& rig = **made;
-  struct Person final : pipeline::CalibrationOperator {
-    CalibrationRig& rig;
-    explicit Person(CalibrationRig& r) : rig(r) {}
-    void cue(pipeline::CalibrationCue cue, int, const std::string&) override {
-      rig.person().ask(cue == pipeline::CalibrationCue::board_on_surface ? OperatorTask::board_on_surface
-                                                                         : OperatorTask::clear_surface,
-                       0, rig.now_s());
-    }
-    void status(const std::string&) override {}
-  } person(rig);
-  pipeline::CamerasResult cameras;  // the world's own: this test is about the surface step
-  cameras.ir_left.camera = world.ir.left;
-  cameras.ir_right.camera = world.ir.right;
-  cameras.ir_right.from_ir_left = world.ir.right_from_left;
-  cameras.rgb.camera = world.rgb;
-  cameras.rgb.from_ir_left = world.rgb_from_left;
-  const hal::Rig hal = rig.rig();
-  ASSERT_TRUE(hal.ir_left->start());
-  ASSERT_TRUE(hal.ir_right->start());
-  ASSERT_TRUE(hal.rgb->start());
-  auto r = pipeline::calibrate_surface_on_rig(hal, person, {}, cameras);
+  auto r = surface_step(world, 7);
   ASSERT_TRUE(r) << r.status().c_str();
   // Each normalised reading is a mean over ~10^5 pixels of an 8-bit camera dithered
   // by its 0.6-level noise: good to ~0.002 of the channel's ~180-level range. At
