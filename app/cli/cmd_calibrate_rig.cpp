@@ -120,13 +120,7 @@ int cmd_calibrate_rig(int argc, char** argv) {
     auto hw = HardwareRig::open_real(*base->devices, args->get("rig", ""), needs);
     if (!hw) return fail(hw.status());
     std::fprintf(stderr, "%s", (*hw)->summary().c_str());
-    struct Terminal final : pipeline::CalibrationOperator {
-      void cue(pipeline::CalibrationCue, int, const std::string& s) override {
-        std::fprintf(stderr, "\n-> %s\n", s.c_str());
-      }
-      void status(const std::string& s) override { std::fprintf(stderr, "\r%-118.118s", s.c_str()); }
-    } person;
-    report = calibrate_rig((*hw)->rig(), person, run, *base, output);
+    report = calibrate_rig_from_terminal((*hw)->rig(), run, *base, output);
   } else {
     report = calibrate_virtual_rig(rig::virtual_world(*base), run, 10.0, static_cast<std::uint64_t>(*seed), output);
   }

@@ -172,6 +172,14 @@ Result<RigCalibrationReport> calibrate_rig(const hal::Rig& rig, pipeline::Calibr
   return report;
 }
 
+Result<RigCalibrationReport> calibrate_rig_from_terminal(const hal::Rig& rig, const RigCalibrationRun& run,
+                                                         const rig::RigFile& base, const std::string& out_path) {
+  TerminalOperator person(run.progress, run.stop);
+  auto report = calibrate_rig(rig, person, run, base, out_path);
+  person.end_line();
+  return report;
+}
+
 Result<RigCalibrationReport> calibrate_virtual_rig(const rig::VirtualWorld& world, const RigCalibrationRun& run,
                                                    double frame_rate_hz, std::uint64_t seed,
                                                    const std::string& out_path) {

@@ -42,6 +42,10 @@ Result<RigCalibrationReport> calibrate_rig(const hal::Rig& rig, pipeline::Calibr
                                            const RigCalibrationRun& run, const rig::RigFile& base,
                                            const std::string& out_path);
 
+// The same on real devices, the person told what to do on the terminal.
+Result<RigCalibrationReport> calibrate_rig_from_terminal(const hal::Rig& rig, const RigCalibrationRun& run,
+                                                         const rig::RigFile& base, const std::string& out_path);
+
 // The same on the virtual rig rendering `world` (its person scripted, virtual time).
 Result<RigCalibrationReport> calibrate_virtual_rig(const rig::VirtualWorld& world, const RigCalibrationRun& run,
                                                    double frame_rate_hz, std::uint64_t seed,

@@ -33,6 +33,12 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
       capture_(config.rgb.height, config.rgb.width, CV_8UC3, cv::Scalar::all(0)),
       rows_(static_cast<std::size_t>(map.projector_height)) {
   view_.resize(config.rgb.width, config.rgb.height);
+  // One table lookup per byte on the frame path, identity when the projector is linear.
+  for (std::size_t c = 0; c < 3; ++c) {
+    for (std::size_t k = 0; k < 256; ++k) {
+      linearise_[c][k] = config.linearise ? (*config.linearise)[c][k] : static_cast<std::uint8_t>(k);
+    }
+  }
 }
 
 void CompensationStage::project(const PoseSample& pose, bool neutral, const hal::BackBuffer& out) {
@@ -65,15 +71,15 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
   // RGB -> XRGB8888 (memory order B, G, R, X), through the projector's inverse
   // response when it was measured (the compensator's P is linear light).
   const int w = std::min(out.width, projector_rgb_.cols), h = std::min(out.height, projector_rgb_.rows);
-  const auto* lut = config_.linearise ? &*config_.linearise : nullptr;
+  const auto& lut = linearise_;
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* src = projector_rgb_.ptr<std::uint8_t>(y);
     auto* dst = reinterpret_cast<std::uint8_t*>(out.line(y));
     for (int x = 0; x < w; ++x) {
       const std::uint8_t r = src[3 * x + 0], g = src[3 * x + 1], b = src[3 * x + 2];
-      dst[4 * x + 0] = lut ? (*lut)[2][b] : b;
-      dst[4 * x + 1] = lut ? (*lut)[1][g] : g;
-      dst[4 * x + 2] = lut ? (*lut)[0][r] : r;
+      dst[4 * x + 0] = lut[2][b];
+      dst[4 * x + 1] = lut[1][g];
+      dst[4 * x + 2] = lut[0][r];
       dst[4 * x + 3] = 0;
     }
   }

@@ -66,7 +66,8 @@ class CompensationStage final : public ProjectionStage {
                     compensation::Compensator comp, const CompensationStageConfig& config);
 
   CompensationStageConfig config_;
-  sim::SceneObject model_;  // the mesh and, if given, the printed layout (for A(0))
+  std::array<std::array<std::uint8_t, 256>, 3> linearise_{};  // config_.linearise, or the identity
+  sim::SceneObject model_;                                    // the mesh and, if given, the printed layout (for A(0))
   sim::SurfaceRenderer renderer_;
   sim::SurfaceBuffer view_;
   const compensation::PixelMap& map_;
