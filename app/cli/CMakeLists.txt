@@ -6,12 +6,12 @@ target_link_libraries(fabmark_cli_args PUBLIC fabmark_platform PRIVATE fabmark_w
 # Choosing and assembling a rig (the only place that does, ARCHITECTURE.md): the
 # hardware rig over the drivers, the virtual rig over app/sim, the appliance on
 # either. A library so fabmark, fabmarkd and the tests share it.
-add_library(fabmark_cli_assembly hardware_rig.cpp hardware_appliance.cpp virtual_appliance.cpp
-                                 virtual_calibration.cpp rig_option.cpp rig_calibration_run.cpp)
+add_library(fabmark_cli_assembly hardware_rig.cpp hardware_appliance.cpp rig_option.cpp rig_calibration_run.cpp)
 target_link_libraries(fabmark_cli_assembly PUBLIC fabmark_cli_args fabmark_rig fabmark_driver_v4l2 fabmark_driver_gpiod
-                      fabmark_driver_drm fabmark_sim fabmark_markers fabmark_pipeline_stages
+                      fabmark_driver_drm fabmark_eval fabmark_sim fabmark_markers fabmark_pipeline_stages
                       fabmark_pipeline_compensation fabmark_compensation fabmark_sim_rgb fabmark_pipeline_calibration
                       PRIVATE opencv_imgproc fabmark_warnings)
+target_compile_definitions(fabmark_cli_assembly PRIVATE FABMARK_BUNNY_PLY="${PROJECT_SOURCE_DIR}/tests/data/bunny.ply")
 
 add_executable(fabmark main.cpp cmd_mesh.cpp cmd_sim.cpp cmd_layout.cpp cmd_run.cpp run_report.cpp
   cmd_calibrate.cpp cmd_calibrate_projector.cpp cmd_calibrate_rig.cpp cmd_bench.cpp cmd_bench_hil.cpp cmd_bench_loop.cpp bench_histogram.cpp
@@ -21,7 +21,7 @@ add_executable(fabmark main.cpp cmd_mesh.cpp cmd_sim.cpp cmd_layout.cpp cmd_run.
 target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_image fabmark_sim fabmark_markers
                                       fabmark_pipeline_stages fabmark_calibration fabmark_cli_assembly fabmark_hal_fake
                                       fabmark_compensation fabmark_sim_rgb fabmark_pipeline_compensation fabmark_registration
-                                      fabmark_placement_faithful fabmark_fabrication opencv_imgproc
+                                      fabmark_eval_faithful fabmark_fabrication opencv_imgproc
                                       fabmark_warnings)
 target_compile_definitions(fabmark PRIVATE FABMARK_BUNNY_PLY="${PROJECT_SOURCE_DIR}/tests/data/bunny.ply")
 

@@ -50,7 +50,7 @@ int cmd_bench_loop(int argc, char** argv) {
   scene->trajectory.amplitude_mm = Eigen::Vector3d(30, 15, 25);
   scene->trajectory.spin_rad_per_s = 0.25;
   scene->trajectory.wobble_rad = 0.12;
-  sim::VirtualRig world(rig, sim::SceneObject(scene->mesh, *layout, markers::Appearance::naive));
+  sim::VirtualRig world(rig, render::SceneObject(scene->mesh, *layout, markers::Appearance::naive));
   // Render the replay set: consecutive frames at the target rate.
   std::vector<std::vector<std::byte>> left_frames, right_frames;
   cv::Mat l, r;

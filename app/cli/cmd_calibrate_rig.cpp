@@ -10,6 +10,7 @@
 #include "app/cli/board_option.hpp"
 #include "app/cli/commands.hpp"
 #include "app/cli/hardware_rig.hpp"
+#include "app/cli/json_text.hpp"
 #include "app/cli/rig_calibration_run.hpp"
 #include "app/cli/rig_option.hpp"
 
@@ -133,7 +134,7 @@ int cmd_calibrate_rig(int argc, char** argv) {
           "\"cy\": %.4f}%s",
           name, c.rms_px, c.views, c.coverage, c.camera.fx, c.camera.fy, c.camera.cx, c.camera.cy, comma ? ", " : "");
     };
-    std::printf("{\"rig\": \"%s\", \"devices\": \"%s\", \"cameras\": {", output.c_str(),
+    std::printf("{\"rig\": \"%s\", \"devices\": \"%s\", \"cameras\": {", json_escape(output).c_str(),
                 hardware ? "hardware" : "virtual");
     cam("ir_left", r.cameras.ir_left, true);
     cam("ir_right", r.cameras.ir_right, true);

@@ -16,7 +16,7 @@
 #include "app/cli/commands.hpp"
 #include "app/cli/rig_calibration_run.hpp"
 #include "app/cli/rig_option.hpp"
-#include "app/cli/virtual_appliance.hpp"
+#include "app/eval/virtual_appliance.hpp"
 #include "app/sim/board_scene.hpp"
 
 namespace fabmark::cli {
@@ -63,7 +63,7 @@ double mean_of(const std::vector<float>& v, std::size_t* n = nullptr) {
 
 Result<ApplianceScore> run_appliance(const rig::RigFile& file, const std::string& name, double seconds,
                                      std::uint64_t seed) {
-  VirtualApplianceOptions o;
+  eval::VirtualApplianceOptions o;
   o.rig = file;
   o.rig_name = name;
   o.seconds = seconds;
@@ -71,7 +71,7 @@ Result<ApplianceScore> run_appliance(const rig::RigFile& file, const std::string
   pipeline::ApplianceConfig config;
   config.frame_rate_hz = rig::virtual_world(file).frame_rate_hz;
   config.realtime = false;
-  auto v = VirtualAppliance::create(o, config);
+  auto v = eval::VirtualAppliance::create(o, config);
   if (!v) return v.status();
   const rig::VirtualWorld& w = (*v)->world();
   const rig::ApplianceCalibration& cal = (*v)->calibration();

@@ -48,7 +48,7 @@ struct Agreement {
 // verdicts already computed, for a grid of detectability and tolerance settings.
 void sweep_fast_model(const PlacementObject& o, const PlacementOptions& options,
                       const std::vector<placement::Genome>& genomes,
-                      const std::vector<std::vector<placement::FaithfulResult>>& judged) {
+                      const std::vector<std::vector<eval::FaithfulResult>>& judged) {
   std::printf("%s: fast-model settings against the same faithful verdicts\n", o.name.c_str());
   std::printf("  %6s %8s %8s %8s %8s %10s\n", "tilt", "diam px", "minor px", "tol mm", "spread", "agreement");
   for (double tilt : {65.0, 70.0, 75.0, 80.0})
@@ -95,7 +95,7 @@ void detection_study(const PlacementObject& o, const PlacementOptions& options,
   cv::Mat left, right;
   for (std::size_t l = 0; l < genomes.size(); ++l) {
     const markers::MarkerLayout layout = placement::to_layout(o.sites, genomes[l], o.name);
-    sim::VirtualRig world(options.rig, sim::SceneObject(o.mesh, layout, options.faithful.appearance));
+    sim::VirtualRig world(options.rig, render::SceneObject(o.mesh, layout, options.faithful.appearance));
     for (std::size_t v = 0; v < o.views.size(); ++v) {
       world.set_pose(o.views[v].model_to_left);
       world.render_ir_pair(true, options.faithful.seed + v, left, right);
@@ -181,7 +181,7 @@ int cmd_eval_placement(int argc, char** argv) {
     a.object = name;
     auto scratch = o.model->make_scratch();
     std::vector<placement::Genome> genomes;
-    std::vector<std::vector<placement::FaithfulResult>> judged;
+    std::vector<std::vector<eval::FaithfulResult>> judged;
     std::optional<placement::Genome> given;
     if (args->has("layout")) {
       auto layout = markers::read_layout(args->get("layout", ""));
@@ -198,8 +198,8 @@ int cmd_eval_placement(int argc, char** argv) {
       std::vector<placement::Verdict> verdicts(o.views.size());
       std::vector<int> visible(o.views.size());
       (void)o.model->evaluate(g, {}, scratch, verdicts, visible);
-      const auto faithful = placement::judge_faithfully(options->rig, o.mesh, placement::to_layout(o.sites, g, name),
-                                                        o.views, options->faithful, pool);
+      const auto faithful = eval::judge_faithfully(options->rig, o.mesh, placement::to_layout(o.sites, g, name),
+                                                   o.views, options->faithful, pool);
       genomes.push_back(g);
       judged.push_back(faithful);
       for (std::size_t v = 0; v < o.views.size(); ++v) {

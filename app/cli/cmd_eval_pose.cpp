@@ -22,12 +22,14 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
 #include "app/cli/eval_plot.hpp"
+#include "app/cli/json_text.hpp"
 #include "app/cli/rig_option.hpp"
 #include "app/image/image_io.hpp"
 #include "app/markers/layout_io.hpp"
@@ -146,10 +148,13 @@ Result<Object> make_object(const std::string& name, const Args& args) {
   return obj;
 }
 
-void run_case(const rig::VirtualWorld& rig, const Object& obj, markers::Appearance appearance, int repeats, bool quick,
-              bool verbose, const std::string& dump, CaseResult& out) {
-  sim::VirtualRig world(rig, sim::SceneObject(obj.mesh, obj.layout, appearance));
-  registration::Registration reg(rig.ir, obj.layout, {});
+// `rig` is the world the virtual rig renders; `estimated` the IR pair as the rig
+// file's calibration has it, which is all the tracker is given.
+void run_case(const rig::VirtualWorld& rig, const geometry::StereoPair& estimated, const Object& obj,
+              markers::Appearance appearance, int repeats, bool quick, bool verbose, const std::string& dump,
+              CaseResult& out) {
+  sim::VirtualRig world(rig, render::SceneObject(obj.mesh, obj.layout, appearance));
+  registration::Registration reg(estimated, obj.layout, {});
   sim::GroundTruth truth;
   cv::Mat left, right;
   const auto list = poses(rig, obj, quick);
@@ -237,11 +242,19 @@ int cmd_eval_pose(int argc, char** argv) {
     std::fprintf(stderr, "fabmark eval: %s\n", repeats.status().c_str());
     return 2;
   }
-  auto rig = virtual_world_option(*args);
-  if (!rig) {
-    std::fprintf(stderr, "fabmark eval: %s\n", rig.status().c_str());
+  // The tracker estimates with the rig file's calibration (without --rig: the
+  // virtual rig as calibrate rig measured it); the world renders its own truth.
+  auto chosen = appliance_rig_option(*args, true);
+  if (!chosen) {
+    std::fprintf(stderr, "fabmark eval: %s\n", chosen.status().c_str());
     return 1;
   }
+  auto estimated = rig::stereo_pair(chosen->file, chosen->name);
+  if (!estimated) {
+    std::fprintf(stderr, "fabmark eval: %s\n", estimated.status().c_str());
+    return 1;
+  }
+  const auto rig = std::make_optional(rig::virtual_world(chosen->file));
   std::vector<std::string> names;
   const std::string list = args->get("objects", "cone,bunny");
   for (std::size_t a = 0; a <= list.size();) {
@@ -260,13 +273,14 @@ int cmd_eval_pose(int argc, char** argv) {
       CaseResult r;
       r.object = name;
       r.appearance = markers::to_string(a);
-      run_case(*rig, *obj, a, static_cast<int>(*repeats), quick, args->has("verbose"), args->get("dump", ""), r);
+      run_case(*rig, *estimated, *obj, a, static_cast<int>(*repeats), quick, args->has("verbose"),
+               args->get("dump", ""), r);
       results.push_back(r);
     }
   }
   std::vector<PlotBar> reprojection, position;
   if (args->has("json")) {
-    std::printf("{\"cases\": [");
+    std::printf("{\"rig\": \"%s\", \"cases\": [", json_escape(chosen->name).c_str());
     for (std::size_t i = 0; i < results.size(); ++i) {
       const auto& r = results[i];
       std::printf(

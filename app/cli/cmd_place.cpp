@@ -95,7 +95,7 @@ struct Scored {
   std::string name;                            // "GA", "random", "spread"
   std::vector<markers::MarkerLayout> layouts;  // per object
   std::vector<placement::Genome> genomes;      // per object, on the sites
-  std::vector<std::vector<placement::FaithfulResult>> faithful;
+  std::vector<std::vector<eval::FaithfulResult>> faithful;
   std::vector<std::vector<placement::Verdict>> fast;
   int faithful_valid = 0, fast_valid = 0, agree = 0, markers = 0, views = 0;
   bool ok = true;
@@ -120,11 +120,11 @@ void score(Scored& s, const PlacementOptions& options, const std::vector<std::un
     const auto fit = obj.model->evaluate(s.genomes[o], others, scratch, verdicts);
     ProgressBar bar("  " + s.name + " " + obj.name + ": render + track");
     auto faithful =
-        placement::judge_faithfully(options.rig, obj.mesh, s.layouts[o], obj.views, options.faithful, pool,
-                                    other_layouts, [&](std::size_t done, std::size_t total) {
-                                      bar.update(static_cast<double>(done), static_cast<double>(total),
-                                                 "viewpoint " + std::to_string(done) + "/" + std::to_string(total));
-                                    });
+        eval::judge_faithfully(options.rig, obj.mesh, s.layouts[o], obj.views, options.faithful, pool, other_layouts,
+                               [&](std::size_t done, std::size_t total) {
+                                 bar.update(static_cast<double>(done), static_cast<double>(total),
+                                            "viewpoint " + std::to_string(done) + "/" + std::to_string(total));
+                               });
     int valid = 0;
     for (const auto& r : faithful) valid += r.valid ? 1 : 0;
     bar.finish(std::to_string(valid) + "/" + std::to_string(obj.views.size()) +

@@ -19,7 +19,7 @@
 #include "app/cli/hardware_appliance.hpp"
 #include "app/cli/rig_option.hpp"
 #include "app/cli/run_report.hpp"
-#include "app/cli/virtual_appliance.hpp"
+#include "app/eval/virtual_appliance.hpp"
 #include "app/image/image_io.hpp"
 #include "platform/atomic_file.hpp"
 
@@ -124,7 +124,7 @@ RunSummary loop_summary(const pipeline::ApplianceStats& st, double elapsed, doub
 // The appliance on the rig file's devices: the same loop, a status line without
 // truth (a real rig has none), the summary in the report folder.
 int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::string& layout, double seconds,
-                   double rate, const std::string& out, bool json, bool compensation) {
+                   double rate, const std::string& out, bool json, bool compensation, markers::Appearance appearance) {
   if (Status s = make_directory(out); !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return 1;
@@ -134,6 +134,7 @@ int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::st
   o.rig_name = rig_name;
   o.layout_path = layout;
   o.compensation = compensation;
+  o.appearance = appearance;
   o.rate_hz = rate;
   pipeline::ApplianceConfig config;
   auto built = HardwareAppliance::create(o, config);
@@ -212,6 +213,11 @@ int cmd_run(int argc, char** argv) {
       return 2;
     }
   }
+  markers::Appearance appearance = markers::Appearance::naive;
+  if (args->has("appearance") && !markers::parse_appearance(args->get("appearance", ""), appearance)) {
+    std::fprintf(stderr, "fabmark run: --appearance: expected naive, smoothing or covering\n");
+    return 2;
+  }
   // The appliance's calibration: the rig file, or the virtual rig as calibration on
   // the rig measured it (never the simulator's truth, unless asked: --rig perfect).
   auto chosen = appliance_rig_option(*args, true);
@@ -223,21 +229,18 @@ int cmd_run(int argc, char** argv) {
   const std::string rig_name = chosen->name;
   if (file->devices) {
     return run_on_devices(std::move(*file), rig_name, args->get("layout", ""), *seconds, *rate,
-                          args->get("out", "fabmark-run"), args->has("json"), args->has("compensation"));
+                          args->get("out", "fabmark-run"), args->has("json"), args->has("compensation"), appearance);
   }
   auto desc = Result<rig::VirtualWorld>(rig::virtual_world(*file));
   if (*rate > 0) desc->frame_rate_hz = *rate;
-  VirtualApplianceOptions options;
+  eval::VirtualApplianceOptions options;
   options.rig = std::move(*file);
   options.rig_name = rig_name;
   options.rate_hz = desc->frame_rate_hz;
   options.layout_path = args->get("layout", "");
   options.seconds = *seconds;
   options.seed = static_cast<std::uint64_t>(*seed);
-  if (args->has("appearance") && !markers::parse_appearance(args->get("appearance", ""), options.appearance)) {
-    std::fprintf(stderr, "fabmark run: --appearance: expected naive, smoothing or covering\n");
-    return 2;
-  }
+  options.appearance = appearance;
   const std::string out = args->get("out", "fabmark-run");
   if (Status s = make_directory(out); !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
@@ -251,15 +254,15 @@ int cmd_run(int argc, char** argv) {
   config.allocation_window_start = std::min<std::uint64_t>(60, frames / 4);
   config.allocation_window_frames =
       frames > config.allocation_window_start + 2 ? frames - config.allocation_window_start - 2 : 0;
-  auto built = VirtualAppliance::create(options, config);
+  auto built = eval::VirtualAppliance::create(options, config);
   if (!built) {
     std::fprintf(stderr, "fabmark run: %s\n", built.status().c_str());
     return 1;
   }
-  VirtualAppliance& v = **built;
+  eval::VirtualAppliance& v = **built;
   sim::SimRig& sim = v.sim();
   const sim::Scene* scene = &v.scene();
-  TruthProbe& probe = v.probe();
+  eval::TruthProbe& probe = v.probe();
   pipeline::Appliance& appliance = v.appliance();
   std::fprintf(stderr,
                "fabmark run: virtual rig (2 IR cameras 1280x960, projector 1280x800), %s with %zu markers (%s), "

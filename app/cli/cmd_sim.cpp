@@ -63,7 +63,7 @@ Status write_truth(const std::string& path, const sim::GroundTruth& truth, doubl
   return write_file_atomic(path, fs.releaseAndGetString());
 }
 
-cv::Mat depth_image(const sim::SurfaceBuffer& s) {
+cv::Mat depth_image(const render::SurfaceBuffer& s) {
   cv::Mat d(s.height, s.width, CV_16UC1);
   for (int y = 0; y < s.height; ++y) {
     for (int x = 0; x < s.width; ++x) {
@@ -115,7 +115,7 @@ int cmd_sim(int argc, char** argv) {
     std::fprintf(stderr, "fabmark sim: %s\n", s.c_str());
     return 1;
   }
-  sim::VirtualRig world(*rig, sim::SceneObject(scene->mesh, scene->layout, scene->appearance));
+  sim::VirtualRig world(*rig, render::SceneObject(scene->mesh, scene->layout, scene->appearance));
   sim::GroundTruth truth;
   cv::Mat left, right;
   const double dt = 1.0 / rig->frame_rate_hz;

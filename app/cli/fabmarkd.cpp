@@ -14,10 +14,10 @@
 //   layout: L.yaml            the printed object's marker layout (required on devices;
 //                             on the virtual rig the evenly spread layout by default)
 //   object: cone | bunny | MESH   the virtual rig's object
-//   appearance: naive | smoothing | covering   the virtual rig's printed markers
+//   appearance: naive | smoothing | covering   the printed markers (A(0) of the compensation)
 //   rate_hz: 60               loop rate (default: the rig's)
 //   seed: 1                   the virtual rig's noise
-//   compensation: 0 | 1       closed-loop compensation (virtual rig only so far)
+//   compensation: 0 | 1       closed-loop compensation (needs a rig file from fabmark calibrate rig)
 //   calibration_dir: PATH     where the virtual rig's calibration is cached (default: the
 //                             cache directory, $CACHE_DIRECTORY under systemd)
 //   hold_pose_s: 0.5          keep projecting the last pose this long after losing it
@@ -33,7 +33,7 @@
 #include "app/cli/args.hpp"
 #include "app/cli/hardware_appliance.hpp"
 #include "app/cli/rig_calibration_run.hpp"
-#include "app/cli/virtual_appliance.hpp"
+#include "app/eval/virtual_appliance.hpp"
 #include "app/rig/yaml_file.hpp"
 #include "platform/sd_notify.hpp"
 
@@ -89,7 +89,7 @@ Result<DaemonConfig> read_config(const std::string& path) {
 
 // Either assembly, behind the loop they share.
 struct Assembled {
-  std::unique_ptr<cli::VirtualAppliance> virtual_rig;
+  std::unique_ptr<eval::VirtualAppliance> virtual_rig;
   std::unique_ptr<cli::HardwareAppliance> hardware_rig;
   pipeline::Appliance* appliance = nullptr;
   std::string description;
@@ -123,6 +123,7 @@ Result<Assembled> assemble(const DaemonConfig& c) {
     o.rig_name = name;
     o.layout_path = c.layout;
     o.compensation = c.compensation;
+    o.appearance = c.appearance;
     o.rate_hz = c.rate_hz;
     auto h = cli::HardwareAppliance::create(o, config);
     if (!h) return h.status();
@@ -131,7 +132,7 @@ Result<Assembled> assemble(const DaemonConfig& c) {
     a.appliance = &a.hardware_rig->appliance();
     return a;
   }
-  cli::VirtualApplianceOptions o;
+  eval::VirtualApplianceOptions o;
   o.rig = std::move(file);
   o.rig_name = name;
   o.seconds = 0;
@@ -142,7 +143,7 @@ Result<Assembled> assemble(const DaemonConfig& c) {
   o.compensation = c.compensation;
   o.rate_hz = c.rate_hz;
   config.frame_rate_hz = c.rate_hz > 0 ? c.rate_hz : rig::virtual_world(o.rig).frame_rate_hz;
-  auto v = cli::VirtualAppliance::create(o, config);
+  auto v = eval::VirtualAppliance::create(o, config);
   if (!v) return v.status();
   a.description = "virtual rig (" + name + "), " + c.object;
   a.virtual_rig = std::move(*v);

@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "app/markers/layout_io.hpp"
+#include "app/markers/paper_objects.hpp"
 #include "app/pipeline/frame_convert.hpp"
 
 namespace fabmark::cli {
@@ -27,12 +28,6 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
   if (!options.rig.devices)
     return Status::error(ErrorCode::not_found, "%s: no 'devices' section: nothing to open on this machine",
                          file.c_str());
-  if (options.compensation)
-    return Status::error(ErrorCode::unsupported,
-                         "%s: the closed loop on the hardware rig needs the RGB-to-projector map and V, E measured on "
-                         "this rig, which fabmark cannot calibrate on devices yet: run with compensation off "
-                         "(cross-hairs on the markers)",
-                         file.c_str());
   auto cal = rig::appliance_calibration(options.rig, file);
   if (!cal) return cal.status();
   std::unique_ptr<HardwareAppliance> h(new HardwareAppliance());
@@ -44,7 +39,22 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
   if (!layout) return layout.status();
   h->layout_ = std::move(*layout);
 
+  if (options.compensation) {
+    // The stage's inputs, read before any device opens so a missing calibration is
+    // reported without touching the hardware: the printed object's mesh (the
+    // layout names it), the pixel map and V, E that calibrate rig measured.
+    auto mesh =
+        markers::load_object(h->layout_.mesh, options.bunny_ply.empty() ? FABMARK_BUNNY_PLY : options.bunny_ply);
+    if (!mesh)
+      return Status(mesh.status()).prefix("%s: the object's mesh (the layout's 'mesh'): ", options.layout_path.c_str());
+    h->mesh_ = std::move(*mesh);
+    auto measured = pipeline::read_measured_projection(options.rig, file, *cal);
+    if (!measured) return measured.status();
+    h->measured_ = std::make_unique<pipeline::MeasuredProjection>(std::move(*measured));
+  }
+
   HardwareRigNeeds needs;
+  needs.rgb = options.compensation;
   auto devices = open_rig != nullptr ? open_rig(*options.rig.devices, file, needs, context)
                                      : HardwareRig::open_real(*options.rig.devices, file, needs);
   if (!devices) return devices.status();
@@ -64,10 +74,23 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
   const rig::StrobeDevice& s = *options.rig.devices->strobe;
   config.strobe = hal::StrobePulse{ms_to_ns(s.width_ms), ms_to_ns(s.delay_ms)};
   h->tracker_ = std::make_unique<pipeline::RegistrationStage>(cal->ir, h->layout_);
-  h->projection_ = std::make_unique<pipeline::CrosshairStage>(cal->projector, cal->projector_from_left, h->layout_);
   hal::Rig rig = d.rig();
-  rig.rgb = nullptr;  // the cross-hair projection does not observe the RGB camera
-  h->appliance_ = std::make_unique<pipeline::Appliance>(rig, *h->tracker_, *h->projection_, config);
+  pipeline::ProjectionStage* projection = nullptr;
+  if (options.compensation) {
+    FABMARK_TRY(same_size(file, "rgb", d.rgb()->mode(), cal->rgb));
+    FABMARK_TRY(pipeline::rgb_format_supported(d.rgb()->mode().format, "rgb"));
+    auto stage =
+        pipeline::CompensationStage::create(h->mesh_, h->measured_->map, h->measured_->mixing,
+                                            pipeline::compensation_stage_config(*cal, h->layout_, options.appearance));
+    if (!stage) return stage.status();
+    h->compensation_ = std::move(*stage);
+    projection = h->compensation_.get();
+  } else {
+    h->projection_ = std::make_unique<pipeline::CrosshairStage>(cal->projector, cal->projector_from_left, h->layout_);
+    rig.rgb = nullptr;  // the cross-hair projection does not observe the RGB camera
+    projection = h->projection_.get();
+  }
+  h->appliance_ = std::make_unique<pipeline::Appliance>(rig, *h->tracker_, *projection, config);
   return h;
 }
 

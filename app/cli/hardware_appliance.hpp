@@ -11,6 +11,7 @@
 #include "app/cli/hardware_rig.hpp"
 #include "app/markers/layout.hpp"
 #include "app/pipeline/appliance.hpp"
+#include "app/pipeline/compensation_inputs.hpp"
 #include "app/pipeline/crosshair_stage.hpp"
 #include "app/pipeline/registration_stage.hpp"
 #include "app/rig/rig_file.hpp"
@@ -21,8 +22,12 @@ struct HardwareApplianceOptions {
   rig::RigFile rig;
   std::string rig_name;
   std::string layout_path;  // the printed object's marker layout (fabmark layout / fabmark place)
+  // Closed-loop compensation (the RGB camera and the measured projection) instead
+  // of cross-hairs on the markers; the printed appearance sets A(0).
   bool compensation = false;
-  double rate_hz = 0;  // 0: the slower of the IR cameras' rate and the projector's refresh
+  markers::Appearance appearance = markers::Appearance::naive;
+  std::string bunny_ply;  // where the bunny's mesh is, if the layout names "bunny"
+  double rate_hz = 0;     // 0: the slower of the IR cameras' rate and the projector's refresh
 };
 
 class HardwareAppliance {
@@ -46,6 +51,9 @@ class HardwareAppliance {
   std::unique_ptr<HardwareRig> devices_;
   std::unique_ptr<pipeline::RegistrationStage> tracker_;
   std::unique_ptr<pipeline::CrosshairStage> projection_;
+  geometry::TriangleMesh mesh_;                             // compensation: the printed object
+  std::unique_ptr<pipeline::MeasuredProjection> measured_;  // compensation: the stage refers to its map
+  std::unique_ptr<pipeline::CompensationStage> compensation_;
   std::unique_ptr<pipeline::Appliance> appliance_;
   double rate_hz_ = 0;
 };

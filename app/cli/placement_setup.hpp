@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "app/cli/args.hpp"
+#include "app/eval/faithful_validity.hpp"
 #include "app/geometry/mesh.hpp"
 #include "app/placement/candidate_sites.hpp"
-#include "app/placement/faithful_validity.hpp"
 #include "app/placement/fast_model.hpp"
 #include "app/placement/mgg.hpp"
 #include "app/placement/viewpoints.hpp"
@@ -28,7 +28,7 @@ struct PlacementOptions {
   placement::ViewpointConfig views;
   placement::DetectabilityConfig detect;
   placement::FastConfig fast;
-  placement::FaithfulConfig faithful;
+  eval::FaithfulConfig faithful;
   placement::MggConfig mgg;
   int threads = 2;
 };

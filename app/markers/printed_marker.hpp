@@ -7,7 +7,7 @@
 // smoothing  the naive marker low-passed by a Gaussian of sigma (units of s)
 // covering   the naive marker in the grey material, under a thin layer of the
 //            white one; the layer's optics are the virtual rig's business
-//            (app/sim/scene_object.hpp), what is printed is sharp grey
+//            (app/render/scene_object.hpp), what is printed is sharp grey
 #pragma once
 
 #include <Eigen/Core>

@@ -8,8 +8,8 @@ add_library(fabmark_pipeline_stages registration_stage.cpp crosshair_stage.cpp)
 target_link_libraries(fabmark_pipeline_stages PUBLIC fabmark_pipeline fabmark_registration fabmark_markers opencv_core
                       PRIVATE fabmark_warnings)
 
-add_library(fabmark_pipeline_compensation compensation_stage.cpp)
-target_link_libraries(fabmark_pipeline_compensation PUBLIC fabmark_pipeline fabmark_compensation fabmark_sim
+add_library(fabmark_pipeline_compensation compensation_stage.cpp compensation_inputs.cpp)
+target_link_libraries(fabmark_pipeline_compensation PUBLIC fabmark_pipeline fabmark_compensation fabmark_render fabmark_rig
                       opencv_core PRIVATE fabmark_warnings)
 
 # The offline calibration on the rig: drives the HAL like the loop, feeds the

@@ -33,6 +33,10 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
       capture_(config.rgb.height, config.rgb.width, CV_8UC3, cv::Scalar::all(0)),
       rows_(static_cast<std::size_t>(map.projector_height)) {
   view_.resize(config.rgb.width, config.rgb.height);
+  if (config.memory == CompensationStageConfig::ReflectanceMemory::model_atlas) {
+    atlas_ = std::make_unique<compensation::ReflectanceAtlas>(config.atlas_capacity_log2);
+    comp_.set_atlas(atlas_.get());
+  }
   // One table lookup per byte on the frame path, identity when the projector is linear.
   for (std::size_t c = 0; c < 3; ++c) {
     for (std::size_t k = 0; k < 256; ++k) {
@@ -58,7 +62,9 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
       const cv::Rect roi = compensation::surface_roi(distance_, map_.projector_of_camera, map_.projector_width, rows_);
       target_valid_ =
           comp_
-              .step({have_capture_ ? capture_ : cv::Mat(), target_, distance_, keys_, roi, cos_, rows_, prior},
+              .step({have_capture_ ? capture_ : cv::Mat(), target_, distance_,
+                     config_.memory == CompensationStageConfig::ReflectanceMemory::camera_kept ? cv::Mat() : keys_, roi,
+                     cos_, rows_, prior},
                     projector_rgb_, stats)
               .is_ok();
     }

@@ -19,8 +19,8 @@
 #include "app/compensation/compensator.hpp"
 #include "app/compensation/target_appearance.hpp"
 #include "app/pipeline/stages.hpp"
-#include "app/sim/scene_object.hpp"
-#include "app/sim/surface_renderer.hpp"
+#include "app/render/scene_object.hpp"
+#include "app/render/surface_renderer.hpp"
 
 namespace fabmark::pipeline {
 
@@ -37,6 +37,14 @@ struct CompensationStageConfig {
   // Linear light to the byte the projector needs for it, per channel (the measured
   // response inverted, rig::linearising_table); empty: the projector is linear.
   std::optional<std::array<std::array<std::uint8_t, 256>, 3>> linearise;
+  // Where the learnt A lives when the object moves (paper section 3.4 keeps it per
+  // camera pixel): per camera pixel, reset where the surface under the pixel
+  // changed (the default); in model space as well (so a surface point keeps its A
+  // when it moves to another pixel: a hash of 2^atlas_capacity_log2 voxels); or per
+  // camera pixel never reset (the paper taken literally, for comparison).
+  enum class ReflectanceMemory : std::uint8_t { camera_reset, model_atlas, camera_kept };
+  ReflectanceMemory memory = ReflectanceMemory::camera_reset;
+  int atlas_capacity_log2 = 21;
 };
 
 class CompensationStage final : public ProjectionStage {
@@ -67,11 +75,12 @@ class CompensationStage final : public ProjectionStage {
 
   CompensationStageConfig config_;
   std::array<std::array<std::uint8_t, 256>, 3> linearise_{};  // config_.linearise, or the identity
-  sim::SceneObject model_;                                    // the mesh and, if given, the printed layout (for A(0))
-  sim::SurfaceRenderer renderer_;
-  sim::SurfaceBuffer view_;
+  render::SceneObject model_;                                 // the mesh and, if given, the printed layout (for A(0))
+  render::SurfaceRenderer renderer_;
+  render::SurfaceBuffer view_;
   const compensation::PixelMap& map_;
   compensation::Compensator comp_;
+  std::unique_ptr<compensation::ReflectanceAtlas> atlas_;  // ReflectanceMemory::model_atlas only
   compensation::SurfaceKeying keying_;
   cv::Mat target_, distance_, keys_, cos_, projector_rgb_, capture_;
   std::vector<compensation::ColumnSpan> rows_;  // per projector row, for the step

@@ -14,8 +14,3 @@ add_library(fabmark_placement
 target_link_libraries(fabmark_placement PUBLIC fabmark_markers fabmark_geometry fabmark_platform Eigen3::Eigen
                       PRIVATE fabmark_warnings)
 
-# The faithful check renders with the virtual rig (see faithful_validity.hpp).
-add_library(fabmark_placement_faithful faithful_validity.cpp)
-target_link_libraries(fabmark_placement_faithful PUBLIC fabmark_placement fabmark_sim fabmark_registration
-                      PRIVATE fabmark_warnings)
-

@@ -1,8 +1,6 @@
 # SPDX-License-Identifier: MIT
 # sim: the virtual rig, a HAL implementation that renders what the rig would see.
 add_library(fabmark_sim
-  scene_object.cpp
-  surface_renderer.cpp
   ir_imager.cpp
   virtual_rig.cpp
   default_scene.cpp
@@ -11,6 +9,6 @@ add_library(fabmark_sim
   scene_file.cpp
   board_scene.cpp
 )
-target_link_libraries(fabmark_sim PUBLIC fabmark_rig fabmark_markers fabmark_geometry fabmark_hal opencv_core
+target_link_libraries(fabmark_sim PUBLIC fabmark_render fabmark_rig fabmark_markers fabmark_geometry fabmark_hal opencv_core
                       PRIVATE opencv_imgproc fabmark_warnings)
 target_compile_definitions(fabmark_sim PRIVATE FABMARK_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

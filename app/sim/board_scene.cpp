@@ -67,8 +67,8 @@ struct BoardPrint {
 
 }  // namespace
 
-void render_board_scene(const ChessboardTarget& board, const BoardScene& scene, const SurfaceRenderer& rays,
-                        const geometry::RigidTransform& camera_from_left, SurfaceBuffer& out) {
+void render_board_scene(const ChessboardTarget& board, const BoardScene& scene, const render::SurfaceRenderer& rays,
+                        const geometry::RigidTransform& camera_from_left, render::SurfaceBuffer& out) {
   const geometry::PinholeCamera& cam = rays.camera();
   if (out.width != cam.width || out.height != cam.height) out.resize(cam.width, cam.height);
   const int w = cam.width, h = cam.height;

@@ -2,15 +2,15 @@
 // The calibration scene of the virtual rig: a printed chessboard held by a person,
 // and the white surface the radiometric calibration projects onto (paper section
 // 3, "Overview": Zhang's chessboard for the cameras, five uniform images on a white
-// surface for V and E). Rendered analytically into a SurfaceBuffer, so the IR
+// surface for V and E). Rendered analytically into a render::SurfaceBuffer, so the IR
 // imager and the RGB capture light it exactly as they light the object.
 #pragma once
 
 #include <optional>
 
 #include "app/geometry/rigid_transform.hpp"
-#include "app/sim/surface_buffer.hpp"
-#include "app/sim/surface_renderer.hpp"
+#include "app/render/surface_buffer.hpp"
+#include "app/render/surface_renderer.hpp"
 
 namespace fabmark::sim {
 
@@ -40,7 +40,7 @@ struct BoardScene {
 // sees of the scene. Board albedo is the area fraction of toner in each pixel's
 // footprint (4 x 4 samples through the local pixel-to-board Jacobian), so square
 // edges are integrated as a sensor integrates them. `out` is resized on first use.
-void render_board_scene(const ChessboardTarget& board, const BoardScene& scene, const SurfaceRenderer& rays,
-                        const geometry::RigidTransform& camera_from_left, SurfaceBuffer& out);
+void render_board_scene(const ChessboardTarget& board, const BoardScene& scene, const render::SurfaceRenderer& rays,
+                        const geometry::RigidTransform& camera_from_left, render::SurfaceBuffer& out);
 
 }  // namespace fabmark::sim

@@ -256,7 +256,7 @@ class CalibrationRig::Camera final : public hal::Camera {
  private:
   CalibrationRig& rig_;
   int id_;
-  SurfaceRenderer rays_;
+  render::SurfaceRenderer rays_;
   geometry::RigidTransform from_left_;
   IrImager imager_;
   std::optional<RgbCapture> rgb_;
@@ -264,7 +264,7 @@ class CalibrationRig::Camera final : public hal::Camera {
   hal::PixelFormat format_ = hal::PixelFormat::grey;
   hal::CameraMode mode_;
   FrameSlots slots_;
-  SurfaceBuffer surface_;
+  render::SurfaceBuffer surface_;
   cv::Mat projector_rgb_;
   std::int64_t last_ = -1;
   std::uint32_t sequence_ = 0;

@@ -54,8 +54,8 @@ IrImager::IrImager(const rig::VirtualWorld& rig, const geometry::RigidTransform&
   }
 }
 
-void IrImager::expose(const SurfaceBuffer& view, const SurfaceRenderer& renderer, bool strobe_lit, std::uint64_t seed,
-                      cv::Mat& out) {
+void IrImager::expose(const render::SurfaceBuffer& view, const render::SurfaceRenderer& renderer, bool strobe_lit,
+                      std::uint64_t seed, cv::Mat& out) {
   const int w = view.width, h = view.height;
   const auto ambient = static_cast<float>(rig_.ir_ambient);
   const auto background = static_cast<float>(rig_.ir_background);

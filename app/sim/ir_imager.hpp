@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Turns what an IR camera sees (a SurfaceBuffer) into the image its sensor
+// Turns what an IR camera sees (a render::SurfaceBuffer) into the image its sensor
 // records: Lambertian reflection of the strobed IR sources with inverse-square
 // fall-off (so the object is visibly unevenly lit), ambient IR, optical blur,
 // shot and read noise, 8- or 10-bit quantisation. A frame exposed while the
@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "app/geometry/rigid_transform.hpp"
+#include "app/render/surface_buffer.hpp"
+#include "app/render/surface_renderer.hpp"
 #include "app/rig/virtual_world.hpp"
-#include "app/sim/surface_buffer.hpp"
-#include "app/sim/surface_renderer.hpp"
 
 namespace fabmark::sim {
 
@@ -38,8 +38,8 @@ class IrImager {
   IrImager(const rig::VirtualWorld& rig, const geometry::RigidTransform& camera_from_left);
 
   // `out` becomes CV_8UC1 (8-bit sensor) or CV_16UC1 holding 0..1023 (10-bit).
-  void expose(const SurfaceBuffer& view, const SurfaceRenderer& renderer, bool strobe_lit, std::uint64_t seed,
-              cv::Mat& out);
+  void expose(const render::SurfaceBuffer& view, const render::SurfaceRenderer& renderer, bool strobe_lit,
+              std::uint64_t seed, cv::Mat& out);
 
  private:
   const rig::VirtualWorld& rig_;

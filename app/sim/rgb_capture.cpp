@@ -81,7 +81,7 @@ void RgbCapture::blur(std::vector<float>& image, int w, int h, const std::vector
   dst.copyTo(src);
 }
 
-Status RgbCapture::capture(const SurfaceBuffer& surface, const Eigen::Vector3f& base_colour,
+Status RgbCapture::capture(const render::SurfaceBuffer& surface, const Eigen::Vector3f& base_colour,
                            const cv::Mat& projector_rgb, cv::Mat& out, RgbCaptureStats& stats) {
   if (surface.width != camera_width_ || surface.height != camera_height_) {
     return Status::error(ErrorCode::invalid_argument, "rgb capture: surface buffer %dx%d; camera is %dx%d",

@@ -17,9 +17,9 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "app/render/surface_buffer.hpp"
 #include "app/rig/virtual_world.hpp"
 #include "app/sim/ir_imager.hpp"
-#include "app/sim/surface_buffer.hpp"
 #include "platform/status.hpp"
 
 namespace fabmark::sim {
@@ -36,7 +36,7 @@ class RgbCapture {
   // `projector_rgb`: CV_8UC3, RGB, projector size, linear in light. `out_rgb`:
   // CV_8UC3, RGB, camera size, allocated by the caller. Pixels that see no object
   // see a black background (the environment light falls on nothing in view).
-  Status capture(const SurfaceBuffer& surface, const Eigen::Vector3f& base_colour, const cv::Mat& projector_rgb,
+  Status capture(const render::SurfaceBuffer& surface, const Eigen::Vector3f& base_colour, const cv::Mat& projector_rgb,
                  cv::Mat& out_rgb, RgbCaptureStats& stats);
 
   // Noise off: the expected capture, for tests that need exact values.

@@ -153,7 +153,7 @@ Status SimProjector::wait_vblank(MonoNs deadline_ns) {
   return Status::ok();
 }
 
-SimRig::SimRig(rig::VirtualWorld description, SceneObject object, Trajectory trajectory, bool real_time,
+SimRig::SimRig(rig::VirtualWorld description, render::SceneObject object, Trajectory trajectory, bool real_time,
                std::uint64_t seed)
     : world_(std::move(description), std::move(object)), trajectory_(std::move(trajectory)) {
   timing_.real_time = real_time;

@@ -113,7 +113,8 @@ class SimProjector final : public hal::Projector {
 // Owns the world and the devices; hands the pipeline a hal::Rig.
 class SimRig {
  public:
-  SimRig(rig::VirtualWorld description, SceneObject object, Trajectory trajectory, bool real_time, std::uint64_t seed);
+  SimRig(rig::VirtualWorld description, render::SceneObject object, Trajectory trajectory, bool real_time,
+         std::uint64_t seed);
 
   [[nodiscard]] hal::Rig rig() noexcept;
   VirtualRig& world() noexcept { return world_; }

@@ -12,7 +12,8 @@ namespace {
 const Eigen::Vector3f kBaseColour(0.95f, 0.93f, 0.90f);
 }  // namespace
 
-Result<std::unique_ptr<SimRgbCamera>> SimRgbCamera::create(const rig::VirtualWorld& rig, const SceneObject& object,
+Result<std::unique_ptr<SimRgbCamera>> SimRgbCamera::create(const rig::VirtualWorld& rig,
+                                                           const render::SceneObject& object,
                                                            const Trajectory& trajectory, const SimTiming& timing,
                                                            const SimProjector& projector, std::uint64_t seed) {
   auto capture = RgbCapture::create(rig, seed);
@@ -21,8 +22,9 @@ Result<std::unique_ptr<SimRgbCamera>> SimRgbCamera::create(const rig::VirtualWor
       new SimRgbCamera(rig, object, trajectory, timing, projector, std::move(*capture)));
 }
 
-SimRgbCamera::SimRgbCamera(const rig::VirtualWorld& rig, const SceneObject& object, const Trajectory& trajectory,
-                           const SimTiming& timing, const SimProjector& projector, RgbCapture capture)
+SimRgbCamera::SimRgbCamera(const rig::VirtualWorld& rig, const render::SceneObject& object,
+                           const Trajectory& trajectory, const SimTiming& timing, const SimProjector& projector,
+                           RgbCapture capture)
     : world_(rig, object),
       trajectory_(trajectory),
       timing_(timing),

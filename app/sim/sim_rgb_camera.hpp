@@ -17,7 +17,7 @@ namespace fabmark::sim {
 
 class SimRgbCamera final : public hal::Camera {
  public:
-  static Result<std::unique_ptr<SimRgbCamera>> create(const rig::VirtualWorld& rig, const SceneObject& object,
+  static Result<std::unique_ptr<SimRgbCamera>> create(const rig::VirtualWorld& rig, const render::SceneObject& object,
                                                       const Trajectory& trajectory, const SimTiming& timing,
                                                       const SimProjector& projector, std::uint64_t seed);
 
@@ -30,7 +30,7 @@ class SimRgbCamera final : public hal::Camera {
   [[nodiscard]] int clipped() const noexcept { return clipped_; }
 
  private:
-  SimRgbCamera(const rig::VirtualWorld& rig, const SceneObject& object, const Trajectory& trajectory,
+  SimRgbCamera(const rig::VirtualWorld& rig, const render::SceneObject& object, const Trajectory& trajectory,
                const SimTiming& timing, const SimProjector& projector, RgbCapture capture);
 
   VirtualRig world_;

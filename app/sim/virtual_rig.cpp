@@ -5,7 +5,7 @@
 
 namespace fabmark::sim {
 
-VirtualRig::VirtualRig(rig::VirtualWorld rig, SceneObject object)
+VirtualRig::VirtualRig(rig::VirtualWorld rig, render::SceneObject object)
     : rig_(std::move(rig)), object_(std::move(object)), surfaces_(3), fresh_(3, false) {
   renderers_.emplace_back(rig_.ir.left);
   renderers_.emplace_back(rig_.ir.right);
@@ -29,7 +29,7 @@ geometry::RigidTransform VirtualRig::model_to(CameraId camera) const noexcept {
   return pose_;
 }
 
-const SurfaceBuffer& VirtualRig::surface(CameraId camera) {
+const render::SurfaceBuffer& VirtualRig::surface(CameraId camera) {
   const auto c = static_cast<std::size_t>(camera);
   if (!fresh_[c]) {
     renderers_[c].render(object_, model_to(camera), surfaces_[c]);
@@ -40,7 +40,7 @@ const SurfaceBuffer& VirtualRig::surface(CameraId camera) {
 
 void VirtualRig::render_ir(CameraId camera, bool strobe_lit, std::uint64_t seed, cv::Mat& out) {
   const auto c = static_cast<std::size_t>(camera);
-  const SurfaceBuffer& view = surface(camera);
+  const render::SurfaceBuffer& view = surface(camera);
   // Distinct noise streams per camera for the same seed.
   imagers_[c].expose(view, renderers_[c], strobe_lit, seed * 2 + c, out);
 }
@@ -67,7 +67,7 @@ void VirtualRig::truth(GroundTruth& out) {
       bool visible = px.has_value() && cam.contains(*px, 1.0) && n.dot(x) < 0;
       if (visible) {
         // Occlusion: the surface the pixel sees must be the marker's own.
-        const SurfaceBuffer& s = surface(cams[k]);
+        const render::SurfaceBuffer& s = surface(cams[k]);
         const int ix = static_cast<int>(std::lround(px->x())), iy = static_cast<int>(std::lround(px->y()));
         const std::size_t i = static_cast<std::size_t>(iy) * s.width + ix;
         visible = s.covered(i) && std::abs(static_cast<double>(s.depth[i]) - x.z()) < 0.02 * markers[m].size + 0.5;

@@ -10,11 +10,11 @@
 #include <vector>
 
 #include "app/geometry/rigid_transform.hpp"
+#include "app/render/scene_object.hpp"
+#include "app/render/surface_buffer.hpp"
+#include "app/render/surface_renderer.hpp"
 #include "app/rig/virtual_world.hpp"
 #include "app/sim/ir_imager.hpp"
-#include "app/sim/scene_object.hpp"
-#include "app/sim/surface_buffer.hpp"
-#include "app/sim/surface_renderer.hpp"
 
 namespace fabmark::sim {
 
@@ -35,13 +35,13 @@ struct GroundTruth {
 
 class VirtualRig {
  public:
-  VirtualRig(rig::VirtualWorld rig, SceneObject object);
+  VirtualRig(rig::VirtualWorld rig, render::SceneObject object);
 
   void set_pose(const geometry::RigidTransform& model_to_left);
   [[nodiscard]] const geometry::RigidTransform& pose() const noexcept { return pose_; }
 
   // The G-buffer of one camera at the current pose (rendered on first use).
-  const SurfaceBuffer& surface(CameraId camera);
+  const render::SurfaceBuffer& surface(CameraId camera);
   // The IR image one camera records; `seed` selects the noise realisation.
   void render_ir(CameraId camera, bool strobe_lit, std::uint64_t seed, cv::Mat& out);
   void render_ir_pair(bool strobe_lit, std::uint64_t seed, cv::Mat& left, cv::Mat& right);
@@ -50,8 +50,8 @@ class VirtualRig {
   void truth(GroundTruth& out);
 
   [[nodiscard]] const rig::VirtualWorld& rig() const noexcept { return rig_; }
-  [[nodiscard]] const SceneObject& object() const noexcept { return object_; }
-  [[nodiscard]] const SurfaceRenderer& renderer(CameraId camera) const noexcept {
+  [[nodiscard]] const render::SceneObject& object() const noexcept { return object_; }
+  [[nodiscard]] const render::SurfaceRenderer& renderer(CameraId camera) const noexcept {
     return renderers_[static_cast<int>(camera)];
   }
   // Model -> camera for any of the three cameras at the current pose.
@@ -59,10 +59,10 @@ class VirtualRig {
 
  private:
   rig::VirtualWorld rig_;
-  SceneObject object_;
+  render::SceneObject object_;
   geometry::RigidTransform pose_;
-  std::vector<SurfaceRenderer> renderers_;
-  std::vector<SurfaceBuffer> surfaces_;
+  std::vector<render::SurfaceRenderer> renderers_;
+  std::vector<render::SurfaceBuffer> surfaces_;
   std::vector<bool> fresh_;
   std::vector<IrImager> imagers_;
 };

@@ -25,7 +25,7 @@ using namespace fabmark;
 // A scene in the RGB camera's view with the capture the rig would record after a
 // few iterations, so the step sees realistic data (smooth A, a few clamped pixels).
 struct Scene {
-  sim::SurfaceBuffer surface;
+  render::SurfaceBuffer surface;
   cv::Mat target, distance, keys, capture;
   cv::Rect roi;
   std::vector<compensation::ColumnSpan> rows;  // per projector row, as surface_roi gives them
@@ -130,7 +130,7 @@ const Scene& cone() {
     Setup& st = setup();
     auto* sc = new Scene;
     const auto mesh = geometry::make_cone();
-    sim::VirtualRig vr(st.rig, sim::SceneObject(mesh, sim::cone_test_layout(mesh), markers::Appearance::naive));
+    sim::VirtualRig vr(st.rig, render::SceneObject(mesh, sim::cone_test_layout(mesh), markers::Appearance::naive));
     Eigen::Matrix3d up;
     up << 1, 0, 0, 0, 0, -1, 0, 1, 0;
     const geometry::RigidTransform model_to_rgb{up, Eigen::Vector3d(0, 0, 700) - up * Eigen::Vector3d(0, 0, 50)};

@@ -46,7 +46,7 @@ const Frame& ball_frame() {
     auto layout = markers::spread_markers(ball, "ball", c);
     if (!layout) std::abort();
     f->layout = *layout;
-    sim::VirtualRig world(f->rig, sim::SceneObject(ball, f->layout, markers::Appearance::naive));
+    sim::VirtualRig world(f->rig, render::SceneObject(ball, f->layout, markers::Appearance::naive));
     world.set_pose({geometry::rotation_from_axis_angle(Eigen::Vector3d(0.4, 0.3, 0.2)), f->rig.working_centre_left});
     world.render_ir_pair(true, 7, f->left, f->right);
     return f;

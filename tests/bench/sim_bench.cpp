@@ -16,7 +16,7 @@ sim::VirtualRig& bunny_rig() {
     const auto desc = rig::VirtualWorld::paper_default();
     auto mesh = sim::load_object("bunny");
     if (!mesh) std::abort();
-    auto* r = new sim::VirtualRig(desc, sim::SceneObject(*mesh, {}, markers::Appearance::naive));
+    auto* r = new sim::VirtualRig(desc, render::SceneObject(*mesh, {}, markers::Appearance::naive));
     geometry::RigidTransform pose;
     pose.R = geometry::rotation_from_axis_angle(Eigen::Vector3d(M_PI, 0, 0));
     pose.t = desc.working_centre_left;

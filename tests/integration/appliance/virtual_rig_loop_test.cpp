@@ -55,7 +55,8 @@ TEST(ApplianceOnVirtualRig, TracksTheMovingConeWithoutAllocatingOver1000Frames) 
   scene->trajectory.spin_rad_per_s = 0.2;
   // Real time at the rig's 60 Hz: 1040 frames are 17 s; the IR pairs arrive as fast
   // as this machine renders them (exposures it cannot render are dropped frames).
-  sim::SimRig sim(rig, sim::SceneObject(scene->mesh, *layout, markers::Appearance::naive), scene->trajectory, true, 3);
+  sim::SimRig sim(rig, render::SceneObject(scene->mesh, *layout, markers::Appearance::naive), scene->trajectory, true,
+                  3);
   pipeline::RegistrationStage registration(rig.ir, *layout);
   ScoredTracker tracker(registration, sim, *layout);
   pipeline::CrosshairStage projection(rig.projector, rig.rgb_from_left, *layout);

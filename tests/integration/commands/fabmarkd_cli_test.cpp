@@ -90,12 +90,15 @@ TEST(FabmarkdCli, HardwareRigWithAbsentDevicesExitsOneNamingTheDevice) {
   const auto r = run_daemon("--config " + tmp.path("d.yaml"));
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_TRUE(has(r.out, "devices/ir_left: no V4L2 capture node with card 'no such camera'")) << r.out;
-  // Compensation on devices is refused with the reason, before any device is opened.
+  // Compensation on devices needs what calibrate rig measures: without it the daemon
+  // says so and what to run, before any device is opened.
   write(tmp.path("d.yaml"),
         "rig: " + tmp.path("rig.yaml") + "\nlayout: " + tmp.path("layout.yaml") + "\ncompensation: 1\n");
   const auto c = run_daemon("--config " + tmp.path("d.yaml"));
   EXPECT_EQ(c.status, 1) << c.out;
-  EXPECT_TRUE(has(c.out, "closed loop on the hardware rig")) << c.out;
+  EXPECT_TRUE(has(c.out, "no measured pixel map and colour mixing")) << c.out;
+  EXPECT_TRUE(has(c.out, "run fabmark calibrate rig --rig " + tmp.path("rig.yaml"))) << c.out;
+  EXPECT_FALSE(has(c.out, "devices/ir_left")) << c.out;
 }
 
 // A datagram socket standing in for systemd's NOTIFY_SOCKET.

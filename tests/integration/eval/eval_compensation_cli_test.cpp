@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
-// `fabmark eval compensation` as a user runs it, cut to two iterations: the JSON
-// the issue asks for (cases with appearance, method and per-iteration RGB errors),
-// the section 4.3 claim the numbers must bear out (the proposed method's first
-// iteration at most half the previous method's), the pictures, and refusals.
+// `fabmark eval compensation` as a user runs it, cut to four iterations, on the
+// virtual rig as calibration on the rig measured it (the suite's cached rig file):
+// the JSON (cases with appearance, method, per-iteration RGB errors and image
+// metrics; the poses the tracker gave the stage), the section 4.3 claims the
+// numbers must bear out, the pictures, and refusals.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -67,14 +68,41 @@ class EvalCompensationCli : public ::testing::Test {
   const std::filesystem::path& dir_ = scratch_.dir();
 };
 
-TEST_F(EvalCompensationCli, JsonCasesPicturesAndTheFirstIterationClaim) {
-  const auto r = testing::run_fabmark("eval compensation --iterations 2 --json --out " + dir_.string(), false);
+// The metrics of one iteration of one case: {"object": {...}, "markers": ..., "rest": ...}.
+double metric(const std::string& json, const std::string& appearance, const std::string& method, int iteration,
+              const std::string& region, const std::string& name) {
+  const std::size_t c = json.find("{\"appearance\": \"" + appearance + "\", \"method\": \"" + method + "\"");
+  if (c == std::string::npos) return -1;
+  std::size_t at = json.find("\"metrics_per_iteration\": [", c);
+  for (int k = 0; k <= iteration && at != std::string::npos; ++k) at = json.find("{\"object\"", at + 1);
+  if (at == std::string::npos) return -1;
+  at = json.find("\"" + region + "\": {", at);
+  at = json.find("\"" + name + "\": ", at);
+  return at == std::string::npos ? -1 : std::strtod(json.c_str() + at + name.size() + 4, nullptr);
+}
+
+TEST_F(EvalCompensationCli, JsonCasesPicturesAndThePaperClaims) {
+  const auto r = testing::run_fabmark("eval compensation --iterations 4 --json --out " + dir_.string(), false);
   ASSERT_EQ(r.status, 0) << r.out;
+  // The estimation side is the calibrated rig file, and the stage was handed the
+  // tracker's poses: within the paper's 0.5 mm target (section 4.2), not the truth
+  // (an estimate from noisy IR images is never exact to a micron).
+  EXPECT_EQ(r.out.find("\"rig\": \"perfect"), std::string::npos) << r.out;
+  std::size_t at = 0;
+  int poses = 0;
+  while ((at = r.out.find("\"marker_error_mm\": ", at)) != std::string::npos) {
+    const double e = std::strtod(r.out.c_str() + at + 19, nullptr);
+    EXPECT_GT(e, 0.001);
+    EXPECT_LT(e, 0.5);
+    ++poses, ++at;
+  }
+  EXPECT_EQ(poses, 6);  // per appearance: standing, and after the move
+
   const std::vector<Case> cases = read_cases(r.out, "cases", "ablations");
   ASSERT_EQ(cases.size(), 6u) << r.out;
   std::map<std::string, std::map<std::string, const Case*>> by;
   for (const auto& c : cases) {
-    ASSERT_EQ(c.errors.size(), 2u) << c.appearance << " " << c.method;
+    ASSERT_EQ(c.errors.size(), 4u) << c.appearance << " " << c.method;
     for (const auto& e : c.errors) {
       ASSERT_EQ(e.size(), 3u);
       for (const double v : e) EXPECT_TRUE(v >= 0 && v <= 255) << c.appearance << " " << c.method << ": " << v;
@@ -86,11 +114,22 @@ TEST_F(EvalCompensationCli, JsonCasesPicturesAndTheFirstIterationClaim) {
     ASSERT_TRUE(by[appearance].count("previous") == 1 && by[appearance].count("proposed") == 1);
     const Case& previous = *by[appearance]["previous"];
     const Case& proposed = *by[appearance]["proposed"];
-    // Uncompensated the error is 37-53 levels; every method must have brought it
-    // down by its second iteration, and the proposed one by its first already.
-    EXPECT_LT(mean3(previous.errors[1]), 8.0);
-    EXPECT_LT(mean3(proposed.errors[1]), 5.0);
+    // Section 4.3: the proposed method's first iteration at most half the previous
+    // method's, and its second within 10 % of its last (the loop has converged).
     EXPECT_LE(mean3(proposed.errors[0]), 0.5 * mean3(previous.errors[0]));
+    EXPECT_LE(mean3(proposed.errors[1]), 1.1 * mean3(proposed.errors[3]));
+    // Compensation brings the colour closer: the proposed method's converged
+    // CIEDE2000 over the object is below the previous method's first iteration
+    // (which projects about the uncompensated target), PSNR above it, SSIM in (0, 1].
+    const double de_last = metric(r.out, appearance, "proposed", 3, "object", "delta_e00");
+    const double de_previous = metric(r.out, appearance, "previous", 0, "object", "delta_e00");
+    EXPECT_GT(de_last, 0);
+    EXPECT_LT(de_last, de_previous);
+    EXPECT_GT(metric(r.out, appearance, "proposed", 3, "object", "psnr_db"),
+              metric(r.out, appearance, "previous", 0, "object", "psnr_db"));
+    const double ssim = metric(r.out, appearance, "proposed", 3, "markers", "ssim");
+    EXPECT_GT(ssim, 0);
+    EXPECT_LE(ssim, 1);
   }
   // Eq. (5) alone and the other ablations are there too, apart from the cases.
   const std::vector<Case> ablations = read_cases(r.out, "ablations", "targets");
@@ -98,8 +137,9 @@ TEST_F(EvalCompensationCli, JsonCasesPicturesAndTheFirstIterationClaim) {
   for (const auto& c : ablations) EXPECT_TRUE(c.method != "previous" && c.method != "proposed") << c.method;
   EXPECT_NE(r.out.find("\"targets\": [{\"appearance\": \"naive\""), std::string::npos);
 
-  for (const char* name : {"fig12.png", "error_per_iteration.png", "target.png", "naive_proposed_iter01.png",
-                           "covering_previous_iter02.png", "smoothing_uncompensated.png"}) {
+  for (const char* name :
+       {"fig12.png", "error_per_iteration.png", "target.png", "naive_proposed_iter01.png",
+        "covering_previous_iter01.png", "naive_proposed_iter04.png", "smoothing_uncompensated.png"}) {
     auto image = image::read_image((dir_ / name).string());
     ASSERT_TRUE(image.is_ok()) << name << ": " << image.status().c_str();
     EXPECT_GT(image->cols, 300) << name;
@@ -113,7 +153,7 @@ TEST_F(EvalCompensationCli, JsonCasesPicturesAndTheFirstIterationClaim) {
 }
 
 TEST_F(EvalCompensationCli, RefusesBadArguments) {
-  for (const char* args : {"--iterations 1", "--distance 50", "--prior-contrast -1", "--no-such-flag 3"}) {
+  for (const char* args : {"--iterations 1", "--distance 50", "--rig /nonexistent/rig.yaml", "--no-such-flag 3"}) {
     const auto r = testing::run_fabmark(std::string("eval compensation --out ") + dir_.string() + " " + args);
     EXPECT_EQ(r.status, 1) << args << ": " << r.out;
     EXPECT_NE(r.out.find("fabmark eval compensation:"), std::string::npos) << args << ": " << r.out;

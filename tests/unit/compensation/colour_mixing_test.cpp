@@ -16,7 +16,7 @@
 namespace fabmark::compensation {
 namespace {
 
-std::vector<cv::Mat> capture_five(const rig::VirtualWorld& rig, const sim::SurfaceBuffer& white, bool noise) {
+std::vector<cv::Mat> capture_five(const rig::VirtualWorld& rig, const render::SurfaceBuffer& white, bool noise) {
   auto capture = sim::RgbCapture::create(rig, 11);
   capture->set_noise(noise);
   std::vector<cv::Mat> out;

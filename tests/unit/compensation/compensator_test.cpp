@@ -58,7 +58,7 @@ struct Loop {
   rig::VirtualWorld rig = testing::synthetic_rig();
   const ColourMixing& mixing = shared_mixing();
   const PixelMap& map = shared_map();
-  sim::SurfaceBuffer surface;
+  render::SurfaceBuffer surface;
   Eigen::Vector3f base{0.95f, 0.92f, 0.88f};
   cv::Mat target, distance, projector, captured;
   cv::Mat prior;  // the printed reflectance, if the test gives one

@@ -19,9 +19,9 @@ rig::VirtualWorld synthetic_rig() {
   return rig;
 }
 
-sim::SurfaceBuffer plane(const rig::VirtualWorld& rig, double depth_mm,
-                         const std::function<float(float, float)>& albedo) {
-  sim::SurfaceBuffer s;
+render::SurfaceBuffer plane(const rig::VirtualWorld& rig, double depth_mm,
+                            const std::function<float(float, float)>& albedo) {
+  render::SurfaceBuffer s;
   s.resize(rig.rgb.width, rig.rgb.height);
   for (int y = 0; y < s.height; ++y) {
     for (int x = 0; x < s.width; ++x) {

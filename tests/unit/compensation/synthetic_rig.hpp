@@ -8,8 +8,8 @@
 
 #include "app/compensation/colour_mixing.hpp"
 #include "app/compensation/pixel_map.hpp"
+#include "app/render/surface_buffer.hpp"
 #include "app/rig/virtual_world.hpp"
-#include "app/sim/surface_buffer.hpp"
 
 namespace fabmark::compensation::testing {
 
@@ -17,8 +17,8 @@ rig::VirtualWorld synthetic_rig();
 
 // A plane z = depth_mm in the camera frame (model frame = camera frame); albedo
 // from (x, y) in mm on the plane.
-sim::SurfaceBuffer plane(const rig::VirtualWorld& rig, double depth_mm,
-                         const std::function<float(float, float)>& albedo);
+render::SurfaceBuffer plane(const rig::VirtualWorld& rig, double depth_mm,
+                            const std::function<float(float, float)>& albedo);
 
 // The exact map from the cameras' geometry: camera pixel -> nearest projector pixel.
 PixelMap geometric_map(const rig::VirtualWorld& rig);

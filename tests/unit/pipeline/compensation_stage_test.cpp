@@ -20,9 +20,9 @@
 
 #include "app/geometry/primitives.hpp"
 #include "app/pipeline/compensation_stage.hpp"
+#include "app/render/surface_renderer.hpp"
 #include "app/sim/default_scene.hpp"
 #include "app/sim/rgb_capture.hpp"
-#include "app/sim/surface_renderer.hpp"
 #include "app/sim/virtual_rig.hpp"
 #include "platform/allocation_counter.hpp"
 #include "tests/unit/compensation/synthetic_rig.hpp"
@@ -71,8 +71,8 @@ struct Bench {
   geometry::TriangleMesh cone = geometry::make_cone();
   markers::MarkerLayout layout = sim::cone_test_layout(cone);
   geometry::RigidTransform model_to_left, estimated_to_left;
-  sim::SurfaceBuffer surface;    // the truth the RGB camera sees
-  sim::SurfaceBuffer estimated;  // the model at the estimated pose, as the stage renders it
+  render::SurfaceBuffer surface;    // the truth the RGB camera sees
+  render::SurfaceBuffer estimated;  // the model at the estimated pose, as the stage renders it
 
   Bench() {
     // The cone upright in front of the RGB camera at 700 mm, looked down on a
@@ -82,7 +82,7 @@ struct Bench {
     const Eigen::Matrix3d R = geometry::rotation_from_axis_angle(Eigen::Vector3d(0.2, 0, 0)) * up;
     const geometry::RigidTransform model_to_rgb{R, Eigen::Vector3d(0, 0, 700) - R * Eigen::Vector3d(0, 0, 50)};
     model_to_left = rig.rgb_from_left.inverse() * model_to_rgb;
-    const sim::SceneObject object(cone, layout, markers::Appearance::naive);
+    const render::SceneObject object(cone, layout, markers::Appearance::naive);
     sim::VirtualRig vr(rig, object);
     vr.set_pose(model_to_left);
     surface = vr.surface(sim::CameraId::rgb);
@@ -93,7 +93,7 @@ struct Bench {
         geometry::rotation_from_axis_angle(to_left * Eigen::Vector3d(0, kPoseErrorDeg * std::numbers::pi / 180, 0));
     const Eigen::Vector3d at = model_to_left.apply(centre) + to_left * Eigen::Vector3d(kPoseErrorMm, 0, 0);
     estimated_to_left = {turn * model_to_left.R, at - turn * model_to_left.R * centre};
-    sim::SurfaceRenderer renderer(rig.rgb);
+    render::SurfaceRenderer renderer(rig.rgb);
     renderer.render(object, rig.rgb_from_left * estimated_to_left, estimated);
   }
 

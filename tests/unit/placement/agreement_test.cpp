@@ -7,7 +7,7 @@
 #include <span>
 #include <vector>
 
-#include "app/placement/faithful_validity.hpp"
+#include "app/eval/faithful_validity.hpp"
 #include "app/placement/rng.hpp"
 #include "placement_fixture.hpp"
 
@@ -27,7 +27,7 @@ TEST(FastVersusFaithful, AgreeOnRandomConeLayouts) {
     std::vector<Verdict> verdicts(p.views.size());
     (void)p.model->evaluate(g, {}, scratch, verdicts);
     layouts.push_back(to_layout(p.sites, g, "cone"));
-    const auto judged = judge_faithfully(p.rig, p.mesh, layouts.back(), p.views, FaithfulConfig{}, pool);
+    const auto judged = eval::judge_faithfully(p.rig, p.mesh, layouts.back(), p.views, eval::FaithfulConfig{}, pool);
     for (std::size_t v = 0; v < p.views.size(); ++v, ++total) {
       agree += (verdicts[v] == Verdict::valid) == judged[v].valid ? 1 : 0;
       faithful_valid += judged[v].valid ? 1 : 0;
@@ -54,8 +54,8 @@ TEST(FastVersusFaithful, AgreeOnRandomConeLayouts) {
   EXPECT_LE(mean_translation, 0.5);
   // Another object with the same markers: its tracker claims a pose wherever this
   // one does, so no viewpoint may stay valid and every tracked one is confused.
-  const auto twin = judge_faithfully(p.rig, p.mesh, layouts[0], p.views, FaithfulConfig{}, pool,
-                                     std::span<const markers::MarkerLayout>(&layouts[0], 1));
+  const auto twin = eval::judge_faithfully(p.rig, p.mesh, layouts[0], p.views, eval::FaithfulConfig{}, pool,
+                                           std::span<const markers::MarkerLayout>(&layouts[0], 1));
   int twin_tracked = 0;
   for (std::size_t v = 0; v < twin.size(); ++v) {
     EXPECT_FALSE(twin[v].valid) << "viewpoint " << v;

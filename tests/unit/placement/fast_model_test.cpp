@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "app/placement/faithful_validity.hpp"
+#include "app/eval/faithful_validity.hpp"
 #include "app/placement/rng.hpp"
 #include "placement_fixture.hpp"
 
@@ -70,8 +70,8 @@ TEST(FastModel, ASymmetricLayoutScoresLowAndARandomOneDoesNot) {
   // given a pose within the thresholds.
   WorkerPool pool(2);
   const std::vector<Viewpoint> some(symmetric.views.begin(), symmetric.views.begin() + 10);
-  const auto judged = judge_faithfully(symmetric.rig, symmetric.mesh, to_layout(symmetric_sites, all, "cone"), some,
-                                       FaithfulConfig{}, pool);
+  const auto judged = eval::judge_faithfully(symmetric.rig, symmetric.mesh, to_layout(symmetric_sites, all, "cone"),
+                                             some, eval::FaithfulConfig{}, pool);
   int valid = 0;
   for (const auto& r : judged) valid += r.valid ? 1 : 0;
   EXPECT_LE(valid, 1);

@@ -37,7 +37,7 @@ TEST_P(VirtualRigPose, BunnyWithinTargets) {
   auto layout = markers::spread_markers(*bunny, "bunny", sc);
   ASSERT_TRUE(layout.is_ok());
   const auto rig = rig::VirtualWorld::paper_default();
-  sim::VirtualRig world(rig, sim::SceneObject(*bunny, *layout, c.appearance));
+  sim::VirtualRig world(rig, render::SceneObject(*bunny, *layout, c.appearance));
   Registration reg(rig.ir, *layout, {});
   sim::GroundTruth truth;
   cv::Mat left, right;

@@ -13,7 +13,7 @@ namespace fabmark::sim {
 namespace {
 
 // One marker in the middle of a flat plate's top face (z = 0, normal +z).
-SceneObject plate_with_marker(double size_mm, markers::Appearance appearance = markers::Appearance::naive) {
+render::SceneObject plate_with_marker(double size_mm, markers::Appearance appearance = markers::Appearance::naive) {
   markers::MarkerLayout layout;
   markers::MarkerPlacement m;
   m.centre = Eigen::Vector3d::Zero();
@@ -22,7 +22,7 @@ SceneObject plate_with_marker(double size_mm, markers::Appearance appearance = m
   m.size = size_mm;
   layout.markers.push_back(m);
   layout.mesh = "plate";
-  return SceneObject(geometry::make_plate(120, 120, 3), layout, appearance);
+  return render::SceneObject(geometry::make_plate(120, 120, 3), layout, appearance);
 }
 
 rig::VirtualWorld noise_free_rig() {
@@ -142,7 +142,7 @@ TEST(VirtualRig, IlluminationFallsOffWithDistanceFromTheSources) {
 TEST(VirtualRig, SameSeedSameImageOtherSeedOtherNoise) {
   const auto cone = geometry::make_cone();
   VirtualRig rig(rig::VirtualWorld::paper_default(),
-                 SceneObject(cone, cone_test_layout(cone), markers::Appearance::naive));
+                 render::SceneObject(cone, cone_test_layout(cone), markers::Appearance::naive));
   cv::Mat a, b, c, unused;
   rig.render_ir_pair(true, 7, a, unused);
   rig.render_ir_pair(true, 7, b, unused);
@@ -154,7 +154,7 @@ TEST(VirtualRig, SameSeedSameImageOtherSeedOtherNoise) {
 TEST(VirtualRig, GroundTruthSeesFrontMarkersAndNotBackOnes) {
   const auto cone = geometry::make_cone();
   VirtualRig rig(rig::VirtualWorld::paper_default(),
-                 SceneObject(cone, cone_test_layout(cone), markers::Appearance::naive));
+                 render::SceneObject(cone, cone_test_layout(cone), markers::Appearance::naive));
   geometry::RigidTransform pose;
   // Apex towards the cameras' up (-y), base away: the cone lies on its side.
   pose.R = geometry::rotation_from_axis_angle(Eigen::Vector3d(M_PI / 2, 0, 0));

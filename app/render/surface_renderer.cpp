@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "app/sim/surface_renderer.hpp"
+#include "app/render/surface_renderer.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include "app/markers/printed_marker.hpp"
 
-namespace fabmark::sim {
+namespace fabmark::render {
 namespace {
 
 constexpr float kNearMm = 1.0f;
@@ -274,4 +274,4 @@ void SurfaceRenderer::shade_markers(const SceneObject& object, const geometry::R
   }
 }
 
-}  // namespace fabmark::sim
+}  // namespace fabmark::render

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
-#include "app/sim/scene_object.hpp"
+#include "app/render/scene_object.hpp"
 
 #include <algorithm>
 
-namespace fabmark::sim {
+namespace fabmark::render {
 
 AppearanceOptics AppearanceOptics::of(markers::Appearance a, double smoothing_sigma_s) {
   // What is printed is markers::printed_marker's; covering's layer changes how it looks.
@@ -58,4 +58,4 @@ SceneObject::SceneObject(geometry::TriangleMesh mesh, markers::MarkerLayout layo
   for (const auto& l : lists) marker_index_.insert(marker_index_.end(), l.begin(), l.end());
 }
 
-}  // namespace fabmark::sim
+}  // namespace fabmark::render

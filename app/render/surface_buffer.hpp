@@ -10,7 +10,7 @@
 #include <limits>
 #include <vector>
 
-namespace fabmark::sim {
+namespace fabmark::render {
 
 struct SurfaceBuffer {
   int width = 0;
@@ -46,4 +46,4 @@ struct SurfaceBuffer {
   [[nodiscard]] bool covered(std::size_t i) const noexcept { return triangle[i] >= 0; }
 };
 
-}  // namespace fabmark::sim
+}  // namespace fabmark::render

@@ -13,7 +13,7 @@
 #include "app/markers/marker_geometry.hpp"
 #include "app/markers/printed_marker.hpp"
 
-namespace fabmark::sim {
+namespace fabmark::render {
 
 struct AppearanceOptics {
   // Reflectance of the marker material relative to the background, per band, and
@@ -56,4 +56,4 @@ class SceneObject {
   std::vector<std::uint32_t> marker_index_;
 };
 
-}  // namespace fabmark::sim
+}  // namespace fabmark::render

@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: MIT
-#include "app/cli/virtual_appliance.hpp"
+#include "app/eval/virtual_appliance.hpp"
 
-#include "app/compensation/calibration_files.hpp"
 #include "app/markers/layout_io.hpp"
 #include "app/markers/spread.hpp"
 
-namespace fabmark::cli {
+namespace fabmark::eval {
 
 Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const VirtualApplianceOptions& options,
                                                                    const pipeline::ApplianceConfig& config) {
@@ -51,7 +50,7 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
   v->scene_.trajectory.spin_rad_per_s = 0.25;
   v->scene_.trajectory.wobble_rad = 0.12;
   v->sim_ =
-      std::make_unique<sim::SimRig>(world, sim::SceneObject(v->scene_.mesh, v->scene_.layout, v->scene_.appearance),
+      std::make_unique<sim::SimRig>(world, render::SceneObject(v->scene_.mesh, v->scene_.layout, v->scene_.appearance),
                                     v->scene_.trajectory, options.real_time, options.seed);
   // The estimation side gets the rig file's calibration, never the world's truth.
   v->tracker_ = std::make_unique<pipeline::RegistrationStage>(cal.ir, v->scene_.layout);
@@ -64,43 +63,17 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
   if (options.compensation) {
     // The offline calibration is what `fabmark calibrate rig` measured on this rig
     // and saved beside the rig file: the Gray-code pixel map and V, E per pixel.
-    const rig::RigFile& file = options.rig;
-    if (!file.projector || file.projector->pixel_map.empty() || !file.radiometry ||
-        file.radiometry->colour_mixing.empty())
-      return Status::error(
-          ErrorCode::not_found,
-          "%s: no measured pixel map and colour mixing (projector/pixel_map, radiometry/"
-          "colour_mixing): compensation needs them; run fabmark calibrate rig --rig %s -o CALIBRATED.yaml",
-          options.rig_name.c_str(), options.rig_name.c_str());
-    auto map = compensation::read_pixel_map(rig::rig_relative_path(file, file.projector->pixel_map));
-    if (!map) return Status(map.status()).prefix("%s: projector/pixel_map: ", options.rig_name.c_str());
-    auto mixing = compensation::read_colour_mixing(rig::rig_relative_path(file, file.radiometry->colour_mixing));
-    if (!mixing) return Status(mixing.status()).prefix("%s: radiometry/colour_mixing: ", options.rig_name.c_str());
-    if (map->camera_width != cal.rgb.width || map->camera_height != cal.rgb.height ||
-        map->projector_width != cal.projector.width || map->projector_height != cal.projector.height)
-      return Status::error(ErrorCode::invalid_argument,
-                           "%s: the pixel map is %dx%d -> %dx%d, the rig's RGB camera and projector %dx%d and %dx%d: "
-                           "recalibrate (fabmark calibrate rig)",
-                           options.rig_name.c_str(), map->camera_width, map->camera_height, map->projector_width,
-                           map->projector_height, cal.rgb.width, cal.rgb.height, cal.projector.width,
-                           cal.projector.height);
-    v->calibration_ = std::make_unique<Calibrated>(Calibrated{std::move(*map), std::move(*mixing)});
+    auto measured = pipeline::read_measured_projection(options.rig, options.rig_name, cal);
+    if (!measured) return measured.status();
+    v->measured_ = std::make_unique<pipeline::MeasuredProjection>(std::move(*measured));
     auto rgb =
-        sim::SimRgbCamera::create(world, sim::SceneObject(v->scene_.mesh, v->scene_.layout, v->scene_.appearance),
+        sim::SimRgbCamera::create(world, render::SceneObject(v->scene_.mesh, v->scene_.layout, v->scene_.appearance),
                                   v->sim_->trajectory(), v->sim_->timing(), v->sim_->projector(), options.seed + 11);
     if (!rgb) return rgb.status();
     v->rgb_ = std::move(*rgb);
-    pipeline::CompensationStageConfig cc;
-    cc.rgb = cal.rgb;
-    cc.rgb_from_left = cal.rgb_from_left;
-    // The proposed method as `fabmark eval compensation` measures it: eq. (5), the
-    // model's foreshortening, and A(0) from the printed layout.
-    cc.options.method = compensation::Method::proposed;
-    cc.options.foreshortening = true;
-    cc.layout = v->scene_.layout;
-    if (cal.radiometry && !cal.radiometry->gamma.isOnes()) cc.linearise = rig::linearising_table(*cal.radiometry);
-    cc.appearance = v->scene_.appearance;
-    auto stage = pipeline::CompensationStage::create(v->scene_.mesh, v->calibration_->map, v->calibration_->mixing, cc);
+    const pipeline::CompensationStageConfig cc =
+        pipeline::compensation_stage_config(cal, v->scene_.layout, v->scene_.appearance);
+    auto stage = pipeline::CompensationStage::create(v->scene_.mesh, v->measured_->map, v->measured_->mixing, cc);
     if (!stage) return stage.status();
     v->compensation_ = std::move(*stage);
     rig.rgb = v->rgb_.get();
@@ -110,4 +83,4 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
   return v;
 }
 
-}  // namespace fabmark::cli
+}  // namespace fabmark::eval

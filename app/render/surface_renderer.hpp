@@ -13,10 +13,10 @@
 
 #include "app/geometry/camera_model.hpp"
 #include "app/geometry/rigid_transform.hpp"
-#include "app/sim/scene_object.hpp"
-#include "app/sim/surface_buffer.hpp"
+#include "app/render/scene_object.hpp"
+#include "app/render/surface_buffer.hpp"
 
-namespace fabmark::sim {
+namespace fabmark::render {
 
 class SurfaceRenderer {
  public:
@@ -49,4 +49,4 @@ class SurfaceRenderer {
   std::vector<Eigen::Vector3f> cam_vertices_;
 };
 
-}  // namespace fabmark::sim
+}  // namespace fabmark::render

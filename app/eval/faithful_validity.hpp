@@ -29,7 +29,7 @@
 #include "app/registration/registration.hpp"
 #include "app/rig/virtual_world.hpp"
 
-namespace fabmark::placement {
+namespace fabmark::eval {
 
 struct FaithfulConfig {
   double max_rotation_rad = 0.01745;
@@ -54,9 +54,10 @@ struct FaithfulResult {
 // one thread at a time.
 using FaithfulProgress = std::function<void(std::size_t, std::size_t)>;
 std::vector<FaithfulResult> judge_faithfully(const rig::VirtualWorld& rig, const geometry::TriangleMesh& mesh,
-                                             const markers::MarkerLayout& layout, std::span<const Viewpoint> views,
-                                             const FaithfulConfig& config, WorkerPool& pool,
+                                             const markers::MarkerLayout& layout,
+                                             std::span<const placement::Viewpoint> views, const FaithfulConfig& config,
+                                             placement::WorkerPool& pool,
                                              std::span<const markers::MarkerLayout> others = {},
                                              const FaithfulProgress& progress = {});
 
-}  // namespace fabmark::placement
+}  // namespace fabmark::eval

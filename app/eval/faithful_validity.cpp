@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "app/placement/faithful_validity.hpp"
+#include "app/eval/faithful_validity.hpp"
 
 #include <memory>
 #include <mutex>
@@ -7,13 +7,13 @@
 
 #include "app/sim/virtual_rig.hpp"
 
-namespace fabmark::placement {
+namespace fabmark::eval {
 namespace {
 
 struct ThreadState {
   ThreadState(const rig::VirtualWorld& rig, const geometry::TriangleMesh& mesh, const markers::MarkerLayout& layout,
               const FaithfulConfig& config, std::span<const markers::MarkerLayout> others)
-      : world(rig, sim::SceneObject(mesh, layout, config.appearance)), own(rig.ir, layout, config.registration) {
+      : world(rig, render::SceneObject(mesh, layout, config.appearance)), own(rig.ir, layout, config.registration) {
     for (const auto& o : others)
       rivals.push_back(std::make_unique<registration::Registration>(rig.ir, o, config.registration));
   }
@@ -27,9 +27,9 @@ struct ThreadState {
 }  // namespace
 
 std::vector<FaithfulResult> judge_faithfully(const rig::VirtualWorld& rig, const geometry::TriangleMesh& mesh,
-                                             const markers::MarkerLayout& layout, std::span<const Viewpoint> views,
-                                             const FaithfulConfig& config, WorkerPool& pool,
-                                             std::span<const markers::MarkerLayout> others,
+                                             const markers::MarkerLayout& layout,
+                                             std::span<const placement::Viewpoint> views, const FaithfulConfig& config,
+                                             placement::WorkerPool& pool, std::span<const markers::MarkerLayout> others,
                                              const FaithfulProgress& progress) {
   std::vector<FaithfulResult> results(views.size());
   std::vector<std::unique_ptr<ThreadState>> states(static_cast<std::size_t>(pool.threads()));
@@ -63,4 +63,4 @@ std::vector<FaithfulResult> judge_faithfully(const rig::VirtualWorld& rig, const
   return results;
 }
 
-}  // namespace fabmark::placement
+}  // namespace fabmark::eval

@@ -12,9 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "app/cli/virtual_calibration.hpp"
 #include "app/pipeline/appliance.hpp"
-#include "app/pipeline/compensation_stage.hpp"
+#include "app/pipeline/compensation_inputs.hpp"
 #include "app/pipeline/crosshair_stage.hpp"
 #include "app/pipeline/registration_stage.hpp"
 #include "app/rig/rig_file.hpp"
@@ -22,7 +21,7 @@
 #include "app/sim/sim_devices.hpp"
 #include "app/sim/sim_rgb_camera.hpp"
 
-namespace fabmark::cli {
+namespace fabmark::eval {
 
 // Wraps the tracker to score each pose against the virtual rig's ground truth:
 // mean distance of the layout's markers under the estimated and the true pose.
@@ -167,10 +166,10 @@ class VirtualAppliance {
   std::unique_ptr<pipeline::RegistrationStage> tracker_;
   std::unique_ptr<TruthProbe> probe_;
   std::unique_ptr<pipeline::CrosshairStage> projection_;
-  std::unique_ptr<Calibrated> calibration_;
+  std::unique_ptr<pipeline::MeasuredProjection> measured_;  // the stage refers to its map
   std::unique_ptr<sim::SimRgbCamera> rgb_;
   std::unique_ptr<pipeline::CompensationStage> compensation_;
   std::unique_ptr<pipeline::Appliance> appliance_;
 };
 
-}  // namespace fabmark::cli
+}  // namespace fabmark::eval

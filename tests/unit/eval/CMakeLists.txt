@@ -1,0 +1,1 @@
+fabmark_test(eval_metrics_test SOURCES image_metrics_test.cpp LIBS fabmark_eval)
