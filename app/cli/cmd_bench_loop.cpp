@@ -5,12 +5,16 @@
 // replayed by paced cameras at the target rate into the real loop (registration
 // stage, projection stage, paced projector). Reports the sustained rate, period
 // jitter, capture-to-vblank latency and the loop's own work per frame.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <numbers>
 #include <vector>
 
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
+#include "app/eval/virtual_appliance.hpp"
 #include "app/markers/spread.hpp"
 #include "app/pipeline/appliance.hpp"
 #include "app/pipeline/crosshair_stage.hpp"
@@ -24,9 +28,18 @@
 namespace fabmark::cli {
 
 int cmd_bench_loop(int argc, char** argv) {
-  auto args = Args::parse(argc, argv, 0, {"json"});
+  auto args = Args::parse(argc, argv, 0, {"json", "no-predict", "constant-velocity"});
   if (!args || !args->positional().empty()) {
-    std::fprintf(stderr, "usage: fabmark bench loop [--rate HZ] [--seconds N] [--frames-rendered N] [--json]\n");
+    std::fprintf(stderr,
+                 "usage: fabmark bench loop [--rate HZ] [--seconds N] [--frames-rendered N] [--json]\n"
+                 "                          [--speed MM_PER_S [--no-predict | --constant-velocity]]\n"
+                 "  --speed: the cone sways with its centre peaking at MM_PER_S, the replay set one whole period\n"
+                 "  of it, and each shown frame is scored against where the cone is at its vblank\n");
+    return 2;
+  }
+  auto speed = args->number("speed", 0, 0, 5000);
+  if (!speed) {
+    std::fprintf(stderr, "fabmark bench loop: %s\n", speed.status().c_str());
     return 2;
   }
   auto rate = args->number("rate", 120, 1, 1000);
@@ -50,21 +63,33 @@ int cmd_bench_loop(int argc, char** argv) {
   scene->trajectory.amplitude_mm = Eigen::Vector3d(30, 15, 25);
   scene->trajectory.spin_rad_per_s = 0.25;
   scene->trajectory.wobble_rad = 0.12;
+  long long replay = *rendered;
+  if (*speed > 0) {
+    // A whole number of frames per period, so the replay loops without a jump and
+    // the truth at any instant is the trajectory at that instant. Amplitudes (40,
+    // 10, 20) mm: the centre peaks at (2 pi / period) sqrt(40^2 + 20^2) mm/s. No
+    // spin (it would not repeat with the period).
+    const double ideal = 2 * std::numbers::pi * std::sqrt(40.0 * 40.0 + 20.0 * 20.0) / *speed;
+    replay = std::max(2LL, std::llround(ideal * *rate));
+    scene->trajectory.amplitude_mm = Eigen::Vector3d(40, 10, 20);
+    scene->trajectory.period_s = static_cast<double>(replay) / *rate;
+    scene->trajectory.spin_rad_per_s = 0;
+  }
   sim::VirtualRig world(rig, render::SceneObject(scene->mesh, *layout, markers::Appearance::naive));
   // Render the replay set: consecutive frames at the target rate.
   std::vector<std::vector<std::byte>> left_frames, right_frames;
   cv::Mat l, r;
   const MonoNs r0 = monotonic_now_ns();
-  for (long long k = 0; k < *rendered; ++k) {
+  for (long long k = 0; k < replay; ++k) {
     world.set_pose(scene->trajectory.at(static_cast<double>(k) / *rate));
     world.render_ir_pair(true, static_cast<std::uint64_t>(k), l, r);
     left_frames.emplace_back(reinterpret_cast<const std::byte*>(l.data),
                              reinterpret_cast<const std::byte*>(l.data) + l.total());
     right_frames.emplace_back(reinterpret_cast<const std::byte*>(r.data),
                               reinterpret_cast<const std::byte*>(r.data) + r.total());
-    std::fprintf(stderr, "\rrendering the replay set: %lld/%lld IR pairs", k + 1, *rendered);
+    std::fprintf(stderr, "\rrendering the replay set: %lld/%lld IR pairs", k + 1, replay);
   }
-  const double render_ms = ns_to_ms(monotonic_now_ns() - r0) / static_cast<double>(*rendered);
+  const double render_ms = ns_to_ms(monotonic_now_ns() - r0) / static_cast<double>(replay);
   std::fprintf(stderr, "\n");
 
   const hal::CameraMode mode{rig.ir.left.width, rig.ir.left.height, hal::PixelFormat::grey, 1.0 / *rate};
@@ -75,11 +100,29 @@ int cmd_bench_loop(int argc, char** argv) {
   pipeline::CrosshairStage projection(rig.projector, rig.rgb_from_left, *layout);
   pipeline::ApplianceConfig config;
   config.frame_rate_hz = *rate;
+  config.predict = !args->has("no-predict");
+  config.prediction.centre_model = pipeline::layout_centroid(*layout);
+  if (args->has("constant-velocity")) config.prediction.acceleration = false;
   hal::Rig hal_rig{&left, &right, nullptr, &strobe, &projector};
-  pipeline::Appliance app(hal_rig, tracker, projection, config);
   // Cameras triggered from the display: each pair is read out 1 ms before a vblank,
   // so the loop finds it when it wakes and can show it at the next vblank.
   const MonoNs epoch = monotonic_now_ns() + 50'000'000;
+  // The frame read out at epoch + k periods was exposed from one period before and
+  // shows replay frame k: the trajectory at k / rate, less the exposures the
+  // camera skipped when the reader fell behind (their images come later).
+  const auto period_ns = static_cast<MonoNs>(1e9 / *rate);
+  const MonoNs exposure0 = epoch - 1'000'000 - period_ns;
+  const sim::Trajectory trajectory = scene->trajectory;
+  const double cycle_s = static_cast<double>(replay) / *rate;
+  const auto shown_at = [&, period_s = 1.0 / *rate](MonoNs t) {
+    const double s = static_cast<double>(t - exposure0) * 1e-9 - static_cast<double>(left.frames_skipped()) * period_s;
+    return trajectory.at(std::fmod(s + cycle_s * 1e6, cycle_s));
+  };
+  eval::PhotonProbe probe(tracker, projection, shown_at, *layout,
+                          eval::ProjectionGeometry{rig.projector, rig.rgb_from_left, rig.projector, rig.rgb_from_left,
+                                                   rig.rgb, rig.rgb_from_left},
+                          static_cast<std::size_t>(*seconds * *rate) + 16);
+  pipeline::Appliance app(hal_rig, probe, probe, config);
   projector.set_epoch(epoch);
   left.set_epoch(epoch - 1'000'000);
   std::atomic<bool> stop{false};
@@ -94,9 +137,23 @@ int cmd_bench_loop(int argc, char** argv) {
   const double fps = static_cast<double>(st.frames_presented) / elapsed;
   const double pairs = static_cast<double>(st.tracked) / elapsed;
   const double period_ms = 1000 / *rate;
+  // Misregistration when shown: only with --speed is the truth at every instant known.
+  const double photon = *speed > 0 ? eval::mean_scored(probe.photon_mm()) : -1;
+  const double predicted = *speed > 0 ? eval::mean_scored(probe.photon_predicted_mm()) : -1;
+  const double at_exposure = *speed > 0 ? eval::mean_scored(probe.exposure_mm()) : -1;
+  const auto mm = [](double v) {
+    char b[32];
+    if (v < 0) return std::string("null");
+    std::snprintf(b, sizeof b, "%.4f", v);
+    return std::string(b);
+  };
   if (args->has("json")) {
     std::printf(
-        "{\"rate_hz\": %.1f, \"fps\": %.2f, \"tracked_pairs_per_s\": %.2f, \"period_jitter_ms\": {\"p50\": %.3f, "
+        "{\"speed_mm_s\": %.1f, \"prediction\": %s, \"misregistration_mm\": {\"exposure\": %s, "
+        "\"photon\": %s, \"photon_predicted\": %s}, ",
+        *speed, config.predict ? "true" : "false", mm(at_exposure).c_str(), mm(photon).c_str(), mm(predicted).c_str());
+    std::printf(
+        "\"rate_hz\": %.1f, \"fps\": %.2f, \"tracked_pairs_per_s\": %.2f, \"period_jitter_ms\": {\"p50\": %.3f, "
         "\"p99\": %.3f, \"max\": %.3f}, \"latency_ms\": {\"p50\": %.3f, \"p99\": %.3f}, \"frame_work_ms\": "
         "{\"p50\": %.3f, \"p99\": %.3f}, \"track_ms\": {\"p50\": %.3f, \"p99\": %.3f}, \"deadline_misses\": "
         "%llu, \"simulator_ms_per_pair\": %.2f}\n",
@@ -122,6 +179,11 @@ int cmd_bench_loop(int argc, char** argv) {
               static_cast<unsigned long long>(st.deadline_misses), static_cast<unsigned long long>(st.frames_presented),
               static_cast<unsigned long long>(st.frames_missed));
   std::printf("  simulator (separate) %.2f ms per IR pair rendered\n", render_ms);
+  if (photon >= 0)
+    std::printf(
+        "  misregistration      %.3f mm at exposure, %.3f mm when shown, %.3f mm shown with prediction (%s), "
+        "at %.0f mm/s\n",
+        at_exposure, photon, predicted, config.predict ? "projected" : "not projected", *speed);
   std::printf("  real-time            %s\n", st.realtime_note[0] ? st.realtime_note : "SCHED_FIFO, memory locked");
   return 0;
 }

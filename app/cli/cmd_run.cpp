@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 #include <vector>
@@ -38,11 +40,16 @@ int usage() {
       stderr,
       "usage: fabmark run [--seconds N] [--out DIR] [--json] [--rate HZ] [--rig RIG.yaml] [--layout L.yaml]\n"
       "                   [--appearance naive|smoothing|covering] [--seed N] [--compensation]\n"
+      "                   [--speed MM_PER_S] [--spin DEG_PER_S] [--no-predict]\n"
       "  Runs the appliance for N seconds (default 10): on the devices of RIG.yaml when it has a\n"
       "  'devices' section (--layout: the printed object's markers), else on the virtual rig with the cone moving,\n"
       "  prints a live status line, and writes a report to DIR (default fabmark-run). The projector\n"
       "  paints a cross-hair on every marker at the estimated pose; --compensation runs the closed-loop\n"
-      "  radiometric compensation instead (slow here: the simulated RGB camera renders on the CPU).\n");
+      "  radiometric compensation instead (slow here: the simulated RGB camera renders on the CPU).\n"
+      "  Each pose is predicted to the vblank that shows it (--no-predict: the pose at the IR exposure).\n"
+      "  On the virtual rig --speed and --spin move the cone faster (its centre peaking at MM_PER_S), and\n"
+      "  the report gives the misregistration on the object at exposure and when shown, with and without\n"
+      "  prediction.\n");
   return 2;
 }
 
@@ -196,10 +203,10 @@ int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::st
 }  // namespace
 
 int cmd_run(int argc, char** argv) {
-  auto args = Args::parse(argc, argv, 0, {"json", "compensation"});
+  auto args = Args::parse(argc, argv, 0, {"json", "compensation", "no-predict"});
   if (!args || !args->positional().empty()) return usage();
-  if (Status s = args->reject_unknown(
-          {"seconds", "out", "json", "rate", "rig", "layout", "appearance", "seed", "compensation"});
+  if (Status s = args->reject_unknown({"seconds", "out", "json", "rate", "rig", "layout", "appearance", "seed",
+                                       "compensation", "speed", "spin", "no-predict"});
       !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return usage();
@@ -207,7 +214,9 @@ int cmd_run(int argc, char** argv) {
   auto seconds = args->number("seconds", 10, 0.5, 86400);
   auto rate = args->number("rate", 0, 0, 1000);
   auto seed = args->integer("seed", 1, 0, 1LL << 62);
-  for (const Status& s : {seconds.status(), rate.status(), seed.status()}) {
+  auto speed = args->number("speed", 0, 0, 5000);
+  auto spin = args->number("spin", 0, -1440, 1440);
+  for (const Status& s : {seconds.status(), rate.status(), seed.status(), speed.status(), spin.status()}) {
     if (!s) {
       std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
       return 2;
@@ -241,6 +250,8 @@ int cmd_run(int argc, char** argv) {
   options.seconds = *seconds;
   options.seed = static_cast<std::uint64_t>(*seed);
   options.appearance = appearance;
+  options.speed_mm_s = *speed;
+  options.spin_deg_s = *spin;
   const std::string out = args->get("out", "fabmark-run");
   if (Status s = make_directory(out); !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
@@ -250,6 +261,7 @@ int cmd_run(int argc, char** argv) {
   const bool json = args->has("json");
   pipeline::ApplianceConfig config;
   config.frame_rate_hz = desc->frame_rate_hz;
+  config.predict = !args->has("no-predict");
   const auto frames = static_cast<std::uint64_t>(*seconds * desc->frame_rate_hz);
   config.allocation_window_start = std::min<std::uint64_t>(60, frames / 4);
   config.allocation_window_frames =
@@ -263,6 +275,7 @@ int cmd_run(int argc, char** argv) {
   sim::SimRig& sim = v.sim();
   const sim::Scene* scene = &v.scene();
   eval::TruthProbe& probe = v.probe();
+  probe.score_projection_with(v.projection_geometry());
   pipeline::Appliance& appliance = v.appliance();
   std::fprintf(stderr,
                "fabmark run: virtual rig (2 IR cameras 1280x960, projector 1280x800), %s with %zu markers (%s), "
@@ -319,6 +332,28 @@ int cmd_run(int argc, char** argv) {
   summary.pose_error_mm_mean = n > 0 ? sum / n : -1;
   summary.tracked_fraction = errors.empty() ? 0 : static_cast<double>(n) / static_cast<double>(errors.size());
   if (v.compensation() != nullptr) summary.compensation_error_mean = v.compensation()->mean_error();
+  summary.misregistration_exposure_mm = eval::mean_scored(probe.misregistration_mm());
+  summary.misregistration_photon_mm = eval::mean_scored(v.photon().photon_mm());
+  summary.misregistration_predicted_mm = eval::mean_scored(v.photon().photon_predicted_mm());
+  summary.predicted = config.predict;
+  {
+    const rig::VirtualWorld& w = v.world();
+    const sim::Trajectory& tr = v.scene().trajectory;
+    const double peak = 2 * std::numbers::pi / tr.period_s *
+                        std::hypot(tr.amplitude_mm.x(), 2 * tr.amplitude_mm.y(), tr.amplitude_mm.z());
+    char world[640];
+    std::snprintf(world, sizeof world,
+                  "{\"motion\": {\"peak_speed_mm_s\": %.1f, \"spin_deg_s\": %.1f, \"period_s\": %.3f}, "
+                  "\"projector_gamma\": %.3f, \"projector_black\": %.4f, \"projector_psf_sigma_px\": %.2f, "
+                  "\"rgb_sensor\": {\"read_noise\": %.2f, \"shot_noise\": %.3f, \"blur_sigma_px\": %.2f}, "
+                  "\"ir_sensor\": {\"read_noise\": %.2f, \"shot_noise\": %.3f, \"blur_sigma_px\": %.2f}, "
+                  "\"real_time\": true}",
+                  peak, tr.spin_rad_per_s * 180 / std::numbers::pi, tr.period_s, w.radiometry.projector_gamma,
+                  w.radiometry.projector_black, w.radiometry.projector_psf_sigma_px, w.rgb_sensor.read_noise,
+                  w.rgb_sensor.shot_noise, w.rgb_sensor.blur_sigma_px, w.ir_sensor.read_noise, w.ir_sensor.shot_noise,
+                  w.ir_sensor.blur_sigma_px);
+    summary.world_json = world;
+  }
 
   // Report folder (after the loop: nothing here touches the real-time path).
   std::vector<Status> writes;

@@ -90,6 +90,9 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
     rig.rgb = nullptr;  // the cross-hair projection does not observe the RGB camera
     projection = h->projection_.get();
   }
+  // The predictor follows the markers' centroid: the object turns about a point
+  // near it, not about the model's origin.
+  config.prediction.centre_model = pipeline::layout_centroid(h->layout_);
   h->appliance_ = std::make_unique<pipeline::Appliance>(rig, *h->tracker_, *projection, config);
   return h;
 }

@@ -33,7 +33,16 @@ std::string summary_json(const RunSummary& s) {
                 number_or_null(s.compensation_error_mean, s.compensation_error_mean >= 0).c_str(),
                 static_cast<unsigned long long>(s.deadline_misses), static_cast<unsigned long long>(s.frames_missed),
                 s.steady_state_allocations < 0 ? "null" : std::to_string(s.steady_state_allocations).c_str());
-  return b;
+  std::string json = b;
+  json.pop_back();  // the closing brace: the misregistration and the world follow
+  json +=
+      ", \"misregistration_mm\": {\"exposure\": " +
+      number_or_null(s.misregistration_exposure_mm, s.misregistration_exposure_mm >= 0) +
+      ", \"photon\": " + number_or_null(s.misregistration_photon_mm, s.misregistration_photon_mm >= 0) +
+      ", \"photon_predicted\": " + number_or_null(s.misregistration_predicted_mm, s.misregistration_predicted_mm >= 0) +
+      "}, \"prediction\": " + (s.predicted ? "true" : "false");
+  if (!s.world_json.empty()) json += ", \"world\": " + s.world_json;
+  return json + "}";
 }
 
 std::string summary_text(const RunSummary& s) {
@@ -49,6 +58,7 @@ std::string summary_text(const RunSummary& s) {
       "  tracked               %.1f %% of frames\n"
       "  pose error            %s mm (mean marker position error against ground truth)\n"
       "  compensation error    %s (mean |capture - target| over the object, 0-255)\n"
+      "  misregistration       %s mm at exposure, %s mm when shown, %s mm shown with prediction%s\n"
       "  deadline misses       %llu;  camera frames missed %llu (sequence gaps and timeouts: here mostly\n"
       "                        exposures that came while the virtual rig was still rendering the last pair)\n"
       "  steady-state allocs   %s\n"
@@ -57,6 +67,10 @@ std::string summary_text(const RunSummary& s) {
       s.frame_ms_p99, s.latency_ms_p50, s.latency_ms_p99, s.jitter_ms_p99, 100 * s.tracked_fraction,
       number_or_null(s.pose_error_mm_mean, s.pose_error_mm_mean >= 0).c_str(),
       s.compensation_error_mean >= 0 ? number_or_null(s.compensation_error_mean, true).c_str() : "not in the loop",
+      number_or_null(s.misregistration_exposure_mm, s.misregistration_exposure_mm >= 0).c_str(),
+      number_or_null(s.misregistration_photon_mm, s.misregistration_photon_mm >= 0).c_str(),
+      number_or_null(s.misregistration_predicted_mm, s.misregistration_predicted_mm >= 0).c_str(),
+      s.predicted ? " (projected)" : " (not projected: --no-predict)",
       static_cast<unsigned long long>(s.deadline_misses), static_cast<unsigned long long>(s.frames_missed),
       s.steady_state_allocations < 0 ? "not measured" : std::to_string(s.steady_state_allocations).c_str(),
       s.realtime_note.empty() ? "SCHED_FIFO, memory locked" : s.realtime_note.c_str());

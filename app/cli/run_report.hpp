@@ -25,6 +25,11 @@ struct RunSummary {
   double pose_error_mm_mean = -1;  // < 0: never tracked
   double tracked_fraction = 0;
   double compensation_error_mean = -1;  // < 0: no compensation in the loop
+  // Mean misregistration of the projection on the object (< 0: not scored): with the
+  // pose at its IR exposure; as shown (the vblank), without and with prediction.
+  double misregistration_exposure_mm = -1, misregistration_photon_mm = -1, misregistration_predicted_mm = -1;
+  bool predicted = false;  // the loop projected predicted poses
+  std::string world_json;  // the virtual world's effects and motion, a JSON object ("" on hardware)
   std::uint64_t deadline_misses = 0;
   std::uint64_t frames_missed = 0;
   std::int64_t steady_state_allocations = -1;

@@ -1,10 +1,53 @@
 // SPDX-License-Identifier: MIT
 #include "app/eval/virtual_appliance.hpp"
 
+#include <cmath>
+#include <numbers>
+
 #include "app/markers/layout_io.hpp"
 #include "app/markers/spread.hpp"
 
 namespace fabmark::eval {
+
+Misregistration misregistration(const ProjectionGeometry& g, const markers::MarkerLayout& layout,
+                                const geometry::RigidTransform& estimated, const geometry::RigidTransform& truth) {
+  const geometry::RigidTransform left_from_projector = g.projector_from_left.inverse();
+  double mm = 0, px = 0;
+  int n = 0;
+  for (const auto& m : layout.markers) {
+    const Eigen::Vector3d x = truth.apply(m.centre), normal = truth.R * m.normal;
+    if (normal.dot((left_from_projector.t - x).normalized()) < 0.5) continue;  // lit at more than 60 degrees
+    const auto aimed = g.estimated_projector.project(g.estimated_projector_from_left.apply(estimated.apply(m.centre)));
+    if (!aimed) continue;
+    const auto ray = g.projector.ray(*aimed);
+    if (!ray) continue;
+    const Eigen::Vector3d d = left_from_projector.R * *ray, o = left_from_projector.t;
+    const double den = normal.dot(d);
+    if (std::abs(den) < 1e-9) continue;
+    const Eigen::Vector3d y = o + d * (normal.dot(x - o) / den);
+    const auto seen = g.rgb.project(g.rgb_from_left.apply(y)), centre = g.rgb.project(g.rgb_from_left.apply(x));
+    if (!seen || !centre) continue;
+    mm += (y - x).norm();
+    px += (*seen - *centre).norm();
+    ++n;
+  }
+  if (n == 0) return {};
+  return {mm / n, px / n};
+}
+
+double mean_scored(const std::vector<float>& values) {
+  double total = 0;
+  int count = 0;
+  for (const float x : values) {
+    if (x >= 0) total += x, ++count;
+  }
+  return count > 0 ? total / count : -1.0;
+}
+
+ProjectionGeometry VirtualAppliance::projection_geometry() const noexcept {
+  return {estimate_.projector, estimate_.projector_from_left, world_.projector, world_.rgb_from_left,
+          world_.rgb,          world_.rgb_from_left};
+}
 
 Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const VirtualApplianceOptions& options,
                                                                    const pipeline::ApplianceConfig& config) {
@@ -49,6 +92,13 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
   v->scene_.trajectory.period_s = 8;
   v->scene_.trajectory.spin_rad_per_s = 0.25;
   v->scene_.trajectory.wobble_rad = 0.12;
+  if (options.speed_mm_s > 0) {
+    // Amplitudes (40, 10, 20) mm: the centre's speed peaks at phase 0, where it is
+    // (2 pi / period) * sqrt(40^2 + (2 * 10)^2) mm/s; the period follows.
+    v->scene_.trajectory.amplitude_mm = Eigen::Vector3d(40, 10, 20);
+    v->scene_.trajectory.period_s = 2 * std::numbers::pi * std::sqrt(40.0 * 40.0 + 20.0 * 20.0) / options.speed_mm_s;
+    v->scene_.trajectory.spin_rad_per_s = options.spin_deg_s * std::numbers::pi / 180;
+  }
   v->sim_ =
       std::make_unique<sim::SimRig>(world, render::SceneObject(v->scene_.mesh, v->scene_.layout, v->scene_.appearance),
                                     v->scene_.trajectory, options.real_time, options.seed);
@@ -79,7 +129,15 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
     rig.rgb = v->rgb_.get();
     projection = v->compensation_.get();
   }
-  v->appliance_ = std::make_unique<pipeline::Appliance>(rig, *v->probe_, *projection, config);
+  const sim::SimRig& simulated = *v->sim_;
+  v->photon_ = std::make_unique<PhotonProbe>(
+      *v->probe_, *projection, [&simulated](MonoNs t) { return simulated.pose_at(t); }, v->scene_.layout,
+      v->projection_geometry(), static_cast<std::size_t>(record_s * world.frame_rate_hz) + 16);
+  // The predictor follows the markers' centroid: the object turns about a point
+  // near it, not about the model's origin.
+  pipeline::ApplianceConfig loop = config;
+  loop.prediction.centre_model = pipeline::layout_centroid(v->scene_.layout);
+  v->appliance_ = std::make_unique<pipeline::Appliance>(rig, *v->photon_, *v->photon_, loop);
   return v;
 }
 

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,10 +24,35 @@
 
 namespace fabmark::eval {
 
-// Wraps the tracker to score each pose against the virtual rig's ground truth:
-// mean distance of the layout's markers under the estimated and the true pose.
+// Where the projection lands: the appliance aims each marker's centre through its
+// calibrated projector at the estimated pose; the true projector's ray through that
+// pixel meets the marker's true tangent plane some distance from the true centre
+// (mm on the object), seen by the true RGB camera (px).
+struct ProjectionGeometry {
+  geometry::PinholeCamera estimated_projector;
+  geometry::RigidTransform estimated_projector_from_left;
+  geometry::PinholeCamera projector;
+  geometry::RigidTransform projector_from_left;
+  geometry::PinholeCamera rgb;
+  geometry::RigidTransform rgb_from_left;
+};
+struct Misregistration {
+  double mm = -1;  // mean over the scored markers; -1: none scored
+  double px = -1;
+};
+// Markers lit at more than 60 degrees from their normal are left out: there a pose
+// error of microns slides the light millimetres along the surface, and the
+// detector does not see them either (markers/detector.hpp).
+Misregistration misregistration(const ProjectionGeometry& g, const markers::MarkerLayout& layout,
+                                const geometry::RigidTransform& estimated, const geometry::RigidTransform& truth);
+
+// Wraps the tracker to score each pose against the virtual rig's ground truth at
+// its exposure: mean distance of the layout's markers under the estimated and the
+// true pose, and (with a ProjectionGeometry) the misregistration a projection with
+// it would have if shown at that instant.
 class TruthProbe final : public pipeline::PoseStage {
  public:
+  using ProjectionTruth = ProjectionGeometry;
   TruthProbe(pipeline::PoseStage& inner, const sim::SimRig& sim, const markers::MarkerLayout& layout,
              std::size_t max_frames)
       : inner_(inner), sim_(sim), layout_(layout) {
@@ -43,7 +69,11 @@ class TruthProbe final : public pipeline::PoseStage {
         for (const auto& m : layout_.markers) sum += (est.apply(m.centre) - truth.apply(m.centre)).norm();
         e = static_cast<float>(sum / static_cast<double>(std::max<std::size_t>(1, layout_.markers.size())));
         last_error_.store(e, std::memory_order_relaxed);
-        if (projection_) score_projection(i, est, truth);
+        if (projection_) {
+          const Misregistration m = misregistration(*projection_, layout_, est, truth);
+          misregistration_mm_[i] = static_cast<float>(m.mm);
+          misregistration_px_[i] = static_cast<float>(m.px);
+        }
       }
       errors_[i] = e;
       count_.store(i + 1, std::memory_order_release);
@@ -55,19 +85,7 @@ class TruthProbe final : public pipeline::PoseStage {
   }
   [[nodiscard]] float last_error() const { return last_error_.load(std::memory_order_relaxed); }
 
-  // Where the projection lands: the appliance aims each marker's centre through
-  // its calibrated projector at the estimated pose; the true projector's ray
-  // through that pixel meets the marker's true tangent plane some distance from
-  // the true centre (mm on the object), seen by the true RGB camera (px).
-  struct ProjectionTruth {
-    geometry::PinholeCamera estimated_projector;
-    geometry::RigidTransform estimated_projector_from_left;
-    geometry::PinholeCamera projector;
-    geometry::RigidTransform projector_from_left;
-    geometry::PinholeCamera rgb;
-    geometry::RigidTransform rgb_from_left;
-  };
-  void score_projection_with(const ProjectionTruth& truth) {
+  void score_projection_with(const ProjectionGeometry& truth) {
     projection_ = truth;
     misregistration_mm_.assign(errors_.size(), -1.0f);
     misregistration_px_.assign(errors_.size(), -1.0f);
@@ -84,46 +102,81 @@ class TruthProbe final : public pipeline::PoseStage {
   [[nodiscard]] std::size_t count() const { return count_.load(std::memory_order_acquire); }
 
  private:
-  void score_projection(std::size_t i, const geometry::RigidTransform& est, const geometry::RigidTransform& truth) {
-    const ProjectionTruth& t = *projection_;
-    const geometry::RigidTransform left_from_projector = t.projector_from_left.inverse();
-    double mm = 0, px = 0;
-    int n = 0;
-    for (const auto& m : layout_.markers) {
-      const Eigen::Vector3d x = truth.apply(m.centre), normal = truth.R * m.normal;
-      // Markers lit at more than 60 degrees from their normal are left out: there a
-      // pose error of microns slides the light millimetres along the surface, and
-      // the detector does not see them either (markers/detector.hpp).
-      if (normal.dot((left_from_projector.t - x).normalized()) < 0.5) continue;
-      const auto aimed = t.estimated_projector.project(t.estimated_projector_from_left.apply(est.apply(m.centre)));
-      if (!aimed) continue;
-      const auto ray = t.projector.ray(*aimed);
-      if (!ray) continue;
-      const Eigen::Vector3d d = left_from_projector.R * *ray, o = left_from_projector.t;
-      const double den = normal.dot(d);
-      if (std::abs(den) < 1e-9) continue;
-      const Eigen::Vector3d y = o + d * (normal.dot(x - o) / den);
-      const auto seen = t.rgb.project(t.rgb_from_left.apply(y)), centre = t.rgb.project(t.rgb_from_left.apply(x));
-      if (!seen || !centre) continue;
-      mm += (y - x).norm();
-      px += (*seen - *centre).norm();
-      ++n;
-    }
-    if (n > 0) {
-      misregistration_mm_[i] = static_cast<float>(mm / n);
-      misregistration_px_[i] = static_cast<float>(px / n);
-    }
-  }
-
   pipeline::PoseStage& inner_;
   const sim::SimRig& sim_;
   const markers::MarkerLayout& layout_;
   std::vector<float> errors_;
   std::atomic<std::size_t> count_{0};
   std::atomic<float> last_error_{-1.0f};
-  std::optional<ProjectionTruth> projection_;
+  std::optional<ProjectionGeometry> projection_;
   std::vector<float> misregistration_mm_, misregistration_px_;
 };
+
+// Scores each projected frame when it is shown (the vblank the loop presents it
+// at, PoseSample::display_ns) against the truth at that instant: the
+// misregistration of the pose the projection stage was given (the prediction, if
+// the loop predicts) and of the tracker's pose as measured (no prediction). It
+// wraps both stages of the loop, the tracker to keep the measured pose.
+class PhotonProbe final : public pipeline::PoseStage, public pipeline::ProjectionStage {
+ public:
+  using TruthAt = std::function<geometry::RigidTransform(MonoNs)>;  // model -> IR-left at a time
+  PhotonProbe(pipeline::PoseStage& tracker, pipeline::ProjectionStage& projection, TruthAt truth_at,
+              const markers::MarkerLayout& layout, const ProjectionGeometry& geometry, std::size_t max_frames)
+      : tracker_(tracker),
+        projection_(projection),
+        truth_at_(std::move(truth_at)),
+        layout_(layout),
+        geometry_(geometry) {
+    given_mm_.assign(max_frames, -1.0f);
+    measured_mm_.assign(max_frames, -1.0f);
+    exposure_mm_.assign(max_frames, -1.0f);
+  }
+  pipeline::PoseSample track(const pipeline::FramePair& frames) override {
+    const pipeline::PoseSample s = tracker_.track(frames);
+    if (s.state == pipeline::TrackState::tracking) last_tracked_ = s;
+    return s;
+  }
+  void project(const pipeline::PoseSample& pose, bool neutral, const hal::BackBuffer& out) override {
+    const std::size_t i = count_.load(std::memory_order_relaxed);
+    if (i < given_mm_.size()) {
+      if (!neutral && pose.display_ns != 0 &&
+          (pose.state == pipeline::TrackState::tracking || pose.state == pipeline::TrackState::held)) {
+        const geometry::RigidTransform truth = truth_at_(pose.display_ns);
+        // A predicted pose came from the last tracked one (tracking or held).
+        const pipeline::PoseSample& as_measured = pose.predicted ? last_tracked_ : pose;
+        given_mm_[i] = static_cast<float>(misregistration(geometry_, layout_, pose.pose(), truth).mm);
+        measured_mm_[i] = static_cast<float>(misregistration(geometry_, layout_, as_measured.pose(), truth).mm);
+        exposure_mm_[i] = static_cast<float>(
+            misregistration(geometry_, layout_, as_measured.pose(), truth_at_(as_measured.exposure_ns)).mm);
+      }
+      count_.store(i + 1, std::memory_order_release);
+    }
+    projection_.project(pose, neutral, out);
+  }
+  void observe(const hal::FrameView& rgb) override { projection_.observe(rgb); }
+
+  // Per presented frame, in order (-1: neutral, or not scored).
+  [[nodiscard]] std::vector<float> photon_mm() const { return upto(measured_mm_); }
+  [[nodiscard]] std::vector<float> photon_predicted_mm() const { return upto(given_mm_); }
+  // The measured pose of each shown frame against the truth at its own exposure.
+  [[nodiscard]] std::vector<float> exposure_mm() const { return upto(exposure_mm_); }
+
+ private:
+  [[nodiscard]] std::vector<float> upto(const std::vector<float>& v) const {
+    return {v.begin(), v.begin() + static_cast<std::ptrdiff_t>(std::min(count_.load(), v.size()))};
+  }
+  pipeline::PoseStage& tracker_;
+  pipeline::ProjectionStage& projection_;
+  TruthAt truth_at_;
+  const markers::MarkerLayout& layout_;
+  ProjectionGeometry geometry_;
+  pipeline::PoseSample last_tracked_;
+  std::vector<float> given_mm_, measured_mm_, exposure_mm_;
+  std::atomic<std::size_t> count_{0};
+};
+
+// The mean of the values >= 0 (the frames that were scored); -1 if none.
+double mean_scored(const std::vector<float>& values);
 
 struct VirtualApplianceOptions {
   // The rig file: the appliance reads its cameras and projector from the
@@ -140,6 +193,10 @@ struct VirtualApplianceOptions {
   // Closed-loop compensation in the loop (the RGB camera and the compensator);
   // off: the projector paints cross-hairs on the markers instead.
   bool compensation = false;
+  // The object's motion: 0 keeps the default sway (peak about 25 mm/s, 14 deg/s);
+  // else a faster oscillation whose centre peaks at this speed, spinning at `spin_deg_s`.
+  double speed_mm_s = 0;
+  double spin_deg_s = 0;
 };
 
 class VirtualAppliance {
@@ -154,6 +211,9 @@ class VirtualAppliance {
   // What the appliance estimates with (the rig file's calibration).
   const rig::ApplianceCalibration& calibration() const noexcept { return estimate_; }
   TruthProbe& probe() noexcept { return *probe_; }
+  PhotonProbe& photon() noexcept { return *photon_; }
+  // The projection's geometry, estimated and true (for scoring misregistration).
+  [[nodiscard]] ProjectionGeometry projection_geometry() const noexcept;
   // Null when compensation is off.
   pipeline::CompensationStage* compensation() noexcept { return compensation_.get(); }
 
@@ -165,6 +225,7 @@ class VirtualAppliance {
   std::unique_ptr<sim::SimRig> sim_;
   std::unique_ptr<pipeline::RegistrationStage> tracker_;
   std::unique_ptr<TruthProbe> probe_;
+  std::unique_ptr<PhotonProbe> photon_;
   std::unique_ptr<pipeline::CrosshairStage> projection_;
   std::unique_ptr<pipeline::MeasuredProjection> measured_;  // the stage refers to its map
   std::unique_ptr<sim::SimRgbCamera> rgb_;

@@ -28,7 +28,7 @@ void copy_note(char* dst, std::size_t cap, const char* who, const RealtimeReport
 }  // namespace
 
 Appliance::Appliance(hal::Rig rig, PoseStage& tracker, ProjectionStage& projection, ApplianceConfig config)
-    : rig_(rig), tracker_(tracker), projection_(projection), config_(config) {}
+    : rig_(rig), tracker_(tracker), projection_(projection), config_(config), predictor_(config.prediction) {}
 
 void Appliance::recover_camera(hal::Camera& camera, const std::atomic<bool>& stop) {
   cameras_down_.store(true, std::memory_order_release);
@@ -171,6 +171,13 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
     }
     const bool neutral = pose.state != TrackState::tracking && pose.state != TrackState::held;
     if (pose.state == TrackState::tracking || pose.state == TrackState::held) poses_.publish(pose);
+    if (newest && pose.state == TrackState::tracking) predictor_.update(pose);
+    // This frame is presented before the next vblank and shown from it: one period
+    // after the last, or a whole number of periods later when this frame is late.
+    MonoNs show_at = last_vblank != 0 ? last_vblank + period : now + period;
+    while (show_at < now) show_at += period;
+    pose.display_ns = show_at;
+    if (config_.predict && !neutral) pose = predictor_.predict(pose, show_at);
 
     auto buffer = rig_.out->acquire();
     if (!buffer) {

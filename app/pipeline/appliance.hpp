@@ -17,6 +17,7 @@
 #include <atomic>
 #include <cstdint>
 
+#include "app/pipeline/pose_predictor.hpp"
 #include "app/pipeline/stages.hpp"
 #include "hal/rig.hpp"
 #include "platform/mailbox.hpp"
@@ -37,6 +38,10 @@ struct ApplianceConfig {
   RealtimeConfig capture_rt{60, -1, true, 256 * 1024};
   RealtimeConfig process_rt{55, -1, true, 256 * 1024};
   bool realtime = true;  // try SCHED_FIFO etc. (reported once when refused)
+  // Project each tracked pose predicted to the vblank that shows it (pose_predictor.hpp)
+  // instead of the pose at the IR exposure.
+  bool predict = true;
+  PosePredictorConfig prediction;
   // Steady-state allocation window: count heap allocations (whole process) from
   // frame `allocation_window_start` for `allocation_window_frames` frames (0 = off).
   // Needs fabmark_allocation_counter linked into the executable.
@@ -87,6 +92,7 @@ class Appliance {
   PoseStage& tracker_;
   ProjectionStage& projection_;
   ApplianceConfig config_;
+  PosePredictor predictor_;  // the process thread's only
   SpscRing<FramePair, 4> captured_;
   SpscRing<FramePair, 16> done_;
   Mailbox<PoseSample> poses_;

@@ -27,6 +27,8 @@ struct PoseSample {
   double R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // model -> IR-left, row-major; valid unless lost
   double t[3] = {0, 0, 0};                    // mm
   MonoNs exposure_ns = 0;                     // when the frames it came from were exposed
+  MonoNs display_ns = 0;                      // the vblank the loop expects to show it at (0: not yet known)
+  bool predicted = false;                     // moved from exposure_ns to display_ns by the loop's predictor
   int markers = 0;                            // markers used
   double reprojection_px = 0;
 

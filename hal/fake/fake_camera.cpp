@@ -45,7 +45,11 @@ Result<FrameView> FakeCamera::wait(MonoNs deadline_ns) {
     const MonoNs now = monotonic_now_ns();
     if (next_frame_ns_ == 0) next_frame_ns_ = now;
     // Fell behind: the frames in between were never read out; keep the phase.
-    if (next_frame_ns_ + period < now) next_frame_ns_ += (now - next_frame_ns_) / period * period;
+    if (next_frame_ns_ + period < now) {
+      const MonoNs behind = (now - next_frame_ns_) / period;
+      next_frame_ns_ += behind * period;
+      skipped_.fetch_add(static_cast<std::uint64_t>(behind), std::memory_order_relaxed);
+    }
     if (next_frame_ns_ > deadline_ns)
       return Status::error(ErrorCode::timeout, "fake camera: no frame before the deadline");
     const timespec ts{static_cast<time_t>(next_frame_ns_ / 1'000'000'000),

@@ -4,6 +4,7 @@
 // made late (timeout) or the device lost, to exercise the caller's fault handling.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <vector>
 
@@ -35,6 +36,10 @@ class FakeCamera final : public Camera {
   void set_epoch(MonoNs first_readout_ns) { next_frame_ns_ = first_readout_ns; }
   [[nodiscard]] int slots_in_use() const;
   [[nodiscard]] std::uint32_t frames_served() const { return sequence_; }
+  // Paced: exposure slots skipped because the reader fell behind. Their images are
+  // served later, so from then on a frame's content is that many periods older
+  // than its timestamp. Readable from any thread.
+  [[nodiscard]] std::uint64_t frames_skipped() const { return skipped_.load(std::memory_order_relaxed); }
 
  private:
   CameraMode mode_;
@@ -44,6 +49,7 @@ class FakeCamera final : public Camera {
   std::vector<bool> slot_busy_;
   bool streaming_ = false;
   std::uint32_t sequence_ = 0;
+  std::atomic<std::uint64_t> skipped_{0};
   int fail_count_ = 0;
   ErrorCode fail_code_ = ErrorCode::timeout;
   MonoNs clock_ns_ = 0;

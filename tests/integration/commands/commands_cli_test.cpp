@@ -39,6 +39,16 @@ TEST(CommandsCli, RunOnTheVirtualRigWritesItsReport) {
   const double err = std::strtod(r.out.c_str() + at + 26, nullptr);
   EXPECT_GE(err, 0) << r.out;
   EXPECT_LT(err, 1.0) << r.out;
+  // Misregistration on the object: at the exposure it is the calibration's (calibrate
+  // rig's target, 1 mm); when shown it adds the motion over the latency, which the
+  // prediction is there to take back (it was projected: "prediction": true).
+  const auto mis = r.out.find("\"misregistration_mm\": {\"exposure\": ");
+  ASSERT_NE(mis, std::string::npos) << r.out;
+  EXPECT_LT(std::strtod(r.out.c_str() + mis + 35, nullptr), 1.0) << r.out;
+  EXPECT_TRUE(has(r.out, "\"photon\": ")) << r.out;
+  EXPECT_TRUE(has(r.out, "\"photon_predicted\": ")) << r.out;
+  EXPECT_TRUE(has(r.out, "\"prediction\": true")) << r.out;
+  EXPECT_TRUE(has(r.out, "\"world\": {\"motion\": {\"peak_speed_mm_s\": ")) << r.out;
   for (const char* f :
        {"ir_left.png", "ir_right.png", "projector.png", "pose_error.png", "summary.txt", "summary.json"})
     EXPECT_TRUE(std::filesystem::is_regular_file(tmp.path("report") + "/" + f)) << f;
@@ -229,6 +239,25 @@ TEST(CommandsCli, BenchLoopReportsItsTimes) {
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_TRUE(has(r.out, "{")) << r.out;
   EXPECT_EQ(run_fabmark("bench loop --rate 0").status, 2);
+}
+
+// Registration to photon at 0.25 m/s (issue #16's target speed), the loop at 60 Hz
+// on replayed IR pairs. Shown without prediction, a frame is where the cone was
+// about two periods (33 ms) earlier: 250 mm/s x 33 ms = 8.3 mm at the swing's
+// fastest, a mean of several millimetres over it. Predicted to its vblank, the
+// target is 1 mm; at its exposure the tracker on this (perfectly calibrated) rig
+// is within 0.1 mm (eval pose: 0.06 mm mean marker error).
+TEST(CommandsCli, BenchLoopPredictsThePoseToThePhoton) {
+  const auto r = run_fabmark("bench loop --rate 60 --seconds 3 --speed 250 --json", false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto value = [&](const std::string& key) {
+    const auto at = r.out.find("\"" + key + "\": ");
+    return at == std::string::npos ? -1.0 : std::strtod(r.out.c_str() + at + key.size() + 4, nullptr);
+  };
+  EXPECT_LT(value("exposure"), 0.1) << r.out;
+  EXPECT_GT(value("photon"), 3.0) << r.out;
+  EXPECT_LT(value("photon_predicted"), 1.0) << r.out;
+  EXPECT_TRUE(has(r.out, "\"prediction\": true")) << r.out;
 }
 
 }  // namespace

@@ -5,3 +5,4 @@ fabmark_test(compensation_stage_test
   SOURCES compensation_stage_test.cpp ../compensation/synthetic_rig.cpp
   LIBS fabmark_pipeline_compensation fabmark_sim_rgb fabmark_allocation_counter opencv_imgproc)
 fabmark_test(frame_convert_test SOURCES frame_convert_test.cpp LIBS fabmark_pipeline)
+fabmark_test(pose_predictor_test SOURCES pose_predictor_test.cpp LIBS fabmark_pipeline)

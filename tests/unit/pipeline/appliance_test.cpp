@@ -280,5 +280,75 @@ TEST(Appliance, SteadyStateLoopMakesNoHeapAllocationOver1000Frames) {
   EXPECT_EQ(app.stats().steady_state_allocations, 0);
 }
 
+// A tracker that reports an object moving at a constant 100 mm/s along x, its
+// pose stamped with the pair's exposure; and a projection that keeps what it got.
+class MovingObject final : public PoseStage {
+ public:
+  static constexpr double kSpeedMmPerNs = 100e-9;
+  PoseSample track(const FramePair& f) override {
+    PoseSample p;
+    p.state = TrackState::tracking;
+    p.exposure_ns = f.left.exposure_start_ns;
+    p.t[0] = kSpeedMmPerNs * static_cast<double>(p.exposure_ns);
+    return p;
+  }
+};
+class KeepPoses final : public ProjectionStage {
+ public:
+  explicit KeepPoses(const hal::Projector& projector) : projector_(projector) { poses.reserve(200); }
+  void project(const PoseSample& p, bool neutral, const hal::BackBuffer&) override {
+    if (!neutral && poses.size() < poses.capacity()) poses.push_back({p, projector_.last_vblank_ns()});
+  }
+  void observe(const hal::FrameView&) override {}
+  struct Kept {
+    PoseSample pose;
+    MonoNs vblank_before;  // the projector's last vblank when the frame was drawn
+  };
+  std::vector<Kept> poses;
+
+ private:
+  const hal::Projector& projector_;
+};
+
+TEST(Appliance, EachPoseIsPredictedToTheVblankThatShowsIt) {
+  // Paced cameras and projector: exposures and vblanks on the one monotonic clock.
+  constexpr hal::CameraMode mode{16, 8, hal::PixelFormat::grey, 1.0 / 250};
+  hal::FakeCamera left(mode, images(), 4, true), right(mode, images(), 4, true);
+  hal::FakeStrobe strobe;
+  hal::FakeProjector projector({64, 32, 250}, 2, true);
+  MovingObject tracker;
+  KeepPoses projection(projector);
+  hal::Rig rig{&left, &right, nullptr, &strobe, &projector};
+  ApplianceConfig config = test_config();
+  config.frame_rate_hz = 250;
+  Appliance app(rig, tracker, projection, config);
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(app.run(stop, 150).is_ok());
+  int predicted = 0;
+  for (const auto& k : projection.poses) {
+    const PoseSample& p = k.pose;
+    // Shown after it was exposed, and after the vblank before the frame was drawn.
+    EXPECT_GT(p.display_ns, p.exposure_ns);
+    EXPECT_GT(p.display_ns, k.vblank_before);
+    if (!p.predicted) continue;
+    ++predicted;
+    // On a constant velocity the prediction is where the object is at display time
+    // (up to the filter's rounding: 1e-6 mm), not where it was exposed.
+    EXPECT_NEAR(p.t[0], MovingObject::kSpeedMmPerNs * static_cast<double>(p.display_ns), 1e-6);
+  }
+  // Every pose but the first (no velocity yet) and those after a gap is predicted.
+  EXPECT_GT(predicted, static_cast<int>(projection.poses.size()) / 2);
+
+  config.predict = false;
+  KeepPoses plain(projector);
+  Appliance unpredicted(rig, tracker, plain, config);
+  ASSERT_TRUE(unpredicted.run(stop, 50).is_ok());
+  for (const auto& k : plain.poses) {
+    EXPECT_FALSE(k.pose.predicted);
+    EXPECT_GT(k.pose.display_ns, k.pose.exposure_ns);
+    EXPECT_NEAR(k.pose.t[0], MovingObject::kSpeedMmPerNs * static_cast<double>(k.pose.exposure_ns), 1e-9);
+  }
+}
+
 }  // namespace
 }  // namespace fabmark::pipeline
