@@ -12,3 +12,8 @@ seed: 1
 # rig: /etc/fabmark/rig.yaml
 # layout: /etc/fabmark/layout.yaml
 # hold_pose_s: 0.5
+# What the projection shows: the closed-loop compensation (needs a rig file that
+# `fabmark calibrate rig` wrote) with a texture on the object and a highlight.
+# compensation: 1
+# texture: brick        # rainbow | brick | giraffe | cheetah | checker | uniform
+# specular: 0.2         # 0 (matte) to 1

@@ -21,6 +21,7 @@
 #include "app/cli/hardware_appliance.hpp"
 #include "app/cli/rig_option.hpp"
 #include "app/cli/run_report.hpp"
+#include "app/cli/texture_option.hpp"
 #include "app/eval/virtual_appliance.hpp"
 #include "app/image/image_io.hpp"
 #include "platform/atomic_file.hpp"
@@ -41,12 +42,15 @@ int usage() {
       "usage: fabmark run [--seconds N] [--out DIR] [--json] [--rate HZ] [--rig RIG.yaml] [--layout L.yaml]\n"
       "                   [--appearance naive|smoothing|covering] [--seed N] [--compensation]\n"
       "                   [--speed MM_PER_S] [--spin DEG_PER_S] [--no-predict]\n"
+      "                   [--texture rainbow|brick|giraffe|cheetah|checker|uniform] [--specular K]\n"
       "  Runs the appliance for N seconds (default 10): on the devices of RIG.yaml when it has a\n"
       "  'devices' section (--layout: the printed object's markers), else on the virtual rig with the cone moving,\n"
       "  prints a live status line, and writes a report to DIR (default fabmark-run). The projector\n"
       "  paints a cross-hair on every marker at the estimated pose; --compensation runs the closed-loop\n"
       "  radiometric compensation instead (slow here: the simulated RGB camera renders on the CPU).\n"
-      "  Each pose is predicted to the vblank that shows it (--no-predict: the pose at the IR exposure).\n"
+      "  --texture chooses what the compensation shows on the object (and turns it on), --specular K in\n"
+      "  [0, 1] adds a highlight. Each pose is predicted to the vblank that shows it (--no-predict: the\n"
+      "  pose at the IR exposure).\n"
       "  On the virtual rig --speed and --spin move the cone faster (its centre peaking at MM_PER_S), and\n"
       "  the report gives the misregistration on the object at exposure and when shown, with and without\n"
       "  prediction.\n");
@@ -131,7 +135,8 @@ RunSummary loop_summary(const pipeline::ApplianceStats& st, double elapsed, doub
 // The appliance on the rig file's devices: the same loop, a status line without
 // truth (a real rig has none), the summary in the report folder.
 int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::string& layout, double seconds,
-                   double rate, const std::string& out, bool json, bool compensation, markers::Appearance appearance) {
+                   double rate, const std::string& out, bool json, bool compensation, markers::Appearance appearance,
+                   const compensation::SurfaceTexture& texture) {
   if (Status s = make_directory(out); !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return 1;
@@ -142,6 +147,7 @@ int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::st
   o.layout_path = layout;
   o.compensation = compensation;
   o.appearance = appearance;
+  o.texture = texture;
   o.rate_hz = rate;
   pipeline::ApplianceConfig config;
   auto built = HardwareAppliance::create(o, config);
@@ -206,7 +212,7 @@ int cmd_run(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"json", "compensation", "no-predict"});
   if (!args || !args->positional().empty()) return usage();
   if (Status s = args->reject_unknown({"seconds", "out", "json", "rate", "rig", "layout", "appearance", "seed",
-                                       "compensation", "speed", "spin", "no-predict"});
+                                       "compensation", "speed", "spin", "no-predict", "texture", "specular"});
       !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return usage();
@@ -222,6 +228,13 @@ int cmd_run(int argc, char** argv) {
       return 2;
     }
   }
+  auto texture = texture_option(*args);
+  if (!texture) {
+    std::fprintf(stderr, "fabmark run: %s\n", texture.status().c_str());
+    return 2;
+  }
+  // Choosing a texture is asking for it on the object: the compensated projection.
+  const bool compensation = args->has("compensation") || args->has("texture") || args->has("specular");
   markers::Appearance appearance = markers::Appearance::naive;
   if (args->has("appearance") && !markers::parse_appearance(args->get("appearance", ""), appearance)) {
     std::fprintf(stderr, "fabmark run: --appearance: expected naive, smoothing or covering\n");
@@ -238,7 +251,7 @@ int cmd_run(int argc, char** argv) {
   const std::string rig_name = chosen->name;
   if (file->devices) {
     return run_on_devices(std::move(*file), rig_name, args->get("layout", ""), *seconds, *rate,
-                          args->get("out", "fabmark-run"), args->has("json"), args->has("compensation"), appearance);
+                          args->get("out", "fabmark-run"), args->has("json"), compensation, appearance, *texture);
   }
   auto desc = Result<rig::VirtualWorld>(rig::virtual_world(*file));
   if (*rate > 0) desc->frame_rate_hz = *rate;
@@ -257,7 +270,8 @@ int cmd_run(int argc, char** argv) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return 1;
   }
-  options.compensation = args->has("compensation");
+  options.compensation = compensation;
+  options.texture = *texture;
   const bool json = args->has("json");
   pipeline::ApplianceConfig config;
   config.frame_rate_hz = desc->frame_rate_hz;

@@ -18,6 +18,8 @@
 //   rate_hz: 60               loop rate (default: the rig's)
 //   seed: 1                   the virtual rig's noise
 //   compensation: 0 | 1       closed-loop compensation (needs a rig file from fabmark calibrate rig)
+//   texture: rainbow | brick | giraffe | cheetah | checker | uniform   what it shows on the object
+//   specular: 0..1            a highlight on the texture (0: matte)
 //   calibration_dir: PATH     where the virtual rig's calibration is cached (default: the
 //                             cache directory, $CACHE_DIRECTORY under systemd)
 //   hold_pose_s: 0.5          keep projecting the last pose this long after losing it
@@ -33,6 +35,7 @@
 #include "app/cli/args.hpp"
 #include "app/cli/hardware_appliance.hpp"
 #include "app/cli/rig_calibration_run.hpp"
+#include "app/cli/texture_option.hpp"
 #include "app/eval/virtual_appliance.hpp"
 #include "app/rig/yaml_file.hpp"
 #include "platform/sd_notify.hpp"
@@ -52,6 +55,7 @@ struct DaemonConfig {
   std::string layout;
   std::string object = "cone";
   markers::Appearance appearance = markers::Appearance::naive;
+  compensation::SurfaceTexture texture;
   double rate_hz = 0;
   int seed = 1;
   bool compensation = false;
@@ -64,7 +68,7 @@ Result<DaemonConfig> read_config(const std::string& path) {
   FABMARK_TRY(yaml::open_yaml(path, 1 << 20, fs));
   const yaml::Fields f(path, fs.root(), "");
   FABMARK_TRY(f.only_keys({"rig", "rig_file", "layout", "object", "appearance", "rate_hz", "seed", "compensation",
-                           "calibration_dir", "hold_pose_s"}));
+                           "calibration_dir", "hold_pose_s", "texture", "specular"}));
   DaemonConfig c;
   FABMARK_TRY(f.text("rig", c.rig));
   if (f.has("rig_file")) {  // the spelling before one rig file: `rig: virtual` + `rig_file: PATH`
@@ -84,6 +88,13 @@ Result<DaemonConfig> read_config(const std::string& path) {
   FABMARK_TRY(f.flag("compensation", c.compensation));
   FABMARK_TRY(f.text("calibration_dir", c.calibration_dir));
   FABMARK_TRY(f.number("hold_pose_s", 0, 60, c.hold_pose_s));
+  std::string texture = "rainbow";
+  double specular = 0;
+  FABMARK_TRY(f.text("texture", texture));
+  FABMARK_TRY(f.number("specular", 0, 1, specular));
+  auto chosen = cli::make_texture(texture, specular);
+  if (!chosen) return f.error(ErrorCode::invalid_argument, "texture", "%s", chosen.status().c_str());
+  c.texture = *chosen;
   return c;
 }
 
@@ -124,6 +135,7 @@ Result<Assembled> assemble(const DaemonConfig& c) {
     o.layout_path = c.layout;
     o.compensation = c.compensation;
     o.appearance = c.appearance;
+    o.texture = c.texture;
     o.rate_hz = c.rate_hz;
     auto h = cli::HardwareAppliance::create(o, config);
     if (!h) return h.status();
@@ -141,6 +153,7 @@ Result<Assembled> assemble(const DaemonConfig& c) {
   o.appearance = c.appearance;
   o.seed = static_cast<std::uint64_t>(c.seed);
   o.compensation = c.compensation;
+  o.texture = c.texture;
   o.rate_hz = c.rate_hz;
   config.frame_rate_hz = c.rate_hz > 0 ? c.rate_hz : rig::virtual_world(o.rig).frame_rate_hz;
   auto v = eval::VirtualAppliance::create(o, config);

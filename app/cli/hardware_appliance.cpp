@@ -79,9 +79,9 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
   if (options.compensation) {
     FABMARK_TRY(same_size(file, "rgb", d.rgb()->mode(), cal->rgb));
     FABMARK_TRY(pipeline::rgb_format_supported(d.rgb()->mode().format, "rgb"));
-    auto stage =
-        pipeline::CompensationStage::create(h->mesh_, h->measured_->map, h->measured_->mixing,
-                                            pipeline::compensation_stage_config(*cal, h->layout_, options.appearance));
+    pipeline::CompensationStageConfig cc = pipeline::compensation_stage_config(*cal, h->layout_, options.appearance);
+    cc.texture = options.texture;
+    auto stage = pipeline::CompensationStage::create(h->mesh_, h->measured_->map, h->measured_->mixing, cc);
     if (!stage) return stage.status();
     h->compensation_ = std::move(*stage);
     projection = h->compensation_.get();

@@ -26,6 +26,7 @@ struct HardwareApplianceOptions {
   // of cross-hairs on the markers; the printed appearance sets A(0).
   bool compensation = false;
   markers::Appearance appearance = markers::Appearance::naive;
+  compensation::SurfaceTexture texture;  // what the compensation shows on the object
   std::string bunny_ply;  // where the bunny's mesh is, if the layout names "bunny"
   double rate_hz = 0;     // 0: the slower of the IR cameras' rate and the projector's refresh
 };
@@ -42,6 +43,8 @@ class HardwareAppliance {
                                                            RigOpener open_rig = nullptr, void* context = nullptr);
   pipeline::Appliance& appliance() noexcept { return *appliance_; }
   HardwareRig& devices() noexcept { return *devices_; }
+  // Null when compensation is off.
+  pipeline::CompensationStage* compensation() noexcept { return compensation_.get(); }
   const markers::MarkerLayout& layout() const noexcept { return layout_; }
   double rate_hz() const noexcept { return rate_hz_; }
 

@@ -9,6 +9,7 @@ add_library(fabmark_compensation
   compensator.cpp
   step_kernel.cpp
   target_appearance.cpp
+  surface_texture.cpp
 )
 # The step's vector and single-lane paths must agree bit for bit, on every target:
 # no fused multiply-adds (which aarch64 compilers would otherwise form in one path

@@ -4,31 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 
 #include "app/compensation/reflectance_atlas.hpp"
 
 namespace fabmark::compensation {
-namespace {
-
-Eigen::Vector3f hue_to_rgb(float h) noexcept {
-  h = h - std::floor(h);
-  const float r = std::clamp(std::fabs(h * 6.f - 3.f) - 1.f, 0.f, 1.f);
-  const float g = std::clamp(2.f - std::fabs(h * 6.f - 2.f), 0.f, 1.f);
-  const float b = std::clamp(2.f - std::fabs(h * 6.f - 4.f), 0.f, 1.f);
-  return {r, g, b};
-}
-
-}  // namespace
-
-Eigen::Vector3f RainbowTexture::colour(const Eigen::Vector3f& p) const noexcept {
-  const float around = std::atan2(p.y(), p.x()) / (2.f * std::numbers::pi_v<float>);
-  const float up = (p.z() - z_min) / std::max(z_max - z_min, 1e-3f);
-  const Eigen::Vector3f rgb = hue_to_rgb(around + height_turns * up);
-  return Eigen::Vector3f::Constant(low) + (high - low) * rgb;
-}
-
-Status render_target(const ModelView& view, const geometry::PinholeCamera& camera, const RainbowTexture& texture,
+Status render_target(const ModelView& view, const geometry::PinholeCamera& camera, const SurfaceTexture& texture,
                      const SurfaceKeying& keying, cv::Mat& target, cv::Mat& distance_mm, cv::Mat& keys) {
   const auto n = static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height);
   if (view.width != camera.width || view.height != camera.height || view.triangle.size() != n ||

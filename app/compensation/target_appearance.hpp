@@ -13,6 +13,7 @@
 #include <span>
 
 #include "app/compensation/column_span.hpp"
+#include "app/compensation/surface_texture.hpp"
 #include "app/geometry/camera_model.hpp"
 #include "platform/status.hpp"
 
@@ -28,21 +29,6 @@ struct ModelView {
   std::span<const Eigen::Vector3f> normal_cam;
 };
 
-struct RainbowTexture {
-  // Hue turns once around the model's z axis and `height_turns` times from
-  // z_min to z_max, so bands are diagonal and every channel varies on the object.
-  float z_min = 0, z_max = 100;
-  float height_turns = 0.5f;
-  // C in [low, high] of the camera's full scale: a texture must lie inside what the
-  // projector can produce on the surface, or no compensation reaches it.
-  float low = 0.12f, high = 0.55f;
-  // Optional Blinn-Phong highlight added to C, for a light at the camera: 0 = matte.
-  float specular = 0.f;
-  float shininess = 24.f;
-
-  [[nodiscard]] Eigen::Vector3f colour(const Eigen::Vector3f& point_model) const noexcept;
-};
-
 struct SurfaceKeying {
   Eigen::Vector3f origin = Eigen::Vector3f::Constant(-256.f);  // model frame, mm
   float voxel_mm = 0.5f;  // about a camera pixel's footprint at the working distance
@@ -51,7 +37,7 @@ struct SurfaceKeying {
 // Fills target (CV_8UC3 RGB), distance (CV_32F, +inf where no surface) and key
 // (CV_32S, 0 where no surface); the outputs are (re)allocated only if their size
 // or type is wrong, so a caller keeping them allocates once.
-Status render_target(const ModelView& view, const geometry::PinholeCamera& camera, const RainbowTexture& texture,
+Status render_target(const ModelView& view, const geometry::PinholeCamera& camera, const SurfaceTexture& texture,
                      const SurfaceKeying& keying, cv::Mat& target, cv::Mat& distance_mm, cv::Mat& keys);
 
 // dot(normal, -ray) per pixel (CV_32F, 0 where no surface): the foreshortening the

@@ -50,12 +50,16 @@ struct Truth {
 };
 
 Result<Truth> truth_at(sim::VirtualRig& world, const compensation::PixelMap& map) {
+  // The rainbow fitted to the object, as the stage fits it.
+  compensation::SurfaceTexture rainbow;
+  const geometry::Bounds bounds = world.object().mesh().bounds();
+  rainbow.fit_to(bounds.min.z(), bounds.max.z());
   Truth t;
   t.surface = world.surface(sim::CameraId::rgb);
   const render::SurfaceBuffer& s = t.surface;
   const compensation::ModelView view{s.width, s.height, s.triangle, s.distance, s.point_model, s.normal_cam};
   cv::Mat distance, keys;
-  FABMARK_TRY(compensation::render_target(view, world.rig().rgb, compensation::RainbowTexture{},
+  FABMARK_TRY(compensation::render_target(view, world.rig().rgb, rainbow,
                                           compensation::SurfaceKeying{Eigen::Vector3f::Constant(-128.f), 0.25f},
                                           t.target, distance, keys));
   t.object = cv::Mat::zeros(s.height, s.width, CV_8U);

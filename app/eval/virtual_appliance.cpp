@@ -121,8 +121,9 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
                                   v->sim_->trajectory(), v->sim_->timing(), v->sim_->projector(), options.seed + 11);
     if (!rgb) return rgb.status();
     v->rgb_ = std::move(*rgb);
-    const pipeline::CompensationStageConfig cc =
+    pipeline::CompensationStageConfig cc =
         pipeline::compensation_stage_config(cal, v->scene_.layout, v->scene_.appearance);
+    cc.texture = options.texture;
     auto stage = pipeline::CompensationStage::create(v->scene_.mesh, v->measured_->map, v->measured_->mixing, cc);
     if (!stage) return stage.status();
     v->compensation_ = std::move(*stage);

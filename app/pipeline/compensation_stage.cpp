@@ -33,6 +33,10 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
       capture_(config.rgb.height, config.rgb.width, CV_8UC3, cv::Scalar::all(0)),
       rows_(static_cast<std::size_t>(map.projector_height)) {
   view_.resize(config.rgb.width, config.rgb.height);
+  const geometry::Bounds bounds = mesh.bounds();
+  mesh_z_min_ = bounds.min.z();
+  mesh_z_max_ = bounds.max.z();
+  config_.texture.fit_to(mesh_z_min_, mesh_z_max_);
   if (config.memory == CompensationStageConfig::ReflectanceMemory::model_atlas) {
     atlas_ = std::make_unique<compensation::ReflectanceAtlas>(config.atlas_capacity_log2);
     comp_.set_atlas(atlas_.get());
@@ -45,7 +49,21 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
   }
 }
 
+void CompensationStage::choose_texture(const compensation::SurfaceTexture& texture) noexcept {
+  compensation::SurfaceTexture fitted = texture;
+  fitted.fit_to(mesh_z_min_, mesh_z_max_);
+  texture_requests_.publish(fitted);
+}
+
 void CompensationStage::project(const PoseSample& pose, bool neutral, const hal::BackBuffer& out) {
+  // A new texture takes effect at this frame; A, learnt per surface point, stays
+  // (it is the object's reflectance, not the texture's).
+  compensation::SurfaceTexture requested;
+  std::uint64_t version = 0;
+  if (texture_requests_.read(requested, &version) && version != texture_version_) {
+    config_.texture = requested;
+    texture_version_ = version;
+  }
   const bool have_pose = !neutral && (pose.state == TrackState::tracking || pose.state == TrackState::held);
   target_valid_ = false;
   if (have_pose) {

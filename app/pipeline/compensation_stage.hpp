@@ -19,6 +19,7 @@
 #include "app/compensation/compensator.hpp"
 #include "app/compensation/target_appearance.hpp"
 #include "app/pipeline/stages.hpp"
+#include "platform/mailbox.hpp"
 #include "app/render/scene_object.hpp"
 #include "app/render/surface_renderer.hpp"
 
@@ -28,7 +29,9 @@ struct CompensationStageConfig {
   geometry::PinholeCamera rgb;  // the RGB camera, coaxial with the projector
   geometry::RigidTransform rgb_from_left;
   compensation::CompensatorOptions options;
-  compensation::RainbowTexture texture;
+  // What is shown on the object (its z range is fitted to the mesh at creation);
+  // change it while running with CompensationStage::choose_texture.
+  compensation::SurfaceTexture texture;
   // What was printed: with a layout, A(0) under each pixel is the printed
   // reflectance (the appearance's nominal optics) rendered at the pose, so the loop
   // starts with the markers it printed instead of a white object.
@@ -56,6 +59,14 @@ class CompensationStage final : public ProjectionStage {
   void project(const PoseSample& pose, bool neutral, const hal::BackBuffer& out) override;
   void observe(const hal::FrameView& rgb) override;
 
+  // From any thread (one at a time: a control page, a config reload): the texture
+  // shown from the next frame on. Lock-free (a mailbox the frame path polls); the
+  // z range is fitted to the object as at creation.
+  void choose_texture(const compensation::SurfaceTexture& texture) noexcept;
+  // The texture the frame path renders now (read from the frame path's thread, or
+  // after the loop stopped).
+  [[nodiscard]] const compensation::SurfaceTexture& texture() const noexcept { return config_.texture; }
+
   // Mean |capture - target| (0-255, mean of R, G, B) over the object in the last
   // observed capture; < 0 before the first.
   [[nodiscard]] double last_error() const noexcept { return last_error_.load(std::memory_order_relaxed); }
@@ -74,6 +85,9 @@ class CompensationStage final : public ProjectionStage {
                     compensation::Compensator comp, const CompensationStageConfig& config);
 
   CompensationStageConfig config_;
+  float mesh_z_min_ = 0, mesh_z_max_ = 0;
+  Mailbox<compensation::SurfaceTexture> texture_requests_;
+  std::uint64_t texture_version_ = 0;  // the last request taken
   std::array<std::array<std::uint8_t, 256>, 3> linearise_{};  // config_.linearise, or the identity
   render::SceneObject model_;                                 // the mesh and, if given, the printed layout (for A(0))
   render::SurfaceRenderer renderer_;

@@ -53,6 +53,8 @@ TEST(FabmarkdCli, ConfigErrorsNameTheKeyAndExitTwo) {
       {"compensation: maybe\n", "compensation: expected 0 or 1"},
       {"rate_hz: 0\n", "rate_hz: 0 is outside 1 to 1000"},
       {"appearance: glossy\n", "appearance: 'glossy'"},
+      {"texture: zebra\n", "texture 'zebra': expected one of rainbow, brick, giraffe, cheetah, checker, uniform"},
+      {"specular: 3\n", "specular: 3 is outside 0 to 1"},
       {"", "the file is empty"},
       {"rig: [unclosed\n", "YAML syntax error"},
   };

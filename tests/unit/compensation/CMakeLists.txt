@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 fabmark_test(compensation_test
   SOURCES synthetic_rig.cpp gray_code_test.cpp colour_mixing_test.cpp compensator_test.cpp step_kernel_test.cpp
+          surface_texture_test.cpp
   LIBS fabmark_compensation fabmark_sim_rgb opencv_imgproc)
 # Its own binary: it replaces the global operator new to count allocations.
 fabmark_test(compensation_alloc_test

@@ -295,5 +295,45 @@ TEST(CompensationStage, NeutralFrameIsBlack) {
   for (std::size_t i = 0; i < xrgb.size(); ++i) ASSERT_EQ(xrgb[i], std::byte{0}) << "byte " << i;
 }
 
+// A texture chosen while running shows at the next frame, without a heap
+// allocation on the frame path: the target is then the new texture rendered on
+// the same model (every lit target pixel one of the checker's two colours).
+TEST(CompensationStage, ATextureChosenWhileRunningShowsAtTheNextFrame) {
+  const Bench& b = bench();
+  auto stage = CompensationStage::create(b.cone, b.map, b.mixing, b.config(true));
+  ASSERT_TRUE(stage.is_ok());
+  const int pw = b.rig.projector.width, ph = b.rig.projector.height;
+  std::vector<std::byte> xrgb(static_cast<std::size_t>(pw * ph * 4));
+  const hal::BackBuffer back{xrgb, pw, ph, 4 * pw, 0};
+  (*stage)->project(b.pose(), false, back);
+  const cv::Mat rainbow = (*stage)->target().clone();
+  compensation::SurfaceTexture checker;
+  checker.pattern = compensation::Pattern::checker;
+  (*stage)->choose_texture(checker);
+  EXPECT_EQ((*stage)->texture().pattern, compensation::Pattern::rainbow);  // not before the next frame
+  AllocationCounter::start();
+  (*stage)->project(b.pose(), false, back);
+  EXPECT_EQ(AllocationCounter::stop(), 0u);
+  EXPECT_EQ((*stage)->texture().pattern, compensation::Pattern::checker);
+  const cv::Mat& t = (*stage)->target();
+  const auto dark = static_cast<std::uint8_t>(checker.low * 255 + 0.5f);
+  const auto light = static_cast<std::uint8_t>(checker.high * 255 + 0.5f);
+  std::size_t lit = 0, changed = 0, dark_count = 0;
+  for (std::size_t i = 0; i < t.total(); ++i) {
+    const std::uint8_t* p = t.data + 3 * i;
+    if (p[0] == 0 && p[1] == 0 && p[2] == 0) continue;  // no surface
+    ++lit;
+    ASSERT_TRUE((p[0] == dark && p[1] == dark && p[2] == dark) || (p[0] == light && p[1] == light && p[2] == light))
+        << "pixel " << i << ": " << int(p[0]) << " " << int(p[1]) << " " << int(p[2]);
+    dark_count += p[0] == dark ? 1 : 0;
+    changed += std::memcmp(p, rainbow.data + 3 * i, 3) != 0 ? 1 : 0;
+  }
+  EXPECT_GT(lit, 50000u);
+  EXPECT_GT(changed, lit / 2);
+  // Both squares show (12 mm squares on a cone 100 mm across).
+  EXPECT_GT(dark_count, lit / 5);
+  EXPECT_LT(dark_count, 4 * lit / 5);
+}
+
 }  // namespace
 }  // namespace fabmark::pipeline
