@@ -27,8 +27,8 @@ struct HardwareApplianceOptions {
   bool compensation = false;
   markers::Appearance appearance = markers::Appearance::naive;
   compensation::SurfaceTexture texture;  // what the compensation shows on the object
-  std::string bunny_ply;  // where the bunny's mesh is, if the layout names "bunny"
-  double rate_hz = 0;     // 0: the slower of the IR cameras' rate and the projector's refresh
+  std::string bunny_ply;                 // where the bunny's mesh is, if the layout names "bunny"
+  double rate_hz = 0;                    // 0: the slower of the IR cameras' rate and the projector's refresh
 };
 
 class HardwareAppliance {

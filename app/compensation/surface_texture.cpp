@@ -73,8 +73,8 @@ const char* to_string(Pattern p) noexcept {
 }
 
 std::optional<Pattern> parse_pattern(const std::string& name) noexcept {
-  for (const Pattern p : {Pattern::rainbow, Pattern::brick, Pattern::giraffe, Pattern::cheetah, Pattern::checker,
-                          Pattern::uniform}) {
+  for (const Pattern p :
+       {Pattern::rainbow, Pattern::brick, Pattern::giraffe, Pattern::cheetah, Pattern::checker, Pattern::uniform}) {
     if (name == to_string(p)) return p;
   }
   return std::nullopt;
@@ -108,8 +108,8 @@ Eigen::Vector3f SurfaceTexture::colour(const Eigen::Vector3f& p) const noexcept 
     case Pattern::giraffe: {
       // Brown patches (cells) parted by cream lines where two cells meet.
       const auto d = worley(p / (1.5f * s));
-      return in_range(*this, d[1] - d[0] < 0.12f ? Eigen::Vector3f(0.95f, 0.88f, 0.70f)
-                                                 : Eigen::Vector3f(0.62f, 0.32f, 0.08f));
+      return in_range(
+          *this, d[1] - d[0] < 0.12f ? Eigen::Vector3f(0.95f, 0.88f, 0.70f) : Eigen::Vector3f(0.62f, 0.32f, 0.08f));
     }
     case Pattern::cheetah: {
       // Dark spots on tan.
@@ -122,9 +122,7 @@ Eigen::Vector3f SurfaceTexture::colour(const Eigen::Vector3f& p) const noexcept 
       return in_range(*this, (parity & 1) != 0 ? Eigen::Vector3f::Ones() : Eigen::Vector3f::Zero());
     }
     case Pattern::uniform:
-      return Eigen::Vector3f(uniform_rgb[0], uniform_rgb[1], uniform_rgb[2])
-          .cwiseMax(low)
-          .cwiseMin(high);
+      return Eigen::Vector3f(uniform_rgb[0], uniform_rgb[1], uniform_rgb[2]).cwiseMax(low).cwiseMin(high);
   }
   return Eigen::Vector3f::Constant(low);
 }

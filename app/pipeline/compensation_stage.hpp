@@ -19,9 +19,9 @@
 #include "app/compensation/compensator.hpp"
 #include "app/compensation/target_appearance.hpp"
 #include "app/pipeline/stages.hpp"
-#include "platform/mailbox.hpp"
 #include "app/render/scene_object.hpp"
 #include "app/render/surface_renderer.hpp"
+#include "platform/mailbox.hpp"
 
 namespace fabmark::pipeline {
 
@@ -87,7 +87,7 @@ class CompensationStage final : public ProjectionStage {
   CompensationStageConfig config_;
   float mesh_z_min_ = 0, mesh_z_max_ = 0;
   Mailbox<compensation::SurfaceTexture> texture_requests_;
-  std::uint64_t texture_version_ = 0;  // the last request taken
+  std::uint64_t texture_version_ = 0;                         // the last request taken
   std::array<std::array<std::uint8_t, 256>, 3> linearise_{};  // config_.linearise, or the identity
   render::SceneObject model_;                                 // the mesh and, if given, the printed layout (for A(0))
   render::SurfaceRenderer renderer_;
