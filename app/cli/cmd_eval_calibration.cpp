@@ -47,6 +47,8 @@ double degrees(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 
 struct ApplianceScore {
   double pose_mm = -1, misregistration_mm = -1, misregistration_px = -1, tracked = 0;
+  // The cross-hairs when shown (the vblank), without and with the loop's prediction.
+  double photon_mm = -1, photon_predicted_mm = -1;
 };
 
 double mean_of(const std::vector<float>& v, std::size_t* n = nullptr) {
@@ -86,6 +88,8 @@ Result<ApplianceScore> run_appliance(const rig::RigFile& file, const std::string
   s.tracked = errors.empty() ? 0 : static_cast<double>(tracked) / static_cast<double>(errors.size());
   s.misregistration_mm = mean_of((*v)->probe().misregistration_mm());
   s.misregistration_px = mean_of((*v)->probe().misregistration_px());
+  s.photon_mm = mean_of((*v)->photon().photon_mm());
+  s.photon_predicted_mm = mean_of((*v)->photon().photon_predicted_mm());
   return s;
 }
 
@@ -196,12 +200,15 @@ int cmd_eval_calibration(int argc, char** argv) {
         "%.4f, \"map_error_p95_px\": %.4f}, \"radiometry\": {\"V_error_pct\": %.3f, \"E_error\": %.5f, "
         "\"distance_error_mm\": %.3f}, \"pose_error_mm\": {\"calibrated\": %.4f, \"perfect\": %.4f}, "
         "\"misregistration_mm\": {\"calibrated\": %.4f, \"perfect\": %.4f}, \"misregistration_rgb_px\": "
-        "{\"calibrated\": %.4f, \"perfect\": %.4f}, \"seconds\": %.1f}\n",
+        "{\"calibrated\": %.4f, \"perfect\": %.4f}, \"misregistration_shown_mm\": {\"calibrated\": %.4f, "
+        "\"perfect\": %.4f}, \"misregistration_shown_predicted_mm\": {\"calibrated\": %.4f, \"perfect\": %.4f}, "
+        "\"seconds\": %.1f}\n",
         report->cameras.ir_left.views, baseline_pct, rotation_deg, rgb_rotation_deg, rgb_position_mm,
         p.model == rig::ProjectorModel::coaxial ? "coaxial" : "pinhole", p.rms, pfx, pfy, pcx, pcy, p_rotation_deg,
         p_position_mm, map_mean, map_p95, v_error_pct, e_error, distance_error_mm, calibrated->pose_mm,
         perfect->pose_mm, calibrated->misregistration_mm, perfect->misregistration_mm, calibrated->misregistration_px,
-        perfect->misregistration_px, report->seconds);
+        perfect->misregistration_px, calibrated->photon_mm, perfect->photon_mm, calibrated->photon_predicted_mm,
+        perfect->photon_predicted_mm, report->seconds);
     return 0;
   }
   std::printf("calibration of the virtual rig: %d views, %d projector poses, %.0f s (%s)\n",
@@ -225,6 +232,8 @@ int cmd_eval_calibration(int argc, char** argv) {
       "RGB camera (perfect %.3f mm / %.2f px), tracked %.0f %% / %.0f %%\n",
       calibrated->pose_mm, perfect->pose_mm, calibrated->misregistration_mm, calibrated->misregistration_px,
       perfect->misregistration_mm, perfect->misregistration_px, 100 * calibrated->tracked, 100 * perfect->tracked);
+  std::printf("           when shown (the vblank): %.3f mm, predicted to it %.3f mm (perfect file %.3f / %.3f mm)\n",
+              calibrated->photon_mm, calibrated->photon_predicted_mm, perfect->photon_mm, perfect->photon_predicted_mm);
   std::printf(
       "targets    camera rms <= 0.3 px: %.3f %s; baseline within 0.2 %%: %+.3f %s; projector <= 0.6 px: "
       "%.3f %s; misregistration <= 1 mm: %.3f %s\n",

@@ -114,6 +114,12 @@ TEST(CalibrateRigCli, EvalCalibrationScoresTheMeasuredRigAgainstTheTruth) {
   const double calibrated = json_number(r.out, "calibrated", mis);
   EXPECT_GE(calibrated, 0) << r.out;
   EXPECT_LT(calibrated, 1.0) << r.out;
+  // The cross-hairs are scored when shown as well, without and with the prediction.
+  for (const char* key : {"\"misregistration_shown_mm\"", "\"misregistration_shown_predicted_mm\""}) {
+    const auto at = r.out.find(key);
+    ASSERT_NE(at, std::string::npos) << key << r.out;
+    EXPECT_GE(json_number(r.out, "calibrated", at), 0) << key << r.out;
+  }
   // Decoding quantises to whole projector pixels: the map's mean error against the
   // true coaxial projection cannot be below ~0.38 px minus blur's smoothing, nor
   // much above it when the decoding is right.
