@@ -66,12 +66,10 @@ int cmd_bench_loop(int argc, char** argv) {
   long long replay = *rendered;
   if (*speed > 0) {
     // A whole number of frames per period, so the replay loops without a jump and
-    // the truth at any instant is the trajectory at that instant. Amplitudes (40,
-    // 10, 20) mm: the centre peaks at (2 pi / period) sqrt(40^2 + 20^2) mm/s. No
-    // spin (it would not repeat with the period).
-    const double ideal = 2 * std::numbers::pi * std::sqrt(40.0 * 40.0 + 20.0 * 20.0) / *speed;
-    replay = std::max(2LL, std::llround(ideal * *rate));
-    scene->trajectory.amplitude_mm = Eigen::Vector3d(40, 10, 20);
+    // the truth at any instant is the trajectory at that instant. No spin (it would
+    // not repeat with the period).
+    scene->trajectory.sway_at(*speed);
+    replay = std::max(2LL, std::llround(scene->trajectory.period_s * *rate));
     scene->trajectory.period_s = static_cast<double>(replay) / *rate;
     scene->trajectory.spin_rad_per_s = 0;
   }

@@ -93,10 +93,7 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
   v->scene_.trajectory.spin_rad_per_s = 0.25;
   v->scene_.trajectory.wobble_rad = 0.12;
   if (options.speed_mm_s > 0) {
-    // Amplitudes (40, 10, 20) mm: the centre's speed peaks at phase 0, where it is
-    // (2 pi / period) * sqrt(40^2 + (2 * 10)^2) mm/s; the period follows.
-    v->scene_.trajectory.amplitude_mm = Eigen::Vector3d(40, 10, 20);
-    v->scene_.trajectory.period_s = 2 * std::numbers::pi * std::sqrt(40.0 * 40.0 + 20.0 * 20.0) / options.speed_mm_s;
+    v->scene_.trajectory.sway_at(options.speed_mm_s);
     v->scene_.trajectory.spin_rad_per_s = options.spin_deg_s * std::numbers::pi / 180;
   }
   v->sim_ =

@@ -145,7 +145,10 @@ class PhotonProbe final : public pipeline::PoseStage, public pipeline::Projectio
         // A predicted pose came from the last tracked one (tracking or held).
         const pipeline::PoseSample& as_measured = pose.predicted ? last_tracked_ : pose;
         given_mm_[i] = static_cast<float>(misregistration(geometry_, layout_, pose.pose(), truth).mm);
-        measured_mm_[i] = static_cast<float>(misregistration(geometry_, layout_, as_measured.pose(), truth).mm);
+        // Unpredicted, the pose given is the pose measured: one scoring does for both.
+        measured_mm_[i] = pose.predicted
+                              ? static_cast<float>(misregistration(geometry_, layout_, as_measured.pose(), truth).mm)
+                              : given_mm_[i];
         exposure_mm_[i] = static_cast<float>(
             misregistration(geometry_, layout_, as_measured.pose(), truth_at_(as_measured.exposure_ns)).mm);
       }

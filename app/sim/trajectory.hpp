@@ -19,6 +19,14 @@ struct Trajectory {
   double spin_rad_per_s = 0.0;
   double wobble_rad = 0.0;  // tilt about the camera x axis, same period
 
+  // A brisk sway whose centre peaks at `mm_per_s`: amplitudes (40, 10, 20) mm, so
+  // the speed peaks at phase 0 at (2 pi / period) sqrt(40^2 + (2 * 10)^2) mm/s and
+  // the period follows from it.
+  void sway_at(double mm_per_s) {
+    amplitude_mm = Eigen::Vector3d(40, 10, 20);
+    period_s = 2 * std::numbers::pi * std::sqrt(40.0 * 40.0 + 20.0 * 20.0) / mm_per_s;
+  }
+
   [[nodiscard]] geometry::RigidTransform at(double t) const {
     const double phase = 2 * std::numbers::pi * t / period_s;
     geometry::RigidTransform p;
