@@ -64,6 +64,7 @@ struct FrameView {
   int stride = 0;  // bytes per line
   PixelFormat format = PixelFormat::grey;
   MonoNs exposure_start_ns = 0;  // CLOCK_MONOTONIC, start of exposure
+  MonoNs exposure_ns = 0;        // its length, where the driver knows it; 0 = unknown
   std::uint32_t sequence = 0;    // driver frame counter; gaps mean dropped frames
   int slot = -1;                 // driver buffer index, handed back on release
 

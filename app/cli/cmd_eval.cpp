@@ -14,8 +14,9 @@ int cmd_eval(int argc, char** argv) {
   if (argc >= 1 && std::strcmp(argv[0], "calibration") == 0) return cmd_eval_calibration(argc - 1, argv + 1);
   std::fprintf(stderr,
                "usage: fabmark eval compensation [--out DIR] [--json] [--distance MM] [--iterations N] [--rig FILE]\n"
-               "                                [--seed N]   (the rig file as calibrate rig wrote it; default: the\n"
-               "                                virtual rig, calibrated once and cached)\n"
+               "                                [--seed N] [--moving-seconds S]   (the rig file as calibrate rig\n"
+               "                                wrote it; default: the virtual rig, calibrated once and cached;\n"
+               "                                S of the object moving at 0, 0.1 and 0.25 m/s, 0 to skip)\n"
                "       fabmark eval pose [--quick] [--json] [--objects cone,bunny] [--repeats N] [--plot OUT.png] ...\n"
                "       fabmark eval calibration [--json] [--views N] [--projector-poses N] [--seconds S] [--out DIR]\n"
                "       fabmark eval placement [--object cone,bunny] [--layouts N] [--markers N] [--json] ...\n");

@@ -21,6 +21,7 @@
 #include "app/cli/json_text.hpp"
 #include "app/cli/rig_option.hpp"
 #include "app/eval/compensation_eval.hpp"
+#include "app/eval/compensation_motion.hpp"
 #include "app/image/image_io.hpp"
 
 namespace fabmark::cli {
@@ -98,9 +99,10 @@ int fail(const Status& s) {
 }  // namespace
 
 int cmd_eval_compensation(int argc, char** argv) {
-  auto args = Args::parse(argc, argv, 0, {"json"});
+  auto args = Args::parse(argc, argv, 0, {"json", "moving-only"});
   if (!args) return fail(args.status());
-  const std::set<std::string> known = {"out", "json", "distance", "iterations", "rig", "seed"};
+  const std::set<std::string> known = {"out", "json", "distance", "iterations", "rig", "seed", "moving-seconds",
+                                       "moving-only"};
   if (Status s = args->reject_unknown(known); !s) return fail(s);
   const std::string out = args->get("out", "eval_compensation");
   const bool json = args->has("json");
@@ -110,6 +112,13 @@ int cmd_eval_compensation(int argc, char** argv) {
   if (!distance) return fail(distance.status());
   if (!iterations) return fail(iterations.status());
   if (!seed) return fail(seed.status());
+  // The moving object: per speed and each of two ways of keeping A; 0 skips it.
+  auto moving_seconds = args->number("moving-seconds", eval::MotionEvalOptions{}.seconds, 0, 60);
+  if (!moving_seconds) return fail(moving_seconds.status());
+  if (*moving_seconds > 0 && *moving_seconds < 0.2)
+    return fail(Status::error(ErrorCode::invalid_argument,
+                              "--moving-seconds %g: at least 0.2 s (a third of it settles unscored), or 0 to skip",
+                              *moving_seconds));
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) return fail(Status::error(ErrorCode::io_error, "--out %s: %s", out.c_str(), ec.message().c_str()));
@@ -123,6 +132,59 @@ int cmd_eval_compensation(int argc, char** argv) {
   options.iterations = static_cast<int>(*iterations);
   options.seed = static_cast<std::uint64_t>(*seed);
   options.log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  // Standing, and moving at 0.1 and 0.25 m/s: A on the surface (the appliance's) and
+  // per camera pixel (the paper's, reset where the surface changed).
+  const std::vector<double> speeds = {0, 100, 250};
+  std::vector<eval::MotionResult> moving;
+  if (*moving_seconds > 0) {
+    eval::MotionEvalOptions motion;
+    motion.distance_mm = *distance;
+    motion.seconds = *moving_seconds;
+    motion.settle_s = *moving_seconds / 3;
+    motion.seed = options.seed;
+    motion.log = options.log;
+    auto m = eval::evaluate_motion(rig->file, rig->name, speeds, {0, 1}, motion);
+    if (!m) return fail(m.status());
+    moving = std::move(*m);
+  }
+  const auto moving_json = [&] {
+    // "moving": the appliance's way (A on the surface); "moving_by_memory": both.
+    const char* speed_keys[] = {"static", "0.1", "0.25"};
+    const auto by_speed = [&](std::size_t way) {
+      std::string s = "{";
+      for (std::size_t k = 0; k < moving.size(); ++k) {
+        char b[64];
+        std::snprintf(b, sizeof b, "%s\"%s\": %.3f", k ? ", " : "", speed_keys[k], moving[k].error[way]);
+        s += b;
+      }
+      return s + "}";
+    };
+    return "\"moving\": " + by_speed(0) + ", \"moving_by_memory\": {\"surface\": " + by_speed(0) +
+           ", \"camera_space_reset\": " + by_speed(1) + "}";
+  };
+  const auto print_moving = [&] {
+    std::printf(
+        "\nmoving on a circle, projector 60 Hz, RGB camera %.0f Hz (exposure %.1f ms, %.0f ms readout), mean error "
+        "after %.2f s:\n",
+        1 / eval::MotionEvalOptions{}.camera_interval_s, 1e3 * eval::MotionEvalOptions{}.camera_exposure_s,
+        1e3 * eval::MotionEvalOptions{}.camera_latency_s, *moving_seconds / 3);
+    for (const auto& m : moving)
+      std::printf("  %5.0f mm/s | %s %5.2f | %s %5.2f | projected pose %.2f mm off, %.0f %% tracked\n",
+                  m.speed_mm_s, eval::kMemoryWayLabels[0], m.error[0], eval::kMemoryWayLabels[1], m.error[1],
+                  m.pose_error_mm, 100 * m.tracked_fraction);
+    std::printf("target: moving at 0.25 m/s within 1.5x of standing (A on the surface): %.2f vs %.2f -> %s\n",
+                moving.back().error[0], moving.front().error[0],
+                moving.back().error[0] <= 1.5 * moving.front().error[0] ? "met" : "missed");
+  };
+  if (args->has("moving-only")) {
+    if (moving.empty()) return fail(Status::error(ErrorCode::invalid_argument, "--moving-only with --moving-seconds 0"));
+    if (json) {
+      std::printf("{\"rig\": \"%s\", %s}\n", json_escape(rig->name).c_str(), moving_json().c_str());
+    } else {
+      print_moving();
+    }
+    return 0;
+  }
   auto result = eval::evaluate_compensation(rig->file, rig->name, options);
   if (!result) return fail(result.status());
   const eval::CompensationEval& r = *result;
@@ -248,19 +310,22 @@ int cmd_eval_compensation(int argc, char** argv) {
       std::printf("}}");
     }
     std::printf("], \"after_move\": [");
-    const char* names[] = {"camera_space_reset", "model_space_atlas", "camera_space_no_reset"};
+    const char* names[eval::kMemoryWays] = {"surface", "camera_space_reset", "model_space_atlas",
+                                            "camera_space_no_reset"};
     for (std::size_t a = 0; a < r.moves.size(); ++a) {
       const auto& mv = r.moves[a];
       std::printf("%s{\"appearance\": \"%s\", \"method\": \"proposed\"", a ? ", " : "",
                   markers::to_string(mv.appearance));
-      for (std::size_t w = 0; w < 3; ++w) {
+      for (std::size_t w = 0; w < eval::kMemoryWays; ++w) {
         std::printf(", \"%s\": [", names[w]);
         for (std::size_t t = 0; t < mv.after[w].size(); ++t) std::printf("%s%.3f", t ? ", " : "", mv.after[w][t]);
         std::printf("]");
       }
       std::printf("}");
     }
-    std::printf("]}\n");
+    std::printf("]");
+    if (!moving.empty()) std::printf(", %s", moving_json().c_str());
+    std::printf("}\n");
     return 0;
   }
   std::printf("rig: %s\n", rig->name.c_str());
@@ -305,13 +370,13 @@ int cmd_eval_compensation(int argc, char** argv) {
   std::printf("\nafter a move (6 deg about the axis, 4 mm sideways), proposed, mean error of iterations 1..5:\n");
   for (const auto& mv : r.moves) {
     std::printf("%-9s", markers::to_string(mv.appearance));
-    const char* labels[] = {"camera+reset", "model space", "camera, stale"};
-    for (std::size_t w = 0; w < 3; ++w) {
-      std::printf(" | %s", labels[w]);
+    for (std::size_t w = 0; w < eval::kMemoryWays; ++w) {
+      std::printf(" | %s", eval::kMemoryWayLabels[w]);
       for (double e : mv.after[w]) std::printf(" %5.2f", e);
     }
     std::printf("\n");
   }
+  if (!moving.empty()) print_moving();
   std::printf("wrote %s/{fig12,target,error_per_iteration,*_uncompensated,*_iter01,*_iter%02d}.png\n", out.c_str(),
               n_iter);
   return 0;

@@ -129,6 +129,9 @@ RunSummary loop_summary(const pipeline::ApplianceStats& st, double elapsed, doub
   summary.frames_missed = st.frames_missed;
   summary.steady_state_allocations = st.steady_state_allocations;
   summary.realtime_note = st.realtime_note;
+  summary.camera_rate_hz = static_cast<double>(st.rgb_frames) / elapsed;
+  summary.rgb_latency_ms_p50 = st.rgb_latency_ms.percentile_ms(0.5);
+  summary.rgb_latency_ms_p99 = st.rgb_latency_ms.percentile_ms(0.99);
   return summary;
 }
 
@@ -345,7 +348,12 @@ int cmd_run(int argc, char** argv) {
   }
   summary.pose_error_mm_mean = n > 0 ? sum / n : -1;
   summary.tracked_fraction = errors.empty() ? 0 : static_cast<double>(n) / static_cast<double>(errors.size());
-  if (v.compensation() != nullptr) summary.compensation_error_mean = v.compensation()->mean_error();
+  if (v.compensation() != nullptr) {
+    summary.compensation_error_mean = v.compensation()->mean_error();
+    summary.texture = compensation::to_string(v.compensation()->texture().pattern);
+    summary.rgb_paired = v.compensation()->paired_frames();
+    summary.rgb_unpaired = v.compensation()->unpaired_frames();
+  }
   summary.misregistration_exposure_mm = eval::mean_scored(probe.misregistration_mm());
   summary.misregistration_photon_mm = eval::mean_scored(v.photon().photon_mm());
   summary.misregistration_predicted_mm = eval::mean_scored(v.photon().photon_predicted_mm());

@@ -41,6 +41,15 @@ std::string summary_json(const RunSummary& s) {
       ", \"photon\": " + number_or_null(s.misregistration_photon_mm, s.misregistration_photon_mm >= 0) +
       ", \"photon_predicted\": " + number_or_null(s.misregistration_predicted_mm, s.misregistration_predicted_mm >= 0) +
       "}, \"prediction\": " + (s.predicted ? "true" : "false");
+  if (!s.texture.empty()) {
+    char rgb[320];
+    std::snprintf(rgb, sizeof rgb,
+                  ", \"texture\": \"%s\", \"camera_rate_hz\": %.3f, \"rgb\": {\"latency_ms\": {\"p50\": %.4f, "
+                  "\"p99\": %.4f}, \"paired\": %llu, \"unpaired\": %llu}",
+                  s.texture.c_str(), s.camera_rate_hz, s.rgb_latency_ms_p50, s.rgb_latency_ms_p99,
+                  static_cast<unsigned long long>(s.rgb_paired), static_cast<unsigned long long>(s.rgb_unpaired));
+    json += rgb;
+  }
   if (!s.world_json.empty()) json += ", \"world\": " + s.world_json;
   return json + "}";
 }
@@ -58,6 +67,7 @@ std::string summary_text(const RunSummary& s) {
       "  tracked               %.1f %% of frames\n"
       "  pose error            %s mm (mean marker position error against ground truth)\n"
       "  compensation error    %s (mean |capture - target| over the object, 0-255)\n"
+      "  RGB camera            %.1f frames/s taken, exposure -> taken p50 %.1f ms, p99 %.1f ms\n"
       "  misregistration       %s mm at exposure, %s mm when shown, %s mm shown with prediction%s\n"
       "  deadline misses       %llu;  camera frames missed %llu (sequence gaps and timeouts: here mostly\n"
       "                        exposures that came while the virtual rig was still rendering the last pair)\n"
@@ -67,6 +77,7 @@ std::string summary_text(const RunSummary& s) {
       s.frame_ms_p99, s.latency_ms_p50, s.latency_ms_p99, s.jitter_ms_p99, 100 * s.tracked_fraction,
       number_or_null(s.pose_error_mm_mean, s.pose_error_mm_mean >= 0).c_str(),
       s.compensation_error_mean >= 0 ? number_or_null(s.compensation_error_mean, true).c_str() : "not in the loop",
+      s.camera_rate_hz, s.rgb_latency_ms_p50, s.rgb_latency_ms_p99,
       number_or_null(s.misregistration_exposure_mm, s.misregistration_exposure_mm >= 0).c_str(),
       number_or_null(s.misregistration_photon_mm, s.misregistration_photon_mm >= 0).c_str(),
       number_or_null(s.misregistration_predicted_mm, s.misregistration_predicted_mm >= 0).c_str(),

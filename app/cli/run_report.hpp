@@ -25,6 +25,13 @@ struct RunSummary {
   double pose_error_mm_mean = -1;  // < 0: never tracked
   double tracked_fraction = 0;
   double compensation_error_mean = -1;  // < 0: no compensation in the loop
+  std::string texture;                  // what the compensation shows ("" without)
+  // The RGB camera as the loop saw it: frames per second taken, exposure start ->
+  // taken by the loop, and (surface memory) frames paired with the projector frame
+  // of their exposure or not.
+  double camera_rate_hz = 0;
+  double rgb_latency_ms_p50 = 0, rgb_latency_ms_p99 = 0;
+  std::uint64_t rgb_paired = 0, rgb_unpaired = 0;
   // Mean misregistration of the projection on the object (< 0: not scored): with the
   // pose at its IR exposure; as shown (the vblank), without and with prediction.
   double misregistration_exposure_mm = -1, misregistration_photon_mm = -1, misregistration_predicted_mm = -1;

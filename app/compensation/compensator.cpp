@@ -299,10 +299,144 @@ void Compensator::atlas_fixup(const kernel::StepConstants& k, std::size_t first,
   }
 }
 
+// A for each pixel of a tile from the surface memory: A(0) (times the printed
+// prior) times the ratio learnt for the surface point the pixel sees now.
+void Compensator::surface_fetch(const kernel::StepConstants& k, std::size_t first, int count,
+                                kernel::Tile& t) noexcept {
+  for (int i = 0; i < count; ++i) {
+    const std::size_t p = first + static_cast<std::size_t>(i);
+    kernel::StateBlock& s = state_[p / kernel::kLanes];
+    const std::size_t l = p % kernel::kLanes;
+    const std::uint32_t key = t.key[i];
+    if (!kernel::has_surface(t.distance[i], key)) {
+      s.key[l] = 0;
+      continue;
+    }
+    const float a0 = k.prior ? std::clamp(std::floor(k.a0 * t.prior[i] + 0.5f), k.a_min, k.a_max) : k.a0;
+    const float* ratio = surface_->find(key);
+    for (int c = 0; c < 3; ++c) {
+      const float a = ratio != nullptr ? std::clamp(std::round(a0 * ratio[c]), k.a_min, k.a_max) : a0;
+      s.a[c][l] = static_cast<std::uint16_t>(a);
+    }
+    s.key[l] = key;
+  }
+}
+
+Status Compensator::learn(const Observation& o, LearnStats& stats) noexcept {
+  stats = LearnStats{};
+  if (surface_ == nullptr)
+    return Status::error(ErrorCode::invalid_argument, "compensator: learn() needs a surface memory");
+  const cv::Size cam(camera_width_, camera_height_);
+  const auto camera_plane = [&](const cv::Mat& m, int type) {
+    return m.type() == type && m.size() == cam && m.isContinuous();
+  };
+  if (!camera_plane(o.capture, CV_8UC3) || !camera_plane(o.distance_mm, CV_32F) || !camera_plane(o.surface_key, CV_32S))
+    return Status::error(ErrorCode::invalid_argument,
+                         "compensator: an observation needs a %dx%d capture (CV_8UC3), distance (CV_32F) and "
+                         "surface key (CV_32S), continuous",
+                         cam.width, cam.height);
+  const bool foreshortening = options_.foreshortening && options_.method == Method::proposed;
+  if (foreshortening && !camera_plane(o.cos_incidence, CV_32F))
+    return Status::error(ErrorCode::invalid_argument, "compensator: foreshortening needs a %dx%d CV_32F cos_incidence",
+                         cam.width, cam.height);
+  if (!o.reflectance_prior.empty() && !camera_plane(o.reflectance_prior, CV_32F))
+    return Status::error(ErrorCode::invalid_argument, "compensator: the reflectance prior must be %dx%d CV_32F",
+                         cam.width, cam.height);
+  const auto projector_frame = [&](const cv::Mat& m) {
+    return m.type() == CV_8UC3 && m.cols == projector_width_ && m.rows == projector_height_;
+  };
+  if (!projector_frame(o.shown[0]) || !(o.shown[1].empty() || projector_frame(o.shown[1])) ||
+      !(o.first_share >= 0.f && o.first_share <= 1.f))
+    return Status::error(ErrorCode::invalid_argument,
+                         "compensator: the frames shown must be %dx%d CV_8UC3 with a share in [0, 1]",
+                         projector_width_, projector_height_);
+  const float share0 = o.shown[1].empty() ? 1.f : o.first_share;
+  const float share1 = 1.f - share0;
+  const float a_min = options_.min_reflectance, a_max = options_.max_reflectance;
+  const float a0 = fixed_initial_reflectance() / kernel::kFixed;
+  const float saturation = static_cast<float>(options_.saturation_level);
+  const auto* capture = o.capture.ptr<std::uint8_t>();
+  const auto* distance = o.distance_mm.ptr<float>();
+  const auto* keys = o.surface_key.ptr<std::int32_t>();
+  const float* cos_t = foreshortening ? o.cos_incidence.ptr<float>() : nullptr;
+  const float* prior = o.reflectance_prior.empty() ? nullptr : o.reflectance_prior.ptr<float>();
+  const cv::Rect full(0, 0, projector_width_, projector_height_);
+  const cv::Rect roi = o.roi.empty() ? full : (o.roi & full);
+  constexpr auto kLanes = static_cast<std::size_t>(kernel::kLanes);
+  for (int y = roi.y; y < roi.y + roi.height; ++y) {
+    const std::uint8_t* row0 = o.shown[0].ptr<std::uint8_t>(y);
+    const std::uint8_t* row1 = o.shown[1].empty() ? row0 : o.shown[1].ptr<std::uint8_t>(y);
+    for (std::size_t r = row_runs_[static_cast<std::size_t>(y)]; r < row_runs_[static_cast<std::size_t>(y) + 1]; ++r) {
+      const Run& run = runs_[r];
+      for (int x = std::max(run.x0, roi.x); x < std::min(run.x1, roi.x + roi.width); ++x) {
+        const std::size_t p = run.first + static_cast<std::size_t>(x - run.x0);
+        const auto c = static_cast<std::size_t>(camera_[p]);
+        const float d = distance[c];
+        const auto key = static_cast<std::uint32_t>(keys[c]);
+        if (!kernel::has_surface(d, key)) continue;
+        // The light the frames shown gave this pixel: L = V P / s + E, with s the
+        // step's (d(t) / d)^2 (and foreshortening), from the stored V^-1 as the
+        // step computed P from it: L = (V^-1)^-1 (P scale / s + V^-1 E scale).
+        const kernel::ModelBlock& m = model_[p / kLanes];
+        const std::size_t l = p % kLanes;
+        const float ratio_d = d * m.inv_distance[l];
+        float s = options_.method == Method::proposed ? ratio_d * ratio_d : 1.f;
+        if (foreshortening) s *= (plane_distance_ * m.inv_distance[l]) / std::max(cos_t[c], options_.min_cos);
+        float mi[9];
+        for (int e = 0; e < 9; ++e) mi[e] = m.v_inv[e][l];
+        const float adj[9] = {mi[4] * mi[8] - mi[5] * mi[7], mi[2] * mi[7] - mi[1] * mi[8],
+                              mi[1] * mi[5] - mi[2] * mi[4], mi[5] * mi[6] - mi[3] * mi[8],
+                              mi[0] * mi[8] - mi[2] * mi[6], mi[2] * mi[3] - mi[0] * mi[5],
+                              mi[3] * mi[7] - mi[4] * mi[6], mi[1] * mi[6] - mi[0] * mi[7],
+                              mi[0] * mi[4] - mi[1] * mi[3]};
+        const float det = mi[0] * adj[0] + mi[1] * adj[3] + mi[2] * adj[6];
+        if (!(std::abs(det) > 1.f)) continue;  // a singular V^-1: no valid calibration gives one
+        float b[3];
+        for (int ch = 0; ch < 3; ++ch) {
+          const float shown = share0 * row0[3 * x + ch] + share1 * row1[3 * x + ch];
+          b[ch] = (shown / 255.f) * matrix_scale_ / s + static_cast<float>(m.v_inv_e[ch][l]);
+        }
+        const float pri = prior != nullptr ? (prior[c] == prior[c] ? std::clamp(prior[c], 0.f, 16.f) : 1.f) : 1.f;
+        const float base = std::clamp(a0 * pri, a_min, a_max);  // A(0) here
+        const float* stored = surface_->find(key);
+        float ratio[3];
+        bool any_observed = false, clipped = false;
+        for (int ch = 0; ch < 3; ++ch) {
+          const float light = (adj[3 * ch] * b[0] + adj[3 * ch + 1] * b[1] + adj[3 * ch + 2] * b[2]) / det;
+          const float current = base * (stored != nullptr ? stored[ch] : 1.f);
+          ratio[ch] = current / base;
+          if (!(light >= options_.min_radiance)) continue;  // not lit: A is not observable
+          const float measured = capture[3 * c + static_cast<std::size_t>(ch)];
+          float a = (measured / 255.f) / light;
+          if (measured >= saturation) {  // clipped: C / L only bounds A from below
+            a = std::max(a, current);
+            clipped = true;
+          }
+          a = std::clamp(a, current / options_.max_step_ratio, current * options_.max_step_ratio);
+          a = std::clamp(a, a_min, a_max);
+          ratio[ch] = a / base;
+          any_observed = true;
+        }
+        if (!any_observed) {
+          ++stats.unlit;
+          continue;
+        }
+        ++stats.observed;
+        stats.saturated += clipped ? 1 : 0;
+        if (!surface_->store(key, ratio)) ++stats.dropped;
+      }
+    }
+  }
+  return Status::ok();
+}
+
 void Compensator::process(const CompensationFrame& frame, const kernel::StepConstants& k, std::size_t first, int count,
                           int y, int x, std::uint8_t* row, kernel::Tile& tile, kernel::Counts& counts) noexcept {
   gather(frame, first, count, tile);
-  if (atlas_ == nullptr) {
+  if (surface_ != nullptr) {
+    surface_fetch(k, first, count, tile);
+    kernel::project(k, tile, model_.data(), state_.data(), first, count, path_, counts);
+  } else if (atlas_ == nullptr) {
     kernel::update_and_project(k, tile, model_.data(), state_.data(), first, count, path_, counts);
   } else {
     kernel::update_reflectance(k, tile, state_.data(), first, count, path_, counts);
@@ -325,9 +459,12 @@ Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats
   const cv::Rect roi = frame.roi.empty() ? full : (frame.roi & full);
   const int roi_x1 = roi.x + roi.width;
 
+  if (surface_ != nullptr && !frame.capture.empty())
+    return Status::error(ErrorCode::invalid_argument,
+                         "compensator: with a surface memory, captures go to learn(), not step()");
   kernel::StepConstants k;
   k.update = !frame.capture.empty();
-  k.reset_on_change = atlas_ == nullptr;
+  k.reset_on_change = atlas_ == nullptr && surface_ == nullptr;
   k.proposed = options_.method == Method::proposed;
   k.foreshortening = k.proposed && options_.foreshortening;
   k.prior = !frame.reflectance_prior.empty();

@@ -70,6 +70,30 @@ struct CompensationFrame {
   cv::Mat reflectance_prior;
 };
 
+// One capture for learning A on the surface (Compensator::learn): what the RGB
+// camera saw, the model rendered at the pose the object had during the exposure,
+// and the projector frame(s) on screen then. All in RGB-camera pixels but `shown`.
+struct Observation {
+  cv::Mat capture;            // CV_8UC3 RGB
+  cv::Mat distance_mm;        // CV_32F, as CompensationFrame
+  cv::Mat surface_key;        // CV_32S, the keys the surface memory is indexed by
+  cv::Mat cos_incidence;      // CV_32F, with options.foreshortening
+  cv::Mat reflectance_prior;  // CV_32F or empty, as CompensationFrame
+  cv::Rect roi;               // projector pixels to visit; empty = the whole frame
+  // The projector frames (CV_8UC3 RGB, linear light, as step() wrote them) on
+  // screen during the exposure, and the share of the exposure the first was shown
+  // (an exposure not aligned with the vblank straddles two); shown[1] may be empty.
+  cv::Mat shown[2];
+  float first_share = 1.f;
+};
+
+struct LearnStats {
+  int observed = 0;   // surface pixels whose A was estimated
+  int saturated = 0;  // ... with a clipped channel (A only raised)
+  int unlit = 0;      // surface pixels the projection did not reach (A kept)
+  int dropped = 0;    // estimates the surface memory had no room for
+};
+
 struct StepStats {
   int lit = 0;        // projector pixels on the surface
   int clamped = 0;    // ... whose P left [0, 1] in some channel
@@ -88,6 +112,19 @@ class Compensator {
 
   // Keeps A in model-space voxels (surface keys) as well; nullptr = camera space only.
   void set_atlas(ReflectanceAtlas* atlas) noexcept { atlas_ = atlas; }
+  // Holds A on the surface only: step() learns nothing from a capture (give it
+  // none) and takes each pixel's A from `memory` (by the frame's surface key, as
+  // A(0) times the printed prior times the stored ratio), and learn() estimates A
+  // from a capture paired with the projection that was on screen during its
+  // exposure and the pose of that moment. Camera latency and a moving object then
+  // never attribute a capture to the wrong surface point. nullptr = off.
+  void set_surface_memory(ReflectanceAtlas* memory) noexcept { surface_ = memory; }
+  // Eq. (4) on the surface: A = C / L per channel at every surface pixel of the
+  // observation, L = (d / d(t))^2 V P + E the light of the frame(s) shown, with
+  // the step's guards (per-step ratio, bounds, clipped captures only raise A,
+  // unlit channels keep A); stored as A / (A(0) prior) under the pixel's key.
+  // Needs set_surface_memory. Allocation-free.
+  Status learn(const Observation& observation, LearnStats& stats) noexcept;
   void reset() noexcept;
   [[nodiscard]] const CompensatorOptions& options() const noexcept { return options_; }
   void set_method(Method m) noexcept { options_.method = m; }
@@ -121,6 +158,7 @@ class Compensator {
   [[nodiscard]] Span surface_span(const CompensationFrame& frame, int y, int x0, int x1) const noexcept;
   void forget(int y, int x0, int x1) noexcept;
   void gather(const CompensationFrame& frame, std::size_t first, int count, kernel::Tile& tile) const noexcept;
+  void surface_fetch(const kernel::StepConstants& k, std::size_t first, int count, kernel::Tile& tile) noexcept;
   void atlas_fixup(const kernel::StepConstants& k, std::size_t first, int count, std::size_t projector_first,
                    kernel::Tile& tile, kernel::Counts& counts) noexcept;
 
@@ -140,6 +178,7 @@ class Compensator {
   // surface, not the whole region of interest.
   std::vector<Span> lit_;
   ReflectanceAtlas* atlas_ = nullptr;
+  ReflectanceAtlas* surface_ = nullptr;  // ratios A / (A(0) prior), set_surface_memory
   std::size_t step_count_ = 0;
   kernel::Path path_ = kernel::Path::portable;
 };

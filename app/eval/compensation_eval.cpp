@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "app/compensation/target_appearance.hpp"
+#include "app/eval/compensation_scene.hpp"
 #include "app/geometry/primitives.hpp"
 #include "app/pipeline/compensation_inputs.hpp"
 #include "app/registration/registration.hpp"
@@ -19,71 +20,6 @@
 
 namespace fabmark::eval {
 namespace {
-
-// The printed object's base colour in the virtual world (white PLA, slightly
-// warm); the appliance assumes white, so A has this to learn too.
-const Eigen::Vector3f kBaseColour(0.95f, 0.93f, 0.90f);
-// A pixel belongs to a printed marker where the print is darker than the white
-// body by more than the renderer's rounding (albedo 1 is white).
-constexpr float kMarkerAlbedo = 0.99f;
-
-// The cone standing upright, seen from the side, its middle `distance` mm in front
-// of the RGB camera, turned `spin` radians about its axis and shifted `shift_mm`
-// sideways. Model z (the axis) points up in the image. Where the object stands is
-// the world's business, so this uses the true RGB camera.
-geometry::RigidTransform cone_pose(const rig::VirtualWorld& world, double distance, double spin, double shift_mm) {
-  Eigen::Matrix3d up;
-  up << 1, 0, 0, 0, 0, -1, 0, 1, 0;  // model x -> x, y -> z (away), z -> -y (up)
-  const Eigen::Matrix3d tilt = geometry::rotation_from_axis_angle(Eigen::Vector3d(0.2, 0, 0));  // look down a little
-  const Eigen::Matrix3d R = tilt * up * geometry::rotation_from_axis_angle(Eigen::Vector3d(0, 0, spin));
-  const geometry::RigidTransform model_to_rgb{R,
-                                              Eigen::Vector3d(shift_mm, 0, distance) - R * Eigen::Vector3d(0, 0, 50)};
-  return world.rgb_from_left.inverse() * model_to_rgb;
-}
-
-// What scores one pose: the target at the true pose in the true camera and the
-// pixels it is scored over.
-struct Truth {
-  render::SurfaceBuffer surface;
-  cv::Mat target;
-  cv::Mat object, markers, rest;  // CV_8U masks: object pixels a projector pixel reaches; printed; unprinted
-};
-
-Result<Truth> truth_at(sim::VirtualRig& world, const compensation::PixelMap& map) {
-  // The rainbow fitted to the object, as the stage fits it.
-  compensation::SurfaceTexture rainbow;
-  const geometry::Bounds bounds = world.object().mesh().bounds();
-  rainbow.fit_to(bounds.min.z(), bounds.max.z());
-  Truth t;
-  t.surface = world.surface(sim::CameraId::rgb);
-  const render::SurfaceBuffer& s = t.surface;
-  const compensation::ModelView view{s.width, s.height, s.triangle, s.distance, s.point_model, s.normal_cam};
-  cv::Mat distance, keys;
-  FABMARK_TRY(compensation::render_target(view, world.rig().rgb, rainbow,
-                                          compensation::SurfaceKeying{Eigen::Vector3f::Constant(-128.f), 0.25f},
-                                          t.target, distance, keys));
-  t.object = cv::Mat::zeros(s.height, s.width, CV_8U);
-  t.markers = t.object.clone();
-  t.rest = t.object.clone();
-  for (std::size_t i = 0; i < s.triangle.size(); ++i) {
-    if (!s.covered(i) || i >= map.projector_of_camera.size() || map.projector_of_camera[i] < 0) continue;
-    t.object.data[i] = 255;
-    (s.albedo_visible[i] < kMarkerAlbedo ? t.markers : t.rest).data[i] = 255;
-  }
-  return t;
-}
-
-double mean_abs(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask, int channel) {
-  double sum = 0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < mask.total(); ++i) {
-    if (mask.data[i] == 0) continue;
-    sum += std::abs(static_cast<int>(a.data[3 * i + static_cast<std::size_t>(channel)]) -
-                    b.data[3 * i + static_cast<std::size_t>(channel)]);
-    ++n;
-  }
-  return n > 0 ? sum / static_cast<double>(n) : 0;
-}
 
 IterationScore score(const cv::Mat& capture, const Truth& t) {
   IterationScore s;
@@ -108,7 +44,11 @@ class ClosedLoop {
 
   Status frame(pipeline::CompensationStage& stage, const pipeline::PoseSample& pose,
                const render::SurfaceBuffer& truth) {
+    // A 60 Hz vblank grid; the camera exposes 10 ms from 1 ms after each vblank,
+    // so each capture sees the frame just shown (the timing is the motion eval's).
+    const MonoNs vblank = 1'000'000'000 + static_cast<MonoNs>(sequence_) * 16'666'667;
     stage.project(pose, false, back_);
+    stage.presented(vblank);
     for (std::size_t i = 0; i < projector_.total(); ++i) {  // B, G, R, X in memory -> R, G, B
       const auto* x = reinterpret_cast<const std::uint8_t*>(xrgb_.data()) + 4 * i;
       projector_.data[3 * i] = x[2], projector_.data[3 * i + 1] = x[1], projector_.data[3 * i + 2] = x[0];
@@ -120,7 +60,8 @@ class ClosedLoop {
         capture_.rows,
         3 * capture_.cols,
         hal::PixelFormat::rgb24,
-        0,
+        vblank + 1'000'000,
+        10'000'000,
         sequence_++,
         0};
     stage.observe(view);
@@ -299,8 +240,9 @@ Result<CompensationEval> evaluate_compensation(const rig::RigFile& rig, const st
     if (!truth_b) return truth_b.status();
     CompensationMove mv{appearance, {}};
     using Memory = pipeline::CompensationStageConfig::ReflectanceMemory;
-    const Memory ways[3] = {Memory::camera_reset, Memory::model_atlas, Memory::camera_kept};
-    for (std::size_t way = 0; way < 3; ++way) {
+    const Memory ways[kMemoryWays] = {Memory::surface, Memory::camera_reset, Memory::model_atlas,
+                                      Memory::camera_kept};
+    for (std::size_t way = 0; way < kMemoryWays; ++way) {
       pipeline::CompensationStageConfig config = shipped;
       config.memory = ways[way];
       auto stage = pipeline::CompensationStage::create(cone, measured->map, measured->mixing, config);
@@ -313,9 +255,9 @@ Result<CompensationEval> evaluate_compensation(const rig::RigFile& rig, const st
     }
     std::string after = line("%-9s proposed after a move (pose %.3f mm off), iterations 1..5:", name.c_str(),
                              tracked_b.marker_error_mm);
-    const char* labels[3] = {" camera space+reset", " | model space (atlas)", " | camera space, no reset"};
-    for (std::size_t way = 0; way < 3; ++way) {
-      after += labels[way];
+    for (std::size_t way = 0; way < kMemoryWays; ++way) {
+      after += way == 0 ? " " : " | ";
+      after += kMemoryWayLabels[way];
       for (const double e : mv.after[way]) after += line(" %.2f", e);
     }
     log(after);

@@ -94,9 +94,16 @@ struct TrackedPose {
   int markers = 0;             // markers the tracker used
 };
 
+// The ways the stage can keep A (CompensationStageConfig::ReflectanceMemory), in
+// the order of CompensationMove::after; the first is the appliance's.
+inline constexpr std::size_t kMemoryWays = 4;
+inline constexpr const char* kMemoryWayKeys[kMemoryWays] = {"surface", "camera_reset", "model_atlas", "camera_kept"};
+inline constexpr const char* kMemoryWayLabels[kMemoryWays] = {"on the surface", "camera space+reset",
+                                                              "model space (atlas)", "camera space, no reset"};
+
 struct CompensationMove {
   markers::Appearance appearance = markers::Appearance::naive;
-  std::array<std::vector<double>, 3> after;  // camera pixels + reset, model space, camera pixels kept
+  std::array<std::vector<double>, kMemoryWays> after;
 };
 
 // What a person looks at: per appearance, the crop around the object and the

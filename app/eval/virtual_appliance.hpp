@@ -157,6 +157,7 @@ class PhotonProbe final : public pipeline::PoseStage, public pipeline::Projectio
     projection_.project(pose, neutral, out);
   }
   void observe(const hal::FrameView& rgb) override { projection_.observe(rgb); }
+  void presented(MonoNs vblank_ns) override { projection_.presented(vblank_ns); }
 
   // Per presented frame, in order (-1: neutral, or not scored).
   [[nodiscard]] std::vector<float> photon_mm() const { return upto(measured_mm_); }

@@ -214,14 +214,22 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
       ++stats_.deadline_misses;
     }
     const MonoNs vblank = rig_.out->last_vblank_ns();
+    projection_.presented(vblank);
     if (last_vblank != 0) stats_.period_jitter_ms.add(std::abs(vblank - last_vblank - period));
     last_vblank = vblank;
     if (newest && pose.state == TrackState::tracking) stats_.latency_ms.add(vblank - newest->left.exposure_start_ns);
     ++presented;
     progress_.store(presented, std::memory_order_relaxed);
     if (rig_.rgb != nullptr) {
-      auto rgb = rig_.rgb->wait(monotonic_now_ns() + period);
-      if (rgb) {
+      // Whatever the RGB camera has delivered, without waiting for it: it may run
+      // slower than the projector and late by frames; each frame's timestamps tell
+      // the projection stage which projector frame it saw. A camera that lost its
+      // device is reopened by its driver on a later call.
+      while (true) {
+        auto rgb = rig_.rgb->wait(monotonic_now_ns());
+        if (!rgb) break;
+        stats_.rgb_latency_ms.add(monotonic_now_ns() - rgb->exposure_start_ns);
+        ++stats_.rgb_frames;
         projection_.observe(*rgb);
         rig_.rgb->release(*rgb);
       }

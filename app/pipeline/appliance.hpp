@@ -6,7 +6,8 @@
 //             touched by one thread.
 //   process:  take the newest pair (drop-oldest when late), track, publish the pose
 //             (latest-value mailbox), render + compensate into a back buffer,
-//             present, wait for the vblank; observe the RGB camera.
+//             present, wait for the vblank; hand the stage any RGB frame the
+//             camera has delivered (never waiting for one).
 // Faults: a late or missing frame is skipped and counted; a lost camera is
 // reopened with exponential back-off while the last pose is held for
 // `hold_pose_s`, then a neutral frame is shown; a lost projector ends run() with
@@ -63,6 +64,8 @@ struct ApplianceStats {
   DurationHistogram work_ms;                   // track + project + present: the appliance's own work
   DurationHistogram period_jitter_ms;          // |vblank interval - nominal period|
   DurationHistogram latency_ms;                // exposure start -> vblank that showed it
+  DurationHistogram rgb_latency_ms;            // RGB exposure start -> the loop took the frame
+  std::uint64_t rgb_frames = 0;
   std::int64_t steady_state_allocations = -1;  // -1: not measured
   char realtime_note[160] = {};
 };

@@ -3,6 +3,7 @@
 
 #include "app/pipeline/frame_convert.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstring>
 
@@ -24,7 +25,12 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
       renderer_(config.rgb),
       map_(map),
       comp_(std::move(comp)),
-      keying_{Eigen::Vector3f::Constant(-128.f), 0.25f},
+      // Surface memory: voxels of about two RGB pixels at the working distance (0.24
+      // mm a pixel at 850 mm), so a point seen again after a move finds its voxel
+      // filled; the printed prior keeps the markers' edges sharper than that.
+      keying_{config.memory == CompensationStageConfig::ReflectanceMemory::surface
+                  ? compensation::SurfaceKeying{Eigen::Vector3f::Constant(-256.f), 0.5f}
+                  : compensation::SurfaceKeying{Eigen::Vector3f::Constant(-128.f), 0.25f}},
       target_(config.rgb.height, config.rgb.width, CV_8UC3, cv::Scalar::all(0)),
       distance_(config.rgb.height, config.rgb.width, CV_32F),
       keys_(config.rgb.height, config.rgb.width, CV_32S),
@@ -40,6 +46,17 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
   if (config.memory == CompensationStageConfig::ReflectanceMemory::model_atlas) {
     atlas_ = std::make_unique<compensation::ReflectanceAtlas>(config.atlas_capacity_log2);
     comp_.set_atlas(atlas_.get());
+  }
+  if (config.memory == CompensationStageConfig::ReflectanceMemory::surface) {
+    surface_ = std::make_unique<compensation::ReflectanceAtlas>(config.atlas_capacity_log2);
+    comp_.set_surface_memory(surface_.get());
+    for (Shown& shown : shown_) shown.rgb.create(map.projector_height, map.projector_width, CV_8UC3);
+    past_view_.resize(config.rgb.width, config.rgb.height);
+    past_target_.create(config.rgb.height, config.rgb.width, CV_8UC3);
+    past_distance_.create(config.rgb.height, config.rgb.width, CV_32F);
+    past_keys_.create(config.rgb.height, config.rgb.width, CV_32S);
+    past_cos_.create(config.rgb.height, config.rgb.width, CV_32F);
+    past_rows_.resize(static_cast<std::size_t>(map.projector_height));
   }
   // One table lookup per byte on the frame path, identity when the projector is linear.
   for (std::size_t c = 0; c < 3; ++c) {
@@ -80,17 +97,31 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
       const cv::Rect roi = compensation::surface_roi(distance_, map_.projector_of_camera, map_.projector_width, rows_);
       target_valid_ =
           comp_
-              .step({have_capture_ ? capture_ : cv::Mat(), target_, distance_,
+              .step({have_capture_ && !surface_ ? capture_ : cv::Mat(), target_, distance_,
                      config_.memory == CompensationStageConfig::ReflectanceMemory::camera_kept ? cv::Mat() : keys_, roi,
                      cos_, rows_, prior},
                     projector_rgb_, stats)
               .is_ok();
+      // Each capture is learnt from once: with a camera slower than the projector,
+      // the frames between its captures must not take the same capture for the
+      // view of their own projection again.
+      have_capture_ = false;
     }
   }
   if (!target_valid_) {  // neutral: the projector shows black (memset: cv::Mat::setTo allocates)
     for (int y = 0; y < projector_rgb_.rows; ++y) {
       std::memset(projector_rgb_.ptr<std::uint8_t>(y), 0, static_cast<std::size_t>(projector_rgb_.cols) * 3);
     }
+  }
+  if (surface_) {  // kept for pairing with the captures of its exposure (learn_from)
+    Shown& shown = shown_[shown_next_ % kShownHistory];
+    std::memcpy(shown.rgb.data, projector_rgb_.data, projector_rgb_.total() * projector_rgb_.elemSize());
+    shown.pose = pose;
+    if (!target_valid_) shown.pose.state = TrackState::lost;
+    shown.expected_ns = pose.display_ns;
+    shown.shown_ns = 0;
+    shown.drawn = true;
+    ++shown_next_;
   }
   // RGB -> XRGB8888 (memory order B, G, R, X), through the projector's inverse
   // response when it was measured (the compensator's P is linear light).
@@ -109,6 +140,10 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
   }
 }
 
+void CompensationStage::presented(MonoNs vblank_ns) {
+  if (surface_ && shown_next_ > 0) shown_[(shown_next_ - 1) % kShownHistory].shown_ns = vblank_ns;
+}
+
 void CompensationStage::observe(const hal::FrameView& rgb) {
   // A frame of the wrong size or format is counted, never read: assembly checked
   // the camera's mode (rgb_format_supported), so a count here means it changed.
@@ -117,14 +152,93 @@ void CompensationStage::observe(const hal::FrameView& rgb) {
     return;
   }
   have_capture_ = true;
-  if (!target_valid_) return;
+  if (surface_) {
+    (learn_from(rgb) ? paired_frames_ : unpaired_frames_).fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  if (target_valid_) measure_error(target_, distance_);
+}
+
+bool CompensationStage::learn_from(const hal::FrameView& rgb) {
+  // The exposure [t0, t1) and the frames on screen at its start and end: the one
+  // shown last at or before each instant (a vblank is when a frame starts).
+  const MonoNs t0 = rgb.exposure_start_ns;
+  const MonoNs length = rgb.exposure_ns > 0 ? rgb.exposure_ns : config_.rgb_exposure_ns;
+  const MonoNs t1 = t0 + std::max<MonoNs>(length, 1);
+  const MonoNs middle = t0 + (t1 - t0) / 2;
+  const auto on_screen_at = [&](MonoNs t) -> const Shown* {
+    const Shown* best = nullptr;
+    for (const Shown& s : shown_)
+      if (s.drawn && s.shown_ns != 0 && s.shown_ns <= t && (best == nullptr || s.shown_ns > best->shown_ns)) best = &s;
+    return best;
+  };
+  const auto shown_after = [&](MonoNs t) -> const Shown* {
+    const Shown* best = nullptr;
+    for (const Shown& s : shown_)
+      if (s.drawn && s.shown_ns > t && (best == nullptr || s.shown_ns < best->shown_ns)) best = &s;
+    return best;
+  };
+  const Shown* first = on_screen_at(t0);
+  const Shown* last = on_screen_at(t1 - 1);
+  const Shown* at_middle = on_screen_at(middle);
+  if (at_middle == nullptr || first == nullptr || at_middle->pose.state == TrackState::lost) return false;
+  // Two frames when the exposure straddles one vblank; a longer exposure than a
+  // period is taken as the frame of its middle alone.
+  float first_share = 1.f;
+  const Shown* second = nullptr;
+  if (last != first && shown_after(first->shown_ns) == last) {
+    second = last;
+    first_share = static_cast<float>(static_cast<double>(last->shown_ns - t0) / static_cast<double>(t1 - t0));
+  } else if (last != first) {
+    first = at_middle;
+  }
+  if (first->pose.state == TrackState::lost || (second != nullptr && second->pose.state == TrackState::lost))
+    return false;
+  // The object's pose at the exposure's middle, between the poses of the frames
+  // shown around it (each drawn for its own vblank): the moment the capture shows.
+  geometry::RigidTransform pose = at_middle->pose.pose();
+  if (const Shown* next = shown_after(middle); next != nullptr && next->pose.state != TrackState::lost) {
+    const double u =
+        static_cast<double>(middle - at_middle->shown_ns) / static_cast<double>(next->shown_ns - at_middle->shown_ns);
+    const geometry::RigidTransform b = next->pose.pose();
+    const Eigen::Quaterniond qa(pose.R), qb(b.R);
+    pose.R = qa.slerp(u, qb).toRotationMatrix();
+    pose.t = (1 - u) * pose.t + u * b.t;
+  }
+  renderer_.render(model_, config_.rgb_from_left * pose, past_view_);
+  const compensation::ModelView mv{past_view_.width,    past_view_.height,      past_view_.triangle,
+                                   past_view_.distance, past_view_.point_model, past_view_.normal_cam};
+  if (!compensation::render_target(mv, config_.rgb, config_.texture, keying_, past_target_, past_distance_,
+                                   past_keys_)
+           .is_ok())
+    return false;
+  if (config_.options.foreshortening && !compensation::render_foreshortening(mv, config_.rgb, past_cos_).is_ok())
+    return false;
+  compensation::Observation o;
+  o.capture = capture_;
+  o.distance_mm = past_distance_;
+  o.surface_key = past_keys_;
+  o.cos_incidence = past_cos_;
+  if (!config_.layout.markers.empty())
+    o.reflectance_prior = cv::Mat(past_view_.height, past_view_.width, CV_32F, past_view_.albedo_visible.data());
+  o.roi = compensation::surface_roi(past_distance_, map_.projector_of_camera, map_.projector_width, past_rows_);
+  o.shown[0] = first->rgb;
+  if (second != nullptr) o.shown[1] = second->rgb;
+  o.first_share = first_share;
+  compensation::LearnStats stats;
+  if (!comp_.learn(o, stats).is_ok()) return false;
+  measure_error(past_target_, past_distance_);
+  return true;
+}
+
+void CompensationStage::measure_error(const cv::Mat& target, const cv::Mat& distance) {
   // Error over the object's pixels that a projector pixel reaches (as the eval).
   double sum = 0;
   std::size_t n = 0;
   const std::size_t pixels = static_cast<std::size_t>(capture_.cols) * static_cast<std::size_t>(capture_.rows);
   const auto* c = capture_.ptr<std::uint8_t>();
-  const auto* t = target_.ptr<std::uint8_t>();
-  const auto* d = distance_.ptr<float>();
+  const auto* t = target.ptr<std::uint8_t>();
+  const auto* d = distance.ptr<float>();
   for (std::size_t i = 0; i < pixels; ++i) {
     if (!(d[i] > 0 && std::isfinite(d[i])) || map_.projector_of_camera[i] < 0) continue;
     sum +=

@@ -41,13 +41,23 @@ struct CompensationStageConfig {
   // response inverted, rig::linearising_table); empty: the projector is linear.
   std::optional<std::array<std::array<std::uint8_t, 256>, 3>> linearise;
   // Where the learnt A lives when the object moves (paper section 3.4 keeps it per
-  // camera pixel): per camera pixel, reset where the surface under the pixel
-  // changed (the default); in model space as well (so a surface point keeps its A
-  // when it moves to another pixel: a hash of 2^atlas_capacity_log2 voxels); or per
-  // camera pixel never reset (the paper taken literally, for comparison).
-  enum class ReflectanceMemory : std::uint8_t { camera_reset, model_atlas, camera_kept };
-  ReflectanceMemory memory = ReflectanceMemory::camera_reset;
+  // camera pixel):
+  //  - surface (the default): on the object only, in model-space voxels (a hash of
+  //    2^atlas_capacity_log2). Each RGB frame is paired with the projector frame(s)
+  //    on screen during its exposure (timestamps: presented() records each vblank)
+  //    and the pose of that moment, and A is learnt there; every projector frame
+  //    takes A at the pose it is drawn for. Neither the camera's latency nor its
+  //    rate (it may run slower than the projector) puts A on the wrong point.
+  //  - camera_reset: per camera pixel, reset where the surface under the pixel
+  //    changed; each capture is taken as the view of the last projection.
+  //  - model_atlas: as camera_reset, with A kept in model space as well, fetched
+  //    when a pixel's surface changes.
+  //  - camera_kept: per camera pixel never reset (the paper taken literally).
+  enum class ReflectanceMemory : std::uint8_t { surface, camera_reset, model_atlas, camera_kept };
+  ReflectanceMemory memory = ReflectanceMemory::surface;
   int atlas_capacity_log2 = 21;
+  // The RGB camera's exposure length, where its frames do not say (FrameView::exposure_ns = 0).
+  MonoNs rgb_exposure_ns = 0;
 };
 
 class CompensationStage final : public ProjectionStage {
@@ -58,6 +68,7 @@ class CompensationStage final : public ProjectionStage {
                                                            const CompensationStageConfig& config);
   void project(const PoseSample& pose, bool neutral, const hal::BackBuffer& out) override;
   void observe(const hal::FrameView& rgb) override;
+  void presented(MonoNs vblank_ns) override;
 
   // From any thread (one at a time: a control page, a config reload): the texture
   // shown from the next frame on. Lock-free (a mailbox the frame path polls); the
@@ -79,10 +90,27 @@ class CompensationStage final : public ProjectionStage {
   [[nodiscard]] const cv::Mat& capture() const noexcept { return capture_; }
   // RGB frames that could not be read (size or format unlike the camera's mode).
   [[nodiscard]] std::uint64_t rejected_frames() const noexcept { return rejected_frames_.load(); }
+  // Surface memory: RGB frames learnt from, and those with no projector frame
+  // known for their exposure (older than the history, or no pose then).
+  [[nodiscard]] std::uint64_t paired_frames() const noexcept { return paired_frames_.load(); }
+  [[nodiscard]] std::uint64_t unpaired_frames() const noexcept { return unpaired_frames_.load(); }
 
  private:
   CompensationStage(const geometry::TriangleMesh& mesh, const compensation::PixelMap& map,
                     compensation::Compensator comp, const CompensationStageConfig& config);
+
+  // A projector frame the stage drew: what it showed, for which pose, and when.
+  struct Shown {
+    cv::Mat rgb;               // CV_8UC3, the projector frame (linear light)
+    PoseSample pose;           // drawn for it (state lost: the frame was black)
+    MonoNs expected_ns = 0;    // the vblank it was drawn for
+    MonoNs shown_ns = 0;       // the vblank it was shown from (presented()); 0 = not yet
+    bool drawn = false;
+  };
+  static constexpr std::size_t kShownHistory = 8;  // 133 ms at 60 Hz: more than a camera's latency
+
+  bool learn_from(const hal::FrameView& rgb);
+  void measure_error(const cv::Mat& target, const cv::Mat& distance);
 
   CompensationStageConfig config_;
   float mesh_z_min_ = 0, mesh_z_max_ = 0;
@@ -98,6 +126,15 @@ class CompensationStage final : public ProjectionStage {
   compensation::SurfaceKeying keying_;
   cv::Mat target_, distance_, keys_, cos_, projector_rgb_, capture_;
   std::vector<compensation::ColumnSpan> rows_;  // per projector row, for the step
+  // Surface memory: the frames shown lately (a ring, newest at shown_next_ - 1),
+  // and the model rendered at a capture's moment.
+  std::unique_ptr<compensation::ReflectanceAtlas> surface_;
+  std::array<Shown, kShownHistory> shown_;
+  std::size_t shown_next_ = 0;
+  render::SurfaceBuffer past_view_;
+  cv::Mat past_target_, past_distance_, past_keys_, past_cos_;
+  std::vector<compensation::ColumnSpan> past_rows_;
+  std::atomic<std::uint64_t> paired_frames_{0}, unpaired_frames_{0};
   bool have_capture_ = false;
   std::atomic<std::uint64_t> rejected_frames_{0};
   bool target_valid_ = false;

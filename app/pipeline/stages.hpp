@@ -60,8 +60,11 @@ class ProjectionStage {
   // Fills the projector's back buffer for this pose (or a neutral frame when the
   // pose is lost and the hold time passed).
   virtual void project(const PoseSample& pose, bool neutral, const hal::BackBuffer& out) = 0;
-  // The RGB camera's view of what was projected last, for the closed loop.
+  // A frame from the RGB camera, for the closed loop (its exposure_start_ns says
+  // which projector frame it saw).
   virtual void observe(const hal::FrameView& rgb) = 0;
+  // The frame from the last project() is on screen since this vblank.
+  virtual void presented(MonoNs /*vblank_ns*/) {}
 };
 
 }  // namespace fabmark::pipeline

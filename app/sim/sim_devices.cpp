@@ -109,6 +109,28 @@ SimProjector::SimProjector(const geometry::PinholeCamera& projector, const SimTi
     : mode_{projector.width, projector.height, 1.0 / timing.frame_interval_s}, timing_(timing) {
   for (int i = 0; i < std::max(buffers, 2); ++i)
     buffers_.emplace_back(projector.height, projector.width, CV_8UC4, cv::Scalar::all(0));
+  for (cv::Mat& h : history_) h.create(projector.height, projector.width, CV_8UC4);
+}
+
+bool SimProjector::frame_at(MonoNs t, cv::Mat& out, MonoNs& shown_ns, MonoNs& next_flip_ns) const {
+  const std::lock_guard lock(history_mutex_);
+  const auto flips = static_cast<std::size_t>(flips_);
+  const std::size_t kept = std::min(flips, kHistory);
+  for (std::size_t back = 0; back < kept; ++back) {
+    const std::size_t i = (flips - 1 - back) % kHistory;
+    if (history_ns_[i] > t) continue;
+    history_[i].copyTo(out);
+    shown_ns = history_ns_[i];
+    next_flip_ns = back == 0 ? 0 : history_ns_[(flips - back) % kHistory];
+    return true;
+  }
+  if (flips >= kHistory) return false;  // older than the history
+  // Before the first flip the screen is black.
+  out.create(buffers_[0].rows, buffers_[0].cols, CV_8UC4);
+  out.setTo(cv::Scalar::all(0));
+  shown_ns = 0;
+  next_flip_ns = flips > 0 ? history_ns_[0] : 0;
+  return true;
 }
 
 Result<hal::BackBuffer> SimProjector::acquire() {
@@ -148,6 +170,12 @@ Status SimProjector::wait_vblank(MonoNs deadline_ns) {
   if (queued_ >= 0) {
     front_ = queued_;
     queued_ = -1;
+    const std::lock_guard lock(history_mutex_);
+    const auto i = static_cast<std::size_t>(flips_) % kHistory;
+    // The simulator's own copy, not the appliance's work.
+    const AllocationCounter::Exempt simulator;
+    buffers_[static_cast<std::size_t>(front_)].copyTo(history_[i]);
+    history_ns_[i] = last_vblank_ns_;
     ++flips_;
   }
   return Status::ok();

@@ -10,6 +10,7 @@
 #include <array>
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -96,6 +97,13 @@ class SimProjector final : public hal::Projector {
 
   // What is on screen now (XRGB8888 as a CV_8UC4 view), for the RGB camera.
   [[nodiscard]] const cv::Mat& front() const noexcept { return buffers_[static_cast<std::size_t>(front_)]; }
+  // The frame that was on screen at `t` (XRGB8888 copied into `out`, CV_8UC4 of the
+  // projector's size), the vblank it was shown from and the next flip after it (0:
+  // still on screen). False when `t` is older than the history (kHistory flips) or
+  // before the first flip. From any thread: the RGB camera reads the frames it
+  // exposed after they were shown, on its own thread.
+  bool frame_at(MonoNs t, cv::Mat& out, MonoNs& shown_ns, MonoNs& next_flip_ns) const;
+  static constexpr std::size_t kHistory = 8;
   void lose_device() noexcept { lost_ = true; }
   [[nodiscard]] int flips() const noexcept { return flips_; }
 
@@ -108,6 +116,11 @@ class SimProjector final : public hal::Projector {
   int flips_ = 0;
   bool lost_ = false;
   MonoNs last_vblank_ns_ = 0;
+  // Every flip's frame and vblank, newest at flips_ - 1 (a copy: the buffer itself
+  // is drawn into again two frames later).
+  mutable std::mutex history_mutex_;
+  std::array<cv::Mat, kHistory> history_;
+  std::array<MonoNs, kHistory> history_ns_{};
 };
 
 // Owns the world and the devices; hands the pipeline a hal::Rig.

@@ -336,6 +336,9 @@ Result<hal::FrameView> V4l2Camera::dequeue() {
   f.stride = stride_;
   f.format = mode_.format;
   f.exposure_start_ns = stamp;
+  // The manual exposure the rig file set; without one the camera chooses and the
+  // consumer assumes (CompensationStageConfig::rgb_exposure_ns).
+  f.exposure_ns = config_.exposure_us ? static_cast<MonoNs>(*config_.exposure_us) * 1000 : 0;
   f.sequence = buf.sequence;
   f.slot = encode_slot(slot.generation, index);
   return f;

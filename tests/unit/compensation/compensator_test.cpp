@@ -306,6 +306,119 @@ TEST(Compensator, SurfaceChangeResetsAOrFetchesItFromTheAtlas) {
   }
 }
 
+// The surface memory: A is learnt from a capture against the frame that was shown
+// during its exposure (mixed by shares when it straddled a flip), stored under the
+// surface's key, and every later step takes it from there wherever that surface is.
+TEST(Compensator, SurfaceMemoryLearnsFromTheFramesShownAndFollowsTheSurface) {
+  Tiny tiny;  // V = 0.5 I, E = 0.05, d = d(t): the light of P is L = 0.5 P + 0.05
+  cv::Mat distance(1, 2, CV_32F, cv::Scalar(1000.f));
+  cv::Mat keys(1, 2, CV_32S), swapped(1, 2, CV_32S);
+  keys.at<std::int32_t>(0, 0) = swapped.at<std::int32_t>(0, 1) = 10;
+  keys.at<std::int32_t>(0, 1) = swapped.at<std::int32_t>(0, 0) = 20;
+  for (int straddle = 0; straddle < 2; ++straddle) {
+    auto c = *Compensator::create(tiny.map, tiny.mixing, CompensatorOptions{});
+    ReflectanceAtlas memory(8);
+    c.set_surface_memory(&memory);
+    cv::Mat out = cv::Mat::zeros(1, 2, CV_8UC3);
+    StepStats stats;
+    const cv::Mat target = rgb(60, 60);
+    ASSERT_TRUE(c.step({cv::Mat(), target, distance, keys, cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
+    // A capture goes to learn(), never to step(), with a surface memory.
+    EXPECT_FALSE(c.step({rgb(1, 1), target, distance, keys, cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
+    // Surface 10 reflects 0.4 and surface 20 0.8 of the light they got; with a
+    // straddling exposure, half of it was under a black frame (light E alone).
+    const cv::Mat black = cv::Mat::zeros(1, 2, CV_8UC3);
+    const float share = straddle != 0 ? 0.5f : 1.f;
+    cv::Mat capture(1, 2, CV_8UC3);
+    for (int x = 0; x < 2; ++x) {
+      const float reflectance = x == 0 ? 0.4f : 0.8f;
+      for (int k = 0; k < 3; ++k) {
+        const float light = share * (0.5f * out.at<cv::Vec3b>(0, x)[k] / 255.f + 0.05f) + (1 - share) * 0.05f;
+        capture.at<cv::Vec3b>(0, x)[k] = static_cast<std::uint8_t>(std::lround(255.f * reflectance * light));
+      }
+    }
+    // Bound: the capture is rounded to a level, so A = C / L is off by at most half
+    // a level relative to the capture's level.
+    const auto bound = [&](int x, float reflectance) {
+      return reflectance * 0.5f / static_cast<float>(capture.at<cv::Vec3b>(0, x)[1]);
+    };
+    Observation o;
+    o.capture = capture;
+    o.distance_mm = distance;
+    o.surface_key = keys;
+    o.shown[0] = straddle != 0 ? black : out.clone();
+    if (straddle != 0) o.shown[1] = out.clone();
+    o.first_share = 1 - share;
+    LearnStats learnt;
+    ASSERT_TRUE(c.learn(o, learnt).is_ok());
+    EXPECT_EQ(learnt.observed, 2);
+    // The object moves: the pixels swap surfaces, and each takes its surface's A.
+    ASSERT_TRUE(c.step({cv::Mat(), target, distance, swapped, cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
+    EXPECT_NEAR(c.reflectance(0)[1], 0.8f, bound(1, 0.8f)) << "straddle " << straddle;
+    EXPECT_NEAR(c.reflectance(1)[1], 0.4f, bound(0, 0.4f)) << "straddle " << straddle;
+  }
+}
+
+// A plane of dark disks learnt at one position, then moved 6 mm sideways: with the
+// surface memory the first frame at the new position is as good as a converged
+// one; reset per camera pixel, the disks are learnt again from A(0).
+TEST(Compensator, SurfaceMemoryKeepsAOnAMovingSurface) {
+  // Keys have 1024 cells per axis: 1 mm voxels cover the 640 mm the plane spans in
+  // view at 700 mm (the appliance's 0.5 mm cover 512 mm, for objects far smaller).
+  const SurfaceKeying keying{Eigen::Vector3f(-400.f, -400.f, 0.f), 1.f};
+  const auto keys_of = [&](const render::SurfaceBuffer& surface, int w, int h) {
+    cv::Mat keys(h, w, CV_32S);
+    for (std::size_t i = 0; i < surface.point_model.size(); ++i)
+      keys.ptr<std::int32_t>()[i] = std::isfinite(surface.distance[i])
+                                        ? static_cast<std::int32_t>(surface_key(surface.point_model[i], keying.origin,
+                                                                                keying.voxel_mm))
+                                        : 0;
+    return keys;
+  };
+  double moved_error[2] = {0, 0};
+  for (int memory_on = 0; memory_on < 2; ++memory_on) {
+    Loop loop(700);
+    const int w = loop.rig.rgb.width, h = loop.rig.rgb.height;
+    auto c = *Compensator::create(loop.map, loop.mixing, CompensatorOptions{});
+    ReflectanceAtlas memory(22);
+    if (memory_on != 0) c.set_surface_memory(&memory);
+    cv::Mat keys = keys_of(loop.surface, w, h);
+    const auto iterate = [&](bool first) {
+      StepStats stats;
+      const cv::Mat capture = memory_on != 0 || first ? cv::Mat() : loop.captured;
+      ASSERT_TRUE(c.step({capture, loop.target, loop.distance, keys, cv::Rect(), cv::Mat(), {}, {}}, loop.projector,
+                         stats)
+                      .is_ok());
+      sim::RgbCaptureStats cs;
+      ASSERT_TRUE(loop.camera.capture(loop.surface, loop.base, loop.projector, loop.captured, cs).is_ok());
+      if (memory_on != 0) {
+        Observation o;
+        o.capture = loop.captured;
+        o.distance_mm = loop.distance;
+        o.surface_key = keys;
+        o.shown[0] = loop.projector;
+        LearnStats learnt;
+        ASSERT_TRUE(c.learn(o, learnt).is_ok());
+      }
+    };
+    for (int t = 0; t < 8; ++t) iterate(t == 0);
+    const double converged = loop.error(false);
+    // Move: the plane's points (model frame) are now 6 mm further along x under
+    // each pixel; the albedo pattern moves with them.
+    loop.surface = testing::plane(loop.rig, 700, [](float x, float y) { return disk_albedo(x + 6.f, y, nullptr); });
+    for (auto& p : loop.surface.point_model) p.x() += 6.f;
+    keys = keys_of(loop.surface, w, h);
+    iterate(false);
+    moved_error[memory_on] = loop.error(false);
+    std::printf("%s: converged %.2f, first frame after a 6 mm move %.2f levels\n",
+                memory_on != 0 ? "surface memory" : "per camera pixel", converged, moved_error[memory_on]);
+    if (memory_on != 0) {
+      EXPECT_LT(moved_error[1], 1.5);  // the converged loop's bound: noise is about 1 level
+    }
+  }
+  EXPECT_LT(2 * moved_error[1], moved_error[0]);
+}
+
 // The whole step, every kernel path this CPU has against the single-lane one: the
 // same projector frames, A and statistics over a closed loop, with an ROI whose
 // edges fall inside the pixel blocks and a surface change half way.

@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstring>
 #include <mutex>
@@ -234,6 +235,67 @@ TEST(Appliance, StopRequestFinishesTheFrameAndReturnsOk) {
   // Every projected frame was presented: the stop did not cut a frame in half.
   EXPECT_EQ(static_cast<int>(app.stats().frames_presented), frames.load());
   EXPECT_EQ(projector.presents(), frames.load());
+}
+
+// An RGB camera that has a frame on every third look, and records how long each
+// look would have been allowed to wait.
+class SometimesRgbCamera final : public hal::Camera {
+ public:
+  SometimesRgbCamera() : inner_(kMode, images()) {}
+  [[nodiscard]] hal::CameraMode mode() const override { return inner_.mode(); }
+  Status start() override { return inner_.start(); }
+  Status stop() override { return inner_.stop(); }
+  Result<hal::FrameView> wait(MonoNs deadline) override {
+    longest_wait = std::max(longest_wait, deadline - monotonic_now_ns());
+    if (++looks % 3 != 0) return Status::error(ErrorCode::timeout, "no frame yet");
+    ++delivered;
+    return inner_.wait(deadline + 1'000'000'000);
+  }
+  void release(const hal::FrameView& f) override { inner_.release(f); }
+  MonoNs longest_wait = -1'000'000'000;
+  int looks = 0, delivered = 0;
+
+ private:
+  hal::FakeCamera inner_;
+};
+
+class CountingProjection final : public ProjectionStage {
+ public:
+  explicit CountingProjection(const hal::Projector& projector) : projector_(projector) {}
+  void project(const PoseSample&, bool, const hal::BackBuffer&) override { ++projected; }
+  void observe(const hal::FrameView& rgb) override { observed += rgb.valid() ? 1 : 0; }
+  void presented(MonoNs vblank_ns) override {
+    ++shown;
+    // The vblank handed over is the one the projector reports for the frame just presented.
+    matching += vblank_ns == projector_.last_vblank_ns() ? 1 : 0;
+  }
+  int projected = 0, observed = 0, shown = 0, matching = 0;
+
+ private:
+  const hal::Projector& projector_;
+};
+
+TEST(Appliance, TheRgbCameraIsNeverWaitedForAndEachFrameTellsTheStageItsVblank) {
+  hal::FakeCamera left(kMode, images()), right(kMode, images());
+  SometimesRgbCamera rgb;
+  hal::FakeStrobe strobe;
+  hal::FakeProjector projector({8, 4, 1000}, 2, true);
+  MockPoseStage tracker;
+  EXPECT_CALL(tracker, track(_)).WillRepeatedly(Invoke([](const FramePair& f) { return tracked_at(f.index); }));
+  CountingProjection projection(projector);
+  hal::Rig rig{&left, &right, &rgb, &strobe, &projector};
+  Appliance app(rig, tracker, projection, test_config());
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(app.run(stop, 60).is_ok());
+  EXPECT_EQ(projection.projected, 60);
+  EXPECT_EQ(projection.shown, 60);
+  EXPECT_EQ(projection.matching, 60);
+  // Each look at the camera had a deadline no later than when it was made.
+  EXPECT_LE(rgb.longest_wait, 0);
+  EXPECT_GE(rgb.looks, 60);
+  EXPECT_EQ(projection.observed, rgb.delivered);
+  EXPECT_EQ(app.stats().rgb_frames, static_cast<std::uint64_t>(rgb.delivered));
+  EXPECT_GE(rgb.delivered, 60 / 3);
 }
 
 }  // namespace

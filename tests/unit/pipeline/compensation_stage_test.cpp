@@ -137,7 +137,11 @@ std::vector<double> run_loop(CompensationStage& stage, int frames, std::uint64_t
   errors.reserve(static_cast<std::size_t>(frames));  // the test's own bookkeeping allocates nothing either
   for (int t = 0; t < frames; ++t) {
     if (t == 1) AllocationCounter::start();
+    // 60 Hz vblanks; the camera exposes 10 ms from 1 ms after each, so each capture
+    // pairs with the frame just shown (the timing tests are the appliance's).
+    const MonoNs vblank = 1'000'000'000 + t * 16'666'667;
     stage.project(b.pose(), false, back);
+    stage.presented(vblank);
     {
       const AllocationCounter::Exempt exempt;  // the virtual camera stands in for hardware
       // XRGB8888 (B, G, R, X in memory) -> RGB by hand: cv::cvtColor may run on
@@ -156,7 +160,8 @@ std::vector<double> run_loop(CompensationStage& stage, int frames, std::uint64_t
         capture.rows,
         3 * capture.cols,
         hal::PixelFormat::rgb24,
-        0,
+        vblank + 1'000'000,
+        10'000'000,
         static_cast<std::uint32_t>(t),
         0};
     stage.observe(view);

@@ -18,7 +18,7 @@ struct Frame {
   Frame(hal::PixelFormat format, int width, int height, int stride, const std::vector<std::uint8_t>& line) {
     data.assign(static_cast<std::size_t>(stride * height), std::byte{0xee});  // padding is never read
     for (int y = 0; y < height; ++y) std::memcpy(data.data() + y * stride, line.data(), line.size());
-    view = hal::FrameView{data, width, height, stride, format, 0, 0, 0};
+    view = hal::FrameView{data, width, height, stride, format, 0, 0, 0, 0};
   }
 };
 
