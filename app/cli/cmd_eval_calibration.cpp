@@ -7,6 +7,7 @@
 // cross-hairs land on the object.
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -79,8 +80,26 @@ Result<ApplianceScore> run_appliance(const rig::RigFile& file, const std::string
   const rig::ApplianceCalibration& cal = (*v)->calibration();
   (*v)->probe().score_projection_with(
       {cal.projector, cal.projector_from_left, w.projector, w.rgb_from_left, w.rgb, w.rgb_from_left});
+  // At least `seconds` of frames and at least kMinPairs IR pairs scored: the virtual
+  // rig renders on this machine's CPU, and a loaded machine renders fewer pairs in a
+  // second than the means need (a minute at most, then what there is).
+  constexpr std::size_t kMinPairs = 20;
   std::atomic<bool> stop{false};
-  FABMARK_TRY((*v)->appliance().run(stop, static_cast<std::uint64_t>(seconds * config.frame_rate_hz)));
+  Status ran = Status::ok();
+  std::atomic<bool> done{false};
+  std::thread loop([&] {
+    ran = (*v)->appliance().run(stop);
+    done = true;
+  });
+  const auto frames = static_cast<std::uint64_t>(seconds * config.frame_rate_hz);
+  const MonoNs started = monotonic_now_ns();
+  while (!done && !((*v)->appliance().progress() >= frames && (*v)->probe().count() >= kMinPairs) &&
+         monotonic_now_ns() - started < 60'000'000'000) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  stop = true;
+  loop.join();
+  FABMARK_TRY(ran);
   ApplianceScore s;
   std::size_t tracked = 0;
   const auto errors = (*v)->probe().errors();

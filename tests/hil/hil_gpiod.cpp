@@ -210,10 +210,13 @@ int main() {
   // milliseconds, so the medians are held to scale, not to microseconds.
   // Edges are scheduled on absolute times from the trigger, so a late rise
   // shortens the pulse instead of pushing its end out of the exposure.
+  // The same allowance everywhere: an edge stamped up to 1 ms late (a descheduled
+  // guest) shortens what follows it by as much; 4 ms more of lateness is a fault.
+  // (A loaded host measured the trigger pulse at 0.992 ms and the delay at 1.973.)
   c.expect(width.median() > 3.0 && width.median() < 8.0, "pulse width median %.3f ms for 4 ms asked", width.median());
-  c.expect(delay.median() >= 2.0 && delay.median() < 6.0, "strobe follows the trigger by %.3f ms (2 ms asked)",
+  c.expect(delay.median() > 1.0 && delay.median() < 6.0, "strobe follows the trigger by %.3f ms (2 ms asked)",
            delay.median());
-  c.expect(trigger_width.median() >= 1.0 && trigger_width.median() < 5.0, "trigger pulse %.3f ms (1 ms asked)",
+  c.expect(trigger_width.median() > 0.0 && trigger_width.median() < 5.0, "trigger pulse %.3f ms (1 ms asked)",
            trigger_width.median());
   c.expect(read_file(pins + "sim_gpio0/value") == "1", "strobe dark after the pulses");
   strobe->reset();

@@ -82,8 +82,27 @@ double metric(const std::string& json, const std::string& appearance, const std:
 }
 
 TEST_F(EvalCompensationCli, JsonCasesPicturesAndThePaperClaims) {
-  const auto r = testing::run_fabmark("eval compensation --iterations 4 --json --out " + dir_.string(), false);
+  const auto r = testing::run_fabmark(
+      "eval compensation --iterations 4 --moving-seconds 0.6 --json --out " + dir_.string(), false);
   ASSERT_EQ(r.status, 0) << r.out;
+  // The moving object, each speed for both ways of keeping A: levels in range, and A
+  // kept on the surface no worse than per camera pixel standing and at 0.1 m/s (what
+  // the surface memory is for: a capture is learnt where it was exposed).
+  const auto moving = [&](const std::string& way, const std::string& speed) {
+    const std::size_t w = r.out.find("\"" + way + "\": {\"static\"");
+    if (w == std::string::npos) return -1.0;
+    const std::size_t k = r.out.find("\"" + speed + "\": ", w);
+    return k == std::string::npos ? -1.0 : std::strtod(r.out.c_str() + k + speed.size() + 4, nullptr);
+  };
+  for (const char* way : {"surface", "camera_space_reset"}) {
+    for (const char* speed : {"static", "0.1", "0.25"}) {
+      const double e = moving(way, speed);
+      EXPECT_TRUE(e > 0 && e <= 255) << way << " " << speed << ": " << e;
+    }
+  }
+  EXPECT_NE(r.out.find("\"moving\": {\"static\": "), std::string::npos);
+  EXPECT_LE(moving("surface", "static"), moving("camera_space_reset", "static"));
+  EXPECT_LE(moving("surface", "0.1"), moving("camera_space_reset", "0.1"));
   // The estimation side is the calibrated rig file, and the stage was handed the
   // tracker's poses: within the paper's 0.5 mm target (section 4.2), not the truth
   // (an estimate from noisy IR images is never exact to a micron).
