@@ -79,7 +79,7 @@ int cmd_bench_loop(int argc, char** argv) {
   cv::Mat l, r;
   const MonoNs r0 = monotonic_now_ns();
   for (long long k = 0; k < replay; ++k) {
-    world.set_pose(scene->trajectory.at(static_cast<double>(k) / *rate));
+    world.set_exposure(scene->trajectory, static_cast<double>(k) / *rate);
     world.render_ir_pair(true, static_cast<std::uint64_t>(k), l, r);
     left_frames.emplace_back(reinterpret_cast<const std::byte*>(l.data),
                              reinterpret_cast<const std::byte*>(l.data) + l.total());

@@ -21,6 +21,7 @@
 #include "app/cli/hardware_appliance.hpp"
 #include "app/cli/rig_option.hpp"
 #include "app/cli/run_report.hpp"
+#include "app/cli/world_report.hpp"
 #include "app/cli/texture_option.hpp"
 #include "app/eval/virtual_appliance.hpp"
 #include "app/image/image_io.hpp"
@@ -73,7 +74,7 @@ Status make_directory(const std::string& dir) {
 Status write_ir_snapshot(const std::string& dir, sim::SimRig& sim, const sim::Scene& scene, double t,
                          const geometry::StereoPair& calibrated) {
   sim::VirtualRig& world = sim.world();
-  world.set_pose(scene.trajectory.at(t));
+  world.set_exposure(scene.trajectory, t);
   cv::Mat left, right;
   world.render_ir_pair(true, 12345, left, right);
   cv::Mat l8 = left, r8 = right;
@@ -350,24 +351,8 @@ int cmd_run(int argc, char** argv) {
   summary.misregistration_photon_mm = eval::mean_scored(v.photon().photon_mm());
   summary.misregistration_predicted_mm = eval::mean_scored(v.photon().photon_predicted_mm());
   summary.predicted = config.predict;
-  {
-    const rig::VirtualWorld& w = v.world();
-    const sim::Trajectory& tr = v.scene().trajectory;
-    const double peak = 2 * std::numbers::pi / tr.period_s *
-                        std::hypot(tr.amplitude_mm.x(), 2 * tr.amplitude_mm.y(), tr.amplitude_mm.z());
-    char world[640];
-    std::snprintf(world, sizeof world,
-                  "{\"motion\": {\"peak_speed_mm_s\": %.1f, \"spin_deg_s\": %.1f, \"period_s\": %.3f}, "
-                  "\"projector_gamma\": %.3f, \"projector_black\": %.4f, \"projector_psf_sigma_px\": %.2f, "
-                  "\"rgb_sensor\": {\"read_noise\": %.2f, \"shot_noise\": %.3f, \"blur_sigma_px\": %.2f}, "
-                  "\"ir_sensor\": {\"read_noise\": %.2f, \"shot_noise\": %.3f, \"blur_sigma_px\": %.2f}, "
-                  "\"real_time\": true}",
-                  peak, tr.spin_rad_per_s * 180 / std::numbers::pi, tr.period_s, w.radiometry.projector_gamma,
-                  w.radiometry.projector_black, w.radiometry.projector_psf_sigma_px, w.rgb_sensor.read_noise,
-                  w.rgb_sensor.shot_noise, w.rgb_sensor.blur_sigma_px, w.ir_sensor.read_noise, w.ir_sensor.shot_noise,
-                  w.ir_sensor.blur_sigma_px);
-    summary.world_json = world;
-  }
+  // Before the report's snapshot renders the IR pair again: what the run's cameras did.
+  summary.world_json = world_json(v.world(), v.scene().trajectory, sim.world().moving());
 
   // Report folder (after the loop: nothing here touches the real-time path).
   std::vector<Status> writes;

@@ -121,7 +121,7 @@ int cmd_sim(int argc, char** argv) {
   const double dt = 1.0 / rig->frame_rate_hz;
   for (long long f = 0; f < *frames; ++f) {
     const double t = static_cast<double>(f) * dt;
-    world.set_pose(scene->trajectory.at(t));
+    world.set_exposure(scene->trajectory, t);
     world.render_ir_pair(true, static_cast<std::uint64_t>(*seed + f), left, right);
     world.truth(truth);
     char stem[64];

@@ -24,15 +24,26 @@ AppearanceOptics AppearanceOptics::of(markers::Appearance a, double smoothing_si
   return o;
 }
 
+AppearanceOptics AppearanceOptics::printed_by(const markers::PrintModel& printer) const noexcept {
+  AppearanceOptics o = *this;
+  o.ir_reflectance = printer.reflectance(ir_reflectance);
+  o.visible_reflectance = printer.reflectance(visible_reflectance);
+  o.ir_blur_s = printer.blur_s(ir_blur_s);
+  o.visible_blur_s = printer.blur_s(visible_blur_s);
+  return o;
+}
+
 SceneObject::SceneObject(geometry::TriangleMesh mesh, markers::MarkerLayout layout, markers::Appearance appearance,
-                         double smoothing_sigma_s)
+                         double smoothing_sigma_s, const markers::PrintModel& printer)
     : mesh_(std::move(mesh)),
       layout_(std::move(layout)),
       appearance_(appearance),
-      ir_texture_(AppearanceOptics::of(appearance, smoothing_sigma_s).ir_reflectance,
-                  AppearanceOptics::of(appearance, smoothing_sigma_s).ir_blur_s),
-      visible_texture_(AppearanceOptics::of(appearance, smoothing_sigma_s).visible_reflectance,
-                       AppearanceOptics::of(appearance, smoothing_sigma_s).visible_blur_s) {
+      smoothing_sigma_s_(smoothing_sigma_s),
+      printer_(printer),
+      ir_texture_(AppearanceOptics::of(appearance, smoothing_sigma_s).printed_by(printer).ir_reflectance,
+                  AppearanceOptics::of(appearance, smoothing_sigma_s).printed_by(printer).ir_blur_s),
+      visible_texture_(AppearanceOptics::of(appearance, smoothing_sigma_s).printed_by(printer).visible_reflectance,
+                       AppearanceOptics::of(appearance, smoothing_sigma_s).printed_by(printer).visible_blur_s) {
   if (mesh_.normals.size() != mesh_.vertices.size()) mesh_.compute_vertex_normals();
   if (layout_.distances.rows() != static_cast<Eigen::Index>(layout_.markers.size())) layout_.compute_distances();
   // A marker touches a triangle if the triangle comes within the texture's square

@@ -11,6 +11,7 @@
 #include "app/geometry/mesh.hpp"
 #include "app/markers/layout.hpp"
 #include "app/markers/marker_geometry.hpp"
+#include "app/markers/print_model.hpp"
 #include "app/markers/printed_marker.hpp"
 
 namespace fabmark::render {
@@ -29,16 +30,25 @@ struct AppearanceOptics {
   // nearly vanishes) than in IR, where it stays detectable but softer (paper 3.2.1,
   // Fig. 6 bottom row).
   static AppearanceOptics of(markers::Appearance a, double smoothing_sigma_s = markers::kDefaultSmoothingSigmaS);
+  // The same optics as a printer that is not the nominal one prints them: its dot
+  // gain darkens both bands (the same ink), its ink spread adds to each band's blur.
+  // The ink's colour shift is per camera channel and so the RGB capture's business.
+  [[nodiscard]] AppearanceOptics printed_by(const markers::PrintModel& printer) const noexcept;
 };
 
 class SceneObject {
  public:
+  // `printer`: how the object was really printed. The appliance builds its prior
+  // with the default, the nominal print; only the virtual rig's truth passes the
+  // world's printer (rig::VirtualWorld::print), which the appliance does not know.
   SceneObject(geometry::TriangleMesh mesh, markers::MarkerLayout layout, markers::Appearance appearance,
-              double smoothing_sigma_s = markers::kDefaultSmoothingSigmaS);
+              double smoothing_sigma_s = markers::kDefaultSmoothingSigmaS, const markers::PrintModel& printer = {});
 
   [[nodiscard]] const geometry::TriangleMesh& mesh() const noexcept { return mesh_; }
   [[nodiscard]] const markers::MarkerLayout& layout() const noexcept { return layout_; }
   [[nodiscard]] markers::Appearance appearance() const noexcept { return appearance_; }
+  [[nodiscard]] double smoothing_sigma_s() const noexcept { return smoothing_sigma_s_; }
+  [[nodiscard]] const markers::PrintModel& printer() const noexcept { return printer_; }
   [[nodiscard]] const markers::MarkerTexture& ir_texture() const noexcept { return ir_texture_; }
   [[nodiscard]] const markers::MarkerTexture& visible_texture() const noexcept { return visible_texture_; }
   // Markers whose texture square overlaps triangle t: indices into layout().markers.
@@ -50,6 +60,8 @@ class SceneObject {
   geometry::TriangleMesh mesh_;
   markers::MarkerLayout layout_;
   markers::Appearance appearance_;
+  double smoothing_sigma_s_;
+  markers::PrintModel printer_;
   markers::MarkerTexture ir_texture_;
   markers::MarkerTexture visible_texture_;
   std::vector<std::uint32_t> marker_offset_;  // CSR: triangle -> [offset, next offset)

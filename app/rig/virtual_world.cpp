@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "app/rig/virtual_world.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace fabmark::rig {
@@ -84,7 +85,40 @@ VirtualWorld VirtualWorld::paper_default() {
   rig.radiometry.V << 0.80, 0.06, 0.02, 0.05, 0.85, 0.07, 0.01, 0.05, 0.78;
   rig.radiometry.E = Eigen::Vector3d(0.03, 0.03, 0.035);
   rig.radiometry.reference_distance_mm = 1000;
+
+  // What a real rig adds and the appliance's models leave out; each value's source
+  // is in app/sim/README.md ("Effects of a real rig").
+  rig.radiometry.projector_gamma = 2.2;    // sRGB-like picture mode (IEC 61966-2-1's ~2.2)
+  rig.radiometry.projector_black = 0.003;  // 0.3 % of white: a ~330:1 native contrast DLP/LCD
+  rig.radiometry.projector_aperture_mm = 10;  // f = 17-20 mm at F/1.5-2 projection lens
+  rig.radiometry.projector_focus_mm = 0;      // focused at the reference distance
+  rig.radiometry.ambient_sky_fraction = 0.5;  // half the room light from the ceiling
+  rig.vignetting = {1.0, 1.0, 1.0};           // the cos^4 law in all three lenses
+  rig.gloss.fresnel_f0 = 0.035;               // PLA, n = 1.46: ((n - 1) / (n + 1))^2
+  rig.gloss.exponent = 20;                    // rough FDM surface: Beckmann m ~ 0.3
+  rig.print.dot_gain = 0.12;                  // tone-value increase at 50 %
+  rig.print.ink_density_rgb = Eigen::Vector3d(0.98, 1.0, 1.04);  // a slightly warm composite grey
+  rig.print.edge_blur_s = 0.01;                                  // ~0.1 mm ink spread on a 10 mm marker
+  rig.ir_exposure_ms = 2.0;  // hal::StrobePulse's 2 ms: the strobe is the exposure
   return rig;
+}
+
+VirtualWorld VirtualWorld::effect_free() const {
+  VirtualWorld w = *this;
+  w.radiometry.projector_gamma = 1;
+  w.radiometry.projector_black = 0;
+  w.radiometry.projector_aperture_mm = 0;
+  w.radiometry.ambient_sky_fraction = 0;
+  w.vignetting = Vignetting{};
+  w.gloss = Gloss{};
+  w.print = markers::PrintModel{};
+  w.ir_exposure_ms = 0;
+  return w;
+}
+
+double Gloss::lobe(double n_dot_h) const noexcept {
+  if (!(fresnel_f0 > 0) || !(n_dot_h > 0)) return 0;
+  return fresnel_f0 * (exponent + 8) / 8 * std::pow(std::min(n_dot_h, 1.0), exponent);
 }
 
 }  // namespace fabmark::rig

@@ -13,6 +13,7 @@
 #include "app/geometry/camera_model.hpp"
 #include "app/geometry/rigid_transform.hpp"
 #include "app/geometry/stereo.hpp"
+#include "app/markers/print_model.hpp"
 
 namespace fabmark::rig {
 
@@ -41,6 +42,42 @@ struct Radiometry {
   // sRGB-like mode has gamma about 2.2 and a black of 0.1-0.5 % of white.
   double projector_gamma = 1.0;
   double projector_black = 0.0;
+  // Depth of field (sim/projector_defocus.hpp): the projector lens's aperture
+  // diameter (0: every depth as sharp as at the focal plane) and the distance it is
+  // focused at along its axis (0: reference_distance_mm, where it was set up).
+  double projector_aperture_mm = 0.0;
+  double projector_focus_mm = 0.0;
+  // Room light is not uniform: the fraction u of E that comes from the ceiling, a
+  // uniform upper hemisphere whose irradiance on a surface of normal n is
+  // proportional to (1 + n.up) / 2 (the hemisphere, or "sky", law). E holds for a
+  // surface facing the RGB camera: E(n) = E ((1 - u) + u (1 + n.up) / (1 + n_0.up)).
+  double ambient_sky_fraction = 0.0;
+};
+
+// Natural vignetting: a lens passes light at angle theta off its axis as cos^4(theta)
+// of the on-axis light (the cos^4 law: cos for the aperture's foreshortening, cos^2
+// for the longer path, cos for the tilted image plane). Strength s scales the loss:
+// 0 none, 1 the law, above 1 a lens that also clips the beam (mechanical vignetting).
+struct Vignetting {
+  double projector = 0.0;
+  double rgb = 0.0;
+  double ir = 0.0;
+  [[nodiscard]] static double factor(double cos_theta, double strength) noexcept {
+    const double c2 = cos_theta * cos_theta;
+    return 1 - strength * (1 - c2 * c2);
+  }
+};
+
+// The printed surface's gloss: PLA is a dielectric, so besides its diffuse colour
+// it reflects a white specular lobe. Normalised Blinn-Phong: relative to a white
+// Lambertian reflector (albedo 1, radiance E/pi) the lobe's radiance is
+//   F0 (e + 8) / 8 (n.h)^e   times the same irradiance,
+// with F0 = ((n - 1) / (n + 1))^2 the Fresnel reflectance at normal incidence and h
+// the half-vector between the directions to the light and to the camera.
+struct Gloss {
+  double fresnel_f0 = 0.0;  // 0: matte
+  double exponent = 20.0;   // e
+  [[nodiscard]] double lobe(double n_dot_h) const noexcept;
 };
 
 struct VirtualWorld {
@@ -56,11 +93,22 @@ struct VirtualWorld {
   SensorModel rgb_sensor;
   Radiometry radiometry;
   double frame_rate_hz = 60;
+  // What real optics and prints add (app/sim/README.md): fall-off, gloss, the printer.
+  Vignetting vignetting;
+  Gloss gloss;
+  markers::PrintModel print;  // the virtual object's printer; the appliance assumes the nominal print
+  // How long an IR exposure integrates the moving object (strobed: the pulse width).
+  // 0: the object stands still during it.
+  double ir_exposure_ms = 0.0;
   // The working volume's centre (paper Fig. 7: cell 5, 500 mm from the cameras).
   Eigen::Vector3d working_centre_left = Eigen::Vector3d(0, 0, 500);
 
-  // The built-in world.
+  // The built-in world: the paper's rig with every effect of app/sim/README.md on.
   static VirtualWorld paper_default();
+  // This world with those effects off (linear projector, no fall-off, defocus,
+  // gloss, sky light, printer or motion blur): for tests of something the effects
+  // do not bear on.
+  [[nodiscard]] VirtualWorld effect_free() const;
 };
 
 }  // namespace fabmark::rig

@@ -25,6 +25,36 @@ void write_sensor(cv::FileStorage& fs, const char* key, const SensorModel& s) {
      << s.blur_sigma_px << "}";
 }
 
+Status read_vignetting(const yaml::Fields& f, Vignetting& v) {
+  FABMARK_TRY(f.only_keys({"projector", "rgb", "ir"}));
+  FABMARK_TRY(f.number("projector", 0, 4, v.projector));
+  FABMARK_TRY(f.number("rgb", 0, 4, v.rgb));
+  FABMARK_TRY(f.number("ir", 0, 4, v.ir));
+  return Status::ok();
+}
+
+Status read_gloss(const yaml::Fields& f, Gloss& g) {
+  FABMARK_TRY(f.only_keys({"fresnel_f0", "exponent"}));
+  FABMARK_TRY(f.number("fresnel_f0", 0, 1, g.fresnel_f0));
+  FABMARK_TRY(f.number("exponent", 1, 10000, g.exponent));
+  return Status::ok();
+}
+
+Status read_print(const yaml::Fields& f, markers::PrintModel& p) {
+  FABMARK_TRY(f.only_keys({"dot_gain", "ink_density_rgb", "edge_blur_s"}));
+  FABMARK_TRY(f.number("dot_gain", 0, 0.5, p.dot_gain));
+  FABMARK_TRY(f.number("edge_blur_s", 0, 0.5, p.edge_blur_s));
+  cv::Mat k;
+  FABMARK_TRY(f.matrix("ink_density_rgb", 3, 1, k, yaml::Need::optional));
+  if (!k.empty()) {
+    const Eigen::Vector3d v = to_vector3(k);
+    if (!(v.minCoeff() >= 0 && v.maxCoeff() <= 2))
+      return f.error(ErrorCode::invalid_argument, "ink_density_rgb", "expected three factors in [0, 2]");
+    p.ink_density_rgb = v;
+  }
+  return Status::ok();
+}
+
 // A truth camera: intrinsics and, except for ir_left, its pose.
 Status read_truth_camera(const yaml::Fields& f, geometry::PinholeCamera& cam, geometry::RigidTransform* pose,
                          bool distortion) {
@@ -60,7 +90,8 @@ Status read_virtual(const yaml::Fields& f, bool version1, VirtualWorld& w) {
   if (!version1) {
     FABMARK_TRY(
         f.only_keys({"ir_left", "ir_right", "rgb", "projector", "ir_sources", "ir_ambient", "ir_background",
-                     "ir_exposure_gain", "frame_rate_hz", "working_centre", "ir_sensor", "rgb_sensor", "radiometry"}));
+                     "ir_exposure_gain", "frame_rate_hz", "working_centre", "ir_sensor", "rgb_sensor", "radiometry",
+                     "vignetting", "gloss", "print", "ir_exposure_ms"}));
     if (f.has("ir_left")) FABMARK_TRY(read_truth_camera(f.child("ir_left"), w.ir.left, nullptr, true));
     if (f.has("ir_right")) FABMARK_TRY(read_truth_camera(f.child("ir_right"), w.ir.right, &w.ir.right_from_left, true));
     if (f.has("rgb")) FABMARK_TRY(read_truth_camera(f.child("rgb"), w.rgb, &w.rgb_from_left, true));
@@ -93,10 +124,15 @@ Status read_virtual(const yaml::Fields& f, bool version1, VirtualWorld& w) {
   FABMARK_TRY(f.number("frame_rate_hz", 1, 1000, w.frame_rate_hz));
   if (f.has("ir_sensor")) FABMARK_TRY(read_sensor(f.child("ir_sensor"), w.ir_sensor));
   if (f.has("rgb_sensor")) FABMARK_TRY(read_sensor(f.child("rgb_sensor"), w.rgb_sensor));
+  if (f.has("vignetting")) FABMARK_TRY(read_vignetting(f.child("vignetting"), w.vignetting));
+  if (f.has("gloss")) FABMARK_TRY(read_gloss(f.child("gloss"), w.gloss));
+  if (f.has("print")) FABMARK_TRY(read_print(f.child("print"), w.print));
+  FABMARK_TRY(f.number("ir_exposure_ms", 0, 100, w.ir_exposure_ms));
   if (f.has("radiometry")) {
     const yaml::Fields rad = f.child("radiometry");
     FABMARK_TRY(rad.only_keys(
-        {"V", "E", "reference_distance_mm", "projector_psf_sigma_px", "projector_gamma", "projector_black"}));
+        {"V", "E", "reference_distance_mm", "projector_psf_sigma_px", "projector_gamma", "projector_black",
+         "projector_aperture_mm", "projector_focus_mm", "ambient_sky_fraction"}));
     cv::Mat v, e;
     FABMARK_TRY(rad.matrix("V", 3, 3, v));
     FABMARK_TRY(rad.matrix("E", 3, 1, e));
@@ -106,6 +142,9 @@ Status read_virtual(const yaml::Fields& f, bool version1, VirtualWorld& w) {
     FABMARK_TRY(rad.number("projector_psf_sigma_px", 0, 10, w.radiometry.projector_psf_sigma_px));
     FABMARK_TRY(rad.number("projector_gamma", 0.2, 5, w.radiometry.projector_gamma));
     FABMARK_TRY(rad.number("projector_black", 0, 0.5, w.radiometry.projector_black));
+    FABMARK_TRY(rad.number("projector_aperture_mm", 0, 200, w.radiometry.projector_aperture_mm));
+    FABMARK_TRY(rad.number("projector_focus_mm", 0, 1e5, w.radiometry.projector_focus_mm));
+    FABMARK_TRY(rad.number("ambient_sky_fraction", 0, 1, w.radiometry.ambient_sky_fraction));
     if (std::abs(w.radiometry.V.determinant()) < 1e-9)
       return rad.error(ErrorCode::invalid_argument, "V", "the colour-mixing matrix is singular");
   }
@@ -147,7 +186,20 @@ void write_virtual(cv::FileStorage& fs, const VirtualWorld& w) {
      << "{"
      << "V" << to_mat(w.radiometry.V) << "E" << to_mat(w.radiometry.E) << "reference_distance_mm"
      << w.radiometry.reference_distance_mm << "projector_psf_sigma_px" << w.radiometry.projector_psf_sigma_px
-     << "projector_gamma" << w.radiometry.projector_gamma << "projector_black" << w.radiometry.projector_black << "}";
+     << "projector_gamma" << w.radiometry.projector_gamma << "projector_black" << w.radiometry.projector_black
+     << "projector_aperture_mm" << w.radiometry.projector_aperture_mm << "projector_focus_mm"
+     << w.radiometry.projector_focus_mm << "ambient_sky_fraction" << w.radiometry.ambient_sky_fraction << "}";
+  fs << "vignetting"
+     << "{"
+     << "projector" << w.vignetting.projector << "rgb" << w.vignetting.rgb << "ir" << w.vignetting.ir << "}";
+  fs << "gloss"
+     << "{"
+     << "fresnel_f0" << w.gloss.fresnel_f0 << "exponent" << w.gloss.exponent << "}";
+  fs << "print"
+     << "{"
+     << "dot_gain" << w.print.dot_gain << "ink_density_rgb" << to_mat(w.print.ink_density_rgb) << "edge_blur_s"
+     << w.print.edge_blur_s << "}";
+  fs << "ir_exposure_ms" << w.ir_exposure_ms;
   fs << "}";
 }
 

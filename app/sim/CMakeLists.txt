@@ -2,6 +2,8 @@
 # sim: the virtual rig, a HAL implementation that renders what the rig would see.
 add_library(fabmark_sim
   ir_imager.cpp
+  motion_blur.cpp
+  projector_defocus.cpp
   virtual_rig.cpp
   default_scene.cpp
   sim_devices.cpp

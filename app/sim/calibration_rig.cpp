@@ -214,6 +214,10 @@ class CalibrationRig::Camera final : public hal::Camera {
         imager_(rig.world_, from_left),
         rgb_(std::move(rgb)),
         seed_(seed) {
+    // The chessboard is laser-printed paper and the white surface matte card: no
+    // gloss, and not the object's printer (those are the printed object's).
+    imager_.set_matte();
+    if (rgb_) rgb_->set_matte_unprinted();
     const bool colour = rgb_.has_value();
     const bool ten_bit = !colour && rig.world_.ir_sensor.bits == 10;
     format_ = colour ? hal::PixelFormat::rgb24 : ten_bit ? hal::PixelFormat::y10 : hal::PixelFormat::grey;

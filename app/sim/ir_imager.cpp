@@ -47,7 +47,8 @@ std::uint64_t NoiseSource::seed_for(std::uint64_t seed, std::uint64_t stream) no
   return splitmix64(s);
 }
 
-IrImager::IrImager(const rig::VirtualWorld& rig, const geometry::RigidTransform& camera_from_left) : rig_(rig) {
+IrImager::IrImager(const rig::VirtualWorld& rig, const geometry::RigidTransform& camera_from_left)
+    : rig_(rig), specular_(rig.gloss), vignetting_(static_cast<float>(rig.vignetting.ir)) {
   for (const auto& s : rig.ir_sources) {
     sources_.push_back(camera_from_left.apply(s.position_left).cast<float>());
     intensities_.push_back(static_cast<float>(s.intensity));
@@ -55,7 +56,7 @@ IrImager::IrImager(const rig::VirtualWorld& rig, const geometry::RigidTransform&
 }
 
 void IrImager::expose(const render::SurfaceBuffer& view, const render::SurfaceRenderer& renderer, bool strobe_lit,
-                      std::uint64_t seed, cv::Mat& out) {
+                      std::uint64_t seed, cv::Mat& out, MotionBlur* motion) {
   const int w = view.width, h = view.height;
   const auto ambient = static_cast<float>(rig_.ir_ambient);
   const auto background = static_cast<float>(rig_.ir_background);
@@ -64,7 +65,8 @@ void IrImager::expose(const render::SurfaceBuffer& view, const render::SurfaceRe
   const double sigma = rig_.ir_sensor.blur_sigma_px;
   // Outside the object's region the scene is the flat background, which blur
   // leaves unchanged: light and blur only the region plus the kernel's reach.
-  const int margin = static_cast<int>(std::ceil(4 * sigma)) + 1;
+  // The motion smears the object up to half its travel beyond where it is mid-exposure.
+  const int margin = static_cast<int>(std::ceil(4 * sigma)) + 1 + (motion != nullptr ? motion->reach_px() : 0);
   const cv::Rect region = cv::Rect(view.roi_x0 - margin, view.roi_y0 - margin, view.roi_x1 - view.roi_x0 + 2 * margin,
                                    view.roi_y1 - view.roi_y0 + 2 * margin) &
                           cv::Rect(0, 0, w, h);
@@ -75,19 +77,31 @@ void IrImager::expose(const render::SurfaceBuffer& view, const render::SurfaceRe
     for (int x = region.x; x < region.x + region.width; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
       if (!view.covered(i)) continue;
-      float e = ambient;
+      float e = ambient, gloss = 0;
       if (strobe_lit) {
-        const Eigen::Vector3f p = view.distance[i] * renderer.ray(i);
+        const Eigen::Vector3f& ray = renderer.ray(i);
+        const Eigen::Vector3f p = view.distance[i] * ray;
+        const Eigen::Vector3f& n = view.normal_cam[i];
         for (std::size_t k = 0; k < sources_.size(); ++k) {
           const Eigen::Vector3f l = sources_[k] - p;
           const float r2 = l.squaredNorm();
-          const float cos_in = view.normal_cam[i].dot(l) / std::sqrt(r2);
-          if (cos_in > 0) e += intensities_[k] * cos_in * ref2 / r2;
+          const float inv_r = 1.f / std::sqrt(r2);
+          const float cos_in = n.dot(l) * inv_r;
+          if (!(cos_in > 0)) continue;
+          const float irradiance = intensities_[k] * cos_in * ref2 / r2;
+          e += irradiance;
+          if (specular_.on()) {
+            // Half-vector between the unit directions to the source and to the camera (-ray).
+            const Eigen::Vector3f h = l * inv_r - ray;
+            gloss += irradiance * specular_(n.dot(h) / h.norm());
+          }
         }
       }
-      row[x] = gain * view.albedo_ir[i] * e;
+      // The lobe is white: the ink's albedo does not dim it.
+      row[x] = gain * (view.albedo_ir[i] * e + gloss);
     }
   }
+  if (motion != nullptr) motion->apply(irradiance_, region);
   if (sigma > 0 && region.area() > 0) {
     // BORDER_ISOLATED: the region's border is the flat background, replicated.
     cv::GaussianBlur(irradiance_(region), blurred_, cv::Size(0, 0), sigma, sigma,
@@ -106,8 +120,17 @@ void IrImager::expose(const render::SurfaceBuffer& view, const render::SurfaceRe
   const bool eight = rig_.ir_sensor.bits == 8;
   out.create(h, w, eight ? CV_8UC1 : CV_16UC1);
   const float* table = noise_.table();
+  const bool vignetted = vignetting_ != 0;
+  const auto n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  if (vignetted && lens_.size() != n) {
+    // Once per camera (its rays do not change): the cos^4 law from each unit ray's z.
+    lens_.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      lens_[i] = static_cast<float>(rig::Vignetting::factor(renderer.ray(i).z(), vignetting_));
+  }
   for (int y = 0; y < h; ++y) {
     const auto* src = irradiance_.ptr<float>(y);
+    const std::size_t row0 = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
     std::uint64_t state = NoiseSource::seed_for(seed, static_cast<std::uint64_t>(y));
     std::uint64_t bits = 0;
     for (int x = 0; x < w; ++x) {
@@ -115,7 +138,8 @@ void IrImager::expose(const render::SurfaceBuffer& view, const render::SurfaceRe
       if ((x & 3) == 0) bits = NoiseSource::next(state);
       const float g = table[bits & (NoiseSource::kTableSize - 1)];
       bits >>= 16;
-      const float v = std::clamp(src[x] * full, 0.0f, full);
+      const float lens = vignetted ? lens_[row0 + static_cast<std::size_t>(x)] : 1.f;
+      const float v = std::clamp(src[x] * lens * full, 0.0f, full);
       const float noisy = v + sd_by_level_[static_cast<std::size_t>(v)] * g;
       const int q = std::clamp(static_cast<int>(noisy + 0.5f), 0, levels);  // noisy + 0.5 < 0 clamps to 0 too
       if (eight) {

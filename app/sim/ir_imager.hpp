@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: MIT
 // Turns what an IR camera sees (a render::SurfaceBuffer) into the image its sensor
 // records: Lambertian reflection of the strobed IR sources with inverse-square
-// fall-off (so the object is visibly unevenly lit), ambient IR, optical blur,
-// shot and read noise, 8- or 10-bit quantisation. A frame exposed while the
-// strobe did not fire sees the ambient IR only.
+// fall-off (so the object is visibly unevenly lit) plus the printed surface's
+// glossy lobe (rig::Gloss, its half-vector between source and camera), ambient IR,
+// motion blur over the exposure (motion_blur.hpp), optical blur, the lens's
+// vignetting (cos^4 of the ray's angle, rig::Vignetting), shot and read noise, 8- or
+// 10-bit quantisation. A frame exposed while the strobe did not fire sees the
+// ambient IR only.
 #pragma once
 
 #include <cstdint>
@@ -14,6 +17,8 @@
 #include "app/render/surface_buffer.hpp"
 #include "app/render/surface_renderer.hpp"
 #include "app/rig/virtual_world.hpp"
+#include "app/sim/motion_blur.hpp"
+#include "app/sim/specular_table.hpp"
 
 namespace fabmark::sim {
 
@@ -38,14 +43,20 @@ class IrImager {
   IrImager(const rig::VirtualWorld& rig, const geometry::RigidTransform& camera_from_left);
 
   // `out` becomes CV_8UC1 (8-bit sensor) or CV_16UC1 holding 0..1023 (10-bit).
+  // `motion`: the object's motion over the exposure, measured on `view` (none: still).
   void expose(const render::SurfaceBuffer& view, const render::SurfaceRenderer& renderer, bool strobe_lit,
-              std::uint64_t seed, cv::Mat& out);
+              std::uint64_t seed, cv::Mat& out, MotionBlur* motion = nullptr);
+  // What is in view is not the printed object (the calibration's paper board): matte.
+  void set_matte() noexcept { specular_ = SpecularTable{}; }
 
  private:
   const rig::VirtualWorld& rig_;
   std::vector<Eigen::Vector3f> sources_;  // in this camera's frame
   std::vector<float> intensities_;
   NoiseSource noise_;
+  SpecularTable specular_;
+  float vignetting_ = 0;    // rig::Vignetting::ir
+  std::vector<float> lens_;  // its factor per pixel
   cv::Mat irradiance_, blurred_;
   std::vector<float> sd_by_level_;
 };

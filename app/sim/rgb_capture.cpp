@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 namespace fabmark::sim {
@@ -45,10 +46,17 @@ Result<RgbCapture> RgbCapture::create(const rig::VirtualWorld& rig, std::uint64_
   const auto n = static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
   c.map_x_.assign(n, -2.f);
   c.map_y_.assign(n, -2.f);
+  c.camera_vignette_.assign(n, 1.f);
+  c.projector_vignette_.assign(n, 1.f);
   for (int y = 0; y < cam.height; ++y) {
     for (int x = 0; x < cam.width; ++x) {
       const auto ray = cam.ray(Eigen::Vector2d(x, y));
       if (!ray) continue;
+      // Vignetting of both lenses from the one ray they share (cos theta = its z).
+      const double cos_theta = ray->normalized().z();
+      const auto k = static_cast<std::size_t>(y) * static_cast<std::size_t>(cam.width) + static_cast<std::size_t>(x);
+      c.camera_vignette_[k] = static_cast<float>(rig::Vignetting::factor(cos_theta, rig.vignetting.rgb));
+      c.projector_vignette_[k] = static_cast<float>(rig::Vignetting::factor(cos_theta, rig.vignetting.projector));
       const auto p = proj.project(*ray);  // same centre and axes: the ray is the projector's too
       if (!p || !proj.contains(*p)) continue;
       const auto i = static_cast<std::size_t>(y) * static_cast<std::size_t>(cam.width) + static_cast<std::size_t>(x);
@@ -63,6 +71,20 @@ Result<RgbCapture> RgbCapture::create(const rig::VirtualWorld& rig, std::uint64_
     c.response_[static_cast<std::size_t>(v)] =
         static_cast<float>(b + (1 - b) * std::pow(v / 255.0, rig.radiometry.projector_gamma));
   }
+  DefocusLens lens;
+  lens.psf_sigma_px = rig.radiometry.projector_psf_sigma_px;
+  lens.aperture_mm = rig.radiometry.projector_aperture_mm;
+  lens.focus_mm = rig.radiometry.projector_focus_mm > 0 ? rig.radiometry.projector_focus_mm
+                                                        : rig.radiometry.reference_distance_mm;
+  lens.focal_px = proj.fx;
+  c.defocus_ = ProjectorDefocus(lens, proj.width, proj.height);
+  c.specular_ = SpecularTable(rig.gloss);
+  c.ink_ = rig.print.ink_density_rgb.cast<float>();
+  // The room's up is IR-left's image up (-y), the usual level mounting; E holds
+  // for the normal n_0 = -z facing this camera.
+  c.up_ = (rig.rgb_from_left.R * Eigen::Vector3d(0, -1, 0)).normalized().cast<float>();
+  c.sky_fraction_ = static_cast<float>(rig.radiometry.ambient_sky_fraction);
+  c.sky_norm_ = std::max(1.f - c.up_.z(), 1e-3f);
   c.projector_kernel_ = gaussian_kernel(rig.radiometry.projector_psf_sigma_px);
   c.camera_kernel_ = gaussian_kernel(rig.rgb_sensor.blur_sigma_px);
   c.projected_.assign(3 * static_cast<std::size_t>(proj.width) * static_cast<std::size_t>(proj.height), 0.f);
@@ -102,7 +124,36 @@ Status RgbCapture::capture(const render::SurfaceBuffer& surface, const Eigen::Ve
     float* dst = &projected_[3 * static_cast<std::size_t>(y) * static_cast<std::size_t>(projector_width_)];
     for (int x = 0; x < 3 * projector_width_; ++x) dst[x] = response_[row[x]];
   }
-  blur(projected_, projector_width_, projector_height_, projector_kernel_);
+  if (defocus_.enabled()) {
+    // The depths in view and the projector rectangle they are lit from.
+    float near = std::numeric_limits<float>::infinity(), far = 0;
+    float u0 = std::numeric_limits<float>::infinity(), v0 = u0, u1 = -1, v1 = -1;
+    // A buffer made by hand may leave its ROI empty: then the whole image.
+    const bool roi = surface.roi_x1 > surface.roi_x0 && surface.roi_y1 > surface.roi_y0;
+    const int x0 = roi ? surface.roi_x0 : 0, x1 = roi ? surface.roi_x1 : camera_width_;
+    const int y0 = roi ? surface.roi_y0 : 0, y1 = roi ? surface.roi_y1 : camera_height_;
+    for (int y = y0; y < y1; ++y) {
+      for (int x = x0; x < x1; ++x) {
+        const std::size_t i =
+            static_cast<std::size_t>(y) * static_cast<std::size_t>(camera_width_) + static_cast<std::size_t>(x);
+        if (!surface.covered(i) || !(map_x_[i] > -1.f)) continue;
+        near = std::min(near, surface.depth[i]);
+        far = std::max(far, surface.depth[i]);
+        u0 = std::min(u0, map_x_[i]);
+        u1 = std::max(u1, map_x_[i]);
+        v0 = std::min(v0, map_y_[i]);
+        v1 = std::max(v1, map_y_[i]);
+      }
+    }
+    if (far > 0) {
+      const cv::Rect reach(static_cast<int>(std::floor(u0)) - 1, static_cast<int>(std::floor(v0)) - 1,
+                           static_cast<int>(std::ceil(u1 - u0)) + 3, static_cast<int>(std::ceil(v1 - v0)) + 3);
+      const cv::Mat projected(projector_height_, projector_width_, CV_32FC3, projected_.data());
+      defocus_.prepare(projected, near, far, reach);
+    }
+  } else {
+    blur(projected_, projector_width_, projector_height_, projector_kernel_);
+  }
 
   const Eigen::Matrix3f V = radiometry_.V.cast<float>();
   const Eigen::Vector3f E = radiometry_.E.cast<float>();
@@ -117,7 +168,9 @@ Status RgbCapture::capture(const render::SurfaceBuffer& surface, const Eigen::Ve
     ++stats.surface_pixels;
     Eigen::Vector3f p = Eigen::Vector3f::Zero();
     const float u = map_x_[i], v = map_y_[i];
-    if (u > -1.f) {
+    if (u > -1.f && defocus_.enabled()) {
+      p = defocus_.sample(u, v, surface.depth[i]);
+    } else if (u > -1.f) {
       // Bilinear: the projector pixel grid is not the camera's.
       const float fu = std::clamp(u, 0.f, static_cast<float>(projector_width_ - 1));
       const float fv = std::clamp(v, 0.f, static_cast<float>(projector_height_ - 1));
@@ -132,11 +185,22 @@ Status RgbCapture::capture(const render::SurfaceBuffer& surface, const Eigen::Ve
       p = (at(x0, y0) * (1 - wx) + at(x0 + 1, y0) * wx) * (1 - wy) +
           (at(x0, y0 + 1) * (1 - wx) + at(x0 + 1, y0 + 1) * wx) * wy;
     }
+    p *= projector_vignette_[i];
     const float dt = std::max(surface.distance[i], 1e-3f);
-    const float falloff = (d_ref / dt) * (d_ref / dt) * std::max(surface.cos_incidence[i], 0.f);
-    const Eigen::Vector3f light = falloff * (V * p) + E;
-    const Eigen::Vector3f a = surface.albedo_visible[i] * base_colour;
-    for (int ch = 0; ch < 3; ++ch) c[ch] = a[ch] * light[ch];
+    const float cos_in = std::max(surface.cos_incidence[i], 0.f);
+    const float inverse_square = (d_ref / dt) * (d_ref / dt);
+    const Eigen::Vector3f vp = V * p;
+    // Room light from the ceiling's hemisphere, relative to a surface facing us.
+    const float sky = 1.f - sky_fraction_ + sky_fraction_ * (1.f + surface.normal_cam[i].dot(up_)) / sky_norm_;
+    const Eigen::Vector3f light = inverse_square * cos_in * vp + sky * E;
+    // Coaxial light: the half-vector is the viewing ray, so n.h = cos(theta).
+    const float gloss = specular_.on() ? inverse_square * specular_(cos_in) * cos_in : 0.f;
+    const float albedo = surface.albedo_visible[i];
+    const float vignette = camera_vignette_[i];
+    for (int ch = 0; ch < 3; ++ch) {
+      const float printed = 1.f - ink_[ch] * (1.f - albedo);  // the printer's ink colour (print_model.hpp)
+      c[ch] = vignette * (printed * base_colour[ch] * light[ch] + gloss * vp[ch]);
+    }
   }
   blur(irradiance_, camera_width_, camera_height_, camera_kernel_);
 

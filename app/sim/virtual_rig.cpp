@@ -5,8 +5,18 @@
 
 namespace fabmark::sim {
 
+namespace {
+
+render::SceneObject printed(render::SceneObject object, const markers::PrintModel& printer) {
+  const markers::Appearance appearance = object.appearance();
+  const double sigma = object.smoothing_sigma_s();
+  return render::SceneObject(object.mesh(), object.layout(), appearance, sigma, printer);
+}
+
+}  // namespace
+
 VirtualRig::VirtualRig(rig::VirtualWorld rig, render::SceneObject object)
-    : rig_(std::move(rig)), object_(std::move(object)), surfaces_(3), fresh_(3, false) {
+    : rig_(std::move(rig)), object_(printed(std::move(object), rig_.print)), surfaces_(3), fresh_(3, false), motion_(2) {
   renderers_.emplace_back(rig_.ir.left);
   renderers_.emplace_back(rig_.ir.right);
   renderers_.emplace_back(rig_.rgb);
@@ -17,7 +27,17 @@ VirtualRig::VirtualRig(rig::VirtualWorld rig, render::SceneObject object)
 
 void VirtualRig::set_pose(const geometry::RigidTransform& model_to_left) {
   pose_ = model_to_left;
+  moving_ = false;
   std::fill(fresh_.begin(), fresh_.end(), false);
+}
+
+void VirtualRig::set_exposure(const Trajectory& trajectory, double t_s) {
+  set_pose(trajectory.at(t_s));
+  const double half = 0.5e-3 * rig_.ir_exposure_ms;
+  if (!(half > 0)) return;
+  exposure_start_ = trajectory.at(t_s - half);
+  exposure_end_ = trajectory.at(t_s + half);
+  moving_ = true;
 }
 
 geometry::RigidTransform VirtualRig::model_to(CameraId camera) const noexcept {
@@ -41,8 +61,14 @@ const render::SurfaceBuffer& VirtualRig::surface(CameraId camera) {
 void VirtualRig::render_ir(CameraId camera, bool strobe_lit, std::uint64_t seed, cv::Mat& out) {
   const auto c = static_cast<std::size_t>(camera);
   const render::SurfaceBuffer& view = surface(camera);
+  MotionBlur* motion = nullptr;
+  if (moving_ && c < motion_.size()) {
+    const geometry::RigidTransform to_camera = camera == CameraId::ir_right ? rig_.ir.right_from_left : geometry::RigidTransform{};
+    motion_[c].measure(view, renderers_[c].camera(), to_camera * exposure_start_, to_camera * exposure_end_);
+    motion = &motion_[c];
+  }
   // Distinct noise streams per camera for the same seed.
-  imagers_[c].expose(view, renderers_[c], strobe_lit, seed * 2 + c, out);
+  imagers_[c].expose(view, renderers_[c], strobe_lit, seed * 2 + c, out, motion);
 }
 
 void VirtualRig::render_ir_pair(bool strobe_lit, std::uint64_t seed, cv::Mat& left, cv::Mat& right) {

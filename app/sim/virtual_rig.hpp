@@ -15,6 +15,8 @@
 #include "app/render/surface_renderer.hpp"
 #include "app/rig/virtual_world.hpp"
 #include "app/sim/ir_imager.hpp"
+#include "app/sim/motion_blur.hpp"
+#include "app/sim/trajectory.hpp"
 
 namespace fabmark::sim {
 
@@ -35,10 +37,21 @@ struct GroundTruth {
 
 class VirtualRig {
  public:
+  // The object as the world's printer printed it: `object` is re-made with
+  // rig.print (its own printer, normally the nominal one, is replaced), so the
+  // appliance's nominal SceneObject and the simulator's truth can differ.
   VirtualRig(rig::VirtualWorld rig, render::SceneObject object);
 
+  // The object stands still at this pose (no motion blur).
   void set_pose(const geometry::RigidTransform& model_to_left);
+  // The object follows `trajectory` through an IR exposure of rig().ir_exposure_ms
+  // centred on time t (the frame's timestamp stands for the middle of the strobe
+  // pulse): pose() is the trajectory at t, the IR images carry the motion blur from
+  // t - T/2 to t + T/2. The RGB camera's rendering (surface()) is at pose().
+  void set_exposure(const Trajectory& trajectory, double t_s);
   [[nodiscard]] const geometry::RigidTransform& pose() const noexcept { return pose_; }
+  // Whether the IR images carry the motion over the exposure (set_exposure) or not (set_pose).
+  [[nodiscard]] bool moving() const noexcept { return moving_; }
 
   // The G-buffer of one camera at the current pose (rendered on first use).
   const render::SurfaceBuffer& surface(CameraId camera);
@@ -65,6 +78,9 @@ class VirtualRig {
   std::vector<render::SurfaceBuffer> surfaces_;
   std::vector<bool> fresh_;
   std::vector<IrImager> imagers_;
+  std::vector<MotionBlur> motion_;  // per IR camera
+  bool moving_ = false;
+  geometry::RigidTransform exposure_start_, exposure_end_;  // model -> IR-left
 };
 
 }  // namespace fabmark::sim

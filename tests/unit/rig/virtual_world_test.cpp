@@ -76,5 +76,62 @@ TEST(VirtualWorld, BadFilesAreRejectedNamingTheKey) {
   EXPECT_EQ(read_rig_file("/no/such/rig.yaml").status().code(), ErrorCode::not_found);
 }
 
+// Every effect's key survives the file, and a bad value is named by its key's path.
+TEST(VirtualWorld, EffectKeysRoundTripAndBadValuesNameTheirKey) {
+  VirtualWorld rig = VirtualWorld::paper_default();
+  rig.radiometry.projector_aperture_mm = 7.5;
+  rig.radiometry.projector_focus_mm = 950;
+  rig.radiometry.ambient_sky_fraction = 0.3;
+  rig.vignetting = {0.5, 1.5, 2};
+  rig.gloss = {0.04, 35};
+  rig.print.dot_gain = 0.15;
+  rig.print.ink_density_rgb = Eigen::Vector3d(0.9, 1.0, 1.1);
+  rig.print.edge_blur_s = 0.02;
+  rig.ir_exposure_ms = 3;
+  const std::string path = temp_path("_effects.yaml");
+  ASSERT_TRUE(write_rig_file(path, perfect_rig_file(rig)).is_ok());
+  const auto file = read_rig_file(path);
+  ASSERT_TRUE(file.is_ok()) << file.status().message();
+  const Result<VirtualWorld> back = virtual_world(*file);
+  ASSERT_TRUE(back.is_ok()) << back.status().message();
+  EXPECT_DOUBLE_EQ(back->radiometry.projector_gamma, rig.radiometry.projector_gamma);
+  EXPECT_DOUBLE_EQ(back->radiometry.projector_black, rig.radiometry.projector_black);
+  EXPECT_DOUBLE_EQ(back->radiometry.projector_aperture_mm, 7.5);
+  EXPECT_DOUBLE_EQ(back->radiometry.projector_focus_mm, 950);
+  EXPECT_DOUBLE_EQ(back->radiometry.ambient_sky_fraction, 0.3);
+  EXPECT_DOUBLE_EQ(back->vignetting.projector, 0.5);
+  EXPECT_DOUBLE_EQ(back->vignetting.rgb, 1.5);
+  EXPECT_DOUBLE_EQ(back->vignetting.ir, 2);
+  EXPECT_DOUBLE_EQ(back->gloss.fresnel_f0, 0.04);
+  EXPECT_DOUBLE_EQ(back->gloss.exponent, 35);
+  EXPECT_DOUBLE_EQ(back->print.dot_gain, 0.15);
+  EXPECT_LT((back->print.ink_density_rgb - rig.print.ink_density_rgb).norm(), 1e-12);
+  EXPECT_DOUBLE_EQ(back->print.edge_blur_s, 0.02);
+  EXPECT_DOUBLE_EQ(back->ir_exposure_ms, 3);
+
+  struct Bad {
+    void (*mutate)(VirtualWorld&);
+    const char* expect;
+  };
+  const Bad bad[] = {
+      {[](VirtualWorld& w) { w.print.dot_gain = 0.9; }, "virtual/print/dot_gain"},
+      {[](VirtualWorld& w) { w.print.ink_density_rgb.x() = -1; }, "virtual/print/ink_density_rgb"},
+      {[](VirtualWorld& w) { w.gloss.fresnel_f0 = 2; }, "virtual/gloss/fresnel_f0"},
+      {[](VirtualWorld& w) { w.vignetting.ir = -1; }, "virtual/vignetting/ir"},
+      {[](VirtualWorld& w) { w.ir_exposure_ms = 500; }, "virtual/ir_exposure_ms"},
+      {[](VirtualWorld& w) { w.radiometry.ambient_sky_fraction = 2; }, "virtual/radiometry/ambient_sky_fraction"},
+      {[](VirtualWorld& w) { w.radiometry.projector_aperture_mm = -3; }, "virtual/radiometry/projector_aperture_mm"},
+  };
+  for (const Bad& b : bad) {
+    VirtualWorld w = VirtualWorld::paper_default();
+    b.mutate(w);
+    ASSERT_TRUE(write_rig_file(path, perfect_rig_file(w)).is_ok());
+    const auto r = read_rig_file(path);
+    ASSERT_FALSE(r.is_ok()) << b.expect;
+    EXPECT_NE(r.status().message().find(b.expect), std::string_view::npos) << r.status().message();
+  }
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace fabmark::rig

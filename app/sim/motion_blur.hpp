@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: MIT
+// IR motion blur: a camera integrates the light over its exposure while the object
+// moves. The exposure is rendered once, at its middle pose, and each pixel then
+// averages that image along its own image-space motion over the exposure:
+//   I(x) = integral over s in [-1/2, 1/2] of I_mid(x - s m(x)) ds,
+// m(x) = the image displacement, start to end of the exposure, of the surface point
+// the pixel sees at mid-exposure (pinhole projection; the lens distortion changes
+// the few-pixel motion by under 5 % at the corners of the default IR camera and is
+// left out). Pixels that see no object take the object's mean motion, so its
+// silhouette smears outward too. Exact for a translation parallel to the image
+// plane; for rotation and depth motion it is first order in the motion, which is a
+// few pixels over a 2 ms strobe. Buffers are sized once; apply() does not allocate.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "app/geometry/camera_model.hpp"
+#include "app/geometry/rigid_transform.hpp"
+#include "app/render/surface_buffer.hpp"
+
+namespace fabmark::sim {
+
+class MotionBlur {
+ public:
+  // The motion of what `view` shows, from `start` to `end` (model -> this camera).
+  void measure(const render::SurfaceBuffer& view, const geometry::PinholeCamera& camera,
+               const geometry::RigidTransform& start, const geometry::RigidTransform& end);
+  // Longest image-space motion over the exposure, pixels (0 when still).
+  [[nodiscard]] float extent_px() const noexcept { return extent_; }
+  // How far the blur reaches outside the object's region: half the longest motion.
+  [[nodiscard]] int reach_px() const noexcept { return static_cast<int>(std::ceil(0.5f * extent_)) + 1; }
+  // Blurs `irradiance` (CV_32F) inside `region` along the measured motion.
+  void apply(cv::Mat& irradiance, const cv::Rect& region);
+
+ private:
+  int width_ = 0;
+  int roi_x0_ = 0, roi_y0_ = 0, roi_x1_ = 0, roi_y1_ = 0;  // where mx_, my_ were measured
+  std::vector<float> mx_, my_;  // per pixel motion, start to end, pixels; NaN: no object
+  float mean_x_ = 0, mean_y_ = 0, extent_ = 0;
+  cv::Mat sharp_;  // the mid-exposure image of the region
+};
+
+}  // namespace fabmark::sim
