@@ -88,18 +88,18 @@ VirtualWorld VirtualWorld::paper_default() {
 
   // What a real rig adds and the appliance's models leave out; each value's source
   // is in app/sim/README.md ("Effects of a real rig").
-  rig.radiometry.projector_gamma = 2.2;    // sRGB-like picture mode (IEC 61966-2-1's ~2.2)
-  rig.radiometry.projector_black = 0.003;  // 0.3 % of white: a ~330:1 native contrast DLP/LCD
-  rig.radiometry.projector_aperture_mm = 10;  // f = 17-20 mm at F/1.5-2 projection lens
-  rig.radiometry.projector_focus_mm = 0;      // focused at the reference distance
-  rig.radiometry.ambient_sky_fraction = 0.5;  // half the room light from the ceiling
-  rig.vignetting = {1.0, 1.0, 1.0};           // the cos^4 law in all three lenses
-  rig.gloss.fresnel_f0 = 0.035;               // PLA, n = 1.46: ((n - 1) / (n + 1))^2
-  rig.gloss.exponent = 20;                    // rough FDM surface: Beckmann m ~ 0.3
-  rig.print.dot_gain = 0.12;                  // tone-value increase at 50 %
+  rig.radiometry.projector_gamma = 2.2;                          // sRGB-like picture mode (IEC 61966-2-1's ~2.2)
+  rig.radiometry.projector_black = 0.003;                        // 0.3 % of white: a ~330:1 native contrast DLP/LCD
+  rig.radiometry.projector_aperture_mm = 10;                     // f = 17-20 mm at F/1.5-2 projection lens
+  rig.radiometry.projector_focus_mm = 0;                         // focused at the reference distance
+  rig.radiometry.ambient_sky_fraction = 0.5;                     // half the room light from the ceiling
+  rig.vignetting = {1.0, 1.0, 1.0};                              // the cos^4 law in all three lenses
+  rig.gloss.fresnel_f0 = 0.035;                                  // PLA, n = 1.46: ((n - 1) / (n + 1))^2
+  rig.gloss.exponent = 20;                                       // rough FDM surface: Beckmann m ~ 0.3
+  rig.print.dot_gain = 0.12;                                     // tone-value increase at 50 %
   rig.print.ink_density_rgb = Eigen::Vector3d(0.98, 1.0, 1.04);  // a slightly warm composite grey
   rig.print.edge_blur_s = 0.01;                                  // ~0.1 mm ink spread on a 10 mm marker
-  rig.ir_exposure_ms = 2.0;  // hal::StrobePulse's 2 ms: the strobe is the exposure
+  rig.ir_exposure_ms = 2.0;                                      // hal::StrobePulse's 2 ms: the strobe is the exposure
   return rig;
 }
 

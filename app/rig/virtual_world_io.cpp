@@ -88,10 +88,9 @@ void overlay_calibration(const RigFile& file, VirtualWorld& world) {
 
 Status read_virtual(const yaml::Fields& f, bool version1, VirtualWorld& w) {
   if (!version1) {
-    FABMARK_TRY(
-        f.only_keys({"ir_left", "ir_right", "rgb", "projector", "ir_sources", "ir_ambient", "ir_background",
-                     "ir_exposure_gain", "frame_rate_hz", "working_centre", "ir_sensor", "rgb_sensor", "radiometry",
-                     "vignetting", "gloss", "print", "ir_exposure_ms"}));
+    FABMARK_TRY(f.only_keys({"ir_left", "ir_right", "rgb", "projector", "ir_sources", "ir_ambient", "ir_background",
+                             "ir_exposure_gain", "frame_rate_hz", "working_centre", "ir_sensor", "rgb_sensor",
+                             "radiometry", "vignetting", "gloss", "print", "ir_exposure_ms"}));
     if (f.has("ir_left")) FABMARK_TRY(read_truth_camera(f.child("ir_left"), w.ir.left, nullptr, true));
     if (f.has("ir_right")) FABMARK_TRY(read_truth_camera(f.child("ir_right"), w.ir.right, &w.ir.right_from_left, true));
     if (f.has("rgb")) FABMARK_TRY(read_truth_camera(f.child("rgb"), w.rgb, &w.rgb_from_left, true));
@@ -130,9 +129,9 @@ Status read_virtual(const yaml::Fields& f, bool version1, VirtualWorld& w) {
   FABMARK_TRY(f.number("ir_exposure_ms", 0, 100, w.ir_exposure_ms));
   if (f.has("radiometry")) {
     const yaml::Fields rad = f.child("radiometry");
-    FABMARK_TRY(rad.only_keys(
-        {"V", "E", "reference_distance_mm", "projector_psf_sigma_px", "projector_gamma", "projector_black",
-         "projector_aperture_mm", "projector_focus_mm", "ambient_sky_fraction"}));
+    FABMARK_TRY(
+        rad.only_keys({"V", "E", "reference_distance_mm", "projector_psf_sigma_px", "projector_gamma",
+                       "projector_black", "projector_aperture_mm", "projector_focus_mm", "ambient_sky_fraction"}));
     cv::Mat v, e;
     FABMARK_TRY(rad.matrix("V", 3, 3, v));
     FABMARK_TRY(rad.matrix("E", 3, 1, e));

@@ -55,7 +55,7 @@ class IrImager {
   std::vector<float> intensities_;
   NoiseSource noise_;
   SpecularTable specular_;
-  float vignetting_ = 0;    // rig::Vignetting::ir
+  float vignetting_ = 0;     // rig::Vignetting::ir
   std::vector<float> lens_;  // its factor per pixel
   cv::Mat irradiance_, blurred_;
   std::vector<float> sd_by_level_;

@@ -75,7 +75,7 @@ void MotionBlur::measure(const render::SurfaceBuffer& view, const geometry::Pinh
 
 void MotionBlur::apply(cv::Mat& irradiance, const cv::Rect& region) {
   if (extent_ < 0.05f || region.area() <= 0) return;  // a twentieth of a pixel: nothing to see
-  irradiance(region).copyTo(sharp_);                   // reallocates only if the region grew
+  irradiance(region).copyTo(sharp_);                  // reallocates only if the region grew
   for (int y = region.y; y < region.y + region.height; ++y) {
     auto* out = irradiance.ptr<float>(y);
     for (int x = region.x; x < region.x + region.width; ++x) {

@@ -42,9 +42,9 @@ void ProjectorDefocus::prepare(const cv::Mat& projected, double near_mm, double 
     return;
   }
   // Filter a margin beyond the reach so its border pixels see their true neighbours.
-  const cv::Rect outer =
-      cv::Rect(inner.x - radius_max, inner.y - radius_max, inner.width + 2 * radius_max, inner.height + 2 * radius_max) &
-      full;
+  const cv::Rect outer = cv::Rect(inner.x - radius_max, inner.y - radius_max, inner.width + 2 * radius_max,
+                                  inner.height + 2 * radius_max) &
+                         full;
   for (int l = 0; l < used_; ++l) {
     const double s = used_ == 1 ? 0.5 * (lo + hi) : lo + (hi - lo) * l / (used_ - 1);
     sigma_[static_cast<std::size_t>(l)] = s;

@@ -74,8 +74,8 @@ Result<RgbCapture> RgbCapture::create(const rig::VirtualWorld& rig, std::uint64_
   DefocusLens lens;
   lens.psf_sigma_px = rig.radiometry.projector_psf_sigma_px;
   lens.aperture_mm = rig.radiometry.projector_aperture_mm;
-  lens.focus_mm = rig.radiometry.projector_focus_mm > 0 ? rig.radiometry.projector_focus_mm
-                                                        : rig.radiometry.reference_distance_mm;
+  lens.focus_mm =
+      rig.radiometry.projector_focus_mm > 0 ? rig.radiometry.projector_focus_mm : rig.radiometry.reference_distance_mm;
   lens.focal_px = proj.fx;
   c.defocus_ = ProjectorDefocus(lens, proj.width, proj.height);
   c.specular_ = SpecularTable(rig.gloss);

@@ -68,10 +68,10 @@ class RgbCapture {
   std::vector<float> camera_vignette_, projector_vignette_;  // per camera pixel (coaxial: one ray, one angle)
   ProjectorDefocus defocus_;
   SpecularTable specular_;
-  Eigen::Vector3f ink_ = Eigen::Vector3f::Ones();  // the printer's ink density per channel
+  Eigen::Vector3f ink_ = Eigen::Vector3f::Ones();   // the printer's ink density per channel
   Eigen::Vector3f up_ = -Eigen::Vector3f::UnitY();  // the room's up, in the camera frame
   float sky_fraction_ = 0, sky_norm_ = 2;           // E(n) (rig::Radiometry::ambient_sky_fraction)
-  std::vector<float> response_;       // projector light per byte, [0, 1]
+  std::vector<float> response_;                     // projector light per byte, [0, 1]
   std::vector<float> projector_kernel_, camera_kernel_;
   std::vector<float> projected_;   // projector frame in [0, 1], 3 floats a pixel
   std::vector<float> irradiance_;  // camera image before the sensor, 3 floats a pixel

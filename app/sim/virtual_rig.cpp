@@ -16,7 +16,11 @@ render::SceneObject printed(render::SceneObject object, const markers::PrintMode
 }  // namespace
 
 VirtualRig::VirtualRig(rig::VirtualWorld rig, render::SceneObject object)
-    : rig_(std::move(rig)), object_(printed(std::move(object), rig_.print)), surfaces_(3), fresh_(3, false), motion_(2) {
+    : rig_(std::move(rig)),
+      object_(printed(std::move(object), rig_.print)),
+      surfaces_(3),
+      fresh_(3, false),
+      motion_(2) {
   renderers_.emplace_back(rig_.ir.left);
   renderers_.emplace_back(rig_.ir.right);
   renderers_.emplace_back(rig_.rgb);
@@ -63,7 +67,8 @@ void VirtualRig::render_ir(CameraId camera, bool strobe_lit, std::uint64_t seed,
   const render::SurfaceBuffer& view = surface(camera);
   MotionBlur* motion = nullptr;
   if (moving_ && c < motion_.size()) {
-    const geometry::RigidTransform to_camera = camera == CameraId::ir_right ? rig_.ir.right_from_left : geometry::RigidTransform{};
+    const geometry::RigidTransform to_camera =
+        camera == CameraId::ir_right ? rig_.ir.right_from_left : geometry::RigidTransform{};
     motion_[c].measure(view, renderers_[c].camera(), to_camera * exposure_start_, to_camera * exposure_end_);
     motion = &motion_[c];
   }

@@ -65,7 +65,12 @@ compensation::ColourMixing measured_mixing(const rig::VirtualWorld& rig) {
 }
 
 struct Bench {
-  rig::VirtualWorld rig = rig::VirtualWorld::paper_default();
+  // The effect-free world: the budget below is paper eq. (1) exactly as this world
+  // implements it, and the stage is handed V and E measured in it. The effects of a
+  // real rig the method does not model (projector response, vignetting, defocus,
+  // gloss, sky light, the printer; app/sim/README.md) would each need a term of
+  // their own here; `fabmark eval compensation` measures the stage in their world.
+  rig::VirtualWorld rig = rig::VirtualWorld::paper_default().effect_free();
   compensation::PixelMap map = compensation::testing::geometric_map(rig);
   compensation::ColourMixing mixing = measured_mixing(rig);
   geometry::TriangleMesh cone = geometry::make_cone();

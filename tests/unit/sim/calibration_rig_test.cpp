@@ -6,8 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "app/calibration/chessboard_detector.hpp"
 #include "app/pipeline/rig_calibration.hpp"
@@ -97,15 +99,21 @@ TEST(CalibrationRig, AProjectedFrameReachesTheRgbCameraFromItsVblank) {
   auto after = pipeline::grab(*rig.rgb, *lit, true, "rgb");
   ASSERT_TRUE(after);
   EXPECT_GE(after->exposure_start_ns, *lit);
-  // The white surface at the reference distance: C = V P + E with P = 200/255 on
-  // the centre pixel, against E alone with the projector dark (rgb_capture.hpp);
-  // 4 levels is the sum of a few noise SDs of the 8-bit sensor.
+  // The white surface at the reference distance: C = V P + E with P the light the
+  // projector emits for 200 (its response: black + (1 - black) (200/255)^gamma) on
+  // the centre pixel, against E and the projector's black with the projector dark
+  // (rgb_capture.hpp). The centre pixel is on both lenses' axis (no vignetting), the
+  // surface faces the camera (the room light is E) at the focal plane, and it is
+  // matte card; 4 levels is the sum of a few noise SDs of the 8-bit sensor.
   const int cx = after->image.cols / 2, cy = after->image.rows / 2;
   const auto& w = f.world.radiometry;
   const double albedo = 0.9;  // BoardScene::wall_albedo
+  const auto emitted = [&](double byte) {
+    return w.projector_black + (1 - w.projector_black) * std::pow(byte / 255.0, w.projector_gamma);
+  };
   for (int c = 0; c < 3; ++c) {
-    const double expect_dark = 255 * albedo * w.E(c);
-    const double expect_lit = 255 * albedo * (w.V.row(c).sum() * 200.0 / 255.0 + w.E(c));
+    const double expect_dark = 255 * albedo * (w.V.row(c).sum() * emitted(0) + w.E(c));
+    const double expect_lit = 255 * albedo * (w.V.row(c).sum() * emitted(200) + w.E(c));
     EXPECT_NEAR(before->image.at<cv::Vec3b>(cy, cx)[c], expect_dark, 4) << "channel " << c;
     EXPECT_NEAR(after->image.at<cv::Vec3b>(cy, cx)[c], expect_lit, 4 + 0.03 * expect_lit) << "channel " << c;
   }
@@ -181,9 +189,14 @@ Result<pipeline::SurfaceResult> surface_step(const rig::VirtualWorld& world, std
 // A camera that clips the white surface (V three times the paper rig's: white at
 // 255 is 2.4 x 0.9 = 2.2 of full scale): the Gray code's stripes bleed, and the
 // step says the camera saturates and what to lower, not that contrast is low.
+// The two lenses' vignetting dims the image's corners by cos^8 of their ray
+// (0.82 with the paper rig's f = 3600 px): V is raised by its inverse so the white
+// is 2.2 of full scale there too, as the test's premise needs everywhere.
 TEST(RigCalibrationSteps, ASaturatingCameraIsToldToLowerItsExposure) {
   rig::VirtualWorld world = rig::VirtualWorld::paper_default();
-  world.radiometry.V *= 3;
+  const double corner = world.rgb.ray(Eigen::Vector2d(0, 0))->normalized().z();
+  world.radiometry.V *= 3 / (rig::Vignetting::factor(corner, world.vignetting.rgb) *
+                             rig::Vignetting::factor(corner, world.vignetting.projector));
   auto r = surface_step(world, 5);
   ASSERT_FALSE(r);
   EXPECT_NE(std::string(r.status().c_str()).find("saturates"), std::string::npos) << r.status().c_str();
@@ -209,10 +222,22 @@ TEST(RigCalibrationSteps, TheProjectorsResponseIsMeasuredAndVAndEStayLinear) {
   // of the fit would be off by (L/255)^1.2: the median V would be far from the truth.
   // The white surface reflects 0.9 (BoardScene::wall_albedo). The median V over the
   // image also carries each pixel's off-axis light, cos^3 of its angle (cos of the
-  // incidence, cos^2 of the longer ray): 12 degrees at the corners, a median near
-  // 0.98. 4 % is that 2 % plus twice it for the fit's noise.
-  const Eigen::Matrix3d truth = 0.9 * world.radiometry.V;
-  EXPECT_LT((r->V - truth).norm() / truth.norm(), 0.04) << r->V;
+  // incidence, cos^2 of the longer ray), and the two lenses' vignetting, cos^4 each
+  // (rig::Vignetting): the truth is V times the median of that fall-off over the
+  // pixels, computed here from the camera's rays (about 0.93). 2 % is the fit's noise
+  // (what the 4 % this bound had before the vignetting allowed beyond the cos^3 median).
+  std::vector<double> falloff;
+  for (int y = 0; y < world.rgb.height; y += 8) {
+    for (int x = 0; x < world.rgb.width; x += 8) {
+      const double c = world.rgb.ray(Eigen::Vector2d(x, y))->normalized().z();
+      falloff.push_back(c * c * c * rig::Vignetting::factor(c, world.vignetting.rgb) *
+                        rig::Vignetting::factor(c, world.vignetting.projector));
+    }
+  }
+  std::nth_element(falloff.begin(), falloff.begin() + static_cast<std::ptrdiff_t>(falloff.size() / 2), falloff.end());
+  const double median = falloff[falloff.size() / 2];
+  const Eigen::Matrix3d truth = 0.9 * median * world.radiometry.V;
+  EXPECT_LT((r->V - truth).norm() / truth.norm(), 0.02) << r->V << "\nmedian fall-off " << median;
   std::printf("measured gamma %.3f %.3f %.3f (fit rms %.4f), V %.2f %% off\n", r->gamma(0), r->gamma(1), r->gamma(2),
               r->response_rms, 100 * (r->V - truth).norm() / truth.norm());
 }

@@ -27,8 +27,8 @@ render::SceneObject plain(geometry::TriangleMesh mesh) {
 
 // Model -> IR-left for a plate whose top face (normal +z) faces `camera_from_left`'s
 // camera at depth `depth_mm` on its axis, turned by `roll` about that axis.
-geometry::RigidTransform facing(const geometry::RigidTransform& camera_from_left, double depth_mm,
-                                double roll = 0, const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
+geometry::RigidTransform facing(const geometry::RigidTransform& camera_from_left, double depth_mm, double roll = 0,
+                                const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
   geometry::RigidTransform in_camera;
   in_camera.R = geometry::rotation_from_axis_angle(Eigen::Vector3d(0, 0, roll)) *
                 geometry::rotation_from_axis_angle(Eigen::Vector3d(M_PI, 0, 0));
@@ -188,7 +188,8 @@ TEST(WorldEffects, TheProjectedEdgeSpreadsAsTheCircleOfConfusionAtItsDepth) {
     rig.set_pose(facing(world.rgb_from_left, d));
     const cv::Mat img = capture_rgb(world, rig, frame);
     // The edge column in the camera: where the projector's centre column's ray lands.
-    const int x_edge = static_cast<int>(std::lround(world.rgb.cx + (world.projector.width / 2 - 0.5 - world.projector.cx) * scale));
+    const int x_edge =
+        static_cast<int>(std::lround(world.rgb.cx + (world.projector.width / 2 - 0.5 - world.projector.cx) * scale));
     double width = 0;
     int rows = 0;
     for (int y = 400; y < 560; y += 8, ++rows) width += edge_quartile_width(img, y, x_edge - 25, x_edge + 25, 1);
@@ -284,7 +285,8 @@ TEST(WorldEffects, TheIrHighlightSitsAtTheHalfVectorOfSourceAndCamera) {
   const double radius = 50;
   geometry::RigidTransform pose;
   pose.t = centre;
-  VirtualRig a(matte, plain(geometry::make_ball(radius, 256, 128))), b(glossy, plain(geometry::make_ball(radius, 256, 128)));
+  VirtualRig a(matte, plain(geometry::make_ball(radius, 256, 128))),
+      b(glossy, plain(geometry::make_ball(radius, 256, 128)));
   a.set_pose(pose);
   b.set_pose(pose);
   cv::Mat m, g, unused;
@@ -330,7 +332,8 @@ TEST(WorldEffects, TheIrHighlightSitsAtTheHalfVectorOfSourceAndCamera) {
   // small part of it), while a lobe about the viewing ray alone would sit at the point
   // nearest the camera, ~45 px away.
   const Eigen::Vector2d half_vector_point = *matte.ir.left.project(highlight_point(centre, radius, source));
-  const Eigen::Vector2d nearest_point = *matte.ir.left.project(highlight_point(centre, radius, Eigen::Vector3d::Zero()));
+  const Eigen::Vector2d nearest_point =
+      *matte.ir.left.project(highlight_point(centre, radius, Eigen::Vector3d::Zero()));
   EXPECT_LT((found - half_vector_point).norm(), 5.0) << half_vector_point.transpose();
   EXPECT_GT((found - nearest_point).norm(), 20.0) << nearest_point.transpose();
   // The peak ratio is the lobe's F0 (e + 8) / 8, to 10-bit rounding and the table's step.
