@@ -75,7 +75,11 @@ void MotionBlur::measure(const render::SurfaceBuffer& view, const geometry::Pinh
 
 void MotionBlur::apply(cv::Mat& irradiance, const cv::Rect& region) {
   if (extent_ < 0.05f || region.area() <= 0) return;  // a twentieth of a pixel: nothing to see
-  irradiance(region).copyTo(sharp_);                  // reallocates only if the region grew
+  // The region changes size with the object: copy into a view of a buffer sized once
+  // for the whole image, so no frame allocates.
+  if (sharp_.rows < irradiance.rows || sharp_.cols < irradiance.cols) sharp_.create(irradiance.size(), CV_32F);
+  cv::Mat sharp = sharp_(cv::Rect(0, 0, region.width, region.height));
+  irradiance(region).copyTo(sharp);
   for (int y = region.y; y < region.y + region.height; ++y) {
     auto* out = irradiance.ptr<float>(y);
     for (int x = region.x; x < region.x + region.width; ++x) {
@@ -93,7 +97,7 @@ void MotionBlur::apply(cv::Mat& irradiance, const cv::Rect& region) {
       for (int k = 0; k < samples; ++k) {
         // Midpoints of equal sub-intervals of the exposure (s in [-1/2, 1/2]).
         const float s = (static_cast<float>(k) + 0.5f) / static_cast<float>(samples) - 0.5f;
-        sum += bilinear(sharp_, static_cast<float>(x - region.x) - s * dx, static_cast<float>(y - region.y) - s * dy);
+        sum += bilinear(sharp, static_cast<float>(x - region.x) - s * dx, static_cast<float>(y - region.y) - s * dy);
       }
       out[x] = sum / static_cast<float>(samples);
     }

@@ -38,7 +38,7 @@ class MotionBlur {
   int roi_x0_ = 0, roi_y0_ = 0, roi_x1_ = 0, roi_y1_ = 0;  // where mx_, my_ were measured
   std::vector<float> mx_, my_;                             // per pixel motion, start to end, pixels; NaN: no object
   float mean_x_ = 0, mean_y_ = 0, extent_ = 0;
-  cv::Mat sharp_;  // the mid-exposure image of the region
+  cv::Mat sharp_;  // the mid-exposure image of the region (image-sized, once)
 };
 
 }  // namespace fabmark::sim
