@@ -21,8 +21,7 @@ namespace fabmark::eval {
 namespace {
 
 using Memory = pipeline::CompensationStageConfig::ReflectanceMemory;
-constexpr Memory kWays[kMemoryWays] = {Memory::surface, Memory::camera_reset, Memory::model_atlas,
-                                       Memory::camera_kept};
+constexpr Memory kWays[kMemoryWays] = {Memory::surface, Memory::camera_reset, Memory::model_atlas, Memory::camera_kept};
 constexpr MonoNs kOrigin = 1'000'000'000;  // virtual time of the first vblank
 constexpr MonoNs kPeriod = 16'666'667;     // the projector at 60 Hz
 constexpr std::size_t kHistory = 8;        // projector frames kept for the camera
@@ -115,7 +114,7 @@ Result<std::vector<MotionResult>> evaluate_motion(const rig::RigFile& rig, const
       ShownFrames shown;
       for (cv::Mat& m : shown.rgb) m.create(ph, pw, CV_8UC3);
       const cv::Mat black = cv::Mat::zeros(ph, pw, CV_8UC3);
-      cv::Mat mixed(ph, pw, CV_8UC3), capture(world.rgb.height, world.rgb.width, CV_8UC3);
+      cv::Mat capture(world.rgb.height, world.rgb.width, CV_8UC3);
       pipeline::PoseSample held;
       double error_sum = 0, pose_sum = 0;
       int scored = 0, posed = 0, tracked = 0;
@@ -166,21 +165,22 @@ Result<std::vector<MotionResult>> evaluate_motion(const rig::RigFile& rig, const
           MonoNs flip = 0, after = 0;
           const cv::Mat* first = shown.at(t0, black, flip);
           if (first == nullptr) continue;  // older than the projector's history
-          if (flip < t0 + exposure) {      // a flip during the exposure: both frames, by their shares
-            const cv::Mat* second = shown.at(t0 + exposure - 1, black, after);
+          const cv::Mat* second = nullptr;
+          float first_share = 1.f;
+          if (flip < t0 + exposure) {  // a flip during the exposure: both frames' light, by their shares
+            second = shown.at(t0 + exposure - 1, black, after);
             if (second == nullptr) continue;
-            cv::addWeighted(*first, static_cast<double>(flip - t0) / static_cast<double>(exposure), *second,
-                            static_cast<double>(t0 + exposure - flip) / static_cast<double>(exposure), 0, mixed);
-          } else {
-            first->copyTo(mixed);
+            first_share = static_cast<float>(static_cast<double>(flip - t0) / static_cast<double>(exposure));
           }
           scene.set_pose(true_pose(t0 + exposure / 2));
           auto truth = truth_at(scene, measured->map);
           if (!truth) return truth.status();
           sim::RgbCaptureStats stats;
-          FABMARK_TRY(camera->capture(truth->surface, kBaseColour, mixed, capture, stats));
+          FABMARK_TRY(camera->capture(truth->surface, kBaseColour, *first, second != nullptr ? *second : cv::Mat(),
+                                      first_share, capture, stats));
           hal::FrameView view;
-          view.pixels = std::span<const std::byte>(reinterpret_cast<const std::byte*>(capture.data), capture.total() * 3);
+          view.pixels =
+              std::span<const std::byte>(reinterpret_cast<const std::byte*>(capture.data), capture.total() * 3);
           view.width = capture.cols;
           view.height = capture.rows;
           view.stride = 3 * capture.cols;
@@ -202,10 +202,11 @@ Result<std::vector<MotionResult>> evaluate_motion(const rig::RigFile& rig, const
       result.pose_error_mm = posed > 0 ? pose_sum / posed : -1;
       result.tracked_fraction = static_cast<double>(tracked) / frames;
       if (options.log)
-        options.log(line("moving at %5.0f mm/s, A %-22s: error %.2f over %d captures (projected pose %.2f mm off, "
-                         "%.0f %% of IR pairs tracked)",
-                         speed, kMemoryWayLabels[way], result.error[way], scored, result.pose_error_mm,
-                         100 * result.tracked_fraction));
+        options.log(
+            line("moving at %5.0f mm/s, A %-22s: error %.2f over %d captures (projected pose %.2f mm off, "
+                 "%.0f %% of IR pairs tracked)",
+                 speed, kMemoryWayLabels[way], result.error[way], scored, result.pose_error_mm,
+                 100 * result.tracked_fraction));
     }
     results.push_back(result);
   }

@@ -105,6 +105,12 @@ void RgbCapture::blur(std::vector<float>& image, int w, int h, const std::vector
 
 Status RgbCapture::capture(const render::SurfaceBuffer& surface, const Eigen::Vector3f& base_colour,
                            const cv::Mat& projector_rgb, cv::Mat& out, RgbCaptureStats& stats) {
+  return capture(surface, base_colour, projector_rgb, cv::Mat(), 1.f, out, stats);
+}
+
+Status RgbCapture::capture(const render::SurfaceBuffer& surface, const Eigen::Vector3f& base_colour,
+                           const cv::Mat& projector_rgb, const cv::Mat& second, float first_share, cv::Mat& out,
+                           RgbCaptureStats& stats) {
   if (surface.width != camera_width_ || surface.height != camera_height_) {
     return Status::error(ErrorCode::invalid_argument, "rgb capture: surface buffer %dx%d; camera is %dx%d",
                          surface.width, surface.height, camera_width_, camera_height_);
@@ -118,11 +124,23 @@ Status RgbCapture::capture(const render::SurfaceBuffer& surface, const Eigen::Ve
     return Status::error(ErrorCode::invalid_argument, "rgb capture: output must be %dx%d CV_8UC3", camera_width_,
                          camera_height_);
   }
+  if (!second.empty() && (second.type() != CV_8UC3 || second.cols != projector_width_ ||
+                          second.rows != projector_height_ || !(first_share >= 0.f && first_share <= 1.f))) {
+    return Status::error(ErrorCode::invalid_argument,
+                         "rgb capture: the second projector frame must be %dx%d CV_8UC3, with a share in [0, 1]",
+                         projector_width_, projector_height_);
+  }
   stats = RgbCaptureStats{};
   for (int y = 0; y < projector_height_; ++y) {
     const auto* row = projector_rgb.ptr<std::uint8_t>(y);
     float* dst = &projected_[3 * static_cast<std::size_t>(y) * static_cast<std::size_t>(projector_width_)];
-    for (int x = 0; x < 3 * projector_width_; ++x) dst[x] = response_[row[x]];
+    if (second.empty()) {
+      for (int x = 0; x < 3 * projector_width_; ++x) dst[x] = response_[row[x]];
+    } else {
+      const auto* row2 = second.ptr<std::uint8_t>(y);
+      const float s0 = first_share, s1 = 1.f - first_share;
+      for (int x = 0; x < 3 * projector_width_; ++x) dst[x] = s0 * response_[row[x]] + s1 * response_[row2[x]];
+    }
   }
   if (defocus_.enabled()) {
     // The depths in view and the projector rectangle they are lit from.

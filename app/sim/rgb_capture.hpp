@@ -45,6 +45,10 @@ class RgbCapture {
   // see a black background (the environment light falls on nothing in view).
   Status capture(const render::SurfaceBuffer& surface, const Eigen::Vector3f& base_colour, const cv::Mat& projector_rgb,
                  cv::Mat& out_rgb, RgbCaptureStats& stats);
+  // An exposure across a flip: `first` on screen for `first_share` of it, then
+  // `second` (same format); their light adds after the projector's response.
+  Status capture(const render::SurfaceBuffer& surface, const Eigen::Vector3f& base_colour, const cv::Mat& first,
+                 const cv::Mat& second, float first_share, cv::Mat& out_rgb, RgbCaptureStats& stats);
 
   // Noise off: the expected capture, for tests that need exact values.
   void set_noise(bool on) noexcept { noise_ = on; }

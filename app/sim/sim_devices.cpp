@@ -96,7 +96,7 @@ Result<hal::FrameView> SimCamera::wait(MonoNs deadline_ns) {
   if (follow_ == nullptr) strobe_.latch(sequence_);
   // The rendering stands in for the sensor; its allocations are not the appliance's.
   const AllocationCounter::Exempt simulator;
-  world_.set_pose(trajectory_.at(static_cast<double>(exposure_start - timing_.start_ns) * 1e-9));
+  world_.set_exposure(trajectory_, static_cast<double>(exposure_start - timing_.start_ns) * 1e-9);
   world_.render_ir(id_, strobe_.lit(sequence_), seed_ + sequence_, slots_.image(*slot));
   const hal::FrameView f = slots_.hand_out(*slot, mode_.format, exposure_start, sequence_++);
   if (exposure_counter_ != nullptr) exposure_counter_->store(sequence_, std::memory_order_release);

@@ -46,7 +46,7 @@ SimRgbCamera::SimRgbCamera(const rig::VirtualWorld& rig, const render::SceneObje
       capture_(std::move(capture)),
       camera_timing_(camera_timing),
       mode_{rig.rgb.width, rig.rgb.height, hal::PixelFormat::rgb24, camera_timing.frame_interval_s},
-      mixed_xrgb_(rig.projector.height, rig.projector.width, CV_8UC4),
+      second_rgb_(rig.projector.height, rig.projector.width, CV_8UC3),
       projector_rgb_(rig.projector.height, rig.projector.width, CV_8UC3),
       slots_(kSlots) {
   for (cv::Mat& s : shown_) s.create(rig.projector.height, rig.projector.width, CV_8UC4);
@@ -95,19 +95,23 @@ bool SimRgbCamera::render_exposure(std::uint64_t n, cv::Mat& out) {
   const MonoNs t1 = t0 + length;
   MonoNs shown = 0, next_flip = 0;
   if (!projector_.frame_at(t0, shown_[0], shown, next_flip)) return false;
-  if (next_flip != 0 && next_flip < t1) {
-    // A flip during the exposure: the sensor integrates both frames.
+  float first = 1.f;
+  const bool straddles = next_flip != 0 && next_flip < t1;
+  if (straddles) {
+    // A flip during the exposure: the sensor integrates both frames' light.
     MonoNs shown1 = 0, next1 = 0;
     if (!projector_.frame_at(t1 - 1, shown_[1], shown1, next1)) return false;
-    const double first = static_cast<double>(next_flip - t0) / static_cast<double>(length);
-    cv::addWeighted(shown_[0], first, shown_[1], 1 - first, 0, mixed_xrgb_);
-  } else {
-    shown_[0].copyTo(mixed_xrgb_);
+    first = static_cast<float>(static_cast<double>(next_flip - t0) / static_cast<double>(length));
+    cv::cvtColor(shown_[1], second_rgb_, cv::COLOR_BGRA2RGB);
   }
   world_.set_pose(trajectory_.at(static_cast<double>(t0 + length / 2 - timing_.start_ns) * 1e-9));
-  cv::cvtColor(mixed_xrgb_, projector_rgb_, cv::COLOR_BGRA2RGB);  // XRGB8888 in memory is B, G, R, X
+  cv::cvtColor(shown_[0], projector_rgb_, cv::COLOR_BGRA2RGB);  // XRGB8888 in memory is B, G, R, X
   RgbCaptureStats stats;
-  if (!capture_.capture(world_.surface(CameraId::rgb), kBaseColour, projector_rgb_, out, stats).is_ok()) return false;
+  if (!capture_
+           .capture(world_.surface(CameraId::rgb), kBaseColour, projector_rgb_, straddles ? second_rgb_ : cv::Mat(),
+                    first, out, stats)
+           .is_ok())
+    return false;
   clipped_.store(stats.clipped_pixels, std::memory_order_relaxed);
   return true;
 }
@@ -137,7 +141,8 @@ void SimRgbCamera::run_thread() {
       ++next_exposure_;
       skipped_.fetch_add(1, std::memory_order_relaxed);
     }
-    const auto free = std::find_if(slots_.begin(), slots_.end(), [](const Slot& s) { return s.state == SlotState::free; });
+    const auto free =
+        std::find_if(slots_.begin(), slots_.end(), [](const Slot& s) { return s.state == SlotState::free; });
     const std::uint64_t n = next_exposure_++;
     if (free == slots_.end()) {  // every buffer is queued or held: the frame is dropped
       skipped_.fetch_add(1, std::memory_order_relaxed);
@@ -190,7 +195,8 @@ Result<hal::FrameView> SimRgbCamera::wait(MonoNs deadline_ns) {
     if (exposure_start(next_exposure_) + length + latency > now)
       return Status::error(ErrorCode::timeout, "sim rgb camera: no frame before the deadline");
     const std::lock_guard lock(mutex_);
-    const auto free = std::find_if(slots_.begin(), slots_.end(), [](const Slot& s) { return s.state == SlotState::free; });
+    const auto free =
+        std::find_if(slots_.begin(), slots_.end(), [](const Slot& s) { return s.state == SlotState::free; });
     if (free == slots_.end()) return Status::error(ErrorCode::busy, "sim rgb camera: every frame is held");
     const std::uint64_t n = next_exposure_++;
     if (!render_exposure(n, free->image))

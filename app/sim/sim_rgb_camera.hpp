@@ -89,7 +89,7 @@ class SimRgbCamera final : public hal::Camera {
   RgbCapture capture_;
   RgbCameraTiming camera_timing_;
   hal::CameraMode mode_;
-  cv::Mat shown_[2], mixed_xrgb_, projector_rgb_;
+  cv::Mat shown_[2], second_rgb_, projector_rgb_;
   std::mutex mutex_;  // the slots' states (the simulator's stand-in for a driver's queue lock)
   std::condition_variable wake_;
   std::vector<Slot> slots_;
