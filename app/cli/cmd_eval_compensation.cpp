@@ -101,8 +101,8 @@ int fail(const Status& s) {
 int cmd_eval_compensation(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"json", "moving-only"});
   if (!args) return fail(args.status());
-  const std::set<std::string> known = {"out", "json", "distance", "iterations", "rig", "seed", "moving-seconds",
-                                       "moving-only"};
+  const std::set<std::string> known = {"out", "json", "distance",       "iterations",
+                                       "rig", "seed", "moving-seconds", "moving-only"};
   if (Status s = args->reject_unknown(known); !s) return fail(s);
   const std::string out = args->get("out", "eval_compensation");
   const bool json = args->has("json");
@@ -169,15 +169,16 @@ int cmd_eval_compensation(int argc, char** argv) {
         1 / eval::MotionEvalOptions{}.camera_interval_s, 1e3 * eval::MotionEvalOptions{}.camera_exposure_s,
         1e3 * eval::MotionEvalOptions{}.camera_latency_s, *moving_seconds / 3);
     for (const auto& m : moving)
-      std::printf("  %5.0f mm/s | %s %5.2f | %s %5.2f | projected pose %.2f mm off, %.0f %% tracked\n",
-                  m.speed_mm_s, eval::kMemoryWayLabels[0], m.error[0], eval::kMemoryWayLabels[1], m.error[1],
-                  m.pose_error_mm, 100 * m.tracked_fraction);
+      std::printf("  %5.0f mm/s | %s %5.2f | %s %5.2f | projected pose %.2f mm off, %.0f %% tracked\n", m.speed_mm_s,
+                  eval::kMemoryWayLabels[0], m.error[0], eval::kMemoryWayLabels[1], m.error[1], m.pose_error_mm,
+                  100 * m.tracked_fraction);
     std::printf("target: moving at 0.25 m/s within 1.5x of standing (A on the surface): %.2f vs %.2f -> %s\n",
                 moving.back().error[0], moving.front().error[0],
                 moving.back().error[0] <= 1.5 * moving.front().error[0] ? "met" : "missed");
   };
   if (args->has("moving-only")) {
-    if (moving.empty()) return fail(Status::error(ErrorCode::invalid_argument, "--moving-only with --moving-seconds 0"));
+    if (moving.empty())
+      return fail(Status::error(ErrorCode::invalid_argument, "--moving-only with --moving-seconds 0"));
     if (json) {
       std::printf("{\"rig\": \"%s\", %s}\n", json_escape(rig->name).c_str(), moving_json().c_str());
     } else {

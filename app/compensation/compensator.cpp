@@ -348,8 +348,8 @@ Status Compensator::learn(const Observation& o, LearnStats& stats) noexcept {
   if (!projector_frame(o.shown[0]) || !(o.shown[1].empty() || projector_frame(o.shown[1])) ||
       !(o.first_share >= 0.f && o.first_share <= 1.f))
     return Status::error(ErrorCode::invalid_argument,
-                         "compensator: the frames shown must be %dx%d CV_8UC3 with a share in [0, 1]",
-                         projector_width_, projector_height_);
+                         "compensator: the frames shown must be %dx%d CV_8UC3 with a share in [0, 1]", projector_width_,
+                         projector_height_);
   const float share0 = o.shown[1].empty() ? 1.f : o.first_share;
   const float share1 = 1.f - share0;
   const float a_min = options_.min_reflectance, a_max = options_.max_reflectance;
@@ -384,11 +384,10 @@ Status Compensator::learn(const Observation& o, LearnStats& stats) noexcept {
         if (foreshortening) s *= (plane_distance_ * m.inv_distance[l]) / std::max(cos_t[c], options_.min_cos);
         float mi[9];
         for (int e = 0; e < 9; ++e) mi[e] = m.v_inv[e][l];
-        const float adj[9] = {mi[4] * mi[8] - mi[5] * mi[7], mi[2] * mi[7] - mi[1] * mi[8],
-                              mi[1] * mi[5] - mi[2] * mi[4], mi[5] * mi[6] - mi[3] * mi[8],
-                              mi[0] * mi[8] - mi[2] * mi[6], mi[2] * mi[3] - mi[0] * mi[5],
-                              mi[3] * mi[7] - mi[4] * mi[6], mi[1] * mi[6] - mi[0] * mi[7],
-                              mi[0] * mi[4] - mi[1] * mi[3]};
+        const float adj[9] = {
+            mi[4] * mi[8] - mi[5] * mi[7], mi[2] * mi[7] - mi[1] * mi[8], mi[1] * mi[5] - mi[2] * mi[4],
+            mi[5] * mi[6] - mi[3] * mi[8], mi[0] * mi[8] - mi[2] * mi[6], mi[2] * mi[3] - mi[0] * mi[5],
+            mi[3] * mi[7] - mi[4] * mi[6], mi[1] * mi[6] - mi[0] * mi[7], mi[0] * mi[4] - mi[1] * mi[3]};
         const float det = mi[0] * adj[0] + mi[1] * adj[3] + mi[2] * adj[6];
         if (!(std::abs(det) > 1.f)) continue;  // a singular V^-1: no valid calibration gives one
         float b[3];

@@ -240,8 +240,7 @@ Result<CompensationEval> evaluate_compensation(const rig::RigFile& rig, const st
     if (!truth_b) return truth_b.status();
     CompensationMove mv{appearance, {}};
     using Memory = pipeline::CompensationStageConfig::ReflectanceMemory;
-    const Memory ways[kMemoryWays] = {Memory::surface, Memory::camera_reset, Memory::model_atlas,
-                                      Memory::camera_kept};
+    const Memory ways[kMemoryWays] = {Memory::surface, Memory::camera_reset, Memory::model_atlas, Memory::camera_kept};
     for (std::size_t way = 0; way < kMemoryWays; ++way) {
       pipeline::CompensationStageConfig config = shipped;
       config.memory = ways[way];

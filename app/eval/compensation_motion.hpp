@@ -42,8 +42,8 @@ struct MotionResult {
   // Mean |capture - target| (0-255, mean of R, G, B) over the captures scored, per
   // way of keeping A (kMemoryWays order; negative: not run).
   std::array<double, kMemoryWays> error{-1, -1, -1, -1};
-  int captures = 0;          // scored per way
-  double pose_error_mm = 0;  // the projected (predicted) pose against the truth at its vblank, mean of the markers
+  int captures = 0;             // scored per way
+  double pose_error_mm = 0;     // the projected (predicted) pose against the truth at its vblank, mean of the markers
   double tracked_fraction = 0;  // IR pairs the tracker found the pose in
 };
 

@@ -19,8 +19,8 @@ geometry::RigidTransform cone_pose(const rig::VirtualWorld& world, double distan
   up << 1, 0, 0, 0, 0, -1, 0, 1, 0;  // model x -> x, y -> z (away), z -> -y (up)
   const Eigen::Matrix3d tilt = geometry::rotation_from_axis_angle(Eigen::Vector3d(0.2, 0, 0));  // look down a little
   const Eigen::Matrix3d R = tilt * up * geometry::rotation_from_axis_angle(Eigen::Vector3d(0, 0, spin));
-  const geometry::RigidTransform model_to_rgb{R,
-                                              Eigen::Vector3d(shift_x_mm, shift_y_mm, distance) - R * Eigen::Vector3d(0, 0, 50)};
+  const geometry::RigidTransform model_to_rgb{
+      R, Eigen::Vector3d(shift_x_mm, shift_y_mm, distance) - R * Eigen::Vector3d(0, 0, 50)};
   return world.rgb_from_left.inverse() * model_to_rgb;
 }
 

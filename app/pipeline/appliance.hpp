@@ -61,10 +61,10 @@ struct ApplianceStats {
   std::uint64_t tracked = 0;
   DurationHistogram track_ms;
   DurationHistogram project_ms;
-  DurationHistogram work_ms;                   // track + project + present: the appliance's own work
-  DurationHistogram period_jitter_ms;          // |vblank interval - nominal period|
-  DurationHistogram latency_ms;                // exposure start -> vblank that showed it
-  DurationHistogram rgb_latency_ms;            // RGB exposure start -> the loop took the frame
+  DurationHistogram work_ms;           // track + project + present: the appliance's own work
+  DurationHistogram period_jitter_ms;  // |vblank interval - nominal period|
+  DurationHistogram latency_ms;        // exposure start -> vblank that showed it
+  DurationHistogram rgb_latency_ms;    // RGB exposure start -> the loop took the frame
   std::uint64_t rgb_frames = 0;
   std::int64_t steady_state_allocations = -1;  // -1: not measured
   char realtime_note[160] = {};

@@ -208,8 +208,7 @@ bool CompensationStage::learn_from(const hal::FrameView& rgb) {
   renderer_.render(model_, config_.rgb_from_left * pose, past_view_);
   const compensation::ModelView mv{past_view_.width,    past_view_.height,      past_view_.triangle,
                                    past_view_.distance, past_view_.point_model, past_view_.normal_cam};
-  if (!compensation::render_target(mv, config_.rgb, config_.texture, keying_, past_target_, past_distance_,
-                                   past_keys_)
+  if (!compensation::render_target(mv, config_.rgb, config_.texture, keying_, past_target_, past_distance_, past_keys_)
            .is_ok())
     return false;
   if (config_.options.foreshortening && !compensation::render_foreshortening(mv, config_.rgb, past_cos_).is_ok())

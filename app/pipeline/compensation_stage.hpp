@@ -101,10 +101,10 @@ class CompensationStage final : public ProjectionStage {
 
   // A projector frame the stage drew: what it showed, for which pose, and when.
   struct Shown {
-    cv::Mat rgb;               // CV_8UC3, the projector frame (linear light)
-    PoseSample pose;           // drawn for it (state lost: the frame was black)
-    MonoNs expected_ns = 0;    // the vblank it was drawn for
-    MonoNs shown_ns = 0;       // the vblank it was shown from (presented()); 0 = not yet
+    cv::Mat rgb;             // CV_8UC3, the projector frame (linear light)
+    PoseSample pose;         // drawn for it (state lost: the frame was black)
+    MonoNs expected_ns = 0;  // the vblank it was drawn for
+    MonoNs shown_ns = 0;     // the vblank it was shown from (presented()); 0 = not yet
     bool drawn = false;
   };
   static constexpr std::size_t kShownHistory = 8;  // 133 ms at 60 Hz: more than a camera's latency

@@ -369,10 +369,10 @@ TEST(Compensator, SurfaceMemoryKeepsAOnAMovingSurface) {
   const auto keys_of = [&](const render::SurfaceBuffer& surface, int w, int h) {
     cv::Mat keys(h, w, CV_32S);
     for (std::size_t i = 0; i < surface.point_model.size(); ++i)
-      keys.ptr<std::int32_t>()[i] = std::isfinite(surface.distance[i])
-                                        ? static_cast<std::int32_t>(surface_key(surface.point_model[i], keying.origin,
-                                                                                keying.voxel_mm))
-                                        : 0;
+      keys.ptr<std::int32_t>()[i] =
+          std::isfinite(surface.distance[i])
+              ? static_cast<std::int32_t>(surface_key(surface.point_model[i], keying.origin, keying.voxel_mm))
+              : 0;
     return keys;
   };
   double moved_error[2] = {0, 0};
@@ -386,9 +386,9 @@ TEST(Compensator, SurfaceMemoryKeepsAOnAMovingSurface) {
     const auto iterate = [&](bool first) {
       StepStats stats;
       const cv::Mat capture = memory_on != 0 || first ? cv::Mat() : loop.captured;
-      ASSERT_TRUE(c.step({capture, loop.target, loop.distance, keys, cv::Rect(), cv::Mat(), {}, {}}, loop.projector,
-                         stats)
-                      .is_ok());
+      ASSERT_TRUE(
+          c.step({capture, loop.target, loop.distance, keys, cv::Rect(), cv::Mat(), {}, {}}, loop.projector, stats)
+              .is_ok());
       sim::RgbCaptureStats cs;
       ASSERT_TRUE(loop.camera.capture(loop.surface, loop.base, loop.projector, loop.captured, cs).is_ok());
       if (memory_on != 0) {
