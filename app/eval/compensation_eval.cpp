@@ -117,16 +117,6 @@ pipeline::CompensationStageConfig variant_config(const pipeline::CompensationSta
   return c;
 }
 
-std::string line(const char* format, ...) __attribute__((format(printf, 1, 2)));
-std::string line(const char* format, ...) {
-  char buffer[512];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buffer, sizeof buffer, format, args);
-  va_end(args);
-  return buffer;
-}
-
 }  // namespace
 
 double mean3(const Rgb& e) { return (e[0] + e[1] + e[2]) / 3.0; }
@@ -195,8 +185,8 @@ Result<CompensationEval> evaluate_compensation(const rig::RigFile& rig, const st
       out.uncompensated.push_back(score(loop.capture(), *truth).error);
       pictures.images.emplace_back("uncompensated", loop.capture().clone());
       const Rgb& e = out.uncompensated.back();
-      log(line("%-9s pose %.3f mm off (%d markers); uncompensated: error %.2f %.2f %.2f", name.c_str(),
-               tracked.marker_error_mm, tracked.markers, e[0], e[1], e[2]));
+      log(format_line("%-9s pose %.3f mm off (%d markers); uncompensated: error %.2f %.2f %.2f", name.c_str(),
+                      tracked.marker_error_mm, tracked.markers, e[0], e[1], e[2]));
     }
 
     for (std::size_t v = 0; v < kCompensationVariantCount; ++v) {
@@ -213,9 +203,9 @@ Result<CompensationEval> evaluate_compensation(const rig::RigFile& rig, const st
                                        loop.capture().clone());
       }
       c.clipped_pixels = loop.clipped();
-      log(line("%-9s %-16s: iteration 1 %.2f, 2 %.2f, %d %.2f (clipped pixels at the end: %d)", name.c_str(),
-               variant.key, mean3(c.iterations[0].error), mean3(c.iterations[1].error), n,
-               mean3(c.iterations.back().error), c.clipped_pixels));
+      log(format_line("%-9s %-16s: iteration 1 %.2f, 2 %.2f, %d %.2f (clipped pixels at the end: %d)", name.c_str(),
+                      variant.key, mean3(c.iterations[0].error), mean3(c.iterations[1].error), n,
+                      mean3(c.iterations.back().error), c.clipped_pixels));
       out.cases.push_back(std::move(c));
     }
     out.pictures.push_back(std::move(pictures));
@@ -252,12 +242,12 @@ Result<CompensationEval> evaluate_compensation(const rig::RigFile& rig, const st
         mv.after[way].push_back(mean3(score(loop.capture(), *truth_b).error));
       }
     }
-    std::string after = line("%-9s proposed after a move (pose %.3f mm off), iterations 1..5:", name.c_str(),
-                             tracked_b.marker_error_mm);
+    std::string after = format_line("%-9s proposed after a move (pose %.3f mm off), iterations 1..5:", name.c_str(),
+                                    tracked_b.marker_error_mm);
     for (std::size_t way = 0; way < kMemoryWays; ++way) {
       after += way == 0 ? " " : " | ";
       after += kMemoryWayLabels[way];
-      for (const double e : mv.after[way]) after += line(" %.2f", e);
+      for (const double e : mv.after[way]) after += format_line(" %.2f", e);
     }
     log(after);
     out.moves.push_back(std::move(mv));

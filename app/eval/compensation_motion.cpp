@@ -47,16 +47,6 @@ struct ShownFrames {
   }
 };
 
-std::string line(const char* format, ...) __attribute__((format(printf, 1, 2)));
-std::string line(const char* format, ...) {
-  char buffer[512];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buffer, sizeof buffer, format, args);
-  va_end(args);
-  return buffer;
-}
-
 }  // namespace
 
 Result<std::vector<MotionResult>> evaluate_motion(const rig::RigFile& rig, const std::string& rig_name,
@@ -203,10 +193,10 @@ Result<std::vector<MotionResult>> evaluate_motion(const rig::RigFile& rig, const
       result.tracked_fraction = static_cast<double>(tracked) / frames;
       if (options.log)
         options.log(
-            line("moving at %5.0f mm/s, A %-22s: error %.2f over %d captures (projected pose %.2f mm off, "
-                 "%.0f %% of IR pairs tracked)",
-                 speed, kMemoryWayLabels[way], result.error[way], scored, result.pose_error_mm,
-                 100 * result.tracked_fraction));
+            format_line("moving at %5.0f mm/s, A %-22s: error %.2f over %d captures (projected pose %.2f mm off, "
+                        "%.0f %% of IR pairs tracked)",
+                        speed, kMemoryWayLabels[way], result.error[way], scored, result.pose_error_mm,
+                        100 * result.tracked_fraction));
     }
     results.push_back(result);
   }

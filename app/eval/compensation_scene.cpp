@@ -2,6 +2,8 @@
 #include "app/eval/compensation_scene.hpp"
 
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
 
 #include "app/compensation/surface_texture.hpp"
 #include "app/compensation/target_appearance.hpp"
@@ -58,6 +60,15 @@ double mean_abs(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask, int cha
     ++n;
   }
   return n > 0 ? sum / static_cast<double>(n) : 0;
+}
+
+std::string format_line(const char* format, ...) {
+  char buffer[512];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buffer, sizeof buffer, format, args);
+  va_end(args);
+  return buffer;
 }
 
 }  // namespace fabmark::eval

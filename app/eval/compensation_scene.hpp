@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "app/compensation/pixel_map.hpp"
 #include "app/geometry/rigid_transform.hpp"
@@ -36,6 +37,9 @@ struct Truth {
   cv::Mat object, markers, rest;  // CV_8U masks: object pixels a projector pixel reaches; printed; unprinted
 };
 Result<Truth> truth_at(sim::VirtualRig& world, const compensation::PixelMap& map);
+
+// printf into a string: a line of the evaluations' progress log.
+std::string format_line(const char* format, ...) __attribute__((format(printf, 1, 2)));
 
 // Mean |a - b| of one channel over the mask's pixels (CV_8UC3 images, CV_8U mask).
 double mean_abs(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask, int channel);
