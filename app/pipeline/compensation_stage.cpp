@@ -192,8 +192,16 @@ bool CompensationStage::learn_from(const hal::FrameView& rgb) {
   } else if (last != first) {
     first = at_middle;
   }
-  if (first->pose.state == TrackState::lost || (second != nullptr && second->pose.state == TrackState::lost))
-    return false;
+  // Only frames drawn for a pose measured lately: a pose held on while tracking is
+  // lost goes stale as the object moves on, and learning against it would write A
+  // onto the wrong surface points, where it stays (measured: 0.25 m/s with half the
+  // IR pairs lost). 50 ms: the loop's normal gap between pairs, with margin.
+  constexpr MonoNs kFreshPose = 50'000'000;
+  const auto fresh = [](const Shown& s) {
+    return s.pose.state == TrackState::tracking ||
+           (s.pose.state == TrackState::held && s.expected_ns - s.pose.exposure_ns <= kFreshPose);
+  };
+  if (!fresh(*at_middle) || !fresh(*first) || (second != nullptr && !fresh(*second))) return false;
   // The object's pose at the exposure's middle, between the poses of the frames
   // shown around it (each drawn for its own vblank): the moment the capture shows.
   geometry::RigidTransform pose = at_middle->pose.pose();

@@ -91,7 +91,8 @@ class CompensationStage final : public ProjectionStage {
   // RGB frames that could not be read (size or format unlike the camera's mode).
   [[nodiscard]] std::uint64_t rejected_frames() const noexcept { return rejected_frames_.load(); }
   // Surface memory: RGB frames learnt from, and those with no projector frame
-  // known for their exposure (older than the history, or no pose then).
+  // known for their exposure (older than the history, or drawn for no pose or a
+  // held one).
   [[nodiscard]] std::uint64_t paired_frames() const noexcept { return paired_frames_.load(); }
   [[nodiscard]] std::uint64_t unpaired_frames() const noexcept { return unpaired_frames_.load(); }
 
