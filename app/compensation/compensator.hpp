@@ -109,6 +109,10 @@ class Compensator {
   // caller) inside frame.roi and black where the previous step lit and this one
   // does not. Allocation-free.
   Status step(const CompensationFrame& frame, cv::Mat& projector_rgb, StepStats& stats) noexcept;
+  // Per projector row, the columns the last step may have lit: every pixel of its
+  // output outside them is black, so a caller copying the frame (to a scan-out
+  // buffer, a history) need only copy these and black what it copied last time.
+  [[nodiscard]] std::span<const ColumnSpan> lit_rows() const noexcept { return lit_; }
 
   // Keeps A in model-space voxels (surface keys) as well; nullptr = camera space only.
   void set_atlas(ReflectanceAtlas* atlas) noexcept { atlas_ = atlas; }

@@ -50,25 +50,6 @@ Status render_target(const ModelView& view, const geometry::PinholeCamera& camer
   return Status::ok();
 }
 
-Status render_foreshortening(const ModelView& view, const geometry::PinholeCamera& camera, cv::Mat& cos_incidence) {
-  const auto n = static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height);
-  if (view.width != camera.width || view.height != camera.height || view.triangle.size() != n ||
-      view.normal_cam.size() != n) {
-    return Status::error(ErrorCode::invalid_argument, "foreshortening: model view %dx%d for a %dx%d camera", view.width,
-                         view.height, camera.width, camera.height);
-  }
-  cos_incidence.create(view.height, view.width, CV_32F);
-  for (int y = 0; y < view.height; ++y) {
-    auto* c = cos_incidence.ptr<float>(y);
-    for (int x = 0; x < view.width; ++x) {
-      const auto i = static_cast<std::size_t>(y) * static_cast<std::size_t>(view.width) + static_cast<std::size_t>(x);
-      const auto ray = camera.ray(Eigen::Vector2d(x, y));
-      c[x] = view.triangle[i] < 0 || !ray ? 0.f : std::max(0.f, -view.normal_cam[i].dot(ray->cast<float>()));
-    }
-  }
-  return Status::ok();
-}
-
 cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera, int projector_width,
                      int margin) noexcept {
   return surface_roi(distance_mm, projector_of_camera, projector_width, {}, margin);

@@ -40,10 +40,6 @@ struct SurfaceKeying {
 Status render_target(const ModelView& view, const geometry::PinholeCamera& camera, const SurfaceTexture& texture,
                      const SurfaceKeying& keying, cv::Mat& target, cv::Mat& distance_mm, cv::Mat& keys);
 
-// dot(normal, -ray) per pixel (CV_32F, 0 where no surface): the foreshortening the
-// compensator can divide out (CompensatorOptions::foreshortening).
-Status render_foreshortening(const ModelView& view, const geometry::PinholeCamera& camera, cv::Mat& cos_incidence);
-
 // The projector-frame rectangle that can receive light on the object: the bounds of
 // the camera pixels with a surface, mapped through the pixel map (compensator roi).
 cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera, int projector_width,

@@ -194,7 +194,8 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
     }
     const MonoNs t2 = monotonic_now_ns();
     projection_.project(pose, neutral, *buffer);
-    stats_.project_ms.add(monotonic_now_ns() - t2);
+    const MonoNs t3 = monotonic_now_ns();
+    stats_.project_ms.add(t3 - t2);
     if (Status s = rig_.out->present(*buffer); !s) {
       if (s.code() == ErrorCode::device_lost) {
         result = s;
@@ -202,7 +203,9 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
       }
       continue;
     }
-    const MonoNs work = monotonic_now_ns() - t0;
+    const MonoNs t4 = monotonic_now_ns();
+    stats_.present_ms.add(t4 - t3);
+    const MonoNs work = t4 - t0;
     stats_.work_ms.add(work);
     if (work > period) ++stats_.deadline_misses;
     if (neutral) ++stats_.neutral_frames;
@@ -220,20 +223,34 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
     if (newest && pose.state == TrackState::tracking) stats_.latency_ms.add(vblank - newest->left.exposure_start_ns);
     ++presented;
     progress_.store(presented, std::memory_order_relaxed);
+    MonoNs observe_ns = 0;
     if (rig_.rgb != nullptr) {
       // Whatever the RGB camera has delivered, without waiting for it: it may run
       // slower than the projector and late by frames; each frame's timestamps tell
-      // the projection stage which projector frame it saw. A camera that lost its
-      // device is reopened by its driver on a later call.
+      // the projection stage which projector frame it saw. Only the newest is
+      // observed: a backlog (the loop fell behind, a camera delivering faster than
+      // the stage learns) would otherwise take the next frames' time. A camera that
+      // lost its device is reopened by its driver on a later call.
+      std::optional<hal::FrameView> newest_rgb;
       while (true) {
         auto rgb = rig_.rgb->wait(monotonic_now_ns());
         if (!rgb) break;
         stats_.rgb_latency_ms.add(monotonic_now_ns() - rgb->exposure_start_ns);
         ++stats_.rgb_frames;
-        projection_.observe(*rgb);
-        rig_.rgb->release(*rgb);
+        if (newest_rgb) {
+          ++stats_.rgb_dropped;
+          rig_.rgb->release(*newest_rgb);
+        }
+        newest_rgb = *rgb;
+      }
+      if (newest_rgb) {
+        const MonoNs taken = monotonic_now_ns();
+        projection_.observe(*newest_rgb);
+        rig_.rgb->release(*newest_rgb);
+        observe_ns = monotonic_now_ns() - taken;
       }
     }
+    stats_.cycle_ms.add(work + observe_ns);
     if (config_.allocation_window_frames > 0 &&
         presented == config_.allocation_window_start + config_.allocation_window_frames) {
       stats_.steady_state_allocations = static_cast<std::int64_t>(AllocationCounter::stop());

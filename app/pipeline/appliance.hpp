@@ -61,11 +61,16 @@ struct ApplianceStats {
   std::uint64_t tracked = 0;
   DurationHistogram track_ms;
   DurationHistogram project_ms;
-  DurationHistogram work_ms;           // track + project + present: the appliance's own work
+  DurationHistogram present_ms;  // the frame handed to the driver (queued for the flip)
+  DurationHistogram work_ms;     // track + project + present: the appliance's own work
+  // The processor's whole time for a frame: work_ms and the RGB frames taken after
+  // its vblank (the closed loop's learning); what a core must fit in a period.
+  DurationHistogram cycle_ms;
   DurationHistogram period_jitter_ms;  // |vblank interval - nominal period|
   DurationHistogram latency_ms;        // exposure start -> vblank that showed it
   DurationHistogram rgb_latency_ms;    // RGB exposure start -> the loop took the frame
   std::uint64_t rgb_frames = 0;
+  std::uint64_t rgb_dropped = 0;               // overtaken by a newer RGB frame before the stage saw them
   std::int64_t steady_state_allocations = -1;  // -1: not measured
   char realtime_note[160] = {};
 };

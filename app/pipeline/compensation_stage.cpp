@@ -4,6 +4,7 @@
 #include "app/pipeline/frame_convert.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -22,7 +23,7 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
                                      compensation::Compensator comp, const CompensationStageConfig& config)
     : config_(config),
       model_(mesh, config.layout, config.appearance),
-      renderer_(config.rgb),
+      renderer_(config.rgb, render::MarkerShading{false, 2}),
       map_(map),
       comp_(std::move(comp)),
       // Surface memory: voxels of about two RGB pixels at the working distance (0.24
@@ -34,10 +35,11 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
       target_(config.rgb.height, config.rgb.width, CV_8UC3, cv::Scalar::all(0)),
       distance_(config.rgb.height, config.rgb.width, CV_32F),
       keys_(config.rgb.height, config.rgb.width, CV_32S),
-      cos_(config.rgb.height, config.rgb.width, CV_32F),
       projector_rgb_(map.projector_height, map.projector_width, CV_8UC3, cv::Scalar::all(0)),
       capture_(config.rgb.height, config.rgb.width, CV_8UC3, cv::Scalar::all(0)),
-      rows_(static_cast<std::size_t>(map.projector_height)) {
+      rows_(static_cast<std::size_t>(map.projector_height)),
+      frame_lit_(static_cast<std::size_t>(map.projector_height)) {
+  for (LitRows& b : buffer_lit_) b = LitRows(map.projector_height, map.projector_width);
   view_.resize(config.rgb.width, config.rgb.height);
   const geometry::Bounds bounds = mesh.bounds();
   mesh_z_min_ = bounds.min.z();
@@ -50,12 +52,14 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
   if (config.memory == CompensationStageConfig::ReflectanceMemory::surface) {
     surface_ = std::make_unique<compensation::ReflectanceAtlas>(config.atlas_capacity_log2);
     comp_.set_surface_memory(surface_.get());
-    for (Shown& shown : shown_) shown.rgb.create(map.projector_height, map.projector_width, CV_8UC3);
+    for (Shown& shown : shown_) {
+      shown.rgb.create(map.projector_height, map.projector_width, CV_8UC3);
+      shown.lit = LitRows(map.projector_height, map.projector_width);
+    }
     past_view_.resize(config.rgb.width, config.rgb.height);
     past_target_.create(config.rgb.height, config.rgb.width, CV_8UC3);
     past_distance_.create(config.rgb.height, config.rgb.width, CV_32F);
     past_keys_.create(config.rgb.height, config.rgb.width, CV_32S);
-    past_cos_.create(config.rgb.height, config.rgb.width, CV_32F);
     past_rows_.resize(static_cast<std::size_t>(map.projector_height));
   }
   // One table lookup per byte on the frame path, identity when the projector is linear.
@@ -83,39 +87,58 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
   }
   const bool have_pose = !neutral && (pose.state == TrackState::tracking || pose.state == TrackState::held);
   target_valid_ = false;
+  const MonoNs t0 = monotonic_now_ns();
+  MonoNs t1 = t0;
   if (have_pose) {
     renderer_.render(model_, config_.rgb_from_left * pose.pose(), view_);
     const compensation::ModelView mv{view_.width,    view_.height,      view_.triangle,
                                      view_.distance, view_.point_model, view_.normal_cam};
     compensation::StepStats stats;
-    if (compensation::render_target(mv, config_.rgb, config_.texture, keying_, target_, distance_, keys_).is_ok() &&
-        (!config_.options.foreshortening || compensation::render_foreshortening(mv, config_.rgb, cos_).is_ok())) {
-      // A header over the renderer's printed reflectance: no copy, no allocation.
+    if (compensation::render_target(mv, config_.rgb, config_.texture, keying_, target_, distance_, keys_).is_ok()) {
+      // Headers over the renderer's planes: no copy, no allocation. cos(incidence)
+      // is the foreshortening the compensator divides out; the printed reflectance
+      // is A(0)'s prior.
+      const cv::Mat cos(view_.height, view_.width, CV_32F, view_.cos_incidence.data());
       const cv::Mat prior = config_.layout.markers.empty()
                                 ? cv::Mat()
                                 : cv::Mat(view_.height, view_.width, CV_32F, view_.albedo_visible.data());
       const cv::Rect roi = compensation::surface_roi(distance_, map_.projector_of_camera, map_.projector_width, rows_);
+      t1 = monotonic_now_ns();
       target_valid_ =
           comp_
               .step({have_capture_ && !surface_ ? capture_ : cv::Mat(), target_, distance_,
                      config_.memory == CompensationStageConfig::ReflectanceMemory::camera_kept ? cv::Mat() : keys_, roi,
-                     cos_, rows_, prior},
+                     cos, rows_, prior},
                     projector_rgb_, stats)
               .is_ok();
       // Each capture is learnt from once: with a camera slower than the projector,
       // the frames between its captures must not take the same capture for the
       // view of their own projection again.
       have_capture_ = false;
+    } else {
+      t1 = monotonic_now_ns();
     }
   }
-  if (!target_valid_) {  // neutral: the projector shows black (memset: cv::Mat::setTo allocates)
-    for (int y = 0; y < projector_rgb_.rows; ++y) {
-      std::memset(projector_rgb_.ptr<std::uint8_t>(y), 0, static_cast<std::size_t>(projector_rgb_.cols) * 3);
+  if (target_valid_) {
+    const auto lit = comp_.lit_rows();
+    std::copy(lit.begin(), lit.end(), frame_lit_.begin());
+  } else {
+    // Neutral: the projector shows black. Only what the frame lit needs clearing.
+    for (std::size_t y = 0; y < frame_lit_.size(); ++y) {
+      const compensation::ColumnSpan s = frame_lit_[y];
+      if (!s.empty())
+        std::memset(projector_rgb_.ptr<std::uint8_t>(static_cast<int>(y)) + 3 * s.x0, 0,
+                    3 * static_cast<std::size_t>(s.x1 - s.x0));
+      frame_lit_[y] = {};
     }
   }
+  const MonoNs t2 = monotonic_now_ns();
   if (surface_) {  // kept for pairing with the captures of its exposure (learn_from)
     Shown& shown = shown_[shown_next_ % kShownHistory];
-    std::memcpy(shown.rgb.data, projector_rgb_.data, projector_rgb_.total() * projector_rgb_.elemSize());
+    shown.lit.copy(frame_lit_, projector_rgb_.cols, [&](int y, int x0, int x1) {
+      std::memcpy(shown.rgb.ptr<std::uint8_t>(y) + 3 * x0, projector_rgb_.ptr<std::uint8_t>(y) + 3 * x0,
+                  3 * static_cast<std::size_t>(x1 - x0));
+    });
     shown.pose = pose;
     if (!target_valid_) shown.pose.state = TrackState::lost;
     shown.expected_ns = pose.display_ns;
@@ -124,20 +147,34 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
     ++shown_next_;
   }
   // RGB -> XRGB8888 (memory order B, G, R, X), through the projector's inverse
-  // response when it was measured (the compensator's P is linear light).
+  // response when it was measured (the compensator's P is linear light). Only the
+  // columns this frame lights and those this buffer held light in; a buffer seen
+  // for the first time (or beyond the few a driver has) is written whole.
   const int w = std::min(out.width, projector_rgb_.cols), h = std::min(out.height, projector_rgb_.rows);
   const auto& lut = linearise_;
-  for (int y = 0; y < h; ++y) {
+  const auto write = [&](int y, int x0, int x1) {
     const std::uint8_t* src = projector_rgb_.ptr<std::uint8_t>(y);
     auto* dst = reinterpret_cast<std::uint8_t*>(out.line(y));
-    for (int x = 0; x < w; ++x) {
+    for (int x = x0; x < x1; ++x) {
       const std::uint8_t r = src[3 * x + 0], g = src[3 * x + 1], b = src[3 * x + 2];
       dst[4 * x + 0] = lut[2][b];
       dst[4 * x + 1] = lut[1][g];
       dst[4 * x + 2] = lut[0][r];
       dst[4 * x + 3] = 0;
     }
+  };
+  const bool known = out.index >= 0 && static_cast<std::size_t>(out.index) < buffer_lit_.size() &&
+                     out.width == projector_rgb_.cols && out.height == projector_rgb_.rows;
+  if (known) {
+    buffer_lit_[static_cast<std::size_t>(out.index)].copy(frame_lit_, w, write);
+  } else {
+    for (int y = 0; y < h; ++y) write(y, 0, w);
   }
+  const MonoNs t3 = monotonic_now_ns();
+  if (have_pose) times_.render_ms.add(t1 - t0);
+  times_.compensate_ms.add(t2 - t1 + pending_learn_ns_);
+  pending_learn_ns_ = 0;
+  times_.output_ms.add(t3 - t2);
 }
 
 void CompensationStage::presented(MonoNs vblank_ns) {
@@ -153,7 +190,9 @@ void CompensationStage::observe(const hal::FrameView& rgb) {
   }
   have_capture_ = true;
   if (surface_) {
+    const MonoNs t0 = monotonic_now_ns();
     (learn_from(rgb) ? paired_frames_ : unpaired_frames_).fetch_add(1, std::memory_order_relaxed);
+    pending_learn_ns_ += monotonic_now_ns() - t0;  // the next frame's compensation time
     return;
   }
   if (target_valid_) measure_error(target_, distance_);
@@ -219,13 +258,11 @@ bool CompensationStage::learn_from(const hal::FrameView& rgb) {
   if (!compensation::render_target(mv, config_.rgb, config_.texture, keying_, past_target_, past_distance_, past_keys_)
            .is_ok())
     return false;
-  if (config_.options.foreshortening && !compensation::render_foreshortening(mv, config_.rgb, past_cos_).is_ok())
-    return false;
   compensation::Observation o;
   o.capture = capture_;
   o.distance_mm = past_distance_;
   o.surface_key = past_keys_;
-  o.cos_incidence = past_cos_;
+  o.cos_incidence = cv::Mat(past_view_.height, past_view_.width, CV_32F, past_view_.cos_incidence.data());
   if (!config_.layout.markers.empty())
     o.reflectance_prior = cv::Mat(past_view_.height, past_view_.width, CV_32F, past_view_.albedo_visible.data());
   o.roi = compensation::surface_roi(past_distance_, map_.projector_of_camera, map_.projector_width, past_rows_);

@@ -18,10 +18,12 @@
 
 #include "app/compensation/compensator.hpp"
 #include "app/compensation/target_appearance.hpp"
+#include "app/pipeline/lit_rows.hpp"
 #include "app/pipeline/stages.hpp"
 #include "app/render/scene_object.hpp"
 #include "app/render/surface_renderer.hpp"
 #include "platform/mailbox.hpp"
+#include "platform/period_stats.hpp"
 
 namespace fabmark::pipeline {
 
@@ -96,6 +98,16 @@ class CompensationStage final : public ProjectionStage {
   [[nodiscard]] std::uint64_t paired_frames() const noexcept { return paired_frames_.load(); }
   [[nodiscard]] std::uint64_t unpaired_frames() const noexcept { return unpaired_frames_.load(); }
 
+  // Where a frame's time goes, per projector frame (read after the loop stopped):
+  // render = the model at the pose and the target C, d(t), keys, cos (frames with a
+  // pose); compensate = the step, plus learning from the RGB frames observed since
+  // the last frame; output = the frame into the scan-out buffer (in the projector's
+  // format, through its inverse response) and into the pairing history.
+  struct StageTimes {
+    DurationHistogram render_ms, compensate_ms, output_ms;
+  };
+  [[nodiscard]] const StageTimes& times() const noexcept { return times_; }
+
  private:
   CompensationStage(const geometry::TriangleMesh& mesh, const compensation::PixelMap& map,
                     compensation::Compensator comp, const CompensationStageConfig& config);
@@ -107,6 +119,7 @@ class CompensationStage final : public ProjectionStage {
     MonoNs expected_ns = 0;  // the vblank it was drawn for
     MonoNs shown_ns = 0;     // the vblank it was shown from (presented()); 0 = not yet
     bool drawn = false;
+    LitRows lit;  // where rgb may hold light
   };
   static constexpr std::size_t kShownHistory = 8;  // 133 ms at 60 Hz: more than a camera's latency
 
@@ -125,15 +138,22 @@ class CompensationStage final : public ProjectionStage {
   compensation::Compensator comp_;
   std::unique_ptr<compensation::ReflectanceAtlas> atlas_;  // ReflectanceMemory::model_atlas only
   compensation::SurfaceKeying keying_;
-  cv::Mat target_, distance_, keys_, cos_, projector_rgb_, capture_;
+  cv::Mat target_, distance_, keys_, projector_rgb_, capture_;
   std::vector<compensation::ColumnSpan> rows_;  // per projector row, for the step
+  // Per projector row, where projector_rgb_ holds light (the step's lit columns, or
+  // nothing after a neutral frame), and where each scan-out buffer may (by index;
+  // drivers flip between two or three).
+  std::vector<compensation::ColumnSpan> frame_lit_;
+  std::array<LitRows, 4> buffer_lit_;
+  StageTimes times_;
+  MonoNs pending_learn_ns_ = 0;
   // Surface memory: the frames shown lately (a ring, newest at shown_next_ - 1),
   // and the model rendered at a capture's moment.
   std::unique_ptr<compensation::ReflectanceAtlas> surface_;
   std::array<Shown, kShownHistory> shown_;
   std::size_t shown_next_ = 0;
   render::SurfaceBuffer past_view_;
-  cv::Mat past_target_, past_distance_, past_keys_, past_cos_;
+  cv::Mat past_target_, past_distance_, past_keys_;
   std::vector<compensation::ColumnSpan> past_rows_;
   std::atomic<std::uint64_t> paired_frames_{0}, unpaired_frames_{0};
   bool have_capture_ = false;

@@ -18,7 +18,8 @@ inline float edge(float ax, float ay, float bx, float by, float px, float py) {
 
 }  // namespace
 
-SurfaceRenderer::SurfaceRenderer(const geometry::PinholeCamera& camera) : camera_(camera) {
+SurfaceRenderer::SurfaceRenderer(const geometry::PinholeCamera& camera, MarkerShading shading)
+    : camera_(camera), shading_{shading.infrared, std::max(1, shading.supersample)} {
   const int w = camera.width, h = camera.height;
   const auto n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   rays_.resize(n);
@@ -251,25 +252,26 @@ void SurfaceRenderer::shade_markers(const SceneObject& object, const geometry::R
       if (near_count == 0) continue;
       const std::span<const std::uint32_t> near(near_buf, near_count);
       float ir = 0, vis = 0;
-      constexpr int kSub = 3;
-      for (int sy_i = 0; sy_i < kSub; ++sy_i) {
-        for (int sx_i = 0; sx_i < kSub; ++sx_i) {
-          const float ox = (static_cast<float>(sx_i) + 0.5f) / kSub - 0.5f;
-          const float oy = (static_cast<float>(sy_i) + 0.5f) / kSub - 0.5f;
+      const int sub = shading_.supersample;
+      const auto fsub = static_cast<float>(sub);
+      for (int sy_i = 0; sy_i < sub; ++sy_i) {
+        for (int sx_i = 0; sx_i < sub; ++sx_i) {
+          const float ox = (static_cast<float>(sx_i) + 0.5f) / fsub - 0.5f;
+          const float oy = (static_cast<float>(sy_i) + 0.5f) / fsub - 0.5f;
           const Eigen::Vector3f p = out.point_model[i] + ox * jx + oy * jy;
           float ir_s = 1.0f, vis_s = 1.0f;
           for (const std::uint32_t m : near) {
             double a = 0, b = 0;
             if (!markers::marker_coordinates(markers[m], p, a, b)) continue;
-            ir_s = std::min(ir_s, object.ir_texture().sample(a, b));
+            if (shading_.infrared) ir_s = std::min(ir_s, object.ir_texture().sample(a, b));
             vis_s = std::min(vis_s, object.visible_texture().sample(a, b));
           }
           ir += ir_s;
           vis += vis_s;
         }
       }
-      out.albedo_ir[i] = ir / (kSub * kSub);
-      out.albedo_visible[i] = vis / (kSub * kSub);
+      out.albedo_ir[i] = ir / (fsub * fsub);
+      out.albedo_visible[i] = vis / (fsub * fsub);
     }
   }
 }

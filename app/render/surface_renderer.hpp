@@ -18,9 +18,19 @@
 
 namespace fabmark::render {
 
+// What the markers' albedo is rendered for: a simulated camera integrates both
+// bands over each pixel (3 x 3 samples); the appliance's compensation needs only
+// the visible band as A(0)'s prior, and 2 x 2 samples area-average its edges well
+// enough for a first estimate the loop then learns over (a quarter of the work of
+// both bands at 3 x 3, on the frame path).
+struct MarkerShading {
+  bool infrared = true;  // SurfaceBuffer::albedo_ir; else left at 1
+  int supersample = 3;   // samples per pixel side
+};
+
 class SurfaceRenderer {
  public:
-  explicit SurfaceRenderer(const geometry::PinholeCamera& camera);
+  explicit SurfaceRenderer(const geometry::PinholeCamera& camera, MarkerShading shading = {});
 
   // All buffers are sized here and in the constructor; render() allocates only
   // if the mesh grew since the last call.
@@ -36,6 +46,7 @@ class SurfaceRenderer {
                      SurfaceBuffer& out) const;
 
   geometry::PinholeCamera camera_;
+  MarkerShading shading_;
   std::vector<Eigen::Vector3f> rays_;      // per real pixel
   std::vector<std::int32_t> ideal_index_;  // per real pixel: index into the ideal raster, -1 outside
   int ideal_w_ = 0, ideal_h_ = 0;

@@ -234,10 +234,27 @@ TEST(CommandsCli, CalibrateProjectorFromRealCaptures) {
   EXPECT_TRUE(std::isfinite(t_proj.at<double>(0)));
 }
 
+// The appliance's loop (compensation on the calibrated virtual rig) reports each
+// stage's time; the stages are parts of one frame's work, so none of their medians
+// can exceed the whole frame's. The tracking-only loop has nothing to compensate.
 TEST(CommandsCli, BenchLoopReportsItsTimes) {
   const auto r = run_fabmark("bench loop --seconds 1 --frames-rendered 4 --json", false);
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_TRUE(has(r.out, "{")) << r.out;
+  EXPECT_TRUE(has(r.out, "\"stage\": \"compensation\"")) << r.out;
+  const auto p50 = [&](const std::string& key) {
+    const auto at = r.out.find("\"" + key + "\": {\"p50\": ");
+    return at == std::string::npos ? -1.0 : std::strtod(r.out.c_str() + at + key.size() + 12, nullptr);
+  };
+  const double whole = p50("cycle_ms");
+  ASSERT_GT(whole, 0) << r.out;
+  for (const char* stage : {"track", "render", "compensate", "present"}) {
+    EXPECT_GE(p50(stage), 0) << stage << ": " << r.out;
+    EXPECT_LE(p50(stage), whole) << stage << ": " << r.out;
+  }
+  EXPECT_GT(p50("render"), 0) << r.out;  // the model is rendered on every frame with a pose
+  const auto crosshair = run_fabmark("bench loop --crosshair --seconds 1 --frames-rendered 4 --json", false);
+  ASSERT_EQ(crosshair.status, 0) << crosshair.out;
+  EXPECT_TRUE(has(crosshair.out, "\"compensate\": null")) << crosshair.out;
   EXPECT_EQ(run_fabmark("bench loop --rate 0").status, 2);
 }
 
@@ -248,7 +265,7 @@ TEST(CommandsCli, BenchLoopReportsItsTimes) {
 // target is 1 mm; at its exposure the tracker on this (perfectly calibrated) rig
 // is within 0.1 mm (eval pose: 0.06 mm mean marker error).
 TEST(CommandsCli, BenchLoopPredictsThePoseToThePhoton) {
-  const auto r = run_fabmark("bench loop --rate 60 --seconds 3 --speed 250 --json", false);
+  const auto r = run_fabmark("bench loop --crosshair --rate 60 --seconds 3 --speed 250 --json", false);
   ASSERT_EQ(r.status, 0) << r.out;
   const auto value = [&](const std::string& key) {
     const auto at = r.out.find("\"" + key + "\": ");

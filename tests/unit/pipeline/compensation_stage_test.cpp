@@ -305,6 +305,37 @@ TEST(CompensationStage, NeutralFrameIsBlack) {
   for (std::size_t i = 0; i < xrgb.size(); ++i) ASSERT_EQ(xrgb[i], std::byte{0}) << "byte " << i;
 }
 
+// The stage writes only the columns a frame lights and those the scan-out buffer
+// held light in (lit_rows.hpp). Whatever the object does (moves across the view,
+// drops to a neutral frame, comes back) each of two flipping buffers must hold
+// exactly what a full conversion of the frame gives: byte for byte the buffer of
+// an identical stage that writes every pixel (an index it cannot track).
+TEST(CompensationStage, ScanOutBuffersHoldWhatAFullCopyWould) {
+  const Bench& b = bench();
+  auto tracked = CompensationStage::create(b.cone, b.map, b.mixing, b.config(true));
+  auto full = CompensationStage::create(b.cone, b.map, b.mixing, b.config(true));
+  ASSERT_TRUE(tracked.is_ok() && full.is_ok());
+  const int pw = b.rig.projector.width, ph = b.rig.projector.height;
+  const auto bytes = static_cast<std::size_t>(pw * ph * 4);
+  std::vector<std::byte> flip[2] = {std::vector<std::byte>(bytes, std::byte{0x55}),
+                                    std::vector<std::byte>(bytes, std::byte{0xaa})};
+  std::vector<std::byte> whole(bytes);
+  const hal::BackBuffer whole_back{whole, pw, ph, 4 * pw, -1};
+  const Eigen::Vector3d across = b.rig.rgb_from_left.R.transpose() * Eigen::Vector3d(1, 0, 0);
+  for (int k = 0; k < 10; ++k) {
+    // 15 mm a frame across the view (tens of projector columns), neutral at frame 5.
+    PoseSample pose = b.pose();
+    geometry::RigidTransform moved = pose.pose();
+    moved.t += across * (15.0 * (k < 5 ? k : 9 - k));
+    pose.set_pose(moved);
+    const bool neutral = k == 5;
+    const hal::BackBuffer back{flip[k % 2], pw, ph, 4 * pw, k % 2};
+    (*tracked)->project(pose, neutral, back);
+    (*full)->project(pose, neutral, whole_back);
+    ASSERT_EQ(std::memcmp(flip[k % 2].data(), whole.data(), bytes), 0) << "frame " << k;
+  }
+}
+
 // A texture chosen while running shows at the next frame, without a heap
 // allocation on the frame path: the target is then the new texture rendered on
 // the same model (every lit target pixel one of the checker's two colours).
