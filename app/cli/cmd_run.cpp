@@ -18,6 +18,7 @@
 
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
+#include "app/cli/compensation_report.hpp"
 #include "app/cli/hardware_appliance.hpp"
 #include "app/cli/rig_option.hpp"
 #include "app/cli/run_report.hpp"
@@ -129,6 +130,7 @@ RunSummary loop_summary(const pipeline::ApplianceStats& st, double elapsed, doub
   summary.deadline_misses = st.deadline_misses;
   summary.frames_missed = st.frames_missed;
   summary.steady_state_allocations = st.steady_state_allocations;
+  summary.steady_state_frames = st.steady_state_frames;
   summary.realtime_note = st.realtime_note;
   summary.camera_rate_hz = static_cast<double>(st.rgb_frames) / elapsed;
   summary.rgb_latency_ms_p50 = st.rgb_latency_ms.percentile_ms(0.5);
@@ -281,7 +283,9 @@ int cmd_run(int argc, char** argv) {
   config.frame_rate_hz = desc->frame_rate_hz;
   config.predict = !args->has("no-predict");
   const auto frames = static_cast<std::uint64_t>(*seconds * desc->frame_rate_hz);
-  config.allocation_window_start = std::min<std::uint64_t>(60, frames / 4);
+  // Counted from frame 30 (start-up and first-frame work done) to the end: a run
+  // the machine cannot keep at its rate closes the window when it stops.
+  config.allocation_window_start = std::min<std::uint64_t>(30, frames / 4);
   config.allocation_window_frames =
       frames > config.allocation_window_start + 2 ? frames - config.allocation_window_start - 2 : 0;
   auto built = eval::VirtualAppliance::create(options, config);
@@ -325,7 +329,8 @@ int cmd_run(int argc, char** argv) {
                  have ? (pose.state == pipeline::TrackState::held ? "held " : "track") : "none ", probe.last_error(),
                  have ? pose.markers : 0, comp, static_cast<unsigned long long>(st.deadline_misses));
     shown = presented;
-    if (presented >= frames || stop.load() || el > *seconds * 3 + 5) break;
+    // The run lasts --seconds, or the frames of it at the rate, whichever is first.
+    if (presented >= frames || stop.load() || el >= *seconds) break;
   }
   (void)shown;
   stop = true;
@@ -376,6 +381,13 @@ int cmd_run(int argc, char** argv) {
     writes.push_back(image::write_image(out + "/target.png", bgr));
     cv::cvtColor(v.compensation()->capture(), bgr, cv::COLOR_RGB2BGR);
     writes.push_back(image::write_image(out + "/rgb_capture.png", bgr));
+    auto pictures = write_compensation_report(out, v, summary.camera_rate_hz);
+    if (pictures) {
+      summary.uncompensated_error = pictures->uncompensated_error;
+      summary.compensated_error = pictures->compensated_error;
+    } else {  // a run too short for an RGB frame of the object: the rest of the report stands
+      std::fprintf(stderr, "fabmark run: no compensation pictures: %s\n", pictures.status().c_str());
+    }
   }
   writes.push_back(image::write_image(out + "/pose_error.png",
                                       plot_series(errors, "pose error per IR pair", "mm", summary.pairs_per_s)));
@@ -390,8 +402,10 @@ int cmd_run(int argc, char** argv) {
   if (json) {
     std::printf("%s\n", summary_json(summary).c_str());
   } else {
-    std::printf("%s  report: %s/ (ir_left.png ir_right.png projector.png pose_error.png summary.txt summary.json)\n",
-                summary_text(summary).c_str(), out.c_str());
+    std::printf(
+        "%s  report: %s/ (ir_left.png ir_right.png projector.png pose_error.png%s summary.txt summary.json)\n",
+        summary_text(summary).c_str(), out.c_str(),
+        v.compensation() != nullptr ? " compensation.png compensation_error.png target.png rgb_capture.png" : "");
   }
   return 0;
 }

@@ -49,6 +49,9 @@ std::string summary_json(const RunSummary& s) {
                   s.texture.c_str(), s.camera_rate_hz, s.rgb_latency_ms_p50, s.rgb_latency_ms_p99,
                   static_cast<unsigned long long>(s.rgb_paired), static_cast<unsigned long long>(s.rgb_unpaired));
     json += rgb;
+    if (s.uncompensated_error >= 0)
+      json += ", \"before_after\": {\"uncompensated\": " + number_or_null(s.uncompensated_error, true) +
+              ", \"compensated\": " + number_or_null(s.compensated_error, s.compensated_error >= 0) + "}";
   }
   if (!s.world_json.empty()) json += ", \"world\": " + s.world_json;
   return json + "}";
@@ -83,9 +86,21 @@ std::string summary_text(const RunSummary& s) {
       number_or_null(s.misregistration_predicted_mm, s.misregistration_predicted_mm >= 0).c_str(),
       s.predicted ? " (projected)" : " (not projected: --no-predict)",
       static_cast<unsigned long long>(s.deadline_misses), static_cast<unsigned long long>(s.frames_missed),
-      s.steady_state_allocations < 0 ? "not measured" : std::to_string(s.steady_state_allocations).c_str(),
+      s.steady_state_allocations < 0
+          ? "not measured"
+          : (std::to_string(s.steady_state_allocations) + " over " + std::to_string(s.steady_state_frames) + " frames")
+                .c_str(),
       s.realtime_note.empty() ? "SCHED_FIFO, memory locked" : s.realtime_note.c_str());
-  return b;
+  std::string text = b;
+  if (s.uncompensated_error >= 0) {
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "  markers diminished    error %.1f with the texture projected as it is, %.1f compensated "
+                  "(compensation.png)\n",
+                  s.uncompensated_error, s.compensated_error);
+    text += line;
+  }
+  return text;
 }
 
 cv::Mat plot_series(const std::vector<float>& values, const std::string& title, const std::string& unit, double fps) {

@@ -26,6 +26,9 @@ struct RunSummary {
   double tracked_fraction = 0;
   double compensation_error_mean = -1;  // < 0: no compensation in the loop
   std::string texture;                  // what the compensation shows ("" without)
+  // The report's pictures (compensation_report.hpp): the error of the texture
+  // projected as it is and of the last compensated frame (< 0: not made).
+  double uncompensated_error = -1, compensated_error = -1;
   // The RGB camera as the loop saw it: frames per second taken, exposure start ->
   // taken by the loop, and (surface memory) frames paired with the projector frame
   // of their exposure or not.
@@ -40,6 +43,7 @@ struct RunSummary {
   std::uint64_t deadline_misses = 0;
   std::uint64_t frames_missed = 0;
   std::int64_t steady_state_allocations = -1;
+  std::uint64_t steady_state_frames = 0;
   std::string realtime_note;
 };
 

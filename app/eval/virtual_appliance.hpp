@@ -221,6 +221,8 @@ class VirtualAppliance {
   [[nodiscard]] ProjectionGeometry projection_geometry() const noexcept;
   // Null when compensation is off.
   pipeline::CompensationStage* compensation() noexcept { return compensation_.get(); }
+  // What calibration measured for it (the pixel map, V and E); null when off.
+  const pipeline::MeasuredProjection* measured() const noexcept { return measured_.get(); }
 
  private:
   VirtualAppliance() = default;

@@ -254,7 +254,14 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
     if (config_.allocation_window_frames > 0 &&
         presented == config_.allocation_window_start + config_.allocation_window_frames) {
       stats_.steady_state_allocations = static_cast<std::int64_t>(AllocationCounter::stop());
+      stats_.steady_state_frames = config_.allocation_window_frames;
     }
+  }
+  // A run stopped inside the window (a signal, a slow machine): the frames so far.
+  const std::uint64_t window_end = config_.allocation_window_start + config_.allocation_window_frames;
+  if (config_.allocation_window_frames > 0 && presented > config_.allocation_window_start && presented < window_end) {
+    stats_.steady_state_allocations = static_cast<std::int64_t>(AllocationCounter::stop());
+    stats_.steady_state_frames = presented - config_.allocation_window_start;
   }
   stats_.frames_presented = presented;
   return result;

@@ -72,6 +72,7 @@ struct ApplianceStats {
   std::uint64_t rgb_frames = 0;
   std::uint64_t rgb_dropped = 0;               // overtaken by a newer RGB frame before the stage saw them
   std::int64_t steady_state_allocations = -1;  // -1: not measured
+  std::uint64_t steady_state_frames = 0;       // the frames they were counted over
   char realtime_note[160] = {};
 };
 

@@ -41,6 +41,7 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
       frame_lit_(static_cast<std::size_t>(map.projector_height)) {
   for (LitRows& b : buffer_lit_) b = LitRows(map.projector_height, map.projector_width);
   view_.resize(config.rgb.width, config.rgb.height);
+  error_log_.reserve(kErrorLog);
   const geometry::Bounds bounds = mesh.bounds();
   mesh_z_min_ = bounds.min.z();
   mesh_z_max_ = bounds.max.z();
@@ -90,6 +91,7 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
   const MonoNs t0 = monotonic_now_ns();
   MonoNs t1 = t0;
   if (have_pose) {
+    target_display_ns_ = pose.display_ns;
     renderer_.render(model_, config_.rgb_from_left * pose.pose(), view_);
     const compensation::ModelView mv{view_.width,    view_.height,      view_.triangle,
                                      view_.distance, view_.point_model, view_.normal_cam};
@@ -294,6 +296,7 @@ void CompensationStage::measure_error(const cv::Mat& target, const cv::Mat& dist
     last_error_.store(e, std::memory_order_relaxed);
     error_sum_.store(error_sum_.load(std::memory_order_relaxed) + e, std::memory_order_relaxed);  // one writer
     error_count_.fetch_add(1, std::memory_order_relaxed);
+    if (error_log_.size() < kErrorLog) error_log_.push_back(static_cast<float>(e));  // within the reserve
   }
 }
 

@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <span>
 
 #include <atomic>
 #include <memory>
@@ -88,7 +89,13 @@ class CompensationStage final : public ProjectionStage {
     const auto n = error_count_.load(std::memory_order_relaxed);
     return n > 0 ? error_sum_.load(std::memory_order_relaxed) / static_cast<double>(n) : -1.0;
   }
+  // Each observed frame's error in order (at most kErrorLog, the first ones),
+  // for the report's curve; read after the loop stopped.
+  static constexpr std::size_t kErrorLog = 1 << 15;  // 18 min at 30 Hz
+  [[nodiscard]] std::span<const float> error_log() const noexcept { return error_log_; }
   [[nodiscard]] const cv::Mat& target() const noexcept { return target_; }
+  // The vblank target() was drawn for (0 before the first frame with a pose).
+  [[nodiscard]] MonoNs target_display_ns() const noexcept { return target_display_ns_; }
   [[nodiscard]] const cv::Mat& capture() const noexcept { return capture_; }
   // RGB frames that could not be read (size or format unlike the camera's mode).
   [[nodiscard]] std::uint64_t rejected_frames() const noexcept { return rejected_frames_.load(); }
@@ -159,9 +166,11 @@ class CompensationStage final : public ProjectionStage {
   bool have_capture_ = false;
   std::atomic<std::uint64_t> rejected_frames_{0};
   bool target_valid_ = false;
+  MonoNs target_display_ns_ = 0;
   std::atomic<double> last_error_{-1.0};
   std::atomic<double> error_sum_{0.0};
   std::atomic<std::uint64_t> error_count_{0};
+  std::vector<float> error_log_;  // capacity kErrorLog reserved at creation
 };
 
 }  // namespace fabmark::pipeline

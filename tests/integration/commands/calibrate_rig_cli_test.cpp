@@ -65,7 +65,7 @@ TEST(CalibrateRigCli, CalibratesTheVirtualRigAndTheAppliancesRunsOnTheFile) {
   // The appliance runs on the file: tracking and the closed loop with the measured
   // map and V, E.
   const auto run =
-      run_fabmark("run --rig " + rig + " --compensation --seconds 1 --rate 20 --json --out " + tmp.path("run"), false);
+      run_fabmark("run --rig " + rig + " --compensation --seconds 3 --rate 20 --json --out " + tmp.path("run"), false);
   ASSERT_EQ(run.status, 0) << run.out;
   EXPECT_GT(json_number(run.out, "tracked_fraction"), 0.5) << run.out;
   EXPECT_FALSE(has(run.out, "\"compensation_error\": {\"mean\": null")) << run.out;
