@@ -69,6 +69,16 @@ TEST(CalibrateRigCli, CalibratesTheVirtualRigAndTheAppliancesRunsOnTheFile) {
   ASSERT_EQ(run.status, 0) << run.out;
   EXPECT_GT(json_number(run.out, "tracked_fraction"), 0.5) << run.out;
   EXPECT_FALSE(has(run.out, "\"compensation_error\": {\"mean\": null")) << run.out;
+  // The report's pictures: the texture sent as it is reaches the object through the
+  // projector's response (gamma 2.2 in this world) and V, so it lands far darker
+  // than the target; the loop's very first frame already divides both out. The
+  // compensated frame is therefore nearer the target whatever the loop's rate.
+  EXPECT_TRUE(std::filesystem::is_regular_file(tmp.path("run") + "/compensation.png"));
+  EXPECT_TRUE(std::filesystem::is_regular_file(tmp.path("run") + "/compensation_error.png"));
+  const double before = json_number(run.out, "uncompensated"), after = json_number(run.out, "compensated");
+  EXPECT_GT(before, 0) << run.out;
+  EXPECT_GT(after, 0) << run.out;
+  EXPECT_LT(after, before) << run.out;
 }
 
 TEST(CalibrateRigCli, RefusesWhatCannotBeCalibratedOrWritten) {
