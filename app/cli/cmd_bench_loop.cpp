@@ -249,6 +249,7 @@ int cmd_bench_loop(int argc, char** argv) {
   const Share compensate{compensation ? &compensation->times().compensate_ms : nullptr};
   const Share output{compensation ? &compensation->times().output_ms : nullptr};
   const Share flip{&st.present_ms}, cycle{&st.cycle_ms};
+  const Share learn{compensation ? &compensation->times().learn_ms : nullptr};
   const auto stage_json = [](const char* name, const Share& x) {
     char b[96];
     if (x.h == nullptr) {
@@ -259,11 +260,12 @@ int cmd_bench_loop(int argc, char** argv) {
     return std::string(b);
   };
   if (args->has("json")) {
-    std::printf("{\"stage\": \"%s\", \"rgb_rate_hz\": %s, \"stage_ms\": {%s, %s, %s, %s, %s}, %s, ",
+    std::printf("{\"stage\": \"%s\", \"rgb_rate_hz\": %s, \"stage_ms\": {%s, %s, %s, %s, %s, %s}, %s, ",
                 compensation ? "compensation" : "crosshair", compensation ? mm(*rgb_rate).c_str() : "null",
                 stage_json("track", track).c_str(), stage_json("render", render).c_str(),
                 stage_json("compensate", compensate).c_str(), stage_json("present", output).c_str(),
-                stage_json("flip", flip).c_str(), stage_json("cycle_ms", cycle).c_str());
+                stage_json("flip", flip).c_str(), stage_json("learn_per_rgb_frame", learn).c_str(),
+                stage_json("cycle_ms", cycle).c_str());
     std::printf(
         "\"speed_mm_s\": %.1f, \"prediction\": %s, \"misregistration_mm\": {\"exposure\": %s, "
         "\"photon\": %s, \"photon_predicted\": %s}, ",
@@ -297,6 +299,9 @@ int cmd_bench_loop(int argc, char** argv) {
       "%.3f / %.3f, flip %.3f / %.3f\n",
       track.p(0.5), track.p(0.99), render.p(0.5), render.p(0.99), compensate.p(0.5), compensate.p(0.99), output.p(0.5),
       output.p(0.99), flip.p(0.5), flip.p(0.99));
+  if (compensation)
+    std::printf("  learning (in compensate) p50 %.3f ms, p99 %.3f ms per RGB frame at %.0f Hz\n", learn.p(0.5),
+                learn.p(0.99), *rgb_rate);
   std::printf(
       "  whole frame          p50 %.3f ms, p99 %.3f ms on the processing core (with the RGB frames' learning)\n",
       cycle.p(0.5), cycle.p(0.99));

@@ -194,7 +194,9 @@ void CompensationStage::observe(const hal::FrameView& rgb) {
   if (surface_) {
     const MonoNs t0 = monotonic_now_ns();
     (learn_from(rgb) ? paired_frames_ : unpaired_frames_).fetch_add(1, std::memory_order_relaxed);
-    pending_learn_ns_ += monotonic_now_ns() - t0;  // the next frame's compensation time
+    const MonoNs learnt = monotonic_now_ns() - t0;
+    times_.learn_ms.add(learnt);
+    pending_learn_ns_ += learnt;  // the next frame's compensation time
     return;
   }
   if (target_valid_) measure_error(target_, distance_);

@@ -110,8 +110,10 @@ class CompensationStage final : public ProjectionStage {
   // pose); compensate = the step, plus learning from the RGB frames observed since
   // the last frame; output = the frame into the scan-out buffer (in the projector's
   // format, through its inverse response) and into the pairing history.
+  // learn = each observe() with surface memory alone (its share of compensate:
+  // rendering the model at the capture's moment and eq. (4) on the surface).
   struct StageTimes {
-    DurationHistogram render_ms, compensate_ms, output_ms;
+    DurationHistogram render_ms, compensate_ms, output_ms, learn_ms;
   };
   [[nodiscard]] const StageTimes& times() const noexcept { return times_; }
 
