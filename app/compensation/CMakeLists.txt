@@ -10,6 +10,10 @@ add_library(fabmark_compensation
   step_kernel.cpp
   target_appearance.cpp
   surface_texture.cpp
+  mip_pyramid.cpp
+  texture_file.cpp
+  texture_library.cpp
+  triangle_uvs.cpp
 )
 # The step's vector and single-lane paths must agree bit for bit, on every target:
 # no fused multiply-adds (which aarch64 compilers would otherwise form in one path
@@ -22,7 +26,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   set_source_files_properties(step_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
   target_compile_definitions(fabmark_compensation PRIVATE FABMARK_HAVE_AVX2_KERNEL=1)
 endif()
-target_link_libraries(fabmark_compensation PUBLIC fabmark_geometry opencv_core Eigen3::Eigen PRIVATE fabmark_warnings)
+target_link_libraries(fabmark_compensation PUBLIC fabmark_geometry opencv_core Eigen3::Eigen PRIVATE fabmark_image fabmark_warnings)
 
 # The virtual rig's RGB capture (app/sim), built here until app/sim has its own
 # library, so this branch never edits app/sim/CMakeLists.txt.

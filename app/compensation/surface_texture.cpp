@@ -53,11 +53,6 @@ std::array<float, 2> worley(const Eigen::Vector3f& p) noexcept {
   return {d1, d2};
 }
 
-// A colour given in [0, 1] placed into the producible range.
-Eigen::Vector3f in_range(const SurfaceTexture& t, const Eigen::Vector3f& unit) noexcept {
-  return Eigen::Vector3f::Constant(t.low) + (t.high - t.low) * unit.cwiseMax(0.f).cwiseMin(1.f);
-}
-
 }  // namespace
 
 const char* to_string(Pattern p) noexcept {
@@ -88,7 +83,7 @@ Eigen::Vector3f SurfaceTexture::colour(const Eigen::Vector3f& p) const noexcept 
     case Pattern::rainbow: {
       const float around = std::atan2(p.y(), p.x()) / (2.f * std::numbers::pi_v<float>);
       const float up = (p.z() - z_min) / std::max(z_max - z_min, 1e-3f);
-      return in_range(*this, hue_to_rgb(around + height_turns * up));
+      return in_range(hue_to_rgb(around + height_turns * up));
     }
     case Pattern::brick: {
       // Courses of height s along z, bricks 2 s long around the axis (arc length at
@@ -102,24 +97,23 @@ Eigen::Vector3f SurfaceTexture::colour(const Eigen::Vector3f& p) const noexcept 
       const bool mortar = fz < joint || fa < joint / 2;
       // Each brick a slightly different red (its cell's hash).
       const float shade = cell_point(static_cast<int>(std::floor(along)), static_cast<int>(course), 0).x();
-      return in_range(*this, mortar ? Eigen::Vector3f(0.85f, 0.82f, 0.75f)
-                                    : Eigen::Vector3f(0.75f + 0.2f * shade, 0.25f + 0.1f * shade, 0.15f));
+      return in_range(mortar ? Eigen::Vector3f(0.85f, 0.82f, 0.75f)
+                             : Eigen::Vector3f(0.75f + 0.2f * shade, 0.25f + 0.1f * shade, 0.15f));
     }
     case Pattern::giraffe: {
       // Brown patches (cells) parted by cream lines where two cells meet.
       const auto d = worley(p / (1.5f * s));
-      return in_range(
-          *this, d[1] - d[0] < 0.12f ? Eigen::Vector3f(0.95f, 0.88f, 0.70f) : Eigen::Vector3f(0.62f, 0.32f, 0.08f));
+      return in_range(d[1] - d[0] < 0.12f ? Eigen::Vector3f(0.95f, 0.88f, 0.70f)
+                                          : Eigen::Vector3f(0.62f, 0.32f, 0.08f));
     }
     case Pattern::cheetah: {
       // Dark spots on tan.
       const auto d = worley(p / s);
-      return in_range(*this,
-                      d[0] < 0.28f ? Eigen::Vector3f(0.08f, 0.06f, 0.04f) : Eigen::Vector3f(0.92f, 0.70f, 0.38f));
+      return in_range(d[0] < 0.28f ? Eigen::Vector3f(0.08f, 0.06f, 0.04f) : Eigen::Vector3f(0.92f, 0.70f, 0.38f));
     }
     case Pattern::checker: {
       const auto parity = static_cast<int>(std::floor(p.x() / s) + std::floor(p.y() / s) + std::floor(p.z() / s));
-      return in_range(*this, (parity & 1) != 0 ? Eigen::Vector3f::Ones() : Eigen::Vector3f::Zero());
+      return in_range((parity & 1) != 0 ? Eigen::Vector3f::Ones() : Eigen::Vector3f::Zero());
     }
     case Pattern::uniform:
       return Eigen::Vector3f(uniform_rgb[0], uniform_rgb[1], uniform_rgb[2]).cwiseMax(low).cwiseMin(high);

@@ -4,18 +4,65 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "app/compensation/reflectance_atlas.hpp"
 
 namespace fabmark::compensation {
+namespace {
+
+// log2 of a pixel's footprint in level-0 texels (OpenGL's rho): the longer of the
+// UV steps to the next pixel across and down, each from the neighbour on either
+// side that gives the shorter step (at a silhouette one side may see a surface
+// far behind; the near side is the one on this surface). The neighbours' points
+// go through this pixel's triangle's map, so a seam or an edge between triangles
+// does not break the step. No neighbour on the object: magnified (level 0).
+float level_of_detail(const ModelView& view, const TriangleUvs& uvs, std::size_t t, int x, int y,
+                      const Eigen::Vector2f& uv, const Eigen::Vector2f& texels) noexcept {
+  const auto w = static_cast<std::size_t>(view.width);
+  const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
+  const auto step2 = [&](bool ok_before, std::size_t before, bool ok_after, std::size_t after) {
+    float best = std::numeric_limits<float>::infinity();
+    for (const auto& [ok, j] : {std::pair{ok_before, before}, std::pair{ok_after, after}}) {
+      if (!ok || view.triangle[j] < 0) continue;
+      best = std::min(best, (uvs.uv(t, view.point_model[j]) - uv).cwiseProduct(texels).squaredNorm());
+    }
+    return best;
+  };
+  const float across = step2(x > 0, i - 1, x + 1 < view.width, i + 1);
+  const float down = step2(y > 0, i - w, y + 1 < view.height, i + w);
+  float rho2 = 0;
+  if (std::isfinite(across)) rho2 = across;
+  if (std::isfinite(down)) rho2 = std::max(rho2, down);
+  return rho2 > 0 ? 0.5f * std::log2(rho2) : 0.f;
+}
+
+}  // namespace
+
 Status render_target(const ModelView& view, const geometry::PinholeCamera& camera, const SurfaceTexture& texture,
-                     const SurfaceKeying& keying, cv::Mat& target, cv::Mat& distance_mm, cv::Mat& keys) {
+                     const SurfaceKeying& keying, cv::Mat& target, cv::Mat& distance_mm, cv::Mat& keys,
+                     const TargetSources& sources) {
   const auto n = static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height);
   if (view.width != camera.width || view.height != camera.height || view.triangle.size() != n ||
       view.distance_mm.size() != n || view.point_model.size() != n || view.normal_cam.size() != n) {
     return Status::error(ErrorCode::invalid_argument, "target: model view %dx%d (%zu entries) for a %dx%d camera",
                          view.width, view.height, view.triangle.size(), camera.width, camera.height);
   }
+  const MipPyramid* image = nullptr;
+  if (texture.image >= 0) {
+    image = sources.images != nullptr ? sources.images->at(texture.image) : nullptr;
+    if (image == nullptr)
+      return Status::error(ErrorCode::invalid_argument, "target: image texture slot %d is not loaded", texture.image);
+    if (sources.uvs == nullptr || !sources.uvs->has_uvs())
+      return Status::error(ErrorCode::invalid_argument, "target: %s: the mesh has no texture coordinates",
+                           sources.images->image_path(texture.image));
+  }
+  const Eigen::Vector2f texels =
+      image != nullptr ? Eigen::Vector2f(static_cast<float>(image->width(0)), static_cast<float>(image->height(0)))
+                       : Eigen::Vector2f::Zero();
+  const Eigen::Vector3f viewer =
+      sources.camera_from_rig.apply(Eigen::Vector3d(texture.viewer_mm[0], texture.viewer_mm[1], texture.viewer_mm[2]))
+          .cast<float>();
   target.create(view.height, view.width, CV_8UC3);
   distance_mm.create(view.height, view.width, CV_32F);
   keys.create(view.height, view.width, CV_32S);
@@ -31,12 +78,32 @@ Status render_target(const ModelView& view, const geometry::PinholeCamera& camer
         k[x] = 0;
         continue;
       }
-      Eigen::Vector3f c = texture.colour(view.point_model[i]);
+      Eigen::Vector3f c;
+      const auto tri = static_cast<std::size_t>(view.triangle[i]);
+      if (image != nullptr && tri < sources.uvs->size()) {
+        const Eigen::Vector2f uv = sources.uvs->uv(tri, view.point_model[i]);
+        c = texture.in_range(image->sample(uv, level_of_detail(view, *sources.uvs, tri, x, y, uv, texels)));
+      } else if (image != nullptr) {
+        c = Eigen::Vector3f::Constant(texture.low);  // a triangle the mesh does not have: a bug upstream
+      } else {
+        c = texture.colour(view.point_model[i]);
+      }
       if (texture.specular > 0) {
-        // Light and eye at the optical centre: the half vector is the view vector.
         const auto ray = camera.ray(Eigen::Vector2d(x, y));
         if (ray) {
-          const float cos_h = std::max(0.f, -view.normal_cam[i].dot(ray->cast<float>()));
+          // Blinn-Phong: the light (the projector, at the optical centre) is along
+          // -ray; the half vector of light and eye. Without a viewer the eye is at
+          // the light and the half vector is the view vector.
+          const Eigen::Vector3f to_light = -ray->cast<float>();
+          const Eigen::Vector3f& normal = view.normal_cam[i];
+          Eigen::Vector3f half = to_light;
+          bool seen = true;
+          if (texture.has_viewer) {
+            const Eigen::Vector3f to_eye = (viewer - view.distance_mm[i] * ray->cast<float>()).normalized();
+            seen = normal.dot(to_eye) > 0;  // the eye sees this side of the surface
+            half = (to_light + to_eye).normalized();
+          }
+          const float cos_h = seen ? std::max(0.f, normal.dot(half)) : 0.f;
           c += Eigen::Vector3f::Constant(texture.specular * std::pow(cos_h, texture.shininess));
         }
       }

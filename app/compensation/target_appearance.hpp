@@ -14,7 +14,10 @@
 
 #include "app/compensation/column_span.hpp"
 #include "app/compensation/surface_texture.hpp"
+#include "app/compensation/texture_library.hpp"
+#include "app/compensation/triangle_uvs.hpp"
 #include "app/geometry/camera_model.hpp"
+#include "app/geometry/rigid_transform.hpp"
 #include "platform/status.hpp"
 
 namespace fabmark::compensation {
@@ -34,11 +37,24 @@ struct SurfaceKeying {
   float voxel_mm = 0.5f;  // about a camera pixel's footprint at the working distance
 };
 
+// What the target needs beyond the model view for an image texture (the images
+// and the mesh's texture coordinates, indexed by the view's triangle ids) and for
+// a placed viewer (SurfaceTexture::viewer_mm is in the rig frame).
+struct TargetSources {
+  const TextureLibrary* images = nullptr;
+  const TriangleUvs* uvs = nullptr;
+  geometry::RigidTransform camera_from_rig;  // the rig frame to the view's camera
+};
+
 // Fills target (CV_8UC3 RGB), distance (CV_32F, +inf where no surface) and key
 // (CV_32S, 0 where no surface); the outputs are (re)allocated only if their size
-// or type is wrong, so a caller keeping them allocates once.
+// or type is wrong, so a caller keeping them allocates once. An image texture
+// (texture.image >= 0) is sampled trilinearly at each pixel's UV, at the level of
+// detail of the pixel's footprint in UV (its neighbours' points through its own
+// triangle's map); it needs `sources` with that slot filled and the mesh's UVs.
 Status render_target(const ModelView& view, const geometry::PinholeCamera& camera, const SurfaceTexture& texture,
-                     const SurfaceKeying& keying, cv::Mat& target, cv::Mat& distance_mm, cv::Mat& keys);
+                     const SurfaceKeying& keying, cv::Mat& target, cv::Mat& distance_mm, cv::Mat& keys,
+                     const TargetSources& sources = {});
 
 // dot(normal, -ray) per pixel (CV_32F, 0 where no surface): the foreshortening the
 // compensator can divide out (CompensatorOptions::foreshortening).

@@ -1,5 +1,8 @@
 // SPDX-License-Identifier: MIT
 // PLY reader (Turk's format: header of elements and typed properties, then data).
+// Texture coordinates per vertex go by several names in the wild: s, t (the
+// usual), u, v, texture_u, texture_v, texture_s, texture_t; any pair is read into
+// corner_uvs (OBJ convention, v up).
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -176,6 +179,7 @@ Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name) {
   const std::string_view body = bytes.substr(h.data_offset);
 
   TriangleMesh mesh;
+  std::vector<Eigen::Vector2f> vertex_uvs;  // per vertex, when the file has them
   BinaryCursor bin(body);
   TextScanner txt(body);
   std::string_view token;
@@ -213,6 +217,7 @@ Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name) {
       mesh.vertices.reserve(e.count);
     }
     int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, iidx = -1, ired = -1, igreen = -1, iblue = -1;
+    int iu = -1, iv = -1;
     for (int k = 0; k < static_cast<int>(e.properties.size()); ++k) {
       const auto& pn = e.properties[static_cast<std::size_t>(k)].name;
       if (pn == "x") ix = k;
@@ -224,6 +229,8 @@ Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name) {
       if (pn == "red") ired = k;
       if (pn == "green") igreen = k;
       if (pn == "blue") iblue = k;
+      if (pn == "s" || pn == "u" || pn == "texture_u" || pn == "texture_s") iu = k;
+      if (pn == "t" || pn == "v" || pn == "texture_v" || pn == "texture_t") iv = k;
       if ((pn == "vertex_indices" || pn == "vertex_index") && e.properties[static_cast<std::size_t>(k)].is_list)
         iidx = k;
     }
@@ -238,10 +245,13 @@ Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name) {
     if (with_normals) mesh.normals.reserve(e.count);
     const bool with_colours = is_vertex && ired >= 0 && igreen >= 0 && iblue >= 0;
     if (with_colours) mesh.colours.reserve(e.count);
+    const bool with_uvs = is_vertex && iu >= 0 && iv >= 0;
+    if (with_uvs) vertex_uvs.reserve(e.count);
     std::uint32_t polygon[64];
     for (std::uint64_t i = 0; i < e.count; ++i) {
       Eigen::Vector3f pos = Eigen::Vector3f::Zero(), nor = Eigen::Vector3f::Zero();
       std::array<std::uint8_t, 3> colour{};
+      Eigen::Vector2f uv = Eigen::Vector2f::Zero();
       for (int k = 0; k < static_cast<int>(e.properties.size()); ++k) {
         const Property& p = e.properties[static_cast<std::size_t>(k)];
         double v = 0;
@@ -300,6 +310,14 @@ Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name) {
           if (k == inx) nor.x() = static_cast<float>(v);
           if (k == iny) nor.y() = static_cast<float>(v);
           if (k == inz) nor.z() = static_cast<float>(v);
+          if (k == iu || k == iv) {
+            if (!std::isfinite(v)) {
+              return Status::error(ErrorCode::invalid_argument,
+                                   "%.*s: vertex %llu: texture coordinate '%s' is not a finite number", nl, name.data(),
+                                   static_cast<unsigned long long>(i), p.name.c_str());
+            }
+            uv[k == iu ? 0 : 1] = static_cast<float>(v);
+          }
           if (k == ired || k == igreen || k == iblue) {
             if (p.type != ScalarType::uint8 || v < 0 || v > 255 || v != std::floor(v)) {
               return Status::error(ErrorCode::invalid_argument,
@@ -313,6 +331,7 @@ Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name) {
       if (is_vertex) {
         mesh.vertices.push_back(pos);
         if (with_colours) mesh.colours.push_back(colour);
+        if (with_uvs) vertex_uvs.push_back(uv);
         if (with_normals)
           mesh.normals.push_back(nor.allFinite() && nor.norm() > 0 ? Eigen::Vector3f(nor.normalized())
                                                                    : Eigen::Vector3f::UnitZ());
@@ -321,6 +340,11 @@ Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name) {
   }
   if (mesh.vertices.empty()) return Status::error(ErrorCode::parse_error, "%.*s: no vertices", nl, name.data());
   if (mesh.triangles.empty()) return Status::error(ErrorCode::parse_error, "%.*s: no faces", nl, name.data());
+  if (!vertex_uvs.empty()) {  // face indices were checked against the vertex count
+    mesh.corner_uvs.reserve(mesh.triangles.size());
+    for (const Triangle& t : mesh.triangles)
+      mesh.corner_uvs.push_back({vertex_uvs[t[0]], vertex_uvs[t[1]], vertex_uvs[t[2]]});
+  }
   if (Status s = mesh.validate(); !s) return s.prefix("%.*s: ", nl, name.data());
   if (mesh.normals.empty()) mesh.compute_vertex_normals();
   return mesh;

@@ -40,10 +40,24 @@ TriangleMesh make_cone(double radius, double height, int segments) {
   m.vertices.emplace_back(0.f, 0.f, static_cast<float>(height));
   const auto base = apex + 1;
   m.vertices.emplace_back(0.f, 0.f, 0.f);
+  const auto u_of = [n](int k) { return static_cast<float>(k) / static_cast<float>(n); };
   for (int k = 0; k < n; ++k) {
     m.triangles.push_back({static_cast<std::uint32_t>(k), static_cast<std::uint32_t>((k + 1) % n), apex});
+    // The last triangle ends at u = 1, not at vertex 0's u = 0: the seam. The apex
+    // takes each triangle's middle angle (it has every angle).
+    m.corner_uvs.push_back({Eigen::Vector2f(u_of(k), 0.f), Eigen::Vector2f(u_of(k + 1), 0.f),
+                            Eigen::Vector2f(u_of(k) + 0.5f / static_cast<float>(n), 1.f)});
   }
   add_disk(m, base, 0, n, false);
+  const auto disc = [&](std::uint32_t v) {
+    const Eigen::Vector3f& p = m.vertices[v];
+    const float r = static_cast<float>(radius);
+    return Eigen::Vector2f(0.5f - 0.5f * p.x() / r, 0.5f + 0.5f * p.y() / r);
+  };
+  for (std::size_t t = static_cast<std::size_t>(n); t < m.triangles.size(); ++t) {
+    const Triangle& tri = m.triangles[t];
+    m.corner_uvs.push_back({disc(tri[0]), disc(tri[1]), disc(tri[2])});
+  }
   m.compute_vertex_normals();
   return m;
 }

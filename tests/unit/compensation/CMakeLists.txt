@@ -7,3 +7,10 @@ fabmark_test(compensation_test
 fabmark_test(compensation_alloc_test
   SOURCES synthetic_rig.cpp compensator_alloc_test.cpp
   LIBS fabmark_compensation fabmark_sim_rgb)
+fabmark_test(image_texture_test
+  SOURCES image_texture_test.cpp
+  LIBS fabmark_compensation fabmark_image)
+# Its own binary: it links the process-wide allocation counter.
+fabmark_test(image_texture_alloc_test
+  SOURCES image_texture_alloc_test.cpp
+  LIBS fabmark_compensation fabmark_image fabmark_allocation_counter)
