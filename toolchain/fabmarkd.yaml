@@ -15,5 +15,9 @@ seed: 1
 # What the projection shows: the closed-loop compensation (needs a rig file that
 # `fabmark calibrate rig` wrote) with a texture on the object and a highlight.
 # compensation: 1
-# texture: brick        # rainbow | brick | giraffe | cheetah | checker | uniform
-# specular: 0.2         # 0 (matte) to 1
+# texture: brick        # rainbow | brick | giraffe | cheetah | checker | uniform,
+#                       # or a picture mapped by the mesh's UVs: /etc/fabmark/photo.png
+#                       # (.png/.jpg/.jpeg, or an .mtl/.obj whose material's map_Kd names it)
+# specular: 0.2         # 0 (matte) to 1, lit by the projector
+# viewer: [0, -400, 300] # where the person looking stands (mm, rig frame = the IR-left
+#                       # camera's): the highlight is where they see it (default: at the projector)

@@ -43,15 +43,19 @@ int usage() {
       "usage: fabmark run [--seconds N] [--out DIR] [--json] [--rate HZ] [--rig RIG.yaml] [--layout L.yaml]\n"
       "                   [--appearance naive|smoothing|covering] [--seed N] [--compensation]\n"
       "                   [--speed MM_PER_S] [--spin DEG_PER_S] [--no-predict]\n"
-      "                   [--texture rainbow|brick|giraffe|cheetah|checker|uniform] [--specular K]\n"
+      "                   [--texture rainbow|brick|giraffe|cheetah|checker|uniform|IMAGE|MTL|OBJ] [--specular K]\n"
+      "                   [--viewer X,Y,Z]\n"
       "  Runs the appliance for N seconds (default 10): on the devices of RIG.yaml when it has a\n"
       "  'devices' section (--layout: the printed object's markers), else on the virtual rig with the cone moving,\n"
       "  prints a live status line, and writes a report to DIR (default fabmark-run). The projector\n"
       "  paints a cross-hair on every marker at the estimated pose; --compensation runs the closed-loop\n"
       "  radiometric compensation instead (slow here: the simulated RGB camera renders on the CPU).\n"
-      "  --texture chooses what the compensation shows on the object (and turns it on), --specular K in\n"
-      "  [0, 1] adds a highlight. Each pose is predicted to the vblank that shows it (--no-predict: the\n"
-      "  pose at the IR exposure).\n"
+      "  --texture chooses what the compensation shows on the object (and turns it on): a procedural\n"
+      "  pattern, or a picture (.png/.jpg/.jpeg, or the map_Kd of an .mtl/.obj's material, relative to it)\n"
+      "  mapped by the mesh's texture coordinates (the cone has them); --specular K in [0, 1] adds a\n"
+      "  highlight, lit by the projector and seen from --viewer X,Y,Z (mm, rig frame = IR-left camera;\n"
+      "  default: an eye at the projector). Each pose is predicted to the vblank that shows it\n"
+      "  (--no-predict: the pose at the IR exposure).\n"
       "  On the virtual rig --speed and --spin move the cone faster (its centre peaking at MM_PER_S), and\n"
       "  the report gives the misregistration on the object at exposure and when shown, with and without\n"
       "  prediction.\n");
@@ -140,7 +144,7 @@ RunSummary loop_summary(const pipeline::ApplianceStats& st, double elapsed, doub
 // truth (a real rig has none), the summary in the report folder.
 int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::string& layout, double seconds,
                    double rate, const std::string& out, bool json, bool compensation, markers::Appearance appearance,
-                   const compensation::SurfaceTexture& texture) {
+                   const TextureChoice& texture) {
   if (Status s = make_directory(out); !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return 1;
@@ -151,7 +155,8 @@ int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::st
   o.layout_path = layout;
   o.compensation = compensation;
   o.appearance = appearance;
-  o.texture = texture;
+  o.texture = texture.texture;
+  o.textures = texture.library;
   o.rate_hz = rate;
   pipeline::ApplianceConfig config;
   auto built = HardwareAppliance::create(o, config);
@@ -216,7 +221,7 @@ int cmd_run(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"json", "compensation", "no-predict"});
   if (!args || !args->positional().empty()) return usage();
   if (Status s = args->reject_unknown({"seconds", "out", "json", "rate", "rig", "layout", "appearance", "seed",
-                                       "compensation", "speed", "spin", "no-predict", "texture", "specular"});
+                                       "compensation", "speed", "spin", "no-predict", "texture", "specular", "viewer"});
       !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return usage();
@@ -238,7 +243,8 @@ int cmd_run(int argc, char** argv) {
     return 2;
   }
   // Choosing a texture is asking for it on the object: the compensated projection.
-  const bool compensation = args->has("compensation") || args->has("texture") || args->has("specular");
+  const bool compensation =
+      args->has("compensation") || args->has("texture") || args->has("specular") || args->has("viewer");
   markers::Appearance appearance = markers::Appearance::naive;
   if (args->has("appearance") && !markers::parse_appearance(args->get("appearance", ""), appearance)) {
     std::fprintf(stderr, "fabmark run: --appearance: expected naive, smoothing or covering\n");
@@ -275,7 +281,8 @@ int cmd_run(int argc, char** argv) {
     return 1;
   }
   options.compensation = compensation;
-  options.texture = *texture;
+  options.texture = texture->texture;
+  options.textures = texture->library;
   const bool json = args->has("json");
   pipeline::ApplianceConfig config;
   config.frame_rate_hz = desc->frame_rate_hz;
@@ -351,7 +358,9 @@ int cmd_run(int argc, char** argv) {
   summary.tracked_fraction = errors.empty() ? 0 : static_cast<double>(n) / static_cast<double>(errors.size());
   if (v.compensation() != nullptr) {
     summary.compensation_error_mean = v.compensation()->mean_error();
-    summary.texture = compensation::to_string(v.compensation()->texture().pattern);
+    const compensation::SurfaceTexture& shown = v.compensation()->texture();
+    summary.texture = shown.image >= 0 && texture->library != nullptr ? texture->library->image_path(shown.image)
+                                                                      : compensation::to_string(shown.pattern);
     summary.rgb_paired = v.compensation()->paired_frames();
     summary.rgb_unpaired = v.compensation()->unpaired_frames();
   }

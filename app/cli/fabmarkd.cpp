@@ -18,8 +18,15 @@
 //   rate_hz: 60               loop rate (default: the rig's)
 //   seed: 1                   the virtual rig's noise
 //   compensation: 0 | 1       closed-loop compensation (needs a rig file from fabmark calibrate rig)
-//   texture: rainbow | brick | giraffe | cheetah | checker | uniform   what it shows on the object
-//   specular: 0..1            a highlight on the texture (0: matte)
+//   texture: rainbow | brick | giraffe | cheetah | checker | uniform | IMAGE | MTL | OBJ
+//                             what it shows on the object: a pattern, or a picture (.png, .jpg,
+//                             .jpeg, or an .mtl / .obj whose material's map_Kd names it) mapped
+//                             by the mesh's texture coordinates; a path as given (absolute under
+//                             systemd, whose working directory is /)
+//   specular: 0..1            a highlight on the texture (0: matte), lit by the projector
+//   viewer: [X, Y, Z]         where the person looking stands (mm, rig frame = the IR-left
+//                             camera's): the highlight is where they see it (default: an eye
+//                             at the projector)
 //   calibration_dir: PATH     where the virtual rig's calibration is cached (default: the
 //                             cache directory, $CACHE_DIRECTORY under systemd)
 //   hold_pose_s: 0.5          keep projecting the last pose this long after losing it
@@ -29,6 +36,7 @@
 #include <ctime>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -56,6 +64,7 @@ struct DaemonConfig {
   std::string object = "cone";
   markers::Appearance appearance = markers::Appearance::naive;
   compensation::SurfaceTexture texture;
+  std::shared_ptr<compensation::TextureLibrary> textures;  // the image texture.image names, if any
   double rate_hz = 0;
   int seed = 1;
   bool compensation = false;
@@ -68,7 +77,7 @@ Result<DaemonConfig> read_config(const std::string& path) {
   FABMARK_TRY(yaml::open_yaml(path, 1 << 20, fs));
   const yaml::Fields f(path, fs.root(), "");
   FABMARK_TRY(f.only_keys({"rig", "rig_file", "layout", "object", "appearance", "rate_hz", "seed", "compensation",
-                           "calibration_dir", "hold_pose_s", "texture", "specular"}));
+                           "calibration_dir", "hold_pose_s", "texture", "specular", "viewer"}));
   DaemonConfig c;
   FABMARK_TRY(f.text("rig", c.rig));
   if (f.has("rig_file")) {  // the spelling before one rig file: `rig: virtual` + `rig_file: PATH`
@@ -92,9 +101,17 @@ Result<DaemonConfig> read_config(const std::string& path) {
   double specular = 0;
   FABMARK_TRY(f.text("texture", texture));
   FABMARK_TRY(f.number("specular", 0, 1, specular));
-  auto chosen = cli::make_texture(texture, specular);
-  if (!chosen) return f.error(ErrorCode::invalid_argument, "texture", "%s", chosen.status().c_str());
-  c.texture = *chosen;
+  std::optional<Eigen::Vector3f> viewer;
+  if (f.has("viewer")) {
+    cv::Mat v;  // CV_64F, finite (Fields::matrix checks)
+    FABMARK_TRY(f.matrix("viewer", 1, 3, v));
+    viewer = Eigen::Vector3f(static_cast<float>(v.at<double>(0, 0)), static_cast<float>(v.at<double>(0, 1)),
+                             static_cast<float>(v.at<double>(0, 2)));
+  }
+  auto chosen = cli::make_texture(texture, specular, viewer);
+  if (!chosen) return f.error(chosen.status().code(), "texture", "%s", chosen.status().c_str());
+  c.texture = chosen->texture;
+  c.textures = chosen->library;
   return c;
 }
 
@@ -136,6 +153,7 @@ Result<Assembled> assemble(const DaemonConfig& c) {
     o.compensation = c.compensation;
     o.appearance = c.appearance;
     o.texture = c.texture;
+    o.textures = c.textures;
     o.rate_hz = c.rate_hz;
     auto h = cli::HardwareAppliance::create(o, config);
     if (!h) return h.status();
@@ -154,6 +172,7 @@ Result<Assembled> assemble(const DaemonConfig& c) {
   o.seed = static_cast<std::uint64_t>(c.seed);
   o.compensation = c.compensation;
   o.texture = c.texture;
+  o.textures = c.textures;
   o.rate_hz = c.rate_hz;
   config.frame_rate_hz = c.rate_hz > 0 ? c.rate_hz : rig::virtual_world(o.rig).frame_rate_hz;
   auto v = eval::VirtualAppliance::create(o, config);

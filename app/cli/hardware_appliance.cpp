@@ -81,8 +81,11 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
     FABMARK_TRY(pipeline::rgb_format_supported(d.rgb()->mode().format, "rgb"));
     pipeline::CompensationStageConfig cc = pipeline::compensation_stage_config(*cal, h->layout_, options.appearance);
     cc.texture = options.texture;
+    cc.textures = options.textures;
     auto stage = pipeline::CompensationStage::create(h->mesh_, h->measured_->map, h->measured_->mixing, cc);
-    if (!stage) return stage.status();
+    if (!stage)
+      return Status(stage.status())
+          .prefix("%s: the object's mesh '%s': ", options.layout_path.c_str(), h->layout_.mesh.c_str());
     h->compensation_ = std::move(*stage);
     projection = h->compensation_.get();
   } else {

@@ -26,9 +26,10 @@ struct HardwareApplianceOptions {
   // of cross-hairs on the markers; the printed appearance sets A(0).
   bool compensation = false;
   markers::Appearance appearance = markers::Appearance::naive;
-  compensation::SurfaceTexture texture;  // what the compensation shows on the object
-  std::string bunny_ply;                 // where the bunny's mesh is, if the layout names "bunny"
-  double rate_hz = 0;                    // 0: the slower of the IR cameras' rate and the projector's refresh
+  compensation::SurfaceTexture texture;                    // what the compensation shows on the object
+  std::shared_ptr<compensation::TextureLibrary> textures;  // the images texture.image names (null: none)
+  std::string bunny_ply;                                   // where the bunny's mesh is, if the layout names "bunny"
+  double rate_hz = 0;  // 0: the slower of the IR cameras' rate and the projector's refresh
 };
 
 class HardwareAppliance {

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "app/cli/run_report.hpp"
 
+#include "app/cli/json_text.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -42,11 +44,13 @@ std::string summary_json(const RunSummary& s) {
       ", \"photon_predicted\": " + number_or_null(s.misregistration_predicted_mm, s.misregistration_predicted_mm >= 0) +
       "}, \"prediction\": " + (s.predicted ? "true" : "false");
   if (!s.texture.empty()) {
+    // The texture may be an image's path: escaped, and outside the fixed buffer.
+    json += ", \"texture\": \"" + json_escape(s.texture) + "\"";
     char rgb[320];
     std::snprintf(rgb, sizeof rgb,
-                  ", \"texture\": \"%s\", \"camera_rate_hz\": %.3f, \"rgb\": {\"latency_ms\": {\"p50\": %.4f, "
+                  ", \"camera_rate_hz\": %.3f, \"rgb\": {\"latency_ms\": {\"p50\": %.4f, "
                   "\"p99\": %.4f}, \"paired\": %llu, \"unpaired\": %llu}",
-                  s.texture.c_str(), s.camera_rate_hz, s.rgb_latency_ms_p50, s.rgb_latency_ms_p99,
+                  s.camera_rate_hz, s.rgb_latency_ms_p50, s.rgb_latency_ms_p99,
                   static_cast<unsigned long long>(s.rgb_paired), static_cast<unsigned long long>(s.rgb_unpaired));
     json += rgb;
   }

@@ -121,8 +121,9 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
     pipeline::CompensationStageConfig cc =
         pipeline::compensation_stage_config(cal, v->scene_.layout, v->scene_.appearance);
     cc.texture = options.texture;
+    cc.textures = options.textures;
     auto stage = pipeline::CompensationStage::create(v->scene_.mesh, v->measured_->map, v->measured_->mixing, cc);
-    if (!stage) return stage.status();
+    if (!stage) return Status(stage.status()).prefix("the object '%s': ", options.object.c_str());
     v->compensation_ = std::move(*stage);
     rig.rgb = v->rgb_.get();
     projection = v->compensation_.get();

@@ -197,7 +197,8 @@ struct VirtualApplianceOptions {
   // Closed-loop compensation in the loop (the RGB camera and the compensator);
   // off: the projector paints cross-hairs on the markers instead.
   bool compensation = false;
-  compensation::SurfaceTexture texture;  // what the compensation shows on the object
+  compensation::SurfaceTexture texture;                    // what the compensation shows on the object
+  std::shared_ptr<compensation::TextureLibrary> textures;  // the images texture.image names (null: none)
   // The object's motion: 0 keeps the default sway (peak about 25 mm/s, 14 deg/s);
   // else a faster oscillation whose centre peaks at this speed, spinning at `spin_deg_s`.
   double speed_mm_s = 0;

@@ -15,7 +15,9 @@ Result<std::unique_ptr<CompensationStage>> CompensationStage::create(const geome
                                                                      const CompensationStageConfig& config) {
   auto comp = compensation::Compensator::create(map, mixing, config.options);
   if (!comp) return comp.status();
-  return std::unique_ptr<CompensationStage>(new CompensationStage(mesh, map, std::move(*comp), config));
+  auto stage = std::unique_ptr<CompensationStage>(new CompensationStage(mesh, map, std::move(*comp), config));
+  if (Status s = stage->can_show(config.texture); !s) return s;
+  return stage;
 }
 
 CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const compensation::PixelMap& map,
@@ -23,6 +25,8 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
     : config_(config),
       model_(mesh, config.layout, config.appearance),
       renderer_(config.rgb),
+      uvs_(mesh),
+      sources_{config.textures.get(), &uvs_, config.rgb_from_left},
       map_(map),
       comp_(std::move(comp)),
       // Surface memory: voxels of about two RGB pixels at the working distance (0.24
@@ -66,10 +70,25 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
   }
 }
 
-void CompensationStage::choose_texture(const compensation::SurfaceTexture& texture) noexcept {
+Status CompensationStage::can_show(const compensation::SurfaceTexture& texture) const noexcept {
+  if (texture.image < 0) return Status::ok();
+  if (config_.textures == nullptr || config_.textures->at(texture.image) == nullptr)
+    return Status::error(ErrorCode::invalid_argument, "texture: image slot %d is not loaded in the stage's library",
+                         texture.image);
+  if (!uvs_.has_uvs())
+    return Status::error(ErrorCode::invalid_argument,
+                         "texture %s: the object's mesh has no texture coordinates to map an image by (OBJ vt, or "
+                         "PLY s, t per vertex); choose a procedural texture or a mesh with UVs",
+                         config_.textures->image_path(texture.image));
+  return Status::ok();
+}
+
+Status CompensationStage::choose_texture(const compensation::SurfaceTexture& texture) noexcept {
+  if (Status s = can_show(texture); !s) return s;  // the frame path keeps the texture it has
   compensation::SurfaceTexture fitted = texture;
   fitted.fit_to(mesh_z_min_, mesh_z_max_);
   texture_requests_.publish(fitted);
+  return Status::ok();
 }
 
 void CompensationStage::project(const PoseSample& pose, bool neutral, const hal::BackBuffer& out) {
@@ -88,7 +107,8 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
     const compensation::ModelView mv{view_.width,    view_.height,      view_.triangle,
                                      view_.distance, view_.point_model, view_.normal_cam};
     compensation::StepStats stats;
-    if (compensation::render_target(mv, config_.rgb, config_.texture, keying_, target_, distance_, keys_).is_ok() &&
+    if (compensation::render_target(mv, config_.rgb, config_.texture, keying_, target_, distance_, keys_, sources_)
+            .is_ok() &&
         (!config_.options.foreshortening || compensation::render_foreshortening(mv, config_.rgb, cos_).is_ok())) {
       // A header over the renderer's printed reflectance: no copy, no allocation.
       const cv::Mat prior = config_.layout.markers.empty()
@@ -216,7 +236,8 @@ bool CompensationStage::learn_from(const hal::FrameView& rgb) {
   renderer_.render(model_, config_.rgb_from_left * pose, past_view_);
   const compensation::ModelView mv{past_view_.width,    past_view_.height,      past_view_.triangle,
                                    past_view_.distance, past_view_.point_model, past_view_.normal_cam};
-  if (!compensation::render_target(mv, config_.rgb, config_.texture, keying_, past_target_, past_distance_, past_keys_)
+  if (!compensation::render_target(mv, config_.rgb, config_.texture, keying_, past_target_, past_distance_, past_keys_,
+                                   sources_)
            .is_ok())
     return false;
   if (config_.options.foreshortening && !compensation::render_foreshortening(mv, config_.rgb, past_cos_).is_ok())

@@ -32,6 +32,10 @@ struct CompensationStageConfig {
   // What is shown on the object (its z range is fitted to the mesh at creation);
   // change it while running with CompensationStage::choose_texture.
   compensation::SurfaceTexture texture;
+  // The images texture.image may name (loaded off the frame path; more may be
+  // loaded while the stage runs). The stage holds it for as long as it lives, so a
+  // slot it shows is never freed under it. Null: procedural textures only.
+  std::shared_ptr<const compensation::TextureLibrary> textures;
   // What was printed: with a layout, A(0) under each pixel is the printed
   // reflectance (the appearance's nominal optics) rendered at the pose, so the loop
   // starts with the markers it printed instead of a white object.
@@ -72,8 +76,13 @@ class CompensationStage final : public ProjectionStage {
 
   // From any thread (one at a time: a control page, a config reload): the texture
   // shown from the next frame on. Lock-free (a mailbox the frame path polls); the
-  // z range is fitted to the object as at creation.
-  void choose_texture(const compensation::SurfaceTexture& texture) noexcept;
+  // z range is fitted to the object as at creation. Refused, with the last good
+  // texture kept on the object, when it names an image slot the library has not
+  // filled or the mesh has no texture coordinates to map an image by.
+  Status choose_texture(const compensation::SurfaceTexture& texture) noexcept;
+  // Whether `texture` can be shown on this stage's mesh with its library (what
+  // create() and choose_texture() check).
+  [[nodiscard]] Status can_show(const compensation::SurfaceTexture& texture) const noexcept;
   // The texture the frame path renders now (read from the frame path's thread, or
   // after the loop stopped).
   [[nodiscard]] const compensation::SurfaceTexture& texture() const noexcept { return config_.texture; }
@@ -121,6 +130,8 @@ class CompensationStage final : public ProjectionStage {
   render::SceneObject model_;                                 // the mesh and, if given, the printed layout (for A(0))
   render::SurfaceRenderer renderer_;
   render::SurfaceBuffer view_;
+  compensation::TriangleUvs uvs_;        // the mesh's corner UVs per triangle (image textures)
+  compensation::TargetSources sources_;  // the library, uvs_ and the rig frame for the viewer
   const compensation::PixelMap& map_;
   compensation::Compensator comp_;
   std::unique_ptr<compensation::ReflectanceAtlas> atlas_;  // ReflectanceMemory::model_atlas only

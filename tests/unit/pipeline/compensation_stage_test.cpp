@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "app/geometry/primitives.hpp"
+#include "app/image/image_io.hpp"
 #include "app/pipeline/compensation_stage.hpp"
 #include "app/render/surface_renderer.hpp"
 #include "app/sim/default_scene.hpp"
@@ -319,7 +320,7 @@ TEST(CompensationStage, ATextureChosenWhileRunningShowsAtTheNextFrame) {
   const cv::Mat rainbow = (*stage)->target().clone();
   compensation::SurfaceTexture checker;
   checker.pattern = compensation::Pattern::checker;
-  (*stage)->choose_texture(checker);
+  ASSERT_TRUE((*stage)->choose_texture(checker).is_ok());
   EXPECT_EQ((*stage)->texture().pattern, compensation::Pattern::rainbow);  // not before the next frame
   AllocationCounter::start();
   (*stage)->project(b.pose(), false, back);
@@ -343,6 +344,111 @@ TEST(CompensationStage, ATextureChosenWhileRunningShowsAtTheNextFrame) {
   // Both squares show (12 mm squares on a cone 100 mm across).
   EXPECT_GT(dark_count, lit / 5);
   EXPECT_LT(dark_count, 4 * lit / 5);
+}
+
+// A picture shown on the cone through its texture coordinates (make_cone's
+// unwrap: v = z / height): the image's upper half red, its lower half blue, so
+// the cone's upper half is red and its lower half blue in the target, each in
+// [low, high]. At about 0.2 mm a pixel the image's 64 rows are 1.6 mm of height
+// each (magnified, level 0): only the pixels within a texel of z = 50 mm mix the
+// two, a few per cent of the side. project() allocates nothing with an image.
+TEST(CompensationStage, APictureShowsOnTheConeThroughItsTextureCoordinates) {
+  const Bench& b = bench();
+  const std::string path = ::testing::TempDir() + "/cone_picture.png";
+  cv::Mat img(64, 64, CV_8UC3, cv::Scalar(0, 0, 255));        // BGR: red
+  img(cv::Rect(0, 32, 64, 32)).setTo(cv::Scalar(255, 0, 0));  // the lower half blue
+  ASSERT_TRUE(image::write_image(path, img).is_ok());
+  auto library = std::make_shared<compensation::TextureLibrary>();
+  auto slot = library->load(path);
+  ASSERT_TRUE(slot.is_ok()) << slot.status().c_str();
+  CompensationStageConfig config = b.config(true);
+  config.texture.image = static_cast<std::int8_t>(*slot);
+  config.textures = library;
+  auto stage = CompensationStage::create(b.cone, b.map, b.mixing, config);
+  ASSERT_TRUE(stage.is_ok()) << stage.status().c_str();
+  const int pw = b.rig.projector.width, ph = b.rig.projector.height;
+  std::vector<std::byte> xrgb(static_cast<std::size_t>(pw * ph * 4));
+  const hal::BackBuffer back{xrgb, pw, ph, 4 * pw, 0};
+  (*stage)->project(b.pose(), false, back);
+  AllocationCounter::start();
+  (*stage)->project(b.pose(), false, back);
+  EXPECT_EQ(AllocationCounter::stop(), 0u);
+  const compensation::SurfaceTexture& tex = (*stage)->texture();
+  const auto lo = static_cast<int>(std::lround(tex.low * 255)), hi = static_cast<int>(std::lround(tex.high * 255));
+  const cv::Mat& t = (*stage)->target();
+  std::size_t lit = 0, red = 0, blue = 0, red_above_blue = 0, pairs = 0;
+  const auto is = [&](const std::uint8_t* p, int r, int g, int bl) {
+    return std::abs(p[0] - r) <= 1 && std::abs(p[1] - g) <= 1 && std::abs(p[2] - bl) <= 1;
+  };
+  for (int y = 0; y < t.rows; ++y)
+    for (int x = 0; x < t.cols; ++x) {
+      const std::uint8_t* p = t.ptr<std::uint8_t>(y) + 3 * x;
+      if (p[0] == 0 && p[1] == 0 && p[2] == 0) continue;  // no surface
+      ++lit;
+      red += is(p, hi, lo, lo) ? 1 : 0;
+      blue += is(p, lo, lo, hi) ? 1 : 0;
+      // Up the image is up the cone here (looked down on a little): a red pixel
+      // 40 rows above a blue one, never the other way round.
+      if (y >= 40 && is(p, lo, lo, hi)) {
+        const std::uint8_t* above = t.ptr<std::uint8_t>(y - 40) + 3 * x;
+        if (is(above, hi, lo, lo) || is(above, lo, lo, hi)) {
+          ++pairs;
+          red_above_blue += is(above, hi, lo, lo) ? 1 : 0;
+        }
+      }
+    }
+  EXPECT_GT(lit, 50000u);
+  EXPECT_GT(red, lit / 5);
+  EXPECT_GT(blue, lit / 5);
+  EXPECT_LT(lit - red - blue, lit / 20);
+  ASSERT_GT(pairs, 0u);
+  for (std::size_t i = 0; i < t.total(); ++i) {
+    const std::uint8_t* p = t.data + 3 * i;
+    if (p[0] == 0 && p[1] == 0 && p[2] == 0) continue;
+    ASSERT_TRUE(p[0] >= lo - 1 && p[0] <= hi + 1 && p[1] >= lo - 1 && p[1] <= hi + 1 && p[2] >= lo - 1 &&
+                p[2] <= hi + 1)
+        << "pixel " << i;
+  }
+  EXPECT_GT(red_above_blue, 0u);
+}
+
+// An image on a mesh without texture coordinates is refused at creation, naming
+// the image; a live change to it (or to a slot never loaded) is refused and the
+// last good texture stays on the object.
+TEST(CompensationStage, AnImageWithoutTextureCoordinatesIsRefusedAndTheLastGoodTextureStays) {
+  const Bench& b = bench();
+  const std::string path = ::testing::TempDir() + "/refused_picture.png";
+  ASSERT_TRUE(image::write_image(path, cv::Mat(8, 8, CV_8UC3, cv::Scalar::all(200))).is_ok());
+  auto library = std::make_shared<compensation::TextureLibrary>();
+  auto slot = library->load(path);
+  ASSERT_TRUE(slot.is_ok()) << slot.status().c_str();
+  geometry::TriangleMesh bare = b.cone;
+  bare.corner_uvs.clear();
+  CompensationStageConfig config = b.config(false);
+  config.textures = library;
+  compensation::SurfaceTexture picture;
+  picture.image = static_cast<std::int8_t>(*slot);
+  CompensationStageConfig with_picture = config;
+  with_picture.texture = picture;
+  const auto refused = CompensationStage::create(bare, b.map, b.mixing, with_picture);
+  ASSERT_FALSE(refused.is_ok());
+  EXPECT_NE(refused.status().message().find(path), std::string_view::npos) << refused.status().c_str();
+  EXPECT_NE(refused.status().message().find("texture coordinates"), std::string_view::npos);
+
+  auto stage = CompensationStage::create(bare, b.map, b.mixing, config);  // the rainbow
+  ASSERT_TRUE(stage.is_ok()) << stage.status().c_str();
+  const Status live = (*stage)->choose_texture(picture);
+  EXPECT_FALSE(live.is_ok());
+  EXPECT_NE(live.message().find(path), std::string_view::npos) << live.c_str();
+  compensation::SurfaceTexture unloaded;
+  unloaded.image = 5;
+  EXPECT_FALSE((*stage)->choose_texture(unloaded).is_ok());
+  const int pw = b.rig.projector.width, ph = b.rig.projector.height;
+  std::vector<std::byte> xrgb(static_cast<std::size_t>(pw * ph * 4));
+  (*stage)->project(b.pose(), false, hal::BackBuffer{xrgb, pw, ph, 4 * pw, 0});
+  EXPECT_EQ((*stage)->texture().image, -1);
+  EXPECT_EQ((*stage)->texture().pattern, compensation::Pattern::rainbow);
+  EXPECT_GT(cv::countNonZero((*stage)->target().reshape(1)), 50000);  // still projecting the rainbow
 }
 
 }  // namespace
