@@ -37,7 +37,7 @@ inline Result<Eigen::Vector3f> parse_viewer(const std::string& text) {
                            "viewer '%s': expected X,Y,Z in mm in the rig frame (the IR-left camera's), e.g. 0,-300,200",
                            text.c_str());
     v[k] = static_cast<float>(d);
-    p = next + 1;
+    if (k < 2) p = next + 1;  // past the comma
   }
   return v;
 }

@@ -3,19 +3,18 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
-#include <cstring>
-#include <fstream>
 #include <string_view>
 #include <vector>
 
 #include "app/geometry/text_scanner.hpp"
+#include "platform/atomic_file.hpp"
 
 namespace fabmark::compensation {
 namespace {
 
-// Material and object files are text of a few kB; a megabyte-long one is not one.
-constexpr std::streamoff kMaxTextBytes = std::streamoff{16} << 20;
+// Material files are a few kB and an OBJ a few MB; beyond 64 MiB it is not a model
+// a projection appliance shows.
+constexpr std::size_t kMaxTextBytes = std::size_t{64} << 20;
 
 std::string lower_extension(const std::string& path) {
   const auto slash = path.find_last_of('/');
@@ -36,20 +35,7 @@ std::string beside(const std::string& file, std::string_view name) {
   return slash == std::string::npos ? std::string(name) : file.substr(0, slash + 1) + std::string(name);
 }
 
-Result<std::string> read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::error(ErrorCode::not_found, "%s: cannot open: %s", path.c_str(), std::strerror(errno));
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) return Status::error(ErrorCode::io_error, "%s: cannot tell its size", path.c_str());
-  if (size > kMaxTextBytes)
-    return Status::error(ErrorCode::out_of_range, "%s: %lld bytes is too large for a material or object file",
-                         path.c_str(), static_cast<long long>(size));
-  std::string text(static_cast<std::size_t>(size), '\0');
-  in.seekg(0, std::ios::beg);
-  if (!in.read(text.data(), size)) return Status::error(ErrorCode::io_error, "%s: read failed", path.c_str());
-  return text;
-}
+Result<std::string> read_text(const std::string& path) { return read_file(path, kMaxTextBytes); }
 
 // The statement's keyword and the rest of the line (comments dropped).
 struct Statement {

@@ -65,6 +65,20 @@ TEST(CommandsCli, RunRefusesBadArguments) {
   r = run_fabmark("run --colour red");
   EXPECT_EQ(r.status, 2);
   EXPECT_TRUE(has(r.out, "colour")) << r.out;
+  // A picture that is not there, a material without a map, a viewer of two numbers.
+  r = run_fabmark("run --texture " + tmp.path("no_such_picture.png"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.out, "no_such_picture.png")) << r.out;
+  {
+    std::ofstream f(tmp.path("plain.mtl"));
+    f << "newmtl plain\nKd 1 1 1\n";
+  }
+  r = run_fabmark("run --texture " + tmp.path("plain.mtl"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.out, "plain.mtl: no material has a diffuse map (map_Kd)")) << r.out;
+  r = run_fabmark("run --viewer 1,2");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.out, "viewer '1,2'")) << r.out;
 }
 
 TEST(CommandsCli, RunOnAHardwareRigWhoseDevicesAreAbsentSaysWhichDevice) {

@@ -55,6 +55,9 @@ TEST(FabmarkdCli, ConfigErrorsNameTheKeyAndExitTwo) {
       {"appearance: glossy\n", "appearance: 'glossy'"},
       {"texture: zebra\n", "texture 'zebra': expected one of rainbow, brick, giraffe, cheetah, checker, uniform"},
       {"specular: 3\n", "specular: 3 is outside 0 to 1"},
+      {"texture: /nonexistent/photo.png\n", "/nonexistent/photo.png: open failed"},
+      {"texture: /nonexistent/model.mtl\n", "/nonexistent/model.mtl: open failed"},
+      {"viewer: [1, 2]\n", "viewer: expected a 1x3 matrix"},
       {"", "the file is empty"},
       {"rig: [unclosed\n", "YAML syntax error"},
   };
