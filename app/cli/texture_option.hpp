@@ -17,8 +17,9 @@
 
 namespace fabmark::cli {
 
-// The texture and, for an image, the library holding it (null for a pattern):
-// the compensation stage is given both (CompensationStageConfig::textures).
+// The texture and the library for its images (holding the picture when one was
+// named; empty for a pattern, so a control page can still load pictures into it
+// and choose them live): the stage is given both (CompensationStageConfig::textures).
 struct TextureChoice {
   compensation::SurfaceTexture texture;
   std::shared_ptr<compensation::TextureLibrary> library;
@@ -51,8 +52,8 @@ inline Result<TextureChoice> make_texture(const std::string& name, double specul
   if (!(specular >= 0 && specular <= 1))
     return Status::error(ErrorCode::invalid_argument, "specular %g: expected 0 (matte) to 1", specular);
   TextureChoice c;
+  c.library = std::make_shared<compensation::TextureLibrary>();
   if (compensation::names_texture_file(name)) {
-    c.library = std::make_shared<compensation::TextureLibrary>();
     auto slot = c.library->load(name);
     if (!slot) return slot.status();
     c.texture.image = static_cast<std::int8_t>(*slot);

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <utility>
 
 #include "app/compensation/reflectance_atlas.hpp"
 
@@ -12,25 +11,31 @@ namespace fabmark::compensation {
 namespace {
 
 // log2 of a pixel's footprint in level-0 texels (OpenGL's rho): the longer of the
-// UV steps to the next pixel across and down, each from the neighbour on either
-// side that gives the shorter step (at a silhouette one side may see a surface
-// far behind; the near side is the one on this surface). The neighbours' points
-// go through this pixel's triangle's map, so a seam or an edge between triangles
-// does not break the step. No neighbour on the object: magnified (level 0).
+// UV steps to the next pixel across and down. Each step is to the neighbour after
+// when it is on the same triangle (most pixels: one UV evaluation an axis), else
+// to the one before when that is, else the shorter of the two: at a silhouette
+// one side may see a surface far behind, and the near side is on this surface.
+// The neighbours' points go through this pixel's triangle's map, so a seam or an
+// edge between triangles does not break the step. No neighbour on the object:
+// magnified (level 0).
 float level_of_detail(const ModelView& view, const TriangleUvs& uvs, std::size_t t, int x, int y,
                       const Eigen::Vector2f& uv, const Eigen::Vector2f& texels) noexcept {
   const auto w = static_cast<std::size_t>(view.width);
   const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
-  const auto step2 = [&](bool ok_before, std::size_t before, bool ok_after, std::size_t after) {
+  const auto tri = static_cast<std::int32_t>(t);
+  const auto step2 = [&](std::size_t j) {
+    return (uvs.uv(t, view.point_model[j]) - uv).cwiseProduct(texels).squaredNorm();
+  };
+  const auto axis = [&](bool has_before, std::size_t before, bool has_after, std::size_t after) {
+    if (has_after && view.triangle[after] == tri) return step2(after);
+    if (has_before && view.triangle[before] == tri) return step2(before);
     float best = std::numeric_limits<float>::infinity();
-    for (const auto& [ok, j] : {std::pair{ok_before, before}, std::pair{ok_after, after}}) {
-      if (!ok || view.triangle[j] < 0) continue;
-      best = std::min(best, (uvs.uv(t, view.point_model[j]) - uv).cwiseProduct(texels).squaredNorm());
-    }
+    if (has_after && view.triangle[after] >= 0) best = step2(after);
+    if (has_before && view.triangle[before] >= 0) best = std::min(best, step2(before));
     return best;
   };
-  const float across = step2(x > 0, i - 1, x + 1 < view.width, i + 1);
-  const float down = step2(y > 0, i - w, y + 1 < view.height, i + w);
+  const float across = axis(x > 0, i - 1, x + 1 < view.width, i + 1);
+  const float down = axis(y > 0, i - w, y + 1 < view.height, i + w);
   float rho2 = 0;
   if (std::isfinite(across)) rho2 = across;
   if (std::isfinite(down)) rho2 = std::max(rho2, down);

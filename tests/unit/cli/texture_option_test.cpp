@@ -14,7 +14,8 @@ TEST(TextureOption, APatternOrAPictureAndWhereTheViewerStands) {
   ASSERT_TRUE(pattern.is_ok()) << pattern.status().c_str();
   EXPECT_EQ(pattern->texture.pattern, compensation::Pattern::brick);
   EXPECT_EQ(pattern->texture.image, -1);
-  EXPECT_EQ(pattern->library, nullptr);
+  ASSERT_NE(pattern->library, nullptr);  // empty, for pictures chosen later
+  EXPECT_EQ(pattern->library->size(), 0);
   EXPECT_FALSE(pattern->texture.has_viewer);
 
   const std::string path = ::testing::TempDir() + "/option_picture.png";
