@@ -412,6 +412,55 @@ TEST(CompensationStage, APictureShowsOnTheConeThroughItsTextureCoordinates) {
   EXPECT_GT(red_above_blue, 0u);
 }
 
+// The cone's seam (u = 0 | 1, at model +x) turned to face the camera, with a
+// picture red for u < 0.5 and blue for u >= 0.5: either side of the seam is one
+// colour (bilinear neighbours are clamped at the picture's edges). A level of
+// detail taken from the UV jump across the seam (a whole picture's width) would
+// sample the 1 x 1 level there, the mean purple; the step is taken through each
+// pixel's own triangle's map, so every lit pixel is pure red or pure blue.
+TEST(CompensationStage, TheConesSeamShowsNoFilteringSeam) {
+  const Bench& b = bench();
+  const std::string path = ::testing::TempDir() + "/seam_picture.png";
+  cv::Mat img(64, 64, CV_8UC3, cv::Scalar(0, 0, 255));        // BGR: red
+  img(cv::Rect(32, 0, 32, 64)).setTo(cv::Scalar(255, 0, 0));  // the right half blue
+  ASSERT_TRUE(image::write_image(path, img).is_ok());
+  auto library = std::make_shared<compensation::TextureLibrary>();
+  auto slot = library->load(path);
+  ASSERT_TRUE(slot.is_ok()) << slot.status().c_str();
+  CompensationStageConfig config = b.config(false);
+  config.texture.image = static_cast<std::int8_t>(*slot);
+  config.textures = library;
+  auto stage = CompensationStage::create(b.cone, b.map, b.mixing, config);
+  ASSERT_TRUE(stage.is_ok()) << stage.status().c_str();
+  // The bench looks along model +y: turning the cone -90 degrees about z brings +x round to face it.
+  const geometry::RigidTransform turn{geometry::rotation_from_axis_angle(Eigen::Vector3d(0, 0, -std::numbers::pi / 2)),
+                                      Eigen::Vector3d::Zero()};
+  PoseSample pose = b.pose();
+  pose.set_pose(b.estimated_to_left * turn);
+  const int pw = b.rig.projector.width, ph = b.rig.projector.height;
+  std::vector<std::byte> xrgb(static_cast<std::size_t>(pw * ph * 4));
+  (*stage)->project(pose, false, hal::BackBuffer{xrgb, pw, ph, 4 * pw, 0});
+  const compensation::SurfaceTexture& tex = (*stage)->texture();
+  const auto lo = static_cast<int>(std::lround(tex.low * 255)), hi = static_cast<int>(std::lround(tex.high * 255));
+  const cv::Mat& t = (*stage)->target();
+  std::size_t lit = 0, red = 0, blue = 0;
+  for (std::size_t i = 0; i < t.total(); ++i) {
+    const std::uint8_t* p = t.data + 3 * i;
+    if (p[0] == 0 && p[1] == 0 && p[2] == 0) continue;
+    ++lit;
+    const bool is_red = std::abs(p[0] - hi) <= 1 && std::abs(p[1] - lo) <= 1 && std::abs(p[2] - lo) <= 1;
+    const bool is_blue = std::abs(p[0] - lo) <= 1 && std::abs(p[1] - lo) <= 1 && std::abs(p[2] - hi) <= 1;
+    red += is_red ? 1 : 0;
+    blue += is_blue ? 1 : 0;
+    EXPECT_TRUE(is_red || is_blue) << "pixel " << i % t.cols << "," << i / t.cols << ": " << int(p[0]) << " "
+                                   << int(p[1]) << " " << int(p[2]);
+    if (!is_red && !is_blue && lit - red - blue > 20) break;  // enough said
+  }
+  EXPECT_GT(lit, 50000u);
+  EXPECT_GT(red, lit / 5);
+  EXPECT_GT(blue, lit / 5);
+}
+
 // An image on a mesh without texture coordinates is refused at creation, naming
 // the image; a live change to it (or to a slot never loaded) is refused and the
 // last good texture stays on the object.
