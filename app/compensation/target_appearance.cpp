@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "app/compensation/reflectance_atlas.hpp"
 
@@ -94,7 +95,9 @@ Status render_target(const ModelView& view, const geometry::PinholeCamera& camer
         c = texture.colour(view.point_model[i]);
       }
       if (texture.specular > 0) {
-        const auto ray = camera.ray(Eigen::Vector2d(x, y));
+        const std::optional<Eigen::Vector3d> ray = view.rays.size() == n
+                                                       ? std::optional<Eigen::Vector3d>(view.rays[i].cast<double>())
+                                                       : camera.ray(Eigen::Vector2d(x, y));
         if (ray) {
           // Blinn-Phong: the light (the projector, at the optical centre) is along
           // -ray; the half vector of light and eye. Without a viewer the eye is at

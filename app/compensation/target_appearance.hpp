@@ -30,6 +30,9 @@ struct ModelView {
   std::span<const float> distance_mm;      // along the ray from the optical centre
   std::span<const Eigen::Vector3f> point_model;
   std::span<const Eigen::Vector3f> normal_cam;
+  // Optional: each pixel's unit ray (the rasteriser's own, render::SurfaceRenderer::
+  // rays()). Without it the highlight undistorts a ray per surface pixel per frame.
+  std::span<const Eigen::Vector3f> rays = {};
 };
 
 struct SurfaceKeying {

@@ -112,8 +112,8 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
   if (have_pose) {
     target_display_ns_ = pose.display_ns;
     renderer_.render(model_, config_.rgb_from_left * pose.pose(), view_);
-    const compensation::ModelView mv{view_.width,    view_.height,      view_.triangle,
-                                     view_.distance, view_.point_model, view_.normal_cam};
+    const compensation::ModelView mv{view_.width,       view_.height,     view_.triangle,  view_.distance,
+                                     view_.point_model, view_.normal_cam, renderer_.rays()};
     compensation::StepStats stats;
     if (compensation::render_target(mv, config_.rgb, config_.texture, keying_, target_, distance_, keys_, sources_)
             .is_ok()) {
@@ -278,7 +278,8 @@ bool CompensationStage::learn_from(const hal::FrameView& rgb) {
   }
   renderer_.render(model_, config_.rgb_from_left * pose, past_view_);
   const compensation::ModelView mv{past_view_.width,    past_view_.height,      past_view_.triangle,
-                                   past_view_.distance, past_view_.point_model, past_view_.normal_cam};
+                                   past_view_.distance, past_view_.point_model, past_view_.normal_cam,
+                                   renderer_.rays()};
   if (!compensation::render_target(mv, config_.rgb, config_.texture, keying_, past_target_, past_distance_, past_keys_,
                                    sources_)
            .is_ok())

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <span>
 #include <vector>
 
 #include "app/geometry/camera_model.hpp"
@@ -39,6 +40,7 @@ class SurfaceRenderer {
   [[nodiscard]] const geometry::PinholeCamera& camera() const noexcept { return camera_; }
   // Unit ray of pixel i (row-major) in the camera frame.
   [[nodiscard]] const Eigen::Vector3f& ray(std::size_t i) const noexcept { return rays_[i]; }
+  [[nodiscard]] std::span<const Eigen::Vector3f> rays() const noexcept { return rays_; }
 
  private:
   void rasterize(const SceneObject& object, const geometry::RigidTransform& model_to_camera);

@@ -250,6 +250,22 @@ TEST(ImageTexture, TheHighlightIsWhereThePlacedViewerSeesIt) {
   ASSERT_TRUE(render_target(q.view(), q.camera, tex, SurfaceKeying{}, target, distance, keys).is_ok());
   const auto matte = static_cast<int>(std::lround(tex.colour(Eigen::Vector3f::Zero())[0] * 255));
   for (int x = 0; x < q.width; ++x) EXPECT_EQ(target.at<cv::Vec3b>(1, x)[0], matte) << x;
+  // The rasteriser's rays handed in the view (the stage's way: no undistortion per
+  // pixel per frame) give the same highlight: the same rays, in float, so at most
+  // one byte level apart.
+  std::vector<Eigen::Vector3f> rays(q.triangle.size());
+  for (int y = 0; y < q.height; ++y)
+    for (int x = 0; x < q.width; ++x)
+      rays[static_cast<std::size_t>(y) * static_cast<std::size_t>(q.width) + static_cast<std::size_t>(x)] =
+          q.camera.ray(Eigen::Vector2d(x, y))->normalized().cast<float>();
+  ModelView given = q.view();
+  given.rays = rays;
+  tex.place_viewer(Eigen::Vector3f(static_cast<float>(2 * a), 0, 0));
+  cv::Mat undistorted, from_rays;
+  ASSERT_TRUE(render_target(q.view(), q.camera, tex, SurfaceKeying{}, undistorted, distance, keys).is_ok());
+  ASSERT_TRUE(render_target(given, q.camera, tex, SurfaceKeying{}, from_rays, distance, keys).is_ok());
+  for (std::size_t i = 0; i < undistorted.total() * 3; ++i)
+    ASSERT_LE(std::abs(undistorted.data[i] - from_rays.data[i]), 1) << "byte " << i;
 }
 
 TEST(ImageTexture, TheTargetRefusesAnImageWithoutUvsNamingTheImage) {
