@@ -303,6 +303,8 @@ void Compensator::atlas_fixup(const kernel::StepConstants& k, std::size_t first,
 // prior) times the ratio learnt for the surface point the pixel sees now.
 void Compensator::surface_fetch(const kernel::StepConstants& k, std::size_t first, int count,
                                 kernel::Tile& t) noexcept {
+  std::uint32_t last_key = 0;
+  const float* last = nullptr;
   for (int i = 0; i < count; ++i) {
     const std::size_t p = first + static_cast<std::size_t>(i);
     kernel::StateBlock& s = state_[p / kernel::kLanes];
@@ -313,7 +315,12 @@ void Compensator::surface_fetch(const kernel::StepConstants& k, std::size_t firs
       continue;
     }
     const float a0 = k.prior ? std::clamp(std::floor(k.a0 * t.prior[i] + 0.5f), k.a_min, k.a_max) : k.a0;
-    const float* ratio = surface_->find(key);
+    // Neighbouring pixels often share a voxel (about two pixels wide): one lookup.
+    if (key != last_key) {
+      last_key = key;
+      last = surface_->find(key);
+    }
+    const float* ratio = last;
     for (int c = 0; c < 3; ++c) {
       const float a = ratio != nullptr ? std::clamp(std::round(a0 * ratio[c]), k.a_min, k.a_max) : a0;
       s.a[c][l] = static_cast<std::uint16_t>(a);

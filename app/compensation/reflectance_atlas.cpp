@@ -15,9 +15,7 @@ std::uint32_t surface_key(const Eigen::Vector3f& point_model, const Eigen::Vecto
 }
 
 ReflectanceAtlas::ReflectanceAtlas(int capacity_log2)
-    : keys_(std::size_t{1} << std::clamp(capacity_log2, 4, 28), 0),
-      values_(3 * keys_.size(), 0.f),
-      mask_(keys_.size() - 1) {}
+    : slots_(std::size_t{1} << std::clamp(capacity_log2, 4, 28)), mask_(slots_.size() - 1) {}
 
 std::size_t ReflectanceAtlas::slot(std::uint32_t key) const noexcept {
   // Fibonacci hashing spreads neighbouring voxels, whose keys differ in low bits.
@@ -27,8 +25,8 @@ std::size_t ReflectanceAtlas::slot(std::uint32_t key) const noexcept {
 const float* ReflectanceAtlas::find(std::uint32_t key) const noexcept {
   std::size_t s = slot(key);
   for (int probe = 0; probe < kMaxProbes; ++probe, s = (s + 1) & mask_) {
-    if (keys_[s] == key) return &values_[3 * s];
-    if (keys_[s] == 0) return nullptr;
+    if (slots_[s].key == key) return slots_[s].a;
+    if (slots_[s].key == 0) return nullptr;
   }
   return nullptr;
 }
@@ -36,10 +34,11 @@ const float* ReflectanceAtlas::find(std::uint32_t key) const noexcept {
 bool ReflectanceAtlas::store(std::uint32_t key, const float* a) noexcept {
   std::size_t s = slot(key);
   for (int probe = 0; probe < kMaxProbes; ++probe, s = (s + 1) & mask_) {
-    if (keys_[s] == key || keys_[s] == 0) {
-      if (keys_[s] == 0) ++size_;
-      keys_[s] = key;
-      std::copy(a, a + 3, &values_[3 * s]);
+    Slot& at = slots_[s];
+    if (at.key == key || at.key == 0) {
+      if (at.key == 0) ++size_;
+      at.key = key;
+      std::copy(a, a + 3, at.a);
       return true;
     }
   }
@@ -47,7 +46,7 @@ bool ReflectanceAtlas::store(std::uint32_t key, const float* a) noexcept {
 }
 
 void ReflectanceAtlas::clear() noexcept {
-  std::fill(keys_.begin(), keys_.end(), 0u);
+  for (Slot& s : slots_) s.key = 0;
   size_ = 0;
 }
 

@@ -29,12 +29,18 @@ class ReflectanceAtlas {
   bool store(std::uint32_t key, const float* a) noexcept;
   void clear() noexcept;
   [[nodiscard]] std::size_t size() const noexcept { return size_; }
-  [[nodiscard]] std::size_t capacity() const noexcept { return keys_.size(); }
+  [[nodiscard]] std::size_t capacity() const noexcept { return slots_.size(); }
 
  private:
+  // A key and its A side by side, four to a cache line: a lookup, hit or miss,
+  // usually costs one line (the table is far larger than the caches, and the
+  // surface pixels of a frame meet their voxels in no order the cache can use).
+  struct alignas(16) Slot {
+    std::uint32_t key = 0;  // 0 = empty
+    float a[3] = {0, 0, 0};
+  };
   [[nodiscard]] std::size_t slot(std::uint32_t key) const noexcept;
-  std::vector<std::uint32_t> keys_;  // 0 = empty
-  std::vector<float> values_;        // 3 per slot
+  std::vector<Slot> slots_;
   std::size_t mask_ = 0;
   std::size_t size_ = 0;
 };

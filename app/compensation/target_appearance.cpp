@@ -47,7 +47,7 @@ float level_of_detail(const ModelView& view, const TriangleUvs& uvs, std::size_t
 
 Status render_target(const ModelView& view, const geometry::PinholeCamera& camera, const SurfaceTexture& texture,
                      const SurfaceKeying& keying, cv::Mat& target, cv::Mat& distance_mm, cv::Mat& keys,
-                     const TargetSources& sources) {
+                     const TargetSources& sources, cv::Rect* written) {
   const auto n = static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height);
   if (view.width != camera.width || view.height != camera.height || view.triangle.size() != n ||
       view.distance_mm.size() != n || view.point_model.size() != n || view.normal_cam.size() != n) {
@@ -69,14 +69,24 @@ Status render_target(const ModelView& view, const geometry::PinholeCamera& camer
   const Eigen::Vector3f viewer =
       sources.camera_from_rig.apply(Eigen::Vector3d(texture.viewer_mm[0], texture.viewer_mm[1], texture.viewer_mm[2]))
           .cast<float>();
+  const cv::Size size(view.width, view.height);
+  const cv::Rect whole(0, 0, view.width, view.height);
+  // Only where this view's surface or the last one's can be, when both are known on
+  // outputs that keep their buffers; else everything.
+  const bool kept = written != nullptr && target.size() == size && target.type() == CV_8UC3 &&
+                    distance_mm.size() == size && distance_mm.type() == CV_32F && keys.size() == size &&
+                    keys.type() == CV_32S && !view.cover.empty();
+  const cv::Rect cover = view.cover & whole;
+  const cv::Rect area = !kept ? whole : written->empty() ? cover : ((*written & whole) | cover);
   target.create(view.height, view.width, CV_8UC3);
   distance_mm.create(view.height, view.width, CV_32F);
   keys.create(view.height, view.width, CV_32S);
-  for (int y = 0; y < view.height; ++y) {
+  if (written != nullptr) *written = view.cover.empty() ? whole : cover;
+  for (int y = area.y; y < area.y + area.height; ++y) {
     auto* t = target.ptr<std::uint8_t>(y);
     auto* d = distance_mm.ptr<float>(y);
     auto* k = keys.ptr<std::int32_t>(y);
-    for (int x = 0; x < view.width; ++x) {
+    for (int x = area.x; x < area.x + area.width; ++x) {
       const auto i = static_cast<std::size_t>(y) * static_cast<std::size_t>(view.width) + static_cast<std::size_t>(x);
       if (view.triangle[i] < 0) {
         t[3 * x] = t[3 * x + 1] = t[3 * x + 2] = 0;
@@ -131,14 +141,16 @@ cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> p
 }
 
 cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera, int projector_width,
-                     std::span<ColumnSpan> rows, int margin) noexcept {
+                     std::span<ColumnSpan> rows, int margin, cv::Rect scan) noexcept {
   constexpr int kNone = std::numeric_limits<int>::max();
   for (auto& r : rows) r = ColumnSpan{kNone, -1};  // min and max of the columns met, as x0 and x1 - 1
   int x0 = kNone, y0 = x0, x1 = -1, y1 = -1;
   const auto height = static_cast<int>(rows.size());
-  for (int y = 0; y < distance_mm.rows; ++y) {
+  const cv::Rect image(0, 0, distance_mm.cols, distance_mm.rows);
+  const cv::Rect area = scan.empty() ? image : (scan & image);
+  for (int y = area.y; y < area.y + area.height; ++y) {
     const auto* d = distance_mm.ptr<float>(y);
-    for (int x = 0; x < distance_mm.cols; ++x) {
+    for (int x = area.x; x < area.x + area.width; ++x) {
       if (!(d[x] < std::numeric_limits<float>::infinity())) continue;
       const std::int32_t p =
           projector_of_camera[static_cast<std::size_t>(y) * static_cast<std::size_t>(distance_mm.cols) +

@@ -33,6 +33,9 @@ struct ModelView {
   // Optional: each pixel's unit ray (the rasteriser's own, render::SurfaceRenderer::
   // rays()). Without it the highlight undistorts a ray per surface pixel per frame.
   std::span<const Eigen::Vector3f> rays = {};
+  // Optional: a rectangle holding every pixel with a surface (the rasteriser's
+  // render::SurfaceBuffer roi); empty: not known, the whole image is read.
+  cv::Rect cover = {};
 };
 
 struct SurfaceKeying {
@@ -57,7 +60,11 @@ struct TargetSources {
 // triangle's map); it needs `sources` with that slot filled and the mesh's UVs.
 Status render_target(const ModelView& view, const geometry::PinholeCamera& camera, const SurfaceTexture& texture,
                      const SurfaceKeying& keying, cv::Mat& target, cv::Mat& distance_mm, cv::Mat& keys,
-                     const TargetSources& sources = {});
+                     const TargetSources& sources = {}, cv::Rect* written = nullptr);
+// `written`, when given, is where the outputs may hold surface from the last call
+// on the same outputs (empty at first): with view.cover known, only the rectangle
+// holding both is written (the rest is background already), and *written becomes
+// view.cover. The appliance's frame path renders a small object in a large image.
 
 // The projector-frame rectangle that can receive light on the object: the bounds of
 // the camera pixels with a surface, mapped through the pixel map (compensator roi).
@@ -68,6 +75,8 @@ cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> p
 // the columns that can receive light, widened by `margin` in both directions like
 // the rectangle: CompensationFrame::rows, so the step need not look for them.
 cv::Rect surface_roi(const cv::Mat& distance_mm, std::span<const std::int32_t> projector_of_camera, int projector_width,
-                     std::span<ColumnSpan> rows, int margin = 2) noexcept;
+                     std::span<ColumnSpan> rows, int margin = 2, cv::Rect scan = {}) noexcept;
+// `scan`, when not empty, is the camera rectangle outside which distance_mm is known
+// to hold no surface (ModelView::cover): only it is read.
 
 }  // namespace fabmark::compensation

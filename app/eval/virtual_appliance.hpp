@@ -138,9 +138,13 @@ class PhotonProbe final : public pipeline::PoseStage, public pipeline::Projectio
   }
   void project(const pipeline::PoseSample& pose, bool neutral, const hal::BackBuffer& out) override {
     const std::size_t i = count_.load(std::memory_order_relaxed);
-    if (i < given_mm_.size()) {
-      if (!neutral && pose.display_ns != 0 &&
-          (pose.state == pipeline::TrackState::tracking || pose.state == pipeline::TrackState::held)) {
+    const bool scored = !neutral && pose.display_ns != 0 &&
+                        (pose.state == pipeline::TrackState::tracking || pose.state == pipeline::TrackState::held);
+    // The record starts at the first frame with a pose: a loop that is not paced
+    // (real_time off) on a loaded machine presents many frames before its first
+    // IR pair is tracked, and a record filled with those would score nothing.
+    if (i < given_mm_.size() && (scored || i > 0)) {
+      if (scored) {
         const geometry::RigidTransform truth = truth_at_(pose.display_ns);
         // A predicted pose came from the last tracked one (tracking or held).
         const pipeline::PoseSample& as_measured = pose.predicted ? last_tracked_ : pose;
@@ -159,7 +163,7 @@ class PhotonProbe final : public pipeline::PoseStage, public pipeline::Projectio
   void observe(const hal::FrameView& rgb) override { projection_.observe(rgb); }
   void presented(MonoNs vblank_ns) override { projection_.presented(vblank_ns); }
 
-  // Per presented frame, in order (-1: neutral, or not scored).
+  // Per presented frame from the first with a pose, in order (-1: neutral, or not scored).
   [[nodiscard]] std::vector<float> photon_mm() const { return upto(measured_mm_); }
   [[nodiscard]] std::vector<float> photon_predicted_mm() const { return upto(given_mm_); }
   // The measured pose of each shown frame against the truth at its own exposure.

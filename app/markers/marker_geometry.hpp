@@ -56,9 +56,19 @@ class MarkerTexture {
   // Reflectance at (a, b) in units of s; 1 outside the texture.
   [[nodiscard]] float sample(double a, double b) const noexcept;
   [[nodiscard]] const cv::Mat& texels() const noexcept { return texels_; }
+  // How far around (a, b), in units of s, sample() stays within 2 kFlatTolerance of
+  // sample(a, b): inside the paper and inside the ink, away from every edge. 0 on or
+  // near an edge, and outside the texture. A renderer that integrates a pixel's
+  // footprint over the texture needs a single sample where the footprint fits.
+  [[nodiscard]] float flat_reach(double a, double b) const noexcept;
+  // 1/2048 of the paper's reflectance: an eighth of an 8-bit step.
+  static constexpr float kFlatTolerance = 1.f / 2048;
 
  private:
   cv::Mat texels_;  // CV_32F, kResolution^2
+  // Per bilinear cell (texels [x, x+1] x [y, y+1]), the distance in cells to the
+  // nearest cell whose four texels are not all paper or all ink (or to the border).
+  cv::Mat flat_cells_;  // CV_32F, (kResolution - 1)^2
 };
 
 }  // namespace fabmark::markers

@@ -44,6 +44,31 @@ inline bool marker_coordinates(const MarkerPlacement& m, const Eigen::Vector3f& 
   return std::abs(rel.dot(m.normal.cast<float>())) <= 0.25 * m.size;
 }
 
+// Marker `m`'s frame as marker_coordinates() reads it, converted once: the same
+// test and the same (a, b), bit for bit, without the per-call bitangent and
+// conversions (a renderer asks it for several samples of every marked pixel).
+struct MarkerFrame {
+  Eigen::Vector3f centre, tangent, bitangent, normal;
+  double size = 10.0;
+  float reach = 0;  // how far from the centre the texture square reaches (its half-diagonal), mm
+
+  explicit MarkerFrame(const MarkerPlacement& m)
+      : centre(m.centre.cast<float>()),
+        tangent(m.tangent.cast<float>()),
+        bitangent(m.bitangent().cast<float>()),
+        normal(m.normal.cast<float>()),
+        size(m.size),
+        reach(static_cast<float>(MarkerTexture::kExtent * 1.4143 * m.size)) {}
+};
+
+inline bool marker_coordinates(const MarkerFrame& m, const Eigen::Vector3f& p, double& a, double& b) noexcept {
+  const Eigen::Vector3f rel = p - m.centre;
+  a = rel.dot(m.tangent) / m.size;
+  b = rel.dot(m.bitangent) / m.size;
+  if (std::abs(a) >= MarkerTexture::kExtent || std::abs(b) >= MarkerTexture::kExtent) return false;
+  return std::abs(rel.dot(m.normal)) <= 0.25 * m.size;
+}
+
 // Printed reflectance of marker `m` at `p` (1 = background): the texture sampled
 // at the point's projection on the marker's tangent plane.
 inline float marker_reflectance_at(const MarkerPlacement& m, const MarkerTexture& texture,

@@ -112,10 +112,10 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
   if (have_pose) {
     target_display_ns_ = pose.display_ns;
     renderer_.render(model_, config_.rgb_from_left * pose.pose(), view_);
-    const compensation::ModelView mv{view_.width,       view_.height,     view_.triangle,  view_.distance,
-                                     view_.point_model, view_.normal_cam, renderer_.rays()};
+    const compensation::ModelView mv = model_view(view_);
     compensation::StepStats stats;
-    if (compensation::render_target(mv, config_.rgb, config_.texture, keying_, target_, distance_, keys_, sources_)
+    if (compensation::render_target(mv, config_.rgb, config_.texture, keying_, target_, distance_, keys_, sources_,
+                                    &target_written_)
             .is_ok()) {
       // Headers over the renderer's planes: no copy, no allocation. cos(incidence)
       // is the foreshortening the compensator divides out; the printed reflectance
@@ -124,7 +124,8 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
       const cv::Mat prior = config_.layout.markers.empty()
                                 ? cv::Mat()
                                 : cv::Mat(view_.height, view_.width, CV_32F, view_.albedo_visible.data());
-      const cv::Rect roi = compensation::surface_roi(distance_, map_.projector_of_camera, map_.projector_width, rows_);
+      const cv::Rect roi =
+          compensation::surface_roi(distance_, map_.projector_of_camera, map_.projector_width, rows_, 2, mv.cover);
       t1 = monotonic_now_ns();
       target_valid_ =
           comp_
@@ -219,7 +220,14 @@ void CompensationStage::observe(const hal::FrameView& rgb) {
     pending_learn_ns_ += learnt;  // the next frame's compensation time
     return;
   }
-  if (target_valid_) measure_error(target_, distance_);
+  if (target_valid_) measure_error(target_, distance_, target_written_);
+}
+
+compensation::ModelView CompensationStage::model_view(const render::SurfaceBuffer& view) const noexcept {
+  return {view.width,       view.height,
+          view.triangle,    view.distance,
+          view.point_model, view.normal_cam,
+          renderer_.rays(), cv::Rect(view.roi_x0, view.roi_y0, view.roi_x1 - view.roi_x0, view.roi_y1 - view.roi_y0)};
 }
 
 bool CompensationStage::learn_from(const hal::FrameView& rgb) {
@@ -277,11 +285,9 @@ bool CompensationStage::learn_from(const hal::FrameView& rgb) {
     pose.t = (1 - u) * pose.t + u * b.t;
   }
   renderer_.render(model_, config_.rgb_from_left * pose, past_view_);
-  const compensation::ModelView mv{past_view_.width,    past_view_.height,      past_view_.triangle,
-                                   past_view_.distance, past_view_.point_model, past_view_.normal_cam,
-                                   renderer_.rays()};
+  const compensation::ModelView mv = model_view(past_view_);
   if (!compensation::render_target(mv, config_.rgb, config_.texture, keying_, past_target_, past_distance_, past_keys_,
-                                   sources_)
+                                   sources_, &past_written_)
            .is_ok())
     return false;
   compensation::Observation o;
@@ -291,29 +297,35 @@ bool CompensationStage::learn_from(const hal::FrameView& rgb) {
   o.cos_incidence = cv::Mat(past_view_.height, past_view_.width, CV_32F, past_view_.cos_incidence.data());
   if (!config_.layout.markers.empty())
     o.reflectance_prior = cv::Mat(past_view_.height, past_view_.width, CV_32F, past_view_.albedo_visible.data());
-  o.roi = compensation::surface_roi(past_distance_, map_.projector_of_camera, map_.projector_width, past_rows_);
+  o.roi = compensation::surface_roi(past_distance_, map_.projector_of_camera, map_.projector_width, past_rows_, 2,
+                                    mv.cover);
   o.shown[0] = first->rgb;
   if (second != nullptr) o.shown[1] = second->rgb;
   o.first_share = first_share;
   compensation::LearnStats stats;
   if (!comp_.learn(o, stats).is_ok()) return false;
-  measure_error(past_target_, past_distance_);
+  measure_error(past_target_, past_distance_, past_written_);
   return true;
 }
 
-void CompensationStage::measure_error(const cv::Mat& target, const cv::Mat& distance) {
-  // Error over the object's pixels that a projector pixel reaches (as the eval).
+void CompensationStage::measure_error(const cv::Mat& target, const cv::Mat& distance, const cv::Rect& cover) {
+  // Error over the object's pixels that a projector pixel reaches (as the eval);
+  // the object lies inside `cover`.
   double sum = 0;
   std::size_t n = 0;
-  const std::size_t pixels = static_cast<std::size_t>(capture_.cols) * static_cast<std::size_t>(capture_.rows);
+  const cv::Rect area = cover & cv::Rect(0, 0, capture_.cols, capture_.rows);
   const auto* c = capture_.ptr<std::uint8_t>();
   const auto* t = target.ptr<std::uint8_t>();
   const auto* d = distance.ptr<float>();
-  for (std::size_t i = 0; i < pixels; ++i) {
-    if (!(d[i] > 0 && std::isfinite(d[i])) || map_.projector_of_camera[i] < 0) continue;
-    sum +=
-        std::abs(c[3 * i] - t[3 * i]) + std::abs(c[3 * i + 1] - t[3 * i + 1]) + std::abs(c[3 * i + 2] - t[3 * i + 2]);
-    ++n;
+  for (int y = area.y; y < area.y + area.height; ++y) {
+    for (int x = area.x; x < area.x + area.width; ++x) {
+      const std::size_t i =
+          static_cast<std::size_t>(y) * static_cast<std::size_t>(capture_.cols) + static_cast<std::size_t>(x);
+      if (!(d[i] > 0 && std::isfinite(d[i])) || map_.projector_of_camera[i] < 0) continue;
+      sum +=
+          std::abs(c[3 * i] - t[3 * i]) + std::abs(c[3 * i + 1] - t[3 * i + 1]) + std::abs(c[3 * i + 2] - t[3 * i + 2]);
+      ++n;
+    }
   }
   if (n > 0) {
     const double e = sum / (3.0 * static_cast<double>(n));

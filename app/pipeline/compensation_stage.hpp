@@ -142,7 +142,9 @@ class CompensationStage final : public ProjectionStage {
   static constexpr std::size_t kShownHistory = 8;  // 133 ms at 60 Hz: more than a camera's latency
 
   bool learn_from(const hal::FrameView& rgb);
-  void measure_error(const cv::Mat& target, const cv::Mat& distance);
+  void measure_error(const cv::Mat& target, const cv::Mat& distance, const cv::Rect& cover);
+  // The renderer's planes of `view` for the target, with where its surface lies.
+  [[nodiscard]] compensation::ModelView model_view(const render::SurfaceBuffer& view) const noexcept;
 
   CompensationStageConfig config_;
   float mesh_z_min_ = 0, mesh_z_max_ = 0;
@@ -159,6 +161,7 @@ class CompensationStage final : public ProjectionStage {
   std::unique_ptr<compensation::ReflectanceAtlas> atlas_;  // ReflectanceMemory::model_atlas only
   compensation::SurfaceKeying keying_;
   cv::Mat target_, distance_, keys_, projector_rgb_, capture_;
+  cv::Rect target_written_, past_written_;      // where target_ (past_target_) may hold surface
   std::vector<compensation::ColumnSpan> rows_;  // per projector row, for the step
   // Per projector row, where projector_rgb_ holds light (the step's lit columns, or
   // nothing after a neutral frame), and where each scan-out buffer may (by index;

@@ -46,6 +46,8 @@ SceneObject::SceneObject(geometry::TriangleMesh mesh, markers::MarkerLayout layo
                        AppearanceOptics::of(appearance, smoothing_sigma_s).printed_by(printer).visible_blur_s) {
   if (mesh_.normals.size() != mesh_.vertices.size()) mesh_.compute_vertex_normals();
   if (layout_.distances.rows() != static_cast<Eigen::Index>(layout_.markers.size())) layout_.compute_distances();
+  frames_.reserve(layout_.markers.size());
+  for (const auto& m : layout_.markers) frames_.emplace_back(m);
   // A marker touches a triangle if the triangle comes within the texture's square
   // (half-diagonal kExtent * sqrt(2) * s) of its centre; bounding-sphere test.
   const auto n = mesh_.triangles.size();

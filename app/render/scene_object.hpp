@@ -51,6 +51,8 @@ class SceneObject {
   [[nodiscard]] const markers::PrintModel& printer() const noexcept { return printer_; }
   [[nodiscard]] const markers::MarkerTexture& ir_texture() const noexcept { return ir_texture_; }
   [[nodiscard]] const markers::MarkerTexture& visible_texture() const noexcept { return visible_texture_; }
+  // layout().markers[i]'s frame, for the renderer's inner loop.
+  [[nodiscard]] const markers::MarkerFrame& marker_frame(std::uint32_t i) const noexcept { return frames_[i]; }
   // Markers whose texture square overlaps triangle t: indices into layout().markers.
   [[nodiscard]] std::span<const std::uint32_t> markers_near(std::uint32_t triangle) const noexcept {
     return {marker_index_.data() + marker_offset_[triangle], marker_offset_[triangle + 1] - marker_offset_[triangle]};
@@ -64,6 +66,7 @@ class SceneObject {
   markers::PrintModel printer_;
   markers::MarkerTexture ir_texture_;
   markers::MarkerTexture visible_texture_;
+  std::vector<markers::MarkerFrame> frames_;  // per marker of layout_
   std::vector<std::uint32_t> marker_offset_;  // CSR: triangle -> [offset, next offset)
   std::vector<std::uint32_t> marker_index_;
 };

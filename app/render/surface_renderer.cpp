@@ -119,7 +119,32 @@ void SurfaceRenderer::rasterize(const SceneObject& object, const geometry::Rigid
       const float py = static_cast<float>(y);
       float* zrow = zbuffer_.data() + static_cast<std::size_t>(y) * ideal_w_;
       std::int32_t* trow = ideal_triangle_.data() + static_cast<std::size_t>(y) * ideal_w_;
-      for (int x = x0; x <= x1; ++x) {
+      // The columns of this row inside the triangle: each barycentric is affine in
+      // x along a row, so its bound is one division. Widened by a pixel for
+      // rounding, the same per-pixel test below decides: a long thin triangle (a
+      // cone's side) no longer costs its whole bounding box.
+      int xa = x0, xb = x1;
+      const auto bound = [&](float slope, float at0, float limit, bool at_least) {
+        // slope * x + at0 >= limit (at_least) or <= limit.
+        if (slope == 0.f) {
+          if (at_least ? !(at0 >= limit - 1e-6f) : !(at0 <= limit + 1e-6f)) xb = xa - 1;
+          return;
+        }
+        const float x = (limit - at0) / slope;
+        if (!std::isfinite(x)) return;
+        const bool lower = (slope > 0) == at_least;  // x >= bound, else x <= bound
+        if (lower) {
+          xa = std::max(xa, static_cast<int>(std::floor(std::max(x, -1e6f))) - 1);
+        } else {
+          xb = std::min(xb, static_cast<int>(std::ceil(std::min(x, 1e6f))) + 1);
+        }
+      };
+      const float k0 = -(qy - by) * inv_area, c0 = edge(bx, by, qx, qy, 0.f, py) * inv_area;
+      const float k1 = -(ay - qy) * inv_area, c1 = edge(qx, qy, ax, ay, 0.f, py) * inv_area;
+      bound(k0, c0, -1e-4f, true);
+      bound(k1, c1, -1e-4f, true);
+      bound(k0 + k1, c0 + c1, 1.0f + 1e-4f, false);
+      for (int x = xa; x <= xb; ++x) {
         const float px = static_cast<float>(x);
         const float w0 = edge(bx, by, qx, qy, px, py) * inv_area;
         const float w1 = edge(qx, qy, ax, ay, px, py) * inv_area;
@@ -213,11 +238,28 @@ void SurfaceRenderer::render(const SceneObject& object, const geometry::RigidTra
   shade_markers(object, pose, out);
 }
 
+bool SurfaceRenderer::single_sample(const SceneObject& object, std::span<const std::uint32_t> near,
+                                    const Eigen::Vector3f& p, float reach_mm, float& ir, float& vis) const noexcept {
+  constexpr double kExtent = markers::MarkerTexture::kExtent;
+  for (const std::uint32_t m : near) {
+    const markers::MarkerFrame& f = object.marker_frame(m);
+    const Eigen::Vector3f rel = p - f.centre;
+    const double a = rel.dot(f.tangent) / f.size, b = rel.dot(f.bitangent) / f.size;
+    const double h = std::abs(rel.dot(f.normal)), r = reach_mm / f.size;
+    if (std::abs(a) >= kExtent + r || std::abs(b) >= kExtent + r || h > 0.25 * f.size + reach_mm) continue;  // missed
+    if (std::abs(a) >= kExtent - r || std::abs(b) >= kExtent - r || h > 0.25 * f.size - reach_mm) return false;
+    if (object.visible_texture().flat_reach(a, b) < r) return false;
+    if (shading_.infrared && object.ir_texture().flat_reach(a, b) < r) return false;
+    if (shading_.infrared) ir = std::min(ir, object.ir_texture().sample(a, b));
+    vis = std::min(vis, object.visible_texture().sample(a, b));
+  }
+  return true;
+}
+
 void SurfaceRenderer::shade_markers(const SceneObject& object, const geometry::RigidTransform& pose,
                                     SurfaceBuffer& out) const {
   const int w = out.width, h = out.height;
   const Eigen::Matrix3f rt = pose.R.transpose().cast<float>();
-  const auto& markers = object.layout().markers;
   for (int y = out.roi_y0; y < out.roi_y1; ++y) {
     for (int x = out.roi_x0; x < out.roi_x1; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
@@ -243,14 +285,25 @@ void SurfaceRenderer::shade_markers(const SceneObject& object, const geometry::R
       std::size_t near_count = 0;
       const float footprint = jx.norm() + jy.norm();
       for (const std::uint32_t m : candidates) {
-        const auto& mk = markers[m];
-        const float reach = static_cast<float>(markers::MarkerTexture::kExtent * 1.4143 * mk.size) + footprint;
-        if ((out.point_model[i] - mk.centre.cast<float>()).squaredNorm() <= reach * reach && near_count < 8) {
+        const markers::MarkerFrame& mk = object.marker_frame(m);
+        const float reach = mk.reach + footprint;
+        if ((out.point_model[i] - mk.centre).squaredNorm() <= reach * reach && near_count < 8) {
           near_buf[near_count++] = m;
         }
       }
       if (near_count == 0) continue;
       const std::span<const std::uint32_t> near(near_buf, near_count);
+      // One sample where the footprint fits: every supersample lies within half the
+      // footprint of the pixel's point (a, b are along unit vectors of the tangent
+      // plane, so no farther in texture units), and where each marker is either
+      // clearly missed or flat over that reach, every supersample reads what the
+      // centre reads (within 2 MarkerTexture::kFlatTolerance).
+      if (float ir_c = 1.f, vis_c = 1.f;
+          single_sample(object, near, out.point_model[i], 0.5f * footprint, ir_c, vis_c)) {
+        out.albedo_ir[i] = ir_c;
+        out.albedo_visible[i] = vis_c;
+        continue;
+      }
       float ir = 0, vis = 0;
       const int sub = shading_.supersample;
       const auto fsub = static_cast<float>(sub);
@@ -262,7 +315,7 @@ void SurfaceRenderer::shade_markers(const SceneObject& object, const geometry::R
           float ir_s = 1.0f, vis_s = 1.0f;
           for (const std::uint32_t m : near) {
             double a = 0, b = 0;
-            if (!markers::marker_coordinates(markers[m], p, a, b)) continue;
+            if (!markers::marker_coordinates(object.marker_frame(m), p, a, b)) continue;
             if (shading_.infrared) ir_s = std::min(ir_s, object.ir_texture().sample(a, b));
             vis_s = std::min(vis_s, object.visible_texture().sample(a, b));
           }

@@ -44,6 +44,10 @@ class SurfaceRenderer {
 
  private:
   void rasterize(const SceneObject& object, const geometry::RigidTransform& model_to_camera);
+  // The markers' albedo at p from one sample, when every supersample within
+  // reach_mm of p would read the same; false when they may differ.
+  bool single_sample(const SceneObject& object, std::span<const std::uint32_t> near, const Eigen::Vector3f& p,
+                     float reach_mm, float& ir, float& vis) const noexcept;
   void shade_markers(const SceneObject& object, const geometry::RigidTransform& model_to_camera,
                      SurfaceBuffer& out) const;
 
