@@ -231,9 +231,11 @@ int main(int argc, char** argv) {
   std::uint64_t last_frames = appliance.progress();
   double since_ping = 0;
   while (!finished.load()) {
-    const timespec ts{0, 20'000'000};  // 20 ms: a stop request is acted on well within 100 ms
+    // 5 ms: the loop's end (a stop request) is seen at once, not a share of the
+    // 100 ms that SIGTERM to exit may take.
+    const timespec ts{0, 5'000'000};
     nanosleep(&ts, nullptr);
-    since_ping += 0.02;
+    since_ping += 0.005;
     if (since_ping >= ping) {
       since_ping = 0;
       const std::uint64_t frames = appliance.progress();

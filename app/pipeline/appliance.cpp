@@ -45,7 +45,13 @@ void Appliance::recover_camera(hal::Camera& camera, const std::atomic<bool>& sto
   }
 }
 
-void Appliance::capture_loop(const std::atomic<bool>& stop) {
+void Appliance::capture_loop(const std::atomic<bool>& stop, const std::atomic<bool>& requested) {
+  // The caller's stop request is seen here as well as by the processing loop, so
+  // the two wind down side by side (a frame being read out here, the last vblank
+  // there) instead of one after the other: SIGTERM to exit in 100 ms.
+  const auto stopping = [&] {
+    return stop.load(std::memory_order_acquire) || requested.load(std::memory_order_acquire);
+  };
   if (config_.realtime)
     copy_note(stats_.realtime_note, sizeof stats_.realtime_note, "capture",
               make_current_thread_realtime(config_.capture_rt));
@@ -64,8 +70,7 @@ void Appliance::capture_loop(const std::atomic<bool>& stop) {
       const MonoNs until = std::min(deadline, monotonic_now_ns() + slice);
       auto f = camera.wait(until);
       // A timeout before the slice ended is the camera's own verdict: pass it on.
-      if (f || f.status().code() != ErrorCode::timeout || until >= deadline || monotonic_now_ns() < until ||
-          stop.load(std::memory_order_acquire))
+      if (f || f.status().code() != ErrorCode::timeout || until >= deadline || monotonic_now_ns() < until || stopping())
         return f;
     }
   };
@@ -77,7 +82,7 @@ void Appliance::capture_loop(const std::atomic<bool>& stop) {
       right.release(d->right);
     }
   };
-  while (!stop.load(std::memory_order_acquire)) {
+  while (!stopping()) {
     release_done();
     (void)rig_.ir->arm(config_.strobe);  // a refused pulse shows up as a dark frame, counted downstream
     const MonoNs deadline = monotonic_now_ns() + timeout;
@@ -93,7 +98,7 @@ void Appliance::capture_loop(const std::atomic<bool>& stop) {
       }
       continue;
     }
-    if (stop.load(std::memory_order_acquire)) {  // stopping: do not wait for the partner frame
+    if (stopping()) {  // do not wait for the partner frame
       left.release(*l);
       break;
     }
@@ -278,7 +283,7 @@ Status Appliance::run(const std::atomic<bool>& stop, std::uint64_t max_frames) {
   }
   std::atomic<bool> stop_capture{false};
   capture_running_.store(true);
-  std::thread capture([this, &stop_capture] { capture_loop(stop_capture); });
+  std::thread capture([this, &stop_capture, &stop] { capture_loop(stop_capture, stop); });
   Status s = process_loop(stop, max_frames);
   stop_capture.store(true, std::memory_order_release);
   capture.join();

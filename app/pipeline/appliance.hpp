@@ -93,7 +93,8 @@ class Appliance {
   [[nodiscard]] const ApplianceStats& stats() const noexcept { return stats_; }
 
  private:
-  void capture_loop(const std::atomic<bool>& stop);
+  // Until `stop` (the processing loop ended) or `requested` (the caller's stop).
+  void capture_loop(const std::atomic<bool>& stop, const std::atomic<bool>& requested);
   Status process_loop(const std::atomic<bool>& stop, std::uint64_t max_frames);
   void recover_camera(hal::Camera& camera, const std::atomic<bool>& stop);
 
