@@ -70,13 +70,12 @@ Result<CompensationPictures> write_compensation_report(const std::string& dir, e
   // The texture projected as it is: the target through the measured pixel map,
   // shown by the virtual projector onto the object.
   const rig::VirtualWorld& world = v.world();
-  cv::Mat projector(world.projector.height, world.projector.width, CV_8UC3, cv::Scalar::all(0));
-  const auto& map = measured->map;
-  for (std::size_t j = 0; j < map.camera_of_projector.size() && j < projector.total(); ++j) {
-    const std::int32_t c = map.camera_of_projector[j];
-    if (c >= 0 && static_cast<std::size_t>(c) < target.total())
-      std::memcpy(projector.data + 3 * j, target.data + 3 * static_cast<std::size_t>(c), 3);
+  auto as_is = compensation::camera_to_projector(target, measured->map);
+  if (!as_is) {
+    Status s = as_is.status();
+    return s.prefix("compensation report: ");
   }
+  const cv::Mat& projector = *as_is;
   sim::VirtualRig scene(world, render::SceneObject(v.scene().mesh, v.scene().layout, v.scene().appearance));
   // Where the object was when the frame of that target was shown.
   scene.set_pose(v.sim().pose_at(stage->target_display_ns()));

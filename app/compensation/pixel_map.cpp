@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace fabmark::compensation {
 
@@ -109,6 +110,22 @@ void build_inverse(PixelMap& map, int fill_radius) {
       if (k >= 2) map.camera_of_projector[j] = camera_index(ax / k, ay / k);
     }
   }
+}
+
+Result<cv::Mat> camera_to_projector(const cv::Mat& camera_rgb, const PixelMap& map) {
+  if (camera_rgb.type() != CV_8UC3 || camera_rgb.cols != map.camera_width || camera_rgb.rows != map.camera_height ||
+      !camera_rgb.isContinuous())
+    return Status::error(ErrorCode::invalid_argument,
+                         "pixel map: a %dx%d continuous CV_8UC3 camera image is needed, got %dx%d of type %d",
+                         map.camera_width, map.camera_height, camera_rgb.cols, camera_rgb.rows, camera_rgb.type());
+  cv::Mat projector(map.projector_height, map.projector_width, CV_8UC3, cv::Scalar::all(0));
+  const std::size_t pixels = std::min(map.camera_of_projector.size(), projector.total());
+  for (std::size_t j = 0; j < pixels; ++j) {
+    const std::int32_t c = map.camera_of_projector[j];
+    if (c >= 0 && static_cast<std::size_t>(c) < camera_rgb.total())
+      std::memcpy(projector.data + 3 * j, camera_rgb.data + 3 * static_cast<std::size_t>(c), 3);
+  }
+  return projector;
 }
 
 }  // namespace fabmark::compensation

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "platform/status.hpp"
@@ -32,5 +33,11 @@ struct PixelMap {
 // projector pixels no camera pixel decoded to (the camera samples the surface more
 // coarsely there) take the camera pixel of a decoded neighbour within `fill_radius`.
 void build_inverse(PixelMap& map, int fill_radius = 2);
+
+// A camera-view image (CV_8UC3, camera-sized) as the projector frame that puts each
+// projector pixel's camera pixel there (camera_of_projector): what a projector
+// without the compensation loop shows for a target. Black where the map has no
+// camera pixel; an image of another size or type is refused.
+Result<cv::Mat> camera_to_projector(const cv::Mat& camera_rgb, const PixelMap& map);
 
 }  // namespace fabmark::compensation

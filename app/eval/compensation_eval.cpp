@@ -176,12 +176,9 @@ Result<CompensationEval> evaluate_compensation(const rig::RigFile& rig, const st
       if (!stage) return stage.status();
       FABMARK_TRY(loop.frame(**stage, *pose, truth->surface));
       const cv::Mat& target = (*stage)->target();
-      cv::Mat projector(world.projector.height, world.projector.width, CV_8UC3, cv::Scalar::all(0));
-      for (std::size_t j = 0; j < measured->map.camera_of_projector.size(); ++j) {
-        const std::int32_t c = measured->map.camera_of_projector[j];
-        if (c >= 0) std::memcpy(projector.data + 3 * j, target.data + 3 * static_cast<std::size_t>(c), 3);
-      }
-      FABMARK_TRY(loop.show(projector, truth->surface));
+      auto projector = compensation::camera_to_projector(target, measured->map);
+      if (!projector) return projector.status();
+      FABMARK_TRY(loop.show(*projector, truth->surface));
       out.uncompensated.push_back(score(loop.capture(), *truth).error);
       pictures.images.emplace_back("uncompensated", loop.capture().clone());
       const Rgb& e = out.uncompensated.back();

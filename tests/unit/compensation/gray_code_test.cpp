@@ -144,3 +144,39 @@ TEST_F(GrayCodeRig, MapFileRoundTripsAndRejectsDamage) {
 
 }  // namespace
 }  // namespace fabmark::compensation
+
+namespace fabmark::compensation {
+namespace {
+
+// A camera image sent through camera_of_projector: each projector pixel holds the
+// bytes of its own camera pixel, black where it has none; a camera image of the
+// wrong size is refused.
+TEST(CameraToProjector, EachProjectorPixelTakesItsCameraPixel) {
+  PixelMap map;
+  map.camera_width = 4;
+  map.camera_height = 3;
+  map.projector_width = 3;
+  map.projector_height = 2;
+  map.camera_of_projector = {11, 0, -1, 5, 5, 7};
+  cv::Mat camera(3, 4, CV_8UC3);
+  for (int i = 0; i < 12; ++i)
+    camera.at<cv::Vec3b>(i / 4, i % 4) =
+        cv::Vec3b(static_cast<std::uint8_t>(10 * i), static_cast<std::uint8_t>(i), static_cast<std::uint8_t>(200 - i));
+  auto projector = camera_to_projector(camera, map);
+  ASSERT_TRUE(projector.is_ok()) << projector.status().c_str();
+  ASSERT_EQ(projector->size(), cv::Size(3, 2));
+  const int expected[6] = {11, 0, -1, 5, 5, 7};
+  for (int j = 0; j < 6; ++j) {
+    const cv::Vec3b got = projector->at<cv::Vec3b>(j / 3, j % 3);
+    const int c = expected[j];
+    const cv::Vec3b want = c < 0 ? cv::Vec3b(0, 0, 0) : camera.at<cv::Vec3b>(c / 4, c % 4);
+    EXPECT_EQ(got, want) << "projector pixel " << j;
+  }
+  const cv::Mat wrong(4, 4, CV_8UC3, cv::Scalar::all(1));
+  const auto refused = camera_to_projector(wrong, map);
+  ASSERT_FALSE(refused.is_ok());
+  EXPECT_NE(std::string(refused.status().c_str()).find("4x3"), std::string::npos) << refused.status().c_str();
+}
+
+}  // namespace
+}  // namespace fabmark::compensation
