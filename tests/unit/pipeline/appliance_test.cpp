@@ -387,8 +387,22 @@ TEST(Appliance, EachPoseIsPredictedToTheVblankThatShowsIt) {
   std::atomic<bool> stop{false};
   ASSERT_TRUE(app.run(stop, 150).is_ok());
   int predicted = 0;
+  // The frames that must be predicted whatever the machine's load: those drawn once
+  // the predictor has seen two measurements no further apart than its max_gap_s
+  // (counted from the exposures the frames show; the predictor may have seen more,
+  // which can only add predictions). On a loaded machine (the TSan build beside a
+  // build) pairs arrive late and this is fewer than the frames, but never wrong.
+  int must_predict = 0, measurements = 0;
+  MonoNs last_exposure = 0;
+  const auto max_gap_ns = static_cast<MonoNs>(config.prediction.max_gap_s * 1e9);
   for (const auto& k : projection.poses) {
     const PoseSample& p = k.pose;
+    if (p.exposure_ns != last_exposure) {
+      if (measurements > 0 && p.exposure_ns - last_exposure > max_gap_ns) measurements = 0;
+      ++measurements;
+      last_exposure = p.exposure_ns;
+    }
+    if (measurements >= 2) ++must_predict;
     // Shown after it was exposed, and after the vblank before the frame was drawn.
     EXPECT_GT(p.display_ns, p.exposure_ns);
     EXPECT_GT(p.display_ns, k.vblank_before);
@@ -398,8 +412,8 @@ TEST(Appliance, EachPoseIsPredictedToTheVblankThatShowsIt) {
     // (up to the filter's rounding: 1e-6 mm), not where it was exposed.
     EXPECT_NEAR(p.t[0], MovingObject::kSpeedMmPerNs * static_cast<double>(p.display_ns), 1e-6);
   }
-  // Every pose but the first (no velocity yet) and those after a gap is predicted.
-  EXPECT_GT(predicted, static_cast<int>(projection.poses.size()) / 2);
+  EXPECT_GE(predicted, must_predict);
+  EXPECT_GT(predicted, 0);  // 150 frames at 250 Hz: several pairs within max_gap_s
 
   config.predict = false;
   KeepPoses plain(projector);
