@@ -19,7 +19,7 @@ inline float edge(float ax, float ay, float bx, float by, float px, float py) {
 }  // namespace
 
 SurfaceRenderer::SurfaceRenderer(const geometry::PinholeCamera& camera, MarkerShading shading)
-    : camera_(camera), shading_{shading.infrared, std::max(1, shading.supersample)} {
+    : camera_(camera), shading_{shading.infrared, std::max(1, shading.supersample), shading.visible} {
   const int w = camera.width, h = camera.height;
   const auto n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   rays_.resize(n);
@@ -248,16 +248,17 @@ bool SurfaceRenderer::single_sample(const SceneObject& object, std::span<const s
     const double h = std::abs(rel.dot(f.normal)), r = reach_mm / f.size;
     if (std::abs(a) >= kExtent + r || std::abs(b) >= kExtent + r || h > 0.25 * f.size + reach_mm) continue;  // missed
     if (std::abs(a) >= kExtent - r || std::abs(b) >= kExtent - r || h > 0.25 * f.size - reach_mm) return false;
-    if (object.visible_texture().flat_reach(a, b) < r) return false;
+    if (shading_.visible && object.visible_texture().flat_reach(a, b) < r) return false;
     if (shading_.infrared && object.ir_texture().flat_reach(a, b) < r) return false;
     if (shading_.infrared) ir = std::min(ir, object.ir_texture().sample(a, b));
-    vis = std::min(vis, object.visible_texture().sample(a, b));
+    if (shading_.visible) vis = std::min(vis, object.visible_texture().sample(a, b));
   }
   return true;
 }
 
 void SurfaceRenderer::shade_markers(const SceneObject& object, const geometry::RigidTransform& pose,
                                     SurfaceBuffer& out) const {
+  if (!shading_.infrared && !shading_.visible) return;
   const int w = out.width, h = out.height;
   const Eigen::Matrix3f rt = pose.R.transpose().cast<float>();
   for (int y = out.roi_y0; y < out.roi_y1; ++y) {
@@ -317,7 +318,7 @@ void SurfaceRenderer::shade_markers(const SceneObject& object, const geometry::R
             double a = 0, b = 0;
             if (!markers::marker_coordinates(object.marker_frame(m), p, a, b)) continue;
             if (shading_.infrared) ir_s = std::min(ir_s, object.ir_texture().sample(a, b));
-            vis_s = std::min(vis_s, object.visible_texture().sample(a, b));
+            if (shading_.visible) vis_s = std::min(vis_s, object.visible_texture().sample(a, b));
           }
           ir += ir_s;
           vis += vis_s;

@@ -27,6 +27,7 @@ namespace fabmark::render {
 struct MarkerShading {
   bool infrared = true;  // SurfaceBuffer::albedo_ir; else left at 1
   int supersample = 3;   // samples per pixel side
+  bool visible = true;   // SurfaceBuffer::albedo_visible; else left at 1 (an IR camera's view)
 };
 
 class SurfaceRenderer {

@@ -21,8 +21,10 @@ VirtualRig::VirtualRig(rig::VirtualWorld rig, render::SceneObject object)
       surfaces_(3),
       fresh_(3, false),
       motion_(2) {
-  renderers_.emplace_back(rig_.ir.left);
-  renderers_.emplace_back(rig_.ir.right);
+  // An IR camera sees the markers' IR albedo only: the visible band is not shaded
+  // for it (half the supersampled texture reads of its view).
+  renderers_.emplace_back(rig_.ir.left, render::MarkerShading{true, 3, false});
+  renderers_.emplace_back(rig_.ir.right, render::MarkerShading{true, 3, false});
   renderers_.emplace_back(rig_.rgb);
   imagers_.emplace_back(rig_, geometry::RigidTransform{});
   imagers_.emplace_back(rig_, rig_.ir.right_from_left);

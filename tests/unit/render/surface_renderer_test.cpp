@@ -100,6 +100,28 @@ TEST(SurfaceRenderer, CoversWhatARayCastHitsAtTheSameDistance) {
   }
 }
 
+// An IR camera's view shades the IR band alone: the IR albedo of a view of both
+// bands, and the visible albedo left at the paper's 1.
+TEST(SurfaceRenderer, AnInfraredOnlyViewShadesTheInfraredBandAlone) {
+  const geometry::TriangleMesh cone = geometry::make_cone(50, 100, 96);
+  const SceneObject object(cone, sim::cone_test_layout(cone), markers::Appearance::covering);
+  const geometry::PinholeCamera camera = test_camera();
+  SurfaceRenderer both(camera, MarkerShading{true, 3, true}), infrared(camera, MarkerShading{true, 3, false});
+  SurfaceBuffer a, b;
+  both.render(object, cone_at(100, 0), a);
+  infrared.render(object, cone_at(100, 0), b);
+  int marked = 0;
+  for (std::size_t i = 0; i < a.albedo_ir.size(); ++i) {
+    if (!a.covered(i)) continue;
+    // The same IR albedo, up to where one view takes a single sample and the other
+    // supersamples (the visible band not flat there): 2 kFlatTolerance.
+    ASSERT_NEAR(a.albedo_ir[i], b.albedo_ir[i], 2 * markers::MarkerTexture::kFlatTolerance) << i;
+    EXPECT_EQ(b.albedo_visible[i], 1.f) << i;
+    marked += a.albedo_ir[i] < 0.9f ? 1 : 0;
+  }
+  EXPECT_GT(marked, 100);  // the view shows markers
+}
+
 // The target restricted to where the object is (and was) is the target computed
 // over the whole image, byte for byte, as the object moves; so is the surface
 // rectangle and its rows when only the object's area is scanned.
