@@ -112,9 +112,11 @@ Result<std::vector<MotionResult>> evaluate_motion(const rig::RigFile& rig, const
       cv::Mat left, right;
       for (int k = 0; k < frames; ++k) {
         const MonoNs vblank = kOrigin + static_cast<MonoNs>(k) * kPeriod;
-        // The IR pair of one period before (the strobe's 2 ms: the pose of an instant).
+        // The IR pair of one period before, blurred by the motion over the strobe's
+        // exposure (rig().ir_exposure_ms about that instant) as the IR cameras see it.
         const MonoNs ir_at = vblank - kPeriod;
-        scene.set_pose(true_pose(ir_at));
+        scene.set_exposure([&](double t) { return true_pose(kOrigin + static_cast<MonoNs>(std::llround(t * 1e9))); },
+                           static_cast<double>(ir_at - kOrigin) * 1e-9);
         scene.render_ir_pair(true, options.seed * 100000 + static_cast<std::uint64_t>(k), left, right);
         const registration::PoseEstimate& e = tracker.process(left, right);
         pipeline::PoseSample pose = held;

@@ -38,11 +38,15 @@ void VirtualRig::set_pose(const geometry::RigidTransform& model_to_left) {
 }
 
 void VirtualRig::set_exposure(const Trajectory& trajectory, double t_s) {
-  set_pose(trajectory.at(t_s));
+  set_exposure([&trajectory](double t) { return trajectory.at(t); }, t_s);
+}
+
+void VirtualRig::set_exposure(const std::function<geometry::RigidTransform(double)>& pose_at, double t_s) {
+  set_pose(pose_at(t_s));
   const double half = 0.5e-3 * rig_.ir_exposure_ms;
   if (!(half > 0)) return;
-  exposure_start_ = trajectory.at(t_s - half);
-  exposure_end_ = trajectory.at(t_s + half);
+  exposure_start_ = pose_at(t_s - half);
+  exposure_end_ = pose_at(t_s + half);
   moving_ = true;
 }
 

@@ -4,6 +4,8 @@
 // and truth); sim_devices.hpp puts the HAL interfaces on top of it.
 #pragma once
 
+#include <functional>
+
 #include <Eigen/Core>
 #include <cstdint>
 #include <opencv2/core.hpp>
@@ -49,6 +51,8 @@ class VirtualRig {
   // pulse): pose() is the trajectory at t, the IR images carry the motion blur from
   // t - T/2 to t + T/2. The RGB camera's rendering (surface()) is at pose().
   void set_exposure(const Trajectory& trajectory, double t_s);
+  // The same for any motion: the object's pose (model -> IR-left) at a time, seconds.
+  void set_exposure(const std::function<geometry::RigidTransform(double)>& pose_at, double t_s);
   [[nodiscard]] const geometry::RigidTransform& pose() const noexcept { return pose_; }
   // Whether the IR images carry the motion over the exposure (set_exposure) or not (set_pose).
   [[nodiscard]] bool moving() const noexcept { return moving_; }
