@@ -2,6 +2,7 @@
 #include "app/cli/rig_calibration_run.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -25,12 +26,35 @@ constexpr int kProcedureVersion = 3;
 class TerminalOperator : public pipeline::CalibrationOperator {
  public:
   TerminalOperator(bool progress, const std::atomic<bool>* stop)
-      : progress_(progress), tty_(isatty(STDERR_FILENO) == 1), stop_(stop) {}
+      : progress_(progress), tty_(isatty(STDERR_FILENO) == 1), keys_(isatty(STDIN_FILENO) == 1), stop_(stop) {}
   [[nodiscard]] bool cancelled() const override { return stop_ != nullptr && stop_->load(); }
-  void cue(pipeline::CalibrationCue, int, const std::string& instruction) override {
+  void cue(pipeline::CalibrationCue cue, int, const std::string& instruction) override {
     if (!progress_) return;
-    std::fprintf(stderr, "%s-> %s\n", shown_ ? "\n" : "", instruction.c_str());
+    std::fprintf(stderr, "%s-> %s%s\n", shown_ ? "\n" : "", instruction.c_str(),
+                 keys_ && cue == pipeline::CalibrationCue::show_board
+                     ? " (press Enter when coverage_live.png shows enough; 4 views at least)"
+                     : "");
     shown_ = false;
+  }
+  // Enter on the terminal (stdin in its usual line mode): whatever was typed is
+  // read and dropped, so a later step does not take it for its own.
+  [[nodiscard]] bool enough_views() override {
+    if (!keys_ || said_enough_) return said_enough_;
+    pollfd p{STDIN_FILENO, POLLIN, 0};
+    const int ready = ::poll(&p, 1, 0);
+    if (ready < 0 && errno != EINTR) {
+      keys_ = false;  // no terminal to read after all: the coverage targets decide
+      return false;
+    }
+    if (ready <= 0 || (p.revents & (POLLIN | POLLHUP)) == 0) return false;
+    char buffer[256];
+    const ssize_t n = ::read(STDIN_FILENO, buffer, sizeof buffer);
+    if (n <= 0) {
+      keys_ = false;  // end of input or an error: stop polling it
+      return false;
+    }
+    said_enough_ = std::memchr(buffer, '\n', static_cast<std::size_t>(n)) != nullptr;
+    return said_enough_;
   }
   void status(const std::string& line) override {
     if (!progress_) return;
@@ -52,6 +76,8 @@ class TerminalOperator : public pipeline::CalibrationOperator {
 
  private:
   bool progress_, tty_;
+  bool keys_;  // stdin is a terminal: Enter says the views will do
+  bool said_enough_ = false;
   const std::atomic<bool>* stop_;
   bool shown_ = false;
   MonoNs last_ = 0;

@@ -53,6 +53,10 @@ class CalibrationOperator {
   // True when the calibration must stop now (a signal, the person gave up): every
   // step checks it at each frame and returns ErrorCode::cancelled.
   [[nodiscard]] virtual bool cancelled() const { return false; }
+  // True once the person says the board views so far will do (a key on the
+  // terminal): the camera step then stops adding views as soon as it has the
+  // fewest it can calibrate from, instead of waiting for its coverage targets.
+  [[nodiscard]] virtual bool enough_views() { return false; }
 };
 
 // The status a step returns when person.cancelled().
@@ -74,7 +78,8 @@ struct RigCalibrationOptions {
   double min_board_decoded = 0.3;
   double min_surface_decoded = 0.5;  // ... and of the RGB image on the white surface
   double gray_min_contrast = 4;      // grey levels between a pattern and its inverse (gray_code.hpp)
-  std::string report_dir;            // pictures: coverage, residuals, decoded maps (empty: none)
+  std::string report_dir;            // pictures: coverage, residuals, decoded maps (empty: none);
+                                     // coverage_live.png there is rewritten at each view kept
 };
 
 struct CameraResult {

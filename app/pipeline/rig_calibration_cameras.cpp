@@ -57,6 +57,8 @@ int lean(const BoardCorners& c, calibration::BoardSize b) {
   return bits;
 }
 
+constexpr const char* kCameraNames[] = {"ir_left", "ir_right", "rgb"};
+
 cv::Mat coverage_picture(const std::vector<KeptView>& views, int which, int w, int h, const Coverage& coverage) {
   cv::Mat out(h, w, CV_8UC3, cv::Scalar(24, 24, 24));
   for (int k = 0; k < 16; ++k) {
@@ -126,8 +128,13 @@ Result<CamerasResult> calibrate_cameras_on_rig(const hal::Rig& rig, CalibrationO
     return pairs >= options.views && (covered || pairs >= 2 * options.views) && tilt_dirs >= 3;
   };
   const hal::StrobePulse pulse;
+  // The fewest views the step can calibrate from (Zhang per camera and the pair).
+  constexpr int kFewestPairs = 4;
+  bool asked_to_stop = false;
   for (; result.frames < options.max_frames && !enough(); ++result.frames) {
     if (person.cancelled()) return calibration_cancelled("cameras");
+    asked_to_stop = asked_to_stop || person.enough_views();
+    if (asked_to_stop && static_cast<int>(kept.size()) >= kFewestPairs) break;
     FABMARK_TRY(rig.ir->arm(pulse));
     auto left = grab(*rig.ir_left, 0, false, "ir_left");
     if (!left) return left.status();
@@ -136,11 +143,12 @@ Result<CamerasResult> calibrate_cameras_on_rig(const hal::Rig& rig, CalibrationO
         static_cast<int>(std::count_if(kept.begin(), kept.end(), [](const KeptView& v) { return !v.right.empty(); }));
     std::snprintf(
         line, sizeof line,
-        "frame %4d  kept %2d/%d (rgb %2d)  coverage left %3.0f%% right %3.0f%% rgb %3.0f%%  tilts %d/4  %s",
+        "frame %4d  kept %2d/%d (rgb %2d)  coverage left %3.0f%% right %3.0f%% rgb %3.0f%%  tilts %d/4  %s%s",
         result.frames, pairs, options.views,
         static_cast<int>(std::count_if(kept.begin(), kept.end(), [](const KeptView& v) { return !v.rgb.empty(); })),
         100 * cov_left.fraction(), 100 * cov_right.fraction(), 100 * cov_rgb.fraction(),
-        __builtin_popcount(static_cast<unsigned>(leans)), found ? "board found" : "no board in ir_left");
+        __builtin_popcount(static_cast<unsigned>(leans)), found ? "board found" : "no board in ir_left",
+        asked_to_stop ? "  (stopping at 4 views)" : "");
     person.status(line);
     if (!found) {
       previous.clear();
@@ -166,6 +174,27 @@ Result<CamerasResult> calibrate_cameras_on_rig(const hal::Rig& rig, CalibrationO
     last_kept = v.left;
     if (kept.empty()) v.images = {left->image, right->image, colour->image};
     kept.push_back(std::move(v));
+    if (!options.report_dir.empty()) {
+      // What is still missing, for the person to look at while they move the board.
+      const std::array<const Coverage*, 3> so_far = {&cov_left, &cov_right, &cov_rgb};
+      const std::array<hal::CameraMode, 3> mode_of = {ml, mr, mc};
+      std::array<cv::Mat, 3> tiles;
+      for (int c = 0; c < 3; ++c) {
+        const auto& m = mode_of[static_cast<std::size_t>(c)];
+        const cv::Mat picture = coverage_picture(kept, c, m.width, m.height, *so_far[static_cast<std::size_t>(c)]);
+        const double scale = 320.0 / picture.rows;
+        cv::Mat& tile = tiles[static_cast<std::size_t>(c)];
+        cv::resize(picture, tile, cv::Size(static_cast<int>(std::lround(picture.cols * scale)), 320), 0, 0,
+                   cv::INTER_AREA);
+        char label[64];
+        std::snprintf(label, sizeof label, "%s: %.0f%% of the image", kCameraNames[c],
+                      100 * so_far[static_cast<std::size_t>(c)]->fraction());
+        cv::putText(tile, label, {8, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+      }
+      cv::Mat live;
+      cv::hconcat(tiles.data(), tiles.size(), live);
+      FABMARK_TRY(image::write_image(options.report_dir + "/coverage_live.png", live));
+    }
   }
   const int pairs = static_cast<int>(kept.size());
   const auto corners_of = [&](std::size_t v, int cam) -> const BoardCorners& {
@@ -194,7 +223,6 @@ Result<CamerasResult> calibrate_cameras_on_rig(const hal::Rig& rig, CalibrationO
   person.status("cameras: Zhang per camera, then the joint refinement of the three");
   const double sq = options.square_mm;
   const std::array<hal::CameraMode, 3> modes = {ml, mr, mc};
-  static constexpr const char* kCameraNames[] = {"ir_left", "ir_right", "rgb"};
   // Zhang per camera; a view fitting far worse than the others (3 x the median
   // view RMS: a corner biased at the edge of the projector's light, a board that
   // moved between the cameras' exposures) is left out and the camera refitted.

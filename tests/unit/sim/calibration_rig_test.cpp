@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <vector>
 
 #include "app/calibration/chessboard_detector.hpp"
@@ -154,6 +155,40 @@ TEST(RigCalibrationSteps, AStopRequestEndsAStepAtOnce) {
   auto r = pipeline::calibrate_cameras_on_rig(f.rig->rig(), person, {});
   ASSERT_FALSE(r);
   EXPECT_EQ(r.status().code(), ErrorCode::cancelled);
+}
+
+// The person says "enough" (Enter on a terminal) once six views are kept: the step
+// stops at the next frame, keeping at most one view more, well short of the twelve
+// its coverage targets ask, and calibrates from those; the live coverage picture is
+// written as views are kept.
+TEST(RigCalibrationSteps, ThePersonCanSayTheViewsWillDo) {
+  Fixture f;
+  struct Waving final : pipeline::CalibrationOperator {
+    CalibrationRig& rig;
+    bool six_kept = false;
+    explicit Waving(CalibrationRig& r) : rig(r) {}
+    void cue(pipeline::CalibrationCue cue, int index, const std::string&) override {
+      if (cue == pipeline::CalibrationCue::show_board) rig.person().ask(OperatorTask::wave_board, index, rig.now_s());
+    }
+    void status(const std::string& line) override { six_kept = six_kept || line.find("kept  6/") != std::string::npos; }
+    [[nodiscard]] bool enough_views() override { return six_kept; }
+  } person(*f.rig);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "fabmark_enough_views";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  pipeline::RigCalibrationOptions options;
+  options.report_dir = dir.string();
+  ASSERT_EQ(options.views, 12);
+  auto r = pipeline::calibrate_cameras_on_rig(f.rig->rig(), person, options);
+  ASSERT_TRUE(r) << r.status().c_str();
+  EXPECT_TRUE(person.six_kept);
+  EXPECT_GE(r->ir_left.views, 6);
+  EXPECT_LE(r->ir_left.views, 7);
+  // Few views, still a calibration: the sub-pixel corners of six views fit well
+  // under the 0.3 px.
+  EXPECT_LT(r->ir_left.rms_px, 0.3);
+  EXPECT_TRUE(std::filesystem::exists(dir / "coverage_live.png"));
+  std::filesystem::remove_all(dir);
 }
 
 // The surface step alone on `world`, with the world's own cameras standing in for
