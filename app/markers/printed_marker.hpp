@@ -33,17 +33,6 @@ constexpr PrintedMarker printed_marker(Appearance a, double smoothing_sigma_s = 
   return p;
 }
 
-// Whether marker `m`'s texture square covers `p` (model frame) on the side it is
-// printed on, and if so its texture coordinates (a, b) in units of s.
-inline bool marker_coordinates(const MarkerPlacement& m, const Eigen::Vector3f& p, double& a, double& b) noexcept {
-  const Eigen::Vector3f rel = p - m.centre.cast<float>();
-  a = rel.dot(m.tangent.cast<float>()) / m.size;
-  b = rel.dot(m.bitangent().cast<float>()) / m.size;
-  if (std::abs(a) >= MarkerTexture::kExtent || std::abs(b) >= MarkerTexture::kExtent) return false;
-  // Only the side of the surface the marker is printed on (not the back of a thin part).
-  return std::abs(rel.dot(m.normal.cast<float>())) <= 0.25 * m.size;
-}
-
 // Marker `m`'s frame as marker_coordinates() reads it, converted once: the same
 // test and the same (a, b), bit for bit, without the per-call bitangent and
 // conversions (a renderer asks it for several samples of every marked pixel).
@@ -61,12 +50,19 @@ struct MarkerFrame {
         reach(static_cast<float>(MarkerTexture::kExtent * 1.4143 * m.size)) {}
 };
 
+// Whether marker `m`'s texture square covers `p` (model frame) on the side it is
+// printed on, and if so its texture coordinates (a, b) in units of s.
 inline bool marker_coordinates(const MarkerFrame& m, const Eigen::Vector3f& p, double& a, double& b) noexcept {
   const Eigen::Vector3f rel = p - m.centre;
   a = rel.dot(m.tangent) / m.size;
   b = rel.dot(m.bitangent) / m.size;
   if (std::abs(a) >= MarkerTexture::kExtent || std::abs(b) >= MarkerTexture::kExtent) return false;
+  // Only the side of the surface the marker is printed on (not the back of a thin part).
   return std::abs(rel.dot(m.normal)) <= 0.25 * m.size;
+}
+
+inline bool marker_coordinates(const MarkerPlacement& m, const Eigen::Vector3f& p, double& a, double& b) noexcept {
+  return marker_coordinates(MarkerFrame(m), p, a, b);
 }
 
 // Printed reflectance of marker `m` at `p` (1 = background): the texture sampled
