@@ -27,10 +27,12 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: fabmark sim render [--rig RIG.yaml] [--scene SCENE.yaml] [--out DIR] [--frames N]\n"
-               "                          [--seed N] [--appearance naive|smoothing|covering]\n"
+               "                          [--seed N] [--appearance naive|smoothing|covering] [--raw]\n"
                "  Without --rig/--scene: the built-in paper rig and the cone with its test layout at the\n"
                "  working volume's centre. Writes DIR/NNNN_ir_left.png, NNNN_ir_right.png,\n"
-               "  NNNN_depth_left.png (uint16, 0.1 mm) and NNNN_truth.yaml.\n");
+               "  NNNN_depth_left.png (uint16, 0.1 mm) and NNNN_truth.yaml. --raw adds NNNN_ir_left.grey and\n"
+               "  NNNN_ir_right.grey: the pair as a V4L2 GREY camera delivers it (8 bits, rows of width\n"
+               "  bytes, no header), for feeding into a video output (v4l2-ctl --stream-from).\n");
   return 2;
 }
 
@@ -63,6 +65,15 @@ Status write_truth(const std::string& path, const sim::GroundTruth& truth, doubl
   return write_file_atomic(path, fs.releaseAndGetString());
 }
 
+// V4L2_PIX_FMT_GREY: one byte per pixel, bytesperline = width.
+Status write_grey(const std::string& path, const cv::Mat& image) {
+  if (image.type() != CV_8UC1)
+    return Status::error(ErrorCode::unsupported, "%s: --raw writes 8-bit frames; this rig renders %d-bit ones",
+                         path.c_str(), image.depth() == CV_16U ? 16 : 8 * static_cast<int>(image.elemSize()));
+  const cv::Mat packed = image.isContinuous() ? image : image.clone();
+  return write_file_atomic(path, std::span<const unsigned char>(packed.data, packed.total()));
+}
+
 cv::Mat depth_image(const render::SurfaceBuffer& s) {
   cv::Mat d(s.height, s.width, CV_16UC1);
   for (int y = 0; y < s.height; ++y) {
@@ -78,9 +89,9 @@ cv::Mat depth_image(const render::SurfaceBuffer& s) {
 }  // namespace
 
 int cmd_sim(int argc, char** argv) {
-  auto args = Args::parse(argc, argv, 0, {});
+  auto args = Args::parse(argc, argv, 0, {"raw"});
   if (!args || args->positional().size() != 1 || args->positional()[0] != "render") return usage();
-  if (Status s = args->reject_unknown({"rig", "scene", "out", "frames", "seed", "appearance"}); !s) {
+  if (Status s = args->reject_unknown({"rig", "scene", "out", "frames", "seed", "appearance", "raw"}); !s) {
     std::fprintf(stderr, "fabmark sim: %s\n", s.c_str());
     return usage();
   }
@@ -115,6 +126,7 @@ int cmd_sim(int argc, char** argv) {
     std::fprintf(stderr, "fabmark sim: %s\n", s.c_str());
     return 1;
   }
+  const bool raw = args->has("raw");
   sim::VirtualRig world(*rig, render::SceneObject(scene->mesh, scene->layout, scene->appearance));
   sim::GroundTruth truth;
   cv::Mat left, right;
@@ -130,7 +142,8 @@ int cmd_sim(int argc, char** argv) {
     for (const Status& s :
          {image::write_image(base + "ir_left.png", left), image::write_image(base + "ir_right.png", right),
           image::write_image(base + "depth_left.png", depth_image(world.surface(sim::CameraId::ir_left))),
-          write_truth(base + "truth.yaml", truth, t)}) {
+          write_truth(base + "truth.yaml", truth, t), raw ? write_grey(base + "ir_left.grey", left) : Status::ok(),
+          raw ? write_grey(base + "ir_right.grey", right) : Status::ok()}) {
       if (!s) {
         std::fprintf(stderr, "\nfabmark sim: %s\n", s.c_str());
         return 1;

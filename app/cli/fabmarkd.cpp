@@ -30,6 +30,10 @@
 //   calibration_dir: PATH     where the virtual rig's calibration is cached (default: the
 //                             cache directory, $CACHE_DIRECTORY under systemd)
 //   hold_pose_s: 0.5          keep projecting the last pose this long after losing it
+//   scanout_copy: PATH.ppm    on devices: what the projector scans out, read back through
+//                             the DRM card's writeback connector (vkms and many SoC display
+//                             engines have one) and rewritten as a PPM every period
+//   scanout_copy_period_s: 1  how often (0.05 to 3600)
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -43,9 +47,11 @@
 #include "app/cli/args.hpp"
 #include "app/cli/hardware_appliance.hpp"
 #include "app/cli/rig_calibration_run.hpp"
+#include "app/cli/scanout_copy.hpp"
 #include "app/cli/texture_option.hpp"
 #include "app/eval/virtual_appliance.hpp"
 #include "app/rig/yaml_file.hpp"
+#include "platform/clock.hpp"
 #include "platform/sd_notify.hpp"
 
 namespace {
@@ -70,6 +76,8 @@ struct DaemonConfig {
   bool compensation = false;
   std::string calibration_dir;  // empty: cli::default_cache_dir()
   double hold_pose_s = 0.5;
+  std::string scanout_copy;  // a PPM of what the projector scans out (writeback), rewritten each period
+  double scanout_copy_period_s = 1.0;
 };
 
 Result<DaemonConfig> read_config(const std::string& path) {
@@ -77,7 +85,8 @@ Result<DaemonConfig> read_config(const std::string& path) {
   FABMARK_TRY(yaml::open_yaml(path, 1 << 20, fs));
   const yaml::Fields f(path, fs.root(), "");
   FABMARK_TRY(f.only_keys({"rig", "rig_file", "layout", "object", "appearance", "rate_hz", "seed", "compensation",
-                           "calibration_dir", "hold_pose_s", "texture", "specular", "viewer"}));
+                           "calibration_dir", "hold_pose_s", "texture", "specular", "viewer", "scanout_copy",
+                           "scanout_copy_period_s"}));
   DaemonConfig c;
   FABMARK_TRY(f.text("rig", c.rig));
   if (f.has("rig_file")) {  // the spelling before one rig file: `rig: virtual` + `rig_file: PATH`
@@ -97,6 +106,8 @@ Result<DaemonConfig> read_config(const std::string& path) {
   FABMARK_TRY(f.flag("compensation", c.compensation));
   FABMARK_TRY(f.text("calibration_dir", c.calibration_dir));
   FABMARK_TRY(f.number("hold_pose_s", 0, 60, c.hold_pose_s));
+  FABMARK_TRY(f.text("scanout_copy", c.scanout_copy));
+  FABMARK_TRY(f.number("scanout_copy_period_s", 0.05, 3600, c.scanout_copy_period_s));
   std::string texture = "rainbow";
   double specular = 0;
   FABMARK_TRY(f.text("texture", texture));
@@ -126,6 +137,10 @@ struct Assembled {
 Result<Assembled> assemble(const DaemonConfig& c) {
   rig::RigFile file;
   std::string name;
+  if (c.rig == "virtual" && !c.scanout_copy.empty())
+    return Status::error(ErrorCode::invalid_argument,
+                         "scanout_copy: the copy is read back from a DRM projector's writeback connector; the "
+                         "built-in virtual rig has none (give a rig file with a devices: section)");
   if (c.rig == "virtual") {
     // The built-in virtual rig as calibration on the rig measured it (once, cached),
     // never the world's truth; a stop request ends the calibration too.
@@ -155,6 +170,7 @@ Result<Assembled> assemble(const DaemonConfig& c) {
     o.texture = c.texture;
     o.textures = c.textures;
     o.rate_hz = c.rate_hz;
+    o.scanout_copy = !c.scanout_copy.empty();
     auto h = cli::HardwareAppliance::create(o, config);
     if (!h) return h.status();
     a.description = "devices of " + name + ":\n" + (*h)->devices().summary();
@@ -162,6 +178,11 @@ Result<Assembled> assemble(const DaemonConfig& c) {
     a.appliance = &a.hardware_rig->appliance();
     return a;
   }
+  if (!c.scanout_copy.empty())
+    return Status::error(ErrorCode::invalid_argument,
+                         "scanout_copy: the copy is read back from a DRM projector's writeback connector; the rig "
+                         "'%s' has no devices: section (a virtual rig)",
+                         name.c_str());
   eval::VirtualApplianceOptions o;
   o.rig = std::move(file);
   o.rig_name = name;
@@ -213,6 +234,17 @@ int main(int argc, char** argv) {
   }
   if (stop_flag()->load()) return 0;  // stopped while starting: nothing was shown yet
   std::fprintf(stderr, "fabmarkd: %s\n", built->description.c_str());
+  // Its first copy comes a period after the loop starts presenting.
+  std::unique_ptr<cli::ScanoutCopier> copier;
+  if (!config->scanout_copy.empty() && built->hardware_rig) {
+    auto started = cli::ScanoutCopier::start(*built->hardware_rig->devices().projector(), config->scanout_copy,
+                                             config->scanout_copy_period_s);
+    if (!started) {
+      std::fprintf(stderr, "fabmarkd: %s\n", started.status().c_str());
+      return 2;
+    }
+    copier = std::move(*started);
+  }
   pipeline::Appliance& appliance = *built->appliance;
   Status result = Status::ok();
   std::atomic<bool> finished{false};
@@ -227,6 +259,7 @@ int main(int argc, char** argv) {
     nanosleep(&ts, nullptr);
   }
   (void)notifier->notify("READY=1\nSTATUS=projecting");
+
   const double ping = notifier->watchdog_s() > 0 ? notifier->watchdog_s() / 2 : 1.0;
   std::uint64_t last_frames = appliance.progress();
   double since_ping = 0;
@@ -240,17 +273,26 @@ int main(int argc, char** argv) {
       since_ping = 0;
       const std::uint64_t frames = appliance.progress();
       pipeline::PoseSample pose;
-      const bool tracking = appliance.latest_pose(pose);
+      // "tracking": a pose from IR frames exposed within the last ping interval
+      // (the mailbox keeps the last pose found, however old).
+      const MonoNs now_ns = monotonic_now_ns();
+      const bool fresh = appliance.latest_pose(pose) && now_ns - pose.exposure_ns < static_cast<MonoNs>(ping * 1e9);
+      char state[48] = "searching";
+      if (fresh && pose.state == pipeline::TrackState::tracking)
+        std::snprintf(state, sizeof state, "tracking on %d markers", pose.markers);
+      else if (fresh)
+        std::snprintf(state, sizeof state, "holding the last pose");
       char status[128];
       // The watchdog is fed only while the loop presents frames: a stalled loop
       // (a hung driver call, a stopped process) lets systemd restart us.
       std::snprintf(status, sizeof status, "%sSTATUS=%.1f fps, %s", frames > last_frames ? "WATCHDOG=1\n" : "",
-                    static_cast<double>(frames - last_frames) / ping, tracking ? "tracking" : "searching");
+                    static_cast<double>(frames - last_frames) / ping, state);
       (void)notifier->notify(status);  // a failed notification must not stop the projection
       last_frames = frames;
     }
   }
   loop.join();
+  copier.reset();  // before the projector it copies from
   (void)notifier->notify("STOPPING=1");
   if (!result) {
     std::fprintf(stderr, "fabmarkd: %s\n", result.c_str());

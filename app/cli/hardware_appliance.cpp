@@ -55,6 +55,7 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
 
   HardwareRigNeeds needs;
   needs.rgb = options.compensation;
+  needs.projector_writeback = options.scanout_copy;
   auto devices = open_rig != nullptr ? open_rig(*options.rig.devices, file, needs, context)
                                      : HardwareRig::open_real(*options.rig.devices, file, needs);
   if (!devices) return devices.status();

@@ -29,7 +29,8 @@ struct HardwareApplianceOptions {
   compensation::SurfaceTexture texture;                    // what the compensation shows on the object
   std::shared_ptr<compensation::TextureLibrary> textures;  // the images texture.image names (null: none)
   std::string bunny_ply;                                   // where the bunny's mesh is, if the layout names "bunny"
-  double rate_hz = 0;  // 0: the slower of the IR cameras' rate and the projector's refresh
+  double rate_hz = 0;         // 0: the slower of the IR cameras' rate and the projector's refresh
+  bool scanout_copy = false;  // the projector's writeback connector attached (DrmProjector::request_scanout_copy)
 };
 
 class HardwareAppliance {

@@ -97,6 +97,7 @@ Result<std::unique_ptr<HardwareRig>> HardwareRig::open(const rig::RigDevices& d,
     cfg.refresh_hz = p.refresh_hz;
     cfg.buffers = p.buffers;
     cfg.allow_atomic = p.atomic;
+    cfg.writeback = needs.projector_writeback;
     auto proj = drivers::drm::DrmProjector::open(sys, kms, cfg);
     if (!proj) return Status(proj.status()).prefix("%s: devices/projector: ", file.c_str());
     const hal::DisplayMode m = (*proj)->mode();

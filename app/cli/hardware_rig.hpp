@@ -24,6 +24,7 @@ struct HardwareRigNeeds {
   bool rgb = false;
   bool strobe = true;
   bool projector = true;
+  bool projector_writeback = false;  // attach the card's writeback connector (scan-out copies)
 };
 
 class HardwareRig {

@@ -14,6 +14,9 @@ struct DrmConfig {
   double refresh_hz = 0;     // 0: any refresh at that size (the first listed, usually the highest)
   int buffers = 2;           // 2 (double) or 3 (triple: acquire() never waits for a flip)
   bool allow_atomic = true;  // false forces legacy SETCRTC + PAGE_FLIP
+  // Attach the card's writeback connector, for copies of what is scanned out
+  // (DrmProjector::request_scanout_copy). Needs atomic KMS and a card that has one.
+  bool writeback = false;
 };
 
 }  // namespace fabmark::drivers::drm

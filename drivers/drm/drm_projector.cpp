@@ -83,6 +83,16 @@ Status DrmProjector::setup() {
     }
     // No usable pipe: stay legacy. The cap stays set, which legacy ioctls tolerate.
   }
+  if (config_.writeback) {
+    if (!atomic_)
+      return Status::error(ErrorCode::unsupported,
+                           "%s: a scan-out copy needs atomic KMS (writeback connectors), which this card does not "
+                           "offer%s",
+                           path, config_.allow_atomic ? "" : " with atomic forced off");
+    Status wb = kms_.attach_writeback(pipe_);
+    if (!wb) return wb.prefix("scan-out copy: ");
+    FABMARK_TRY(create_buffer(copy_));
+  }
   return modeset();
 }
 
@@ -141,10 +151,70 @@ Status DrmProjector::present(const hal::BackBuffer& buffer) {
   const std::uint64_t tag = static_cast<std::uint64_t>(buffer.index) + 1;
   // EBUSY from either path means the kernel still has a flip queued on the CRTC
   // (another client, or our own event not yet read); the caller retries after a vblank.
-  FABMARK_TRY(atomic_ ? kms_.atomic_commit(pipe_, buffers_[buffer.index].fb, nullptr, tag)
-                      : kms_.page_flip(crtc_id_, buffers_[buffer.index].fb, tag));
+  const std::uint32_t fb = buffers_[buffer.index].fb;
+  if (atomic_ && copy_state_.load(std::memory_order_acquire) == kCopyRequested) {
+    Status s = kms_.atomic_flip_writeback(pipe_, fb, tag, copy_.fb, &copy_fence_);
+    if (s) {
+      copy_state_.store(kCopyInFlight, std::memory_order_release);
+      pending_ = buffer.index;
+      return Status::ok();
+    }
+    if (s.code() == ErrorCode::busy) return s;
+    // The writeback was refused: the frame still goes on screen, the copy reports why.
+    copy_error_ = std::move(s);
+    copy_state_.store(kCopyFailed, std::memory_order_release);
+  }
+  FABMARK_TRY(atomic_ ? kms_.atomic_commit(pipe_, fb, nullptr, tag) : kms_.page_flip(crtc_id_, fb, tag));
   pending_ = buffer.index;
   return Status::ok();
+}
+
+bool DrmProjector::request_scanout_copy() noexcept {
+  int idle = kCopyIdle;
+  return can_copy_scanout() && copy_state_.compare_exchange_strong(idle, kCopyRequested, std::memory_order_acq_rel);
+}
+
+Result<DrmProjector::ScanoutCopy> DrmProjector::wait_scanout_copy(int timeout_ms) {
+  const MonoNs deadline = sys_.now_ns() + ms_to_ns(timeout_ms);
+  // Until a page flip has carried the request: the next frame, unless the loop stalls.
+  int state = copy_state_.load(std::memory_order_acquire);
+  while (state == kCopyRequested) {
+    if (sys_.now_ns() >= deadline)
+      return Status::error(ErrorCode::timeout, "%s: no frame was presented within %d ms to carry the scan-out copy",
+                           kms_.path(), timeout_ms);
+    sys_.sleep_until_ns(sys_.now_ns() + ms_to_ns(2));
+    state = copy_state_.load(std::memory_order_acquire);
+  }
+  if (state == kCopyFailed) return Status(copy_error_).prefix("scan-out copy: ");
+  if (state != kCopyInFlight)
+    return Status::error(ErrorCode::invalid_argument, "%s: no scan-out copy was requested", kms_.path());
+  if (copy_fence_ >= 0) {
+    for (;;) {
+      const MonoNs now = sys_.now_ns();
+      if (now >= deadline)
+        return Status::error(ErrorCode::timeout, "%s: the writeback fence did not signal within %d ms", kms_.path(),
+                             timeout_ms);
+      pollfd p{copy_fence_, POLLIN, 0};
+      const int r = sys_.poll(&p, 1, static_cast<int>((deadline - now + 999'999) / 1'000'000));
+      if (r == -1 && errno == EINTR) continue;
+      if (r == -1) return sys_error(kms_.path(), "poll(writeback fence)", errno);
+      if (r == 1) break;
+    }
+  }
+  ScanoutCopy c;
+  c.pixels = copy_.map.data();
+  c.width = mode_.width;
+  c.height = mode_.height;
+  c.stride = static_cast<int>(copy_.dumb.pitch);
+  return c;
+}
+
+void DrmProjector::release_scanout_copy() noexcept {
+  const int state = copy_state_.load(std::memory_order_acquire);
+  if (state != kCopyInFlight && state != kCopyFailed) return;
+  if (copy_fence_ >= 0) static_cast<void>(sys_.close(copy_fence_));
+  copy_fence_ = -1;
+  copy_state_.store(kCopyIdle, std::memory_order_release);
 }
 
 Status DrmProjector::wait_vblank(MonoNs deadline_ns) {
@@ -200,8 +270,10 @@ void DrmProjector::teardown() noexcept {
   // A buffer still queued for scanout must not be freed under the display engine.
   if (pending_ >= 0) static_cast<void>(wait_vblank(sys_.now_ns() + ms_to_ns(100)));
   restore();
-  for (int i = 0; i < kMaxBuffers; ++i) {
-    Buffer& b = buffers_[i];
+  if (copy_fence_ >= 0) static_cast<void>(sys_.close(copy_fence_));
+  copy_fence_ = -1;
+  for (int i = 0; i <= kMaxBuffers; ++i) {
+    Buffer& b = i < kMaxBuffers ? buffers_[i] : copy_;
     b.map.reset();
     if (b.fb != 0) kms_.remove_fb(b.fb);
     if (b.dumb.handle != 0) kms_.destroy_dumb(b.dumb.handle);

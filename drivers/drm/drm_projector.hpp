@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 
@@ -44,6 +45,25 @@ class DrmProjector final : public hal::Projector {
   // Which buffer is on screen (the last completed flip).
   [[nodiscard]] int front() const noexcept { return front_; }
 
+  // A copy of what the CRTC scans out, written by the card's writeback connector
+  // (DrmConfig::writeback): what a person in front of the projector sees, read
+  // back for a check or a remote view. Another thread asks with
+  // request_scanout_copy(); the next present() carries the writeback in its page
+  // flip; wait_scanout_copy() waits for the kernel's fence and shows the copy
+  // until release_scanout_copy(). The frame path touches one atomic and a
+  // descriptor the kernel fills: nothing is allocated, nothing waits.
+  struct ScanoutCopy {
+    const std::byte* pixels = nullptr;  // XRGB8888: B, G, R, X
+    int width = 0;
+    int height = 0;
+    int stride = 0;  // bytes per line
+  };
+  [[nodiscard]] bool can_copy_scanout() const noexcept { return copy_.fb != 0; }
+  // False without writeback, or while a copy is asked for or held.
+  bool request_scanout_copy() noexcept;
+  Result<ScanoutCopy> wait_scanout_copy(int timeout_ms);
+  void release_scanout_copy() noexcept;
+
  private:
   struct Buffer {
     DumbBuffer dumb;
@@ -75,6 +95,14 @@ class DrmProjector final : public hal::Projector {
   int front_ = -1;    // scanned out
   int pending_ = -1;  // queued flip, not yet completed
   int next_ = 0;      // round-robin start for acquire()
+  // The scan-out copy: requested by another thread, in flight once a flip carried
+  // it (copy_fence_ then holds the kernel's sync_file), failed if the kernel
+  // refused the writeback (copy_error_ says why; the frame was flipped without it).
+  enum CopyState : int { kCopyIdle, kCopyRequested, kCopyInFlight, kCopyFailed };
+  Buffer copy_;
+  std::atomic<int> copy_state_{kCopyIdle};
+  std::int32_t copy_fence_ = -1;
+  Status copy_error_;
   MonoNs last_vblank_ns_ = 0;
   FlipStats stats_;
 };

@@ -63,6 +63,10 @@ struct AtomicPipe {
   std::uint32_t plane_crtc_x = 0, plane_crtc_y = 0, plane_crtc_w = 0, plane_crtc_h = 0;
   std::uint32_t crtc_mode_id = 0, crtc_active = 0;
   std::uint32_t connector_crtc_id = 0;
+  // The writeback connector that copies what the CRTC scans out (0: none attached;
+  // see KmsDevice::attach_writeback) and its property ids.
+  std::uint32_t writeback = 0;
+  std::uint32_t writeback_crtc_id = 0, writeback_fb_id = 0, writeback_out_fence_ptr = 0;
 };
 
 // A completed page flip, from the DRM event.
@@ -108,6 +112,23 @@ class KmsDevice {
   virtual Status atomic_commit(const AtomicPipe& pipe, std::uint32_t fb_id, const drmModeModeInfo* mode,
                                std::uint64_t user_data) = 0;
 
+  // Writeback (DRM_CLIENT_CAP_WRITEBACK_CONNECTORS): finds a writeback connector
+  // whose encoder can take `pipe`'s CRTC and fills pipe.writeback*; the next
+  // modeset routes it to the CRTC. Cards without one (most PC GPUs; vkms and many
+  // SoC display engines have one) answer unsupported, as the base class does.
+  virtual Status attach_writeback(AtomicPipe& pipe) {
+    (void)pipe;
+    return Status::error(ErrorCode::unsupported, "%s: no writeback connectors on this card", path());
+  }
+  // A page flip (as atomic_commit without a mode) that also has the composed
+  // frame written into `writeback_fb` (XRGB8888, the mode's size); the kernel
+  // stores a sync_file descriptor in *out_fence that signals once it is written.
+  virtual Status atomic_flip_writeback(const AtomicPipe& pipe, std::uint32_t fb_id, std::uint64_t user_data,
+                                       std::uint32_t writeback_fb, std::int32_t* out_fence) {
+    (void)pipe, (void)fb_id, (void)user_data, (void)writeback_fb, (void)out_fence;
+    return Status::error(ErrorCode::unsupported, "%s: no writeback connectors on this card", path());
+  }
+
   // Reads what the card has queued (call when poll() says readable); appends
   // completed flips to `out` (at most `capacity`) and returns how many.
   virtual Result<int> read_flips(FlipEvent* out, int capacity) = 0;
@@ -142,6 +163,9 @@ class LibdrmDevice final : public KmsDevice {
   Result<AtomicPipe> atomic_pipe(std::uint32_t crtc_id, std::uint32_t connector_id) override;
   Status atomic_commit(const AtomicPipe& pipe, std::uint32_t fb_id, const drmModeModeInfo* mode,
                        std::uint64_t user_data) override;
+  Status attach_writeback(AtomicPipe& pipe) override;
+  Status atomic_flip_writeback(const AtomicPipe& pipe, std::uint32_t fb_id, std::uint64_t user_data,
+                               std::uint32_t writeback_fb, std::int32_t* out_fence) override;
   Result<int> read_flips(FlipEvent* out, int capacity) override;
 
  private:

@@ -240,26 +240,7 @@ Result<AtomicPipe> LibdrmDevice::atomic_pipe(std::uint32_t crtc_id, std::uint32_
 
 Status LibdrmDevice::atomic_commit(const AtomicPipe& p, std::uint32_t fb_id, const drmModeModeInfo* mode,
                                    std::uint64_t user_data) {
-  if (mode == nullptr) {
-    // A page flip: one property of one object. libdrm's drmModeAtomicCommit copies
-    // and sorts its request on the heap at every call, so the flip goes to the
-    // ioctl directly with its arrays on the stack: nothing is allocated per frame.
-    std::uint32_t objects[1] = {p.plane};
-    std::uint32_t counts[1] = {1};
-    std::uint32_t props[1] = {p.plane_fb_id};
-    std::uint64_t values[1] = {fb_id};
-    drm_mode_atomic atomic{};
-    atomic.flags = DRM_MODE_ATOMIC_NONBLOCK | DRM_MODE_PAGE_FLIP_EVENT;
-    atomic.count_objs = 1;
-    atomic.objs_ptr = reinterpret_cast<std::uintptr_t>(objects);
-    atomic.count_props_ptr = reinterpret_cast<std::uintptr_t>(counts);
-    atomic.props_ptr = reinterpret_cast<std::uintptr_t>(props);
-    atomic.prop_values_ptr = reinterpret_cast<std::uintptr_t>(values);
-    atomic.user_data = user_data;
-    if (drmIoctl(fd_.get(), DRM_IOCTL_MODE_ATOMIC, &atomic) != 0)
-      return sys_error(path(), "DRM_IOCTL_MODE_ATOMIC (page flip)", errno);
-    return Status::ok();
-  }
+  if (mode == nullptr) return atomic_flip_writeback(p, fb_id, user_data, 0, nullptr);
   std::unique_ptr<drmModeAtomicReq, FreeAtomic> req(drmModeAtomicAlloc());
   if (!req) return Status::error(ErrorCode::io_error, "%s: drmModeAtomicAlloc: out of memory", path());
   drmModeAtomicReq* r = req.get();
@@ -272,6 +253,9 @@ Status LibdrmDevice::atomic_commit(const AtomicPipe& p, std::uint32_t fb_id, con
     drmModeAtomicAddProperty(r, p.crtc, p.crtc_mode_id, new_blob);
     drmModeAtomicAddProperty(r, p.crtc, p.crtc_active, 1);
     drmModeAtomicAddProperty(r, p.connector, p.connector_crtc_id, p.crtc);
+    // The writeback connector rides on the CRTC from the modeset on, so that a
+    // copy later is a plain page flip with a framebuffer on it, not a modeset.
+    if (p.writeback != 0) drmModeAtomicAddProperty(r, p.writeback, p.writeback_crtc_id, p.crtc);
     drmModeAtomicAddProperty(r, p.plane, p.plane_crtc_id, p.crtc);
     // SRC_* are 16.16 fixed point, CRTC_* whole pixels.
     drmModeAtomicAddProperty(r, p.plane, p.plane_src_x, 0);
@@ -297,6 +281,68 @@ Status LibdrmDevice::atomic_commit(const AtomicPipe& p, std::uint32_t fb_id, con
     mode_blob_ = new_blob;
   }
   return Status::ok();
+}
+
+Status LibdrmDevice::atomic_flip_writeback(const AtomicPipe& p, std::uint32_t fb_id, std::uint64_t user_data,
+                                           std::uint32_t writeback_fb, std::int32_t* out_fence) {
+  // A page flip: the plane's framebuffer, and with a writeback the connector's
+  // framebuffer and fence pointer. libdrm's drmModeAtomicCommit copies and sorts
+  // its request on the heap at every call, so the flip goes to the ioctl directly
+  // with its arrays on the stack: nothing is allocated per frame.
+  const bool copy = writeback_fb != 0;
+  if (copy && (p.writeback == 0 || out_fence == nullptr))
+    return Status::error(ErrorCode::invalid_argument, "%s: no writeback connector attached to CRTC %u", path(), p.crtc);
+  std::uint32_t objects[2] = {p.plane, p.writeback};
+  std::uint32_t counts[2] = {1, 2};
+  std::uint32_t props[3] = {p.plane_fb_id, p.writeback_fb_id, p.writeback_out_fence_ptr};
+  std::uint64_t values[3] = {fb_id, writeback_fb, reinterpret_cast<std::uintptr_t>(out_fence)};
+  if (copy) *out_fence = -1;
+  drm_mode_atomic atomic{};
+  atomic.flags = DRM_MODE_ATOMIC_NONBLOCK | DRM_MODE_PAGE_FLIP_EVENT;
+  atomic.count_objs = copy ? 2 : 1;
+  atomic.objs_ptr = reinterpret_cast<std::uintptr_t>(objects);
+  atomic.count_props_ptr = reinterpret_cast<std::uintptr_t>(counts);
+  atomic.props_ptr = reinterpret_cast<std::uintptr_t>(props);
+  atomic.prop_values_ptr = reinterpret_cast<std::uintptr_t>(values);
+  atomic.user_data = user_data;
+  if (drmIoctl(fd_.get(), DRM_IOCTL_MODE_ATOMIC, &atomic) != 0)
+    return sys_error(
+        path(), copy ? "DRM_IOCTL_MODE_ATOMIC (page flip with writeback)" : "DRM_IOCTL_MODE_ATOMIC (page flip)", errno);
+  return Status::ok();
+}
+
+Status LibdrmDevice::attach_writeback(AtomicPipe& p) {
+  if (drmSetClientCap(fd_.get(), DRM_CLIENT_CAP_WRITEBACK_CONNECTORS, 1) != 0)
+    return sys_error(path(), "drmSetClientCap(DRM_CLIENT_CAP_WRITEBACK_CONNECTORS)", errno);
+  auto res = resources();  // now with the writeback connectors listed
+  if (!res) return res.status();
+  int crtc_index = -1;
+  for (std::size_t i = 0; i < res->crtcs.size(); ++i) {
+    if (res->crtcs[i] == p.crtc) crtc_index = static_cast<int>(i);
+  }
+  for (const std::uint32_t id : res->connectors) {
+    auto c = connector(id);
+    if (!c) return c.status();
+    if (c->type != DRM_MODE_CONNECTOR_WRITEBACK) continue;
+    bool reaches = false;
+    for (const std::uint32_t e : c->encoders) {
+      auto enc = encoder(e);
+      if (enc && crtc_index >= 0 && (enc->possible_crtcs & (1u << crtc_index)) != 0) reaches = true;
+    }
+    if (!reaches) continue;
+    AtomicPipe q = p;
+    q.writeback = id;
+    PropertyQuery wb_q[] = {{"CRTC_ID", &q.writeback_crtc_id, nullptr},
+                            {"WRITEBACK_FB_ID", &q.writeback_fb_id, nullptr},
+                            {"WRITEBACK_OUT_FENCE_PTR", &q.writeback_out_fence_ptr, nullptr}};
+    FABMARK_TRY(object_properties(fd_.get(), path(), id, DRM_MODE_OBJECT_CONNECTOR, wb_q, 3));
+    if (q.writeback_crtc_id == 0 || q.writeback_fb_id == 0 || q.writeback_out_fence_ptr == 0)
+      return Status::error(ErrorCode::unsupported, "%s: writeback connector %u lacks its atomic properties", path(),
+                           id);
+    p = q;
+    return Status::ok();
+  }
+  return Status::error(ErrorCode::unsupported, "%s: no writeback connector can take CRTC %u", path(), p.crtc);
 }
 
 Result<int> LibdrmDevice::read_flips(FlipEvent* out, int capacity) {

@@ -63,6 +63,17 @@ set_tests_properties(hil_boot PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 
 # boot_devices/rig.yaml (three vivid instances, the gpio-sim strobe, vkms), with
 # vivid's error injection mid-run (hil_boot_devices.sh).
 set(_bd ${CMAKE_CURRENT_SOURCE_DIR}/boot_devices)
+# The IR pair the guest's cameras show: the virtual rig renders the cone with its
+# test layout at the working volume's centre through the calibration blocks of
+# boot_devices/rig.yaml, as raw GREY frames for vivid's video outputs, with the
+# truth the cross-hairs are checked against.
+set(_frames ${CMAKE_CURRENT_BINARY_DIR}/hil-boot-frames)
+add_test(NAME hil_boot_frames
+         COMMAND $<TARGET_FILE:fabmark> sim render --rig ${_bd}/rig.yaml --frames 1 --raw --out ${_frames})
+set_tests_properties(hil_boot_frames PROPERTIES LABELS hil FIXTURES_SETUP hil_boot_frames TIMEOUT 120)
+# The cross-hair check inside the guest (dynamic: the systemd userland has the libraries).
+add_executable(hil_crosshairs hil_crosshairs.cpp)
+target_link_libraries(hil_crosshairs PRIVATE fabmark_rig fabmark_markers fabmark_platform fabmark_warnings)
 add_test(NAME hil_boot_devices
          COMMAND ${PROJECT_SOURCE_DIR}/toolchain/hil/boot-systemd boot_devices ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot_devices.sh
                  --file $<TARGET_FILE:fabmarkd>:/usr/local/bin/fabmarkd
@@ -73,7 +84,18 @@ add_test(NAME hil_boot_devices
                  --file ${_bd}/rig.yaml:/etc/fabmark/rig.yaml
                  --file ${_bd}/fabmark-hil-rig.service:/etc/systemd/system/fabmark-hil-rig.service
                  --file ${_bd}/rig-setup.sh:/usr/local/libexec/fabmark-hil/rig-setup.sh
+                 --file ${_bd}/fabmark-hil-feed.service:/etc/systemd/system/fabmark-hil-feed.service
+                 --file ${_bd}/feed-ir.sh:/usr/local/libexec/fabmark-hil/feed-ir.sh
+                 --file ${_frames}/0000_ir_left.grey:/var/lib/fabmark/ir-000.grey
+                 --file ${_frames}/0000_ir_right.grey:/var/lib/fabmark/ir-001.grey
+                 --file ${_frames}/0000_truth.yaml:/var/lib/fabmark/truth.yaml
+                 --file ${_frames}/layout.yaml:/var/lib/fabmark/layout.yaml
+                 --file $<TARGET_FILE:hil_crosshairs>:/usr/local/bin/hil_crosshairs
                  --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_systemd.sh:/usr/local/libexec/fabmark-hil/hil_systemd.sh
-                 --enable fabmarkd.service --enable fabmark-hil-rig.service
-                 --module "vivid n_devs=3 node_types=0x101,0x101,0x101" --module gpio-sim --module vkms --smp 2)
-set_tests_properties(hil_boot_devices PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 400)
+                 --enable fabmarkd.service --enable fabmark-hil-rig.service --enable fabmark-hil-feed.service
+                 # IR-left and IR-right: one HDMI input and one HDMI output each (the loop);
+                 # RGB: vivid's default inputs and outputs.
+                 --module "vivid n_devs=3 node_types=0x101,0x101,0x101 num_inputs=1,1,4 input_types=0x3,0x3,0xe4 num_outputs=1,1,2 output_types=0x1,0x1,0x2"
+                 --module gpio-sim --module vkms --smp 2)
+set_tests_properties(hil_boot_devices PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 400
+                     FIXTURES_REQUIRED hil_boot_frames)

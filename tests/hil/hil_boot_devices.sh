@@ -3,18 +3,24 @@
 # Boot to projection on devices under systemd (toolchain/hil/boot-systemd):
 # fabmarkd.service runs the hardware rig of tests/hil/boot_devices/rig.yaml
 # (vivid IR-left, IR-right and RGB cameras named by card + bus_info, the gpio-sim
-# strobe and trigger, the vkms projector). Checks:
+# strobe and trigger, the vkms projector). The IR cameras show the pair the
+# virtual rig rendered on the host at a known pose (hil_boot_frames), played into
+# vivid's HDMI outputs and looped to the HDMI inputs fabmarkd streams from
+# (feed-ir.sh). Checks:
 #   - boot to READY on devices (READY comes once the first frame is on screen)
 #   - active, not restarted, presenting frames across a watchdog interval
+#   - tracking the object, and the cross-hairs where the markers are: what vkms
+#     scanned out, read back through its writeback connector (fabmarkd's
+#     scanout_copy), against the rendered pose (hil_crosshairs: mean <= 1 px)
 #   - vivid's error injection on IR-left mid-run: a buffer flagged
 #     V4L2_BUF_FLAG_ERROR, a fatal streaming error (every later VIDIOC_DQBUF
 #     fails with EIO) and a disconnect (ENODEV; the node comes back when the last
 #     user closes it): after each the daemon is still active, was not restarted,
-#     and presents frames; after the disconnect it holds the re-registered node
-#   - kill -9: restarted by systemd and presenting again on vkms
+#     presents frames and tracks again; after the disconnect it holds the
+#     re-registered node
+#   - kill -9: restarted by systemd, projecting and tracking again, cross-hairs
+#     on the markers
 #   - systemctl stop (SIGTERM): exit 0
-# vivid shows its test pattern, not markers, so the loop searches throughout:
-# tracking after a fault and the cross-hairs' accuracy are not checked here.
 set -euo pipefail
 hil_name=boot_devices
 # shellcheck source=tests/hil/hil_systemd.sh
@@ -24,7 +30,7 @@ hil_name=boot_devices
 end=$(deadline_in 120)
 while before "$end" && [ "$(systemctl is-active fabmark-hil-rig.service || true)" = activating ]; do sleep 0.5; done
 if [ "$(systemctl is-active fabmark-hil-rig.service || true)" = active ] && [ -s /var/lib/fabmark/layout.yaml ]; then
-  ok "rig set-up: gpio-sim chip fabmark-hil, layout of $(wc -c </var/lib/fabmark/layout.yaml) bytes"
+  ok "rig set-up: gpio-sim chip fabmark-hil, vivid's HDMI loops, layout of $(wc -c </var/lib/fabmark/layout.yaml) bytes"
 else
   bad "fabmark-hil-rig.service: $(systemctl is-active fabmark-hil-rig.service || true)"
   journalctl -b -u fabmark-hil-rig.service --no-pager | tail -n 20 | sed 's/^/[hil] /'
@@ -42,6 +48,50 @@ else
 fi
 journalctl -b -u "$unit" --no-pager -o cat | grep -m 3 '^fabmarkd' | sed 's/^/[hil] /' || true
 if status=$(wait_projecting $((wd_s + 30))); then ok "projecting on vkms: $status"; else bad "no frames: $status"; fi
+
+# "tracking on N markers" in STATUS= (sent each half watchdog interval): a pose
+# from IR frames exposed since the last status. Prints the status; gives up after $1 s.
+wait_tracking() {
+  local end status=""
+  end=$(deadline_in "$1")
+  while before "$end"; do
+    status=$(prop StatusText)
+    if [[ $status == *"tracking on"* ]]; then
+      echo "$status"
+      return 0
+    fi
+    sleep 0.5
+  done
+  echo "${status:-no status}"
+  return 1
+}
+# The cross-hairs in a scan-out copy written after this call (every 2 s), scored
+# against the pose the frames were rendered at.
+check_crosshairs() {
+  local copy=/run/fabmark/scanout.ppm t0 end out
+  t0=$(date +%s)
+  end=$(deadline_in 30)
+  while before "$end" && ! { [ -f "$copy" ] && [ "$(stat -c %Y "$copy")" -gt "$t0" ]; }; do sleep 0.5; done
+  if [ ! -f "$copy" ] || [ "$(stat -c %Y "$copy")" -le "$t0" ]; then
+    bad "$1: no scan-out copy written in 30 s"
+    return
+  fi
+  if out=$(hil_crosshairs --rig /etc/fabmark/rig.yaml --layout /var/lib/fabmark/layout.yaml \
+    --truth /var/lib/fabmark/truth.yaml --image "$copy" --max-mean-px 1); then
+    ok "$1: $(tail -n 1 <<<"$out") (vkms writeback)"
+  else
+    bad "$1: $(tail -n 1 <<<"$out")"
+  fi
+  sed 's/^/[hil]   /' <<<"$out"
+}
+t0=$(now_us)
+if status=$(wait_tracking 90); then
+  ok "tracking the rendered pair through vivid's loop: $status ($(secs $(($(now_us) - t0))) s after projecting)"
+  check_crosshairs "cross-hairs at the rendered pose"
+else
+  bad "not tracking 90 s after projecting: $status"
+  journalctl -b -u fabmark-hil-feed.service --no-pager -o cat | tail -n 10 | sed 's/^/[hil] feeder: /'
+fi
 
 # Active, not restarted (NRestarts as given) and presenting frames, $1 s from now.
 still_running() {
@@ -71,6 +121,12 @@ for fault in inject_v4l2_buf_flag_error inject_fatal_streaming_error disconnect;
     # Several seconds: the camera is reopened with a back-off of up to 1 s, and
     # the emulated machine runs a few frames a second.
     still_running "after $fault" "$restarts" 8
+    t0=$(now_us)
+    if status=$(wait_tracking 60); then
+      ok "after $fault: tracking again $(secs $(($(now_us) - t0))) s later: $status"
+    else
+      bad "after $fault: not tracking 60 s later: $status"
+    fi
     if [ "$fault" = disconnect ]; then
       # The unplugged node is gone (the daemon's old descriptor reads "(deleted)")
       # and vivid registers it again once that descriptor is closed: a daemon that
@@ -95,6 +151,12 @@ kill -9 "$pid" || { echo "[hil] FAIL kill -9 $pid"; echo "HIL-FAIL $hil_name"; e
 if entered=$(wait_active_since "$t0" "$pid" 120); then
   ok "kill -9 $pid: first frame on vkms again (pid $(prop MainPID)) after $(secs $((entered - t0))) s (RestartSec included)"
   if status=$(wait_projecting $((wd_s + 30))); then ok "projecting again: $status"; else bad "no frames after kill -9: $status"; fi
+  if status=$(wait_tracking 90); then
+    ok "kill -9: tracking again: $status"
+    check_crosshairs "kill -9: cross-hairs at the rendered pose"
+  else
+    bad "kill -9: not tracking 90 s after the restart: $status"
+  fi
 else
   bad "kill -9: $unit not active again within 120 s ($(systemctl is-active "$unit" || true))"
 fi

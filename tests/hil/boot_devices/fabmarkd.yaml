@@ -6,3 +6,7 @@
 rig: /etc/fabmark/rig.yaml
 layout: /var/lib/fabmark/layout.yaml
 rate_hz: 10
+# What vkms scans out, read back through its writeback connector every 2 s, for
+# the cross-hair check (hil_crosshairs); /run/fabmark is the unit's RuntimeDirectory.
+scanout_copy: /run/fabmark/scanout.ppm
+scanout_copy_period_s: 2

@@ -72,6 +72,18 @@ TEST(FabmarkdCli, ConfigErrorsNameTheKeyAndExitTwo) {
   EXPECT_EQ(run_daemon("--config " + tmp.path("d.yaml") + " --verbose").status, 2);
 }
 
+TEST(FabmarkdCli, ScanoutCopyIsRefusedWithoutADrmProjector) {
+  ScratchDir tmp("fabmarkd_scanout_");
+  write(tmp.path("d.yaml"), "rig: virtual\nscanout_copy: " + tmp.path("s.ppm") + "\n");
+  const auto r = run_daemon("--config " + tmp.path("d.yaml"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_TRUE(has(r.out, "scanout_copy: the copy is read back from a DRM projector's writeback connector")) << r.out;
+  write(tmp.path("p.yaml"), "scanout_copy_period_s: 0\n");
+  const auto p = run_daemon("--config " + tmp.path("p.yaml"));
+  EXPECT_EQ(p.status, 2) << p.out;
+  EXPECT_TRUE(has(p.out, "scanout_copy_period_s: 0 is outside 0.05 to 3600")) << p.out;
+}
+
 TEST(FabmarkdCli, HardwareRigWithAbsentDevicesExitsOneNamingTheDevice) {
   ScratchDir tmp("fabmarkd_hw_");
   write(tmp.path("rig.yaml"),

@@ -44,7 +44,10 @@ MATCHER_P2(ModeIs, w, h, "") { return arg != nullptr && arg->hdisplay == w && ar
 class CardSys : public Sys {
  public:
   int open(const char*, int) override { return 5; }
-  int close(int) override { return 0; }
+  int close(int fd) override {
+    closed.push_back(fd);
+    return 0;
+  }
   int ioctl(int, unsigned long, void*) override { return 0; }
   int poll(pollfd* fds, nfds_t, int timeout_ms) override {
     if (!readable) {
@@ -75,6 +78,7 @@ class CardSys : public Sys {
   int unmapped = 0;
   std::vector<std::vector<std::byte>> memory;
   std::vector<char> events;
+  std::vector<int> closed;
 };
 
 class MockKms : public KmsDevice {
@@ -103,6 +107,11 @@ class MockKms : public KmsDevice {
   MOCK_METHOD(Result<AtomicPipe>, atomic_pipe, (std::uint32_t crtc, std::uint32_t connector), (override));
   MOCK_METHOD(Status, atomic_commit,
               (const AtomicPipe& pipe, std::uint32_t fb, const drmModeModeInfo* mode, std::uint64_t user_data),
+              (override));
+  MOCK_METHOD(Status, attach_writeback, (AtomicPipe & pipe), (override));
+  MOCK_METHOD(Status, atomic_flip_writeback,
+              (const AtomicPipe& pipe, std::uint32_t fb, std::uint64_t user_data, std::uint32_t writeback_fb,
+               std::int32_t* out_fence),
               (override));
   MOCK_METHOD(Result<int>, read_flips, (FlipEvent * out, int capacity), (override));
 };
@@ -233,6 +242,107 @@ TEST_F(DrmProjectorTest, AtomicCommitsWhenTheDriverHasThem) {
   complete_flip(2, 1, 7'000'000'000);
   ASSERT_TRUE((*p)->wait_vblank(sys.clock + ms_to_ns(50)));
   ::testing::Mock::VerifyAndClearExpectations(&kms);
+}
+
+MATCHER_P(WritesBackThrough, connector, "") { return arg.writeback == connector; }
+
+TEST_F(DrmProjectorTest, ScanoutCopyRidesOnTheNextFlipAndIsShownOnceTheFenceSignals) {
+  config.writeback = true;
+  AtomicPipe pipe;
+  pipe.plane = 50;
+  pipe.crtc = 40;
+  EXPECT_CALL(kms, enable_atomic()).WillOnce(Return(Status::ok()));
+  EXPECT_CALL(kms, atomic_pipe(40, 31)).WillOnce(Return(Result<AtomicPipe>(pipe)));
+  EXPECT_CALL(kms, attach_writeback(_)).WillOnce(Invoke([](AtomicPipe& p) {
+    p.writeback = 77;
+    return Status::ok();
+  }));
+  // The modeset routes the writeback connector (the pipe carries it) and shows buffer 0.
+  EXPECT_CALL(kms, atomic_commit(WritesBackThrough(77u), 101, ModeIs(1024, 768), 0)).WillOnce(Return(Status::ok()));
+  auto p = DrmProjector::open(sys, kms, config);
+  ASSERT_TRUE(p) << p.status().c_str();
+  DrmProjector& out = **p;
+  ASSERT_TRUE(out.can_copy_scanout());
+  // Buffers 0 and 1 are handles 1 and 2 (fb 101, 102); the copy is handle 3 (fb 103).
+  ASSERT_EQ(sys.memory.size(), 3u);
+
+  // Without a request a flip is a plain one.
+  auto back = out.acquire();
+  ASSERT_TRUE(back);
+  EXPECT_CALL(kms, atomic_commit(_, 102, IsNull(), 2)).WillOnce(Return(Status::ok()));
+  ASSERT_TRUE(out.present(*back));
+  complete_flip(2, 1, 7'000'000'000);
+  ASSERT_TRUE(out.wait_vblank(sys.clock + ms_to_ns(50)));
+
+  ASSERT_TRUE(out.request_scanout_copy());
+  EXPECT_FALSE(out.request_scanout_copy());  // one at a time
+  back = out.acquire();
+  ASSERT_TRUE(back);
+  EXPECT_CALL(kms, atomic_flip_writeback(_, 101, 1, 103, NotNull()))
+      .WillOnce(Invoke([](const AtomicPipe&, std::uint32_t, std::uint64_t, std::uint32_t, std::int32_t* fence) {
+        *fence = 9;  // the sync_file the kernel hands back
+        return Status::ok();
+      }));
+  ASSERT_TRUE(out.present(*back));
+  sys.memory[2][4096 * 10 + 4 * 20] = std::byte{0x5a};  // what the writeback wrote
+  auto copy = out.wait_scanout_copy(100);
+  ASSERT_TRUE(copy) << copy.status().c_str();
+  EXPECT_EQ(copy->width, 1024);
+  EXPECT_EQ(copy->height, 768);
+  EXPECT_EQ(copy->stride, 4096);
+  EXPECT_EQ(copy->pixels[4096 * 10 + 4 * 20], std::byte{0x5a});
+  EXPECT_FALSE(out.request_scanout_copy());  // held until released
+  out.release_scanout_copy();
+  EXPECT_THAT(sys.closed, ::testing::Contains(9));
+  EXPECT_TRUE(out.request_scanout_copy());
+  ::testing::Mock::VerifyAndClearExpectations(&kms);
+}
+
+TEST_F(DrmProjectorTest, ARefusedWritebackStillShowsTheFrameAndSaysWhy) {
+  config.writeback = true;
+  AtomicPipe pipe;
+  pipe.plane = 50;
+  pipe.crtc = 40;
+  EXPECT_CALL(kms, enable_atomic()).WillOnce(Return(Status::ok()));
+  EXPECT_CALL(kms, atomic_pipe(40, 31)).WillOnce(Return(Result<AtomicPipe>(pipe)));
+  EXPECT_CALL(kms, attach_writeback(_)).WillOnce(Invoke([](AtomicPipe& p) {
+    p.writeback = 77;
+    return Status::ok();
+  }));
+  auto p = DrmProjector::open(sys, kms, config);
+  ASSERT_TRUE(p) << p.status().c_str();
+  ASSERT_TRUE((*p)->request_scanout_copy());
+  auto back = (*p)->acquire();
+  ASSERT_TRUE(back);
+  EXPECT_CALL(kms, atomic_flip_writeback(_, 102, 2, 103, NotNull()))
+      .WillOnce(Return(Status::error(ErrorCode::invalid_argument, "DRM_IOCTL_MODE_ATOMIC: Invalid argument")));
+  EXPECT_CALL(kms, atomic_commit(_, 102, IsNull(), 2)).WillOnce(Return(Status::ok()));
+  ASSERT_TRUE((*p)->present(*back));
+  auto copy = (*p)->wait_scanout_copy(100);
+  ASSERT_FALSE(copy);
+  EXPECT_THAT(copy.status().c_str(), HasSubstr("scan-out copy: DRM_IOCTL_MODE_ATOMIC: Invalid argument"));
+  (*p)->release_scanout_copy();
+  EXPECT_TRUE((*p)->request_scanout_copy());
+}
+
+TEST_F(DrmProjectorTest, ScanoutCopyOnACardWithoutWritebackIsRefusedAtOpen) {
+  config.writeback = true;
+  AtomicPipe pipe;
+  pipe.plane = 50;
+  pipe.crtc = 40;
+  EXPECT_CALL(kms, enable_atomic()).WillOnce(Return(Status::ok()));
+  EXPECT_CALL(kms, atomic_pipe(40, 31)).WillOnce(Return(Result<AtomicPipe>(pipe)));
+  EXPECT_CALL(kms, attach_writeback(_))
+      .WillOnce(
+          Return(Status::error(ErrorCode::unsupported, "/dev/dri/card0: no writeback connector can take CRTC 40")));
+  auto p = DrmProjector::open(sys, kms, config);
+  ASSERT_FALSE(p);
+  EXPECT_THAT(p.status().c_str(), HasSubstr("scan-out copy: /dev/dri/card0: no writeback connector can take CRTC 40"));
+
+  config.allow_atomic = false;  // legacy KMS has no writeback at all
+  auto legacy = DrmProjector::open(sys, kms, config);
+  ASSERT_FALSE(legacy);
+  EXPECT_THAT(legacy.status().c_str(), HasSubstr("needs atomic KMS"));
 }
 
 TEST_F(DrmProjectorTest, AtomicWithoutAPrimaryPlaneFallsBackToLegacy) {
