@@ -262,20 +262,22 @@ int main(int argc, char** argv) {
 
   const double ping = notifier->watchdog_s() > 0 ? notifier->watchdog_s() / 2 : 1.0;
   std::uint64_t last_frames = appliance.progress();
-  double since_ping = 0;
+  // On the clock, not counted in sleeps: a sleep can overrun (an emulated or a
+  // loaded machine), and the frame rate must not read high for it.
+  MonoNs last_ping_ns = monotonic_now_ns();
   while (!finished.load()) {
     // 5 ms: the loop's end (a stop request) is seen at once, not a share of the
     // 100 ms that SIGTERM to exit may take.
     const timespec ts{0, 5'000'000};
     nanosleep(&ts, nullptr);
-    since_ping += 0.005;
-    if (since_ping >= ping) {
-      since_ping = 0;
+    const MonoNs now_ns = monotonic_now_ns();
+    if (static_cast<double>(now_ns - last_ping_ns) >= ping * 1e9) {
+      const double elapsed_s = static_cast<double>(now_ns - last_ping_ns) * 1e-9;
+      last_ping_ns = now_ns;
       const std::uint64_t frames = appliance.progress();
       pipeline::PoseSample pose;
       // "tracking": a pose from IR frames exposed within the last ping interval
       // (the mailbox keeps the last pose found, however old).
-      const MonoNs now_ns = monotonic_now_ns();
       const bool fresh = appliance.latest_pose(pose) && now_ns - pose.exposure_ns < static_cast<MonoNs>(ping * 1e9);
       char state[48] = "searching";
       if (fresh && pose.state == pipeline::TrackState::tracking)
@@ -286,7 +288,7 @@ int main(int argc, char** argv) {
       // The watchdog is fed only while the loop presents frames: a stalled loop
       // (a hung driver call, a stopped process) lets systemd restart us.
       std::snprintf(status, sizeof status, "%sSTATUS=%.1f fps, %s", frames > last_frames ? "WATCHDOG=1\n" : "",
-                    static_cast<double>(frames - last_frames) / ping, state);
+                    static_cast<double>(frames - last_frames) / elapsed_s, state);
       (void)notifier->notify(status);  // a failed notification must not stop the projection
       last_frames = frames;
     }

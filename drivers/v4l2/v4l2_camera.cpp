@@ -299,7 +299,11 @@ Result<hal::FrameView> V4l2Camera::dequeue() {
   v4l2_buffer buf{};
   buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   buf.memory = V4L2_MEMORY_MMAP;
-  if (xioctl(sys_, fd_.get(), VIDIOC_DQBUF, &buf) == -1) return sys_error(path(), "VIDIOC_DQBUF", errno);
+  dequeue_errno_ = 0;
+  if (xioctl(sys_, fd_.get(), VIDIOC_DQBUF, &buf) == -1) {
+    dequeue_errno_ = errno;
+    return sys_error(path(), "VIDIOC_DQBUF", errno);
+  }
   const int index = static_cast<int>(buf.index);
   if (index < 0 || index >= buffer_count_)
     return Status::error(ErrorCode::internal, "%s: VIDIOC_DQBUF returned buffer %d of %d", path(), index,
@@ -358,7 +362,10 @@ Result<hal::FrameView> V4l2Camera::wait(MonoNs deadline_ns) {
     auto frame = dequeue();
     if (frame) return frame;
     const ErrorCode code = frame.status().code();
-    if (code == ErrorCode::device_lost) return lose(frame.status());
+    // ENODEV: unplugged. EIO: the driver broke the stream (vb2_queue_error; a USB
+    // camera's transfer error), and only stopping it recovers. Either way: close
+    // now, reopen with back-off.
+    if (code == ErrorCode::device_lost || dequeue_errno_ == EIO) return lose(frame.status());
     if (code != ErrorCode::busy) return frame.status();
 
     const MonoNs now = sys_.now_ns();
@@ -377,7 +384,7 @@ Result<hal::FrameView> V4l2Camera::wait(MonoNs deadline_ns) {
       // DQBUF tells which (ENODEV for a vanished device).
       auto again = dequeue();
       if (again) return again;
-      if (again.status().code() == ErrorCode::device_lost) return lose(again.status());
+      if (again.status().code() == ErrorCode::device_lost || dequeue_errno_ == EIO) return lose(again.status());
       Status s = again.status();
       return s.prefix("poll reported POLLERR: ");
     }

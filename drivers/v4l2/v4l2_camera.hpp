@@ -88,6 +88,7 @@ class V4l2Camera final : public hal::Camera {
   std::uint32_t generation_ = 0;
   bool streaming_ = false;  // what the caller asked for (start/stop)
   bool lost_ = false;
+  int dequeue_errno_ = 0;  // errno of the last failed VIDIOC_DQBUF (EIO: the stream is broken)
   MonoNs backoff_ns_ = 0;
   MonoNs next_reopen_ns_ = 0;
   Status last_loss_;

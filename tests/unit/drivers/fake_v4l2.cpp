@@ -44,6 +44,10 @@ int FakeV4l2::close(int fd) {
     return -1;
   }
   --open_fds;
+  if (open_fds == 0) {  // the last close stops the stream, as vb2's release does
+    streaming = false;
+    stream_broken = false;
+  }
   return 0;
 }
 
@@ -160,6 +164,10 @@ int FakeV4l2::ioctl(int fd, unsigned long request, void* arg) {
     }
     case VIDIOC_DQBUF: {
       auto* b = static_cast<v4l2_buffer*>(arg);
+      if (stream_broken) {  // vb2_queue_error(): every DQBUF fails until the stream is stopped
+        errno = EIO;
+        return -1;
+      }
       if (!streaming || ready == 0) {
         errno = EAGAIN;
         return -1;
@@ -177,6 +185,7 @@ int FakeV4l2::ioctl(int fd, unsigned long request, void* arg) {
     case VIDIOC_STREAMON: streaming = true; return 0;
     case VIDIOC_STREAMOFF:
       streaming = false;
+      stream_broken = false;
       queued.clear();
       ready = 0;
       return 0;

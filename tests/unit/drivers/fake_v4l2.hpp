@@ -68,6 +68,9 @@ class FakeV4l2 : public Sys {
   }
   void fail_once(unsigned long request, int err) { fail_[request] = err; }
   void skip_frames(std::uint32_t n) { sequence += n; }
+  // vivid's "Inject Fatal Streaming Error" (vb2_queue_error): DQBUF fails with EIO
+  // until STREAMOFF or the last close.
+  bool stream_broken = false;
 
  private:
   int buffer_count_ = 0;

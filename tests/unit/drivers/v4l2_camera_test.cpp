@@ -260,6 +260,31 @@ TEST_F(V4l2CameraTest, DqbufEnodevClosesThenReopensWithDoublingBackoff) {
   c.release(*back);
 }
 
+TEST_F(V4l2CameraTest, BrokenStreamIsReopenedAndStreamsAgain) {
+  V4l2Config config = grey_vga();
+  config.reopen_backoff_ns = ms_to_ns(10);
+  auto cam = V4l2Camera::open(sys, config);
+  ASSERT_TRUE(cam && (*cam)->start());
+  V4l2Camera& c = **cam;
+  auto first = c.wait(device.clock_ns + ms_to_ns(100));
+  ASSERT_TRUE(first);
+  c.release(*first);
+
+  // The queue is broken: waiting on it again would fail for ever. The camera
+  // closes it, and the next wait reopens and streams again.
+  device.stream_broken = true;
+  auto broken = c.wait(device.clock_ns + ms_to_ns(100));
+  ASSERT_FALSE(broken);
+  EXPECT_THAT(broken.status().c_str(), HasSubstr("/dev/video0: VIDIOC_DQBUF: Input/output error"));
+  EXPECT_TRUE(c.lost());
+  EXPECT_EQ(device.open_fds, 0);
+  auto back = c.wait(device.clock_ns + ms_to_ns(100));
+  ASSERT_TRUE(back) << back.status().c_str();
+  EXPECT_EQ(c.stats().reopens, 1u);
+  EXPECT_TRUE(device.streaming);
+  c.release(*back);
+}
+
 TEST_F(V4l2CameraTest, PollErrorOnUnplugIsDeviceLost) {
   auto cam = V4l2Camera::open(sys, grey_vga());
   ASSERT_TRUE(cam && (*cam)->start());
