@@ -10,10 +10,14 @@ namespace {
 
 // Samples along the motion: one per pixel of travel keeps the average a box of the
 // motion's length (as the sensor integrates it); the cap bounds the cost for a
-// motion far beyond anything the trackers follow (16 px over 2 ms is 4 m/s).
-constexpr int kMaxSamples = 16;
+// motion far beyond anything the trackers follow (64 px is 16 m/s over the IR
+// strobe's 2 ms, and 0.5 m/s over the RGB camera's 16.7 ms at its 3600 px focal
+// length).
+constexpr int kMaxSamples = 64;
 
-inline float bilinear(const cv::Mat& img, float x, float y) noexcept {
+// Bilinear read of channel `ch` of a `Channels`-channel float image.
+template <int Channels>
+inline float bilinear(const cv::Mat& img, float x, float y, int ch) noexcept {
   x = std::clamp(x, 0.f, static_cast<float>(img.cols - 1));
   y = std::clamp(y, 0.f, static_cast<float>(img.rows - 1));
   const int x0 = std::min(static_cast<int>(x), img.cols - 2 < 0 ? 0 : img.cols - 2);
@@ -22,7 +26,8 @@ inline float bilinear(const cv::Mat& img, float x, float y) noexcept {
   const float wx = x - static_cast<float>(x0), wy = y - static_cast<float>(y0);
   const float* r0 = img.ptr<float>(y0);
   const float* r1 = img.ptr<float>(y1);
-  return (r0[x0] * (1 - wx) + r0[x1] * wx) * (1 - wy) + (r1[x0] * (1 - wx) + r1[x1] * wx) * wy;
+  const auto at = [ch](const float* r, int xx) { return r[Channels * xx + ch]; };
+  return (at(r0, x0) * (1 - wx) + at(r0, x1) * wx) * (1 - wy) + (at(r1, x0) * (1 - wx) + at(r1, x1) * wx) * wy;
 }
 
 }  // namespace
@@ -73,11 +78,26 @@ void MotionBlur::measure(const render::SurfaceBuffer& view, const geometry::Pinh
   extent_ = std::sqrt(longest2);
 }
 
+cv::Rect MotionBlur::reach(const cv::Rect& region, int width, int height) const noexcept {
+  const int r = reach_px();
+  return cv::Rect(region.x - r, region.y - r, region.width + 2 * r, region.height + 2 * r) &
+         cv::Rect(0, 0, width, height);
+}
+
 void MotionBlur::apply(cv::Mat& irradiance, const cv::Rect& region) {
+  if (irradiance.type() == CV_32FC3)
+    apply_channels<3>(irradiance, region);
+  else
+    apply_channels<1>(irradiance, region);
+}
+
+template <int Channels>
+void MotionBlur::apply_channels(cv::Mat& irradiance, const cv::Rect& region) {
   if (extent_ < 0.05f || region.area() <= 0) return;  // a twentieth of a pixel: nothing to see
   // The region changes size with the object: copy into a view of a buffer sized once
   // for the whole image, so no frame allocates.
-  if (sharp_.rows < irradiance.rows || sharp_.cols < irradiance.cols) sharp_.create(irradiance.size(), CV_32F);
+  if (sharp_.rows < irradiance.rows || sharp_.cols < irradiance.cols || sharp_.type() != irradiance.type())
+    sharp_.create(irradiance.size(), irradiance.type());
   cv::Mat sharp = sharp_(cv::Rect(0, 0, region.width, region.height));
   irradiance(region).copyTo(sharp);
   for (int y = region.y; y < region.y + region.height; ++y) {
@@ -93,13 +113,14 @@ void MotionBlur::apply(cv::Mat& irradiance, const cv::Rect& region) {
       const float length = std::sqrt(dx * dx + dy * dy);
       if (length < 0.05f) continue;
       const int samples = std::clamp(static_cast<int>(std::ceil(length)) + 1, 2, kMaxSamples);
-      float sum = 0;
+      float sum[Channels] = {};
       for (int k = 0; k < samples; ++k) {
         // Midpoints of equal sub-intervals of the exposure (s in [-1/2, 1/2]).
         const float s = (static_cast<float>(k) + 0.5f) / static_cast<float>(samples) - 0.5f;
-        sum += bilinear(sharp, static_cast<float>(x - region.x) - s * dx, static_cast<float>(y - region.y) - s * dy);
+        const float sx = static_cast<float>(x - region.x) - s * dx, sy = static_cast<float>(y - region.y) - s * dy;
+        for (int ch = 0; ch < Channels; ++ch) sum[ch] += bilinear<Channels>(sharp, sx, sy, ch);
       }
-      out[x] = sum / static_cast<float>(samples);
+      for (int ch = 0; ch < Channels; ++ch) out[Channels * x + ch] = sum[ch] / static_cast<float>(samples);
     }
   }
 }

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// IR motion blur: a camera integrates the light over its exposure while the object
-// moves. The exposure is rendered once, at its middle pose, and each pixel then
-// averages that image along its own image-space motion over the exposure:
+// Motion blur: a camera integrates the light over its exposure while the object
+// moves (the IR cameras over the strobe's pulse, the RGB camera over its exposure). The exposure is rendered once, at
+// its middle pose, and each pixel then averages that image along its own image-space motion over the exposure:
 //   I(x) = integral over s in [-1/2, 1/2] of I_mid(x - s m(x)) ds,
 // m(x) = the image displacement, start to end of the exposure, of the surface point
 // the pixel sees at mid-exposure (pinhole projection; the lens distortion changes
@@ -30,8 +30,10 @@ class MotionBlur {
   [[nodiscard]] float extent_px() const noexcept { return extent_; }
   // How far the blur reaches outside the object's region: half the longest motion.
   [[nodiscard]] int reach_px() const noexcept { return static_cast<int>(std::ceil(0.5f * extent_)) + 1; }
-  // Blurs `irradiance` (CV_32F) inside `region` along the measured motion.
+  // Blurs `irradiance` (CV_32F or CV_32FC3) inside `region` along the measured motion.
   void apply(cv::Mat& irradiance, const cv::Rect& region);
+  // `region` grown by the blur's reach and kept inside a width x height image.
+  [[nodiscard]] cv::Rect reach(const cv::Rect& region, int width, int height) const noexcept;
 
  private:
   int width_ = 0;
@@ -39,6 +41,9 @@ class MotionBlur {
   std::vector<float> mx_, my_;                             // per pixel motion, start to end, pixels; NaN: no object
   float mean_x_ = 0, mean_y_ = 0, extent_ = 0;
   cv::Mat sharp_;  // the mid-exposure image of the region (image-sized, once)
+
+  template <int Channels>
+  void apply_channels(cv::Mat& irradiance, const cv::Rect& region);
 };
 
 }  // namespace fabmark::sim

@@ -110,7 +110,7 @@ Status RgbCapture::capture(const render::SurfaceBuffer& surface, const Eigen::Ve
 
 Status RgbCapture::capture(const render::SurfaceBuffer& surface, const Eigen::Vector3f& base_colour,
                            const cv::Mat& projector_rgb, const cv::Mat& second, float first_share, cv::Mat& out,
-                           RgbCaptureStats& stats) {
+                           RgbCaptureStats& stats, MotionBlur* motion) {
   if (surface.width != camera_width_ || surface.height != camera_height_) {
     return Status::error(ErrorCode::invalid_argument, "rgb capture: surface buffer %dx%d; camera is %dx%d",
                          surface.width, surface.height, camera_width_, camera_height_);
@@ -219,6 +219,16 @@ Status RgbCapture::capture(const render::SurfaceBuffer& surface, const Eigen::Ve
       const float printed = 1.f - ink_[ch] * (1.f - albedo);  // the printer's ink colour (print_model.hpp)
       c[ch] = vignette * (printed * base_colour[ch] * light[ch] + gloss * vp[ch]);
     }
+  }
+  if (motion != nullptr && motion->extent_px() > 0.f) {
+    // The light a pixel gathers over the exposure, as the object slides under it;
+    // the silhouette smears outward, so the region grows by the blur's reach.
+    const bool roi = surface.roi_x1 > surface.roi_x0 && surface.roi_y1 > surface.roi_y0;
+    const cv::Rect seen =
+        roi ? cv::Rect(surface.roi_x0, surface.roi_y0, surface.roi_x1 - surface.roi_x0, surface.roi_y1 - surface.roi_y0)
+            : cv::Rect(0, 0, camera_width_, camera_height_);
+    cv::Mat image(camera_height_, camera_width_, CV_32FC3, irradiance_.data());
+    motion->apply(image, motion->reach(seen, camera_width_, camera_height_));
   }
   blur(irradiance_, camera_width_, camera_height_, camera_kernel_);
 

@@ -25,6 +25,7 @@
 #include "app/render/surface_buffer.hpp"
 #include "app/rig/virtual_world.hpp"
 #include "app/sim/ir_imager.hpp"
+#include "app/sim/motion_blur.hpp"
 #include "app/sim/projector_defocus.hpp"
 #include "app/sim/specular_table.hpp"
 #include "platform/status.hpp"
@@ -47,8 +48,11 @@ class RgbCapture {
                  cv::Mat& out_rgb, RgbCaptureStats& stats);
   // An exposure across a flip: `first` on screen for `first_share` of it, then
   // `second` (same format); their light adds after the projector's response.
+  // `motion` (measured on `surface`, the exposure's middle): the object moved
+  // during the exposure, and the image carries that blur (null: it stood still).
   Status capture(const render::SurfaceBuffer& surface, const Eigen::Vector3f& base_colour, const cv::Mat& first,
-                 const cv::Mat& second, float first_share, cv::Mat& out_rgb, RgbCaptureStats& stats);
+                 const cv::Mat& second, float first_share, cv::Mat& out_rgb, RgbCaptureStats& stats,
+                 MotionBlur* motion = nullptr);
 
   // Noise off: the expected capture, for tests that need exact values.
   void set_noise(bool on) noexcept { noise_ = on; }

@@ -104,12 +104,16 @@ bool SimRgbCamera::render_exposure(std::uint64_t n, cv::Mat& out) {
     first = static_cast<float>(static_cast<double>(next_flip - t0) / static_cast<double>(length));
     cv::cvtColor(shown_[1], second_rgb_, cv::COLOR_BGRA2RGB);
   }
-  world_.set_pose(trajectory_.at(static_cast<double>(t0 + length / 2 - timing_.start_ns) * 1e-9));
+  const auto at = [this](MonoNs t) { return trajectory_.at(static_cast<double>(t - timing_.start_ns) * 1e-9); };
+  world_.set_pose(at(t0 + length / 2));
+  // The object moves while the sensor integrates: the image carries the motion
+  // from the exposure's start to its end (16.7 ms at 60 Hz: millimetres at a hand's speed).
+  MotionBlur* motion = world_.rgb_motion(at(t0), at(t1));
   cv::cvtColor(shown_[0], projector_rgb_, cv::COLOR_BGRA2RGB);  // XRGB8888 in memory is B, G, R, X
   RgbCaptureStats stats;
   if (!capture_
            .capture(world_.surface(CameraId::rgb), kBaseColour, projector_rgb_, straddles ? second_rgb_ : cv::Mat(),
-                    first, out, stats)
+                    first, out, stats, motion)
            .is_ok())
     return false;
   clipped_.store(stats.clipped_pixels, std::memory_order_relaxed);

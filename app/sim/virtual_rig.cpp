@@ -20,7 +20,7 @@ VirtualRig::VirtualRig(rig::VirtualWorld rig, render::SceneObject object)
       object_(printed(std::move(object), rig_.print)),
       surfaces_(3),
       fresh_(3, false),
-      motion_(2) {
+      motion_(3) {
   // An IR camera sees the markers' IR albedo only: the visible band is not shaded
   // for it (half the supersampled texture reads of its view).
   renderers_.emplace_back(rig_.ir.left, render::MarkerShading{true, 3, false});
@@ -80,6 +80,13 @@ void VirtualRig::render_ir(CameraId camera, bool strobe_lit, std::uint64_t seed,
   }
   // Distinct noise streams per camera for the same seed.
   imagers_[c].expose(view, renderers_[c], strobe_lit, seed * 2 + c, out, motion);
+}
+
+MotionBlur* VirtualRig::rgb_motion(const geometry::RigidTransform& start, const geometry::RigidTransform& end) {
+  const auto c = static_cast<std::size_t>(CameraId::rgb);
+  motion_[c].measure(surface(CameraId::rgb), renderers_[c].camera(), rig_.rgb_from_left * start,
+                     rig_.rgb_from_left * end);
+  return motion_[c].extent_px() > 0.f ? &motion_[c] : nullptr;
 }
 
 void VirtualRig::render_ir_pair(bool strobe_lit, std::uint64_t seed, cv::Mat& left, cv::Mat& right) {

@@ -62,6 +62,10 @@ class VirtualRig {
   // The IR image one camera records; `seed` selects the noise realisation.
   void render_ir(CameraId camera, bool strobe_lit, std::uint64_t seed, cv::Mat& out);
   void render_ir_pair(bool strobe_lit, std::uint64_t seed, cv::Mat& left, cv::Mat& right);
+  // The RGB camera's motion blur over an exposure that began at `start` and ended
+  // at `end` (model -> IR-left), measured on surface(rgb) at the current pose (the
+  // exposure's middle), for RgbCapture::capture; null when nothing moved.
+  MotionBlur* rgb_motion(const geometry::RigidTransform& start, const geometry::RigidTransform& end);
 
   // Fills `out` (resized only when the layout grew); visibility needs the IR surfaces.
   void truth(GroundTruth& out);
@@ -82,7 +86,7 @@ class VirtualRig {
   std::vector<render::SurfaceBuffer> surfaces_;
   std::vector<bool> fresh_;
   std::vector<IrImager> imagers_;
-  std::vector<MotionBlur> motion_;  // per IR camera
+  std::vector<MotionBlur> motion_;  // per camera (CameraId order)
   bool moving_ = false;
   geometry::RigidTransform exposure_start_, exposure_end_;  // model -> IR-left
 };

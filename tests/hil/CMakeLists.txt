@@ -43,10 +43,14 @@ set_tests_properties(hil_bench PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT
 # the loop would hold the only CPU and its watchdog pinger would get nothing but
 # the kernel's RT-throttling slack (the watchdog then fires on a healthy daemon).
 # The guest's appliance estimates with a rig file that `fabmark calibrate rig` wrote
-# on the virtual rig (calibrating inside the emulated machine would take minutes).
+# on the virtual rig (calibrating inside the emulated machine would take minutes):
+# the one the test suite's cache holds (`--cached` calibrates it there once, ~1 min,
+# if the suite has not yet), as `fabmark run` and fabmarkd use on the host.
 add_test(NAME hil_virtual_rig
-         COMMAND $<TARGET_FILE:fabmark> calibrate rig -o ${CMAKE_CURRENT_BINARY_DIR}/hil-virtual-rig.yaml --views 8)
-set_tests_properties(hil_virtual_rig PROPERTIES LABELS hil FIXTURES_SETUP hil_virtual_rig TIMEOUT 400)
+         COMMAND sh -c "rig=$(\"$1\" calibrate rig --cached) && cp \"$rig\" \"$2\""
+                 hil_virtual_rig $<TARGET_FILE:fabmark> ${CMAKE_CURRENT_BINARY_DIR}/hil-virtual-rig.yaml)
+set_tests_properties(hil_virtual_rig PROPERTIES LABELS hil FIXTURES_SETUP hil_virtual_rig TIMEOUT 400
+                     ENVIRONMENT "FABMARK_CACHE=${FABMARK_TEST_CACHE}")
 add_test(NAME hil_boot
          COMMAND ${PROJECT_SOURCE_DIR}/toolchain/hil/boot-systemd boot ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot.sh
                  --file $<TARGET_FILE:fabmarkd>:/usr/local/bin/fabmarkd

@@ -5,8 +5,7 @@
 # the appliance promises its supervisor:
 #   - boot to READY (kernel start to fabmarkd's READY=1, the unit turning active)
 #   - still active, not restarted, after more than one watchdog interval
-#   - kill -9: systemd restarts it and it projects again
-#   - kill -STOP: the watchdog fires, the unit is killed and restarted
+#   (kill -9 and the watchdog after kill -STOP: hil_boot_devices.sh, on devices)
 #   - systemctl stop (SIGTERM): exits 0, promptly
 # Times are the guest's CLOCK_MONOTONIC (systemd's *TimestampMonotonic and
 # /proc/uptime) in an emulated machine (qemu TCG): they are far slower than a board.
@@ -51,37 +50,11 @@ else
   bad "after $((wd_s + 1)) s: is-active $state, NRestarts $restarts"
 fi
 
-# 3. kill -9: systemd restarts the unit (Restart=on-failure).
-pid=$(prop MainPID)
-t0=$(now_us)
-kill -9 "$pid" || { echo "[hil] FAIL kill -9 $pid"; echo "HIL-FAIL boot"; exit 1; }
-if entered=$(wait_active_since "$t0" "$pid" 120); then
-  ok "kill -9 $pid: active again (pid $(prop MainPID)) after $(secs $((entered - t0))) s (RestartSec included)"
-  if status=$(wait_projecting $((wd_s + 30))); then ok "projecting again: $status"; else bad "no frames after kill -9: $status"; fi
-else
-  bad "kill -9: $unit not active again within 120 s ($(systemctl is-active "$unit" || true))"
-fi
+# 3. kill -9 and kill -STOP (the watchdog) are checked on the devices rig
+# (hil_boot_devices.sh), where a restart takes 1.5 s against 12-35 s for the
+# virtual rig's start-up under TCG; the same unit, the same supervisor.
 
-# 4. kill -STOP: no more pings; systemd's watchdog kills (SIGABRT, then SIGKILL
-# after TimeoutAbortSec) and restarts the unit.
-pid=$(prop MainPID)
-t0=$(now_us)
-kill -STOP "$pid" || { echo "[hil] FAIL kill -STOP $pid"; echo "HIL-FAIL boot"; exit 1; }
-if entered=$(wait_active_since "$t0" "$pid" $((wd_s * 3 + 120))); then
-  fired=$(journalctl -b -u "$unit" -o short-monotonic --no-pager |
-    awk -v t0="$t0" '/[Ww]atchdog timeout/ && match($0, /^\[ *[0-9]+\.[0-9]+\]/) {
-      t = substr($0, 2, RLENGTH - 2) * 1000000; if (t > t0) {printf "%.0f\n", t; exit}}')
-  if [ -n "$fired" ]; then
-    ok "kill -STOP $pid: watchdog fired after $(secs $((fired - t0))) s, active again (pid $(prop MainPID)) after $(secs $((entered - t0))) s"
-    if status=$(wait_projecting $((wd_s + 30))); then ok "projecting again: $status"; else bad "no frames after the watchdog restart: $status"; fi
-  else
-    bad "kill -STOP: restarted, but the journal has no watchdog timeout for $unit"
-  fi
-else
-  bad "kill -STOP: $unit not restarted within $((wd_s * 3 + 120)) s ($(systemctl is-active "$unit" || true))"
-fi
-
-# 5. systemctl stop: SIGTERM, the loop finishes its frame and the daemon exits 0.
+# 4. systemctl stop: SIGTERM, the loop finishes its frame and the daemon exits 0.
 # On a board that is within 100 ms (issue 14); here a frame alone can take a few
 # hundred ms of emulated CPU, so the bound is 10 s: far below TimeoutStopSec
 # (90 s, after which systemd would SIGKILL), and a daemon that ignored SIGTERM or

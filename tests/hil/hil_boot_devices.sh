@@ -20,6 +20,8 @@
 #     re-registered node
 #   - kill -9: restarted by systemd, projecting and tracking again, cross-hairs
 #     on the markers
+#   - kill -STOP: the watchdog fires, the unit is killed and restarted, and it
+#     projects again
 #   - systemctl stop (SIGTERM): exit 0
 set -euo pipefail
 hil_name=boot_devices
@@ -161,7 +163,27 @@ else
   bad "kill -9: $unit not active again within 120 s ($(systemctl is-active "$unit" || true))"
 fi
 
-# 4. systemctl stop: exit 0 (the bound and its reason as in hil_boot.sh).
+# 4. kill -STOP: no more pings; systemd's watchdog kills (SIGABRT, then SIGKILL
+# after TimeoutAbortSec) and restarts the unit.
+pid=$(prop MainPID)
+t0=$(now_us)
+kill -STOP "$pid" || { echo "[hil] FAIL kill -STOP $pid"; echo "HIL-FAIL $hil_name"; exit 1; }
+if entered=$(wait_active_since "$t0" "$pid" $((wd_s * 3 + 120))); then
+  fired=$(journalctl -b -u "$unit" -o short-monotonic --no-pager |
+    awk -v t0="$t0" '/[Ww]atchdog timeout/ && match($0, /^\[ *[0-9]+\.[0-9]+\]/) {
+      t = substr($0, 2, RLENGTH - 2) * 1000000; if (t > t0) {printf "%.0f\n", t; exit}}')
+  if [ -n "$fired" ]; then
+    ok "kill -STOP $pid: watchdog fired after $(secs $((fired - t0))) s, active again (pid $(prop MainPID)) after $(secs $((entered - t0))) s"
+    if status=$(wait_projecting $((wd_s + 30))); then ok "projecting again: $status"; else bad "no frames after the watchdog restart: $status"; fi
+    if status=$(wait_tracking 90); then ok "after the watchdog restart: tracking again: $status"; else bad "not tracking after the watchdog restart: $status"; fi
+  else
+    bad "kill -STOP: restarted, but the journal has no watchdog timeout for $unit"
+  fi
+else
+  bad "kill -STOP: $unit not restarted within $((wd_s * 3 + 120)) s ($(systemctl is-active "$unit" || true))"
+fi
+
+# 5. systemctl stop: exit 0 (the bound and its reason as in hil_boot.sh).
 t0=$(now_us)
 if systemctl stop "$unit"; then
   t1=$(prop InactiveEnterTimestampMonotonic)

@@ -421,6 +421,74 @@ TEST(WorldEffects, TheIrMotionBlurSpansTheImageMotionOverTheExposure) {
   EXPECT_NEAR(sum / rows, extent_px, 0.3);
 }
 
+TEST(WorldEffects, TheRgbMotionBlurSpansTheImageMotionOverTheExposure) {
+  // Without lens distortion: the blur follows the pinhole image motion (its
+  // distortion term is a per cent of the motion at the edge here, motion_blur.hpp).
+  rig::VirtualWorld world = quiet_world();
+  world.rgb.distortion = geometry::Distortion{};
+  VirtualRig rig(world, plain(geometry::make_plate(100, 100, 3)));
+  // The plate faces the RGB camera 500 mm away, rolled so the edge's sub-pixel
+  // phase varies by row, and slides d = 4 mm along the camera's x axis over the
+  // exposure (0.25 m/s for 16 ms): a translation parallel to the image plane, so
+  // every point's image moves f d / z.
+  const geometry::RigidTransform mid = facing(world.rgb_from_left, 500, 0.08);
+  const double travel_mm = 4;
+  const Eigen::Vector3d half = world.rgb_from_left.R.transpose() * Eigen::Vector3d(travel_mm / 2, 0, 0);
+  geometry::RigidTransform start = mid, end = mid;
+  start.t -= half;
+  end.t += half;
+  const double extent_px = world.rgb.fx * travel_mm / 500;
+  rig.set_pose(mid);
+  MotionBlur* motion = rig.rgb_motion(start, end);
+  ASSERT_NE(motion, nullptr);
+  EXPECT_NEAR(motion->extent_px(), extent_px, 1e-3 * extent_px);
+  EXPECT_EQ(rig.rgb_motion(mid, mid), nullptr);  // standing still: no blur
+
+  auto capture = RgbCapture::create(world, 3);
+  ASSERT_TRUE(capture.is_ok());
+  capture->set_noise(false);
+  const cv::Mat white = uniform_frame(world, 60);
+  cv::Mat sharp(world.rgb.height, world.rgb.width, CV_8UC3), moved = sharp.clone();
+  RgbCaptureStats stats;
+  ASSERT_TRUE(capture->capture(rig.surface(CameraId::rgb), Eigen::Vector3f::Ones(), white, cv::Mat(), 1.f, sharp, stats)
+                  .is_ok());
+  ASSERT_TRUE(capture
+                  ->capture(rig.surface(CameraId::rgb), Eigen::Vector3f::Ones(), white, cv::Mat(), 1.f, moved, stats,
+                            rig.rgb_motion(start, end))
+                  .is_ok());
+  // The plate's left edge: a box of the motion's length turns its step into a
+  // straight ramp that long, so its quartiles are L / 2 apart (green channel).
+  const double edge = world.rgb.cx - world.rgb.fx * 50 / 500;
+  const int x0 = static_cast<int>(edge - 2 * extent_px) - 4, x1 = static_cast<int>(edge + 2 * extent_px) + 4;
+  // The plate is brighter away from its edge (the light falls off with the angle
+  // and the distance), so the top of the ramp is read where the ramp ends, not far
+  // inside the plate: `top` pixels right of the edge.
+  const auto width = [&](const cv::Mat& img, int top) {
+    double sum = 0;
+    int rows = 0;
+    const int cy = static_cast<int>(world.rgb.cy);
+    for (int y = cy - 100; y < cy + 100; y += 2) {
+      const auto at = [&](int x) { return static_cast<double>(img.at<cv::Vec3b>(y, x)[1]); };
+      const double lo = at(x0), hi = at(static_cast<int>(edge) + top);
+      const auto cross = [&](double level) {
+        for (int x = x0; x < x1; ++x)
+          if (at(x) < level && at(x + 1) >= level) return x + (level - at(x)) / (at(x + 1) - at(x));
+        return -1000.0;
+      };
+      sum += 2 * (cross(lo + 0.75 * (hi - lo)) - cross(lo + 0.25 * (hi - lo)));
+      ++rows;
+    }
+    return sum / rows;
+  };
+  // The still plate's edge is a step, spread over the one pixel it crosses: the
+  // quartiles of a one-pixel ramp are half a pixel apart.
+  EXPECT_LT(width(sharp, 3), 1.5);
+  // Sub-exposures a pixel of travel apart make the ramp a staircase of ~1 px steps
+  // (softened by the bilinear read), and the plate's brightness still rises a
+  // little along the ramp: within one step, 1 px, of the motion's length.
+  EXPECT_NEAR(width(moved, static_cast<int>(extent_px / 2) + 3), extent_px, 1.0);
+}
+
 TEST(WorldEffects, ThePrintedMarkerIsDarkerThanNominalByTheDotGain) {
   markers::PrintModel printer;
   printer.dot_gain = 0.12;
