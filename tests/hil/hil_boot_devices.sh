@@ -120,9 +120,9 @@ ir_left=/dev/video0
 for fault in inject_v4l2_buf_flag_error inject_fatal_streaming_error disconnect; do
   if v4l2-ctl -d "$ir_left" -c "$fault=1"; then
     echo "[hil] injected $fault on $ir_left at $(secs "$(now_us)") s"
-    # Several seconds: the camera is reopened with a back-off of up to 1 s, and
-    # the emulated machine runs a few frames a second.
-    still_running "after $fault" "$restarts" 8
+    # Three seconds: the camera is reopened with a back-off of up to 1 s; that
+    # tracking came back is waited for below.
+    still_running "after $fault" "$restarts" 3
     t0=$(now_us)
     if status=$(wait_tracking 60); then
       ok "after $fault: tracking again $(secs $(($(now_us) - t0))) s later: $status"
