@@ -167,9 +167,11 @@ Result<std::vector<MotionResult>> evaluate_motion(const rig::RigFile& rig, const
           scene.set_pose(true_pose(t0 + exposure / 2));
           auto truth = truth_at(scene, measured->map);
           if (!truth) return truth.status();
+          // The capture carries the object's motion over its exposure, as a camera's does.
+          sim::MotionBlur* motion = scene.rgb_motion(true_pose(t0), true_pose(t0 + exposure));
           sim::RgbCaptureStats stats;
           FABMARK_TRY(camera->capture(truth->surface, kBaseColour, *first, second != nullptr ? *second : cv::Mat(),
-                                      first_share, capture, stats));
+                                      first_share, capture, stats, motion));
           hal::FrameView view;
           view.pixels =
               std::span<const std::byte>(reinterpret_cast<const std::byte*>(capture.data), capture.total() * 3);

@@ -41,6 +41,14 @@ SurfaceRenderer::SurfaceRenderer(const geometry::PinholeCamera& camera, MarkerSh
       }
     }
   }
+  for (int y = 0; y + 1 < h; ++y) {
+    for (int x = 0; x + 1 < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      const float dx = (rays_[i + 1] - rays_[i]).norm(), dy = (rays_[i + w] - rays_[i]).norm();
+      if (std::isfinite(dx)) ray_step_ = std::max(ray_step_, dx);
+      if (std::isfinite(dy)) ray_step_ = std::max(ray_step_, dy);
+    }
+  }
   ideal_x0_ = std::floor(minx) - 2;
   ideal_y0_ = std::floor(miny) - 2;
   ideal_w_ = static_cast<int>(std::ceil(maxx - ideal_x0_)) + 3;
@@ -268,6 +276,24 @@ void SurfaceRenderer::shade_markers(const SceneObject& object, const geometry::R
       if (ti < 0) continue;
       const auto candidates = object.markers_near(static_cast<std::uint32_t>(ti));
       if (candidates.empty()) continue;
+      // Most pixels of a long triangle are far from all of its markers: rule them out
+      // before the footprint is measured, with a bound on it. Two neighbouring rays
+      // ray_step_ apart meet the tangent plane at most d ray_step_ / cos(incidence)
+      // away each (first order; the neighbour's incidence differs by ray_step_, which
+      // the 25 % margin covers while cos >= 0.2; at grazing incidence no bound).
+      if (const float cos_i = out.cos_incidence[i]; cos_i >= 0.2f) {
+        const float bound = 2.5f * out.distance[i] * ray_step_ / cos_i;
+        bool any = false;
+        for (const std::uint32_t m : candidates) {
+          const markers::MarkerFrame& mk = object.marker_frame(m);
+          const float reach = mk.reach + bound;
+          if ((out.point_model[i] - mk.centre).squaredNorm() <= reach * reach) {
+            any = true;
+            break;
+          }
+        }
+        if (!any) continue;
+      }
       // Surface point of a neighbouring pixel's ray on this pixel's tangent plane:
       // the columns of d(point)/d(pixel) for the 3 x 3 supersampling.
       const Eigen::Vector3f n = out.normal_cam[i];

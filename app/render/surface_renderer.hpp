@@ -54,7 +54,10 @@ class SurfaceRenderer {
 
   geometry::PinholeCamera camera_;
   MarkerShading shading_;
-  std::vector<Eigen::Vector3f> rays_;      // per real pixel
+  std::vector<Eigen::Vector3f> rays_;  // per real pixel
+  // The widest angle between a pixel's ray and its right or lower neighbour's
+  // (radians; NaN rays left out): bounds a pixel's footprint on a surface.
+  float ray_step_ = 0;
   std::vector<std::int32_t> ideal_index_;  // per real pixel: index into the ideal raster, -1 outside
   int ideal_w_ = 0, ideal_h_ = 0;
   double ideal_x0_ = 0, ideal_y0_ = 0;  // ideal raster origin in ideal pixel coordinates
