@@ -7,8 +7,7 @@
 // Each marker of the layout is put at the pose the virtual rig rendered the IR
 // pair at (the truth file) and projected into the projector with the rig file's
 // projector model: where its cross-hair belongs. The cross-hair found in the
-// scan-out copy (the column and the row of the window around it with the most lit
-// pixels: the two arms' centre lines) is compared with it. Prints one line per
+// scan-out copy is compared with it (crosshair_score.hpp). Prints one line per
 // marker and a summary; exit 0 when at least three cross-hairs are scored, none is
 // missing and their mean distance is within the bound.
 #include <Eigen/Core>
@@ -23,13 +22,12 @@
 #include "app/markers/layout_io.hpp"
 #include "app/rig/rig_file.hpp"
 #include "platform/atomic_file.hpp"
+#include "tests/hil/crosshair_score.hpp"
 
 namespace {
 
 using fabmark::Result;
 using fabmark::Status;
-
-constexpr int kArm = 12;  // CrosshairStage's default arm length, px
 
 struct Ppm {
   int width = 0;
@@ -132,49 +130,11 @@ int main(int argc, char** argv) {
     where.push_back(*px);
     index.push_back(static_cast<int>(i));
   }
-  int scored = 0, missing = 0, crowded = 0;
-  double sum = 0, worst = 0;
-  const int reach = kArm + 3;
-  for (std::size_t k = 0; k < where.size(); ++k) {
-    const Eigen::Vector2d p = where[k];
-    const int x0 = static_cast<int>(std::lround(p.x())), y0 = static_cast<int>(std::lround(p.y()));
-    if (x0 - reach < 0 || y0 - reach < 0 || x0 + reach >= image->width || y0 + reach >= image->height) continue;
-    bool alone = true;  // another cross-hair's arms inside the window would move the count
-    for (std::size_t j = 0; j < where.size(); ++j)
-      if (j != k && (where[j] - p).cwiseAbs().maxCoeff() < 2 * reach) alone = false;
-    if (!alone) {
-      ++crowded;
-      continue;
-    }
-    std::vector<int> column(2 * reach + 1, 0), row(2 * reach + 1, 0);
-    int lit = 0;
-    for (int dy = -reach; dy <= reach; ++dy)
-      for (int dx = -reach; dx <= reach; ++dx)
-        if (image->lit(x0 + dx, y0 + dy)) {
-          ++column[dx + reach];
-          ++row[dy + reach];
-          ++lit;
-        }
-    if (lit == 0) {
-      ++missing;
-      std::printf("marker %2d: no cross-hair within %d px of (%.1f, %.1f)\n", index[k], reach, p.x(), p.y());
-      continue;
-    }
-    int cx = 0, cy = 0;
-    for (int i = 0; i <= 2 * reach; ++i) {
-      if (column[i] > column[cx]) cx = i;
-      if (row[i] > row[cy]) cy = i;
-    }
-    const Eigen::Vector2d found(x0 + cx - reach, y0 + cy - reach);
-    const double d = (found - p).norm();
-    std::printf("marker %2d: belongs at (%7.2f, %7.2f), drawn at (%4.0f, %4.0f): %.2f px\n", index[k], p.x(), p.y(),
-                found.x(), found.y(), d);
-    sum += d;
-    worst = std::max(worst, d);
-    ++scored;
-  }
-  const double mean = scored > 0 ? sum / scored : -1;
+  const auto lit = [&](int x, int y) { return image->lit(x, y); };
+  const fabmark::hil::CrosshairScore score =
+      fabmark::hil::score_crosshairs(lit, image->width, image->height, where, index);
+  for (const std::string& line : score.lines) std::printf("%s\n", line.c_str());
   std::printf("cross-hairs: %d scored, mean %.2f px, max %.2f px, %d missing, %d too close to another to score\n",
-              scored, mean, worst, missing, crowded);
-  return scored >= 3 && missing == 0 && mean <= max_mean ? 0 : 1;
+              score.scored, score.mean_px, score.worst_px, score.missing, score.crowded);
+  return score.scored >= 3 && score.missing == 0 && score.mean_px <= max_mean ? 0 : 1;
 }

@@ -7,6 +7,10 @@
 
 #include <array>
 #include <cstddef>
+#include <vector>
+
+#include "app/pipeline/crosshair_stage.hpp"
+#include "tests/hil/crosshair_score.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -28,6 +32,81 @@ TEST(ScanoutPpm, IsRgbInScanOrderWithoutThePitchPadding) {
   const std::string ppm = scanout_ppm(copy);
   const std::string expected = std::string("P6\n2 2\n255\n") + "\x01\x02\x03\x04\x05\x06\x07\x08\x09\xfa\xfb\xfc";
   EXPECT_EQ(ppm, expected);
+}
+
+// The HIL bench's cross-hair check on what the stage draws, through the PPM the
+// daemon writes: it must pass at the true pose and fail a millimetre off.
+class CrosshairCheck : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    projector.width = 1024;
+    projector.height = 768;
+    projector.fx = projector.fy = 1280;
+    projector.cx = 511.5;
+    projector.cy = 383.5;
+    layout.mesh = "test";
+    // Three markers on a plane 500 mm in front of the projector, facing it,
+    // 100 px and more apart (two windows of the check).
+    for (const Eigen::Vector3d& c :
+         {Eigen::Vector3d(-40, -20, 500), Eigen::Vector3d(30, 10, 500), Eigen::Vector3d(-10, 45, 520)}) {
+      markers::MarkerPlacement m;
+      m.centre = c;
+      m.normal = Eigen::Vector3d(0, 0, -1);
+      m.tangent = Eigen::Vector3d::UnitX();
+      m.size = 12;
+      layout.markers.push_back(m);
+    }
+    for (std::size_t i = 0; i < layout.markers.size(); ++i) {
+      where.push_back(*projector.project(layout.markers[i].centre));
+      ids.push_back(static_cast<int>(i));
+    }
+  }
+
+  // What the stage draws for the object at `t` (model = IR-left = projector frame,
+  // shifted by t), read back as the PPM fabmarkd writes, scored against `where`.
+  hil::CrosshairScore drawn_at(const Eigen::Vector3d& t, bool neutral = false) {
+    std::vector<std::byte> pixels(static_cast<std::size_t>(projector.width) * projector.height * 4);
+    hal::BackBuffer out{pixels, projector.width, projector.height, projector.width * 4, 0};
+    pipeline::CrosshairStage stage(projector, geometry::RigidTransform{}, layout);
+    pipeline::PoseSample pose;
+    pose.state = pipeline::TrackState::tracking;
+    for (int i = 0; i < 3; ++i) pose.t[i] = t(i);
+    stage.project(pose, neutral, out);
+    const std::string ppm = scanout_ppm({pixels.data(), projector.width, projector.height, projector.width * 4});
+    const std::size_t header = std::string("P6\n1024 768\n255\n").size();
+    const auto lit = [&](int x, int y) {
+      return static_cast<unsigned char>(ppm[header + (static_cast<std::size_t>(y) * projector.width + x) * 3]) > 127;
+    };
+    return hil::score_crosshairs(lit, projector.width, projector.height, where, ids);
+  }
+
+  geometry::PinholeCamera projector;
+  markers::MarkerLayout layout;
+  std::vector<Eigen::Vector2d> where;
+  std::vector<int> ids;
+};
+
+TEST_F(CrosshairCheck, AtTheTruePoseOnlyTheRoundingToWholePixelsRemains) {
+  const hil::CrosshairScore s = drawn_at(Eigen::Vector3d::Zero());
+  EXPECT_EQ(s.scored, 3);
+  EXPECT_EQ(s.missing, 0);
+  // The stage draws at the nearest whole pixel: at most half a pixel per axis.
+  EXPECT_LE(s.worst_px, std::sqrt(0.5) + 1e-9);
+  EXPECT_LE(s.mean_px, 1.0);
+}
+
+TEST_F(CrosshairCheck, AMillimetreOffFailsTheBound) {
+  // 1 mm across at 500 mm is f / 500 = 2.56 projector px (2.46 at 520 mm).
+  const hil::CrosshairScore s = drawn_at(Eigen::Vector3d(1, 0, 0));
+  EXPECT_EQ(s.scored, 3);
+  EXPECT_GT(s.mean_px, 1.0);
+  EXPECT_NEAR(s.mean_px, 2.5, 0.75);  // whole-pixel rounding: up to 0.71 px either way
+}
+
+TEST_F(CrosshairCheck, ABlackFrameIsMissingEveryCrossHair) {
+  const hil::CrosshairScore s = drawn_at(Eigen::Vector3d::Zero(), true);  // neutral: the stage shows black
+  EXPECT_EQ(s.scored, 0);
+  EXPECT_EQ(s.missing, 3);
 }
 
 }  // namespace
