@@ -246,13 +246,18 @@ TEST_F(DrmProjectorTest, AtomicCommitsWhenTheDriverHasThem) {
 
 MATCHER_P(WritesBackThrough, connector, "") { return arg.writeback == connector; }
 
-TEST_F(DrmProjectorTest, ScanoutCopyRidesOnTheNextFlipAndIsShownOnceTheFenceSignals) {
+// Atomic KMS (plane 50 on CRTC 40) and a projector asked for scan-out copies.
+void expect_atomic_with_writeback(NiceMock<MockKms>& kms, DrmConfig& config) {
   config.writeback = true;
   AtomicPipe pipe;
   pipe.plane = 50;
   pipe.crtc = 40;
   EXPECT_CALL(kms, enable_atomic()).WillOnce(Return(Status::ok()));
   EXPECT_CALL(kms, atomic_pipe(40, 31)).WillOnce(Return(Result<AtomicPipe>(pipe)));
+}
+
+TEST_F(DrmProjectorTest, ScanoutCopyRidesOnTheNextFlipAndIsShownOnceTheFenceSignals) {
+  expect_atomic_with_writeback(kms, config);
   EXPECT_CALL(kms, attach_writeback(_)).WillOnce(Invoke([](AtomicPipe& p) {
     p.writeback = 77;
     return Status::ok();
@@ -299,12 +304,7 @@ TEST_F(DrmProjectorTest, ScanoutCopyRidesOnTheNextFlipAndIsShownOnceTheFenceSign
 }
 
 TEST_F(DrmProjectorTest, ARefusedWritebackStillShowsTheFrameAndSaysWhy) {
-  config.writeback = true;
-  AtomicPipe pipe;
-  pipe.plane = 50;
-  pipe.crtc = 40;
-  EXPECT_CALL(kms, enable_atomic()).WillOnce(Return(Status::ok()));
-  EXPECT_CALL(kms, atomic_pipe(40, 31)).WillOnce(Return(Result<AtomicPipe>(pipe)));
+  expect_atomic_with_writeback(kms, config);
   EXPECT_CALL(kms, attach_writeback(_)).WillOnce(Invoke([](AtomicPipe& p) {
     p.writeback = 77;
     return Status::ok();
@@ -326,12 +326,7 @@ TEST_F(DrmProjectorTest, ARefusedWritebackStillShowsTheFrameAndSaysWhy) {
 }
 
 TEST_F(DrmProjectorTest, ScanoutCopyOnACardWithoutWritebackIsRefusedAtOpen) {
-  config.writeback = true;
-  AtomicPipe pipe;
-  pipe.plane = 50;
-  pipe.crtc = 40;
-  EXPECT_CALL(kms, enable_atomic()).WillOnce(Return(Status::ok()));
-  EXPECT_CALL(kms, atomic_pipe(40, 31)).WillOnce(Return(Result<AtomicPipe>(pipe)));
+  expect_atomic_with_writeback(kms, config);
   EXPECT_CALL(kms, attach_writeback(_))
       .WillOnce(
           Return(Status::error(ErrorCode::unsupported, "/dev/dri/card0: no writeback connector can take CRTC 40")));

@@ -31,6 +31,16 @@ V4l2Config grey_vga() {
 
 class V4l2CameraTest : public ::testing::Test {
  protected:
+  // A camera streaming with `config`, one frame already taken and given back.
+  std::unique_ptr<V4l2Camera> streaming(const V4l2Config& config) {
+    auto cam = V4l2Camera::open(sys, config);
+    if (!cam || !(*cam)->start()) return nullptr;
+    auto first = (*cam)->wait(device.clock_ns + ms_to_ns(100));
+    if (!first) return nullptr;
+    (*cam)->release(*first);
+    return std::move(*cam);
+  }
+
   FakeV4l2 device;
   NiceMock<MockSys> sys{device};
 };
@@ -219,12 +229,9 @@ TEST_F(V4l2CameraTest, DqbufEnodevClosesThenReopensWithDoublingBackoff) {
   V4l2Config config = grey_vga();
   config.reopen_backoff_ns = ms_to_ns(10);
   config.reopen_backoff_max_ns = ms_to_ns(40);
-  auto cam = V4l2Camera::open(sys, config);
-  ASSERT_TRUE(cam && (*cam)->start());
-  V4l2Camera& c = **cam;
-  auto first = c.wait(device.clock_ns + ms_to_ns(100));
-  ASSERT_TRUE(first);
-  c.release(*first);
+  auto cam = streaming(config);
+  ASSERT_TRUE(cam);
+  V4l2Camera& c = *cam;
 
   device.unplug();  // from now on every call on the old fd fails with ENODEV
   auto lost = c.wait(device.clock_ns + ms_to_ns(100));
@@ -263,12 +270,9 @@ TEST_F(V4l2CameraTest, DqbufEnodevClosesThenReopensWithDoublingBackoff) {
 TEST_F(V4l2CameraTest, BrokenStreamIsReopenedAndStreamsAgain) {
   V4l2Config config = grey_vga();
   config.reopen_backoff_ns = ms_to_ns(10);
-  auto cam = V4l2Camera::open(sys, config);
-  ASSERT_TRUE(cam && (*cam)->start());
-  V4l2Camera& c = **cam;
-  auto first = c.wait(device.clock_ns + ms_to_ns(100));
-  ASSERT_TRUE(first);
-  c.release(*first);
+  auto cam = streaming(config);
+  ASSERT_TRUE(cam);
+  V4l2Camera& c = *cam;
 
   // The queue is broken: waiting on it again would fail for ever. The camera
   // closes it, and the next wait reopens and streams again.
