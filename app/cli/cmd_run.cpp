@@ -374,7 +374,9 @@ int cmd_run(int argc, char** argv) {
   summary.misregistration_predicted_mm = eval::mean_scored(v.photon().photon_predicted_mm());
   summary.predicted = config.predict;
   // Before the report's snapshot renders the IR pair again: what the run's cameras did.
-  summary.world_json = world_json(v.world(), v.scene().trajectory, sim.world().moving());
+  // The RGB camera runs with the default timing (eval/virtual_appliance.cpp).
+  summary.world_json = world_json(v.world(), v.scene().trajectory, sim.world().moving(),
+                                  v.compensation() != nullptr ? 1e3 * sim::RgbCameraTiming{}.exposure_s : 0.0);
 
   // Report folder (after the loop: nothing here touches the real-time path).
   std::vector<Status> writes;

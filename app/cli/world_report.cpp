@@ -12,7 +12,8 @@ const char* on(bool b) { return b ? "true" : "false"; }
 
 }  // namespace
 
-std::string world_json(const rig::VirtualWorld& w, const sim::Trajectory& tr, bool ir_motion_blurred) {
+std::string world_json(const rig::VirtualWorld& w, const sim::Trajectory& tr, bool ir_motion_blurred,
+                       double rgb_exposure_ms) {
   const double peak = 2 * std::numbers::pi / tr.period_s *
                       std::hypot(tr.amplitude_mm.x(), 2 * tr.amplitude_mm.y(), tr.amplitude_mm.z());
   const rig::Radiometry& r = w.radiometry;
@@ -34,6 +35,7 @@ std::string world_json(const rig::VirtualWorld& w, const sim::Trajectory& tr, bo
       "\"ambient\": {\"on\": %s, \"E\": [%.4f, %.4f, %.4f], \"sky_fraction\": %.2f, \"ir_ambient\": %.3f}, "
       "\"camera_noise\": {\"on\": %s, \"rgb_read\": %.2f, \"rgb_shot\": %.3f, \"ir_read\": %.2f, \"ir_shot\": %.3f}, "
       "\"ir_motion_blur\": {\"on\": %s, \"exposure_ms\": %.2f}, "
+      "\"rgb_motion_blur\": {\"on\": %s, \"exposure_ms\": %.2f}, "
       "\"print\": {\"on\": %s, \"dot_gain\": %.3f, \"ink_density_rgb\": [%.3f, %.3f, %.3f], \"edge_blur_s\": %.3f}}, "
       "\"real_time\": true}",
       peak, tr.spin_rad_per_s * 180 / std::numbers::pi, tr.period_s, r.projector_gamma, r.projector_black,
@@ -45,8 +47,9 @@ std::string world_json(const rig::VirtualWorld& w, const sim::Trajectory& tr, bo
       r.projector_psf_sigma_px, on(w.gloss.fresnel_f0 > 0), w.gloss.fresnel_f0, w.gloss.exponent,
       on(r.E.maxCoeff() > 0 || w.ir_ambient > 0), r.E.x(), r.E.y(), r.E.z(), r.ambient_sky_fraction, w.ir_ambient,
       on(noise), w.rgb_sensor.read_noise, w.rgb_sensor.shot_noise, w.ir_sensor.read_noise, w.ir_sensor.shot_noise,
-      on(ir_motion_blurred && w.ir_exposure_ms > 0), w.ir_exposure_ms, on(!w.print.identity()), w.print.dot_gain,
-      w.print.ink_density_rgb.x(), w.print.ink_density_rgb.y(), w.print.ink_density_rgb.z(), w.print.edge_blur_s);
+      on(ir_motion_blurred && w.ir_exposure_ms > 0), w.ir_exposure_ms, on(ir_motion_blurred && rgb_exposure_ms > 0),
+      rgb_exposure_ms, on(!w.print.identity()), w.print.dot_gain, w.print.ink_density_rgb.x(),
+      w.print.ink_density_rgb.y(), w.print.ink_density_rgb.z(), w.print.edge_blur_s);
   return n > 0 && n < static_cast<int>(sizeof json) ? std::string(json) : std::string("{}");
 }
 

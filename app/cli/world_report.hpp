@@ -13,6 +13,9 @@ namespace fabmark::cli {
 
 // `ir_motion_blurred`: whether the IR cameras rendered the motion over their
 // exposure (they do when they expose along the trajectory, VirtualRig::set_exposure).
-std::string world_json(const rig::VirtualWorld& w, const sim::Trajectory& trajectory, bool ir_motion_blurred);
+// `rgb_exposure_ms`: the RGB camera's exposure, over which its frames carry the
+// motion (0: no RGB camera in the run).
+std::string world_json(const rig::VirtualWorld& w, const sim::Trajectory& trajectory, bool ir_motion_blurred,
+                       double rgb_exposure_ms);
 
 }  // namespace fabmark::cli

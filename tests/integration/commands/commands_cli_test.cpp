@@ -49,6 +49,9 @@ TEST(CommandsCli, RunOnTheVirtualRigWritesItsReport) {
   EXPECT_TRUE(has(r.out, "\"photon_predicted\": ")) << r.out;
   EXPECT_TRUE(has(r.out, "\"prediction\": true")) << r.out;
   EXPECT_TRUE(has(r.out, "\"world\": {\"motion\": {\"peak_speed_mm_s\": ")) << r.out;
+  // The moving cone blurs in the IR pair; the cross-hair run has no RGB camera.
+  EXPECT_TRUE(has(r.out, "\"ir_motion_blur\": {\"on\": true, \"exposure_ms\": 2.00}")) << r.out;
+  EXPECT_TRUE(has(r.out, "\"rgb_motion_blur\": {\"on\": false, \"exposure_ms\": 0.00}")) << r.out;
   for (const char* f :
        {"ir_left.png", "ir_right.png", "projector.png", "pose_error.png", "summary.txt", "summary.json"})
     EXPECT_TRUE(std::filesystem::is_regular_file(tmp.path("report") + "/" + f)) << f;
