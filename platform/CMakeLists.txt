@@ -4,6 +4,7 @@ add_library(fabmark_platform
   status.cpp
   log.cpp
   atomic_file.cpp
+  file_kind.cpp
   realtime.cpp
   allocation_exempt.cpp
   sd_notify.cpp

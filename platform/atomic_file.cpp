@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "platform/atomic_file.hpp"
 
+#include "platform/file_kind.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -17,16 +19,17 @@ Status errno_status(const char* what, const std::string& path) {
                        what, std::strerror(e));
 }
 
-std::string directory_of(const std::string& path) {
-  const auto slash = path.rfind('/');
-  if (slash == std::string::npos) return ".";
-  if (slash == 0) return "/";
-  return path.substr(0, slash);
-}
+// A temporary file this old is no write in progress (a write of the largest
+// file fabmark makes takes seconds) but one a killed process left.
+constexpr double kStaleTemporaryAgeS = 60;
 
 }  // namespace
 
-Status write_file_atomic(const std::string& path, std::span<const unsigned char> bytes) {
+Status write_file_atomic(const std::string& path_given, std::span<const unsigned char> bytes) {
+  auto destination = output_destination(path_given);
+  if (!destination) return destination.status();
+  const std::string& path = *destination;
+  if (auto stale = remove_stale_temporaries(path, kStaleTemporaryAgeS); !stale) return stale.status();
   std::string tmp = path + ".tmp.XXXXXX";
   const int fd = mkstemp(tmp.data());
   if (fd < 0) return errno_status("creating a temporary file (mkstemp)", tmp);
@@ -74,9 +77,17 @@ Status write_file_atomic(const std::string& path, std::string_view text) {
 }
 
 Result<std::string> read_file(const std::string& path, std::size_t max_bytes) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return errno_status("open", path);
+  // stat first: opening a FIFO for reading blocks until a writer comes, and a
+  // device may do something on open. The fstat after the open closes the race
+  // with a file swapped in between; O_NONBLOCK makes that open return at once.
   struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return errno_status("open", path);  // the first step of opening it
+  if (!S_ISREG(st.st_mode)) {
+    return Status::error(ErrorCode::invalid_argument, "%s: is %s; fabmark reads only regular files", path.c_str(),
+                         file_kind(st.st_mode));
+  }
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
+  if (fd < 0) return errno_status("open", path);
   if (::fstat(fd, &st) != 0) {
     Status s = errno_status("fstat", path);
     ::close(fd);
@@ -84,12 +95,19 @@ Result<std::string> read_file(const std::string& path, std::size_t max_bytes) {
   }
   if (!S_ISREG(st.st_mode)) {
     ::close(fd);
-    return Status::error(ErrorCode::invalid_argument, "%s: not a regular file", path.c_str());
+    return Status::error(ErrorCode::invalid_argument, "%s: is %s; fabmark reads only regular files", path.c_str(),
+                         file_kind(st.st_mode));
+  }
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags < 0 || ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0) {
+    Status s = errno_status("fcntl (clearing O_NONBLOCK)", path);
+    ::close(fd);
+    return s;
   }
   if (static_cast<std::size_t>(st.st_size) > max_bytes) {
     ::close(fd);
-    return Status::error(ErrorCode::out_of_range, "%s: file is %lld bytes, more than the %zu allowed", path.c_str(),
-                         static_cast<long long>(st.st_size), max_bytes);
+    return Status::error(ErrorCode::out_of_range, "%s: file is %lld bytes; the limit for this file is %zu bytes",
+                         path.c_str(), static_cast<long long>(st.st_size), max_bytes);
   }
   std::string data(static_cast<std::size_t>(st.st_size), '\0');
   std::size_t done = 0;

@@ -12,11 +12,17 @@
 
 namespace fabmark {
 
+// The destination must be a regular file or absent: a device node, a FIFO or a
+// directory is refused, never replaced. A symbolic link is written through (its
+// target is replaced, the link kept); a dangling one is refused. Temporary files
+// an interrupted write left beside the destination (NAME.tmp.XXXXXX, older than
+// a minute) are removed first.
 Status write_file_atomic(const std::string& path, std::span<const unsigned char> bytes);
 Status write_file_atomic(const std::string& path, std::string_view text);
 
 // Reads a whole file, refusing files larger than max_bytes (bad input must never
-// make us allocate without bound).
+// make us allocate without bound) and anything that is not a regular file before
+// opening it (a FIFO would block the read for ever).
 Result<std::string> read_file(const std::string& path, std::size_t max_bytes = std::size_t{1} << 30);
 
 }  // namespace fabmark
