@@ -21,9 +21,10 @@ Result<geometry::TriangleMesh> load(const std::string& what) {
 }
 
 int usage() {
-  std::fprintf(stderr,
-               "usage: fabmark mesh info FILE|cone|ball|cylinder|cube\n"
-               "       fabmark mesh convert IN OUT   (IN: .ply .obj .stl or a primitive; OUT: .ply .obj)\n");
+  std::fprintf(
+      stderr,
+      "usage: fabmark mesh info FILE|cone|ball|cylinder|cube\n"
+      "       fabmark mesh convert IN OUT   (IN: .ply .obj .stl or a primitive; OUT: .ply .obj .stl, by extension)\n");
   return 2;
 }
 
@@ -31,6 +32,7 @@ int usage() {
 
 int cmd_mesh(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {});
+  if (!args) std::fprintf(stderr, "fabmark mesh: %s\n", args.status().c_str());
   if (!args || args->positional().empty()) return usage();
   const auto& pos = args->positional();
   if (pos[0] == "info" && pos.size() == 2) {
@@ -49,14 +51,19 @@ int cmd_mesh(int argc, char** argv) {
     return 0;
   }
   if (pos[0] == "convert" && pos.size() == 3) {
+    // The output's format and place first: a wrong extension or an unwritable
+    // destination is said before the input is read.
+    if (Status s = geometry::check_mesh_output(pos[2]); !s) {
+      std::fprintf(stderr, "fabmark mesh: %s\n", s.c_str());
+      return 2;
+    }
     auto mesh = load(pos[1]);
     if (!mesh) {
       std::fprintf(stderr, "fabmark mesh: %s\n", mesh.status().c_str());
       return 1;
     }
     const std::string& out = pos[2];
-    const bool obj = out.size() > 4 && out.substr(out.size() - 4) == ".obj";
-    const Status s = obj ? geometry::write_obj(out, *mesh) : geometry::write_ply(out, *mesh);
+    const Status s = geometry::write_mesh(out, *mesh);
     if (!s) {
       std::fprintf(stderr, "fabmark mesh: %s\n", s.c_str());
       return 1;

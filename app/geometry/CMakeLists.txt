@@ -7,6 +7,7 @@ add_library(fabmark_geometry
   mesh.cpp
   mesh_io_ply.cpp
   mesh_io_obj_stl.cpp
+  mesh_io_format.cpp
   primitives.cpp
   bvh.cpp
   surface_sampling.cpp

@@ -15,8 +15,20 @@
 
 namespace fabmark::geometry {
 
+enum class MeshFormat { ply, obj, stl };
+
+// The format a path names by its extension (.ply, .obj, .stl; case-insensitive);
+// any other extension, or none, is refused with the list of those written.
+Result<MeshFormat> mesh_format_for_writing(const std::string& path);
+
 // Picks the reader by extension (.ply, .obj, .stl; case-insensitive).
 Result<TriangleMesh> read_mesh(const std::string& path);
+
+// Picks the writer by extension, as mesh_format_for_writing.
+Status write_mesh(const std::string& path, const TriangleMesh& mesh);
+// Before the work that makes a mesh: its extension is one fabmark writes and the
+// destination is writable and a regular file or absent (platform/file_kind.hpp).
+Status check_mesh_output(const std::string& path);
 
 // Parsers over bytes already in memory; `name` is used in messages.
 Result<TriangleMesh> parse_ply(std::string_view bytes, std::string_view name);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// OBJ and STL readers, mesh writers, and the dispatcher by file extension.
+// OBJ and STL readers, and the mesh writers.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -13,17 +13,6 @@
 
 namespace fabmark::geometry {
 namespace {
-
-constexpr std::size_t kMaxMeshFileBytes = std::size_t{2} << 30;
-
-std::string lower_extension(const std::string& path) {
-  const auto dot = path.rfind('.');
-  if (dot == std::string::npos) return {};
-  std::string ext = path.substr(dot + 1);
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
 
 Result<TriangleMesh> finish(TriangleMesh mesh, std::string_view name) {
   const int nl = static_cast<int>(name.size());
@@ -224,7 +213,7 @@ Result<TriangleMesh> parse_stl(std::string_view bytes, std::string_view name) {
       const auto d = sc.next_token(num) ? parse_double(num) : std::nullopt;
       if (!d || !std::isfinite(*d)) {
         return Status::error(ErrorCode::invalid_argument, "%.*s: line %zu: 'vertex' needs three finite numbers", nl,
-                             name.data(), sc.line_number());
+                             name.data(), sc.token_line());
       }
       p(k) = static_cast<float>(*d);
     }
@@ -239,19 +228,6 @@ Result<TriangleMesh> parse_stl(std::string_view bytes, std::string_view name) {
                          nl, name.data(), corner);
   }
   return finish(std::move(mesh), name);
-}
-
-Result<TriangleMesh> read_mesh(const std::string& path) {
-  const std::string ext = lower_extension(path);
-  if (ext != "ply" && ext != "obj" && ext != "stl") {
-    return Status::error(ErrorCode::unsupported, "%s: unknown mesh type '.%s'; expected .ply, .obj or .stl",
-                         path.c_str(), ext.c_str());
-  }
-  auto bytes = read_file(path, kMaxMeshFileBytes);
-  if (!bytes) return bytes.status();
-  if (ext == "ply") return parse_ply(*bytes, path);
-  if (ext == "obj") return parse_obj(*bytes, path);
-  return parse_stl(*bytes, path);
 }
 
 Status write_ply(const std::string& path, const TriangleMesh& mesh) {

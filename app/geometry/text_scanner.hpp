@@ -83,6 +83,7 @@ class TextScanner {
       ++pos_;
     }
     if (pos_ >= text_.size()) return false;
+    token_line_ = line_ + 1;  // line_ counts the newlines before the token
     const std::size_t start = pos_;
     while (pos_ < text_.size() && !is_space(text_[pos_])) ++pos_;
     token = text_.substr(start, pos_ - start);
@@ -90,12 +91,16 @@ class TextScanner {
   }
   [[nodiscard]] std::size_t position() const { return pos_; }
   [[nodiscard]] std::size_t remaining() const { return text_.size() - pos_; }
+  // After next_line: the number (from 1) of the line it returned.
   [[nodiscard]] std::size_t line_number() const { return line_; }
+  // After next_token: the number (from 1) of the line the last token was on.
+  [[nodiscard]] std::size_t token_line() const { return token_line_; }
 
  private:
   std::string_view text_;
   std::size_t pos_ = 0;
   std::size_t line_ = 0;
+  std::size_t token_line_ = 0;
 };
 
 }  // namespace fabmark::geometry

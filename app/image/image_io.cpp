@@ -8,6 +8,8 @@
 #include <cstring>
 #include <memory>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+#include <utility>
 
 #include "app/image/png_writer.hpp"
 #include "platform/atomic_file.hpp"
@@ -95,6 +97,19 @@ cv::Mat to_file_order(const cv::Mat& image) {
   return out;
 }
 
+// Width and height from a PNG's IHDR chunk (big-endian, at bytes 16 and 20), or
+// nothing if the bytes do not start like a PNG.
+std::optional<std::pair<long long, long long>> png_header_size(std::string_view bytes) {
+  static constexpr std::string_view kSignature("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR", 16);
+  if (bytes.size() < 24 || bytes.substr(0, 16) != kSignature) return std::nullopt;
+  auto be32 = [&](std::size_t at) {
+    long long v = 0;
+    for (std::size_t i = 0; i < 4; ++i) v = (v << 8) | static_cast<unsigned char>(bytes[at + i]);
+    return v;
+  };
+  return std::pair{be32(16), be32(20)};
+}
+
 void append_to_string(void* context, void* data, int size) {
   static_cast<std::string*>(context)->append(static_cast<const char*>(data), static_cast<std::size_t>(size));
 }
@@ -106,12 +121,20 @@ Result<cv::Mat> decode_image(std::string_view bytes, std::string_view name) {
   if (bytes.empty()) return Status::error(ErrorCode::parse_error, "%.*s: the file is empty", nl, name.data());
   if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '6')) return decode_pnm(bytes, name);
   if (bytes.size() > static_cast<std::size_t>(INT32_MAX)) {
-    return Status::error(ErrorCode::out_of_range, "%.*s: too large", nl, name.data());
+    return Status::error(ErrorCode::out_of_range, "%.*s: %zu bytes; an image may have at most 2^31 - 1", nl,
+                         name.data(), bytes.size());
   }
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
   const int len = static_cast<int>(bytes.size());
   int w = 0, h = 0, n = 0;
   if (stbi_info_from_memory(data, len, &w, &h, &n) == 0) {
+    // stb refuses a PNG whose header declares more than it decodes ("too large"):
+    // that is a size refusal, not "not a PNG".
+    const auto png = png_header_size(bytes);
+    if (png && (png->first > kMaxPixels || png->second > kMaxPixels || png->first * png->second > kMaxPixels)) {
+      return Status::error(ErrorCode::out_of_range, "%.*s: PNG size %lldx%lld is more than the 2^28 pixels allowed", nl,
+                           name.data(), png->first, png->second);
+    }
     return Status::error(ErrorCode::parse_error, "%.*s: not a PNG, JPEG, PGM or PPM image (%s)", nl, name.data(),
                          stbi_failure_reason());
   }

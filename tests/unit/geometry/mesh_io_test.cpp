@@ -2,6 +2,7 @@
 #include "app/geometry/mesh_io.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstring>
@@ -187,6 +188,48 @@ TEST(MeshIo, BadObjAndStlAreRejected) {
   EXPECT_NE(r.status().message().find("1000000"), std::string_view::npos);
   EXPECT_EQ(read_mesh("/no/such/file.ply").status().code(), ErrorCode::not_found);
   EXPECT_EQ(read_mesh("model.3ds").status().code(), ErrorCode::unsupported);
+}
+
+TEST(MeshIo, AsciiStlErrorNamesTheLineOfTheBadVertex) {
+  const std::string stl =
+      "solid t\n"
+      " facet normal 0 0 1\n"
+      "  outer loop\n"
+      "   vertex 0 0 0\n"
+      "   vertex 1 0 x\n"
+      "   vertex 0 1 0\n";
+  EXPECT_EQ(parse_stl(stl, "bad.stl").status().message(), "bad.stl: line 5: 'vertex' needs three finite numbers");
+}
+
+TEST(MeshIo, WriteMeshPicksTheFormatFromTheExtensionAndRefusesOthers) {
+  const TriangleMesh cube = make_cube(10);
+  for (const char* name : {"a.STL", "b.Obj", "c.ply"}) {
+    const std::string path = temp_path(name);
+    ASSERT_TRUE(check_mesh_output(path).is_ok()) << name;
+    ASSERT_TRUE(write_mesh(path, cube).is_ok()) << name;
+    auto back = read_mesh(path);
+    ASSERT_TRUE(back.is_ok()) << back.status().c_str();
+    EXPECT_EQ(back->triangles.size(), cube.triangles.size()) << name;
+    std::filesystem::remove(path);
+  }
+  // The bytes say which writer ran: binary STL is 84 + 50 n bytes.
+  const std::string stl = temp_path("d.stl");
+  ASSERT_TRUE(write_mesh(stl, cube).is_ok());
+  EXPECT_EQ(*read_file(stl), encode_stl(cube));
+  std::filesystem::remove(stl);
+  const std::string txt = temp_path("e.txt");
+  EXPECT_EQ(check_mesh_output(txt).message(),
+            txt + ": unknown mesh type '.txt'; fabmark writes meshes as .ply, .obj or .stl");
+  EXPECT_EQ(write_mesh(txt, cube).message(),
+            txt + ": unknown mesh type '.txt'; fabmark writes meshes as .ply, .obj or .stl");
+  EXPECT_FALSE(std::filesystem::exists(txt));
+  EXPECT_EQ(check_mesh_output("/tmp/v1.2/model").message(),
+            "/tmp/v1.2/model: no file extension; fabmark writes meshes as .ply, .obj or .stl");
+  const std::string fifo = temp_path("f.stl");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(check_mesh_output(fifo).message(), fifo + ": is a FIFO; fabmark replaces only regular files");
+  EXPECT_EQ(write_mesh(fifo, cube).message(), fifo + ": is a FIFO; fabmark replaces only regular files");
+  std::filesystem::remove(fifo);
 }
 
 }  // namespace

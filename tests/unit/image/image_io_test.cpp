@@ -89,5 +89,22 @@ TEST(ImageIo, BadInputIsRejected) {
   EXPECT_EQ(read_image("/no/such.png").status().code(), ErrorCode::not_found);
 }
 
+TEST(ImageIo, SizeRefusalsStateTheLimit) {
+  // A real PNG's header with width and height rewritten to 100000 (CRC left stale:
+  // the size is refused before the chunk is checked).
+  auto png = encode_image(gradient(CV_8UC1), "png");
+  ASSERT_TRUE(png.is_ok());
+  std::string huge = *png;
+  for (const std::size_t at : {16u, 20u}) {
+    const std::uint32_t v = 100000;
+    for (std::size_t i = 0; i < 4; ++i) huge[at + i] = static_cast<char>((v >> (24 - 8 * i)) & 0xff);
+  }
+  EXPECT_EQ(decode_image(huge, "huge.png").status().message(),
+            "huge.png: PNG size 100000x100000 is more than the 2^28 pixels allowed");
+  EXPECT_EQ(decode_image(huge, "huge.png").status().code(), ErrorCode::out_of_range);
+  EXPECT_EQ(decode_image("P5\n99999999 99999999\n255\n", "huge.pgm").status().message(),
+            "huge.pgm: PNM size 99999999x99999999 is not between 1x1 and 2^28 pixels");
+}
+
 }  // namespace
 }  // namespace fabmark::image
