@@ -7,8 +7,22 @@
 
 namespace fabmark::cli {
 
-Result<Args> Args::parse(int argc, char** argv, int first, const std::set<std::string>& switches) {
+namespace {
+
+// A switch's explicit value: the four spellings a script may use, nothing else.
+Result<bool> switch_value(const std::string& name, const std::string& value) {
+  if (value == "true" || value == "1") return true;
+  if (value == "false" || value == "0") return false;
+  return Status::error(ErrorCode::invalid_argument, "--%s=%s: expected true, false, 1 or 0 (or --%s alone)",
+                       name.c_str(), value.c_str(), name.c_str());
+}
+
+}  // namespace
+
+Result<Args> Args::parse(int argc, char** argv, int first, const std::set<std::string>& switches,
+                         const std::set<std::string>& repeatable) {
   Args a;
+  std::set<std::string> seen;
   for (int i = first; i < argc; ++i) {
     std::string s = argv[i];
     if (s.rfind("--", 0) != 0 || s == "--") {
@@ -17,13 +31,23 @@ Result<Args> Args::parse(int argc, char** argv, int first, const std::set<std::s
     }
     std::string name = s.substr(2), value;
     const auto eq = name.find('=');
+    const bool is_switch = switches.count(name.substr(0, eq)) > 0;
     if (eq != std::string::npos) {
       value = name.substr(eq + 1);
       name = name.substr(0, eq);
-    } else if (switches.count(name) == 0) {
+    } else if (!is_switch) {
       if (i + 1 >= argc) return Status::error(ErrorCode::invalid_argument, "--%s needs a value", name.c_str());
       value = argv[++i];
     } else {
+      value = "1";
+    }
+    if (!seen.insert(name).second && repeatable.count(name) == 0) {
+      return Status::error(ErrorCode::invalid_argument, "--%s given more than once: give it once", name.c_str());
+    }
+    if (is_switch) {
+      auto on = switch_value(name, value);
+      if (!on) return on.status();
+      if (!*on) continue;  // `--json=false`: as if not given
       value = "1";
     }
     a.flags_.emplace(name, value);

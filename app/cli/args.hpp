@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Command-line flags: `--name value`, `--name=value`, `--switch`, and positionals.
-// Every lookup names the flag in its error so a person knows what to fix.
+// Every lookup names the flag in its error so a person knows what to fix. An
+// option given twice is refused (which one would count?) unless it is one that
+// gathers a list (`--left A --left B`). A switch takes no value, or exactly
+// `=true`, `=false`, `=1` or `=0`: `--json=no` is refused, never read as true.
 #pragma once
 
 #include <map>
@@ -15,8 +18,10 @@ namespace fabmark::cli {
 
 class Args {
  public:
-  // `switches` are flags that take no value.
-  static Result<Args> parse(int argc, char** argv, int first, const std::set<std::string>& switches);
+  // `switches` are flags that take no value; `repeatable` the options that may be
+  // given more than once (read them with get_all).
+  static Result<Args> parse(int argc, char** argv, int first, const std::set<std::string>& switches,
+                            const std::set<std::string>& repeatable = {});
 
   [[nodiscard]] bool has(const std::string& name) const;
   [[nodiscard]] std::string get(const std::string& name, const std::string& fallback) const;

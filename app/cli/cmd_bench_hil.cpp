@@ -97,6 +97,7 @@ void paint(const hal::BackBuffer& b, int level) {
 
 int cmd_bench_hil(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {});
+  if (!args) std::fprintf(stderr, "fabmark bench hil: %s\n", args.status().c_str());
   if (!args || args->positional().size() != 1) return usage();
   if (Status s = args->reject_unknown({"frames", "png"}); !s) {
     std::fprintf(stderr, "fabmark bench hil: %s\n", s.c_str());

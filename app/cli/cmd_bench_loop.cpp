@@ -37,6 +37,7 @@ namespace fabmark::cli {
 
 int cmd_bench_loop(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"json", "no-predict", "constant-velocity", "crosshair"});
+  if (!args) std::fprintf(stderr, "fabmark bench loop: %s\n", args.status().c_str());
   if (!args || !args->positional().empty()) {
     std::fprintf(stderr,
                  "usage: fabmark bench loop [--rate HZ] [--seconds N] [--frames-rendered N] [--json] [--crosshair]\n"

@@ -222,7 +222,7 @@ Result<calibration::BoardSize> parse_board(const std::string& text) {
 
 int cmd_calibrate(int argc, char** argv) {
   if (argc > 0 && std::strcmp(argv[0], "projector") == 0) return cmd_calibrate_projector(argc - 1, argv + 1);
-  auto args = Args::parse(argc, argv, 0, {"json", "joint", "help"});
+  auto args = Args::parse(argc, argv, 0, {"json", "joint", "help"}, {"left", "right", "images", "rgb", "rgb-ir-left"});
   if (!args) return std::fprintf(stderr, "fabmark calibrate: %s\n", args.status().c_str()), usage();
   if (args->has("help")) return usage(), 0;
   const Status known = args->reject_unknown({"board", "square", "left", "right", "images", "camera", "rgb",

@@ -118,6 +118,7 @@ const char* verdict(bool met) { return met ? "met" : "MISSED"; }
 
 int cmd_eval_calibration(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"json", "help"});
+  if (!args) std::fprintf(stderr, "fabmark eval calibration: %s\n", args.status().c_str());
   if (!args || !args->positional().empty()) return usage();
   if (args->has("help")) return usage(), 0;
   if (Status s = args->reject_unknown({"json", "views", "projector-poses", "projector-model", "board", "square",

@@ -145,6 +145,7 @@ void detection_study(const PlacementObject& o, const PlacementOptions& options,
 
 int cmd_eval_placement(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"json", "sweep", "detections"});
+  if (!args) std::fprintf(stderr, "fabmark eval placement: %s\n", args.status().c_str());
   if (!args || !args->positional().empty()) return usage();
   std::set<std::string> known = placement_option_names();
   known.insert({"layouts", "markers", "layout", "json", "sweep", "detections"});

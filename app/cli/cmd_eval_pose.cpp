@@ -229,6 +229,7 @@ int usage() {
 
 int cmd_eval_pose(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"quick", "json", "verbose"});
+  if (!args) std::fprintf(stderr, "fabmark eval pose: %s\n", args.status().c_str());
   if (!args || !args->positional().empty()) return usage();
   if (const Status s = args->reject_unknown({"rig", "objects", "repeats", "quick", "cone-layout", "bunny-layout",
                                              "bunny", "plot", "json", "verbose", "dump"});

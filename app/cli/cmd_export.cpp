@@ -93,6 +93,7 @@ int cmd_export(int argc, char** argv) {
     ptrs.push_back(w.data());
   }
   auto args = Args::parse(argc, ptrs.data(), 0, {"json"});
+  if (!args) std::fprintf(stderr, "fabmark export: %s\n", args.status().c_str());
   if (!args || !args->positional().empty()) return usage();
   if (const Status s =
           args->reject_unknown({"object", "layout", "appearance", "printer", "o", "json", "dpi", "marker-rgb",

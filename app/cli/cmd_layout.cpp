@@ -10,6 +10,7 @@
 #include "app/markers/layout_io.hpp"
 #include "app/markers/paper_objects.hpp"
 #include "app/markers/spread.hpp"
+#include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -30,6 +31,10 @@ int spread(const Args& args) {
   const std::string object = args.get("object", "");
   const std::string out = args.get("o", "");
   if (object.empty() || out.empty()) return usage();
+  if (const Status s = check_output_file(out); !s) {  // before the spreading, not after
+    std::fprintf(stderr, "fabmark layout: %s\n", s.c_str());
+    return 2;
+  }
   const auto markers = args.integer("markers", 17, 3, 1000);
   const auto size = args.number("size", 10, 1, 200);
   const auto seed = args.integer("seed", 1, 0, 1LL << 40);
@@ -93,6 +98,7 @@ int cmd_layout(int argc, char** argv) {
     ptrs.push_back(w.data());
   }
   auto args = Args::parse(argc, ptrs.data(), 0, {});
+  if (!args) std::fprintf(stderr, "fabmark layout: %s\n", args.status().c_str());
   if (!args || args->positional().empty()) return usage();
   const auto& pos = args->positional();
   if (pos[0] == "spread" && pos.size() == 1) return spread(*args);

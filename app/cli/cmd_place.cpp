@@ -24,6 +24,7 @@
 #include "app/markers/spread.hpp"
 #include "app/placement/checkpoint.hpp"
 #include "app/placement/rng.hpp"
+#include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -169,6 +170,12 @@ int cmd_place(int argc, char** argv) {
     std::fprintf(stderr, "fabmark place: -o needs one layout file per object (%zu objects, %zu files)\n",
                  options->objects.size(), outputs.size());
     return usage();
+  }
+  for (const auto& out : outputs) {  // the search takes minutes: a bad output is said first
+    if (Status s = check_output_file(out); !s) {
+      std::fprintf(stderr, "fabmark place: %s\n", s.c_str());
+      return 2;
+    }
   }
   const auto every = args->number("checkpoint-every", 30, 1, 86400);
   if (!every) {

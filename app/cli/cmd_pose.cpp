@@ -49,6 +49,7 @@ Result<cv::Mat> load_grey(const std::string& path) {
 
 int cmd_pose(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"json", "verbose"});
+  if (!args) std::fprintf(stderr, "fabmark pose: %s\n", args.status().c_str());
   if (!args || !args->positional().empty()) return usage();
   if (const Status s = args->reject_unknown({"rig", "layout", "left", "right", "json", "verbose"}); !s) {
     std::fprintf(stderr, "fabmark pose: %s\n", s.c_str());

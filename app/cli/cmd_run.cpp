@@ -2,11 +2,9 @@
 // `fabmark run`: the appliance on the virtual rig. The cone moves along a
 // trajectory; the real-time loop tracks it from the simulated IR pair and drives
 // the simulated projector. A live status line, then a report folder.
-#include <sys/stat.h>
 
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -27,6 +25,7 @@
 #include "app/eval/virtual_appliance.hpp"
 #include "app/image/image_io.hpp"
 #include "platform/atomic_file.hpp"
+#include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -41,14 +40,15 @@ extern "C" void on_stop_signal(int) { stop_flag()->store(true); }
 int usage() {
   std::fprintf(
       stderr,
-      "usage: fabmark run [--seconds N] [--out DIR] [--json] [--rate HZ] [--rig RIG.yaml] [--layout L.yaml]\n"
+      "usage: fabmark run [--seconds N] [--out DIR [--force]] [--json] [--rate HZ] [--rig RIG.yaml] [--layout L.yaml]\n"
       "                   [--appearance naive|smoothing|covering] [--seed N] [--compensation]\n"
       "                   [--speed MM_PER_S] [--spin DEG_PER_S] [--no-predict]\n"
       "                   [--texture rainbow|brick|giraffe|cheetah|checker|uniform|IMAGE|MTL|OBJ] [--specular K]\n"
       "                   [--viewer X,Y,Z]\n"
       "  Runs the appliance for N seconds (default 10): on the devices of RIG.yaml when it has a\n"
       "  'devices' section (--layout: the printed object's markers), else on the virtual rig with the cone moving,\n"
-      "  prints a live status line, and writes a report to DIR (default fabmark-run). The projector\n"
+      "  prints a live status line, and writes a report to DIR (default fabmark-run; a DIR that exists and\n"
+      "  is not empty is refused unless --force, which replaces its files). The projector\n"
       "  paints a cross-hair on every marker at the estimated pose; --compensation runs the closed-loop\n"
       "  radiometric compensation instead (slow here: the simulated RGB camera renders on the CPU).\n"
       "  --texture chooses what the compensation shows on the object (and turns it on): a procedural\n"
@@ -61,14 +61,6 @@ int usage() {
       "  the report gives the misregistration on the object at exposure and when shown, with and without\n"
       "  prediction.\n");
   return 2;
-}
-
-Status make_directory(const std::string& dir) {
-  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
-    return Status::error(ErrorCode::io_error, "%s: cannot create the report folder: %s", dir.c_str(),
-                         std::strerror(errno));
-  }
-  return Status::ok();
 }
 
 // The IR pair at one instant with what the tracker found drawn on it: green
@@ -147,10 +139,6 @@ RunSummary loop_summary(const pipeline::ApplianceStats& st, double elapsed, doub
 int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::string& layout, double seconds,
                    double rate, const std::string& out, bool json, bool compensation, markers::Appearance appearance,
                    const TextureChoice& texture) {
-  if (Status s = make_directory(out); !s) {
-    std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
-    return 1;
-  }
   HardwareApplianceOptions o;
   o.rig = std::move(file);
   o.rig_name = rig_name;
@@ -220,16 +208,21 @@ int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::st
 }  // namespace
 
 int cmd_run(int argc, char** argv) {
-  auto args = Args::parse(argc, argv, 0, {"json", "compensation", "no-predict"});
-  if (!args || !args->positional().empty()) return usage();
-  if (Status s = args->reject_unknown({"seconds", "out", "json", "rate", "rig", "layout", "appearance", "seed",
-                                       "compensation", "speed", "spin", "no-predict", "texture", "specular", "viewer"});
+  auto args = Args::parse(argc, argv, 0, {"json", "compensation", "no-predict", "force"});
+  if (!args) {
+    std::fprintf(stderr, "fabmark run: %s\n", args.status().c_str());
+    return usage();
+  }
+  if (!args->positional().empty()) return usage();
+  if (Status s =
+          args->reject_unknown({"seconds", "out", "json", "rate", "rig", "layout", "appearance", "seed", "compensation",
+                                "speed", "spin", "no-predict", "texture", "specular", "viewer", "force"});
       !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return usage();
   }
   auto seconds = args->number("seconds", 10, 0.5, 86400);
-  auto rate = args->number("rate", 0, 0, 1000);
+  auto rate = args->number("rate", 0, 1, 1000);  // absent (0): the rig's own rate
   auto seed = args->integer("seed", 1, 0, 1LL << 62);
   auto speed = args->number("speed", 0, 0, 5000);
   auto spin = args->number("spin", 0, -1440, 1440);
@@ -242,6 +235,13 @@ int cmd_run(int argc, char** argv) {
   auto texture = texture_option(*args);
   if (!texture) {
     std::fprintf(stderr, "fabmark run: %s\n", texture.status().c_str());
+    return 2;
+  }
+  // The report folder before the work: calibrating the virtual rig and the run
+  // take minutes, and an earlier run's report is not replaced unless asked.
+  const std::string out = args->get("out", "fabmark-run");
+  if (Status s = prepare_report_folder(out, args->has("force")); !s) {
+    std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return 2;
   }
   // Choosing a texture is asking for it on the object: the compensated projection.
@@ -262,8 +262,8 @@ int cmd_run(int argc, char** argv) {
   auto file = Result<rig::RigFile>(std::move(chosen->file));
   const std::string rig_name = chosen->name;
   if (file->devices) {
-    return run_on_devices(std::move(*file), rig_name, args->get("layout", ""), *seconds, *rate,
-                          args->get("out", "fabmark-run"), args->has("json"), compensation, appearance, *texture);
+    return run_on_devices(std::move(*file), rig_name, args->get("layout", ""), *seconds, *rate, out, args->has("json"),
+                          compensation, appearance, *texture);
   }
   auto desc = Result<rig::VirtualWorld>(rig::virtual_world(*file));
   if (*rate > 0) desc->frame_rate_hz = *rate;
@@ -277,11 +277,6 @@ int cmd_run(int argc, char** argv) {
   options.appearance = appearance;
   options.speed_mm_s = *speed;
   options.spin_deg_s = *spin;
-  const std::string out = args->get("out", "fabmark-run");
-  if (Status s = make_directory(out); !s) {
-    std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
-    return 1;
-  }
   options.compensation = compensation;
   options.texture = texture->texture;
   options.textures = texture->library;

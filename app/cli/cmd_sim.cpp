@@ -90,6 +90,7 @@ cv::Mat depth_image(const render::SurfaceBuffer& s) {
 
 int cmd_sim(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"raw"});
+  if (!args) std::fprintf(stderr, "fabmark sim: %s\n", args.status().c_str());
   if (!args || args->positional().size() != 1 || args->positional()[0] != "render") return usage();
   if (Status s = args->reject_unknown({"rig", "scene", "out", "frames", "seed", "appearance", "raw"}); !s) {
     std::fprintf(stderr, "fabmark sim: %s\n", s.c_str());

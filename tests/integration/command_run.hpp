@@ -20,10 +20,10 @@ struct CommandRun {
   std::string out;  // stdout and stderr
 };
 
-// `args` is appended to the binary's path and run by the shell.
-inline CommandRun run_fabmark(const std::string& args, bool with_stderr = true) {
+// `args` is appended to `program` and run by the shell.
+inline CommandRun run_fabmark_as(const std::string& program, const std::string& args, bool with_stderr = true) {
   CommandRun r;
-  const std::string command = std::string(FABMARK_BIN) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
+  const std::string command = program + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
   FILE* p = popen(command.c_str(), "r");
   if (p == nullptr) return r;
   std::array<char, 4096> buffer{};
@@ -32,6 +32,17 @@ inline CommandRun run_fabmark(const std::string& args, bool with_stderr = true) 
   const int status = pclose(p);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+// `args` is appended to the binary's path and run by the shell.
+inline CommandRun run_fabmark(const std::string& args, bool with_stderr = true) {
+  return run_fabmark_as(FABMARK_BIN, args, with_stderr);
+}
+
+// The same, killed after `seconds` by timeout(1) (exit 124, or 137 if it ignores
+// SIGTERM): a command that blocks fails its test instead of hanging it.
+inline CommandRun run_fabmark_within(int seconds, const std::string& args) {
+  return run_fabmark_as("timeout -k 2 " + std::to_string(seconds) + " " + std::string(FABMARK_BIN), args);
 }
 
 // A fresh folder under the system's temporary directory for one test's files,
