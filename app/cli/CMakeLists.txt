@@ -25,7 +25,12 @@ target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_
                                       fabmark_warnings)
 target_compile_definitions(fabmark PRIVATE FABMARK_BUNNY_PLY="${PROJECT_SOURCE_DIR}/tests/data/bunny.ply")
 
+# fabmarkd's config reader, a library of its own so tests and the fuzzer link it.
+add_library(fabmark_daemon_config daemon_config.cpp)
+target_link_libraries(fabmark_daemon_config PUBLIC fabmark_cli_args fabmark_rig fabmark_markers fabmark_compensation
+                      PRIVATE fabmark_warnings)
+
 add_executable(fabmarkd fabmarkd.cpp $<TARGET_OBJECTS:fabmark_allocation_counter>)
-target_link_libraries(fabmarkd PRIVATE fabmark_cli_assembly fabmark_cli_args fabmark_sim fabmark_markers fabmark_pipeline_stages
+target_link_libraries(fabmarkd PRIVATE fabmark_daemon_config fabmark_cli_assembly fabmark_cli_args fabmark_sim fabmark_markers fabmark_pipeline_stages
                                        fabmark_pipeline_compensation fabmark_compensation fabmark_sim_rgb opencv_imgproc
                                        fabmark_warnings)

@@ -39,18 +39,15 @@
 #include <cstdio>
 #include <ctime>
 #include <memory>
-#include <opencv2/core.hpp>
-#include <optional>
 #include <string>
 #include <thread>
 
 #include "app/cli/args.hpp"
+#include "app/cli/daemon_config.hpp"
 #include "app/cli/hardware_appliance.hpp"
 #include "app/cli/rig_calibration_run.hpp"
 #include "app/cli/scanout_copy.hpp"
-#include "app/cli/texture_option.hpp"
 #include "app/eval/virtual_appliance.hpp"
-#include "app/rig/yaml_file.hpp"
 #include "platform/clock.hpp"
 #include "platform/sd_notify.hpp"
 
@@ -64,68 +61,6 @@ std::atomic<bool>* stop_flag() {
 }
 extern "C" void on_signal(int) { stop_flag()->store(true); }
 
-struct DaemonConfig {
-  std::string rig = "virtual";
-  std::string layout;
-  std::string object = "cone";
-  markers::Appearance appearance = markers::Appearance::naive;
-  compensation::SurfaceTexture texture;
-  std::shared_ptr<compensation::TextureLibrary> textures;  // the image texture.image names, if any
-  double rate_hz = 0;
-  int seed = 1;
-  bool compensation = false;
-  std::string calibration_dir;  // empty: cli::default_cache_dir()
-  double hold_pose_s = 0.5;
-  std::string scanout_copy;  // a PPM of what the projector scans out (writeback), rewritten each period
-  double scanout_copy_period_s = 1.0;
-};
-
-Result<DaemonConfig> read_config(const std::string& path) {
-  cv::FileStorage fs;
-  FABMARK_TRY(yaml::open_yaml(path, 1 << 20, fs));
-  const yaml::Fields f(path, fs.root(), "");
-  FABMARK_TRY(f.only_keys({"rig", "rig_file", "layout", "object", "appearance", "rate_hz", "seed", "compensation",
-                           "calibration_dir", "hold_pose_s", "texture", "specular", "viewer", "scanout_copy",
-                           "scanout_copy_period_s"}));
-  DaemonConfig c;
-  FABMARK_TRY(f.text("rig", c.rig));
-  if (f.has("rig_file")) {  // the spelling before one rig file: `rig: virtual` + `rig_file: PATH`
-    if (c.rig != "virtual")
-      return f.error(ErrorCode::invalid_argument, "rig_file", "give the rig file as 'rig:' alone");
-    FABMARK_TRY(f.text("rig_file", c.rig));
-  }
-  FABMARK_TRY(f.text("layout", c.layout));
-  FABMARK_TRY(f.text("object", c.object));
-  std::string appearance = "naive";
-  FABMARK_TRY(f.text("appearance", appearance));
-  if (!markers::parse_appearance(appearance, c.appearance))
-    return f.error(ErrorCode::invalid_argument, "appearance", "'%s': expected naive, smoothing or covering",
-                   appearance.c_str());
-  FABMARK_TRY(f.number("rate_hz", 1, 1000, c.rate_hz));
-  FABMARK_TRY(f.integer("seed", 0, 1 << 30, c.seed));
-  FABMARK_TRY(f.flag("compensation", c.compensation));
-  FABMARK_TRY(f.text("calibration_dir", c.calibration_dir));
-  FABMARK_TRY(f.number("hold_pose_s", 0, 60, c.hold_pose_s));
-  FABMARK_TRY(f.text("scanout_copy", c.scanout_copy));
-  FABMARK_TRY(f.number("scanout_copy_period_s", 0.05, 3600, c.scanout_copy_period_s));
-  std::string texture = "rainbow";
-  double specular = 0;
-  FABMARK_TRY(f.text("texture", texture));
-  FABMARK_TRY(f.number("specular", 0, 1, specular));
-  std::optional<Eigen::Vector3f> viewer;
-  if (f.has("viewer")) {
-    cv::Mat v;  // CV_64F, finite (Fields::matrix checks)
-    FABMARK_TRY(f.matrix("viewer", 1, 3, v));
-    viewer = Eigen::Vector3f(static_cast<float>(v.at<double>(0, 0)), static_cast<float>(v.at<double>(0, 1)),
-                             static_cast<float>(v.at<double>(0, 2)));
-  }
-  auto chosen = cli::make_texture(texture, specular, viewer);
-  if (!chosen) return f.error(chosen.status().code(), "texture", "%s", chosen.status().c_str());
-  c.texture = chosen->texture;
-  c.textures = chosen->library;
-  return c;
-}
-
 // Either assembly, behind the loop they share.
 struct Assembled {
   std::unique_ptr<eval::VirtualAppliance> virtual_rig;
@@ -134,7 +69,7 @@ struct Assembled {
   std::string description;
 };
 
-Result<Assembled> assemble(const DaemonConfig& c) {
+Result<Assembled> assemble(const cli::DaemonConfig& c) {
   rig::RigFile file;
   std::string name;
   if (c.rig == "virtual" && !c.scanout_copy.empty())
@@ -216,7 +151,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: fabmarkd --config FILE\n");
     return 2;
   }
-  auto config = read_config(args->get("config", ""));
+  auto config = cli::read_config(args->get("config", ""));
   if (!config) {
     std::fprintf(stderr, "fabmarkd: %s\n", config.status().c_str());
     return 2;

@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: MIT
+#include "app/cli/daemon_config.hpp"
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <optional>
+
+#include "app/cli/texture_option.hpp"
+#include "app/rig/yaml_file.hpp"
+
+namespace fabmark::cli {
+
+Result<DaemonConfig> read_config(const std::string& path) {
+  cv::FileStorage fs;
+  FABMARK_TRY(yaml::open_yaml(path, 1 << 20, fs));
+  const yaml::Fields f(path, fs.root(), "");
+  FABMARK_TRY(f.only_keys({"rig", "rig_file", "layout", "object", "appearance", "rate_hz", "seed", "compensation",
+                           "calibration_dir", "hold_pose_s", "texture", "specular", "viewer", "scanout_copy",
+                           "scanout_copy_period_s"}));
+  DaemonConfig c;
+  FABMARK_TRY(f.text("rig", c.rig));
+  if (f.has("rig_file")) {  // the spelling before one rig file: `rig: virtual` + `rig_file: PATH`
+    if (c.rig != "virtual")
+      return f.error(ErrorCode::invalid_argument, "rig_file", "give the rig file as 'rig:' alone");
+    FABMARK_TRY(f.text("rig_file", c.rig));
+  }
+  FABMARK_TRY(f.text("layout", c.layout));
+  FABMARK_TRY(f.text("object", c.object));
+  std::string appearance = "naive";
+  FABMARK_TRY(f.text("appearance", appearance));
+  if (!markers::parse_appearance(appearance, c.appearance))
+    return f.error(ErrorCode::invalid_argument, "appearance", "'%s': expected naive, smoothing or covering",
+                   appearance.c_str());
+  FABMARK_TRY(f.number("rate_hz", 1, 1000, c.rate_hz));
+  FABMARK_TRY(f.integer("seed", 0, 1 << 30, c.seed));
+  FABMARK_TRY(f.flag("compensation", c.compensation));
+  FABMARK_TRY(f.text("calibration_dir", c.calibration_dir));
+  FABMARK_TRY(f.number("hold_pose_s", 0, 60, c.hold_pose_s));
+  FABMARK_TRY(f.text("scanout_copy", c.scanout_copy));
+  FABMARK_TRY(f.number("scanout_copy_period_s", 0.05, 3600, c.scanout_copy_period_s));
+  std::string texture = "rainbow";
+  double specular = 0;
+  FABMARK_TRY(f.text("texture", texture));
+  FABMARK_TRY(f.number("specular", 0, 1, specular));
+  std::optional<Eigen::Vector3f> viewer;
+  if (f.has("viewer")) {
+    cv::Mat v;  // CV_64F, finite (Fields::matrix checks)
+    FABMARK_TRY(f.matrix("viewer", 1, 3, v));
+    viewer = Eigen::Vector3f(static_cast<float>(v.at<double>(0, 0)), static_cast<float>(v.at<double>(0, 1)),
+                             static_cast<float>(v.at<double>(0, 2)));
+  }
+  auto chosen = make_texture(texture, specular, viewer);
+  if (!chosen) return f.error(chosen.status().code(), "texture", "%s", chosen.status().c_str());
+  c.texture = chosen->texture;
+  c.textures = chosen->library;
+  return c;
+}
+
+}  // namespace fabmark::cli

@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: MIT
+// fabmarkd's config file (the keys are listed in app/cli/fabmarkd.cpp and the
+// README): read and checked here, apart from the daemon, so that the reader can be
+// tested and fuzzed on its own.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "app/compensation/surface_texture.hpp"
+#include "app/compensation/texture_library.hpp"
+#include "app/markers/marker_geometry.hpp"
+#include "platform/status.hpp"
+
+namespace fabmark::cli {
+
+struct DaemonConfig {
+  std::string rig = "virtual";
+  std::string layout;
+  std::string object = "cone";
+  markers::Appearance appearance = markers::Appearance::naive;
+  compensation::SurfaceTexture texture;
+  std::shared_ptr<compensation::TextureLibrary> textures;  // the image texture.image names, if any
+  double rate_hz = 0;
+  int seed = 1;
+  bool compensation = false;
+  std::string calibration_dir;  // empty: cli::default_cache_dir()
+  double hold_pose_s = 0.5;
+  std::string scanout_copy;  // a PPM of what the projector scans out (writeback), rewritten each period
+  double scanout_copy_period_s = 1.0;
+};
+
+// Reads and checks the config at `path`: every key known, typed and ranged.
+Result<DaemonConfig> read_config(const std::string& path);
+
+}  // namespace fabmark::cli
