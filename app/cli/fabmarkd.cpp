@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 // `fabmarkd --config FILE`: the boot-to-projection daemon. Runs the appliance on
 // the rig its config names, until SIGTERM/SIGINT (exit 0 after finishing the
-// frame, CRTC restored) or until the projector is lost (exit 1, so systemd
-// restarts the unit). Speaks systemd's notify protocol: READY=1 once the loop
+// frame, CRTC restored) or until a device cannot be opened or is lost (exit 69,
+// so systemd restarts the unit). Speaks systemd's notify protocol: READY=1 once the loop
 // runs, WATCHDOG=1 at half the watchdog interval only while the loop presents
 // frames (a stalled loop lets the watchdog fire), STATUS= with the frame rate and
-// the tracking state. Exit 2: the config or the command line is wrong.
+// the tracking state. Exit 78: the config or a file it names is wrong; 64: the
+// command line is (neither restarts; app/cli/daemon_exit.hpp).
 //
 // Config (YAML; every key is checked, unknown keys are refused):
 //   rig: virtual | RIG.yaml   the rig file; one with a `devices:` section runs on
@@ -44,6 +45,7 @@
 
 #include "app/cli/args.hpp"
 #include "app/cli/daemon_config.hpp"
+#include "app/cli/daemon_exit.hpp"
 #include "app/cli/hardware_appliance.hpp"
 #include "app/cli/rig_calibration_run.hpp"
 #include "app/cli/scanout_copy.hpp"
@@ -69,7 +71,18 @@ struct Assembled {
   std::string description;
 };
 
-Result<Assembled> assemble(const cli::DaemonConfig& c) {
+// The real devices, noting a failure to open them in `context` (a bool): the one
+// start-up failure a restart may cure.
+Result<std::unique_ptr<cli::HardwareRig>> open_devices(const rig::RigDevices& d, const std::string& file,
+                                                       const cli::HardwareRigNeeds& needs, void* context) {
+  auto rig = cli::HardwareRig::open_real(d, file, needs);
+  if (!rig) *static_cast<bool*>(context) = true;
+  return rig;
+}
+
+// `devices_failed` says whether a failure came from opening the devices (else it
+// is the config's or a file's it names).
+Result<Assembled> assemble(const cli::DaemonConfig& c, bool& devices_failed) {
   rig::RigFile file;
   std::string name;
   if (c.rig == "virtual" && !c.scanout_copy.empty())
@@ -106,7 +119,7 @@ Result<Assembled> assemble(const cli::DaemonConfig& c) {
     o.textures = c.textures;
     o.rate_hz = c.rate_hz;
     o.scanout_copy = !c.scanout_copy.empty();
-    auto h = cli::HardwareAppliance::create(o, config);
+    auto h = cli::HardwareAppliance::create(o, config, open_devices, &devices_failed);
     if (!h) return h.status();
     a.description = "devices of " + name + ":\n" + (*h)->devices().summary();
     a.hardware_rig = std::move(*h);
@@ -148,26 +161,28 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   auto args = cli::Args::parse(argc, argv, 1, {});
   if (!args || !args->has("config") || !args->positional().empty() || !args->reject_unknown({"config"})) {
+    if (!args) std::fprintf(stderr, "fabmarkd: %s\n", args.status().c_str());
     std::fprintf(stderr, "usage: fabmarkd --config FILE\n");
-    return 2;
+    return cli::kExitUsage;
   }
   auto config = cli::read_config(args->get("config", ""));
   if (!config) {
     std::fprintf(stderr, "fabmarkd: %s\n", config.status().c_str());
-    return 2;
+    return cli::kExitBadConfig;
   }
   auto notifier = SdNotifier::from_environment();
   if (!notifier) {
     std::fprintf(stderr, "fabmarkd: %s\n", notifier.status().c_str());
-    return 2;
+    return cli::kExitBadConfig;  // NOTIFY_SOCKET is the unit's configuration
   }
-  auto built = assemble(*config);
-  if (!built && stop_flag()->load()) return 0;  // stopped while calibrating or starting
+  bool devices_failed = false;
+  auto built = assemble(*config, devices_failed);
+  if (!built && stop_flag()->load()) return cli::kExitStopped;  // stopped while calibrating or starting
   if (!built) {
     std::fprintf(stderr, "fabmarkd: %s\n", built.status().c_str());
-    return 1;
+    return devices_failed ? cli::kExitDeviceLost : cli::kExitBadConfig;
   }
-  if (stop_flag()->load()) return 0;  // stopped while starting: nothing was shown yet
+  if (stop_flag()->load()) return cli::kExitStopped;  // stopped while starting: nothing was shown yet
   std::fprintf(stderr, "fabmarkd: %s\n", built->description.c_str());
   // Its first copy comes a period after the loop starts presenting.
   std::unique_ptr<cli::ScanoutCopier> copier;
@@ -176,7 +191,7 @@ int main(int argc, char** argv) {
                                              config->scanout_copy_period_s);
     if (!started) {
       std::fprintf(stderr, "fabmarkd: %s\n", started.status().c_str());
-      return 2;
+      return cli::kExitBadConfig;
     }
     copier = std::move(*started);
   }
@@ -233,7 +248,7 @@ int main(int argc, char** argv) {
   (void)notifier->notify("STOPPING=1");
   if (!result) {
     std::fprintf(stderr, "fabmarkd: %s\n", result.c_str());
-    return 1;
+    return cli::kExitDeviceLost;
   }
-  return 0;
+  return cli::kExitStopped;
 }

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
-// fabmarkd as systemd runs it: config errors (exit 2 with the key), a hardware
-// rig whose devices are absent (exit 1 naming the device), the virtual rig
+// fabmarkd as systemd runs it: config errors (exit 78 with the key), a hardware
+// rig whose devices are absent (exit 69 naming the device), the virtual rig
 // started with a notify socket (READY=1, then WATCHDOG=1 while frames are
 // presented), SIGTERM after READY and during start-up (exit 0 both times).
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <sys/wait.h>
 
@@ -17,6 +18,8 @@
 #include <fstream>
 #include <string>
 
+#include "app/cli/daemon_exit.hpp"
+#include "platform/atomic_file.hpp"
 #include "tests/integration/command_run.hpp"
 
 namespace fabmark {
@@ -26,9 +29,12 @@ using testing::ScratchDir;
 
 bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-testing::CommandRun run_daemon(const std::string& args) {
+// `deadline_s` > 0: killed after that long (timeout(1) exits 124), so a daemon
+// that blocks fails its test instead of hanging it.
+testing::CommandRun run_daemon(const std::string& args, int deadline_s = 0) {
   testing::CommandRun r;
-  const std::string command = std::string(FABMARKD_BIN) + " " + args + " 2>&1";
+  const std::string limit = deadline_s > 0 ? "timeout -k 2 " + std::to_string(deadline_s) + " " : "";
+  const std::string command = limit + std::string(FABMARKD_BIN) + " " + args + " 2>&1";
   FILE* p = popen(command.c_str(), "r");
   if (p == nullptr) return r;
   char buffer[4096];
@@ -41,7 +47,7 @@ testing::CommandRun run_daemon(const std::string& args) {
 
 void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
-TEST(FabmarkdCli, ConfigErrorsNameTheKeyAndExitTwo) {
+TEST(FabmarkdCli, ConfigErrorsNameTheKeyAndExitWithTheBadConfigCode) {
   ScratchDir tmp("fabmarkd_cfg_");
   struct Case {
     std::string config;
@@ -64,27 +70,54 @@ TEST(FabmarkdCli, ConfigErrorsNameTheKeyAndExitTwo) {
   for (const auto& c : cases) {
     write(tmp.path("d.yaml"), c.config);
     const auto r = run_daemon("--config " + tmp.path("d.yaml"));
-    EXPECT_EQ(r.status, 2) << c.config << r.out;
+    EXPECT_EQ(r.status, 78) << c.config << r.out;
     EXPECT_TRUE(has(r.out, c.expect)) << c.config << " -> " << r.out;
   }
-  EXPECT_EQ(run_daemon("").status, 2);
-  EXPECT_EQ(run_daemon("--config " + tmp.path("missing.yaml")).status, 2);
-  EXPECT_EQ(run_daemon("--config " + tmp.path("d.yaml") + " --verbose").status, 2);
+  EXPECT_EQ(run_daemon("").status, 64);
+  EXPECT_EQ(run_daemon("--config " + tmp.path("missing.yaml")).status, 78);
+  EXPECT_EQ(run_daemon("--config " + tmp.path("d.yaml") + " --verbose").status, 64);
+  EXPECT_EQ(run_daemon("--config " + tmp.path("d.yaml") + " --config " + tmp.path("d.yaml")).status, 64);
+}
+
+TEST(FabmarkdCli, AFifoAsConfigOrRigFileIsRefusedWithoutBlocking) {
+  ScratchDir tmp("fabmarkd_fifo_");
+  const std::string fifo = tmp.path("fifo.yaml");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  auto r = run_daemon("--config " + fifo, 20);
+  EXPECT_EQ(r.status, 78) << r.out;
+  EXPECT_TRUE(has(r.out, "fabmarkd: " + fifo + ": is a FIFO; fabmark reads only regular files")) << r.out;
+  write(tmp.path("d.yaml"), "rig: " + fifo + "\n");
+  r = run_daemon("--config " + tmp.path("d.yaml"), 20);
+  EXPECT_EQ(r.status, 78) << r.out;
+  EXPECT_TRUE(has(r.out, fifo + ": is a FIFO; fabmark reads only regular files")) << r.out;
+}
+
+// The unit must keep from restarting exactly the codes a restart cannot cure.
+TEST(FabmarkdCli, TheUnitPreventsRestartsOnTheConfigAndUsageCodes) {
+  auto unit = read_file(FABMARK_TEST_DATA "/../../toolchain/fabmarkd.service");
+  ASSERT_TRUE(unit.is_ok()) << unit.status().c_str();
+  const std::string line = "\nRestartPreventExitStatus=" + std::to_string(cli::kExitUsage) + " " +
+                           std::to_string(cli::kExitBadConfig) + "\n";
+  EXPECT_TRUE(has(*unit, line)) << *unit;
+  EXPECT_TRUE(has(*unit, "\nRestart=on-failure\n")) << *unit;  // and the device code is restarted
+  EXPECT_EQ(cli::kExitDeviceLost, 69);
+  EXPECT_EQ(cli::kExitBadConfig, 78);
+  EXPECT_EQ(cli::kExitUsage, 64);
 }
 
 TEST(FabmarkdCli, ScanoutCopyIsRefusedWithoutADrmProjector) {
   ScratchDir tmp("fabmarkd_scanout_");
   write(tmp.path("d.yaml"), "rig: virtual\nscanout_copy: " + tmp.path("s.ppm") + "\n");
   const auto r = run_daemon("--config " + tmp.path("d.yaml"));
-  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_EQ(r.status, 78) << r.out;
   EXPECT_TRUE(has(r.out, "scanout_copy: the copy is read back from a DRM projector's writeback connector")) << r.out;
   write(tmp.path("p.yaml"), "scanout_copy_period_s: 0\n");
   const auto p = run_daemon("--config " + tmp.path("p.yaml"));
-  EXPECT_EQ(p.status, 2) << p.out;
+  EXPECT_EQ(p.status, 78) << p.out;
   EXPECT_TRUE(has(p.out, "scanout_copy_period_s: 0 is outside 0.05 to 3600")) << p.out;
 }
 
-TEST(FabmarkdCli, HardwareRigWithAbsentDevicesExitsOneNamingTheDevice) {
+TEST(FabmarkdCli, HardwareRigWithAbsentDevicesExitsWithTheDeviceCodeNamingTheDevice) {
   ScratchDir tmp("fabmarkd_hw_");
   write(tmp.path("rig.yaml"),
         "fabmark_rig_version: 2\n"
@@ -105,14 +138,14 @@ TEST(FabmarkdCli, HardwareRigWithAbsentDevicesExitsOneNamingTheDevice) {
   ASSERT_EQ(testing::run_fabmark("layout spread --object cone --markers 8 -o " + tmp.path("layout.yaml")).status, 0);
   write(tmp.path("d.yaml"), "rig: " + tmp.path("rig.yaml") + "\nlayout: " + tmp.path("layout.yaml") + "\n");
   const auto r = run_daemon("--config " + tmp.path("d.yaml"));
-  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_EQ(r.status, 69) << r.out;
   EXPECT_TRUE(has(r.out, "devices/ir_left: no V4L2 capture node with card 'no such camera'")) << r.out;
   // Compensation on devices needs what calibrate rig measures: without it the daemon
   // says so and what to run, before any device is opened.
   write(tmp.path("d.yaml"),
         "rig: " + tmp.path("rig.yaml") + "\nlayout: " + tmp.path("layout.yaml") + "\ncompensation: 1\n");
   const auto c = run_daemon("--config " + tmp.path("d.yaml"));
-  EXPECT_EQ(c.status, 1) << c.out;
+  EXPECT_EQ(c.status, 78) << c.out;  // the rig file lacks what compensation needs: a restart cannot help
   EXPECT_TRUE(has(c.out, "no measured pixel map and colour mixing")) << c.out;
   EXPECT_TRUE(has(c.out, "run fabmark calibrate rig --rig " + tmp.path("rig.yaml"))) << c.out;
   EXPECT_FALSE(has(c.out, "devices/ir_left")) << c.out;
