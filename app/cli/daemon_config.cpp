@@ -7,12 +7,26 @@
 
 #include "app/cli/texture_option.hpp"
 #include "app/rig/yaml_file.hpp"
+#include "platform/atomic_file.hpp"
 
 namespace fabmark::cli {
 
+namespace {
+
+// A config a person writes is a few hundred bytes; a megabyte is a mistake.
+constexpr std::size_t kMaxConfigBytes = std::size_t{1} << 20;
+
+}  // namespace
+
 Result<DaemonConfig> read_config(const std::string& path) {
+  auto text = read_file(path, kMaxConfigBytes);
+  if (!text) return text.status();
+  return parse_config(*text, path);
+}
+
+Result<DaemonConfig> parse_config(const std::string& text, const std::string& path) {
   cv::FileStorage fs;
-  FABMARK_TRY(yaml::open_yaml(path, 1 << 20, fs));
+  FABMARK_TRY(yaml::parse_yaml(text, path, fs));
   const yaml::Fields f(path, fs.root(), "");
   FABMARK_TRY(f.only_keys({"rig", "rig_file", "layout", "object", "appearance", "rate_hz", "seed", "compensation",
                            "calibration_dir", "hold_pose_s", "texture", "specular", "viewer", "scanout_copy",

@@ -32,5 +32,7 @@ struct DaemonConfig {
 
 // Reads and checks the config at `path`: every key known, typed and ranged.
 Result<DaemonConfig> read_config(const std::string& path);
+// The same from text already in memory; `path` is used in messages.
+Result<DaemonConfig> parse_config(const std::string& text, const std::string& path);
 
 }  // namespace fabmark::cli

@@ -11,4 +11,6 @@ add_library(fabmark_markers
   detector.cpp
   fixed_imgproc.cpp
 )
-target_link_libraries(fabmark_markers PUBLIC fabmark_geometry opencv_core opencv_imgproc Eigen3::Eigen PRIVATE fabmark_warnings)
+# fabmark_rig for the one YAML reader (app/rig/yaml_file.hpp).
+target_link_libraries(fabmark_markers PUBLIC fabmark_geometry opencv_core opencv_imgproc Eigen3::Eigen
+                      PRIVATE fabmark_rig fabmark_warnings)

@@ -2,9 +2,11 @@
 #include "app/markers/layout_io.hpp"
 
 #include <cmath>
+#include <exception>
 #include <opencv2/core.hpp>
 #include <opencv2/core/persistence.hpp>
 
+#include "app/rig/yaml_file.hpp"
 #include "platform/atomic_file.hpp"
 
 namespace fabmark::markers {
@@ -95,9 +97,15 @@ Result<MarkerLayout> parse(const cv::FileStorage& fs, std::string_view name) {
   if (dist.empty() || !dist.isMap()) {
     return Status::error(ErrorCode::parse_error, "%.*s: distances: expected an opencv-matrix", nl, nm);
   }
+  const int n = static_cast<int>(layout.markers.size());
+  if (!yaml::opencv_matrix_is_sound(dist, static_cast<std::size_t>(n) * static_cast<std::size_t>(n))) {
+    return Status::error(ErrorCode::invalid_argument,
+                         "%.*s: distances: expected an opencv-matrix of %d x %d numbers (rows, cols, dt: d, data) for "
+                         "%d markers",
+                         nl, nm, n, n, n);
+  }
   cv::Mat stored;
   dist >> stored;
-  const int n = static_cast<int>(layout.markers.size());
   if (stored.rows != n || stored.cols != n || stored.channels() != 1) {
     return Status::error(ErrorCode::invalid_argument, "%.*s: distances: expected %d x %d for %d markers, got %d x %d",
                          nl, nm, n, n, n, stored.rows, stored.cols);
@@ -165,6 +173,11 @@ Result<MarkerLayout> parse_layout(std::string_view text, std::string_view name) 
     return parse(fs, name);
   } catch (const cv::Exception& e) {
     return Status::error(ErrorCode::parse_error, "%.*s: %s", static_cast<int>(name.size()), name.data(), e.what());
+  } catch (const std::exception& e) {
+    // Found by fuzz_layout_reader: OpenCV's parser lets a std::length_error out of
+    // some malformed files.
+    return Status::error(ErrorCode::parse_error, "%.*s: YAML the parser cannot read (%s)",
+                         static_cast<int>(name.size()), name.data(), e.what());
   }
 }
 

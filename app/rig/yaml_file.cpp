@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdarg>
+#include <exception>
+#include <string_view>
 #include <vector>
 
 #include "platform/atomic_file.hpp"
@@ -35,6 +37,18 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 
 }  // namespace
 
+bool opencv_matrix_is_sound(const cv::FileNode& n, std::size_t max_elements) {
+  if (!n.isMap()) return false;
+  const cv::FileNode rows = n["rows"], cols = n["cols"], dt = n["dt"], data = n["data"];
+  if (!rows.isInt() || !cols.isInt() || !dt.isString() || !data.isSeq()) return false;
+  const long long r = static_cast<int>(rows), c = static_cast<int>(cols);
+  const std::string type = static_cast<std::string>(dt);
+  if (type.size() != 1 || std::string_view("ucwsifd").find(type[0]) == std::string_view::npos) return false;
+  if (r < 1 || c < 1 || static_cast<unsigned long long>(r) * static_cast<unsigned long long>(c) > max_elements)
+    return false;
+  return data.size() == static_cast<std::size_t>(r * c);
+}
+
 Status parse_yaml(const std::string& text, const std::string& name, cv::FileStorage& fs) {
   if (blank(text)) return Status::error(ErrorCode::parse_error, "%s: the file is empty (expected YAML)", name.c_str());
   // OpenCV insists on its "%YAML:1.0" directive; a hand-written file rarely has it.
@@ -46,6 +60,10 @@ Status parse_yaml(const std::string& text, const std::string& name, cv::FileStor
   } catch (const cv::Exception& e) {
     // e.msg is the parser's own sentence ("... : Missing ':'" with the line).
     return Status::error(ErrorCode::parse_error, "%s: YAML syntax error: %s", name.c_str(), e.msg.c_str());
+  } catch (const std::exception& e) {
+    // Found by fuzz_rig_reader: OpenCV's parser lets a std::length_error out of
+    // some malformed files (a string it sizes from garbage).
+    return Status::error(ErrorCode::parse_error, "%s: YAML the parser cannot read (%s)", name.c_str(), e.what());
   }
   if (!fs.root().isMap()) {
     return Status::error(ErrorCode::parse_error, "%s: expected a YAML map of keys at the top level", name.c_str());
@@ -62,9 +80,14 @@ Status open_yaml(const std::string& path, std::size_t max_bytes, cv::FileStorage
 Fields::Fields(std::string file, const cv::FileNode& node, std::string where)
     : file_(std::move(file)), node_(node), where_(std::move(where)) {}
 
-bool Fields::has(const char* key) const { return node_.isMap() && !node_[key].empty(); }
+// OpenCV asserts (throws) when a key is looked up below a node that is not a map
+// (a block given as a number or a list): read that as "no such key", and the
+// caller's "missing" or "expected a map" names it.
+cv::FileNode Fields::at(const char* key) const { return node_.isMap() ? node_[key] : cv::FileNode(); }
 
-Fields Fields::child(const char* key) const { return Fields(file_, node_[key], path_of(key)); }
+bool Fields::has(const char* key) const { return !at(key).empty(); }
+
+Fields Fields::child(const char* key) const { return Fields(file_, at(key), path_of(key)); }
 
 std::string Fields::path_of(const char* key) const { return where_.empty() ? key : where_ + "/" + key; }
 
@@ -78,7 +101,7 @@ Status Fields::error(ErrorCode code, const char* key, const char* format, ...) c
 }
 
 Status Fields::number(const char* key, double lo, double hi, double& out, Need need) const {
-  const cv::FileNode n = node_[key];
+  const cv::FileNode n = at(key);
   if (n.empty()) {
     return need == Need::required ? error(ErrorCode::not_found, key, "missing (a number from %g to %g)", lo, hi)
                                   : Status::ok();
@@ -91,7 +114,7 @@ Status Fields::number(const char* key, double lo, double hi, double& out, Need n
 }
 
 Status Fields::integer(const char* key, long long lo, long long hi, int& out, Need need) const {
-  const cv::FileNode n = node_[key];
+  const cv::FileNode n = at(key);
   if (n.empty()) {
     return need == Need::required ? error(ErrorCode::not_found, key, "missing (an integer from %lld to %lld)", lo, hi)
                                   : Status::ok();
@@ -105,7 +128,7 @@ Status Fields::integer(const char* key, long long lo, long long hi, int& out, Ne
 }
 
 Status Fields::text(const char* key, std::string& out, Need need) const {
-  const cv::FileNode n = node_[key];
+  const cv::FileNode n = at(key);
   if (n.empty()) return need == Need::required ? error(ErrorCode::not_found, key, "missing (a string)") : Status::ok();
   if (!n.isString()) return error(ErrorCode::parse_error, key, "expected a string");
   out = static_cast<std::string>(n);
@@ -113,7 +136,7 @@ Status Fields::text(const char* key, std::string& out, Need need) const {
 }
 
 Status Fields::flag(const char* key, bool& out, Need need) const {
-  const cv::FileNode n = node_[key];
+  const cv::FileNode n = at(key);
   if (n.empty()) return need == Need::required ? error(ErrorCode::not_found, key, "missing (0 or 1)") : Status::ok();
   if (n.isInt() && (static_cast<int>(n) == 0 || static_cast<int>(n) == 1)) {
     out = static_cast<int>(n) == 1;
@@ -130,7 +153,7 @@ Status Fields::flag(const char* key, bool& out, Need need) const {
 }
 
 Status Fields::matrix(const char* key, int rows, int cols, cv::Mat& out, Need need) const {
-  const cv::FileNode n = node_[key];
+  const cv::FileNode n = at(key);
   if (n.empty()) {
     if (need == Need::optional) return Status::ok();
     return error(ErrorCode::not_found, key, "missing (a %dx%d matrix)", rows, cols);
@@ -140,7 +163,7 @@ Status Fields::matrix(const char* key, int rows, int cols, cv::Mat& out, Need ne
     std::vector<double> v;
     for (const auto& e : n) v.push_back(e.isReal() || e.isInt() ? static_cast<double>(e) : std::nan(""));
     if (static_cast<int>(v.size()) == rows * cols) m = cv::Mat(v, true).reshape(1, rows);
-  } else if (n.isMap()) {
+  } else if (opencv_matrix_is_sound(n, static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols))) {
     try {
       n >> m;
     } catch (const cv::Exception&) {

@@ -21,6 +21,12 @@ Status open_yaml(const std::string& path, std::size_t max_bytes, cv::FileStorage
 // The same from text already in memory; `name` is used in messages.
 Status parse_yaml(const std::string& text, const std::string& name, cv::FileStorage& fs);
 
+// Whether an `!!opencv-matrix` map can be handed to OpenCV's reader: integer rows
+// and cols, a one-channel `dt`, and exactly rows x cols data values, at most
+// `max_elements`. OpenCV allocates rows x cols before it looks at the data, so a
+// header that lies would otherwise allocate without bound.
+[[nodiscard]] bool opencv_matrix_is_sound(const cv::FileNode& n, std::size_t max_elements);
+
 enum class Need : bool { optional, required };
 
 // Typed reads below one map node. `where` is the node's key path ("" for the root).
@@ -29,7 +35,8 @@ class Fields {
   Fields(std::string file, const cv::FileNode& node, std::string where);
 
   [[nodiscard]] bool has(const char* key) const;
-  [[nodiscard]] cv::FileNode node(const char* key) const { return node_[key]; }
+  // Empty when absent, or when this node is not a map.
+  [[nodiscard]] cv::FileNode node(const char* key) const { return at(key); }
   [[nodiscard]] Fields child(const char* key) const;
   [[nodiscard]] const std::string& where() const noexcept { return where_; }
   [[nodiscard]] const std::string& file() const noexcept { return file_; }
@@ -50,6 +57,7 @@ class Fields {
   [[gnu::format(printf, 4, 5)]] Status error(ErrorCode code, const char* key, const char* format, ...) const;
 
  private:
+  [[nodiscard]] cv::FileNode at(const char* key) const;
   std::string path_of(const char* key) const;
   std::string file_;
   cv::FileNode node_;

@@ -11,6 +11,7 @@
 #include "app/markers/layout_io.hpp"
 #include "app/markers/paper_objects.hpp"
 #include "app/markers/spread.hpp"
+#include "platform/atomic_file.hpp"
 
 namespace fabmark::markers {
 namespace {
@@ -77,6 +78,31 @@ TEST(LayoutFile, RejectsADistanceTableThatDisagreesWithTheCentres) {
   auto r = parse_layout(mixed, "mixed.yaml");
   ASSERT_FALSE(r.is_ok());
   EXPECT_NE(std::string(r.status().message()).find("mixed.yaml: distances("), std::string::npos) << r.status().c_str();
+}
+
+// Found by fuzz_layout_reader: a distance table whose header claims more than its
+// data made OpenCV allocate rows x cols (here 3 x 2^31) before reading it.
+TEST(LayoutFile, ADistanceTableWhoseHeaderLiesIsRefusedBeforeOpenCvAllocatesIt) {
+  auto text = encode_layout(three_markers());
+  ASSERT_TRUE(text.is_ok());
+  const std::string expect =
+      "lie.yaml: distances: expected an opencv-matrix of 3 x 3 numbers (rows, cols, dt: d, data) for 3 markers";
+  const auto at = text->find("cols: 3", text->find("distances:"));
+  ASSERT_NE(at, std::string::npos);
+  for (const char* cols : {"cols: 2147483647", "cols: YAML:3", "cols: 2"}) {
+    std::string lie = *text;
+    lie.replace(at, 7, cols);
+    EXPECT_EQ(parse_layout(lie, "lie.yaml").status().message(), expect) << cols;
+  }
+}
+
+// Found by fuzz_layout_reader: bytes on which OpenCV's YAML parser throws a
+// std::length_error, not a cv::Exception; it used to end the process.
+TEST(LayoutFile, AFileOpenCvsParserThrowsOnGetsAMessage) {
+  auto bytes = read_file(FABMARK_TEST_DATA "/../fuzz/regressions/layout/opencv_parser_length_error");
+  ASSERT_TRUE(bytes.is_ok()) << bytes.status().c_str();
+  EXPECT_EQ(parse_layout(*bytes, "layout.yaml").status().message(),
+            "layout.yaml: YAML the parser cannot read (basic_string::_M_create)");
 }
 
 double closest_pair(const MarkerLayout& l) {

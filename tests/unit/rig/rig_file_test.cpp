@@ -2,6 +2,7 @@
 // Rig files: round trip of every section, version 1 files, and a message naming
 // the key for each kind of damage.
 #include "app/rig/rig_file.hpp"
+#include "platform/atomic_file.hpp"
 
 #include <gtest/gtest.h>
 
@@ -89,6 +90,43 @@ TEST(RigFile, ErrorsNameTheFileAndTheKey) {
     ASSERT_FALSE(r.is_ok()) << c.expect;
     EXPECT_NE(r.status().message().find(c.expect), std::string::npos) << r.status().message();
   }
+}
+
+// Found by fuzz_rig_reader: OpenCV allocates rows x cols of an !!opencv-matrix
+// before it reads the data, so a lying header asked for 80 GB.
+TEST(RigFile, AMatrixHeaderThatLiesIsRefusedBeforeOpenCvAllocatesIt) {
+  const auto text = format_rig_file(sample_rig());
+  ASSERT_TRUE(text.is_ok());
+  for (const char* cols : {"cols: 2000000000", "cols: -1", "cols: x1"}) {
+    const auto r =
+        parse_rig_file(replace(*text, "   camera_matrix: !!opencv-matrix\n      rows: 3\n      cols: 3",
+                               std::string("   camera_matrix: !!opencv-matrix\n      rows: 3\n      ") + cols),
+                       "rig.yaml");
+    EXPECT_EQ(r.status().message(), "rig.yaml: ir_left/camera_matrix: expected a 3x3 matrix (9 numbers)") << cols;
+  }
+  // The data must have rows x cols values, and one channel.
+  const auto r = parse_rig_file(
+      replace(*text, "      rows: 5\n      cols: 1\n      dt: d", "      rows: 5\n      cols: 1\n      dt: \"2d\""),
+      "rig.yaml");
+  EXPECT_EQ(r.status().message(), "rig.yaml: ir_left/distortion_coefficients: expected a 1x5 matrix (5 numbers)");
+}
+
+// Found by fuzz_rig_reader: bytes on which OpenCV's YAML parser throws a
+// std::length_error, not a cv::Exception; it used to end the process.
+TEST(RigFile, AFileOpenCvsParserThrowsOnGetsAMessage) {
+  auto bytes = read_file(FABMARK_TEST_DATA "/../fuzz/regressions/rig/opencv_parser_length_error");
+  ASSERT_TRUE(bytes.is_ok()) << bytes.status().c_str();
+  EXPECT_EQ(parse_rig_file(*bytes, "rig.yaml").status().message(),
+            "rig.yaml: YAML the parser cannot read (basic_string::_M_create)");
+}
+
+// Found by fuzz_rig_reader: a block given as a number or a list (not a map) made
+// OpenCV assert (throw) at the first key looked up below it.
+TEST(RigFile, ABlockThatIsNotAMapIsRefusedNotThrown) {
+  EXPECT_EQ(parse_rig_file("fabmark_rig_version: 2\nir_left: 5\n", "rig.yaml").status().message(),
+            "rig.yaml: ir_left/image_size: missing (a 1x2 matrix)");
+  EXPECT_EQ(parse_rig_file("fabmark_rig_version: 2\nir_left: [1, 2]\n", "rig.yaml").status().message(),
+            "rig.yaml: ir_left/image_size: missing (a 1x2 matrix)");
 }
 
 TEST(RigFile, MissingFileAndEmptyRigAreErrors) {
