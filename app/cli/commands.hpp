@@ -23,6 +23,7 @@ Status parse_rig_calibration(const Args& args, RigCalibrationRun& run);
 int cmd_eval_calibration(int argc, char** argv);
 int cmd_bench(int argc, char** argv);
 int cmd_bench_loop(int argc, char** argv);
+int cmd_bench_soak(int argc, char** argv);
 int cmd_bench_hil(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
 int cmd_eval_compensation(int argc, char** argv);

@@ -291,5 +291,24 @@ TEST(CommandsCli, BenchLoopPredictsThePoseToThePhoton) {
   EXPECT_TRUE(has(r.out, "\"prediction\": true")) << r.out;
 }
 
+// A short soak (about 15 s, the CI's share): the tracking loop at 120 Hz reports
+// each interval; after warm-up its threads allocate nothing and the resident
+// memory does not grow (a leak of a frame's worth would show within seconds).
+TEST(CommandsCli, BenchSoakReportsMemoryAllocationsAndMissesPerInterval) {
+  const auto r = run_fabmark("bench soak --minutes 0.2 --interval-s 4 --frames-rendered 8 --json", false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto value = [&](const std::string& key) {
+    const auto at = r.out.rfind("\"" + key + "\": ");
+    return at == std::string::npos ? -1.0 : std::strtod(r.out.c_str() + at + key.size() + 4, nullptr);
+  };
+  EXPECT_TRUE(has(r.out, "{\"interval\": 2, \"resident_mib\": ")) << r.out;
+  EXPECT_EQ(value("allocations"), 0) << r.out;
+  EXPECT_GE(value("resident_change_max_mib"), 0) << r.out;
+  EXPECT_LT(value("resident_change_max_mib"), 1.0) << r.out;
+  EXPECT_GE(value("deadline_misses"), 0) << r.out;
+  EXPECT_GT(value("frames"), 0.2 * 60 * 120 * 0.8) << r.out;  // the loop kept (most of) its rate
+  EXPECT_EQ(run_fabmark("bench soak --minutes 0").status, 2);
+}
+
 }  // namespace
 }  // namespace fabmark
