@@ -45,8 +45,10 @@ bool is_temporary_of(const std::string& entry, const std::string& base) {
 Status check_directory_writable(const std::string& dir, const std::string& for_path) {
   struct stat st {};
   if (::stat(dir.c_str(), &st) != 0) {
-    return Status::error(errno == ENOENT ? ErrorCode::not_found : ErrorCode::io_error, "%s: the folder %s: %s",
-                         for_path.c_str(), dir.c_str(), std::strerror(errno));
+    if (errno == ENOENT)
+      return Status::error(ErrorCode::not_found, "%s: the folder %s does not exist", for_path.c_str(), dir.c_str());
+    return Status::error(ErrorCode::io_error, "%s: the folder %s: %s", for_path.c_str(), dir.c_str(),
+                         std::strerror(errno));
   }
   if (!S_ISDIR(st.st_mode)) {
     return Status::error(ErrorCode::invalid_argument, "%s: %s is %s, not a folder", for_path.c_str(), dir.c_str(),
@@ -144,8 +146,9 @@ Result<int> remove_stale_temporaries(const std::string& path, double min_age_s) 
   const std::string base = base_of(path);
   DirHandle d(::opendir(dir.c_str()));
   if (!d) {
-    return Status::error(errno == ENOENT ? ErrorCode::not_found : ErrorCode::io_error, "%s: the folder %s: %s",
-                         path.c_str(), dir.c_str(), std::strerror(errno));
+    if (errno == ENOENT)
+      return Status::error(ErrorCode::not_found, "%s: the folder %s does not exist", path.c_str(), dir.c_str());
+    return Status::error(ErrorCode::io_error, "%s: the folder %s: %s", path.c_str(), dir.c_str(), std::strerror(errno));
   }
   timespec now{};
   if (::clock_gettime(CLOCK_REALTIME, &now) != 0) return errno_status("clock_gettime", dir);

@@ -95,13 +95,12 @@ int cmd_calibrate_rig(int argc, char** argv) {
     return std::fprintf(stderr, "fabmark calibrate rig: unexpected argument '%s'\n", pos[0].c_str()), usage();
   }
   if (output.empty()) return std::fprintf(stderr, "fabmark calibrate rig: -o OUT.yaml is required\n"), usage();
-  // Calibration takes minutes: an output that cannot be written is said first.
-  if (Status s = check_output_file(output); !s)
-    return std::fprintf(stderr, "fabmark calibrate rig: %s\n", s.c_str()), 2;
   const auto fail = [](const Status& s) {
     std::fprintf(stderr, "fabmark calibrate rig: %s\n", s.c_str());
     return 1;
   };
+  // Calibration takes minutes: an output that cannot be written is said first.
+  if (Status s = check_output_file(output); !s) return fail(s);
   RigCalibrationRun run;
   auto seed = args->integer("seed", 1, 0, 1LL << 40);
   if (!seed) return fail(seed.status());

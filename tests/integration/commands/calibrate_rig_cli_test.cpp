@@ -86,7 +86,7 @@ TEST(CalibrateRigCli, RefusesWhatCannotBeCalibratedOrWritten) {
   // An output that cannot be written: said before any device is driven further.
   auto r = run_fabmark("calibrate rig -o /nonexistent-dir/rig.yaml --views 4 --projector-poses 3");
   EXPECT_EQ(r.status, 1) << r.out;
-  EXPECT_TRUE(has(r.out, "/nonexistent-dir/rig.yaml")) << r.out;
+  EXPECT_EQ(r.out, "fabmark calibrate rig: /nonexistent-dir/rig.yaml: the folder /nonexistent-dir does not exist\n");
   // A projector too dim for the room: V at 1 % of the paper rig's, the room light
   // 20 times brighter. The board is seen by room light; the Gray code is not.
   rig::RigFile dim = rig::perfect_rig_file(rig::VirtualWorld::paper_default());

@@ -78,8 +78,8 @@ TEST(FilesCli, MeshConvertRefusesAnUnknownFormatOrASpecialFileBeforeAnyWork) {
       {tmp.path("out"),
        "fabmark mesh: " + tmp.path("out") + ": no file extension; fabmark writes meshes as .ply, .obj or .stl\n"},
       {fifo, "fabmark mesh: " + fifo + ": is a FIFO; fabmark replaces only regular files\n"},
-      {tmp.path("no/such/out.ply"), "fabmark mesh: " + tmp.path("no/such/out.ply") + ": the folder " +
-                                        tmp.path("no/such") + ": No such file or directory\n"},
+      {tmp.path("no/such/out.ply"),
+       "fabmark mesh: " + tmp.path("no/such/out.ply") + ": the folder " + tmp.path("no/such") + " does not exist\n"},
   };
   for (const auto& c : cases) {
     // The input does not exist: a refusal of the output proves it came first.

@@ -37,7 +37,7 @@ TEST(AtomicFile, WritesExactBytesAndReplacesOldContent) {
 TEST(AtomicFile, FailureLeavesNoFileAndSaysWhy) {
   const Status s = write_file_atomic("/nonexistent-dir/x.bin", std::string_view("data"));
   EXPECT_FALSE(s.is_ok());
-  EXPECT_EQ(s.message(), "/nonexistent-dir/x.bin: the folder /nonexistent-dir: No such file or directory");
+  EXPECT_EQ(s.message(), "/nonexistent-dir/x.bin: the folder /nonexistent-dir does not exist");
   EXPECT_EQ(s.code(), ErrorCode::not_found);
   auto r = read_file("/nonexistent-dir/x.bin");
   EXPECT_EQ(r.status().code(), ErrorCode::not_found);
@@ -185,7 +185,7 @@ TEST(FileKind, OutputFileCheckedBeforeTheWork) {
   EXPECT_EQ(check_output_file("/dev/null").message(),
             "/dev/null: is a character device; fabmark replaces only regular files");
   EXPECT_EQ(check_output_file(scratch.path("no/such/x.ply")).message(),
-            scratch.path("no/such/x.ply") + ": the folder " + scratch.path("no/such") + ": No such file or directory");
+            scratch.path("no/such/x.ply") + ": the folder " + scratch.path("no/such") + " does not exist");
   if (::geteuid() != 0) {  // root writes anywhere
     const std::string ro = scratch.path("ro");
     std::filesystem::create_directories(ro);
