@@ -49,10 +49,26 @@ bool opencv_matrix_is_sound(const cv::FileNode& n, std::size_t max_elements) {
   return data.size() == static_cast<std::size_t>(r * c);
 }
 
+std::size_t misplaced_directive_line(std::string_view text) noexcept {
+  std::size_t line = 1;
+  for (std::size_t at = 0; at < text.size(); ++line) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    std::size_t first = at;
+    while (first < end && (text[first] == ' ' || text[first] == '\t')) ++first;
+    if (line > 1 && first < end && text[first] == '%') return line;
+    at = end + 1;
+  }
+  return 0;
+}
+
 Status parse_yaml(const std::string& text, const std::string& name, cv::FileStorage& fs) {
   if (blank(text)) return Status::error(ErrorCode::parse_error, "%s: the file is empty (expected YAML)", name.c_str());
   // OpenCV insists on its "%YAML:1.0" directive; a hand-written file rarely has it.
   const std::string with_header = text.rfind("%YAML", 0) == 0 ? text : "%YAML:1.0\n---\n" + text;
+  if (const std::size_t bad = misplaced_directive_line(text.rfind("%YAML", 0) == 0 ? text : "\n" + text); bad > 0) {
+    return Status::error(ErrorCode::parse_error, "%s: line %zu: a '%%' directive is allowed on the first line only",
+                         name.c_str(), text.rfind("%YAML", 0) == 0 ? bad : bad - 1);
+  }
   try {
     if (!fs.open(with_header, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML)) {
       return Status::error(ErrorCode::parse_error, "%s: not a YAML file cv::FileStorage can read", name.c_str());

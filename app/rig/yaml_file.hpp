@@ -10,6 +10,7 @@
 #include <initializer_list>
 #include <opencv2/core.hpp>
 #include <string>
+#include <string_view>
 
 #include "platform/status.hpp"
 
@@ -26,6 +27,13 @@ Status parse_yaml(const std::string& text, const std::string& name, cv::FileStor
 // `max_elements`. OpenCV allocates rows x cols before it looks at the data, so a
 // header that lies would otherwise allocate without bound.
 [[nodiscard]] bool opencv_matrix_is_sound(const cv::FileNode& n, std::size_t max_elements);
+
+// The number (from 1) of the first line after the first whose first non-blank
+// character is '%', or 0. A directive belongs before the document only, and
+// OpenCV 4.6's parser loops for ever on some misplaced ones (found by
+// fuzz_rig_reader: "  %YAML:1.0" indented, then "---" and a list item), so such
+// text is refused before OpenCV sees it.
+[[nodiscard]] std::size_t misplaced_directive_line(std::string_view text) noexcept;
 
 enum class Need : bool { optional, required };
 

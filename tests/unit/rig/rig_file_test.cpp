@@ -5,6 +5,9 @@
 #include "platform/atomic_file.hpp"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -127,6 +130,33 @@ TEST(RigFile, ABlockThatIsNotAMapIsRefusedNotThrown) {
             "rig.yaml: ir_left/image_size: missing (a 1x2 matrix)");
   EXPECT_EQ(parse_rig_file("fabmark_rig_version: 2\nir_left: [1, 2]\n", "rig.yaml").status().message(),
             "rig.yaml: ir_left/image_size: missing (a 1x2 matrix)");
+}
+
+// Found by fuzz_rig_reader: OpenCV 4.6's YAML parser loops for ever on a '%'
+// directive that is not on the first line. Parsed in a child process with a
+// deadline, so that should the refusal regress the test fails instead of hanging.
+TEST(RigFile, AMisplacedDirectiveIsRefusedBeforeOpenCvLoopsOnIt) {
+  const char* const expect = "rig.yaml: line 1: a '%' directive is allowed on the first line only";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const auto r = parse_rig_file("  %YAML:1.0\n---\n      -", "rig.yaml");
+    ::_exit(r.status().message() == expect ? 0 : 1);
+  }
+  int status = 0;
+  pid_t done = 0;
+  for (int i = 0; i < 100 && done == 0; ++i) {  // 10 s
+    done = ::waitpid(child, &status, WNOHANG);
+    if (done == 0) ::usleep(100'000);
+  }
+  if (done == 0) {
+    ::kill(child, SIGKILL);
+    ::waitpid(child, &status, 0);
+  }
+  EXPECT_NE(done, 0) << "the parser did not return within 10 s";
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the message is not: " << expect;
+  EXPECT_EQ(parse_rig_file("fabmark_rig_version: 2\n%TAG x\n", "rig.yaml").status().message(),
+            "rig.yaml: line 2: a '%' directive is allowed on the first line only");
 }
 
 TEST(RigFile, MissingFileAndEmptyRigAreErrors) {
