@@ -164,6 +164,11 @@ Status write_layout(const std::string& path, const MarkerLayout& layout) {
 }
 
 Result<MarkerLayout> parse_layout(std::string_view text, std::string_view name) {
+  if (const std::size_t bad = yaml::first_non_text_line(text); bad > 0) {
+    return Status::error(ErrorCode::parse_error,
+                         "%.*s: line %zu: not text (a control character or a byte that is not UTF-8)",
+                         static_cast<int>(name.size()), name.data(), bad);
+  }
   if (const std::size_t bad = yaml::misplaced_directive_line(text); bad > 0) {
     return Status::error(ErrorCode::parse_error, "%.*s: line %zu: a '%%' directive is allowed on the first line only",
                          static_cast<int>(name.size()), name.data(), bad);

@@ -49,6 +49,27 @@ bool opencv_matrix_is_sound(const cv::FileNode& n, std::size_t max_elements) {
   return data.size() == static_cast<std::size_t>(r * c);
 }
 
+std::size_t first_non_text_line(std::string_view text) noexcept {
+  std::size_t line = 1;
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') ++line;
+    if (c < 0x80) {
+      if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') return line;
+      if (c == 0x7f) return line;
+      ++i;
+      continue;
+    }
+    // A UTF-8 sequence: its lead byte says how many continuation bytes follow.
+    const std::size_t extra = c >= 0xc2 && c <= 0xdf ? 1 : c >= 0xe0 && c <= 0xef ? 2 : c >= 0xf0 && c <= 0xf4 ? 3 : 0;
+    if (extra == 0 || i + extra >= text.size()) return line;  // not a lead byte, or cut short
+    for (std::size_t k = 1; k <= extra; ++k)
+      if ((static_cast<unsigned char>(text[i + k]) & 0xc0) != 0x80) return line;
+    i += extra + 1;
+  }
+  return 0;
+}
+
 std::size_t misplaced_directive_line(std::string_view text) noexcept {
   std::size_t line = 1;
   for (std::size_t at = 0; at < text.size(); ++line) {
@@ -65,6 +86,10 @@ Status parse_yaml(const std::string& text, const std::string& name, cv::FileStor
   if (blank(text)) return Status::error(ErrorCode::parse_error, "%s: the file is empty (expected YAML)", name.c_str());
   // OpenCV insists on its "%YAML:1.0" directive; a hand-written file rarely has it.
   const std::string with_header = text.rfind("%YAML", 0) == 0 ? text : "%YAML:1.0\n---\n" + text;
+  if (const std::size_t bad = first_non_text_line(text); bad > 0) {
+    return Status::error(ErrorCode::parse_error,
+                         "%s: line %zu: not text (a control character or a byte that is not UTF-8)", name.c_str(), bad);
+  }
   if (const std::size_t bad = misplaced_directive_line(text.rfind("%YAML", 0) == 0 ? text : "\n" + text); bad > 0) {
     return Status::error(ErrorCode::parse_error, "%s: line %zu: a '%%' directive is allowed on the first line only",
                          name.c_str(), text.rfind("%YAML", 0) == 0 ? bad : bad - 1);

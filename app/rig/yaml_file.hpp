@@ -35,6 +35,12 @@ Status parse_yaml(const std::string& text, const std::string& name, cv::FileStor
 // text is refused before OpenCV sees it.
 [[nodiscard]] std::size_t misplaced_directive_line(std::string_view text) noexcept;
 
+// Where text stops being text: the line (from 1) of the first byte that is a
+// control character (other than tab, CR, LF) or not part of valid UTF-8, or 0.
+// fabmark's YAML files are text; OpenCV 4.6's parser loops for ever on some
+// binary garbage (found by fuzz_layout_reader and fuzz_daemon_config_reader).
+[[nodiscard]] std::size_t first_non_text_line(std::string_view text) noexcept;
+
 enum class Need : bool { optional, required };
 
 // Typed reads below one map node. `where` is the node's key path ("" for the root).

@@ -2,6 +2,7 @@
 // Rig files: round trip of every section, version 1 files, and a message naming
 // the key for each kind of damage.
 #include "app/rig/rig_file.hpp"
+#include "app/rig/yaml_file.hpp"
 #include "platform/atomic_file.hpp"
 
 #include <gtest/gtest.h>
@@ -119,8 +120,21 @@ TEST(RigFile, AMatrixHeaderThatLiesIsRefusedBeforeOpenCvAllocatesIt) {
 TEST(RigFile, AFileOpenCvsParserThrowsOnGetsAMessage) {
   auto bytes = read_file(FABMARK_TEST_DATA "/../fuzz/regressions/rig/opencv_parser_length_error");
   ASSERT_TRUE(bytes.is_ok()) << bytes.status().c_str();
+  // Its comment holds bytes that are not UTF-8: refused as not text before OpenCV
+  // sees it (parse_yaml also catches what OpenCV throws, for what is text).
   EXPECT_EQ(parse_rig_file(*bytes, "rig.yaml").status().message(),
-            "rig.yaml: YAML the parser cannot read (basic_string::_M_create)");
+            "rig.yaml: line 13: not text (a control character or a byte that is not UTF-8)");
+}
+
+// Found by fuzz_layout_reader and fuzz_daemon_config_reader: OpenCV's parser loops
+// for ever on some binary bytes after '---'; text that is not text is refused first.
+TEST(RigFile, BytesThatAreNotTextAreRefusedWithTheirLine) {
+  EXPECT_EQ(yaml::first_non_text_line("a: 1\nb: \xff\n"), 2u);
+  EXPECT_EQ(yaml::first_non_text_line("a: 1\nb: x\x01\n"), 2u);
+  EXPECT_EQ(yaml::first_non_text_line("a: caf\xc3\xa9\r\n\tb: 1\n"), 0u);  // UTF-8, CR and tab are text
+  EXPECT_EQ(yaml::first_non_text_line("a: caf\xc3"), 1u);                  // a sequence cut short
+  EXPECT_EQ(parse_rig_file("fabmark_rig_version: 2\n---\xff\xff\n", "rig.yaml").status().message(),
+            "rig.yaml: line 2: not text (a control character or a byte that is not UTF-8)");
 }
 
 // Found by fuzz_rig_reader: a block given as a number or a list (not a map) made
