@@ -13,6 +13,7 @@
 #include "app/cli/json_text.hpp"
 #include "app/cli/rig_calibration_run.hpp"
 #include "app/cli/rig_option.hpp"
+#include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -98,6 +99,8 @@ int cmd_calibrate_rig(int argc, char** argv) {
     std::fprintf(stderr, "fabmark calibrate rig: %s\n", s.c_str());
     return 1;
   };
+  // Calibration takes minutes: an output that cannot be written is said first.
+  if (Status s = check_output_file(output); !s) return fail(s);
   RigCalibrationRun run;
   auto seed = args->integer("seed", 1, 0, 1LL << 40);
   if (!seed) return fail(seed.status());

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 // `fabmarkd --config FILE`: the boot-to-projection daemon. Runs the appliance on
 // the rig its config names, until SIGTERM/SIGINT (exit 0 after finishing the
-// frame, CRTC restored) or until the projector is lost (exit 1, so systemd
-// restarts the unit). Speaks systemd's notify protocol: READY=1 once the loop
+// frame, CRTC restored) or until a device cannot be opened or is lost (exit 69,
+// so systemd restarts the unit). Speaks systemd's notify protocol: READY=1 once the loop
 // runs, WATCHDOG=1 at half the watchdog interval only while the loop presents
 // frames (a stalled loop lets the watchdog fire), STATUS= with the frame rate and
-// the tracking state. Exit 2: the config or the command line is wrong.
+// the tracking state. Exit 78: the config or a file it names is wrong; 64: the
+// command line is (neither restarts; app/cli/daemon_exit.hpp).
 //
 // Config (YAML; every key is checked, unknown keys are refused):
 //   rig: virtual | RIG.yaml   the rig file; one with a `devices:` section runs on
@@ -39,18 +40,16 @@
 #include <cstdio>
 #include <ctime>
 #include <memory>
-#include <opencv2/core.hpp>
-#include <optional>
 #include <string>
 #include <thread>
 
 #include "app/cli/args.hpp"
+#include "app/cli/daemon_config.hpp"
+#include "app/cli/daemon_exit.hpp"
 #include "app/cli/hardware_appliance.hpp"
 #include "app/cli/rig_calibration_run.hpp"
 #include "app/cli/scanout_copy.hpp"
-#include "app/cli/texture_option.hpp"
 #include "app/eval/virtual_appliance.hpp"
-#include "app/rig/yaml_file.hpp"
 #include "platform/clock.hpp"
 #include "platform/sd_notify.hpp"
 
@@ -64,68 +63,6 @@ std::atomic<bool>* stop_flag() {
 }
 extern "C" void on_signal(int) { stop_flag()->store(true); }
 
-struct DaemonConfig {
-  std::string rig = "virtual";
-  std::string layout;
-  std::string object = "cone";
-  markers::Appearance appearance = markers::Appearance::naive;
-  compensation::SurfaceTexture texture;
-  std::shared_ptr<compensation::TextureLibrary> textures;  // the image texture.image names, if any
-  double rate_hz = 0;
-  int seed = 1;
-  bool compensation = false;
-  std::string calibration_dir;  // empty: cli::default_cache_dir()
-  double hold_pose_s = 0.5;
-  std::string scanout_copy;  // a PPM of what the projector scans out (writeback), rewritten each period
-  double scanout_copy_period_s = 1.0;
-};
-
-Result<DaemonConfig> read_config(const std::string& path) {
-  cv::FileStorage fs;
-  FABMARK_TRY(yaml::open_yaml(path, 1 << 20, fs));
-  const yaml::Fields f(path, fs.root(), "");
-  FABMARK_TRY(f.only_keys({"rig", "rig_file", "layout", "object", "appearance", "rate_hz", "seed", "compensation",
-                           "calibration_dir", "hold_pose_s", "texture", "specular", "viewer", "scanout_copy",
-                           "scanout_copy_period_s"}));
-  DaemonConfig c;
-  FABMARK_TRY(f.text("rig", c.rig));
-  if (f.has("rig_file")) {  // the spelling before one rig file: `rig: virtual` + `rig_file: PATH`
-    if (c.rig != "virtual")
-      return f.error(ErrorCode::invalid_argument, "rig_file", "give the rig file as 'rig:' alone");
-    FABMARK_TRY(f.text("rig_file", c.rig));
-  }
-  FABMARK_TRY(f.text("layout", c.layout));
-  FABMARK_TRY(f.text("object", c.object));
-  std::string appearance = "naive";
-  FABMARK_TRY(f.text("appearance", appearance));
-  if (!markers::parse_appearance(appearance, c.appearance))
-    return f.error(ErrorCode::invalid_argument, "appearance", "'%s': expected naive, smoothing or covering",
-                   appearance.c_str());
-  FABMARK_TRY(f.number("rate_hz", 1, 1000, c.rate_hz));
-  FABMARK_TRY(f.integer("seed", 0, 1 << 30, c.seed));
-  FABMARK_TRY(f.flag("compensation", c.compensation));
-  FABMARK_TRY(f.text("calibration_dir", c.calibration_dir));
-  FABMARK_TRY(f.number("hold_pose_s", 0, 60, c.hold_pose_s));
-  FABMARK_TRY(f.text("scanout_copy", c.scanout_copy));
-  FABMARK_TRY(f.number("scanout_copy_period_s", 0.05, 3600, c.scanout_copy_period_s));
-  std::string texture = "rainbow";
-  double specular = 0;
-  FABMARK_TRY(f.text("texture", texture));
-  FABMARK_TRY(f.number("specular", 0, 1, specular));
-  std::optional<Eigen::Vector3f> viewer;
-  if (f.has("viewer")) {
-    cv::Mat v;  // CV_64F, finite (Fields::matrix checks)
-    FABMARK_TRY(f.matrix("viewer", 1, 3, v));
-    viewer = Eigen::Vector3f(static_cast<float>(v.at<double>(0, 0)), static_cast<float>(v.at<double>(0, 1)),
-                             static_cast<float>(v.at<double>(0, 2)));
-  }
-  auto chosen = cli::make_texture(texture, specular, viewer);
-  if (!chosen) return f.error(chosen.status().code(), "texture", "%s", chosen.status().c_str());
-  c.texture = chosen->texture;
-  c.textures = chosen->library;
-  return c;
-}
-
 // Either assembly, behind the loop they share.
 struct Assembled {
   std::unique_ptr<eval::VirtualAppliance> virtual_rig;
@@ -134,7 +71,18 @@ struct Assembled {
   std::string description;
 };
 
-Result<Assembled> assemble(const DaemonConfig& c) {
+// The real devices, noting a failure to open them in `context` (a bool): the one
+// start-up failure a restart may cure.
+Result<std::unique_ptr<cli::HardwareRig>> open_devices(const rig::RigDevices& d, const std::string& file,
+                                                       const cli::HardwareRigNeeds& needs, void* context) {
+  auto rig = cli::HardwareRig::open_real(d, file, needs);
+  if (!rig) *static_cast<bool*>(context) = true;
+  return rig;
+}
+
+// `devices_failed` says whether a failure came from opening the devices (else it
+// is the config's or a file's it names).
+Result<Assembled> assemble(const cli::DaemonConfig& c, bool& devices_failed) {
   rig::RigFile file;
   std::string name;
   if (c.rig == "virtual" && !c.scanout_copy.empty())
@@ -171,7 +119,7 @@ Result<Assembled> assemble(const DaemonConfig& c) {
     o.textures = c.textures;
     o.rate_hz = c.rate_hz;
     o.scanout_copy = !c.scanout_copy.empty();
-    auto h = cli::HardwareAppliance::create(o, config);
+    auto h = cli::HardwareAppliance::create(o, config, open_devices, &devices_failed);
     if (!h) return h.status();
     a.description = "devices of " + name + ":\n" + (*h)->devices().summary();
     a.hardware_rig = std::move(*h);
@@ -213,26 +161,28 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   auto args = cli::Args::parse(argc, argv, 1, {});
   if (!args || !args->has("config") || !args->positional().empty() || !args->reject_unknown({"config"})) {
+    if (!args) std::fprintf(stderr, "fabmarkd: %s\n", args.status().c_str());
     std::fprintf(stderr, "usage: fabmarkd --config FILE\n");
-    return 2;
+    return cli::kExitUsage;
   }
-  auto config = read_config(args->get("config", ""));
+  auto config = cli::read_config(args->get("config", ""));
   if (!config) {
     std::fprintf(stderr, "fabmarkd: %s\n", config.status().c_str());
-    return 2;
+    return cli::kExitBadConfig;
   }
   auto notifier = SdNotifier::from_environment();
   if (!notifier) {
     std::fprintf(stderr, "fabmarkd: %s\n", notifier.status().c_str());
-    return 2;
+    return cli::kExitBadConfig;  // NOTIFY_SOCKET is the unit's configuration
   }
-  auto built = assemble(*config);
-  if (!built && stop_flag()->load()) return 0;  // stopped while calibrating or starting
+  bool devices_failed = false;
+  auto built = assemble(*config, devices_failed);
+  if (!built && stop_flag()->load()) return cli::kExitStopped;  // stopped while calibrating or starting
   if (!built) {
     std::fprintf(stderr, "fabmarkd: %s\n", built.status().c_str());
-    return 1;
+    return devices_failed ? cli::kExitDeviceLost : cli::kExitBadConfig;
   }
-  if (stop_flag()->load()) return 0;  // stopped while starting: nothing was shown yet
+  if (stop_flag()->load()) return cli::kExitStopped;  // stopped while starting: nothing was shown yet
   std::fprintf(stderr, "fabmarkd: %s\n", built->description.c_str());
   // Its first copy comes a period after the loop starts presenting.
   std::unique_ptr<cli::ScanoutCopier> copier;
@@ -241,7 +191,7 @@ int main(int argc, char** argv) {
                                              config->scanout_copy_period_s);
     if (!started) {
       std::fprintf(stderr, "fabmarkd: %s\n", started.status().c_str());
-      return 2;
+      return cli::kExitBadConfig;
     }
     copier = std::move(*started);
   }
@@ -298,7 +248,7 @@ int main(int argc, char** argv) {
   (void)notifier->notify("STOPPING=1");
   if (!result) {
     std::fprintf(stderr, "fabmarkd: %s\n", result.c_str());
-    return 1;
+    return cli::kExitDeviceLost;
   }
-  return 0;
+  return cli::kExitStopped;
 }

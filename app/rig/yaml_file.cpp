@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdarg>
+#include <exception>
+#include <string_view>
 #include <vector>
 
 #include "platform/atomic_file.hpp"
@@ -35,10 +37,63 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 
 }  // namespace
 
+bool opencv_matrix_is_sound(const cv::FileNode& n, std::size_t max_elements) {
+  if (!n.isMap()) return false;
+  const cv::FileNode rows = n["rows"], cols = n["cols"], dt = n["dt"], data = n["data"];
+  if (!rows.isInt() || !cols.isInt() || !dt.isString() || !data.isSeq()) return false;
+  const long long r = static_cast<int>(rows), c = static_cast<int>(cols);
+  const std::string type = static_cast<std::string>(dt);
+  if (type.size() != 1 || std::string_view("ucwsifd").find(type[0]) == std::string_view::npos) return false;
+  if (r < 1 || c < 1 || static_cast<unsigned long long>(r) * static_cast<unsigned long long>(c) > max_elements)
+    return false;
+  return data.size() == static_cast<std::size_t>(r * c);
+}
+
+std::size_t first_non_text_line(std::string_view text) noexcept {
+  std::size_t line = 1;
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') ++line;
+    if (c < 0x80) {
+      if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') return line;
+      if (c == 0x7f) return line;
+      ++i;
+      continue;
+    }
+    // A UTF-8 sequence: its lead byte says how many continuation bytes follow.
+    const std::size_t extra = c >= 0xc2 && c <= 0xdf ? 1 : c >= 0xe0 && c <= 0xef ? 2 : c >= 0xf0 && c <= 0xf4 ? 3 : 0;
+    if (extra == 0 || i + extra >= text.size()) return line;  // not a lead byte, or cut short
+    for (std::size_t k = 1; k <= extra; ++k)
+      if ((static_cast<unsigned char>(text[i + k]) & 0xc0) != 0x80) return line;
+    i += extra + 1;
+  }
+  return 0;
+}
+
+std::size_t misplaced_directive_line(std::string_view text) noexcept {
+  std::size_t line = 1;
+  for (std::size_t at = 0; at < text.size(); ++line) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    std::size_t first = at;
+    while (first < end && (text[first] == ' ' || text[first] == '\t')) ++first;
+    if (line > 1 && first < end && text[first] == '%') return line;
+    at = end + 1;
+  }
+  return 0;
+}
+
 Status parse_yaml(const std::string& text, const std::string& name, cv::FileStorage& fs) {
   if (blank(text)) return Status::error(ErrorCode::parse_error, "%s: the file is empty (expected YAML)", name.c_str());
   // OpenCV insists on its "%YAML:1.0" directive; a hand-written file rarely has it.
   const std::string with_header = text.rfind("%YAML", 0) == 0 ? text : "%YAML:1.0\n---\n" + text;
+  if (const std::size_t bad = first_non_text_line(text); bad > 0) {
+    return Status::error(ErrorCode::parse_error,
+                         "%s: line %zu: not text (a control character or a byte that is not UTF-8)", name.c_str(), bad);
+  }
+  if (const std::size_t bad = misplaced_directive_line(text.rfind("%YAML", 0) == 0 ? text : "\n" + text); bad > 0) {
+    return Status::error(ErrorCode::parse_error, "%s: line %zu: a '%%' directive is allowed on the first line only",
+                         name.c_str(), text.rfind("%YAML", 0) == 0 ? bad : bad - 1);
+  }
   try {
     if (!fs.open(with_header, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML)) {
       return Status::error(ErrorCode::parse_error, "%s: not a YAML file cv::FileStorage can read", name.c_str());
@@ -46,6 +101,10 @@ Status parse_yaml(const std::string& text, const std::string& name, cv::FileStor
   } catch (const cv::Exception& e) {
     // e.msg is the parser's own sentence ("... : Missing ':'" with the line).
     return Status::error(ErrorCode::parse_error, "%s: YAML syntax error: %s", name.c_str(), e.msg.c_str());
+  } catch (const std::exception& e) {
+    // Found by fuzz_rig_reader: OpenCV's parser lets a std::length_error out of
+    // some malformed files (a string it sizes from garbage).
+    return Status::error(ErrorCode::parse_error, "%s: YAML the parser cannot read (%s)", name.c_str(), e.what());
   }
   if (!fs.root().isMap()) {
     return Status::error(ErrorCode::parse_error, "%s: expected a YAML map of keys at the top level", name.c_str());
@@ -62,9 +121,14 @@ Status open_yaml(const std::string& path, std::size_t max_bytes, cv::FileStorage
 Fields::Fields(std::string file, const cv::FileNode& node, std::string where)
     : file_(std::move(file)), node_(node), where_(std::move(where)) {}
 
-bool Fields::has(const char* key) const { return node_.isMap() && !node_[key].empty(); }
+// OpenCV asserts (throws) when a key is looked up below a node that is not a map
+// (a block given as a number or a list): read that as "no such key", and the
+// caller's "missing" or "expected a map" names it.
+cv::FileNode Fields::at(const char* key) const { return node_.isMap() ? node_[key] : cv::FileNode(); }
 
-Fields Fields::child(const char* key) const { return Fields(file_, node_[key], path_of(key)); }
+bool Fields::has(const char* key) const { return !at(key).empty(); }
+
+Fields Fields::child(const char* key) const { return Fields(file_, at(key), path_of(key)); }
 
 std::string Fields::path_of(const char* key) const { return where_.empty() ? key : where_ + "/" + key; }
 
@@ -78,7 +142,7 @@ Status Fields::error(ErrorCode code, const char* key, const char* format, ...) c
 }
 
 Status Fields::number(const char* key, double lo, double hi, double& out, Need need) const {
-  const cv::FileNode n = node_[key];
+  const cv::FileNode n = at(key);
   if (n.empty()) {
     return need == Need::required ? error(ErrorCode::not_found, key, "missing (a number from %g to %g)", lo, hi)
                                   : Status::ok();
@@ -91,7 +155,7 @@ Status Fields::number(const char* key, double lo, double hi, double& out, Need n
 }
 
 Status Fields::integer(const char* key, long long lo, long long hi, int& out, Need need) const {
-  const cv::FileNode n = node_[key];
+  const cv::FileNode n = at(key);
   if (n.empty()) {
     return need == Need::required ? error(ErrorCode::not_found, key, "missing (an integer from %lld to %lld)", lo, hi)
                                   : Status::ok();
@@ -105,7 +169,7 @@ Status Fields::integer(const char* key, long long lo, long long hi, int& out, Ne
 }
 
 Status Fields::text(const char* key, std::string& out, Need need) const {
-  const cv::FileNode n = node_[key];
+  const cv::FileNode n = at(key);
   if (n.empty()) return need == Need::required ? error(ErrorCode::not_found, key, "missing (a string)") : Status::ok();
   if (!n.isString()) return error(ErrorCode::parse_error, key, "expected a string");
   out = static_cast<std::string>(n);
@@ -113,7 +177,7 @@ Status Fields::text(const char* key, std::string& out, Need need) const {
 }
 
 Status Fields::flag(const char* key, bool& out, Need need) const {
-  const cv::FileNode n = node_[key];
+  const cv::FileNode n = at(key);
   if (n.empty()) return need == Need::required ? error(ErrorCode::not_found, key, "missing (0 or 1)") : Status::ok();
   if (n.isInt() && (static_cast<int>(n) == 0 || static_cast<int>(n) == 1)) {
     out = static_cast<int>(n) == 1;
@@ -130,7 +194,7 @@ Status Fields::flag(const char* key, bool& out, Need need) const {
 }
 
 Status Fields::matrix(const char* key, int rows, int cols, cv::Mat& out, Need need) const {
-  const cv::FileNode n = node_[key];
+  const cv::FileNode n = at(key);
   if (n.empty()) {
     if (need == Need::optional) return Status::ok();
     return error(ErrorCode::not_found, key, "missing (a %dx%d matrix)", rows, cols);
@@ -140,7 +204,7 @@ Status Fields::matrix(const char* key, int rows, int cols, cv::Mat& out, Need ne
     std::vector<double> v;
     for (const auto& e : n) v.push_back(e.isReal() || e.isInt() ? static_cast<double>(e) : std::nan(""));
     if (static_cast<int>(v.size()) == rows * cols) m = cv::Mat(v, true).reshape(1, rows);
-  } else if (n.isMap()) {
+  } else if (opencv_matrix_is_sound(n, static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols))) {
     try {
       n >> m;
     } catch (const cv::Exception&) {

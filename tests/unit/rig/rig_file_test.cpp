@@ -2,8 +2,13 @@
 // Rig files: round trip of every section, version 1 files, and a message naming
 // the key for each kind of damage.
 #include "app/rig/rig_file.hpp"
+#include "app/rig/yaml_file.hpp"
+#include "platform/atomic_file.hpp"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -89,6 +94,83 @@ TEST(RigFile, ErrorsNameTheFileAndTheKey) {
     ASSERT_FALSE(r.is_ok()) << c.expect;
     EXPECT_NE(r.status().message().find(c.expect), std::string::npos) << r.status().message();
   }
+}
+
+// Found by fuzz_rig_reader: OpenCV allocates rows x cols of an !!opencv-matrix
+// before it reads the data, so a lying header asked for 80 GB.
+TEST(RigFile, AMatrixHeaderThatLiesIsRefusedBeforeOpenCvAllocatesIt) {
+  const auto text = format_rig_file(sample_rig());
+  ASSERT_TRUE(text.is_ok());
+  for (const char* cols : {"cols: 2000000000", "cols: -1", "cols: x1"}) {
+    const auto r =
+        parse_rig_file(replace(*text, "   camera_matrix: !!opencv-matrix\n      rows: 3\n      cols: 3",
+                               std::string("   camera_matrix: !!opencv-matrix\n      rows: 3\n      ") + cols),
+                       "rig.yaml");
+    EXPECT_EQ(r.status().message(), "rig.yaml: ir_left/camera_matrix: expected a 3x3 matrix (9 numbers)") << cols;
+  }
+  // The data must have rows x cols values, and one channel.
+  const auto r = parse_rig_file(
+      replace(*text, "      rows: 5\n      cols: 1\n      dt: d", "      rows: 5\n      cols: 1\n      dt: \"2d\""),
+      "rig.yaml");
+  EXPECT_EQ(r.status().message(), "rig.yaml: ir_left/distortion_coefficients: expected a 1x5 matrix (5 numbers)");
+}
+
+// Found by fuzz_rig_reader: bytes on which OpenCV's YAML parser throws a
+// std::length_error, not a cv::Exception; it used to end the process.
+TEST(RigFile, AFileOpenCvsParserThrowsOnGetsAMessage) {
+  auto bytes = read_file(FABMARK_TEST_DATA "/../fuzz/regressions/rig/opencv_parser_length_error");
+  ASSERT_TRUE(bytes.is_ok()) << bytes.status().c_str();
+  // Its comment holds bytes that are not UTF-8: refused as not text before OpenCV
+  // sees it (parse_yaml also catches what OpenCV throws, for what is text).
+  EXPECT_EQ(parse_rig_file(*bytes, "rig.yaml").status().message(),
+            "rig.yaml: line 13: not text (a control character or a byte that is not UTF-8)");
+}
+
+// Found by fuzz_layout_reader and fuzz_daemon_config_reader: OpenCV's parser loops
+// for ever on some binary bytes after '---'; text that is not text is refused first.
+TEST(RigFile, BytesThatAreNotTextAreRefusedWithTheirLine) {
+  EXPECT_EQ(yaml::first_non_text_line("a: 1\nb: \xff\n"), 2u);
+  EXPECT_EQ(yaml::first_non_text_line("a: 1\nb: x\x01\n"), 2u);
+  EXPECT_EQ(yaml::first_non_text_line("a: caf\xc3\xa9\r\n\tb: 1\n"), 0u);  // UTF-8, CR and tab are text
+  EXPECT_EQ(yaml::first_non_text_line("a: caf\xc3"), 1u);                  // a sequence cut short
+  EXPECT_EQ(parse_rig_file("fabmark_rig_version: 2\n---\xff\xff\n", "rig.yaml").status().message(),
+            "rig.yaml: line 2: not text (a control character or a byte that is not UTF-8)");
+}
+
+// Found by fuzz_rig_reader: a block given as a number or a list (not a map) made
+// OpenCV assert (throw) at the first key looked up below it.
+TEST(RigFile, ABlockThatIsNotAMapIsRefusedNotThrown) {
+  EXPECT_EQ(parse_rig_file("fabmark_rig_version: 2\nir_left: 5\n", "rig.yaml").status().message(),
+            "rig.yaml: ir_left/image_size: missing (a 1x2 matrix)");
+  EXPECT_EQ(parse_rig_file("fabmark_rig_version: 2\nir_left: [1, 2]\n", "rig.yaml").status().message(),
+            "rig.yaml: ir_left/image_size: missing (a 1x2 matrix)");
+}
+
+// Found by fuzz_rig_reader: OpenCV 4.6's YAML parser loops for ever on a '%'
+// directive that is not on the first line. Parsed in a child process with a
+// deadline, so that should the refusal regress the test fails instead of hanging.
+TEST(RigFile, AMisplacedDirectiveIsRefusedBeforeOpenCvLoopsOnIt) {
+  const char* const expect = "rig.yaml: line 1: a '%' directive is allowed on the first line only";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const auto r = parse_rig_file("  %YAML:1.0\n---\n      -", "rig.yaml");
+    ::_exit(r.status().message() == expect ? 0 : 1);
+  }
+  int status = 0;
+  pid_t done = 0;
+  for (int i = 0; i < 100 && done == 0; ++i) {  // 10 s
+    done = ::waitpid(child, &status, WNOHANG);
+    if (done == 0) ::usleep(100'000);
+  }
+  if (done == 0) {
+    ::kill(child, SIGKILL);
+    ::waitpid(child, &status, 0);
+  }
+  EXPECT_NE(done, 0) << "the parser did not return within 10 s";
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the message is not: " << expect;
+  EXPECT_EQ(parse_rig_file("fabmark_rig_version: 2\n%TAG x\n", "rig.yaml").status().message(),
+            "rig.yaml: line 2: a '%' directive is allowed on the first line only");
 }
 
 TEST(RigFile, MissingFileAndEmptyRigAreErrors) {
