@@ -120,6 +120,13 @@ ir_left=/dev/video0
 for fault in inject_v4l2_buf_flag_error inject_fatal_streaming_error disconnect; do
   if v4l2-ctl -d "$ir_left" -c "$fault=1"; then
     echo "[hil] injected $fault on $ir_left at $(secs "$(now_us)") s"
+    if [ "$fault" = inject_fatal_streaming_error ]; then
+      # vivid errors every streaming queue of the instance, its video output too:
+      # the feeder (scaffolding standing in for the scene) may be left with a broken
+      # output queue and the loop then shows noise. Restart it; the daemon's capture
+      # side must recover on its own.
+      systemctl restart fabmark-hil-feed.service || bad "restarting the feeder failed"
+    fi
     # Three seconds: the camera is reopened with a back-off of up to 1 s; that
     # tracking came back is waited for below.
     still_running "after $fault" "$restarts" 3
