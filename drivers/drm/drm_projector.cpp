@@ -161,7 +161,7 @@ Status DrmProjector::present(const hal::BackBuffer& buffer) {
     }
     if (s.code() == ErrorCode::busy) return s;
     // The writeback was refused: the frame still goes on screen, the copy reports why.
-    copy_error_ = std::move(s);
+    copy_error_ = s;
     copy_state_.store(kCopyFailed, std::memory_order_release);
   }
   FABMARK_TRY(atomic_ ? kms_.atomic_commit(pipe_, fb, nullptr, tag) : kms_.page_flip(crtc_id_, fb, tag));
