@@ -13,12 +13,6 @@
 namespace fabmark {
 namespace {
 
-Status errno_status(const char* what, const std::string& path) {
-  const int e = errno;
-  return Status::error(e == ENOENT ? ErrorCode::not_found : ErrorCode::io_error, "%s: %s failed: %s", path.c_str(),
-                       what, std::strerror(e));
-}
-
 // A temporary file this old is no write in progress (a write of the largest
 // file fabmark makes takes seconds) but one a killed process left.
 constexpr double kStaleTemporaryAgeS = 60;

@@ -5,6 +5,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <climits>
 #include <cstdlib>
@@ -14,12 +16,6 @@
 
 namespace fabmark {
 namespace {
-
-Status errno_status(const char* what, const std::string& path) {
-  const int e = errno;
-  return Status::error(e == ENOENT ? ErrorCode::not_found : ErrorCode::io_error, "%s: %s failed: %s", path.c_str(),
-                       what, std::strerror(e));
-}
 
 std::string base_of(const std::string& path) {
   const auto slash = path.rfind('/');
@@ -62,6 +58,22 @@ Status check_directory_writable(const std::string& dir, const std::string& for_p
 }
 
 }  // namespace
+
+Status errno_status(const char* what, const std::string& path) {
+  const int e = errno;
+  return Status::error(e == ENOENT ? ErrorCode::not_found : ErrorCode::io_error, "%s: %s failed: %s", path.c_str(),
+                       what, std::strerror(e));
+}
+
+std::string lower_extension(const std::string& path) {
+  const auto slash = path.rfind('/');
+  const auto dot = path.rfind('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
+  std::string ext = path.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
 
 const char* file_kind(mode_t mode) noexcept {
   if (S_ISREG(mode)) return "a regular file";

@@ -19,6 +19,14 @@ const char* file_kind(mode_t mode) noexcept;
 // The folder part of a path ("." for a bare name).
 std::string directory_of(const std::string& path);
 
+// The extension after the last '.' of the last path component, in lower case
+// ("" when there is none: "v1.2/model" has none).
+std::string lower_extension(const std::string& path);
+
+// The failed call `what` on `path`, with errno's text: not_found for ENOENT,
+// io_error otherwise. Call right after the failure, before errno changes.
+Status errno_status(const char* what, const std::string& path);
+
 // Where a write to `path` lands. A symbolic link is written through: the result
 // is its target, so the link stays and points at the new content (replacing the
 // link itself would leave its target stale). A dangling link is refused, as is

@@ -8,6 +8,7 @@
 
 #include "app/geometry/text_scanner.hpp"
 #include "platform/atomic_file.hpp"
+#include "platform/file_kind.hpp"
 
 namespace fabmark::compensation {
 namespace {
@@ -15,16 +16,6 @@ namespace {
 // Material files are a few kB and an OBJ a few MB; beyond 64 MiB it is not a model
 // a projection appliance shows.
 constexpr std::size_t kMaxTextBytes = std::size_t{64} << 20;
-
-std::string lower_extension(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  const auto dot = path.rfind('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
-  std::string ext = path.substr(dot + 1);
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
 
 bool is_image_extension(const std::string& ext) { return ext == "png" || ext == "jpg" || ext == "jpeg"; }
 

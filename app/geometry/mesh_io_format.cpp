@@ -14,17 +14,6 @@ namespace {
 // The largest mesh file read: a few million triangles as ascii PLY fit.
 constexpr std::size_t kMaxMeshFileBytes = std::size_t{2} << 30;
 
-// After the last '/', so "v1.2/model" has no extension.
-std::string lower_extension(const std::string& path) {
-  const auto slash = path.rfind('/');
-  const auto dot = path.rfind('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
-  std::string ext = path.substr(dot + 1);
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
-
 Result<MeshFormat> format_of(const std::string& path, const char* verb) {
   const std::string ext = lower_extension(path);
   if (ext == "ply") return MeshFormat::ply;
