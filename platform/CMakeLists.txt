@@ -8,6 +8,7 @@ add_library(fabmark_platform
   realtime.cpp
   allocation_exempt.cpp
   sd_notify.cpp
+  child_deadline.cpp
 )
 target_include_directories(fabmark_platform PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fabmark_platform PUBLIC Threads::Threads PRIVATE fabmark_warnings)

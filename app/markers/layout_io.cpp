@@ -173,9 +173,10 @@ Result<MarkerLayout> parse_layout(std::string_view text, std::string_view name) 
     return Status::error(ErrorCode::parse_error, "%.*s: line %zu: a '%%' directive is allowed on the first line only",
                          static_cast<int>(name.size()), name.data(), bad);
   }
+  const std::string owned(text);
+  FABMARK_TRY(yaml::opencv_parse_ends(owned, name));
   try {
-    const cv::FileStorage fs(std::string(text),
-                             cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    const cv::FileStorage fs(owned, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) {
       return Status::error(ErrorCode::parse_error, "%.*s: not a YAML file", static_cast<int>(name.size()), name.data());
     }

@@ -4,6 +4,7 @@
 #include <strings.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdarg>
 #include <exception>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "platform/atomic_file.hpp"
+#include "platform/child_deadline.hpp"
 
 namespace fabmark::yaml {
 namespace {
@@ -82,6 +84,28 @@ std::size_t misplaced_directive_line(std::string_view text) noexcept {
   return 0;
 }
 
+Status opencv_parse_ends(const std::string& text, std::string_view name) {
+  // OpenCV reads 16 MB of YAML in 0.26 s on the development machine (16 ns per
+  // byte) and a Cortex-A72 is about 4x slower: 2 s plus 250 ms per MB is over 20x
+  // the longest honest parse of any size, and under libFuzzer's 10 s timeout for
+  // the fuzzers' small inputs.
+  const auto deadline = std::chrono::milliseconds(2000 + static_cast<long long>(text.size() >> 12));
+  const auto parse = [&text] {
+    cv::FileStorage fs;
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  };
+  auto outcome = run_in_child_within(deadline, parse);
+  if (!outcome) return Status(outcome.status()).prefix("%.*s: ", static_cast<int>(name.size()), name.data());
+  if (*outcome == ChildOutcome::timed_out) {
+    return Status::error(ErrorCode::parse_error,
+                         "%.*s: OpenCV's YAML parser did not finish within %.1f s on this file (it loops for ever on "
+                         "some malformed text): check the indentation, and that '---', '%%' and '#' stand where YAML "
+                         "allows them",
+                         static_cast<int>(name.size()), name.data(), static_cast<double>(deadline.count()) / 1000.0);
+  }
+  return Status::ok();
+}
+
 Status parse_yaml(const std::string& text, const std::string& name, cv::FileStorage& fs) {
   if (blank(text)) return Status::error(ErrorCode::parse_error, "%s: the file is empty (expected YAML)", name.c_str());
   // OpenCV insists on its "%YAML:1.0" directive; a hand-written file rarely has it.
@@ -94,6 +118,7 @@ Status parse_yaml(const std::string& text, const std::string& name, cv::FileStor
     return Status::error(ErrorCode::parse_error, "%s: line %zu: a '%%' directive is allowed on the first line only",
                          name.c_str(), text.rfind("%YAML", 0) == 0 ? bad : bad - 1);
   }
+  FABMARK_TRY(opencv_parse_ends(with_header, name));
   try {
     if (!fs.open(with_header, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML)) {
       return Status::error(ErrorCode::parse_error, "%s: not a YAML file cv::FileStorage can read", name.c_str());

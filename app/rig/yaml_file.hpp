@@ -41,6 +41,14 @@ Status parse_yaml(const std::string& text, const std::string& name, cv::FileStor
 // binary garbage (found by fuzz_layout_reader and fuzz_daemon_config_reader).
 [[nodiscard]] std::size_t first_non_text_line(std::string_view text) noexcept;
 
+// Whether OpenCV's parser returns on `text` (exactly what will be handed to
+// cv::FileStorage): it is run once in a forked child under a deadline (see
+// platform/child_deadline.hpp). OpenCV 4.6's YAML parser loops for ever on some
+// malformed text (fuzz_rig_reader: an indented map line, then "1---", then a '#'),
+// and there are several loops of that kind, so one refusal per shape would not
+// close them. A timed-out parse is a parse_error naming `name`.
+Status opencv_parse_ends(const std::string& text, std::string_view name);
+
 enum class Need : bool { optional, required };
 
 // Typed reads below one map node. `where` is the node's key path ("" for the root).

@@ -173,6 +173,24 @@ TEST(RigFile, AMisplacedDirectiveIsRefusedBeforeOpenCvLoopsOnIt) {
             "rig.yaml: line 2: a '%' directive is allowed on the first line only");
 }
 
+// Found by fuzz_rig_reader in CI: OpenCV 4.6's YAML parser loops for ever on an
+// indented map line, then a line with "---" after other characters, then a '#'.
+// parse_yaml runs the parser in a child under a deadline first, so the file is a
+// parse error naming it (should that guard regress, this test hangs until CTest's
+// timeout fails it).
+TEST(RigFile, TextOpenCvsParserLoopsOnIsAnErrorAfterTheDeadline) {
+  const auto r = parse_rig_file("%YAML:1.0\n---\n a: x\n1---\n#", "rig.yaml");
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_EQ(r.status().code(), ErrorCode::parse_error);
+  EXPECT_EQ(r.status().message().substr(0, 65), "rig.yaml: OpenCV's YAML parser did not finish within 2.0 s on thi");
+  // The same text without the comment parses (to a file that is not a rig): the
+  // deadline refuses only what does not end.
+  EXPECT_NE(parse_rig_file("%YAML:1.0\n---\n a: x\n1---\n", "rig.yaml").status().message().find("rig.yaml: "),
+            std::string_view::npos);
+  EXPECT_EQ(parse_rig_file("%YAML:1.0\n---\n a: x\n1---\n", "rig.yaml").status().message().find("did not finish"),
+            std::string_view::npos);
+}
+
 TEST(RigFile, MissingFileAndEmptyRigAreErrors) {
   EXPECT_FALSE(read_rig_file(::testing::TempDir() + "/no_such_rig.yaml").is_ok());
   const std::string path = ::testing::TempDir() + "/empty_rig.yaml";
