@@ -16,8 +16,10 @@
 // wrong (a pose with a marker over 5 mm off, or a marker used that neither camera
 // sees), not found. The means of (a) and (b) are over the correct frames only, so
 // they are reported beside the rates that say how many frames they leave out:
-// wrong_rate = wrong / frames, lost_rate = (not found + ambiguous) / frames (no
-// pose given: the appliance would keep its last one).
+// wrong_rate = wrong / frames, lost_rate = (not found + ambiguous + uncertain) /
+// frames (no pose given: the appliance would keep its last one). An uncertain pose
+// (fitted, but not fixed well enough to project with) is scored all the same, as
+// `uncertain_wrong`: how many wrong poses the trust check kept from the projector.
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
@@ -70,11 +72,13 @@ std::string mean_sd_text(const Stat& s) {
 struct CaseResult {
   std::string object, appearance;
   Stat reprojection, position;
-  int correct = 0, ambiguous = 0, wrong = 0, not_found = 0;
+  int correct = 0, ambiguous = 0, wrong = 0, not_found = 0, uncertain = 0, uncertain_wrong = 0;
   double registration_ms = 0;
   int frames = 0;
   [[nodiscard]] double wrong_rate() const { return frames ? static_cast<double>(wrong) / frames : 0.0; }
-  [[nodiscard]] double lost_rate() const { return frames ? static_cast<double>(not_found + ambiguous) / frames : 0.0; }
+  [[nodiscard]] double lost_rate() const {
+    return frames ? static_cast<double>(not_found + ambiguous + uncertain) / frames : 0.0;
+  }
 };
 
 struct Object {
@@ -202,6 +206,11 @@ void run_case(const rig::VirtualWorld& rig, const geometry::StereoPair& estimate
         const auto& t = truth.markers[static_cast<std::size_t>(i)];
         unseen_used = unseen_used || (!t.left_visible && !t.right_visible);
       }
+      if (e.status == registration::PoseStatus::uncertain) {
+        ++out.uncertain;
+        out.uncertain_wrong += worst > kWrongMm || unseen_used ? 1 : 0;
+        continue;
+      }
       if (worst > kWrongMm || unseen_used) {
         ++out.wrong;
         continue;
@@ -286,26 +295,28 @@ int cmd_eval_pose(int argc, char** argv) {
       const auto& r = results[i];
       std::printf(
           "%s\n  {\"object\": \"%s\", \"appearance\": \"%s\", \"reprojection_px\": %s, \"position_mm\": %s, "
-          "\"identifications\": {\"correct\": %d, \"ambiguous\": %d, \"wrong\": %d, \"not_found\": %d}, "
+          "\"identifications\": {\"correct\": %d, \"ambiguous\": %d, \"wrong\": %d, \"not_found\": %d, "
+          "\"uncertain\": %d, \"uncertain_wrong\": %d}, "
           "\"wrong_rate\": %.4f, \"lost_rate\": %.4f, \"frames\": %d, \"mean_ms\": %.3f}",
           i ? "," : "", r.object.c_str(), r.appearance.c_str(), mean_sd_json(r.reprojection).c_str(),
-          mean_sd_json(r.position).c_str(), r.correct, r.ambiguous, r.wrong, r.not_found, r.wrong_rate(), r.lost_rate(),
-          r.frames, r.frames ? r.registration_ms / r.frames : 0.0);
+          mean_sd_json(r.position).c_str(), r.correct, r.ambiguous, r.wrong, r.not_found, r.uncertain,
+          r.uncertain_wrong, r.wrong_rate(), r.lost_rate(), r.frames, r.frames ? r.registration_ms / r.frames : 0.0);
     }
     std::printf("\n]}\n");
   } else {
     // The means are over the correct frames; the two rates beside them say what they leave out.
-    std::printf("%-18s %18s %18s %8s %9s %6s %9s %10s %9s %8s\n", "case", "reprojection px", "position mm", "correct",
-                "ambiguous", "wrong", "not found", "wrong rate", "lost rate", "ms/frame");
+    std::printf("%-18s %18s %18s %8s %9s %6s %9s %9s %10s %9s %8s\n", "case", "reprojection px", "position mm",
+                "correct", "ambiguous", "wrong", "not found", "uncertain", "wrong rate", "lost rate", "ms/frame");
     for (const auto& r : results) {
-      std::printf("%-18s %18s %18s %8d %9d %6d %9d %9.1f%% %8.1f%% %8.2f\n", (r.object + "-" + r.appearance).c_str(),
-                  mean_sd_text(r.reprojection).c_str(), mean_sd_text(r.position).c_str(), r.correct, r.ambiguous,
-                  r.wrong, r.not_found, 100.0 * r.wrong_rate(), 100.0 * r.lost_rate(),
+      std::printf("%-18s %18s %18s %8d %9d %6d %9d %4d (%2d) %9.1f%% %8.1f%% %8.2f\n",
+                  (r.object + "-" + r.appearance).c_str(), mean_sd_text(r.reprojection).c_str(),
+                  mean_sd_text(r.position).c_str(), r.correct, r.ambiguous, r.wrong, r.not_found, r.uncertain,
+                  r.uncertain_wrong, 100.0 * r.wrong_rate(), 100.0 * r.lost_rate(),
                   r.frames ? r.registration_ms / r.frames : 0.0);
     }
     std::printf(
-        "means over the correct frames; wrong rate = wrong / frames, lost rate = (not found + ambiguous) / "
-        "frames\n");
+        "means over the correct frames; uncertain (of them wrong): fitted but not trusted, never projected; wrong "
+        "rate = wrong / frames, lost rate = (not found + ambiguous + uncertain) / frames\n");
   }
   for (const auto& r : results) {
     reprojection.push_back({r.object + "-" + r.appearance, r.reprojection.mean(), r.reprojection.sd()});

@@ -7,6 +7,7 @@
 
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
+#include "app/cli/json_text.hpp"
 #include "app/cli/rig_option.hpp"
 #include "app/image/image_io.hpp"
 #include "app/markers/layout_io.hpp"
@@ -43,6 +44,30 @@ Result<cv::Mat> load_grey(const std::string& path) {
     grey.convertTo(grey, CV_8U, scale);
   }
   return grey;
+}
+
+// Why no pose is given, in words a person can act on.
+std::string failure_reason(const registration::PoseEstimate& e, const registration::PoseUncertainty& u,
+                           std::size_t used) {
+  char text[256];
+  switch (e.status) {
+    case registration::PoseStatus::ok: return "";
+    case registration::PoseStatus::ambiguous:
+      return "the markers seen fit more than one place on the layout equally well (too few markers, or a "
+             "symmetric part of the layout)";
+    case registration::PoseStatus::uncertain:
+      std::snprintf(text, sizeof text,
+                    "the %zu markers used do not fix the pose: 1 sigma %.2f mm at the object's edge%s (more markers, "
+                    "or markers not in a line, are needed)",
+                    used, u.displacement_mm, u.degenerate ? ", a direction not constrained at all" : "");
+      return text;
+    case registration::PoseStatus::not_found:
+      if (e.detections_left < 3 || e.detections_right < 3)
+        return "fewer than 3 markers detected in " + std::string(e.detections_left < 3 ? "IR-left" : "IR-right");
+      if (e.stereo_points < 3) return "fewer than 3 markers matched between the two images";
+      return "the matched markers fit no place on the layout (another object, or the wrong layout file)";
+  }
+  return "";
 }
 
 }  // namespace
@@ -87,10 +112,31 @@ int cmd_pose(int argc, char** argv) {
   const auto used = reg.markers_used();
   const auto& R = e.pose.R;
   const auto& t = e.pose.t;
+  const registration::PoseUncertainty& u = e.uncertainty;
+  const bool has_pose = e.status == registration::PoseStatus::ok || e.status == registration::PoseStatus::uncertain;
   if (args->has("json")) {
-    std::printf("{\"status\": \"%s\", \"R\": [", registration::to_string(e.status));
-    for (int i = 0; i < 9; ++i) std::printf("%s%.9f", i ? ", " : "", R(i / 3, i % 3));
-    std::printf("], \"t\": [%.6f, %.6f, %.6f], \"markers\": [", t.x(), t.y(), t.z());
+    // Documented key by key in app/registration/README.md ("fabmark pose --json").
+    std::printf(
+        "{\"status\": \"%s\", \"reason\": %s, \"pose\": ", registration::to_string(e.status),
+        e.status == registration::PoseStatus::ok ? "null" : json_quote(failure_reason(e, u, used.size())).c_str());
+    if (e.status == registration::PoseStatus::ok) {
+      std::printf("{\"R\": [");
+      for (int i = 0; i < 9; ++i) std::printf("%s%.9f", i ? ", " : "", R(i / 3, i % 3));
+      std::printf("], \"t\": [%.6f, %.6f, %.6f]}", t.x(), t.y(), t.z());
+    } else {
+      std::printf("null");
+    }
+    std::printf(", \"uncertainty\": ");
+    if (has_pose) {
+      std::printf(
+          "{\"rotation_deg\": %s, \"translation_mm\": %s, \"displacement_mm\": %s, \"noise_px\": %.4f, "
+          "\"degenerate\": %s}",
+          json_number(u.rotation_deg).c_str(), json_number(u.translation_mm).c_str(),
+          json_number(u.displacement_mm).c_str(), u.noise_px, u.degenerate ? "true" : "false");
+    } else {
+      std::printf("null");
+    }
+    std::printf(", \"markers\": [");
     for (std::size_t i = 0; i < used.size(); ++i) std::printf("%s%d", i ? ", " : "", used[i]);
     std::printf(
         "], \"reprojection_px\": %.4f, \"rms_px\": %.4f, \"detections\": [%d, %d], \"stereo_points\": %d, "
@@ -98,6 +144,8 @@ int cmd_pose(int argc, char** argv) {
         e.reprojection_px, e.rms_px, e.detections_left, e.detections_right, e.stereo_points, e.timings.total);
   } else {
     std::printf("status        %s\n", registration::to_string(e.status));
+    if (e.status != registration::PoseStatus::ok)
+      std::printf("reason        %s\n", failure_reason(e, u, used.size()).c_str());
     std::printf("detections    left %d, right %d; %d stereo points\n", e.detections_left, e.detections_right,
                 e.stereo_points);
     if (e.status == registration::PoseStatus::ok) {
@@ -106,10 +154,14 @@ int cmd_pose(int argc, char** argv) {
           "              [%9.6f %9.6f %9.6f]\n",
           R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
       std::printf("t             [%.3f %.3f %.3f] mm\n", t.x(), t.y(), t.z());
+    }
+    if (has_pose) {
       std::printf("markers       %zu:", used.size());
       for (int i : used) std::printf(" %d", i);
       std::printf("\nreprojection  %.3f px (IR-left mean), %.3f px RMS over both images\n", e.reprojection_px,
                   e.rms_px);
+      std::printf("uncertainty   %.3f deg, %.3f mm at the markers' centroid, %.3f mm at the object's edge (1 sigma)\n",
+                  u.rotation_deg, u.translation_mm, u.displacement_mm);
     }
     std::printf("time          %.2f ms\n", e.timings.total);
   }

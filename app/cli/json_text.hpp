@@ -3,6 +3,7 @@
 // chose, which may hold quotes, backslashes or control characters (RFC 8259 sec. 7).
 #pragma once
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <string_view>
@@ -25,6 +26,17 @@ inline std::string json_escape(std::string_view text) {
     }
   }
   return out;
+}
+
+// A JSON string literal, quotes included.
+inline std::string json_quote(std::string_view text) { return '"' + json_escape(text) + '"'; }
+
+// A number as JSON has them: JSON has no infinity or NaN, so those are null.
+inline std::string json_number(double v, const char* format = "%.6g") {
+  if (!std::isfinite(v)) return "null";
+  char text[32];
+  std::snprintf(text, sizeof text, format, v);
+  return text;
 }
 
 }  // namespace fabmark::cli

@@ -21,6 +21,7 @@ PoseSample RegistrationStage::track(const FramePair& frames) {
     case registration::PoseStatus::ok: s.state = TrackState::tracking; break;
     case registration::PoseStatus::ambiguous: s.state = TrackState::ambiguous; break;
     case registration::PoseStatus::not_found: s.state = TrackState::lost; break;
+    case registration::PoseStatus::uncertain: s.state = TrackState::uncertain; break;
   }
   if (s.state == TrackState::tracking) s.set_pose(e.pose);
   s.markers = static_cast<int>(registration_.markers_used().size());

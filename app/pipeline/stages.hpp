@@ -19,7 +19,8 @@ struct FramePair {
   std::uint32_t index = 0;  // pair counter
 };
 
-enum class TrackState : std::uint8_t { lost, tracking, ambiguous, held };
+// uncertain: a pose the observations do not fix well enough to project with.
+enum class TrackState : std::uint8_t { lost, tracking, ambiguous, held, uncertain };
 
 // Plain numbers (trivially copyable) so it can pass through a Mailbox.
 struct PoseSample {

@@ -2,7 +2,10 @@
 #include "app/registration/pose_refinement.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
+#include <numbers>
 
 namespace fabmark::registration {
 namespace {
@@ -134,6 +137,46 @@ RefinedPose refine_pose(const geometry::StereoPair& pair, std::span<const Marker
   out.iterations = it;
   out.converged = converged || it < max_iterations;
   return out;
+}
+
+Eigen::Vector3d observed_centroid(std::span<const MarkerObservation> observations) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& o : observations) c += o.model;
+  return observations.empty() ? c : Eigen::Vector3d(c / static_cast<double>(observations.size()));
+}
+
+PoseUncertainty pose_uncertainty(const geometry::StereoPair& pair, std::span<const MarkerObservation> observations,
+                                 const geometry::RigidTransform& pose, double min_noise_px, double radius_mm) {
+  PoseUncertainty u;
+  Mat6 H = Mat6::Zero();
+  Vec6 g = Vec6::Zero();
+  const Cost c = accumulate(pair, observations, pose, &H, &g);
+  // The residuals' own noise estimate (6 parameters fitted), never below the
+  // detector's: a fit with as many unknowns as it has freedom leaves no residual.
+  const double fitted = c.residuals > 6 ? std::sqrt(c.sum_sq / (c.residuals - 6)) : 0;
+  u.noise_px = std::max(fitted, min_noise_px);
+  // Parameters about the centroid c (IR-left frame): (w, tau) = M (w, tau') with
+  // tau = tau' + [c]x w, M = [I 0; [c]x I]; the residuals' Jacobian in the new
+  // parameters is J M, so their normal matrix is M^T H M.
+  const Eigen::Vector3d centroid = pose.apply(observed_centroid(observations));
+  Mat6 M = Mat6::Identity();
+  M.block<3, 3>(3, 0) = skew(centroid);
+  const Mat6 Hc = M.transpose() * H * M;
+  const Eigen::SelfAdjointEigenSolver<Mat6> eig(Hc);
+  const double largest = eig.eigenvalues().maxCoeff();
+  if (c.residuals < 6 || !(eig.eigenvalues().minCoeff() > 1e-12 * largest)) {
+    u.degenerate = true;
+    u.rotation_deg = u.translation_mm = u.displacement_mm = std::numeric_limits<double>::infinity();
+    return u;
+  }
+  const Mat6 cov = u.noise_px * u.noise_px * eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
+                   eig.eigenvectors().transpose();
+  const Eigen::Matrix3d cw = cov.topLeftCorner<3, 3>(), ct = cov.bottomRightCorner<3, 3>();
+  const double rotation_rad = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cw).eigenvalues().maxCoeff());
+  u.translation_mm = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(ct).eigenvalues().maxCoeff());
+  u.rotation_deg = rotation_rad * 180.0 / std::numbers::pi;
+  u.displacement_mm = u.translation_mm + rotation_rad * radius_mm;
+  return u;
 }
 
 }  // namespace fabmark::registration

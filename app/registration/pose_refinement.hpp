@@ -39,6 +39,29 @@ struct RefinedPose {
 RefinedPose refine_pose(const geometry::StereoPair& pair, std::span<const MarkerObservation> observations,
                         const geometry::RigidTransform& initial, int max_iterations = 12);
 
+// How well the observations fix a pose. The Gauss-Newton normal matrix H of the
+// reprojection error at the pose gives Cov(w, tau) = sigma^2 H^-1 for an image
+// noise of sigma px per coordinate (the first-order covariance of a least-squares
+// estimate, Hartley & Zisserman 2003, section 5.2). It is re-expressed for a
+// rotation about the observed markers' centroid, so that a rotation about the
+// camera is not read as a translation of the object. Three markers in a line
+// leave the rotation about that line free: H is singular there, or nearly so.
+struct PoseUncertainty {
+  double rotation_deg = 0;     // 1 sigma about the least constrained axis
+  double translation_mm = 0;   // 1 sigma of the markers' centroid, least constrained direction
+  double displacement_mm = 0;  // bound on the 1-sigma move of a point radius_mm from the centroid
+  double noise_px = 0;         // sigma used: the residuals' estimate, at least min_noise_px
+  bool degenerate = false;     // a direction the observations do not constrain at all (the sigmas are infinite)
+};
+
+// `radius_mm`: how far from the observed markers' centroid the object reaches
+// (where a rotation error moves the projection most).
+PoseUncertainty pose_uncertainty(const geometry::StereoPair& pair, std::span<const MarkerObservation> observations,
+                                 const geometry::RigidTransform& pose, double min_noise_px, double radius_mm);
+
+// The centroid of the observations' model points (model frame).
+Eigen::Vector3d observed_centroid(std::span<const MarkerObservation> observations);
+
 // Reprojection of a pose without refining it.
 RefinedPose evaluate_pose(const geometry::StereoPair& pair, std::span<const MarkerObservation> observations,
                           const geometry::RigidTransform& pose);

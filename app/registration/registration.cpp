@@ -41,6 +41,7 @@ const char* to_string(PoseStatus s) noexcept {
     case PoseStatus::ok: return "ok";
     case PoseStatus::ambiguous: return "ambiguous";
     case PoseStatus::not_found: return "not_found";
+    case PoseStatus::uncertain: return "uncertain";
   }
   return "?";
 }
@@ -59,6 +60,7 @@ Registration::Registration(const geometry::StereoPair& pair, const markers::Mark
   observations_.reserve(m);
   observed_marker_.reserve(m);
   used_.reserve(m);
+  uncertain_used_.reserve(m);
   left_windows_.reserve(m);
   right_windows_.reserve(m);
   predicted_left_.resize(m);
@@ -81,8 +83,18 @@ const PoseEstimate& Registration::process(const cv::Mat& left, const cv::Mat& ri
   const auto t0 = Clock::now();
   estimate_ = {};
   used_.clear();
-  const bool tracked = config_.tracking && has_last_ && (track_corners(left, right) || track(left, right));
+  has_uncertain_ = false;
+  bool tracked = config_.tracking && has_last_ && (track_corners(left, right) || track(left, right));
   if (!tracked) full(left, right);
+  // Full identification found nothing better than the prediction's uncertain pose:
+  // report that one (it says why there is no pose), not "not found".
+  if (!tracked && has_uncertain_ && estimate_.status != PoseStatus::ok && estimate_.status != PoseStatus::uncertain) {
+    const FrameTimings timings = estimate_.timings;
+    estimate_ = uncertain_;
+    estimate_.timings = timings;
+    used_.assign(uncertain_used_.begin(), uncertain_used_.end());
+    tracked = true;
+  }
   estimate_.tracked = tracked;
   has_last_ = estimate_.status == PoseStatus::ok;
   if (has_last_) last_pose_ = estimate_.pose;
@@ -179,12 +191,28 @@ bool Registration::accept_track(const geometry::RigidTransform& from) {
   r = refine_pose(pair_, observations_, r.pose);
   estimate_.timings.refine += ms_since(t0);
   if (r.rms_px > config_.track_max_rms_px) return false;
-  estimate_.status = PoseStatus::ok;
+  conclude(r);
+  if (estimate_.status == PoseStatus::ok) return true;
+  // An uncertain pose from the prediction: full identification may find more
+  // markers; kept in case it does not.
+  uncertain_ = estimate_;
+  uncertain_used_.assign(used_.begin(), used_.end());
+  has_uncertain_ = true;
+  return false;
+}
+
+void Registration::conclude(const RefinedPose& r) {
+  // The object reaches as far from the observed markers as its farthest marker.
+  const Eigen::Vector3d centroid = observed_centroid(observations_);
+  double radius = 0;
+  for (const auto& m : layout_.markers) radius = std::max(radius, (m.centre - centroid).norm());
+  estimate_.uncertainty = pose_uncertainty(pair_, observations_, r.pose, config_.trust_noise_px, radius);
+  estimate_.status = estimate_.uncertainty.displacement_mm <= config_.max_displacement_sigma_mm ? PoseStatus::ok
+                                                                                                : PoseStatus::uncertain;
   estimate_.pose = r.pose;
   estimate_.reprojection_px = r.left_mean_px;
   estimate_.rms_px = r.rms_px;
   used_.assign(observed_marker_.begin(), observed_marker_.end());
-  return true;
 }
 
 bool Registration::track(const cv::Mat& left, const cv::Mat& right) {
@@ -276,6 +304,7 @@ void Registration::readmit(std::span<const markers::MarkerDetection> left,
 
 void Registration::full(const cv::Mat& left, const cv::Mat& right) {
   estimate_ = {};
+  used_.clear();  // an uncertain tracking pose may have set them
   auto t0 = Clock::now();
   const auto dl = left_detector_.detect(left);
   const auto dr = right_detector_.detect(right);
@@ -319,11 +348,7 @@ void Registration::full(const cv::Mat& left, const cv::Mat& right) {
   const RefinedPose r = refine_pose(pair_, observations_, first.pose);
   estimate_.timings.refine = ms_since(t0);
   if (r.rms_px > config_.accept_rms_px) return;
-  estimate_.status = PoseStatus::ok;
-  estimate_.pose = r.pose;
-  estimate_.reprojection_px = r.left_mean_px;
-  estimate_.rms_px = r.rms_px;
-  used_.assign(observed_marker_.begin(), observed_marker_.end());
+  conclude(r);
 }
 
 }  // namespace fabmark::registration

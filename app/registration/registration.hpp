@@ -43,9 +43,20 @@ struct RegistrationConfig {
   int track_min_markers = 3;
   double track_max_rms_px = 0.8;
   double track_inlier_px = 0.6;  // image points further from the refined pose are dropped
+  // The pose's trust (pose_uncertainty): image noise at least the detector's centre
+  // error (markers README: 0.036 px mean naive, 0.108 px covering-like, rendered at
+  // 450-550 mm), and a 1-sigma displacement of the object's farthest point no more
+  // than 1 mm: the paper's misregistration is 0.8-1.4 mm (section 4.2), so a pose
+  // less certain than that would by itself use the whole budget.
+  double trust_noise_px = 0.1;
+  double max_displacement_sigma_mm = 1.0;
 };
 
-enum class PoseStatus { ok, ambiguous, not_found };
+// uncertain: a pose was fitted, but the observations do not fix it well enough to
+// project with (`PoseEstimate::uncertainty` says how badly: three markers nearly
+// in a line leave the rotation about that line free). It is reported, never used:
+// the tracking path does not continue from it and the appliance does not project it.
+enum class PoseStatus { ok, ambiguous, not_found, uncertain };
 const char* to_string(PoseStatus s) noexcept;
 
 struct FrameTimings {  // milliseconds
@@ -61,6 +72,7 @@ struct PoseEstimate {
   int detections_left = 0, detections_right = 0, stereo_points = 0;
   int identified_markers = 0;    // size of the winning distance assignment (full path)
   double identified_rms_px = 0;  // its reprojection RMS after the first refinement
+  PoseUncertainty uncertainty;   // of `pose` (ok and uncertain only)
   FrameTimings timings;
 };
 
@@ -82,6 +94,9 @@ class Registration {
   bool track(const cv::Mat& left, const cv::Mat& right);
   bool track_corners(const cv::Mat& left, const cv::Mat& right);
   bool accept_track(const geometry::RigidTransform& from);
+  // Sets the estimate from a refined pose on observations_: ok, or uncertain when
+  // the observations do not fix it (see RegistrationConfig::max_displacement_sigma_mm).
+  void conclude(const RefinedPose& r);
   void full(const cv::Mat& left, const cv::Mat& right);
   void readmit(std::span<const markers::MarkerDetection> left, std::span<const markers::MarkerDetection> right,
                const geometry::RigidTransform& pose, double gate_px);
@@ -105,6 +120,9 @@ class Registration {
   std::vector<char> found_left_, found_right_;
   std::vector<int> guess_marker_;
   PoseEstimate estimate_;
+  PoseEstimate uncertain_;  // this frame's uncertain prediction, while full identification runs
+  std::vector<int> uncertain_used_;
+  bool has_uncertain_ = false;
   geometry::RigidTransform last_pose_;
   bool has_last_ = false;
 };

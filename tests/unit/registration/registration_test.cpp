@@ -135,5 +135,52 @@ TEST(Tracking, KeepsThePoseWithThreeMarkers) {
   EXPECT_LT(test::marker_position_error_mm(cone_layout(), moved, e.pose), 1.0);
 }
 
+// A flat plate of seven 12 mm markers facing the cameras; three of them lie 0.8 mm
+// off one line 90 mm long. Once only those three are seen, a pose still fits them
+// to a fraction of a pixel, but the rotation about their line rests on 0.8 mm of
+// lever: it is reported as uncertain, never as ok, and tracking does not go on
+// from it.
+TEST(Tracking, ThreeMarkersNearlyInALineAreNotTrusted) {
+  const auto pair = test::paper_like_pair();
+  const markers::MarkerTexture tex(markers::kNaiveMarkerReflectance, 0);
+  markers::MarkerLayout plate;
+  plate.mesh = "plate";
+  for (const auto& [x, y] : std::vector<std::pair<double, double>>{
+           {-45, 0}, {0, 0.8}, {45, 0}, {10, 40}, {-20, -35}, {30, -30}, {-30, 25}}) {
+    markers::MarkerPlacement m;
+    m.centre = Eigen::Vector3d(x, y, 0);
+    m.size = 12;
+    plate.markers.push_back(m);
+  }
+  plate.compute_distances();
+  // Model +z (the plate's normal) towards the cameras, slightly tilted, 500 mm ahead.
+  const auto plate_pose = [](double tilt) {
+    const Eigen::Matrix3d R = geometry::rotation_from_axis_angle(Eigen::Vector3d(std::numbers::pi + tilt, 0.1, 0));
+    return geometry::RigidTransform{R, Eigen::Vector3d(20, 0, 500)};
+  };
+  Registration reg(pair, plate, {});
+  auto img = test::render(pair, plate_pose(0.2), plate, tex);
+  const PoseEstimate& first = reg.process(img.left, img.right);
+  ASSERT_EQ(first.status, PoseStatus::ok);
+  EXPECT_EQ(reg.markers_used().size(), 7u);
+  EXPECT_LT(first.uncertainty.displacement_mm, 1.0);
+  markers::MarkerLayout line = plate;
+  line.markers.resize(3);
+  line.compute_distances();
+  img = test::render(pair, plate_pose(0.21), line, tex);
+  const PoseEstimate& e = reg.process(img.left, img.right);
+  ASSERT_EQ(e.status, PoseStatus::uncertain);
+  EXPECT_TRUE(e.tracked);
+  EXPECT_EQ(reg.markers_used().size(), 3u);
+  EXPECT_GT(e.uncertainty.displacement_mm, 1.0);
+  std::printf("three nearly in a line: %.2f deg, %.2f mm at the edge (1 sigma), reprojection %.3f px\n",
+              e.uncertainty.rotation_deg, e.uncertainty.displacement_mm, e.reprojection_px);
+  // Nothing to track from: the next frame of all seven markers is identified afresh.
+  img = test::render(pair, plate_pose(0.22), plate, tex);
+  const PoseEstimate& again = reg.process(img.left, img.right);
+  ASSERT_EQ(again.status, PoseStatus::ok);
+  EXPECT_FALSE(again.tracked);
+}
+
 }  // namespace
 }  // namespace fabmark::registration
