@@ -151,6 +151,25 @@ TEST(CommandsCli, SimRenderThenPoseFindsTheRenderedPose) {
   EXPECT_EQ(run_fabmark("pose --left x.png").status, 2);
 }
 
+// The detection sweep on the virtual rig: a marker facing the camera is found on
+// every surface at every size (8 mm at 500 mm is 22 px across, over twice the
+// detector's 9 px minimum), and nothing else in these scenes is marker-like, so a
+// false detection is a defect.
+TEST(CommandsCli, EvalDetectionFindsAFacingMarkerAlwaysAndNothingElse) {
+  ScratchDir tmp("fabmark_eval_detection_");
+  const auto r = run_fabmark("eval detection --quick --json --plot " + tmp.path("d.png"), false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(std::filesystem::is_regular_file(tmp.path("d.png")));
+  int facing = 0;
+  for (std::size_t at = 0; (at = r.out.find("\"tilt_deg\": 0, \"trials\": 4, \"found\": 4,", at)) != std::string::npos;
+       ++at)
+    ++facing;
+  EXPECT_EQ(facing, 6) << r.out;  // 3 surfaces x 2 sizes (--quick), each 4 of 4
+  EXPECT_EQ(json_number(r.out, "false_detections"), 0) << r.out;
+  EXPECT_EQ(json_number(r.out, "images"), 3 * 2 * 9 * 4) << r.out;  // surfaces x sizes x tilts x axes
+  EXPECT_EQ(run_fabmark("eval detection --appearance shiny").status, 2);
+}
+
 TEST(CommandsCli, LayoutSpreadAndInfo) {
   ScratchDir tmp("fabmark_layout_cli_");
   const auto r = run_fabmark("layout spread --object cone --markers 12 --size 10 -o " + tmp.path("l.yaml"));
