@@ -11,6 +11,7 @@ int cmd_eval(int argc, char** argv) {
   if (argc >= 1 && std::strcmp(argv[0], "compensation") == 0) return cmd_eval_compensation(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "pose") == 0) return cmd_eval_pose(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "placement") == 0) return cmd_eval_placement(argc - 1, argv + 1);
+  if (argc >= 1 && std::strcmp(argv[0], "scenes") == 0) return cmd_eval_scenes(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "detection") == 0) return cmd_eval_detection(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "calibration") == 0) return cmd_eval_calibration(argc - 1, argv + 1);
   std::fprintf(stderr,
@@ -19,6 +20,7 @@ int cmd_eval(int argc, char** argv) {
                "                                wrote it; default: the virtual rig, calibrated once and cached;\n"
                "                                S of the object moving at 0, 0.1 and 0.25 m/s, 0 to skip)\n"
                "       fabmark eval pose [--quick] [--json] [--objects cone,bunny] [--repeats N] [--plot OUT.png] ...\n"
+               "       fabmark eval scenes [--scenes N] [--seed S] [--appearance A] [--quick] [--json]\n"
                "       fabmark eval detection [--quick] [--json] [--appearance A] [--plot OUT.png] [--verbose]\n"
                "       fabmark eval calibration [--json] [--views N] [--projector-poses N] [--seconds S] [--out DIR]\n"
                "       fabmark eval placement [--object cone,bunny] [--layouts N] [--markers N] [--json] ...\n");

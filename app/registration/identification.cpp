@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 
 namespace fabmark::registration {
 
@@ -18,7 +19,8 @@ const char* to_string(IdentificationStatus s) noexcept {
 
 MarkerIdentifier::MarkerIdentifier(const markers::MarkerLayout& layout, const IdentificationConfig& config)
     : config_(config) {
-  for (const auto& m : layout.markers) model_.push_back(m.centre);
+  for (const auto& m : layout.markers) model_.push_back(m.centre), model_normals_.push_back(m.normal);
+  min_view_cos_ = std::cos(config.max_view_angle_deg * std::numbers::pi / 180.0);
   const auto n = static_cast<Eigen::Index>(model_.size());
   model_distances_.resize(n, n);
   for (Eigen::Index i = 0; i < n; ++i)
@@ -96,6 +98,13 @@ void MarkerIdentifier::expand(int depth, Bits& P, Bits& X) {
       if (!fit) return;
       const double rms = std::sqrt(fit->mean_squared_error);
       if (rms > config_.max_fit_rms_mm) return;
+      // Every marker of the assignment must face the camera that saw it.
+      for (int k = 0; k < depth; ++k) {
+        const Node nd = nodes_[static_cast<std::size_t>(clique_[k])];
+        const Eigen::Vector3d n = fit->R * model_normals_[static_cast<std::size_t>(nd.model)];
+        const Eigen::Vector3d& X = measured_[static_cast<std::size_t>(nd.measured)];
+        if (-n.dot(X) < min_view_cos_ * X.norm()) return;
+      }
       Clique c;
       c.size = depth;
       c.rms = rms;

@@ -13,7 +13,11 @@
 //               and the largest one wins (Bron-Kerbosch with pivoting on bitsets,
 //               bounded by `max_search_steps`).
 //   validation  every maximal clique is fitted by Umeyama/Kabsch; distances are
-//               blind to mirror images, the fit's residual is not.
+//               blind to mirror images, the fit's residual is not. Under the
+//               fitted pose every marker of the clique must face IR-left (its
+//               layout normal within `max_view_angle_deg` of the direction to
+//               the camera): a marker seen is never one on the far side, which
+//               is what tells many three-marker triangles apart.
 //   ambiguity   if another valid clique as large as the best implies a different
 //               pose (rotation or translation beyond the thresholds), the answer
 //               is `ambiguous`, never one of them.
@@ -40,6 +44,10 @@ struct IdentificationConfig {
   double distinct_rotation_rad = 0.05;  // poses closer than this and
   double distinct_translation_mm = 3;   // this are the same answer
   int max_search_steps = 200000;        // Bron-Kerbosch calls; beyond it, not_found
+  // A detected marker faces the camera: the detector finds none tilted past about
+  // 80 degrees (`fabmark eval detection`: at 80 degrees 19 % flat, 0 % on balls),
+  // so 85 leaves margin for the stereo fit's rotation error.
+  double max_view_angle_deg = 85;
 };
 
 enum class IdentificationStatus { identified, ambiguous, not_found };
@@ -82,6 +90,8 @@ class MarkerIdentifier {
 
   IdentificationConfig config_;
   std::vector<Eigen::Vector3d> model_;
+  std::vector<Eigen::Vector3d> model_normals_;
+  double min_view_cos_ = 0;
   Eigen::MatrixXd model_distances_;
   std::vector<Node> nodes_;
   std::vector<Bits> adjacency_;

@@ -170,6 +170,20 @@ TEST(CommandsCli, EvalDetectionFindsAFacingMarkerAlwaysAndNothingElse) {
   EXPECT_EQ(run_fabmark("eval detection --appearance shiny").status, 2);
 }
 
+// Random scenes: every scene is counted once by its facing markers, and the
+// tracker never gives a wrong pose (it says ambiguous, uncertain or not found).
+TEST(CommandsCli, EvalScenesCountsEverySceneAndGivesNoWrongPose) {
+  const auto r = run_fabmark("eval scenes --scenes 12 --seed 5 --json", false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(json_number(r.out, "scenes"), 12) << r.out;
+  EXPECT_EQ(json_number(r.out, "wrong"), 0) << r.out;
+  int counted = 0;
+  for (std::size_t at = 0; (at = r.out.find("\"scenes\": ", at)) != std::string::npos; ++at)
+    counted += std::atoi(r.out.c_str() + at + 10);
+  EXPECT_EQ(counted, 12 + 12) << r.out;  // the total, then the buckets
+  EXPECT_EQ(run_fabmark("eval scenes --scenes 0").status, 2);
+}
+
 TEST(CommandsCli, LayoutSpreadAndInfo) {
   ScratchDir tmp("fabmark_layout_cli_");
   const auto r = run_fabmark("layout spread --object cone --markers 12 --size 10 -o " + tmp.path("l.yaml"));

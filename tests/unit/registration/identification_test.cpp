@@ -22,6 +22,15 @@ const markers::MarkerLayout& cone_layout() {
   return layout;
 }
 
+// These point sets take markers from all around the object, its far side included,
+// which no camera would see: identification by distances alone. The facing check
+// has its own test (ThePoseMustTurnTheMarkersTowardsTheCamera).
+IdentificationConfig distances_only() {
+  IdentificationConfig c;
+  c.max_view_angle_deg = 180;
+  return c;
+}
+
 geometry::RigidTransform some_pose(int k) {
   return {geometry::rotation_from_axis_angle(Eigen::Vector3d(0.3 * k, 1.0 - 0.2 * k, 0.5) * 0.9),
           Eigen::Vector3d(10.0 * k, -20, 500)};
@@ -71,7 +80,7 @@ void expect_correct(MarkerIdentifier& id, const Scene& s, const geometry::RigidT
 }
 
 TEST(Identification, EveryPermutationOfEightMarkers) {
-  MarkerIdentifier id(cone_layout(), {});
+  MarkerIdentifier id(cone_layout(), distances_only());
   for (unsigned seed = 0; seed < 10; ++seed) {
     const auto pose = some_pose(static_cast<int>(seed % 4));
     const Scene s = make_scene(cone_layout(), pose, static_cast<int>(seed), 8, 0, seed);
@@ -80,7 +89,7 @@ TEST(Identification, EveryPermutationOfEightMarkers) {
 }
 
 TEST(Identification, TwoSpuriousAndThreeMissing) {
-  MarkerIdentifier id(cone_layout(), {});
+  MarkerIdentifier id(cone_layout(), distances_only());
   for (unsigned seed = 0; seed < 10; ++seed) {
     const auto pose = some_pose(static_cast<int>(seed % 4));
     // 9 visible, 3 of them missing -> 6 true points, plus 2 spurious.
@@ -90,7 +99,7 @@ TEST(Identification, TwoSpuriousAndThreeMissing) {
 }
 
 TEST(Identification, ThreeMarkersAreEnough) {
-  MarkerIdentifier id(cone_layout(), {});
+  MarkerIdentifier id(cone_layout(), distances_only());
   int identified = 0, wrong = 0;
   for (unsigned seed = 0; seed < 17; ++seed) {
     const auto pose = some_pose(1);
@@ -114,7 +123,7 @@ TEST(Identification, SymmetricLayoutIsAmbiguous) {
     hex.markers.push_back(m);
   }
   hex.compute_distances();
-  MarkerIdentifier id(hex, {});
+  MarkerIdentifier id(hex, distances_only());
   const auto pose = some_pose(2);
   const Scene s = make_scene(hex, pose, 0, 6, 0, 7, 0.05);
   EXPECT_EQ(id.identify(s.points).status, IdentificationStatus::ambiguous);
@@ -123,8 +132,32 @@ TEST(Identification, SymmetricLayoutIsAmbiguous) {
   EXPECT_EQ(id.identify(four.points).status, IdentificationStatus::ambiguous);
 }
 
+// Three markers on a plate in an isosceles triangle: its distances also fit the
+// triangle mirrored about its axis, and a flat triangle's mirror image is a proper
+// rotation (the plate turned over), so distances alone cannot choose. Turned over,
+// the markers would face away from the camera that sees them: that answer is
+// refused, and the true one is left.
+TEST(Identification, ThePoseMustTurnTheMarkersTowardsTheCamera) {
+  markers::MarkerLayout plate;
+  plate.mesh = "plate";
+  for (const auto& c : {Eigen::Vector3d(-30, 0, 0), Eigen::Vector3d(30, 0, 0), Eigen::Vector3d(0, 45, 0)}) {
+    markers::MarkerPlacement m;
+    m.centre = c;  // normal +z
+    plate.markers.push_back(m);
+  }
+  plate.compute_distances();
+  // Model +z towards the camera, tilted 30 degrees, 500 mm ahead.
+  const geometry::RigidTransform pose{
+      geometry::rotation_from_axis_angle(Eigen::Vector3d(std::numbers::pi - 0.5, 0.2, 0)), Eigen::Vector3d(0, 0, 500)};
+  const Scene s = make_scene(plate, pose, 0, 3, 0, 11, 0.05);
+  MarkerIdentifier blind(plate, distances_only());
+  EXPECT_EQ(blind.identify(s.points).status, IdentificationStatus::ambiguous);
+  MarkerIdentifier id(plate, {});
+  expect_correct(id, s, pose, 3);
+}
+
 TEST(Identification, TooFewPointsIsNotFound) {
-  MarkerIdentifier id(cone_layout(), {});
+  MarkerIdentifier id(cone_layout(), distances_only());
   const Scene s = make_scene(cone_layout(), some_pose(0), 0, 2, 0, 1);
   EXPECT_EQ(id.identify(s.points).status, IdentificationStatus::not_found);
 }

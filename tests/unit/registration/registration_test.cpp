@@ -138,8 +138,9 @@ TEST(Tracking, KeepsThePoseWithThreeMarkers) {
 // A flat plate of seven 12 mm markers facing the cameras; three of them lie 0.8 mm
 // off one line 90 mm long. Once only those three are seen, a pose still fits them
 // to a fraction of a pixel, but the rotation about their line rests on 0.8 mm of
-// lever: it is reported as uncertain, never as ok, and tracking does not go on
-// from it.
+// lever: it is reported as uncertain (from the prediction or from identification:
+// the facing check identifies these three uniquely), never as ok, and tracking
+// does not go on from it.
 TEST(Tracking, ThreeMarkersNearlyInALineAreNotTrusted) {
   const auto pair = test::paper_like_pair();
   const markers::MarkerTexture tex(markers::kNaiveMarkerReflectance, 0);
@@ -170,7 +171,6 @@ TEST(Tracking, ThreeMarkersNearlyInALineAreNotTrusted) {
   img = test::render(pair, plate_pose(0.21), line, tex);
   const PoseEstimate& e = reg.process(img.left, img.right);
   ASSERT_EQ(e.status, PoseStatus::uncertain);
-  EXPECT_TRUE(e.tracked);
   EXPECT_EQ(reg.markers_used().size(), 3u);
   EXPECT_GT(e.uncertainty.displacement_mm, 1.0);
   std::printf("three nearly in a line: %.2f deg, %.2f mm at the edge (1 sigma), reprojection %.3f px\n",
