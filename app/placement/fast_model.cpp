@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <numbers>
 
 #include "app/geometry/rigid_transform.hpp"
 
@@ -63,7 +64,14 @@ struct RivalSearch {
       centroid += measured[j];
     }
     if (std::sqrt(sum / k) > config.max_fit_rms_mm) return false;  // a mirror image, or no rigid match
-    if (!same) return true;                                        // another object: confusable
+    if (!own.normals.empty() && !target.normals.empty()) {
+      const double min_cos = std::cos(config.max_normal_turn_deg * std::numbers::pi / 180.0);
+      for (int j = 0; j < k; ++j) {
+        const Eigen::Vector3d turned = fit->R * target.normals[static_cast<std::size_t>(assignment[j])];
+        if (turned.dot(own.normals[static_cast<std::size_t>(visible[j])]) < min_cos) return false;
+      }
+    }
+    if (!same) return true;  // another object: confusable
     // The truth maps every visible marker to itself: the identity pose.
     centroid /= k;
     const double moved = (fit->inverse().apply(centroid) - centroid).norm();
@@ -145,7 +153,9 @@ PointSet PointSet::of(const CandidateSites& sites, const Genome& genome) {
   std::vector<Eigen::Vector3d> points;
   points.reserve(genome.size());
   for (const Gene& g : genome) points.push_back(sites.sites[g.site].marker.centre);
-  return of(points);
+  PointSet s = of(points);
+  for (const Gene& g : genome) s.normals.push_back(sites.sites[g.site].marker.normal);
+  return s;
 }
 
 FastModel::FastModel(const CandidateSites& sites, const VisibilityTable& table, const FastConfig& config)

@@ -12,7 +12,9 @@
 //      rigidly (RMS at most `max_fit_rms_mm`) with a pose that differs from the
 //      truth (`distinct_*`): exactly the alternative answer that makes the
 //      tracker's identification (registration/identification.hpp) ambiguous or
-//      wrong. Mirror images match distances but fail the rigid fit, as there.
+//      wrong. Mirror images match distances but fail the rigid fit, as there; a
+//      rival that turns a marker over (`max_normal_turn_deg`) fails the
+//      tracker's facing check, so it is no rival here either.
 //   4. not confusable (several objects): no assignment to another object's markers
 //      matches and fits the same way.
 // The tolerance is the identifier's (1.2 mm); the sweep of `fabmark eval
@@ -44,6 +46,13 @@ struct FastConfig {
   // target layout (a sorted distance index); false: try every first pair (the
   // plain search, kept as the reference the benchmark and a test compare with).
   bool pair_index = true;
+  // A rival assignment the tracker would refuse for facing: identification drops a
+  // pose that turns a marker more than 85 degrees from the camera
+  // (registration/identification.hpp), and a visible marker faces the camera within
+  // about 75 (`fabmark eval detection`: 0-19 % found at 80), so a rival that turns
+  // some marker's normal more than 85 + 75 = 160 degrees from the visible marker's
+  // own is no rival. Viewpoint-free, so verdicts stay cached by visible set.
+  double max_normal_turn_deg = 160;
 };
 
 enum class Verdict : std::uint8_t { valid, too_few, degenerate, ambiguous, confusable };
@@ -52,7 +61,8 @@ const char* to_string(Verdict v) noexcept;
 // Marker centres of one object's layout with their distance table.
 struct PointSet {
   std::vector<Eigen::Vector3d> points;
-  std::vector<float> distances;  // n x n
+  std::vector<Eigen::Vector3d> normals;  // per point, unit; empty when unknown (no facing test)
+  std::vector<float> distances;          // n x n
   // All pairs i < j sorted by distance, and for each pair the window of sorted
   // pairs within the tolerance of its distance (built by index()).
   std::vector<float> sorted_distance;

@@ -110,17 +110,22 @@ void MarkerIdentifier::expand(int depth, Bits& P, Bits& X) {
       c.rms = rms;
       c.pose = {fit->R, fit->t};
       std::copy(clique_, clique_ + depth, c.nodes);
-      if (c.size > best_.size) {
-        // A larger assignment: the old best is no rival unless it is as large.
-        best_ = c;
-        has_rival_ = false;
-      } else if (c.size == best_.size) {
-        if (distinct(c.pose, best_.pose)) {
-          if (!has_rival_ || c.rms < rival_.rms) rival_ = c;
-          has_rival_ = true;
-          if (c.rms < best_.rms) std::swap(best_, rival_);
-        } else if (c.rms < best_.rms) {
-          best_ = c;
+      if (c.size > best_size_) {
+        // A larger assignment: the smaller ones are no rivals.
+        best_size_ = c.size;
+        ties_[0] = c;
+        tie_count_ = 1;
+        ties_overflow_ = false;
+      } else if (c.size == best_size_) {
+        int same = -1;
+        for (int k = 0; k < tie_count_ && same < 0; ++k)
+          if (!distinct(c.pose, ties_[k].pose)) same = k;
+        if (same >= 0) {
+          if (c.rms < ties_[same].rms) ties_[same] = c;
+        } else if (tie_count_ < kMaxTies) {
+          ties_[tie_count_++] = c;
+        } else {
+          ties_overflow_ = true;
         }
       }
     }
@@ -128,7 +133,7 @@ void MarkerIdentifier::expand(int depth, Bits& P, Bits& X) {
   }
   // Bound: even taking all of P cannot reach the best size (ties are explored:
   // an equally large rival makes the answer ambiguous).
-  if (depth + static_cast<int>(P.count()) < std::max(best_.size, config_.min_markers)) return;
+  if (depth + static_cast<int>(P.count()) < std::max(best_size_, config_.min_markers)) return;
   // Pivot: the vertex of P u X with most neighbours in P (Tomita et al. 2006).
   const std::size_t count = nodes_.size();
   std::size_t pivot = 0, pivot_degree = 0;
@@ -159,28 +164,35 @@ Identification MarkerIdentifier::identify(std::span<const Eigen::Vector3d> measu
   std::fill(assignment_.begin(), assignment_.end(), -1);
   if (static_cast<int>(measured_count_) < config_.min_markers) return out;
   build_graph(measured_);
-  best_ = {};
-  rival_ = {};
-  has_rival_ = false;
+  tie_count_ = best_size_ = 0;
+  ties_overflow_ = false;
   steps_ = 0;
   Bits P, X;
   for (std::size_t i = 0; i < nodes_.size(); ++i) P.set(i);
   expand(0, P, X);
   out.search_steps = steps_;
-  if (steps_ > config_.max_search_steps || best_.size < config_.min_markers) return out;
-  out.markers = best_.size;
-  out.fit_rms_mm = best_.rms;
-  out.pose = best_.pose;
-  if (has_rival_ && rival_.size == best_.size) {
+  if (steps_ > config_.max_search_steps || best_size_ < config_.min_markers || tie_count_ == 0) return out;
+  // The lowest residual first.
+  std::sort(ties_, ties_ + tie_count_, [](const Clique& a, const Clique& b) { return a.rms < b.rms; });
+  out.markers = best_size_;
+  out.fit_rms_mm = ties_[0].rms;
+  out.pose = ties_[0].pose;
+  if (tie_count_ > 1 || ties_overflow_) {
     out.status = IdentificationStatus::ambiguous;
     return out;
   }
-  for (int k = 0; k < best_.size; ++k) {
-    const Node nd = nodes_[static_cast<std::size_t>(best_.nodes[k])];
-    assignment_[static_cast<std::size_t>(nd.measured)] = nd.model;
-  }
+  choose_candidate(0);
   out.status = IdentificationStatus::identified;
   return out;
+}
+
+void MarkerIdentifier::choose_candidate(int k) noexcept {
+  std::fill(assignment_.begin(), assignment_.end(), -1);
+  const Clique& c = ties_[k];
+  for (int i = 0; i < c.size; ++i) {
+    const Node nd = nodes_[static_cast<std::size_t>(c.nodes[i])];
+    assignment_[static_cast<std::size_t>(nd.measured)] = nd.model;
+  }
 }
 
 }  // namespace fabmark::registration

@@ -73,6 +73,13 @@ class MarkerIdentifier {
   // after identify() returned `identified`.
   [[nodiscard]] std::span<const int> assignment() const noexcept { return {assignment_.data(), measured_count_}; }
 
+  // After an ambiguous answer: the equally large assignments with distinct poses
+  // (0 when there were more than can be kept, so none can be chosen by elimination).
+  [[nodiscard]] int candidate_count() const noexcept { return ties_overflow_ ? 0 : tie_count_; }
+  [[nodiscard]] const geometry::RigidTransform& candidate_pose(int k) const noexcept { return ties_[k].pose; }
+  // Makes candidate k the answer: assignment() then gives its correspondences.
+  void choose_candidate(int k) noexcept;
+
  private:
   using Bits = std::bitset<kMaxNodes>;
   struct Node {
@@ -102,8 +109,12 @@ class MarkerIdentifier {
   std::span<const Eigen::Vector3d> measured_;
   int clique_[kMaxMeasured] = {};
   int steps_ = 0;
-  Clique best_, rival_;
-  bool has_rival_ = false;
+  // The valid cliques of the largest size found, one per distinct pose (the lowest
+  // residual of each); more than one is an ambiguous answer.
+  static constexpr int kMaxTies = 8;
+  Clique ties_[kMaxTies];
+  int tie_count_ = 0, best_size_ = 0;
+  bool ties_overflow_ = false;
 };
 
 }  // namespace fabmark::registration

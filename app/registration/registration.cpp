@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 
 namespace fabmark::registration {
 namespace {
@@ -302,6 +303,53 @@ void Registration::readmit(std::span<const markers::MarkerDetection> left,
   }
 }
 
+int Registration::absent_markers(std::span<const markers::MarkerDetection> left,
+                                 std::span<const markers::MarkerDetection> right, const geometry::RigidTransform& pose,
+                                 std::span<const int> assignment) const {
+  const Eigen::Vector3d right_centre = -(pair_.right_from_left.R.transpose() * pair_.right_from_left.t);
+  const double cos_max = std::cos(config_.absent_view_angle_deg * std::numbers::pi / 180.0);
+  int absent = 0;
+  for (std::size_t i = 0; i < layout_.markers.size(); ++i) {
+    if (std::find(assignment.begin(), assignment.end(), static_cast<int>(i)) != assignment.end()) continue;
+    const auto& mk = layout_.markers[i];
+    const Eigen::Vector3d X = pose.apply(mk.centre), n = pose.R * mk.normal;
+    if (n.dot(-X.normalized()) < cos_max || n.dot((right_centre - X).normalized()) < cos_max) continue;
+    const auto pl = pair_.left.project(X);
+    const auto pr = pair_.right.project(pair_.right_from_left.apply(X));
+    const double diameter = pair_.left.fx * mk.size / X.z();
+    const double margin = diameter;  // the whole ring inside the image
+    if (!pl || !pr || !pair_.left.contains(*pl, margin) || !pair_.right.contains(*pr, margin)) continue;
+    const double gate = 0.5 * diameter + config_.inlier_px;
+    bool seen = false;
+    for (const auto& d : left) seen = seen || (d.centre - *pl).norm() <= gate;
+    for (const auto& d : right) seen = seen || (d.centre - *pr).norm() <= gate;
+    absent += seen ? 0 : 1;
+  }
+  return absent;
+}
+
+bool Registration::choose_by_absent_markers(std::span<const markers::MarkerDetection> left,
+                                            std::span<const markers::MarkerDetection> right,
+                                            geometry::RigidTransform& chosen) {
+  const int n = identifier_.candidate_count();
+  if (n < 2) return false;
+  int best = -1, best_absent = 0, second_absent = 0;
+  for (int k = 0; k < n; ++k) {
+    identifier_.choose_candidate(k);
+    const int a = absent_markers(left, right, identifier_.candidate_pose(k), identifier_.assignment());
+    if (best < 0 || a < best_absent) {
+      second_absent = best < 0 ? a + 1000 : best_absent;
+      best = k, best_absent = a;
+    } else {
+      second_absent = std::min(second_absent, a);
+    }
+  }
+  if (second_absent - best_absent < config_.absent_margin) return false;
+  identifier_.choose_candidate(best);
+  chosen = identifier_.candidate_pose(best);
+  return true;
+}
+
 void Registration::full(const cv::Mat& left, const cv::Mat& right) {
   estimate_ = {};
   used_.clear();  // an uncertain tracking pose may have set them
@@ -321,7 +369,8 @@ void Registration::full(const cv::Mat& left, const cv::Mat& right) {
   const Identification id = identifier_.identify(measured_);
   estimate_.timings.identify = ms_since(t0);
   if (id.status == IdentificationStatus::not_found) return;
-  if (id.status == IdentificationStatus::ambiguous) {
+  geometry::RigidTransform start = id.pose;
+  if (id.status == IdentificationStatus::ambiguous && !choose_by_absent_markers(dl, dr, start)) {
     estimate_.status = PoseStatus::ambiguous;
     return;
   }
@@ -338,7 +387,7 @@ void Registration::full(const cv::Mat& left, const cv::Mat& right) {
     observed_marker_.push_back(assignment[k]);
   }
   const std::size_t identified = observations_.size();
-  const RefinedPose first = refine_pose(pair_, observations_, id.pose);
+  const RefinedPose first = refine_pose(pair_, observations_, start);
   estimate_.identified_markers = static_cast<int>(identified);
   estimate_.identified_rms_px = first.rms_px;
   // Verification: the identified markers must re-project onto their own detections.

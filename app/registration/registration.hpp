@@ -49,6 +49,22 @@ struct RegistrationConfig {
   // than 1 mm: the paper's misregistration is 0.8-1.4 mm (section 4.2), so a pose
   // less certain than that would by itself use the whole budget.
   double trust_noise_px = 0.1;
+  // Ambiguous identification, settled by what is not there: under each equally good
+  // assignment, count the layout markers it predicts in both images (facing both
+  // cameras within absent_view_angle_deg, the whole ring inside each image) that
+  // have no detection near their projection in either. A marker that faces the
+  // cameras this squarely is found (`fabmark eval detection`: 100 % up to 60
+  // degrees), unless something hides it, so the true assignment has few; one that
+  // has at least absent_margin fewer than every other is chosen, else the answer
+  // stays ambiguous. 2, not 1: one marker hidden by the object itself (a bunny's
+  // ear) must not make the choice. Off by default (a margin no count reaches):
+  // placement's fast model (placement/fast_model.hpp) cannot model this
+  // viewpoint-dependent choice, and with it on `fabmark place` would search for a
+  // tracker other than the one that runs (its agreement with the faithful check
+  // fell to 85 % on the cone). Set absent_margin = 2 to use it; `eval scenes`
+  // measured 87.7 % against 86.7 % without.
+  double absent_view_angle_deg = 60;
+  int absent_margin = 1000;
   double max_displacement_sigma_mm = 1.0;
 };
 
@@ -97,6 +113,12 @@ class Registration {
   // Sets the estimate from a refined pose on observations_: ok, or uncertain when
   // the observations do not fix it (see RegistrationConfig::max_displacement_sigma_mm).
   void conclude(const RefinedPose& r);
+  [[nodiscard]] int absent_markers(std::span<const markers::MarkerDetection> left,
+                                   std::span<const markers::MarkerDetection> right,
+                                   const geometry::RigidTransform& pose, std::span<const int> assignment) const;
+  // Chooses among the identifier's candidates (see absent_margin); false: no choice.
+  bool choose_by_absent_markers(std::span<const markers::MarkerDetection> left,
+                                std::span<const markers::MarkerDetection> right, geometry::RigidTransform& chosen);
   void full(const cv::Mat& left, const cv::Mat& right);
   void readmit(std::span<const markers::MarkerDetection> left, std::span<const markers::MarkerDetection> right,
                const geometry::RigidTransform& pose, double gate_px);

@@ -182,5 +182,49 @@ TEST(Tracking, ThreeMarkersNearlyInALineAreNotTrusted) {
   EXPECT_FALSE(again.tracked);
 }
 
+// A plate carries the same triangle of markers twice, 300 mm apart, with two more
+// markers beside the second copy. Only the first copy is in the images (the second
+// lies beyond the image's edge). Distances cannot tell which copy is seen; but were
+// it the second, its two neighbours would face the cameras squarely inside the
+// images, and no detection is there. The first copy is chosen; without that
+// argument the answer is ambiguous.
+TEST(Registration, AnAssignmentThatPredictsMarkersNotThereIsRefused) {
+  const auto pair = test::paper_like_pair();
+  const markers::MarkerTexture tex(markers::kNaiveMarkerReflectance, 0);
+  markers::MarkerLayout plate;
+  plate.mesh = "plate";
+  const std::vector<Eigen::Vector2d> triangle{{-30, 0}, {30, 0}, {5, 40}};
+  std::vector<Eigen::Vector2d> at = triangle;
+  for (const auto& p : triangle) at.push_back(p + Eigen::Vector2d(300, 0));
+  at.emplace_back(300, -45);
+  at.emplace_back(345, 35);
+  for (const auto& p : at) {
+    markers::MarkerPlacement m;
+    m.centre = Eigen::Vector3d(p.x(), p.y(), 0);
+    m.size = 12;
+    plate.markers.push_back(m);
+  }
+  plate.compute_distances();
+  // Model +z towards the cameras, the first triangle ahead of IR-left at 500 mm.
+  const geometry::RigidTransform pose{
+      geometry::rotation_from_axis_angle(Eigen::Vector3d(std::numbers::pi - 0.15, 0.1, 0)),
+      Eigen::Vector3d(-10, 0, 500)};
+  const auto img = test::render(pair, pose, plate, tex);
+  // Three markers at one end of a 400 mm plate do not fix its far end to 1 mm (the
+  // trust check, tested above, would call the pose uncertain): only identification
+  // is under test here.
+  RegistrationConfig config;
+  config.max_displacement_sigma_mm = 1e9;
+  config.absent_margin = 2;  // the choice is off by default (see RegistrationConfig)
+  Registration reg(pair, plate, config);
+  const PoseEstimate& e = reg.estimate(img.left, img.right);
+  ASSERT_EQ(e.status, PoseStatus::ok);
+  EXPECT_LT((e.pose.apply(Eigen::Vector3d(0, 13, 0)) - pose.apply(Eigen::Vector3d(0, 13, 0))).norm(), 1.0);  // mm
+  RegistrationConfig blind = config;
+  blind.absent_margin = 1000;  // never enough: distances and facing alone
+  Registration without(pair, plate, blind);
+  EXPECT_EQ(without.estimate(img.left, img.right).status, PoseStatus::ambiguous);
+}
+
 }  // namespace
 }  // namespace fabmark::registration
