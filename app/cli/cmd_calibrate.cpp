@@ -21,6 +21,7 @@
 #include "app/cli/commands.hpp"
 #include "app/image/image_io.hpp"
 #include "app/rig/rig_file.hpp"
+#include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -237,6 +238,8 @@ int cmd_calibrate(int argc, char** argv) {
     return std::fprintf(stderr, "fabmark calibrate: unexpected argument '%s'\n", pos[0].c_str()), usage();
   }
   if (output.empty()) return std::fprintf(stderr, "fabmark calibrate: -o RIG.yaml is required\n"), usage();
+  // Before the images are read and the boards found, not after.
+  if (Status s = check_output_file(output); !s) return fail(s);
   if (!args->has("board") || !args->has("square")) {
     return std::fprintf(stderr, "fabmark calibrate: --board and --square are required\n"), usage();
   }

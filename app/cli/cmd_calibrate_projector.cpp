@@ -23,6 +23,7 @@
 #include "app/compensation/gray_code.hpp"
 #include "app/image/image_io.hpp"
 #include "app/rig/rig_file.hpp"
+#include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -153,6 +154,8 @@ int cmd_calibrate_projector(int argc, char** argv) {
                                 "-o needs --rig IN.yaml: the projector's pose is written relative to IR-left, through "
                                 "the rgb block's measured pose (this camera)"),
                   2);
+    // Before the captures are decoded, not after.
+    if (Status s = check_output_file(output); !s) return fail(s, 1);
     auto r = rig::read_rig_file(args->get("rig", ""));
     if (!r) return fail(r.status(), 1);
     if (!r->rgb || !r->rgb->pose_calibrated)

@@ -103,6 +103,23 @@ TEST(FilesCli, ADeviceNodeAsAnOutputIsRefused) {
   EXPECT_TRUE(S_ISCHR(st.st_mode));
 }
 
+// The rig file's folder is checked before the images are read: the message names
+// the missing folder, not the (also missing) images or captures behind it.
+TEST(FilesCli, CalibrateChecksItsOutputBeforeTheWork) {
+  ScratchDir tmp("fabmark_calibrate_out_");
+  const std::string out = tmp.path("no_such_folder") + "/rig.yaml";
+  const auto r = run_fabmark("calibrate --board 9x6 --square 25 -o " + out + " --left " + tmp.path("a.png") +
+                             " --right " + tmp.path("b.png"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("no_such_folder does not exist"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("a.png"), std::string::npos) << r.out;
+  const auto p = run_fabmark("calibrate projector --board 9x7 --projector 1024x768 --rig " + tmp.path("in.yaml") +
+                             " -o " + out + " " + tmp.path("captures"));
+  EXPECT_EQ(p.status, 1);
+  EXPECT_NE(p.out.find("no_such_folder does not exist"), std::string::npos) << p.out;
+  EXPECT_EQ(p.out.find("in.yaml"), std::string::npos) << p.out;
+}
+
 TEST(FilesCli, RunRefusesAnExistingReportFolderUnlessForced) {
   ScratchDir tmp("fabmark_run_out_");
   const std::string dir = tmp.path("report");
