@@ -130,6 +130,16 @@ for fault in inject_v4l2_buf_flag_error inject_fatal_streaming_error disconnect;
     # Three seconds: the camera is reopened with a back-off of up to 1 s; that
     # tracking came back is waited for below.
     still_running "after $fault" "$restarts" 3
+    if [ "$fault" = inject_fatal_streaming_error ]; then
+      # vivid decides whether a capture shows its output's loop only when one of the
+      # two starts streaming while the other streams (can_loop_video, set at either
+      # STREAMON and cleared at either STREAMOFF). The daemon's reopen and the
+      # feeder's restart above race: a capture started while the output was down
+      # shows vivid's own pattern until the next STREAMON (CI, 013d019: "searching"
+      # for 60 s, then tracking 1 s after a disconnect reopened IR-left). Restarting
+      # the feeder now, with the daemon's new stream running, settles it.
+      systemctl restart fabmark-hil-feed.service || bad "restarting the feeder again failed"
+    fi
     t0=$(now_us)
     if status=$(wait_tracking 60); then
       ok "after $fault: tracking again $(secs $(($(now_us) - t0))) s later: $status"
