@@ -5,7 +5,8 @@
 // so systemd restarts the unit). Speaks systemd's notify protocol: READY=1 once the loop
 // runs, WATCHDOG=1 at half the watchdog interval only while the loop presents
 // frames (a stalled loop lets the watchdog fire), STATUS= with the frame rate and
-// the tracking state. Exit 78: the config or a file it names is wrong; 64: the
+// the tracking state ("no IR pairs" when the cameras deliver none; stderr says why,
+// ir_flow_log.hpp). Exit 78: the config or a file it names is wrong; 64: the
 // command line is (neither restarts; app/cli/daemon_exit.hpp).
 //
 // Config (YAML; every key is checked, unknown keys are refused):
@@ -47,6 +48,7 @@
 #include "app/cli/daemon_config.hpp"
 #include "app/cli/daemon_exit.hpp"
 #include "app/cli/hardware_appliance.hpp"
+#include "app/cli/ir_flow_log.hpp"
 #include "app/cli/rig_calibration_run.hpp"
 #include "app/cli/scanout_copy.hpp"
 #include "app/eval/virtual_appliance.hpp"
@@ -215,6 +217,7 @@ int main(int argc, char** argv) {
   // On the clock, not counted in sleeps: a sleep can overrun (an emulated or a
   // loaded machine), and the frame rate must not read high for it.
   MonoNs last_ping_ns = monotonic_now_ns();
+  cli::IrFlowLog ir_flow(cli::sample_ir_flow(appliance, last_ping_ns), stderr);
   while (!finished.load()) {
     // 5 ms: the loop's end (a stop request) is seen at once, not a share of the
     // 100 ms that SIGTERM to exit may take.
@@ -229,8 +232,11 @@ int main(int argc, char** argv) {
       // "tracking": a pose from IR frames exposed within the last ping interval
       // (the mailbox keeps the last pose found, however old).
       const bool fresh = appliance.latest_pose(pose) && now_ns - pose.exposure_ns < static_cast<MonoNs>(ping * 1e9);
+      const bool pairs_flow = ir_flow.update(cli::sample_ir_flow(appliance, now_ns));
       char state[48] = "searching";
-      if (fresh && pose.state == pipeline::TrackState::tracking)
+      if (!pairs_flow)
+        std::snprintf(state, sizeof state, "no IR pairs");
+      else if (fresh && pose.state == pipeline::TrackState::tracking)
         std::snprintf(state, sizeof state, "tracking on %d markers", pose.markers);
       else if (fresh)
         std::snprintf(state, sizeof state, "holding the last pose");

@@ -25,13 +25,27 @@ void copy_note(char* dst, std::size_t cap, const char* who, const RealtimeReport
   std::snprintf(dst + n, cap - n, "%s%s: %s", n ? " | " : "", who, r.note);
 }
 
+// A long driver message is cut, not refused: the log line only needs its start.
+void copy_truncated(char* dst, std::size_t cap, const char* src) {
+  const std::size_t n = std::min(std::strlen(src), cap - 1);
+  std::memcpy(dst, src, n);
+  dst[n] = '\0';
+}
+
 }  // namespace
 
 Appliance::Appliance(hal::Rig rig, PoseStage& tracker, ProjectionStage& projection, ApplianceConfig config)
     : rig_(rig), tracker_(tracker), projection_(projection), config_(config), predictor_(config.prediction) {}
 
-void Appliance::recover_camera(hal::Camera& camera, const std::atomic<bool>& stop) {
+void Appliance::recover_camera(hal::Camera& camera, const char* name, const Status& why,
+                               const std::atomic<bool>& stop) {
   cameras_down_.store(true, std::memory_order_release);
+  CameraFault fault;
+  copy_truncated(fault.camera, sizeof fault.camera, name);
+  copy_truncated(fault.message, sizeof fault.message, why.c_str());
+  fault.at_ns = monotonic_now_ns();
+  back_ns_.store(0, std::memory_order_release);
+  camera_faults_.publish(fault);
   double backoff = config_.retry_backoff_min_s;
   while (!stop.load(std::memory_order_acquire)) {
     (void)camera.stop();  // closing a lost device may fail; reopening is what counts
@@ -59,8 +73,8 @@ void Appliance::capture_loop(const std::atomic<bool>& stop, const std::atomic<bo
   hal::Camera& right = *rig_.ir_right;
   const auto period = static_cast<MonoNs>(1e9 / config_.frame_rate_hz);
   const auto timeout = static_cast<MonoNs>(config_.camera_timeout_periods * static_cast<double>(period));
-  if (!left.start().is_ok()) recover_camera(left, stop);
-  if (!right.start().is_ok()) recover_camera(right, stop);
+  if (Status s = left.start(); !s) recover_camera(left, "IR-left", s, stop);
+  if (Status s = right.start(); !s) recover_camera(right, "IR-right", s, stop);
   // A camera wait is cut into slices so a stop request is seen within one slice
   // (the daemon must exit within 100 ms of SIGTERM); a slice that times out
   // before the frame's deadline is not a missed frame, the wait goes on.
@@ -89,7 +103,7 @@ void Appliance::capture_loop(const std::atomic<bool>& stop, const std::atomic<bo
     auto l = wait_frame(left, deadline);
     if (!l) {
       if (l.status().code() == ErrorCode::device_lost) {
-        recover_camera(left, stop);
+        recover_camera(left, "IR-left", l.status(), stop);
       } else {
         missed_count_.fetch_add(1, std::memory_order_relaxed);
         // No free buffer: the processing side still holds them all. Spinning would
@@ -106,7 +120,7 @@ void Appliance::capture_loop(const std::atomic<bool>& stop, const std::atomic<bo
     if (!r) {
       left.release(*l);
       if (r.status().code() == ErrorCode::device_lost)
-        recover_camera(right, stop);
+        recover_camera(right, "IR-right", r.status(), stop);
       else
         missed_count_.fetch_add(1, std::memory_order_relaxed);
       continue;
@@ -123,6 +137,7 @@ void Appliance::capture_loop(const std::atomic<bool>& stop, const std::atomic<bo
       continue;
     }
     captured_count_.fetch_add(1, std::memory_order_relaxed);
+    if (back_ns_.load(std::memory_order_relaxed) == 0) back_ns_.store(monotonic_now_ns(), std::memory_order_release);
   }
   capture_running_.store(false, std::memory_order_release);
   // The processing thread returns what it holds before it exits; take it back.

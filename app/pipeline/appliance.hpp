@@ -76,6 +76,14 @@ struct ApplianceStats {
   char realtime_note[160] = {};
 };
 
+// The last camera the capture thread found lost, and why: for the supervisor's log
+// (the loop itself only counts). A fixed-size value, so the mailbox stays lock-free.
+struct CameraFault {
+  char camera[16] = {};    // "IR-left", "IR-right"
+  char message[200] = {};  // the driver's Status text
+  MonoNs at_ns = 0;        // CLOCK_MONOTONIC
+};
+
 class Appliance {
  public:
   Appliance(hal::Rig rig, PoseStage& tracker, ProjectionStage& projection, ApplianceConfig config);
@@ -89,6 +97,20 @@ class Appliance {
   // Frames presented so far, from any thread: the loop's progress (the daemon's
   // watchdog is fed only while this grows).
   [[nodiscard]] std::uint64_t progress() const noexcept { return progress_.load(std::memory_order_relaxed); }
+  // IR pairs captured so far and cameras restarted after a loss, from any thread:
+  // a supervisor tells "no IR frames" from "frames without the object" by them.
+  [[nodiscard]] std::uint64_t pairs_captured() const noexcept {
+    return captured_count_.load(std::memory_order_relaxed);
+  }
+  [[nodiscard]] std::uint64_t camera_recoveries() const noexcept {
+    return recoveries_count_.load(std::memory_order_relaxed);
+  }
+  // When the first pair after the newest camera loss was captured (0: none yet).
+  [[nodiscard]] MonoNs back_after_loss_ns() const noexcept { return back_ns_.load(std::memory_order_acquire); }
+  // The newest camera loss; `version` grows with each (see Mailbox::read).
+  bool latest_camera_fault(CameraFault& out, std::uint64_t* version = nullptr) const noexcept {
+    return camera_faults_.read(out, version);
+  }
   // Counters are only consistent after run() returned, or approximate during it.
   [[nodiscard]] const ApplianceStats& stats() const noexcept { return stats_; }
 
@@ -96,7 +118,7 @@ class Appliance {
   // Until `stop` (the processing loop ended) or `requested` (the caller's stop).
   void capture_loop(const std::atomic<bool>& stop, const std::atomic<bool>& requested);
   Status process_loop(const std::atomic<bool>& stop, std::uint64_t max_frames);
-  void recover_camera(hal::Camera& camera, const std::atomic<bool>& stop);
+  void recover_camera(hal::Camera& camera, const char* name, const Status& why, const std::atomic<bool>& stop);
 
   hal::Rig rig_;
   PoseStage& tracker_;
@@ -106,12 +128,14 @@ class Appliance {
   SpscRing<FramePair, 4> captured_;
   SpscRing<FramePair, 16> done_;
   Mailbox<PoseSample> poses_;
+  Mailbox<CameraFault> camera_faults_;
   ApplianceStats stats_;
   std::atomic<bool> capture_running_{false};
   std::atomic<std::uint64_t> captured_count_{0};
   std::atomic<std::uint64_t> missed_count_{0};
   std::atomic<std::uint64_t> recoveries_count_{0};
   std::atomic<bool> cameras_down_{false};
+  std::atomic<MonoNs> back_ns_{0};
   std::atomic<std::uint64_t> progress_{0};
 };
 

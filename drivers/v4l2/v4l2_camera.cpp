@@ -213,7 +213,13 @@ Status V4l2Camera::queue(int index) {
   buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   buf.memory = V4L2_MEMORY_MMAP;
   buf.index = static_cast<std::uint32_t>(index);
-  if (xioctl(sys_, fd_.get(), VIDIOC_QBUF, &buf) == -1) return sys_error(path(), "VIDIOC_QBUF", errno);
+  if (xioctl(sys_, fd_.get(), VIDIOC_QBUF, &buf) == -1) {
+    const int err = errno;
+    // vb2 refuses QBUF with EIO once the queue is broken (vb2_queue_error), as it
+    // does DQBUF: a released frame re-queued may be the first to find out.
+    if (err == EIO) return Status::error(ErrorCode::device_lost, "%s", sys_error(path(), "VIDIOC_QBUF", err).c_str());
+    return sys_error(path(), "VIDIOC_QBUF", err);
+  }
   slots_[index].queued = true;
   return Status::ok();
 }
@@ -256,9 +262,16 @@ Status V4l2Camera::lose(const Status& why) {
   close_device();
   lost_ = true;
   last_loss_ = why;
+  loss_cause_ = why;
+  attempts_since_loss_ = 0;
   backoff_ns_ = config_.reopen_backoff_ns;
   next_reopen_ns_ = sys_.now_ns() + backoff_ns_;
-  return why;
+  // Whatever broke it (an unplug, EIO from a broken queue), the camera is closed
+  // now and reopened by a later wait(): device_lost tells the caller so, which an
+  // io_error would not (the appliance would count a missed frame and its
+  // supervisor never hear of the loss).
+  if (why.code() == ErrorCode::device_lost) return why;
+  return Status::error(ErrorCode::device_lost, "%s", why.c_str());
 }
 
 Status V4l2Camera::reopen(MonoNs deadline_ns) {
@@ -267,13 +280,20 @@ Status V4l2Camera::reopen(MonoNs deadline_ns) {
     if (now < next_reopen_ns_) {
       if (next_reopen_ns_ > deadline_ns) {
         sys_.sleep_until_ns(deadline_ns);
-        return Status::error(ErrorCode::device_lost, "%s: lost (%llu reopen attempts, next in %.0f ms): %s", path(),
-                             static_cast<unsigned long long>(stats_.reopen_attempts),
+        // The cause first: the failed reopens after it tell less (EBUSY while the
+        // old stream's buffers are still mapped, ENOENT while it re-enumerates).
+        if (attempts_since_loss_ == 0)
+          return Status::error(ErrorCode::device_lost, "%s: lost, reopening in %.0f ms: %s", path(),
+                               ns_to_ms(next_reopen_ns_ - deadline_ns), loss_cause_.c_str());
+        return Status::error(ErrorCode::device_lost,
+                             "%s: lost (%s); %llu reopen attempts, next in %.0f ms; the last: %s", path(),
+                             loss_cause_.c_str(), static_cast<unsigned long long>(attempts_since_loss_),
                              ns_to_ms(next_reopen_ns_ - deadline_ns), last_loss_.c_str());
       }
       sys_.sleep_until_ns(next_reopen_ns_);
     }
     ++stats_.reopen_attempts;
+    ++attempts_since_loss_;
     Status s = open_device();
     if (s && streaming_) s = stream_on();
     if (s) {
@@ -289,8 +309,8 @@ Status V4l2Camera::reopen(MonoNs deadline_ns) {
     backoff_ns_ = std::min(backoff_ns_ * 2, config_.reopen_backoff_max_ns);
     next_reopen_ns_ = sys_.now_ns() + backoff_ns_;
     if (sys_.now_ns() >= deadline_ns) {
-      return Status::error(ErrorCode::device_lost, "%s: reopen attempt %llu failed: %s", path(),
-                           static_cast<unsigned long long>(stats_.reopen_attempts), s.c_str());
+      return Status::error(ErrorCode::device_lost, "%s: lost (%s); reopen attempt %llu failed: %s", path(),
+                           loss_cause_.c_str(), static_cast<unsigned long long>(attempts_since_loss_), s.c_str());
     }
   }
 }

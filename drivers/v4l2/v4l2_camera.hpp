@@ -91,7 +91,9 @@ class V4l2Camera final : public hal::Camera {
   int dequeue_errno_ = 0;  // errno of the last failed VIDIOC_DQBUF (EIO: the stream is broken)
   MonoNs backoff_ns_ = 0;
   MonoNs next_reopen_ns_ = 0;
-  Status last_loss_;
+  Status last_loss_;   // the newest failure: the loss or a failed reopen after it
+  Status loss_cause_;  // what lost the device
+  std::uint64_t attempts_since_loss_ = 0;
   bool have_sequence_ = false;
   std::uint32_t last_sequence_ = 0;
   CaptureStats stats_;

@@ -117,7 +117,16 @@ still_running "after a watchdog interval" "$restarts" $((wd_s + 1))
 # 2. vivid's error injection on IR-left, one fault at a time. The control sits on
 # the capture node fabmarkd streams from; v4l2-ctl opens it beside the daemon.
 ir_left=/dev/video0
+# fabmarkd's journal lines about the IR stream (ir_flow_log.hpp).
+ir_flow_lines() { journalctl -b -u "$unit" --no-pager -o cat | grep -E 'fabmarkd: (IR-(left|right) lost|IR pairs|no IR pairs)' || true; }
+# What the loop looked like, for a failure's report.
+dump_ir_state() {
+  ir_flow_lines | tail -n 6 | sed 's/^/[hil] daemon: /'
+  journalctl -b -u fabmark-hil-feed.service --no-pager -o cat | grep -v '^ *[<>]*$' | tail -n 8 | sed 's/^/[hil] feeder: /'
+  v4l2-ctl -d "$ir_left" --get-input --get-fmt-video -C loop_video 2>&1 | tr -s ' \t' ' ' | grep -E 'Input|Width|Pixel|loop' | sed 's/^/[hil] video0: /'
+}
 for fault in inject_v4l2_buf_flag_error inject_fatal_streaming_error disconnect; do
+  backs=$(ir_flow_lines | grep -c 'IR pairs again' || true)
   if v4l2-ctl -d "$ir_left" -c "$fault=1"; then
     echo "[hil] injected $fault on $ir_left at $(secs "$(now_us)") s"
     if [ "$fault" = inject_fatal_streaming_error ]; then
@@ -135,9 +144,17 @@ for fault in inject_v4l2_buf_flag_error inject_fatal_streaming_error disconnect;
       # two starts streaming while the other streams (can_loop_video, set at either
       # STREAMON and cleared at either STREAMOFF). The daemon's reopen and the
       # feeder's restart above race: a capture started while the output was down
-      # shows vivid's own pattern until the next STREAMON (CI, 013d019: "searching"
-      # for 60 s, then tracking 1 s after a disconnect reopened IR-left). Restarting
-      # the feeder now, with the daemon's new stream running, settles it.
+      # shows vivid's own pattern until the next STREAMON. Restarting the feeder once
+      # the daemon's journal says its new stream delivers settles it. (CI's failures
+      # on 013d019 and e18aa09 were the daemon's own: QBUF's EIO was not taken for a
+      # broken stream and no pair came for 60 s; drivers/README.md.)
+      end=$(deadline_in 20)
+      while before "$end" && [ "$(ir_flow_lines | grep -c 'IR pairs again' || true)" -le "$backs" ]; do sleep 0.25; done
+      if [ "$(ir_flow_lines | grep -c 'IR pairs again' || true)" -gt "$backs" ]; then
+        ok "after $fault: the daemon's journal: $(ir_flow_lines | grep 'lost:' | tail -n 1 | cut -c 11-) / $(ir_flow_lines | tail -n 1 | cut -c 11-)"
+      else
+        bad "after $fault: no \"IR pairs again\" in the daemon's journal within 20 s"
+      fi
       systemctl restart fabmark-hil-feed.service || bad "restarting the feeder again failed"
     fi
     t0=$(now_us)
@@ -145,6 +162,7 @@ for fault in inject_v4l2_buf_flag_error inject_fatal_streaming_error disconnect;
       ok "after $fault: tracking again $(secs $(($(now_us) - t0))) s later: $status"
     else
       bad "after $fault: not tracking 60 s later: $status"
+      dump_ir_state
     fi
     if [ "$fault" = disconnect ]; then
       # The unplugged node is gone (the daemon's old descriptor reads "(deleted)")
@@ -161,7 +179,7 @@ for fault in inject_v4l2_buf_flag_error inject_fatal_streaming_error disconnect;
     bad "v4l2-ctl -d $ir_left -c $fault=1 failed"
   fi
 done
-journalctl -b -u "$unit" --no-pager -o cat | grep -i -E 'ir_left|video0|camera' | tail -n 8 | sed 's/^/[hil] daemon: /' || true
+journalctl -b -u "$unit" --no-pager -o cat | grep -i -E 'ir_left|video0|camera|IR pairs' | tail -n 10 | sed 's/^/[hil] daemon: /' || true
 
 # 3. kill -9: systemd restarts it and it takes the devices again.
 pid=$(prop MainPID)

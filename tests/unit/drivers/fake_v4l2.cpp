@@ -156,6 +156,10 @@ int FakeV4l2::ioctl(int fd, unsigned long request, void* arg) {
     }
     case VIDIOC_QBUF: {
       auto* b = static_cast<v4l2_buffer*>(arg);
+      if (stream_broken) {  // vb2_core_qbuf() on a queue with q->error set
+        errno = EIO;
+        return -1;
+      }
       if (static_cast<int>(b->index) >= buffer_count_ ||
           std::find(queued.begin(), queued.end(), b->index) != queued.end())
         break;

@@ -249,6 +249,9 @@ TEST_F(V4l2CameraTest, DqbufEnodevClosesThenReopensWithDoublingBackoff) {
   auto still = c.wait(t0 + ms_to_ns(115));
   ASSERT_FALSE(still);
   EXPECT_EQ(still.status().code(), ErrorCode::device_lost);
+  // What lost the device stays in the message beside the reopens that failed.
+  EXPECT_THAT(still.status().c_str(), HasSubstr("lost (/dev/video0: VIDIOC_DQBUF: No such device); "));
+  EXPECT_THAT(still.status().c_str(), HasSubstr("4 reopen attempts"));
   ASSERT_GE(device.sleeps.size(), 4u);
   EXPECT_EQ(device.sleeps[0] - t0, ms_to_ns(10));
   EXPECT_EQ(device.sleeps[1] - device.sleeps[0], ms_to_ns(20));
@@ -280,12 +283,58 @@ TEST_F(V4l2CameraTest, BrokenStreamIsReopenedAndStreamsAgain) {
   auto broken = c.wait(device.clock_ns + ms_to_ns(100));
   ASSERT_FALSE(broken);
   EXPECT_THAT(broken.status().c_str(), HasSubstr("/dev/video0: VIDIOC_DQBUF: Input/output error"));
+  // Closed, to be reopened: the caller is told the device was lost, not an I/O error.
+  EXPECT_EQ(broken.status().code(), ErrorCode::device_lost);
   EXPECT_TRUE(c.lost());
   EXPECT_EQ(device.open_fds, 0);
   auto back = c.wait(device.clock_ns + ms_to_ns(100));
   ASSERT_TRUE(back) << back.status().c_str();
   EXPECT_EQ(c.stats().reopens, 1u);
   EXPECT_TRUE(device.streaming);
+  c.release(*back);
+}
+
+// vb2 refuses QBUF with EIO on a broken queue as it refuses DQBUF. The frame
+// released after the break is the first to find out (CI, the HIL machine: the
+// daemon timed out on IR-left for ever, re-queueing into the broken stream).
+TEST_F(V4l2CameraTest, BrokenStreamFoundByAReleaseIsReopened) {
+  V4l2Config config = grey_vga();
+  config.reopen_backoff_ns = ms_to_ns(10);
+  auto cam = streaming(config);
+  ASSERT_TRUE(cam);
+  V4l2Camera& c = *cam;
+  auto f = c.wait(device.clock_ns + ms_to_ns(100));
+  ASSERT_TRUE(f);
+  device.stream_broken = true;
+  c.release(*f);
+  EXPECT_TRUE(c.lost());
+  EXPECT_EQ(device.open_fds, 0);
+  auto back = c.wait(device.clock_ns + ms_to_ns(100));
+  ASSERT_TRUE(back) << back.status().c_str();
+  EXPECT_EQ(c.stats().reopens, 1u);
+  c.release(*back);
+}
+
+// The same, found when wait() re-queues a buffer whose earlier QBUF failed.
+TEST_F(V4l2CameraTest, BrokenStreamFoundByARequeueInWaitIsDeviceLost) {
+  V4l2Config config = grey_vga();
+  config.reopen_backoff_ns = ms_to_ns(10);
+  auto cam = streaming(config);
+  ASSERT_TRUE(cam);
+  V4l2Camera& c = *cam;
+  auto f = c.wait(device.clock_ns + ms_to_ns(100));
+  ASSERT_TRUE(f);
+  device.fail_once(VIDIOC_QBUF, ENOMEM);
+  c.release(*f);  // left with us, re-queued by the next wait
+  device.stream_broken = true;
+  auto broken = c.wait(device.clock_ns + ms_to_ns(100));
+  ASSERT_FALSE(broken);
+  EXPECT_EQ(broken.status().code(), ErrorCode::device_lost) << broken.status().c_str();
+  EXPECT_THAT(broken.status().c_str(), HasSubstr("VIDIOC_QBUF: Input/output error"));
+  EXPECT_TRUE(c.lost());
+  auto back = c.wait(device.clock_ns + ms_to_ns(100));
+  ASSERT_TRUE(back) << back.status().c_str();
+  EXPECT_EQ(c.stats().reopens, 1u);
   c.release(*back);
 }
 

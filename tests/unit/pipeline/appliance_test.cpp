@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cstring>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -193,6 +194,14 @@ TEST(Appliance, LostCameraIsReopenedWhileThePoseIsHeldThenANeutralFrameIsShown) 
   EXPECT_GE(held.load(), 1);     // the last pose was kept through the outage...
   EXPECT_GE(neutral.load(), 5);  // ...then the hold time ran out
   EXPECT_GE(app.stats().camera_recoveries, 1u);
+  EXPECT_EQ(app.camera_recoveries(), app.stats().camera_recoveries);
+  // The supervisor is told which camera was lost and the driver's reason.
+  CameraFault fault;
+  std::uint64_t version = 0;
+  ASSERT_TRUE(app.latest_camera_fault(fault, &version));
+  EXPECT_GE(version, 1u);
+  EXPECT_STREQ(fault.camera, "IR-left");
+  EXPECT_NE(std::string(fault.message).find("flaky: "), std::string::npos) << fault.message;
   EXPECT_GE(left.starts_.load(), 3);  // retried while unplugged
   EXPECT_GE(tracking.load(), 40);     // and tracking came back
 }
