@@ -33,6 +33,7 @@
 #include "app/cli/eval_plot.hpp"
 #include "app/cli/json_text.hpp"
 #include "app/cli/rig_option.hpp"
+#include "app/eval/pose_verdict.hpp"
 #include "app/image/image_io.hpp"
 #include "app/markers/layout_io.hpp"
 #include "app/markers/paper_objects.hpp"
@@ -44,8 +45,6 @@
 
 namespace fabmark::cli {
 namespace {
-
-constexpr double kWrongMm = 5.0;
 
 struct Stat {
   double sum = 0, sum_sq = 0;
@@ -194,30 +193,19 @@ void run_case(const rig::VirtualWorld& rig, const geometry::StereoPair& estimate
         ++out.not_found;
         continue;
       }
-      double sum = 0, worst = 0;
-      int seen = 0;
-      for (std::size_t m = 0; m < obj.layout.markers.size(); ++m) {
-        if (!truth.markers[m].left_visible) continue;
-        const double d = (e.pose.apply(obj.layout.markers[m].centre) - truth.markers[m].centre_left).norm();
-        sum += d, worst = std::max(worst, d), ++seen;
-      }
-      bool unseen_used = false;
-      for (int i : reg.markers_used()) {
-        const auto& t = truth.markers[static_cast<std::size_t>(i)];
-        unseen_used = unseen_used || (!t.left_visible && !t.right_visible);
-      }
+      const eval::PoseVerdict verdict = eval::judge_pose(e.pose, obj.layout, truth, reg.markers_used());
       if (e.status == registration::PoseStatus::uncertain) {
         ++out.uncertain;
-        out.uncertain_wrong += worst > kWrongMm || unseen_used ? 1 : 0;
+        out.uncertain_wrong += verdict.wrong ? 1 : 0;
         continue;
       }
-      if (worst > kWrongMm || unseen_used) {
+      if (verdict.wrong) {
         ++out.wrong;
         continue;
       }
       ++out.correct;
       pose_reprojection.add(e.reprojection_px);
-      if (seen > 0) pose_position.add(sum / seen);
+      if (verdict.seen > 0) pose_position.add(verdict.mean_mm);
     }
     if (pose_reprojection.n > 0) out.reprojection.add(pose_reprojection.mean());
     if (pose_position.n > 0) out.position.add(pose_position.mean());

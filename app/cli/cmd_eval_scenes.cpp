@@ -24,6 +24,7 @@
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
 #include "app/cli/rig_option.hpp"
+#include "app/eval/pose_verdict.hpp"
 #include "app/geometry/primitives.hpp"
 #include "app/markers/paper_objects.hpp"
 #include "app/markers/spread.hpp"
@@ -34,7 +35,6 @@
 namespace fabmark::cli {
 namespace {
 
-constexpr double kWrongMm = 5.0;
 constexpr double kFacingDeg = 60.0;
 constexpr int kBuckets = 9;  // 0..7 qualifying markers, then 8 or more
 
@@ -173,22 +173,13 @@ int cmd_eval_scenes(int argc, char** argv) {
     } else if (e.status == registration::PoseStatus::not_found) {
       ++b.not_found;
     } else {
-      double worst = 0;
-      for (std::size_t m = 0; m < scene->layout.markers.size(); ++m)
-        if (truth.markers[m].left_visible)
-          worst =
-              std::max(worst, (e.pose.apply(scene->layout.markers[m].centre) - truth.markers[m].centre_left).norm());
-      bool unseen_used = false;
-      for (const int i : reg.markers_used()) {
-        const auto& t = truth.markers[static_cast<std::size_t>(i)];
-        unseen_used = unseen_used || (!t.left_visible && !t.right_visible);
-      }
-      const bool wrong = worst > kWrongMm || unseen_used;
+      const eval::PoseVerdict verdict = eval::judge_pose(e.pose, scene->layout, truth, reg.markers_used());
       if (e.status == registration::PoseStatus::uncertain) {
         ++b.uncertain;
-      } else if (wrong) {
+      } else if (verdict.wrong) {
         ++b.wrong;
-        std::fprintf(stderr, "\n  scene %d (%s): wrong pose, %.1f mm off\n", n, scene->object.c_str(), worst);
+        std::fprintf(stderr, "\n  scene %d (%s): wrong pose, %.1f mm off\n", n, scene->object.c_str(),
+                     verdict.worst_mm);
       } else {
         ++b.correct;
       }

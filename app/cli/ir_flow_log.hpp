@@ -16,9 +16,9 @@ namespace fabmark::cli {
 
 struct IrFlowSample {
   MonoNs now_ns = 0;
-  std::uint64_t pairs = 0;       // Appliance::pairs_captured()
-  std::uint64_t recoveries = 0;  // Appliance::camera_recoveries()
-  MonoNs back_ns = 0;            // Appliance::back_after_loss_ns()
+  std::uint64_t pairs = 0;          // Appliance::pairs_captured()
+  std::uint64_t recoveries = 0;     // Appliance::camera_recoveries()
+  MonoNs back_ns = 0;               // Appliance::back_after_loss_ns()
   std::uint64_t fault_version = 0;  // 0: no fault published yet
   pipeline::CameraFault fault;      // the newest, when fault_version > 0
 };
@@ -34,10 +34,10 @@ class IrFlowLog {
  private:
   std::FILE* out_;
   IrFlowSample last_;
-  MonoNs last_flow_ns_;             // the last ping that saw new pairs
-  std::uint64_t seen_fault_ = 0;    // the newest fault version looked at
-  MonoNs loss_ns_ = 0;              // an open outage's first loss (0: none open)
-  bool timing_out_ = false;         // an open outage without a lost camera
+  MonoNs last_flow_ns_;           // the last ping that saw new pairs
+  std::uint64_t seen_fault_ = 0;  // the newest fault version looked at
+  MonoNs loss_ns_ = 0;            // an open outage's first loss (0: none open)
+  bool timing_out_ = false;       // an open outage without a lost camera
 };
 
 // The appliance's counters now, for IrFlowLog.

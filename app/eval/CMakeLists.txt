@@ -11,6 +11,6 @@ target_link_libraries(fabmark_eval_faithful PUBLIC fabmark_placement fabmark_sim
 # The appliance on the virtual rig, assembled as on hardware from a rig file, with
 # the truth probes that score it.
 add_library(fabmark_eval virtual_appliance.cpp compensation_eval.cpp compensation_scene.cpp compensation_motion.cpp
-            image_metrics.cpp)
+            image_metrics.cpp pose_verdict.cpp)
 target_link_libraries(fabmark_eval PUBLIC fabmark_rig fabmark_sim fabmark_sim_rgb fabmark_markers fabmark_pipeline_stages
                       fabmark_pipeline_compensation fabmark_compensation fabmark_registration PRIVATE opencv_imgproc fabmark_warnings)

@@ -1,1 +1,2 @@
 fabmark_test(eval_metrics_test SOURCES image_metrics_test.cpp LIBS fabmark_eval)
+fabmark_test(pose_verdict_test SOURCES pose_verdict_test.cpp LIBS fabmark_eval)
