@@ -19,6 +19,7 @@
 #include "app/cli/rig_option.hpp"
 #include "app/eval/virtual_appliance.hpp"
 #include "app/sim/board_scene.hpp"
+#include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -26,7 +27,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: fabmark eval calibration [--json] [--views N] [--projector-poses N] [--seconds S] [--out DIR]\n"
-               "                                [--seed N] [--rig RIG.yaml]\n"
+               "                                [--seed N] [--rig RIG.yaml] [--force]\n"
                "  Calibrates the virtual rig (fabmark calibrate rig) into DIR and scores it against the world's\n"
                "  truth; then runs the appliance S seconds on the calibrated and on the perfect file.\n");
   return 2;
@@ -117,12 +118,12 @@ const char* verdict(bool met) { return met ? "met" : "MISSED"; }
 }  // namespace
 
 int cmd_eval_calibration(int argc, char** argv) {
-  auto args = Args::parse(argc, argv, 0, {"json", "help"});
+  auto args = Args::parse(argc, argv, 0, {"json", "help", "force"});
   if (!args) std::fprintf(stderr, "fabmark eval calibration: %s\n", args.status().c_str());
   if (!args || !args->positional().empty()) return usage();
   if (args->has("help")) return usage(), 0;
   if (Status s = args->reject_unknown({"json", "views", "projector-poses", "projector-model", "board", "square",
-                                       "seconds", "out", "seed", "rig", "help"});
+                                       "seconds", "out", "seed", "rig", "help", "force"});
       !s)
     return std::fprintf(stderr, "fabmark eval calibration: %s\n", s.c_str()), usage();
   const auto fail = [](const Status& s) {
@@ -138,9 +139,8 @@ int cmd_eval_calibration(int argc, char** argv) {
   auto world = virtual_world_option(*args);
   if (!world) return fail(world.status());
   const std::string out = args->get("out", "eval-calibration");
+  if (Status s = prepare_report_folder(out, args->has("force")); !s) return fail(s.prefix("--out: "));
   std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) return fail(Status::error(ErrorCode::io_error, "--out %s: %s", out.c_str(), ec.message().c_str()));
   run.options.report_dir = out + "/report";
   std::filesystem::create_directories(run.options.report_dir, ec);
   const std::string path = out + "/rig.yaml";

@@ -23,6 +23,7 @@
 #include "app/eval/compensation_eval.hpp"
 #include "app/eval/compensation_motion.hpp"
 #include "app/image/image_io.hpp"
+#include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -99,10 +100,10 @@ int fail(const Status& s) {
 }  // namespace
 
 int cmd_eval_compensation(int argc, char** argv) {
-  auto args = Args::parse(argc, argv, 0, {"json", "moving-only"});
+  auto args = Args::parse(argc, argv, 0, {"json", "moving-only", "force"});
   if (!args) return fail(args.status());
-  const std::set<std::string> known = {"out", "json", "distance",       "iterations",
-                                       "rig", "seed", "moving-seconds", "moving-only"};
+  const std::set<std::string> known = {"out",  "json",           "distance",    "iterations", "rig",
+                                       "seed", "moving-seconds", "moving-only", "force"};
   if (Status s = args->reject_unknown(known); !s) return fail(s);
   const std::string out = args->get("out", "eval_compensation");
   const bool json = args->has("json");
@@ -119,9 +120,8 @@ int cmd_eval_compensation(int argc, char** argv) {
     return fail(Status::error(ErrorCode::invalid_argument,
                               "--moving-seconds %g: at least 0.2 s (a third of it settles unscored), or 0 to skip",
                               *moving_seconds));
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) return fail(Status::error(ErrorCode::io_error, "--out %s: %s", out.c_str(), ec.message().c_str()));
+  // Before the minute of work, and never over an earlier report unasked.
+  if (Status s = prepare_report_folder(out, args->has("force")); !s) return fail(s.prefix("--out: "));
 
   // What the appliance reads: without --rig, the built-in virtual rig as calibration
   // on the rig measured it (cached), never the world's truth.

@@ -42,6 +42,7 @@
 #include "app/rig/virtual_world.hpp"
 #include "app/sim/default_scene.hpp"
 #include "app/sim/virtual_rig.hpp"
+#include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -218,18 +219,18 @@ int usage() {
   std::fprintf(stderr,
                "usage: fabmark eval pose [--rig RIG.yaml] [--objects cone,bunny] [--repeats N] [--quick]\n"
                "                         [--cone-layout L.yaml] [--bunny-layout L.yaml] [--bunny PLY]\n"
-               "                         [--plot OUT.png] [--json] [--verbose] [--dump DIR]\n");
+               "                         [--plot OUT.png] [--json] [--verbose] [--dump DIR [--force]]\n");
   return 2;
 }
 
 }  // namespace
 
 int cmd_eval_pose(int argc, char** argv) {
-  auto args = Args::parse(argc, argv, 0, {"quick", "json", "verbose"});
+  auto args = Args::parse(argc, argv, 0, {"quick", "json", "verbose", "force"});
   if (!args) std::fprintf(stderr, "fabmark eval pose: %s\n", args.status().c_str());
   if (!args || !args->positional().empty()) return usage();
   if (const Status s = args->reject_unknown({"rig", "objects", "repeats", "quick", "cone-layout", "bunny-layout",
-                                             "bunny", "plot", "json", "verbose", "dump"});
+                                             "bunny", "plot", "json", "verbose", "dump", "force"});
       !s) {
     std::fprintf(stderr, "fabmark eval: %s\n", s.c_str());
     return usage();
@@ -239,6 +240,18 @@ int cmd_eval_pose(int argc, char** argv) {
   if (!repeats) {
     std::fprintf(stderr, "fabmark eval: %s\n", repeats.status().c_str());
     return 2;
+  }
+  // The plot and the dump folder are checked before the rig is read and the minutes of tracking.
+  const std::string plot = args->get("plot", "eval_pose.png");
+  if (const Status s = check_output_file(plot); !s) {
+    std::fprintf(stderr, "fabmark eval: --plot: %s\n", s.c_str());
+    return 1;
+  }
+  if (args->has("dump")) {
+    if (const Status s = prepare_report_folder(args->get("dump", ""), args->has("force")); !s) {
+      std::fprintf(stderr, "fabmark eval: --dump: %s\n", s.c_str());
+      return 1;
+    }
   }
   // The tracker estimates with the rig file's calibration (without --rig: the
   // virtual rig as calibrate rig measured it); the world renders its own truth.
@@ -310,7 +323,6 @@ int cmd_eval_pose(int argc, char** argv) {
     reprojection.push_back({r.object + "-" + r.appearance, r.reprojection.mean(), r.reprojection.sd()});
     position.push_back({r.object + "-" + r.appearance, r.position.mean(), r.position.sd()});
   }
-  const std::string plot = args->get("plot", "eval_pose.png");
   const cv::Mat img = draw_bar_panels(reprojection, "reprojection error, IR-left px (mean, SD)", position,
                                       "marker position error, mm (mean, SD)");
   if (const Status s = image::write_image(plot, img); !s) {

@@ -12,6 +12,7 @@
 #include "app/fabrication/exporter.hpp"
 #include "app/markers/layout_io.hpp"
 #include "app/markers/paper_objects.hpp"
+#include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -19,7 +20,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: fabmark export --object MESH|cone|bunny --layout L.yaml --appearance naive|smoothing|covering\n"
-               "                      --printer fullcolour|dual-fdm -o DIR [--json]\n"
+               "                      --printer fullcolour|dual-fdm -o DIR [--json] [--force]\n"
                "                      [--dpi 600] [--marker-rgb 77,77,77] [--background-rgb 255,255,255]\n"
                "                      [--sigma 0.04|auto] [--rig R] [--gutter 8]\n"
                "                      [--cover 0.4] [--inlay-depth 1.0] [--nozzle 0.4] [--bunny PLY]\n"
@@ -92,12 +93,12 @@ int cmd_export(int argc, char** argv) {
     if (w == "-o") w = "--o";  // Args knows only --flags
     ptrs.push_back(w.data());
   }
-  auto args = Args::parse(argc, ptrs.data(), 0, {"json"});
+  auto args = Args::parse(argc, ptrs.data(), 0, {"json", "force"});
   if (!args) std::fprintf(stderr, "fabmark export: %s\n", args.status().c_str());
   if (!args || !args->positional().empty()) return usage();
-  if (const Status s =
-          args->reject_unknown({"object", "layout", "appearance", "printer", "o", "json", "dpi", "marker-rgb",
-                                "background-rgb", "sigma", "gutter", "cover", "inlay-depth", "nozzle", "bunny", "rig"});
+  if (const Status s = args->reject_unknown({"object", "layout", "appearance", "printer", "o", "json", "dpi",
+                                             "marker-rgb", "background-rgb", "sigma", "gutter", "cover", "inlay-depth",
+                                             "nozzle", "bunny", "rig", "force"});
       !s) {
     std::fprintf(stderr, "fabmark export: %s\n", s.c_str());
     return 2;
@@ -113,6 +114,11 @@ int cmd_export(int argc, char** argv) {
   if (const Status s = read_options(*args, rq.options); !s) {
     std::fprintf(stderr, "fabmark export: %s\n", s.c_str());
     return 2;
+  }
+  // Before the baking, and never over an earlier export unasked.
+  if (const Status s = prepare_report_folder(rq.out_dir, args->has("force")); !s) {
+    std::fprintf(stderr, "fabmark export: -o: %s\n", s.c_str());
+    return 1;
   }
   auto mesh = markers::load_object(rq.object, args->get("bunny", FABMARK_BUNNY_PLY));
   if (!mesh) {

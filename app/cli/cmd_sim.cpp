@@ -1,11 +1,8 @@
 // SPDX-License-Identifier: MIT
 // `fabmark sim render`: writes what the virtual rig sees, frame by frame: the IR
 // pair (PNG), depth maps (16-bit PNG, 0.1 mm units) and ground truth (YAML).
-#include <sys/stat.h>
 
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <opencv2/core.hpp>
 #include <string>
 
@@ -20,6 +17,7 @@
 #include "app/sim/scene_file.hpp"
 #include "app/sim/virtual_rig.hpp"
 #include "platform/atomic_file.hpp"
+#include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -27,21 +25,13 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: fabmark sim render [--rig RIG.yaml] [--scene SCENE.yaml] [--out DIR] [--frames N]\n"
-               "                          [--seed N] [--appearance naive|smoothing|covering] [--raw]\n"
+               "                          [--seed N] [--appearance naive|smoothing|covering] [--raw] [--force]\n"
                "  Without --rig/--scene: the built-in paper rig and the cone with its test layout at the\n"
                "  working volume's centre. Writes DIR/NNNN_ir_left.png, NNNN_ir_right.png,\n"
                "  NNNN_depth_left.png (uint16, 0.1 mm) and NNNN_truth.yaml. --raw adds NNNN_ir_left.grey and\n"
                "  NNNN_ir_right.grey: the pair as a V4L2 GREY camera delivers it (8 bits, rows of width\n"
                "  bytes, no header), for feeding into a video output (v4l2-ctl --stream-from).\n");
   return 2;
-}
-
-Status make_directory(const std::string& dir) {
-  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
-    return Status::error(ErrorCode::io_error, "%s: cannot create the output folder: %s", dir.c_str(),
-                         std::strerror(errno));
-  }
-  return Status::ok();
 }
 
 Status write_truth(const std::string& path, const sim::GroundTruth& truth, double time_s) {
@@ -89,10 +79,10 @@ cv::Mat depth_image(const render::SurfaceBuffer& s) {
 }  // namespace
 
 int cmd_sim(int argc, char** argv) {
-  auto args = Args::parse(argc, argv, 0, {"raw"});
+  auto args = Args::parse(argc, argv, 0, {"raw", "force"});
   if (!args) std::fprintf(stderr, "fabmark sim: %s\n", args.status().c_str());
   if (!args || args->positional().size() != 1 || args->positional()[0] != "render") return usage();
-  if (Status s = args->reject_unknown({"rig", "scene", "out", "frames", "seed", "appearance", "raw"}); !s) {
+  if (Status s = args->reject_unknown({"rig", "scene", "out", "frames", "seed", "appearance", "raw", "force"}); !s) {
     std::fprintf(stderr, "fabmark sim: %s\n", s.c_str());
     return usage();
   }
@@ -118,7 +108,7 @@ int cmd_sim(int argc, char** argv) {
     return 2;
   }
   const std::string out = args->get("out", "sim_out");
-  if (Status s = make_directory(out); !s) {
+  if (Status s = prepare_report_folder(out, args->has("force")); !s) {
     std::fprintf(stderr, "fabmark sim: %s\n", s.c_str());
     return 1;
   }

@@ -73,7 +73,7 @@ set(_bd ${CMAKE_CURRENT_SOURCE_DIR}/boot_devices)
 # truth the cross-hairs are checked against.
 set(_frames ${CMAKE_CURRENT_BINARY_DIR}/hil-boot-frames)
 add_test(NAME hil_boot_frames
-         COMMAND $<TARGET_FILE:fabmark> sim render --rig ${_bd}/rig.yaml --frames 1 --raw --out ${_frames})
+         COMMAND $<TARGET_FILE:fabmark> sim render --rig ${_bd}/rig.yaml --frames 1 --raw --force --out ${_frames})
 set_tests_properties(hil_boot_frames PROPERTIES LABELS hil FIXTURES_SETUP hil_boot_frames TIMEOUT 120)
 # The cross-hair check inside the guest (dynamic: the systemd userland has the libraries).
 add_executable(hil_crosshairs hil_crosshairs.cpp)

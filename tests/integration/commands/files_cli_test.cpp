@@ -139,6 +139,42 @@ TEST(FilesCli, RunRefusesAnExistingReportFolderUnlessForced) {
   EXPECT_NE(*read_file(dir + "/summary.txt"), "an earlier run\n");
 }
 
+// Every command that writes a report folder refuses an earlier one before its work
+// (seconds to minutes of it) unless --force, and leaves the earlier files alone.
+TEST(FilesCli, ReportFoldersAreNeverReplacedUnaskedAndAreCheckedBeforeTheWork) {
+  ScratchDir tmp("fabmark_report_out_");
+  const std::string dir = tmp.path("earlier");
+  std::filesystem::create_directories(dir);
+  { std::ofstream(dir + "/notes.txt") << "keep me\n"; }
+  const std::string refused =
+      dir +
+      ": the report folder exists and is not empty (it holds notes.txt); give --force to replace its files, "
+      "or name a new folder";
+  const std::string layout = tmp.path("cone.yaml");
+  ASSERT_EQ(run_fabmark("layout spread --object cone --markers 8 --size 12 -o " + layout).status, 0);
+  for (const std::string& command :
+       {"sim render --frames 1 --out " + dir, "eval compensation --iterations 2 --out " + dir,
+        "eval calibration --views 5 --out " + dir,
+        "export --object cone --layout " + layout + " --appearance naive --printer fullcolour -o " + dir,
+        "eval pose --quick --dump " + dir}) {
+    const auto r = run_fabmark(command);
+    EXPECT_EQ(r.status, 1) << command << ": " << r.out;
+    EXPECT_TRUE(has(r.out, refused)) << command << ": " << r.out;
+    EXPECT_EQ(*read_file(dir + "/notes.txt"), "keep me\n") << command;
+    EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1) << command;
+  }
+  // A plot into a folder that does not exist: refused before the tracking.
+  const auto p = run_fabmark("eval pose --quick --plot " + tmp.path("no_such_folder") + "/pose.png");
+  EXPECT_EQ(p.status, 1) << p.out;
+  EXPECT_TRUE(has(p.out, "no_such_folder does not exist")) << p.out;
+  EXPECT_FALSE(has(p.out, "pose 1/")) << p.out;  // no progress line: nothing was tracked
+  // --force: the folder is used, the earlier file stays beside the new ones.
+  const auto f = run_fabmark("sim render --frames 1 --force --out " + dir);
+  EXPECT_EQ(f.status, 0) << f.out;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/0000_ir_left.png"));
+  EXPECT_EQ(*read_file(dir + "/notes.txt"), "keep me\n");
+}
+
 TEST(FilesCli, OptionsAreRefusedWhenRepeatedOutOfRangeOrNotABoolean) {
   struct Case {
     std::string args;
