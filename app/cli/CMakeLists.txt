@@ -26,7 +26,7 @@ target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_
 target_compile_definitions(fabmark PRIVATE FABMARK_BUNNY_PLY="${PROJECT_SOURCE_DIR}/tests/data/bunny.ply")
 
 # fabmarkd's config reader, a library of its own so tests and the fuzzer link it.
-add_library(fabmark_daemon_config daemon_config.cpp)
+add_library(fabmark_daemon_config daemon_config.cpp daemon_config_schema.cpp)
 target_link_libraries(fabmark_daemon_config PUBLIC fabmark_cli_args fabmark_rig fabmark_markers fabmark_compensation
                       PRIVATE fabmark_warnings)
 

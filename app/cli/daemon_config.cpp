@@ -4,7 +4,9 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <vector>
 
+#include "app/cli/daemon_config_schema.hpp"
 #include "app/cli/texture_option.hpp"
 #include "app/rig/yaml_file.hpp"
 #include "platform/atomic_file.hpp"
@@ -28,9 +30,14 @@ Result<DaemonConfig> parse_config(const std::string& text, const std::string& pa
   cv::FileStorage fs;
   FABMARK_TRY(yaml::parse_yaml(text, path, fs));
   const yaml::Fields f(path, fs.root(), "");
-  FABMARK_TRY(f.only_keys({"rig", "rig_file", "layout", "object", "appearance", "rate_hz", "seed", "compensation",
-                           "calibration_dir", "hold_pose_s", "texture", "specular", "viewer", "scanout_copy",
-                           "scanout_copy_period_s"}));
+  // Names and ranges from the schema (daemon_config_schema.cpp), the README's table.
+  std::vector<const char*> names;
+  for (const ConfigKey& k : daemon_config_keys()) names.push_back(k.name);
+  FABMARK_TRY(f.only_keys(names));
+  const auto number = [&](const char* key, double& out) {
+    const ConfigKey& k = daemon_config_key(key);
+    return f.number(key, k.lo, k.hi, out);
+  };
   DaemonConfig c;
   FABMARK_TRY(f.text("rig", c.rig));
   if (f.has("rig_file")) {  // the spelling before one rig file: `rig: virtual` + `rig_file: PATH`
@@ -45,17 +52,18 @@ Result<DaemonConfig> parse_config(const std::string& text, const std::string& pa
   if (!markers::parse_appearance(appearance, c.appearance))
     return f.error(ErrorCode::invalid_argument, "appearance", "'%s': expected naive, smoothing or covering",
                    appearance.c_str());
-  FABMARK_TRY(f.number("rate_hz", 1, 1000, c.rate_hz));
-  FABMARK_TRY(f.integer("seed", 0, 1 << 30, c.seed));
+  FABMARK_TRY(number("rate_hz", c.rate_hz));
+  const ConfigKey& seed = daemon_config_key("seed");
+  FABMARK_TRY(f.integer("seed", static_cast<long long>(seed.lo), static_cast<long long>(seed.hi), c.seed));
   FABMARK_TRY(f.flag("compensation", c.compensation));
   FABMARK_TRY(f.text("calibration_dir", c.calibration_dir));
-  FABMARK_TRY(f.number("hold_pose_s", 0, 60, c.hold_pose_s));
+  FABMARK_TRY(number("hold_pose_s", c.hold_pose_s));
   FABMARK_TRY(f.text("scanout_copy", c.scanout_copy));
-  FABMARK_TRY(f.number("scanout_copy_period_s", 0.05, 3600, c.scanout_copy_period_s));
+  FABMARK_TRY(number("scanout_copy_period_s", c.scanout_copy_period_s));
   std::string texture = "rainbow";
   double specular = 0;
   FABMARK_TRY(f.text("texture", texture));
-  FABMARK_TRY(f.number("specular", 0, 1, specular));
+  FABMARK_TRY(number("specular", specular));
   std::optional<Eigen::Vector3f> viewer;
   if (f.has("viewer")) {
     cv::Mat v;  // CV_64F, finite (Fields::matrix checks)

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// fabmarkd's config file (the keys are listed in app/cli/fabmarkd.cpp and the
+// fabmarkd's config file (the keys and their ranges: daemon_config_schema.cpp, the
 // README): read and checked here, apart from the daemon, so that the reader can be
 // tested and fuzzed on its own.
 #pragma once

@@ -9,33 +9,9 @@
 // ir_flow_log.hpp). Exit 78: the config or a file it names is wrong; 64: the
 // command line is (neither restarts; app/cli/daemon_exit.hpp).
 //
-// Config (YAML; every key is checked, unknown keys are refused):
-//   rig: virtual | RIG.yaml   the rig file; one with a `devices:` section runs on
-//                             those devices, one without on the virtual rig;
-//                             `virtual` (the default) is the built-in virtual rig
-//   layout: L.yaml            the printed object's marker layout (required on devices;
-//                             on the virtual rig the evenly spread layout by default)
-//   object: cone | bunny | MESH   the virtual rig's object
-//   appearance: naive | smoothing | covering   the printed markers (A(0) of the compensation)
-//   rate_hz: 60               loop rate (default: the rig's)
-//   seed: 1                   the virtual rig's noise
-//   compensation: 0 | 1       closed-loop compensation (needs a rig file from fabmark calibrate rig)
-//   texture: rainbow | brick | giraffe | cheetah | checker | uniform | IMAGE | MTL | OBJ
-//                             what it shows on the object: a pattern, or a picture (.png, .jpg,
-//                             .jpeg, or an .mtl / .obj whose material's map_Kd names it) mapped
-//                             by the mesh's texture coordinates; a path as given (absolute under
-//                             systemd, whose working directory is /)
-//   specular: 0..1            a highlight on the texture (0: matte), lit by the projector
-//   viewer: [X, Y, Z]         where the person looking stands (mm, rig frame = the IR-left
-//                             camera's): the highlight is where they see it (default: an eye
-//                             at the projector)
-//   calibration_dir: PATH     where the virtual rig's calibration is cached (default: the
-//                             cache directory, $CACHE_DIRECTORY under systemd)
-//   hold_pose_s: 0.5          keep projecting the last pose this long after losing it
-//   scanout_copy: PATH.ppm    on devices: what the projector scans out, read back through
-//                             the DRM card's writeback connector (vkms and many SoC display
-//                             engines have one) and rewritten as a PPM every period
-//   scanout_copy_period_s: 1  how often (0.05 to 3600)
+// Config (YAML; every key is checked, unknown keys are refused): the keys, their
+// types, ranges and defaults are the schema in daemon_config_schema.cpp, which the
+// README's table "fabmarkd's config file" is generated from.
 #include <atomic>
 #include <csignal>
 #include <cstdio>

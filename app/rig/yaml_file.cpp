@@ -245,7 +245,7 @@ Status Fields::matrix(const char* key, int rows, int cols, cv::Mat& out, Need ne
   return Status::ok();
 }
 
-Status Fields::only_keys(std::initializer_list<const char*> known) const {
+Status Fields::only_keys(std::span<const char* const> known) const {
   if (!node_.isMap()) return Status::ok();
   for (const std::string& key : node_.keys()) {
     if (std::any_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) continue;

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <initializer_list>
 #include <opencv2/core.hpp>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -73,7 +74,10 @@ class Fields {
   // Values must be finite.
   Status matrix(const char* key, int rows, int cols, cv::Mat& out, Need need = Need::required) const;
   // Refuses a key that is not in `known`, naming the nearest known one.
-  Status only_keys(std::initializer_list<const char*> known) const;
+  Status only_keys(std::initializer_list<const char*> known) const {
+    return only_keys(std::span<const char* const>(known.begin(), known.size()));
+  }
+  Status only_keys(std::span<const char* const> known) const;
 
   // "FILE: WHERE/KEY: " + message, with `code`.
   [[gnu::format(printf, 4, 5)]] Status error(ErrorCode code, const char* key, const char* format, ...) const;

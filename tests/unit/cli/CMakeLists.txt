@@ -8,3 +8,4 @@ fabmark_test(texture_option_test SOURCES texture_option_test.cpp LIBS fabmark_cl
 fabmark_test(scanout_copy_test SOURCES scanout_copy_test.cpp LIBS fabmark_cli_assembly fabmark_pipeline_stages)
 fabmark_test(args_test SOURCES args_test.cpp LIBS fabmark_cli_args)
 fabmark_test(ir_flow_log_test SOURCES ir_flow_log_test.cpp LIBS fabmark_cli_assembly)
+fabmark_test(daemon_config_schema_test SOURCES daemon_config_schema_test.cpp LIBS fabmark_daemon_config)
