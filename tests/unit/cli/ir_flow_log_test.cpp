@@ -36,24 +36,38 @@ pipeline::CameraFault fault(const char* camera, const char* message, double at_s
   return f;
 }
 
-TEST(IrFlowLog, ALossIsToldOnceWithItsCauseAndTheReturnWithItsLength) {
+// A log from time 0 into a temporary file.
+class IrFlowLogTest : public ::testing::Test {
+ protected:
+  ~IrFlowLogTest() override {
+    if (out != nullptr) std::fclose(out);
+  }
   std::FILE* out = std::tmpfile();
+  IrFlowLog log{at(0, 0), out};
+};
+
+// The sample at `s` seconds with `pairs` so far and fault `version` (from `camera`,
+// at `fault_s`) the newest.
+IrFlowSample with_fault(double s, std::uint64_t pairs, std::uint64_t version, const char* camera, const char* message,
+                        double fault_s) {
+  IrFlowSample x = at(s, pairs);
+  x.fault_version = version;
+  x.fault = fault(camera, message, fault_s);
+  return x;
+}
+
+TEST_F(IrFlowLogTest, ALossIsToldOnceWithItsCauseAndTheReturnWithItsLength) {
   ASSERT_NE(out, nullptr);
-  IrFlowLog log(at(0, 0), out);
   EXPECT_TRUE(log.update(at(1, 60)));
   EXPECT_TRUE(log.update(at(2, 120)));
   EXPECT_EQ(contents(out), "");  // pairs flowing: nothing to say
 
-  IrFlowSample down = at(3, 150);  // pairs came in during this ping, before the loss
-  down.fault_version = 1;
-  down.fault = fault("IR-left", "/dev/video0: VIDIOC_DQBUF: Input/output error", 2.5);
-  EXPECT_TRUE(log.update(down));
+  // Pairs came in during this ping, before the loss.
+  EXPECT_TRUE(log.update(with_fault(3, 150, 1, "IR-left", "/dev/video0: VIDIOC_DQBUF: Input/output error", 2.5)));
   EXPECT_EQ(contents(out), "fabmarkd: IR-left lost: /dev/video0: VIDIOC_DQBUF: Input/output error\n");
 
   // Reopens that fail publish faults of their own: not repeated.
-  IrFlowSample stalled = at(4, 150);
-  stalled.fault_version = 5;
-  stalled.fault = fault("IR-left", "/dev/video0: lost (3 reopen attempts)", 3.8);
+  IrFlowSample stalled = with_fault(4, 150, 5, "IR-left", "/dev/video0: lost (3 reopen attempts)", 3.8);
   EXPECT_FALSE(log.update(stalled));
   // A pair from before the newest loss is not a return.
   stalled.now_ns = 5 * kSecond;
@@ -74,29 +88,21 @@ TEST(IrFlowLog, ALossIsToldOnceWithItsCauseAndTheReturnWithItsLength) {
   back.pairs = 260;
   EXPECT_TRUE(log.update(back));
   EXPECT_EQ(contents(out).size(), 143u);  // the two lines above, nothing more
-  std::fclose(out);
 }
 
-TEST(IrFlowLog, ALossAndItsReturnWithinOnePingAreBothTold) {
-  std::FILE* out = std::tmpfile();
+TEST_F(IrFlowLogTest, ALossAndItsReturnWithinOnePingAreBothTold) {
   ASSERT_NE(out, nullptr);
-  IrFlowLog log(at(0, 0), out);
-  IrFlowSample s = at(1, 40);
-  s.fault_version = 1;
-  s.fault = fault("IR-right", "/dev/video2: gone", 0.4);
+  IrFlowSample s = with_fault(1, 40, 1, "IR-right", "/dev/video2: gone", 0.4);
   s.back_ns = static_cast<MonoNs>(0.5 * 1e9);
   s.recoveries = 1;
   EXPECT_TRUE(log.update(s));
   EXPECT_EQ(contents(out),
             "fabmarkd: IR-right lost: /dev/video2: gone\n"
             "fabmarkd: IR pairs again 0.10 s after the loss; 1 camera restarts so far\n");
-  std::fclose(out);
 }
 
-TEST(IrFlowLog, PairsThatStopWithoutALostCameraAreTimeouts) {
-  std::FILE* out = std::tmpfile();
+TEST_F(IrFlowLogTest, PairsThatStopWithoutALostCameraAreTimeouts) {
   ASSERT_NE(out, nullptr);
-  IrFlowLog log(at(0, 0), out);
   EXPECT_TRUE(log.update(at(1, 60)));
   EXPECT_FALSE(log.update(at(2.5, 60)));
   EXPECT_FALSE(log.update(at(3.5, 60)));  // told once
@@ -104,7 +110,6 @@ TEST(IrFlowLog, PairsThatStopWithoutALostCameraAreTimeouts) {
   EXPECT_EQ(contents(out),
             "fabmarkd: no IR pairs for 1.5 s; no camera reported lost, the frames time out\n"
             "fabmarkd: IR pairs again after 3.5 s\n");
-  std::fclose(out);
 }
 
 }  // namespace

@@ -40,6 +40,20 @@ class V4l2CameraTest : public ::testing::Test {
     (*cam)->release(*first);
     return std::move(*cam);
   }
+  // streaming(), reopening 10 ms after a loss.
+  std::unique_ptr<V4l2Camera> streaming_quick_reopen() {
+    V4l2Config config = grey_vga();
+    config.reopen_backoff_ns = ms_to_ns(10);
+    return streaming(config);
+  }
+  // The next wait reopens a lost camera and delivers a frame from the new stream.
+  void expect_streams_again(V4l2Camera& c) {
+    auto back = c.wait(device.clock_ns + ms_to_ns(100));
+    ASSERT_TRUE(back) << back.status().c_str();
+    EXPECT_EQ(c.stats().reopens, 1u);
+    EXPECT_TRUE(device.streaming);
+    c.release(*back);
+  }
 
   FakeV4l2 device;
   NiceMock<MockSys> sys{device};
@@ -271,9 +285,7 @@ TEST_F(V4l2CameraTest, DqbufEnodevClosesThenReopensWithDoublingBackoff) {
 }
 
 TEST_F(V4l2CameraTest, BrokenStreamIsReopenedAndStreamsAgain) {
-  V4l2Config config = grey_vga();
-  config.reopen_backoff_ns = ms_to_ns(10);
-  auto cam = streaming(config);
+  auto cam = streaming_quick_reopen();
   ASSERT_TRUE(cam);
   V4l2Camera& c = *cam;
 
@@ -287,20 +299,14 @@ TEST_F(V4l2CameraTest, BrokenStreamIsReopenedAndStreamsAgain) {
   EXPECT_EQ(broken.status().code(), ErrorCode::device_lost);
   EXPECT_TRUE(c.lost());
   EXPECT_EQ(device.open_fds, 0);
-  auto back = c.wait(device.clock_ns + ms_to_ns(100));
-  ASSERT_TRUE(back) << back.status().c_str();
-  EXPECT_EQ(c.stats().reopens, 1u);
-  EXPECT_TRUE(device.streaming);
-  c.release(*back);
+  expect_streams_again(c);
 }
 
 // vb2 refuses QBUF with EIO on a broken queue as it refuses DQBUF. The frame
 // released after the break is the first to find out (CI, the HIL machine: the
 // daemon timed out on IR-left for ever, re-queueing into the broken stream).
 TEST_F(V4l2CameraTest, BrokenStreamFoundByAReleaseIsReopened) {
-  V4l2Config config = grey_vga();
-  config.reopen_backoff_ns = ms_to_ns(10);
-  auto cam = streaming(config);
+  auto cam = streaming_quick_reopen();
   ASSERT_TRUE(cam);
   V4l2Camera& c = *cam;
   auto f = c.wait(device.clock_ns + ms_to_ns(100));
@@ -309,17 +315,12 @@ TEST_F(V4l2CameraTest, BrokenStreamFoundByAReleaseIsReopened) {
   c.release(*f);
   EXPECT_TRUE(c.lost());
   EXPECT_EQ(device.open_fds, 0);
-  auto back = c.wait(device.clock_ns + ms_to_ns(100));
-  ASSERT_TRUE(back) << back.status().c_str();
-  EXPECT_EQ(c.stats().reopens, 1u);
-  c.release(*back);
+  expect_streams_again(c);
 }
 
 // The same, found when wait() re-queues a buffer whose earlier QBUF failed.
 TEST_F(V4l2CameraTest, BrokenStreamFoundByARequeueInWaitIsDeviceLost) {
-  V4l2Config config = grey_vga();
-  config.reopen_backoff_ns = ms_to_ns(10);
-  auto cam = streaming(config);
+  auto cam = streaming_quick_reopen();
   ASSERT_TRUE(cam);
   V4l2Camera& c = *cam;
   auto f = c.wait(device.clock_ns + ms_to_ns(100));
@@ -332,10 +333,7 @@ TEST_F(V4l2CameraTest, BrokenStreamFoundByARequeueInWaitIsDeviceLost) {
   EXPECT_EQ(broken.status().code(), ErrorCode::device_lost) << broken.status().c_str();
   EXPECT_THAT(broken.status().c_str(), HasSubstr("VIDIOC_QBUF: Input/output error"));
   EXPECT_TRUE(c.lost());
-  auto back = c.wait(device.clock_ns + ms_to_ns(100));
-  ASSERT_TRUE(back) << back.status().c_str();
-  EXPECT_EQ(c.stats().reopens, 1u);
-  c.release(*back);
+  expect_streams_again(c);
 }
 
 TEST_F(V4l2CameraTest, PollErrorOnUnplugIsDeviceLost) {
