@@ -2,9 +2,12 @@
 #include "app/markers/layout_io.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <opencv2/core.hpp>
 #include <opencv2/core/persistence.hpp>
+#include <string>
+#include <vector>
 
 #include "app/rig/yaml_file.hpp"
 #include "platform/atomic_file.hpp"
@@ -18,6 +21,37 @@ constexpr int kMaxMarkers = 4096;
 // Stored distances must agree with the centres: a table edited by hand (or from
 // another layout) would make identification match against the wrong model.
 constexpr double kDistanceTolerance = 1e-3;  // mm
+
+constexpr const char* kMarkerPrefix = "markers[i].";
+
+constexpr LayoutKey kKeys[] = {
+    {"format_version", "integer", "must be 1"},
+    {"mesh", "text", "the mesh file or primitive (`cone`, `bunny`, a path) the layout belongs to"},
+    {"units", "text", "`mm` (informative)"},
+    {"markers", "sequence of maps",
+     "one per marker, index = position in the sequence (the \"layout index\" `fabmark pose` prints); at most 4096"},
+    {"markers[i].centre", "[x, y, z]", "marker centre on the surface"},
+    {"markers[i].normal", "[x, y, z]", "outward unit normal (norm within 1e-3 of 1)"},
+    {"markers[i].tangent", "[x, y, z]",
+     "in-plane orientation: the texture's +a axis, unit, perpendicular to the normal (within 1e-3)"},
+    {"markers[i].size", "number > 0",
+     "s, the ring's outer diameter; two markers whose centres are closer than the mean of their sizes overlap and "
+     "are refused"},
+    {"distances", "opencv-matrix, n x n, doubles",
+     "inter-marker distances d_ij between the centres (paper section 3.3, Fig. 4), computed once when the layout is "
+     "made; the reader recomputes them and rejects a table that differs by more than 1e-3 mm"},
+};
+
+// The schema's key names at the top level (`marker` false) or in a marker.
+std::vector<const char*> key_names(bool marker) {
+  std::vector<const char*> names;
+  const std::size_t n = std::strlen(kMarkerPrefix);
+  for (const LayoutKey& k : kKeys) {
+    const bool in_marker = std::strncmp(k.path, kMarkerPrefix, n) == 0;
+    if (in_marker == marker) names.push_back(in_marker ? k.path + n : k.path);
+  }
+  return names;
+}
 
 void write_vec(cv::FileStorage& fs, const char* key, const Eigen::Vector3d& v) {
   fs << key << "[:" << v.x() << v.y() << v.z() << "]";
@@ -49,6 +83,8 @@ Result<MarkerLayout> parse(const cv::FileStorage& fs, std::string_view name) {
   const int nl = static_cast<int>(name.size());
   const char* nm = name.data();
   MarkerLayout layout;
+  const std::vector<const char*> top_keys = key_names(false), marker_keys = key_names(true);
+  FABMARK_TRY(yaml::Fields(std::string(name), fs.root(), "").only_keys(top_keys));
   const cv::FileNode version = fs["format_version"];
   if (version.empty() || !version.isInt() || static_cast<int>(version) != kFormatVersion) {
     return Status::error(ErrorCode::parse_error, "%.*s: format_version: expected %d", nl, nm, kFormatVersion);
@@ -69,6 +105,7 @@ Result<MarkerLayout> parse(const cv::FileStorage& fs, std::string_view name) {
   for (std::size_t i = 0; i < markers.size(); ++i) {
     const cv::FileNode m = markers[static_cast<int>(i)];
     if (!m.isMap()) return Status::error(ErrorCode::parse_error, "%.*s: markers[%zu]: expected a map", nl, nm, i);
+    FABMARK_TRY(yaml::Fields(std::string(name), m, "markers[" + std::to_string(i) + "]").only_keys(marker_keys));
     MarkerPlacement p;
     FABMARK_TRY(read_vec(m, name, i, "centre", p.centre));
     FABMARK_TRY(read_vec(m, name, i, "normal", p.normal));
@@ -93,6 +130,19 @@ Result<MarkerLayout> parse(const cv::FileStorage& fs, std::string_view name) {
     layout.markers.push_back(p);
   }
   layout.compute_distances();
+  // Printed rings that overlap are not two markers (a duplicated entry, a hand edit).
+  for (std::size_t i = 0; i < layout.markers.size(); ++i) {
+    for (std::size_t j = i + 1; j < layout.markers.size(); ++j) {
+      const double apart = layout.distances(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+      const double need = (layout.markers[i].size + layout.markers[j].size) / 2;
+      if (apart < need) {
+        return Status::error(ErrorCode::invalid_argument,
+                             "%.*s: markers[%zu] and markers[%zu] overlap: centres %.3g mm apart, their rings need "
+                             "%.3g mm",
+                             nl, nm, i, j, apart, need);
+      }
+    }
+  }
   const cv::FileNode dist = fs["distances"];
   if (dist.empty() || !dist.isMap()) {
     return Status::error(ErrorCode::parse_error, "%.*s: distances: expected an opencv-matrix", nl, nm);
@@ -125,6 +175,14 @@ Result<MarkerLayout> parse(const cv::FileStorage& fs, std::string_view name) {
 }
 
 }  // namespace
+
+std::span<const LayoutKey> layout_file_keys() { return kKeys; }
+
+std::string layout_file_table() {
+  std::string t = "| key | type | meaning |\n|---|---|---|\n";
+  for (const LayoutKey& k : kKeys) t += std::string("| `") + k.path + "` | " + k.type + " | " + k.meaning + " |\n";
+  return t;
+}
 
 Result<std::string> encode_layout(const MarkerLayout& layout) {
   MarkerLayout copy = layout;

@@ -65,6 +65,56 @@ TEST(LayoutFile, RejectionNamesFileAndKey) {
   EXPECT_NE(std::string(r.status().message()).find("broken.yaml"), std::string::npos);
 }
 
+TEST(LayoutFile, AnUnknownKeyIsRefusedWithTheNearestName) {
+  auto text = encode_layout(three_markers());
+  ASSERT_TRUE(text.is_ok());
+  std::string typo = *text;
+  typo.replace(typo.find("tangent"), 7, "tangnet");  // in markers[0]
+  auto r = parse_layout(typo, "t.yaml");
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_STREQ(r.status().c_str(), "t.yaml: markers[0]/tangnet: unknown key; did you mean 'tangent'?");
+  std::string extra = *text;
+  extra.replace(extra.find("units:"), 6, "unit:");
+  r = parse_layout(extra, "u.yaml");
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_STREQ(r.status().c_str(), "u.yaml: unit: unknown key; did you mean 'units'?");
+}
+
+// Two rings overlap when their centres are closer than the mean of their outer
+// diameters (each ring reaches s/2 from its centre); a duplicated entry is the
+// extreme case.
+TEST(LayoutFile, OverlappingMarkersAreRefused) {
+  MarkerLayout l = three_markers();
+  l.markers[1].centre = l.markers[0].centre + Eigen::Vector3d(8.4, 0, 0);  // sizes 8 and 9: need 8.5 mm
+  l.compute_distances();
+  auto text = encode_layout(l);
+  ASSERT_TRUE(text.is_ok());
+  auto r = parse_layout(*text, "o.yaml");
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_STREQ(r.status().c_str(),
+               "o.yaml: markers[0] and markers[1] overlap: centres 8.4 mm apart, their rings need 8.5 mm");
+  l.markers[1].centre = l.markers[0].centre + Eigen::Vector3d(8.6, 0, 0);
+  l.compute_distances();
+  text = encode_layout(l);
+  ASSERT_TRUE(text.is_ok());
+  EXPECT_TRUE(parse_layout(*text, "o.yaml").is_ok());
+}
+
+// app/markers/README.md's table between the markers is the schema's, byte for byte.
+TEST(LayoutFile, TheReadmeTableIsTheSchemas) {
+  const auto readme = read_file(std::string(FABMARK_TEST_DATA) + "/../../app/markers/README.md", 1 << 20);
+  ASSERT_TRUE(readme.is_ok()) << readme.status().c_str();
+  const std::string begin = "<!-- layout file keys: generated from app/markers/layout_io.cpp -->\n";
+  const std::string end = "<!-- end of layout file keys -->";
+  const auto b = readme->find(begin);
+  ASSERT_NE(b, std::string::npos) << "app/markers/README.md: no '" << begin << "'";
+  const auto e = readme->find(end, b);
+  ASSERT_NE(e, std::string::npos);
+  EXPECT_EQ(readme->substr(b + begin.size(), e - b - begin.size()), layout_file_table())
+      << "the README's table differs from the schema; the schema's is:\n"
+      << layout_file_table();
+}
+
 TEST(LayoutFile, RejectsADistanceTableThatDisagreesWithTheCentres) {
   MarkerLayout l = three_markers();
   auto text = encode_layout(l);
