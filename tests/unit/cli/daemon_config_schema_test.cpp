@@ -12,6 +12,7 @@
 
 #include "app/cli/daemon_config.hpp"
 #include "platform/atomic_file.hpp"
+#include "tests/unit/generated_section.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -77,17 +78,12 @@ TEST(DaemonConfigSchema, AKeyNotInTheTableIsRefusedWithTheNearestName) {
 
 // The README's section between the markers is the generated table, byte for byte.
 TEST(DaemonConfigSchema, TheReadmeTableIsTheSchemas) {
-  const auto readme = read_file(std::string(FABMARK_TEST_DATA) + "/../../README.md", 1 << 20);
-  ASSERT_TRUE(readme.is_ok()) << readme.status().c_str();
-  const std::string begin = "<!-- fabmarkd config keys: generated from app/cli/daemon_config_schema.cpp -->\n";
-  const std::string end = "<!-- end of fabmarkd config keys -->";
-  const auto b = readme->find(begin);
-  ASSERT_NE(b, std::string::npos) << "README.md: no '" << begin << "'";
-  const auto e = readme->find(end, b);
-  ASSERT_NE(e, std::string::npos);
-  EXPECT_EQ(readme->substr(b + begin.size(), e - b - begin.size()), daemon_config_table())
-      << "README.md's table differs from the schema; the schema's is:\n"
-      << daemon_config_table();
+  const auto section = testing::generated_section(
+      "README.md", "<!-- fabmarkd config keys: generated from app/cli/daemon_config_schema.cpp -->",
+      "<!-- end of fabmarkd config keys -->");
+  ASSERT_TRUE(section.is_ok()) << section.status().c_str();
+  EXPECT_EQ(*section, daemon_config_table()) << "README.md's table differs from the schema; the schema's is:\n"
+                                             << daemon_config_table();
 }
 
 }  // namespace

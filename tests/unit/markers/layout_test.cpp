@@ -12,6 +12,7 @@
 #include "app/markers/paper_objects.hpp"
 #include "app/markers/spread.hpp"
 #include "platform/atomic_file.hpp"
+#include "tests/unit/generated_section.hpp"
 
 namespace fabmark::markers {
 namespace {
@@ -102,17 +103,12 @@ TEST(LayoutFile, OverlappingMarkersAreRefused) {
 
 // app/markers/README.md's table between the markers is the schema's, byte for byte.
 TEST(LayoutFile, TheReadmeTableIsTheSchemas) {
-  const auto readme = read_file(std::string(FABMARK_TEST_DATA) + "/../../app/markers/README.md", 1 << 20);
-  ASSERT_TRUE(readme.is_ok()) << readme.status().c_str();
-  const std::string begin = "<!-- layout file keys: generated from app/markers/layout_io.cpp -->\n";
-  const std::string end = "<!-- end of layout file keys -->";
-  const auto b = readme->find(begin);
-  ASSERT_NE(b, std::string::npos) << "app/markers/README.md: no '" << begin << "'";
-  const auto e = readme->find(end, b);
-  ASSERT_NE(e, std::string::npos);
-  EXPECT_EQ(readme->substr(b + begin.size(), e - b - begin.size()), layout_file_table())
-      << "the README's table differs from the schema; the schema's is:\n"
-      << layout_file_table();
+  const auto section = testing::generated_section("app/markers/README.md",
+                                                  "<!-- layout file keys: generated from app/markers/layout_io.cpp -->",
+                                                  "<!-- end of layout file keys -->");
+  ASSERT_TRUE(section.is_ok()) << section.status().c_str();
+  EXPECT_EQ(*section, layout_file_table()) << "the README's table differs from the schema; the schema's is:\n"
+                                           << layout_file_table();
 }
 
 TEST(LayoutFile, RejectsADistanceTableThatDisagreesWithTheCentres) {
