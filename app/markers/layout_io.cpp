@@ -2,7 +2,6 @@
 #include "app/markers/layout_io.hpp"
 
 #include <cmath>
-#include <cstring>
 #include <exception>
 #include <opencv2/core.hpp>
 #include <opencv2/core/persistence.hpp>
@@ -22,36 +21,23 @@ constexpr int kMaxMarkers = 4096;
 // another layout) would make identification match against the wrong model.
 constexpr double kDistanceTolerance = 1e-3;  // mm
 
-constexpr const char* kMarkerPrefix = "markers[i].";
-
-constexpr LayoutKey kKeys[] = {
-    {"format_version", "integer", "must be 1"},
-    {"mesh", "text", "the mesh file or primitive (`cone`, `bunny`, a path) the layout belongs to"},
-    {"units", "text", "`mm` (informative)"},
-    {"markers", "sequence of maps",
-     "one per marker, index = position in the sequence (the \"layout index\" `fabmark pose` prints); at most 4096"},
-    {"markers[i].centre", "[x, y, z]", "marker centre on the surface"},
-    {"markers[i].normal", "[x, y, z]", "outward unit normal (norm within 1e-3 of 1)"},
-    {"markers[i].tangent", "[x, y, z]",
+constexpr yaml::KeyDoc kKeys[] = {
+    {"format_version", "integer", "required", "must be 1"},
+    {"mesh", "text", "required", "the mesh file or primitive (`cone`, `bunny`, a path) the layout belongs to"},
+    {"units", "text", "none", "`mm` (informative)"},
+    {"markers", "sequence of maps, 1 to 4096", "required",
+     "one per marker, index = position in the sequence (the \"layout index\" `fabmark pose` prints)"},
+    {"markers[i].centre", "[x, y, z]", "required", "marker centre on the surface"},
+    {"markers[i].normal", "[x, y, z]", "required", "outward unit normal (norm within 1e-3 of 1)"},
+    {"markers[i].tangent", "[x, y, z]", "required",
      "in-plane orientation: the texture's +a axis, unit, perpendicular to the normal (within 1e-3)"},
-    {"markers[i].size", "number > 0",
+    {"markers[i].size", "number > 0", "required",
      "s, the ring's outer diameter; two markers whose centres are closer than the mean of their sizes overlap and "
      "are refused"},
-    {"distances", "opencv-matrix, n x n, doubles",
+    {"distances", "opencv-matrix, n x n, doubles", "required",
      "inter-marker distances d_ij between the centres (paper section 3.3, Fig. 4), computed once when the layout is "
      "made; the reader recomputes them and rejects a table that differs by more than 1e-3 mm"},
 };
-
-// The schema's key names at the top level (`marker` false) or in a marker.
-std::vector<const char*> key_names(bool marker) {
-  std::vector<const char*> names;
-  const std::size_t n = std::strlen(kMarkerPrefix);
-  for (const LayoutKey& k : kKeys) {
-    const bool in_marker = std::strncmp(k.path, kMarkerPrefix, n) == 0;
-    if (in_marker == marker) names.push_back(in_marker ? k.path + n : k.path);
-  }
-  return names;
-}
 
 void write_vec(cv::FileStorage& fs, const char* key, const Eigen::Vector3d& v) {
   fs << key << "[:" << v.x() << v.y() << v.z() << "]";
@@ -83,7 +69,8 @@ Result<MarkerLayout> parse(const cv::FileStorage& fs, std::string_view name) {
   const int nl = static_cast<int>(name.size());
   const char* nm = name.data();
   MarkerLayout layout;
-  const std::vector<const char*> top_keys = key_names(false), marker_keys = key_names(true);
+  const std::vector<const char*> top_keys = yaml::keys_under(kKeys, ""),
+                                 marker_keys = yaml::keys_under(kKeys, "markers[i].");
   FABMARK_TRY(yaml::Fields(std::string(name), fs.root(), "").only_keys(top_keys));
   const cv::FileNode version = fs["format_version"];
   if (version.empty() || !version.isInt() || static_cast<int>(version) != kFormatVersion) {
@@ -176,13 +163,9 @@ Result<MarkerLayout> parse(const cv::FileStorage& fs, std::string_view name) {
 
 }  // namespace
 
-std::span<const LayoutKey> layout_file_keys() { return kKeys; }
+std::span<const yaml::KeyDoc> layout_file_keys() { return kKeys; }
 
-std::string layout_file_table() {
-  std::string t = "| key | type | meaning |\n|---|---|---|\n";
-  for (const LayoutKey& k : kKeys) t += std::string("| `") + k.path + "` | " + k.type + " | " + k.meaning + " |\n";
-  return t;
-}
+std::string layout_file_table() { return yaml::key_table(kKeys); }
 
 Result<std::string> encode_layout(const MarkerLayout& layout) {
   MarkerLayout copy = layout;

@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "app/markers/layout.hpp"
+#include "app/rig/yaml_file.hpp"
 #include "platform/status.hpp"
 
 namespace fabmark::markers {
@@ -24,12 +25,7 @@ Result<MarkerLayout> read_layout(const std::string& path);
 // The file's keys, once: the reader refuses any other (naming the nearest), and
 // the README's table is layout_file_table() (LayoutFile.TheReadmeTableIsTheSchemas).
 // `path` is "key" at the top level, "markers[i].key" in a marker.
-struct LayoutKey {
-  const char* path;
-  const char* type;
-  const char* meaning;
-};
-std::span<const LayoutKey> layout_file_keys();
-std::string layout_file_table();  // Markdown: key, type, meaning
+std::span<const yaml::KeyDoc> layout_file_keys();
+std::string layout_file_table();  // Markdown: yaml::key_table
 
 }  // namespace fabmark::markers

@@ -262,4 +262,24 @@ Status Fields::only_keys(std::span<const char* const> known) const {
   return Status::ok();
 }
 
+std::string key_table(std::span<const KeyDoc> keys) {
+  std::string t = "| key | type | default | meaning |\n|---|---|---|---|\n";
+  for (const KeyDoc& k : keys)
+    t += std::string("| `") + k.path + "` | " + k.type + " | " + k.fallback + " | " + k.meaning + " |\n";
+  return t;
+}
+
+std::vector<const char*> keys_under(std::span<const KeyDoc> keys, std::string_view parent) {
+  std::vector<const char*> names;
+  for (const KeyDoc& k : keys) {
+    const std::string_view path = k.path;
+    if (path.substr(0, parent.size()) != parent) continue;
+    const std::string_view rest = path.substr(parent.size());
+    // Only the keys directly under `parent`.
+    if (rest.find_first_of("/.[") != std::string_view::npos) continue;
+    names.push_back(k.path + parent.size());
+  }
+  return names;
+}
+
 }  // namespace fabmark::yaml

@@ -12,6 +12,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "platform/status.hpp"
 
@@ -51,6 +52,21 @@ Status parse_yaml(const std::string& text, const std::string& name, cv::FileStor
 Status opencv_parse_ends(const std::string& text, std::string_view name);
 
 enum class Need : bool { optional, required };
+
+// One key of a file kind's schema, for its documentation: a reader names its keys
+// from such a table and the README's table is key_table() of it, tested equal.
+// `path` is "key", "parent/key", or "list[i].key".
+struct KeyDoc {
+  const char* path;
+  const char* type;      // with the range accepted
+  const char* fallback;  // what an absent key means ("required" when it must be there)
+  const char* meaning;
+};
+// Markdown: key, type, default, meaning.
+std::string key_table(std::span<const KeyDoc> keys);
+// The last component of each path under `parent` ("" for the top level; "trajectory/",
+// "markers[i]."), for Fields::only_keys.
+std::vector<const char*> keys_under(std::span<const KeyDoc> keys, std::string_view parent);
 
 // Typed reads below one map node. `where` is the node's key path ("" for the root).
 class Fields {

@@ -29,18 +29,32 @@ geometry::RigidTransform default_pose(const rig::VirtualWorld& rig) {
   return p;
 }
 
-Status read_vector(const cv::FileNode& node, const char* key, const std::string& path, Eigen::Vector3d& out) {
-  const cv::FileNode n = node[key];
-  if (n.empty()) return Status::ok();
-  if (!n.isSeq() || n.size() != 3) {
-    return Status::error(ErrorCode::parse_error, "%s: key 'trajectory/%s': expected [x, y, z]", path.c_str(), key);
-  }
+constexpr yaml::KeyDoc kKeys[] = {
+    {"object", "text", "`cone`",
+     "`cone`, `ball`, `cylinder`, `cube`, `bunny` or a mesh file (.ply, .obj, .stl); the cone carries its 17-marker "
+     "test layout, the others none"},
+    {"appearance", "text", "`naive`", "the printed markers: `naive`, `smoothing` or `covering`"},
+    {"trajectory", "map", "still at the default pose", "how the object moves (`app/sim/trajectory.hpp`)"},
+    {"trajectory/centre_t", "[x, y, z], each -5000 to 5000", "the working volume's centre",
+     "the motion's centre, mm in the IR-left camera's frame"},
+    {"trajectory/centre_rotation", "[rx, ry, rz], each -7 to 7", "apex up, leaning 0.5 rad towards the cameras",
+     "the orientation at the centre, axis-angle, rad"},
+    {"trajectory/amplitude_mm", "[x, y, z], each 0 to 1000", "[0, 0, 0]", "sinusoidal sway per axis, mm"},
+    {"trajectory/period_s", "number, 0.01 to 3600", "8", "the sway's and the wobble's period, s"},
+    {"trajectory/spin_rad_per_s", "number, -100 to 100", "0", "spin about the model's z axis, rad/s"},
+    {"trajectory/wobble_rad", "number, -1.6 to 1.6", "0", "tilt about the camera's x axis over the period, rad"},
+};
+
+// A 3-vector whose every element lies in [lo, hi]; unchanged when absent.
+Status read_vector(const yaml::Fields& f, const char* key, double lo, double hi, Eigen::Vector3d& out) {
+  if (!f.has(key)) return Status::ok();
+  cv::Mat v;
+  FABMARK_TRY(f.matrix(key, 1, 3, v));  // three finite numbers
   for (int i = 0; i < 3; ++i) {
-    if (!n[i].isReal() && !n[i].isInt()) {
-      return Status::error(ErrorCode::parse_error, "%s: key 'trajectory/%s': element %d is not a number", path.c_str(),
-                           key, i);
-    }
-    out(i) = static_cast<double>(n[i]);
+    const double x = v.at<double>(0, i);
+    if (!(x >= lo && x <= hi))
+      return f.error(ErrorCode::out_of_range, key, "element %d, %g, is outside %g to %g", i, x, lo, hi);
+    out(i) = x;
   }
   return Status::ok();
 }
@@ -69,52 +83,35 @@ Result<Scene> default_scene(const rig::VirtualWorld& rig) {
 Result<Scene> read_scene(const std::string& path, const rig::VirtualWorld& rig) {
   cv::FileStorage fs;
   FABMARK_TRY(yaml::open_yaml(path, 1 << 20, fs));
+  const yaml::Fields f(path, fs.root(), "");
+  FABMARK_TRY(f.only_keys(yaml::keys_under(kKeys, "")));
   Scene s;
-  const cv::FileNode obj = fs["object"];
-  if (!obj.empty()) {
-    if (!obj.isString())
-      return Status::error(ErrorCode::parse_error, "%s: key 'object': expected a name or a path", path.c_str());
-    s.object = static_cast<std::string>(obj);
-  }
+  FABMARK_TRY(f.text("object", s.object));
   auto mesh = load_object(s.object);
-  if (!mesh) {
-    Status st = mesh.status();
-    return st.prefix("%s: key 'object': ", path.c_str());
-  }
+  if (!mesh) return f.error(mesh.status().code(), "object", "%s", mesh.status().c_str());
   s.mesh = std::move(*mesh);
   if (s.object == "cone") s.layout = cone_test_layout(s.mesh);
-  const cv::FileNode app = fs["appearance"];
-  if (!app.empty() && (!app.isString() || !markers::parse_appearance(static_cast<std::string>(app), s.appearance))) {
-    return Status::error(ErrorCode::parse_error, "%s: key 'appearance': expected naive, smoothing or covering",
-                         path.c_str());
-  }
+  std::string appearance = "naive";
+  FABMARK_TRY(f.text("appearance", appearance));
+  if (!markers::parse_appearance(appearance, s.appearance))
+    return f.error(ErrorCode::invalid_argument, "appearance", "'%s': expected naive, smoothing or covering",
+                   appearance.c_str());
   s.trajectory.centre = default_pose(rig);
-  const cv::FileNode tr = fs["trajectory"];
-  if (!tr.empty()) {
+  if (f.has("trajectory")) {
+    const yaml::Fields tr = f.child("trajectory");
+    FABMARK_TRY(tr.only_keys(yaml::keys_under(kKeys, "trajectory/")));
     Eigen::Vector3d rot = geometry::axis_angle_from_rotation(s.trajectory.centre.R);
-    FABMARK_TRY(read_vector(tr, "centre_t", path, s.trajectory.centre.t));
-    FABMARK_TRY(read_vector(tr, "centre_rotation", path, rot));
+    FABMARK_TRY(read_vector(tr, "centre_t", -5000, 5000, s.trajectory.centre.t));
+    FABMARK_TRY(read_vector(tr, "centre_rotation", -7, 7, rot));
     s.trajectory.centre.R = geometry::rotation_from_axis_angle(rot);
-    FABMARK_TRY(read_vector(tr, "amplitude_mm", path, s.trajectory.amplitude_mm));
-    for (const char* key : {"period_s", "spin_rad_per_s", "wobble_rad"}) {
-      const cv::FileNode n = tr[key];
-      if (n.empty()) continue;
-      if (!n.isReal() && !n.isInt()) {
-        return Status::error(ErrorCode::parse_error, "%s: key 'trajectory/%s': expected a number", path.c_str(), key);
-      }
-      const double v = static_cast<double>(n);
-      if (std::string(key) == "period_s") {
-        if (!(v > 0))
-          return Status::error(ErrorCode::out_of_range, "%s: key 'trajectory/period_s': must be > 0", path.c_str());
-        s.trajectory.period_s = v;
-      } else if (std::string(key) == "spin_rad_per_s") {
-        s.trajectory.spin_rad_per_s = v;
-      } else {
-        s.trajectory.wobble_rad = v;
-      }
-    }
+    FABMARK_TRY(read_vector(tr, "amplitude_mm", 0, 1000, s.trajectory.amplitude_mm));
+    FABMARK_TRY(tr.number("period_s", 0.01, 3600, s.trajectory.period_s));
+    FABMARK_TRY(tr.number("spin_rad_per_s", -100, 100, s.trajectory.spin_rad_per_s));
+    FABMARK_TRY(tr.number("wobble_rad", -1.6, 1.6, s.trajectory.wobble_rad));
   }
   return s;
 }
+
+std::span<const yaml::KeyDoc> scene_file_keys() { return kKeys; }
 
 }  // namespace fabmark::sim
