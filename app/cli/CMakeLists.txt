@@ -6,7 +6,7 @@ target_link_libraries(fabmark_cli_args PUBLIC fabmark_platform PRIVATE fabmark_w
 # Choosing and assembling a rig (the only place that does, ARCHITECTURE.md): the
 # hardware rig over the drivers, the virtual rig over app/sim, the appliance on
 # either. A library so fabmark, fabmarkd and the tests share it.
-add_library(fabmark_cli_assembly hardware_rig.cpp hardware_appliance.cpp ir_flow_log.cpp scanout_copy.cpp rig_option.cpp rig_calibration_run.cpp)
+add_library(fabmark_cli_assembly hardware_rig.cpp hardware_appliance.cpp camera_flow_log.cpp scanout_copy.cpp rig_option.cpp rig_calibration_run.cpp)
 target_link_libraries(fabmark_cli_assembly PUBLIC fabmark_cli_args fabmark_rig fabmark_driver_v4l2 fabmark_driver_gpiod
                       fabmark_driver_drm fabmark_eval fabmark_sim fabmark_markers fabmark_pipeline_stages
                       fabmark_pipeline_compensation fabmark_compensation fabmark_sim_rgb fabmark_pipeline_calibration

@@ -6,7 +6,7 @@
 // runs, WATCHDOG=1 at half the watchdog interval only while the loop presents
 // frames (a stalled loop lets the watchdog fire), STATUS= with the frame rate and
 // the tracking state ("no IR pairs" when the cameras deliver none; stderr says why,
-// ir_flow_log.hpp). Exit 78: the config or a file it names is wrong; 64: the
+// camera_flow_log.hpp). Exit 78: the config or a file it names is wrong; 64: the
 // command line is (neither restarts; app/cli/daemon_exit.hpp).
 //
 // Config (YAML; every key is checked, unknown keys are refused): the keys, their
@@ -24,7 +24,7 @@
 #include "app/cli/daemon_config.hpp"
 #include "app/cli/daemon_exit.hpp"
 #include "app/cli/hardware_appliance.hpp"
-#include "app/cli/ir_flow_log.hpp"
+#include "app/cli/camera_flow_log.hpp"
 #include "app/cli/rig_calibration_run.hpp"
 #include "app/cli/scanout_copy.hpp"
 #include "app/eval/virtual_appliance.hpp"
@@ -193,7 +193,7 @@ int main(int argc, char** argv) {
   // On the clock, not counted in sleeps: a sleep can overrun (an emulated or a
   // loaded machine), and the frame rate must not read high for it.
   MonoNs last_ping_ns = monotonic_now_ns();
-  cli::IrFlowLog ir_flow(cli::sample_ir_flow(appliance, last_ping_ns), stderr);
+  cli::CameraFlowLog camera_flow(cli::sample_camera_flow(appliance, last_ping_ns), stderr);
   while (!finished.load()) {
     // 5 ms: the loop's end (a stop request) is seen at once, not a share of the
     // 100 ms that SIGTERM to exit may take.
@@ -208,7 +208,7 @@ int main(int argc, char** argv) {
       // "tracking": a pose from IR frames exposed within the last ping interval
       // (the mailbox keeps the last pose found, however old).
       const bool fresh = appliance.latest_pose(pose) && now_ns - pose.exposure_ns < static_cast<MonoNs>(ping * 1e9);
-      const bool pairs_flow = ir_flow.update(cli::sample_ir_flow(appliance, now_ns));
+      const bool pairs_flow = camera_flow.update(cli::sample_camera_flow(appliance, now_ns));
       char state[48] = "searching";
       if (!pairs_flow)
         std::snprintf(state, sizeof state, "no IR pairs");

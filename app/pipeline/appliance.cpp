@@ -37,15 +37,21 @@ void copy_truncated(char* dst, std::size_t cap, const char* src) {
 Appliance::Appliance(hal::Rig rig, PoseStage& tracker, ProjectionStage& projection, ApplianceConfig config)
     : rig_(rig), tracker_(tracker), projection_(projection), config_(config), predictor_(config.prediction) {}
 
-void Appliance::recover_camera(hal::Camera& camera, const char* name, const Status& why,
-                               const std::atomic<bool>& stop) {
-  cameras_down_.store(true, std::memory_order_release);
+void Appliance::publish_loss(Mailbox<CameraFault>& faults, std::atomic<MonoNs>& back, const char* name,
+                             const Status& why) {
   CameraFault fault;
   copy_truncated(fault.camera, sizeof fault.camera, name);
   copy_truncated(fault.message, sizeof fault.message, why.c_str());
   fault.at_ns = monotonic_now_ns();
-  back_ns_.store(0, std::memory_order_release);
-  camera_faults_.publish(fault);
+  // Cleared before the fault is seen: a return read after it is this loss's.
+  back.store(0, std::memory_order_release);
+  faults.publish(fault);
+}
+
+void Appliance::recover_camera(hal::Camera& camera, const char* name, const Status& why,
+                               const std::atomic<bool>& stop) {
+  cameras_down_.store(true, std::memory_order_release);
+  publish_loss(camera_faults_, back_ns_, name, why);
   double backoff = config_.retry_backoff_min_s;
   while (!stop.load(std::memory_order_acquire)) {
     (void)camera.stop();  // closing a lost device may fail; reopening is what counts
@@ -157,6 +163,7 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
   MonoNs last_good_at = 0;
   MonoNs last_vblank = 0;
   std::uint64_t presented = 0;
+  bool rgb_down = false;  // the RGB camera said device_lost and has given no frame since
   Status result = Status::ok();
   while (!stop.load(std::memory_order_acquire) && (max_frames == 0 || presented < max_frames)) {
     if (config_.allocation_window_frames > 0 && presented == config_.allocation_window_start)
@@ -254,7 +261,18 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
       std::optional<hal::FrameView> newest_rgb;
       while (true) {
         auto rgb = rig_.rgb->wait(monotonic_now_ns());
-        if (!rgb) break;
+        if (!rgb) {
+          // Told once per outage (each wait while it is lost says so again).
+          if (rgb.status().code() == ErrorCode::device_lost && !rgb_down) {
+            rgb_down = true;
+            publish_loss(rgb_faults_, rgb_back_ns_, "RGB", rgb.status());
+          }
+          break;
+        }
+        if (rgb_down) {
+          rgb_down = false;
+          rgb_back_ns_.store(monotonic_now_ns(), std::memory_order_release);
+        }
         stats_.rgb_latency_ms.add(monotonic_now_ns() - rgb->exposure_start_ns);
         ++stats_.rgb_frames;
         if (newest_rgb) {

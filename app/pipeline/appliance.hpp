@@ -79,7 +79,7 @@ struct ApplianceStats {
 // The last camera the capture thread found lost, and why: for the supervisor's log
 // (the loop itself only counts). A fixed-size value, so the mailbox stays lock-free.
 struct CameraFault {
-  char camera[16] = {};    // "IR-left", "IR-right"
+  char camera[16] = {};    // "IR-left", "IR-right", "RGB"
   char message[200] = {};  // the driver's Status text
   MonoNs at_ns = 0;        // CLOCK_MONOTONIC
 };
@@ -107,9 +107,17 @@ class Appliance {
   }
   // When the first pair after the newest camera loss was captured (0: none yet).
   [[nodiscard]] MonoNs back_after_loss_ns() const noexcept { return back_ns_.load(std::memory_order_acquire); }
-  // The newest camera loss; `version` grows with each (see Mailbox::read).
+  // The newest IR camera loss; `version` grows with each (see Mailbox::read).
   bool latest_camera_fault(CameraFault& out, std::uint64_t* version = nullptr) const noexcept {
     return camera_faults_.read(out, version);
+  }
+  // The RGB camera's, which its driver reopens itself (the loop never waits for
+  // it): the newest loss, and when its first frame after that loss came (0: none yet).
+  bool latest_rgb_fault(CameraFault& out, std::uint64_t* version = nullptr) const noexcept {
+    return rgb_faults_.read(out, version);
+  }
+  [[nodiscard]] MonoNs rgb_back_after_loss_ns() const noexcept {
+    return rgb_back_ns_.load(std::memory_order_acquire);
   }
   // Counters are only consistent after run() returned, or approximate during it.
   [[nodiscard]] const ApplianceStats& stats() const noexcept { return stats_; }
@@ -119,6 +127,8 @@ class Appliance {
   void capture_loop(const std::atomic<bool>& stop, const std::atomic<bool>& requested);
   Status process_loop(const std::atomic<bool>& stop, std::uint64_t max_frames);
   void recover_camera(hal::Camera& camera, const char* name, const Status& why, const std::atomic<bool>& stop);
+  static void publish_loss(Mailbox<CameraFault>& faults, std::atomic<MonoNs>& back, const char* name,
+                           const Status& why);
 
   hal::Rig rig_;
   PoseStage& tracker_;
@@ -129,6 +139,7 @@ class Appliance {
   SpscRing<FramePair, 16> done_;
   Mailbox<PoseSample> poses_;
   Mailbox<CameraFault> camera_faults_;
+  Mailbox<CameraFault> rgb_faults_;
   ApplianceStats stats_;
   std::atomic<bool> capture_running_{false};
   std::atomic<std::uint64_t> captured_count_{0};
@@ -136,6 +147,7 @@ class Appliance {
   std::atomic<std::uint64_t> recoveries_count_{0};
   std::atomic<bool> cameras_down_{false};
   std::atomic<MonoNs> back_ns_{0};
+  std::atomic<MonoNs> rgb_back_ns_{0};
   std::atomic<std::uint64_t> progress_{0};
 };
 

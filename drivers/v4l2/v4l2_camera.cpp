@@ -213,12 +213,13 @@ Status V4l2Camera::queue(int index) {
   buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   buf.memory = V4L2_MEMORY_MMAP;
   buf.index = static_cast<std::uint32_t>(index);
+  // vb2 refuses QBUF with EIO once the queue is broken (vb2_queue_error), as it
+  // does DQBUF: a released frame re-queued may be the first to find out, so the
+  // errno is kept for stream_broken().
+  buffer_errno_ = 0;
   if (xioctl(sys_, fd_.get(), VIDIOC_QBUF, &buf) == -1) {
-    const int err = errno;
-    // vb2 refuses QBUF with EIO once the queue is broken (vb2_queue_error), as it
-    // does DQBUF: a released frame re-queued may be the first to find out.
-    if (err == EIO) return Status::error(ErrorCode::device_lost, "%s", sys_error(path(), "VIDIOC_QBUF", err).c_str());
-    return sys_error(path(), "VIDIOC_QBUF", err);
+    buffer_errno_ = errno;
+    return sys_error(path(), "VIDIOC_QBUF", buffer_errno_);
   }
   slots_[index].queued = true;
   return Status::ok();
@@ -238,7 +239,7 @@ Status V4l2Camera::start() {
   if (streaming_) return Status::ok();
   if (!lost_) {
     Status s = stream_on();
-    if (!s) return s.code() == ErrorCode::device_lost ? lose(s) : s;
+    if (!s) return stream_broken(s) ? lose(s) : s;
   }
   streaming_ = true;  // a lost device is reopened and started by wait()
   return Status::ok();
@@ -319,10 +320,10 @@ Result<hal::FrameView> V4l2Camera::dequeue() {
   v4l2_buffer buf{};
   buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   buf.memory = V4L2_MEMORY_MMAP;
-  dequeue_errno_ = 0;
+  buffer_errno_ = 0;
   if (xioctl(sys_, fd_.get(), VIDIOC_DQBUF, &buf) == -1) {
-    dequeue_errno_ = errno;
-    return sys_error(path(), "VIDIOC_DQBUF", errno);
+    buffer_errno_ = errno;
+    return sys_error(path(), "VIDIOC_DQBUF", buffer_errno_);
   }
   const int index = static_cast<int>(buf.index);
   if (index < 0 || index >= buffer_count_)
@@ -377,16 +378,12 @@ Result<hal::FrameView> V4l2Camera::wait(MonoNs deadline_ns) {
     for (int i = 0; i < buffer_count_; ++i) {
       if (slots_[i].queued || slots_[i].held) continue;
       Status s = queue(i);
-      if (!s) return s.code() == ErrorCode::device_lost ? lose(s) : s;
+      if (!s) return stream_broken(s) ? lose(s) : s;
     }
     auto frame = dequeue();
     if (frame) return frame;
-    const ErrorCode code = frame.status().code();
-    // ENODEV: unplugged. EIO: the driver broke the stream (vb2_queue_error; a USB
-    // camera's transfer error), and only stopping it recovers. Either way: close
-    // now, reopen with back-off.
-    if (code == ErrorCode::device_lost || dequeue_errno_ == EIO) return lose(frame.status());
-    if (code != ErrorCode::busy) return frame.status();
+    if (stream_broken(frame.status())) return lose(frame.status());
+    if (frame.status().code() != ErrorCode::busy) return frame.status();
 
     const MonoNs now = sys_.now_ns();
     if (now >= deadline_ns) return Status::error(ErrorCode::timeout, "%s: no frame before the deadline", path());
@@ -404,7 +401,7 @@ Result<hal::FrameView> V4l2Camera::wait(MonoNs deadline_ns) {
       // DQBUF tells which (ENODEV for a vanished device).
       auto again = dequeue();
       if (again) return again;
-      if (again.status().code() == ErrorCode::device_lost || dequeue_errno_ == EIO) return lose(again.status());
+      if (stream_broken(again.status())) return lose(again.status());
       Status s = again.status();
       return s.prefix("poll reported POLLERR: ");
     }
@@ -426,7 +423,7 @@ void V4l2Camera::release(const FrameView& frame) {
   if (!streaming_ || lost_) return;
   Status s = queue(index);
   // release() cannot report; a lost device shows up at the next wait().
-  if (!s && s.code() == ErrorCode::device_lost) static_cast<void>(lose(s));
+  if (!s && stream_broken(s)) static_cast<void>(lose(s));
 }
 
 }  // namespace fabmark::drivers::v4l2

@@ -72,6 +72,12 @@ class V4l2Camera final : public hal::Camera {
   Result<FrameView> dequeue();
   Status reopen(MonoNs deadline_ns);
   Status lose(const Status& why);
+  // ENODEV: unplugged. EIO from QBUF or DQBUF: the driver broke the stream
+  // (vb2_queue_error; a USB camera's transfer error) and only closing it
+  // recovers. Either way the caller lose()s the device and reopens with back-off.
+  [[nodiscard]] bool stream_broken(const Status& s) const noexcept {
+    return s.code() == ErrorCode::device_lost || buffer_errno_ == EIO;
+  }
   [[nodiscard]] const char* path() const noexcept { return config_.path.c_str(); }
 
   Sys& sys_;
@@ -88,7 +94,7 @@ class V4l2Camera final : public hal::Camera {
   std::uint32_t generation_ = 0;
   bool streaming_ = false;  // what the caller asked for (start/stop)
   bool lost_ = false;
-  int dequeue_errno_ = 0;  // errno of the last failed VIDIOC_DQBUF (EIO: the stream is broken)
+  int buffer_errno_ = 0;  // errno of the last VIDIOC_QBUF or VIDIOC_DQBUF, 0 when it worked
   MonoNs backoff_ns_ = 0;
   MonoNs next_reopen_ns_ = 0;
   Status last_loss_;   // the newest failure: the loss or a failed reopen after it

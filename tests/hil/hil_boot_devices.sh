@@ -117,7 +117,7 @@ still_running "after a watchdog interval" "$restarts" $((wd_s + 1))
 # 2. vivid's error injection on IR-left, one fault at a time. The control sits on
 # the capture node fabmarkd streams from; v4l2-ctl opens it beside the daemon.
 ir_left=/dev/video0
-# fabmarkd's journal lines about the IR stream (ir_flow_log.hpp).
+# fabmarkd's journal lines about the IR stream (camera_flow_log.hpp).
 ir_flow_lines() { journalctl -b -u "$unit" --no-pager -o cat | grep -E 'fabmarkd: (IR-(left|right) lost|IR pairs|no IR pairs)' || true; }
 # What the loop looked like, for a failure's report.
 dump_ir_state() {

@@ -307,6 +307,53 @@ TEST(Appliance, TheRgbCameraIsNeverWaitedForAndEachFrameTellsTheStageItsVblank) 
   EXPECT_GE(rgb.delivered, 60 / 3);
 }
 
+// An RGB camera unplugged from its 10th look to its 30th: its driver says
+// device_lost on each of them (as V4l2Camera does while it reopens), then delivers.
+class UnpluggedRgbCamera final : public hal::Camera {
+ public:
+  UnpluggedRgbCamera() : inner_(kMode, images()) {}
+  [[nodiscard]] hal::CameraMode mode() const override { return inner_.mode(); }
+  Status start() override { return inner_.start(); }
+  Status stop() override { return inner_.stop(); }
+  Result<hal::FrameView> wait(MonoNs deadline) override {
+    ++looks;
+    if (looks >= 10 && looks < 30) return Status::error(ErrorCode::device_lost, "/dev/video4: unplugged (look %d)", looks);
+    if (looks % 2 == 0) return Status::error(ErrorCode::timeout, "no frame yet");
+    return inner_.wait(deadline + 1'000'000'000);
+  }
+  void release(const hal::FrameView& f) override { inner_.release(f); }
+  int looks = 0;
+
+ private:
+  hal::FakeCamera inner_;
+};
+
+TEST(Appliance, TheRgbCamerasLossIsPublishedOnceAndItsReturnTimed) {
+  hal::FakeCamera left(kMode, images()), right(kMode, images());
+  UnpluggedRgbCamera rgb;
+  hal::FakeStrobe strobe;
+  hal::FakeProjector projector({8, 4, 1000}, 2, true);
+  MockPoseStage tracker;
+  EXPECT_CALL(tracker, track(_)).WillRepeatedly(Invoke([](const FramePair& f) { return tracked_at(f.index); }));
+  CountingProjection projection(projector);
+  hal::Rig rig{&left, &right, &rgb, &strobe, &projector};
+  Appliance app(rig, tracker, projection, test_config());
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(app.run(stop, 60).is_ok());
+  // The projection never waited for the camera, lost or not.
+  EXPECT_EQ(projection.shown, 60);
+  ASSERT_GE(rgb.looks, 40);
+  CameraFault fault;
+  std::uint64_t version = 0;
+  ASSERT_TRUE(app.latest_rgb_fault(fault, &version));
+  EXPECT_EQ(version, 1u);  // 20 looks said device_lost: one outage, told once
+  EXPECT_STREQ(fault.camera, "RGB");
+  EXPECT_STREQ(fault.message, "/dev/video4: unplugged (look 10)");
+  EXPECT_GT(app.rgb_back_after_loss_ns(), fault.at_ns);  // frames came after it
+  // The IR cameras' mailbox is not the RGB camera's.
+  EXPECT_FALSE(app.latest_camera_fault(fault));
+}
+
 }  // namespace
 }  // namespace fabmark::pipeline
 
