@@ -16,7 +16,7 @@ namespace fabmark::cli {
 
 // One mailbox of camera losses and the time its stream came back.
 struct CameraLossSample {
-  std::uint64_t version = 0;   // 0: no loss published yet
+  std::uint64_t version = 0;    // 0: no loss published yet
   pipeline::CameraFault fault;  // the newest, when version > 0
   MonoNs back_ns = 0;           // the first frame after the newest loss (0: none yet)
 };
@@ -32,8 +32,7 @@ struct CameraFlowSample {
 class CameraFlowLog {
  public:
   // `out` takes one line per event (stderr: the journal under systemd).
-  CameraFlowLog(const CameraFlowSample& start, std::FILE* out)
-      : out_(out), last_(start), last_flow_ns_(start.now_ns) {}
+  CameraFlowLog(const CameraFlowSample& start, std::FILE* out) : out_(out), last_(start), last_flow_ns_(start.now_ns) {}
 
   // True while IR pairs arrived since the previous call.
   bool update(const CameraFlowSample& now);

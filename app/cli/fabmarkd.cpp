@@ -21,10 +21,10 @@
 #include <thread>
 
 #include "app/cli/args.hpp"
+#include "app/cli/camera_flow_log.hpp"
 #include "app/cli/daemon_config.hpp"
 #include "app/cli/daemon_exit.hpp"
 #include "app/cli/hardware_appliance.hpp"
-#include "app/cli/camera_flow_log.hpp"
 #include "app/cli/rig_calibration_run.hpp"
 #include "app/cli/scanout_copy.hpp"
 #include "app/eval/virtual_appliance.hpp"

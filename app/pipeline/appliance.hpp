@@ -116,9 +116,7 @@ class Appliance {
   bool latest_rgb_fault(CameraFault& out, std::uint64_t* version = nullptr) const noexcept {
     return rgb_faults_.read(out, version);
   }
-  [[nodiscard]] MonoNs rgb_back_after_loss_ns() const noexcept {
-    return rgb_back_ns_.load(std::memory_order_acquire);
-  }
+  [[nodiscard]] MonoNs rgb_back_after_loss_ns() const noexcept { return rgb_back_ns_.load(std::memory_order_acquire); }
   // Counters are only consistent after run() returned, or approximate during it.
   [[nodiscard]] const ApplianceStats& stats() const noexcept { return stats_; }
 

@@ -48,8 +48,8 @@ class CameraFlowLogTest : public ::testing::Test {
 
 // The sample at `s` seconds with `pairs` so far and fault `version` (from `camera`,
 // at `fault_s`) the newest.
-CameraFlowSample with_fault(double s, std::uint64_t pairs, std::uint64_t version, const char* camera, const char* message,
-                        double fault_s) {
+CameraFlowSample with_fault(double s, std::uint64_t pairs, std::uint64_t version, const char* camera,
+                            const char* message, double fault_s) {
   CameraFlowSample x = at(s, pairs);
   x.ir.version = version;
   x.ir.fault = fault(camera, message, fault_s);

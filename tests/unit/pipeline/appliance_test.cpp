@@ -317,7 +317,8 @@ class UnpluggedRgbCamera final : public hal::Camera {
   Status stop() override { return inner_.stop(); }
   Result<hal::FrameView> wait(MonoNs deadline) override {
     ++looks;
-    if (looks >= 10 && looks < 30) return Status::error(ErrorCode::device_lost, "/dev/video4: unplugged (look %d)", looks);
+    if (looks >= 10 && looks < 30)
+      return Status::error(ErrorCode::device_lost, "/dev/video4: unplugged (look %d)", looks);
     if (looks % 2 == 0) return Status::error(ErrorCode::timeout, "no frame yet");
     return inner_.wait(deadline + 1'000'000'000);
   }
