@@ -31,12 +31,9 @@ Result<DaemonConfig> parse_config(const std::string& text, const std::string& pa
   FABMARK_TRY(yaml::parse_yaml(text, path, fs));
   const yaml::Fields f(path, fs.root(), "");
   // Names and ranges from the schema (daemon_config_schema.cpp), the README's table.
-  std::vector<const char*> names;
-  for (const ConfigKey& k : daemon_config_keys()) names.push_back(k.name);
-  FABMARK_TRY(f.only_keys(names));
+  FABMARK_TRY(f.only_keys(yaml::keys_under(daemon_config_keys(), "")));
   const auto number = [&](const char* key, double& out) {
-    const ConfigKey& k = daemon_config_key(key);
-    return f.number(key, k.lo, k.hi, out);
+    return f.number(yaml::key_at(daemon_config_keys(), key), out);
   };
   DaemonConfig c;
   FABMARK_TRY(f.text("rig", c.rig));
@@ -53,8 +50,7 @@ Result<DaemonConfig> parse_config(const std::string& text, const std::string& pa
     return f.error(ErrorCode::invalid_argument, "appearance", "'%s': expected naive, smoothing or covering",
                    appearance.c_str());
   FABMARK_TRY(number("rate_hz", c.rate_hz));
-  const ConfigKey& seed = daemon_config_key("seed");
-  FABMARK_TRY(f.integer("seed", static_cast<long long>(seed.lo), static_cast<long long>(seed.hi), c.seed));
+  FABMARK_TRY(f.integer(yaml::key_at(daemon_config_keys(), "seed"), c.seed));
   FABMARK_TRY(f.flag("compensation", c.compensation));
   FABMARK_TRY(f.text("calibration_dir", c.calibration_dir));
   FABMARK_TRY(number("hold_pose_s", c.hold_pose_s));
@@ -66,10 +62,9 @@ Result<DaemonConfig> parse_config(const std::string& text, const std::string& pa
   FABMARK_TRY(number("specular", specular));
   std::optional<Eigen::Vector3f> viewer;
   if (f.has("viewer")) {
-    cv::Mat v;  // CV_64F, finite (Fields::matrix checks)
-    FABMARK_TRY(f.matrix("viewer", 1, 3, v));
-    viewer = Eigen::Vector3f(static_cast<float>(v.at<double>(0, 0)), static_cast<float>(v.at<double>(0, 1)),
-                             static_cast<float>(v.at<double>(0, 2)));
+    std::array<double, 3> v{};  // finite (Fields::vector3 checks)
+    FABMARK_TRY(f.vector3(yaml::key_at(daemon_config_keys(), "viewer"), v));
+    viewer = Eigen::Vector3f(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
   }
   auto chosen = make_texture(texture, specular, viewer);
   if (!chosen) return f.error(chosen.status().code(), "texture", "%s", chosen.status().c_str());

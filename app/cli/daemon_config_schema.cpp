@@ -1,75 +1,69 @@
 // SPDX-License-Identifier: MIT
 #include "app/cli/daemon_config_schema.hpp"
 
-#include <cstdio>
-#include <cstdlib>
-
 namespace fabmark::cli {
 
 namespace {
 
-using T = ConfigKeyType;
+using T = yaml::KeyType;
 
-constexpr ConfigKey kKeys[] = {
-    {"rig", T::text, 0, 0, "`virtual`",
+constexpr yaml::Key kKeys[] = {
+    {"rig",
+     T::text,
+     {},
+     "`virtual`",
      "`virtual` (the built-in virtual rig) or a rig file from `fabmark calibrate`: one with a `devices:` section "
      "runs on those devices, one without on the virtual rig it describes"},
-    {"rig_file", T::text, 0, 0, "", "the older spelling of a rig file (`rig: virtual` and `rig_file: PATH`)"},
-    {"layout", T::text, 0, 0, "the evenly spread layout (virtual rig only)",
+    {"rig_file", T::text, {}, "none", "the older spelling of a rig file (`rig: virtual` and `rig_file: PATH`)"},
+    {"layout",
+     T::text,
+     {},
+     "the evenly spread layout (virtual rig only)",
      "the printed object's marker layout (`fabmark layout`, `fabmark place`); required on devices"},
-    {"object", T::text, 0, 0, "`cone`", "the virtual rig's object: `cone`, `bunny` or a mesh file"},
-    {"appearance", T::text, 0, 0, "`naive`",
+    {"object", T::text, {}, "`cone`", "the virtual rig's object: `cone`, `bunny` or a mesh file"},
+    {"appearance",
+     T::text,
+     {},
+     "`naive`",
      "the printed markers: `naive`, `smoothing` or `covering` (A(0) of the compensation)"},
-    {"rate_hz", T::number, 1, 1000, "the rig's frame rate", "the loop's rate, Hz"},
-    {"seed", T::integer, 0, 1 << 30, "1", "the virtual rig's sensor noise"},
-    {"compensation", T::flag, 0, 0, "`false`",
+    {"rate_hz", T::number, {1, 1000}, "the rig's frame rate", "the loop's rate, Hz"},
+    {"seed", T::integer, {0, 1 << 30}, "1", "the virtual rig's sensor noise"},
+    {"compensation",
+     T::flag,
+     {},
+     "`false`",
      "closed-loop radiometric compensation (needs a rig file with the projector's model and radiometry)"},
-    {"calibration_dir", T::text, 0, 0, "the cache directory (`$CACHE_DIRECTORY` under systemd)",
+    {"calibration_dir",
+     T::text,
+     {},
+     "the cache directory (`$CACHE_DIRECTORY` under systemd)",
      "where the virtual rig's calibration is cached"},
-    {"hold_pose_s", T::number, 0, 60, "0.5", "keep projecting the last pose this long after losing it, s"},
-    {"texture", T::text, 0, 0, "`rainbow`",
+    {"hold_pose_s", T::number, {0, 60}, "0.5", "keep projecting the last pose this long after losing it, s"},
+    {"texture",
+     T::text,
+     {},
+     "`rainbow`",
      "what is shown on the object: `rainbow`, `brick`, `giraffe`, `cheetah`, `checker`, `uniform`, or a picture "
      "(.png, .jpg, .jpeg, or an .mtl / .obj whose material's `map_Kd` names one) mapped by the mesh's texture "
      "coordinates; a path as given (absolute under systemd)"},
-    {"specular", T::number, 0, 1, "0", "a highlight on the texture, lit by the projector (0: matte)"},
-    {"viewer", T::vector3, 0, 0, "an eye at the projector",
+    {"specular", T::number, {0, 1}, "0", "a highlight on the texture, lit by the projector (0: matte)"},
+    {"viewer",
+     T::vector3,
+     {},
+     "an eye at the projector",
      "where the person looking stands, mm in the IR-left camera's frame: the highlight is where they see it"},
-    {"scanout_copy", T::text, 0, 0, "none",
+    {"scanout_copy",
+     T::text,
+     {},
+     "none",
      "on devices: a PPM of what the projector scans out (DRM writeback), rewritten every period"},
-    {"scanout_copy_period_s", T::number, 0.05, 3600, "1", "how often the scan-out copy is rewritten, s"},
+    {"scanout_copy_period_s", T::number, {0.05, 3600}, "1", "how often the scan-out copy is rewritten, s"},
 };
-
-std::string type_text(const ConfigKey& k) {
-  char range[96];
-  switch (k.type) {
-    case T::text: return "text";
-    case T::flag: return "`true` / `false`";
-    case T::vector3: return "`[X, Y, Z]`";
-    case T::number: std::snprintf(range, sizeof range, "number, %g to %g", k.lo, k.hi); return range;
-    case T::integer: std::snprintf(range, sizeof range, "integer, %.0f to %.0f", k.lo, k.hi); return range;
-  }
-  return "";
-}
 
 }  // namespace
 
-std::span<const ConfigKey> daemon_config_keys() { return kKeys; }
+std::span<const yaml::Key> daemon_config_keys() { return kKeys; }
 
-const ConfigKey& daemon_config_key(std::string_view name) {
-  for (const ConfigKey& k : kKeys)
-    if (name == k.name) return k;
-  std::fprintf(stderr, "daemon_config_key: '%.*s' is not in the schema\n", static_cast<int>(name.size()), name.data());
-  std::abort();
-}
-
-std::string daemon_config_table() {
-  std::string t = "| key | type | default | meaning |\n|---|---|---|---|\n";
-  for (const ConfigKey& k : kKeys) {
-    t += "| `";
-    t += k.name;
-    t += "` | " + type_text(k) + " | " + (k.fallback[0] != '\0' ? k.fallback : "none") + " | " + k.meaning + " |\n";
-  }
-  return t;
-}
+std::string daemon_config_table() { return yaml::key_table(kKeys); }
 
 }  // namespace fabmark::cli

@@ -7,25 +7,13 @@
 
 #include <span>
 #include <string>
-#include <string_view>
+
+#include "app/rig/yaml_file.hpp"
 
 namespace fabmark::cli {
 
-enum class ConfigKeyType { text, number, integer, flag, vector3 };
-
-struct ConfigKey {
-  const char* name;
-  ConfigKeyType type;
-  double lo = 0, hi = 0;  // number and integer: the range accepted, inclusive
-  const char* fallback;   // what an absent key means
-  const char* meaning;
-};
-
-std::span<const ConfigKey> daemon_config_keys();
-// The entry of `name`; every name the reader uses is in the table (a name that
-// is not is a programming error and aborts).
-const ConfigKey& daemon_config_key(std::string_view name);
-// The table as Markdown: key, type (with the range), default, meaning.
+std::span<const yaml::Key> daemon_config_keys();
+// The table as Markdown (yaml::key_table).
 std::string daemon_config_table();
 
 }  // namespace fabmark::cli

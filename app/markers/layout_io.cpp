@@ -21,22 +21,36 @@ constexpr int kMaxMarkers = 4096;
 // another layout) would make identification match against the wrong model.
 constexpr double kDistanceTolerance = 1e-3;  // mm
 
-constexpr yaml::KeyDoc kKeys[] = {
-    {"format_version", "integer", "required", "must be 1"},
-    {"mesh", "text", "required", "the mesh file or primitive (`cone`, `bunny`, a path) the layout belongs to"},
-    {"units", "text", "none", "`mm` (informative)"},
-    {"markers", "sequence of maps, 1 to 4096", "required",
+using T = yaml::KeyType;
+
+constexpr yaml::Key kKeys[] = {
+    {"format_version", T::integer, {}, "required", "must be 1"},
+    {"mesh", T::text, {}, "required", "the mesh file or primitive (`cone`, `bunny`, a path) the layout belongs to"},
+    {"units", T::text, {}, "none", "`mm` (informative)"},
+    {"markers",
+     T::map_list,
+     {1, kMaxMarkers},
+     "required",
      "one per marker, index = position in the sequence (the \"layout index\" `fabmark pose` prints)"},
-    {"markers[i].centre", "[x, y, z]", "required", "marker centre on the surface"},
-    {"markers[i].normal", "[x, y, z]", "required", "outward unit normal (norm within 1e-3 of 1)"},
-    {"markers[i].tangent", "[x, y, z]", "required",
+    {"markers[i].centre", T::vector3, {}, "required", "marker centre on the surface"},
+    {"markers[i].normal", T::vector3, {}, "required", "outward unit normal (norm within 1e-3 of 1)"},
+    {"markers[i].tangent",
+     T::vector3,
+     {},
+     "required",
      "in-plane orientation: the texture's +a axis, unit, perpendicular to the normal (within 1e-3)"},
-    {"markers[i].size", "number > 0", "required",
-     "s, the ring's outer diameter; two markers whose centres are closer than the mean of their sizes overlap and "
-     "are refused"},
-    {"distances", "opencv-matrix, n x n, doubles", "required",
-     "inter-marker distances d_ij between the centres (paper section 3.3, Fig. 4), computed once when the layout is "
-     "made; the reader recomputes them and rejects a table that differs by more than 1e-3 mm"},
+    {"markers[i].size",
+     T::number,
+     {},
+     "required",
+     "s > 0, the ring's outer diameter; two markers whose centres are closer than the mean of their sizes overlap "
+     "and are refused"},
+    {"distances",
+     T::matrix,
+     {},
+     "required",
+     "n x n doubles: the inter-marker distances d_ij between the centres (paper section 3.3, Fig. 4), computed once "
+     "when the layout is made; the reader recomputes them and rejects a table that differs by more than 1e-3 mm"},
 };
 
 void write_vec(cv::FileStorage& fs, const char* key, const Eigen::Vector3d& v) {
@@ -163,7 +177,7 @@ Result<MarkerLayout> parse(const cv::FileStorage& fs, std::string_view name) {
 
 }  // namespace
 
-std::span<const yaml::KeyDoc> layout_file_keys() { return kKeys; }
+std::span<const yaml::Key> layout_file_keys() { return kKeys; }
 
 std::string layout_file_table() { return yaml::key_table(kKeys); }
 

@@ -25,7 +25,7 @@ Result<MarkerLayout> read_layout(const std::string& path);
 // The file's keys, once: the reader refuses any other (naming the nearest), and
 // the README's table is layout_file_table() (LayoutFile.TheReadmeTableIsTheSchemas).
 // `path` is "key" at the top level, "markers[i].key" in a marker.
-std::span<const yaml::KeyDoc> layout_file_keys();
+std::span<const yaml::Key> layout_file_keys();
 std::string layout_file_table();  // Markdown: yaml::key_table
 
 }  // namespace fabmark::markers

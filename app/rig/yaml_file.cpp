@@ -7,7 +7,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <limits>
 #include <string_view>
 #include <vector>
 
@@ -262,16 +265,83 @@ Status Fields::only_keys(std::span<const char* const> known) const {
   return Status::ok();
 }
 
-std::string key_table(std::span<const KeyDoc> keys) {
+namespace {
+
+std::string type_text(const Key& k) {
+  std::string t;
+  switch (k.type) {
+    case KeyType::text: return "text";
+    case KeyType::flag: return "`true` / `false`";
+    case KeyType::map: return "map";
+    case KeyType::matrix: return "opencv-matrix";
+    case KeyType::number: t = "number"; break;
+    case KeyType::integer: t = "integer"; break;
+    case KeyType::vector3: t = "`[x, y, z]`"; break;
+    case KeyType::map_list: t = "sequence of maps"; break;
+  }
+  if (k.range.any()) return t;
+  char range[80];
+  const char* form = k.type == KeyType::vector3 ? ", each %g to %g" : ", %g to %g";
+  if (k.type == KeyType::integer) form = ", %.0f to %.0f";  // 1073741824, not 1.07374e+09
+  std::snprintf(range, sizeof range, form, k.range.lo, k.range.hi);
+  return t + range;
+}
+
+// The key's name below its parent: "period_s" of "trajectory/period_s".
+const char* leaf(const Key& k) {
+  const char* name = k.path;
+  for (const char* c = k.path; *c != '\0'; ++c)
+    if (*c == '/' || *c == '.') name = c + 1;
+  return name;
+}
+
+}  // namespace
+
+std::string key_table(std::span<const Key> keys) {
   std::string t = "| key | type | default | meaning |\n|---|---|---|---|\n";
-  for (const KeyDoc& k : keys)
-    t += std::string("| `") + k.path + "` | " + k.type + " | " + k.fallback + " | " + k.meaning + " |\n";
+  for (const Key& k : keys)
+    t += std::string("| `") + k.path + "` | " + type_text(k) + " | " + k.fallback + " | " + k.meaning + " |\n";
   return t;
 }
 
-std::vector<const char*> keys_under(std::span<const KeyDoc> keys, std::string_view parent) {
+const Key& key_at(std::span<const Key> keys, std::string_view path) {
+  for (const Key& k : keys)
+    if (path == k.path) return k;
+  std::fprintf(stderr, "yaml::key_at: '%.*s' is not in the schema\n", static_cast<int>(path.size()), path.data());
+  std::abort();
+}
+
+Status Fields::number(const Key& k, double& out, Need need) const {
+  if (k.range.any())
+    return number(leaf(k), -std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), out, need);
+  return number(leaf(k), k.range.lo, k.range.hi, out, need);
+}
+
+Status Fields::integer(const Key& k, int& out, Need need) const {
+  const double lo = k.range.any() ? std::numeric_limits<int>::min() : k.range.lo;
+  const double hi = k.range.any() ? std::numeric_limits<int>::max() : k.range.hi;
+  return integer(leaf(k), static_cast<long long>(lo), static_cast<long long>(hi), out, need);
+}
+
+Status Fields::vector3(const Key& k, std::array<double, 3>& out, Need need) const {
+  const char* key = leaf(k);
+  if (!has(key) && need == Need::optional) return Status::ok();
+  cv::Mat v;
+  FABMARK_TRY(matrix(key, 1, 3, v, need));  // three finite numbers
+  std::array<double, 3> read{};
+  for (int i = 0; i < 3; ++i) {
+    read[static_cast<std::size_t>(i)] = v.at<double>(0, i);
+    const double x = read[static_cast<std::size_t>(i)];
+    if (!k.range.any() && !(x >= k.range.lo && x <= k.range.hi))
+      return error(ErrorCode::out_of_range, key, "element %d, %g, is outside %g to %g", i, x, k.range.lo, k.range.hi);
+  }
+  out = read;
+  return Status::ok();
+}
+
+std::vector<const char*> keys_under(std::span<const Key> keys, std::string_view parent) {
   std::vector<const char*> names;
-  for (const KeyDoc& k : keys) {
+  for (const Key& k : keys) {
     const std::string_view path = k.path;
     if (path.substr(0, parent.size()) != parent) continue;
     const std::string_view rest = path.substr(parent.size());

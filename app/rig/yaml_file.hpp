@@ -6,6 +6,7 @@
 // file and the key's path, e.g. "rig.yaml: devices/ir_left/width: expected ...".
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <initializer_list>
 #include <opencv2/core.hpp>
@@ -53,20 +54,32 @@ Status opencv_parse_ends(const std::string& text, std::string_view name);
 
 enum class Need : bool { optional, required };
 
-// One key of a file kind's schema, for its documentation: a reader names its keys
-// from such a table and the README's table is key_table() of it, tested equal.
-// `path` is "key", "parent/key", or "list[i].key".
-struct KeyDoc {
-  const char* path;
-  const char* type;      // with the range accepted
-  const char* fallback;  // what an absent key means ("required" when it must be there)
-  const char* meaning;
+enum class KeyType { text, number, integer, flag, vector3, map, map_list, matrix };
+
+// A range accepted, inclusive; {} (lo > hi) when the key has none.
+struct Range {
+  double lo = 1, hi = 0;
+  [[nodiscard]] constexpr bool any() const noexcept { return lo > hi; }
 };
-// Markdown: key, type, default, meaning.
-std::string key_table(std::span<const KeyDoc> keys);
+
+// One key of a file kind's schema. The reader takes the key's name and range from
+// its table, and the README's table is key_table() of it, tested equal: neither
+// the documentation nor a second copy of a range can drift from what is read.
+struct Key {
+  const char* path;  // "key", "parent/key", or "list[i].key"
+  KeyType type;
+  Range range;           // of the value (number, integer), of each element (vector3), of the length (map_list)
+  const char* fallback;  // what an absent key means ("required" when it must be there)
+  const char* meaning;   // and what the reader checks beyond the type and the range
+};
+// Markdown: key, type (with the range), default, meaning.
+std::string key_table(std::span<const Key> keys);
 // The last component of each path under `parent` ("" for the top level; "trajectory/",
 // "markers[i]."), for Fields::only_keys.
-std::vector<const char*> keys_under(std::span<const KeyDoc> keys, std::string_view parent);
+std::vector<const char*> keys_under(std::span<const Key> keys, std::string_view parent);
+// The entry at `path`. Every path a reader asks for is in its table: one that is
+// not is a programming error and aborts.
+const Key& key_at(std::span<const Key> keys, std::string_view path);
 
 // Typed reads below one map node. `where` is the node's key path ("" for the root).
 class Fields {
@@ -86,6 +99,12 @@ class Fields {
   Status text(const char* key, std::string& out, Need need = Need::optional) const;
   // 0/1, true/false, yes/no, on/off; anything else is refused (never "any string is true").
   Status flag(const char* key, bool& out, Need need = Need::optional) const;
+  // The same with the key's name (its path's last component) and range from its
+  // schema entry.
+  Status number(const Key& k, double& out, Need need = Need::optional) const;
+  Status integer(const Key& k, int& out, Need need = Need::optional) const;
+  // Three finite numbers, each within the entry's range when it has one.
+  Status vector3(const Key& k, std::array<double, 3>& out, Need need = Need::optional) const;
   // A rows x cols matrix: an `!!opencv-matrix` or a flat list of rows*cols numbers.
   // Values must be finite.
   Status matrix(const char* key, int rows, int cols, cv::Mat& out, Need need = Need::required) const;

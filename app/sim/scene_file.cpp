@@ -29,33 +29,40 @@ geometry::RigidTransform default_pose(const rig::VirtualWorld& rig) {
   return p;
 }
 
-constexpr yaml::KeyDoc kKeys[] = {
-    {"object", "text", "`cone`",
+using T = yaml::KeyType;
+
+constexpr yaml::Key kKeys[] = {
+    {"object",
+     T::text,
+     {},
+     "`cone`",
      "`cone`, `ball`, `cylinder`, `cube`, `bunny` or a mesh file (.ply, .obj, .stl); the cone carries its 17-marker "
      "test layout, the others none"},
-    {"appearance", "text", "`naive`", "the printed markers: `naive`, `smoothing` or `covering`"},
-    {"trajectory", "map", "still at the default pose", "how the object moves (`app/sim/trajectory.hpp`)"},
-    {"trajectory/centre_t", "[x, y, z], each -5000 to 5000", "the working volume's centre",
+    {"appearance", T::text, {}, "`naive`", "the printed markers: `naive`, `smoothing` or `covering`"},
+    {"trajectory", T::map, {}, "still at the default pose", "how the object moves (`app/sim/trajectory.hpp`)"},
+    {"trajectory/centre_t",
+     T::vector3,
+     {-5000, 5000},
+     "the working volume's centre",
      "the motion's centre, mm in the IR-left camera's frame"},
-    {"trajectory/centre_rotation", "[rx, ry, rz], each -7 to 7", "apex up, leaning 0.5 rad towards the cameras",
+    {"trajectory/centre_rotation",
+     T::vector3,
+     {-7, 7},
+     "apex up, leaning 0.5 rad towards the cameras",
      "the orientation at the centre, axis-angle, rad"},
-    {"trajectory/amplitude_mm", "[x, y, z], each 0 to 1000", "[0, 0, 0]", "sinusoidal sway per axis, mm"},
-    {"trajectory/period_s", "number, 0.01 to 3600", "8", "the sway's and the wobble's period, s"},
-    {"trajectory/spin_rad_per_s", "number, -100 to 100", "0", "spin about the model's z axis, rad/s"},
-    {"trajectory/wobble_rad", "number, -1.6 to 1.6", "0", "tilt about the camera's x axis over the period, rad"},
+    {"trajectory/amplitude_mm", T::vector3, {0, 1000}, "[0, 0, 0]", "sinusoidal sway per axis, mm"},
+    {"trajectory/period_s", T::number, {0.01, 3600}, "8", "the sway's and the wobble's period, s"},
+    {"trajectory/spin_rad_per_s", T::number, {-100, 100}, "0", "spin about the model's z axis, rad/s"},
+    {"trajectory/wobble_rad", T::number, {-1.6, 1.6}, "0", "tilt about the camera's x axis over the period, rad"},
 };
 
-// A 3-vector whose every element lies in [lo, hi]; unchanged when absent.
-Status read_vector(const yaml::Fields& f, const char* key, double lo, double hi, Eigen::Vector3d& out) {
-  if (!f.has(key)) return Status::ok();
-  cv::Mat v;
-  FABMARK_TRY(f.matrix(key, 1, 3, v));  // three finite numbers
-  for (int i = 0; i < 3; ++i) {
-    const double x = v.at<double>(0, i);
-    if (!(x >= lo && x <= hi))
-      return f.error(ErrorCode::out_of_range, key, "element %d, %g, is outside %g to %g", i, x, lo, hi);
-    out(i) = x;
-  }
+const yaml::Key& key(std::string_view path) { return yaml::key_at(kKeys, path); }
+
+// A 3-vector of the schema's key; unchanged when absent.
+Status read_vector(const yaml::Fields& f, std::string_view path, Eigen::Vector3d& out) {
+  std::array<double, 3> v{out.x(), out.y(), out.z()};
+  FABMARK_TRY(f.vector3(key(path), v));
+  out = Eigen::Vector3d(v[0], v[1], v[2]);
   return Status::ok();
 }
 
@@ -101,17 +108,17 @@ Result<Scene> read_scene(const std::string& path, const rig::VirtualWorld& rig) 
     const yaml::Fields tr = f.child("trajectory");
     FABMARK_TRY(tr.only_keys(yaml::keys_under(kKeys, "trajectory/")));
     Eigen::Vector3d rot = geometry::axis_angle_from_rotation(s.trajectory.centre.R);
-    FABMARK_TRY(read_vector(tr, "centre_t", -5000, 5000, s.trajectory.centre.t));
-    FABMARK_TRY(read_vector(tr, "centre_rotation", -7, 7, rot));
+    FABMARK_TRY(read_vector(tr, "trajectory/centre_t", s.trajectory.centre.t));
+    FABMARK_TRY(read_vector(tr, "trajectory/centre_rotation", rot));
     s.trajectory.centre.R = geometry::rotation_from_axis_angle(rot);
-    FABMARK_TRY(read_vector(tr, "amplitude_mm", 0, 1000, s.trajectory.amplitude_mm));
-    FABMARK_TRY(tr.number("period_s", 0.01, 3600, s.trajectory.period_s));
-    FABMARK_TRY(tr.number("spin_rad_per_s", -100, 100, s.trajectory.spin_rad_per_s));
-    FABMARK_TRY(tr.number("wobble_rad", -1.6, 1.6, s.trajectory.wobble_rad));
+    FABMARK_TRY(read_vector(tr, "trajectory/amplitude_mm", s.trajectory.amplitude_mm));
+    FABMARK_TRY(tr.number(key("trajectory/period_s"), s.trajectory.period_s));
+    FABMARK_TRY(tr.number(key("trajectory/spin_rad_per_s"), s.trajectory.spin_rad_per_s));
+    FABMARK_TRY(tr.number(key("trajectory/wobble_rad"), s.trajectory.wobble_rad));
   }
   return s;
 }
 
-std::span<const yaml::KeyDoc> scene_file_keys() { return kKeys; }
+std::span<const yaml::Key> scene_file_keys() { return kKeys; }
 
 }  // namespace fabmark::sim

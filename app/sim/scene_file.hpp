@@ -33,7 +33,7 @@ Result<Scene> default_scene(const rig::VirtualWorld& rig);
 // Every key checked against scene_file_keys(): unknown ones are refused with the
 // nearest name, numbers outside their ranges with the range.
 Result<Scene> read_scene(const std::string& path, const rig::VirtualWorld& rig);
-std::span<const yaml::KeyDoc> scene_file_keys();
+std::span<const yaml::Key> scene_file_keys();
 // Loads a named primitive, "bunny" (tests/data/bunny.ply as the paper's
 // 127 x 99 x 126 mm object, markers::make_paper_bunny) or a mesh file.
 Result<geometry::TriangleMesh> load_object(const std::string& name);

@@ -18,33 +18,37 @@ namespace fabmark::cli {
 namespace {
 
 // A value of the key's type that the reader accepts.
-std::string valid_value(const ConfigKey& k) {
-  const std::string name = k.name;
+std::string valid_value(const yaml::Key& k) {
+  const std::string name = k.path;
   if (name == "rig") return "virtual";
   if (name == "rig_file") return "";  // only with a rig file: tested by the reader's own cases
   if (name == "object") return "cone";
   if (name == "appearance") return "covering";
   if (name == "texture") return "checker";
   switch (k.type) {
-    case ConfigKeyType::text: return "/tmp/somewhere";
-    case ConfigKeyType::flag: return "true";
-    case ConfigKeyType::vector3: return "[0, -100, 300]";
-    case ConfigKeyType::number:
-    case ConfigKeyType::integer: {
+    case yaml::KeyType::text: return "/tmp/somewhere";
+    case yaml::KeyType::flag: return "true";
+    case yaml::KeyType::vector3: return "[0, -100, 300]";
+    case yaml::KeyType::number:
+    case yaml::KeyType::integer: {
       char v[32];
-      std::snprintf(v, sizeof v, "%g",
-                    k.type == ConfigKeyType::integer ? std::floor((k.lo + k.hi) / 2) : (k.lo + k.hi) / 2);
+      std::snprintf(
+          v, sizeof v, "%g",
+          k.type == yaml::KeyType::integer ? std::floor((k.range.lo + k.range.hi) / 2) : (k.range.lo + k.range.hi) / 2);
       return v;
     }
+    case yaml::KeyType::map:
+    case yaml::KeyType::map_list:
+    case yaml::KeyType::matrix: return "";  // fabmarkd's config has none
   }
   return "";
 }
 
 TEST(DaemonConfigSchema, EveryKeyOfTheTableIsReadWithAValueOfItsType) {
-  for (const ConfigKey& k : daemon_config_keys()) {
+  for (const yaml::Key& k : daemon_config_keys()) {
     const std::string value = valid_value(k);
     if (value.empty()) continue;
-    const std::string text = std::string(k.name) + ": " + value + "\n";
+    const std::string text = std::string(k.path) + ": " + value + "\n";
     const auto c = parse_config(text, "fabmarkd.yaml");
     EXPECT_TRUE(c.is_ok()) << text << c.status().c_str();
   }
@@ -52,18 +56,18 @@ TEST(DaemonConfigSchema, EveryKeyOfTheTableIsReadWithAValueOfItsType) {
 
 TEST(DaemonConfigSchema, ANumberOutsideItsRangeIsRefusedNamingTheKeyAndTheRange) {
   int ranged = 0;
-  for (const ConfigKey& k : daemon_config_keys()) {
-    if (k.type != ConfigKeyType::number && k.type != ConfigKeyType::integer) continue;
+  for (const yaml::Key& k : daemon_config_keys()) {
+    if (k.type != yaml::KeyType::number && k.type != yaml::KeyType::integer) continue;
     ++ranged;
-    for (const double v : {k.lo - 1, k.hi + 1}) {
+    for (const double v : {k.range.lo - 1, k.range.hi + 1}) {
       char text[96];
-      std::snprintf(text, sizeof text, "%s: %.0f\n", k.name, v);
+      std::snprintf(text, sizeof text, "%s: %.0f\n", k.path, v);
       const auto c = parse_config(text, "fabmarkd.yaml");
       ASSERT_FALSE(c.is_ok()) << text;
       const std::string message = c.status().c_str();
-      EXPECT_NE(message.find(std::string("fabmarkd.yaml: ") + k.name + ": "), std::string::npos) << message;
+      EXPECT_NE(message.find(std::string("fabmarkd.yaml: ") + k.path + ": "), std::string::npos) << message;
       char range[64];
-      std::snprintf(range, sizeof range, k.type == ConfigKeyType::integer ? "%.0f" : "%g", k.hi);
+      std::snprintf(range, sizeof range, k.type == yaml::KeyType::integer ? "%.0f" : "%g", k.range.hi);
       EXPECT_NE(message.find(range), std::string::npos) << message;
     }
   }
