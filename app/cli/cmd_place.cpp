@@ -16,6 +16,7 @@
 
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
+#include "app/cli/placement_held_out.hpp"
 #include "app/cli/placement_report.hpp"
 #include "app/cli/placement_setup.hpp"
 #include "app/cli/progress_bar.hpp"
@@ -29,6 +30,9 @@
 namespace fabmark::cli {
 namespace {
 
+// The random baseline of the held-out score: the best of this many layouts.
+constexpr int kRandomTrials = 20;
+
 std::atomic<bool> g_interrupted{false};  // set by SIGINT/SIGTERM: checkpoint and stop
 extern "C" void on_interrupt(int) { g_interrupted = true; }
 
@@ -37,11 +41,13 @@ int usage() {
       stderr,
       "usage: fabmark place [--object cone|bunny|MESH.ply[,...]] [--seed N] [--n-seed N] [--n-family N]\n"
       "                     [--n-loop N] -o LAYOUT.yaml[,...] [--json] [--report PREFIX]\n"
-      "                     [--checkpoint FILE] [--checkpoint-every S] [--resume]\n%s"
+      "                     [--checkpoint FILE] [--checkpoint-every S] [--resume] [--held-out N]\n%s"
       "  -o                 one layout file per object, comma-separated\n"
       "  --report PREFIX    PREFIX_viewpoints.png and PREFIX_fitness.png (default: the first -o without .yaml)\n"
       "  --checkpoint FILE  (default: the first -o + .ckpt); --resume continues the run saved there, and with a\n"
-      "                     larger --n-loop extends a finished one\n",
+      "                     larger --n-loop extends a finished one\n"
+      "  --held-out N       viewpoints drawn independently of the search's, where every layout is scored\n"
+      "                     (default: as many as --viewpoints)\n",
       placement_option_help());
   return 2;
 }
@@ -155,7 +161,7 @@ int cmd_place(int argc, char** argv) {
     return usage();
   }
   std::set<std::string> known = placement_option_names();
-  known.insert({"output", "json", "report", "checkpoint", "checkpoint-every", "resume"});
+  known.insert({"output", "json", "report", "checkpoint", "checkpoint-every", "resume", "held-out"});
   if (const Status s = args->reject_unknown(known); !s) {
     std::fprintf(stderr, "fabmark place: %s\n", s.c_str());
     return usage();
@@ -180,6 +186,11 @@ int cmd_place(int argc, char** argv) {
   const auto every = args->number("checkpoint-every", 30, 1, 86400);
   if (!every) {
     std::fprintf(stderr, "fabmark place: %s\n", every.status().c_str());
+    return 2;
+  }
+  const auto held_out_count = args->integer("held-out", options->views.count, 1, 4096);
+  if (!held_out_count) {
+    std::fprintf(stderr, "fabmark place: %s\n", held_out_count.status().c_str());
     return 2;
   }
   std::string stem = outputs.front();
@@ -336,12 +347,52 @@ int cmd_place(int argc, char** argv) {
   for (auto& s : scored)
     if (s.ok) score(s, *options, objects, pool);
 
+  // The held-out score: the counts the search never saw.
+  std::fprintf(stderr, "held out: %lld viewpoints per object drawn independently; the best of %d random layouts...\n",
+               *held_out_count, kRandomTrials);
+  std::vector<HeldOutViews> held_out;
+  int held_out_views = 0, servable = 0;
+  for (const auto& obj : objects) {
+    held_out.push_back(make_held_out(*obj, *options, static_cast<int>(*held_out_count), options->mgg.seed ^ 0x4e1d));
+    held_out_views += static_cast<int>(held_out.back().views.size());
+    for (const bool s : held_out.back().servable) servable += s ? 1 : 0;
+  }
+  std::vector<int> counts;
+  for (const auto& g : scored[0].genomes) counts.push_back(static_cast<int>(g.size()));
+  Scored best_random;
+  best_random.name = "best random";
+  best_random.genomes = best_random_genomes(objects, counts, *options, kRandomTrials, pool);
+  for (std::size_t o = 0; o < objects.size(); ++o)
+    best_random.layouts.push_back(placement::to_layout(objects[o]->sites, best_random.genomes[o], objects[o]->name));
+  const HeldOutScore held_ga =
+      score_held_out(objects, held_out, scored[0].layouts, scored[0].genomes, *options, pool, "GA");
+  const HeldOutScore held_random =
+      score_held_out(objects, held_out, best_random.layouts, best_random.genomes, *options, pool, "best random");
+  HeldOutScore held_spread;
+  if (scored[2].ok)
+    held_spread = score_held_out(objects, held_out, scored[2].layouts, scored[2].genomes, *options, pool, "spread");
+
   std::vector<ViewpointPanel> panels;
+  const std::pair<const Scored*, const HeldOutScore*> held_panels[] = {
+      {&scored[0], &held_ga}, {&best_random, &held_random}, {&scored[2], &held_spread}};
+  for (const auto& [s, h] : held_panels) {
+    if (!s->ok) continue;
+    for (std::size_t o = 0; o < objects.size(); ++o) {
+      ViewpointPanel p;
+      p.title =
+          objects[o]->name + " " + s->name + ", held out, " + std::to_string(s->layouts[o].markers.size()) + " markers";
+      p.views = held_out[o].views;
+      p.faithful_valid = h->faithful[o];
+      p.fast_valid = h->fast[o];
+      panels.push_back(std::move(p));
+    }
+  }
   for (const auto& s : scored) {
     if (!s.ok) continue;
     for (std::size_t o = 0; o < objects.size(); ++o) {
       ViewpointPanel p;
-      p.title = objects[o]->name + " " + s.name + ", " + std::to_string(s.layouts[o].markers.size()) + " markers";
+      p.title =
+          objects[o]->name + " " + s.name + ", searched, " + std::to_string(s.layouts[o].markers.size()) + " markers";
       p.views = objects[o]->views;
       for (std::size_t v = 0; v < p.views.size(); ++v) {
         p.faithful_valid.push_back(s.faithful[o][v].valid);
@@ -373,8 +424,18 @@ int cmd_place(int argc, char** argv) {
                 scored[2].ok ? scored[2].faithful_valid : -1);
     std::printf(" \"fast_valid\": {\"ga\": %d, \"random\": %d, \"spread\": %d},\n", scored[0].fast_valid,
                 scored[1].fast_valid, scored[2].ok ? scored[2].fast_valid : -1);
-    std::printf(" \"agreement\": {\"ga\": %.4f, \"random\": %.4f, \"spread\": %.4f}}\n", agree(scored[0]),
+    std::printf(" \"agreement\": {\"ga\": %.4f, \"random\": %.4f, \"spread\": %.4f},\n", agree(scored[0]),
                 agree(scored[1]), agree(scored[2]));
+    const int spread_valid = scored[2].ok ? held_spread.valid : -1;
+    const int spread_invalid = scored[2].ok ? servable - held_spread.valid_servable : -1;
+    std::printf(
+        " \"held_out\": {\"viewpoints\": %d, \"servable\": %d, \"ga\": %d, \"best_random\": %d, \"spread\": %d,\n"
+        "  \"invalid_servable\": {\"ga\": %d, \"best_random\": %d, \"spread\": %d},\n"
+        "  \"agreement\": {\"ga\": %.4f, \"best_random\": %.4f, \"spread\": %.4f}}}\n",
+        held_out_views, servable, held_ga.valid, held_random.valid, spread_valid, servable - held_ga.valid_servable,
+        servable - held_random.valid_servable, spread_invalid, static_cast<double>(held_ga.agree) / held_out_views,
+        static_cast<double>(held_random.agree) / held_out_views,
+        scored[2].ok ? static_cast<double>(held_spread.agree) / held_out_views : 0.0);
   } else {
     std::printf("%-8s %8s %16s %12s %10s\n", "layout", "markers", "valid (faithful)", "valid (fast)", "agreement");
     for (const auto& s : scored) {
@@ -384,6 +445,17 @@ int cmd_place(int argc, char** argv) {
       }
       std::printf("%-8s %8d %9d / %-4d %7d / %-4d %9.1f%%\n", s.name.c_str(), s.markers, s.faithful_valid, s.views,
                   s.fast_valid, s.views, s.views ? 100.0 * s.agree / s.views : 0.0);
+    }
+    std::printf(
+        "\nheld out: %d viewpoints the search never saw, %d of them servable (>= %d sites seen in both cameras)\n",
+        held_out_views, servable, options->fast.min_markers);
+    std::printf("%-12s %8s %16s %20s\n", "layout", "markers", "valid (faithful)", "invalid of servable");
+    for (const auto& [s, h] : held_panels) {
+      if (!s->ok) continue;
+      int markers = 0;
+      for (const auto& l : s->layouts) markers += static_cast<int>(l.markers.size());
+      std::printf("%-12s %8d %9d / %-4d %13d / %-4d\n", s->name.c_str(), markers, h->valid, held_out_views,
+                  servable - h->valid_servable, servable);
     }
     std::printf("search: %d loops, %lld evaluations in %.1f s (%.0f per second)\n", state.loops_done, state.evaluations,
                 state.seconds, eps);

@@ -24,6 +24,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "app/geometry/rigid_transform.hpp"
@@ -52,5 +53,14 @@ Eigen::Matrix3d working_axes(const geometry::StereoPair& pair, const Eigen::Vect
 
 std::vector<Viewpoint> make_viewpoints(const geometry::StereoPair& pair, const Eigen::Vector3d& working_centre_left,
                                        const Eigen::Vector3d& object_centre_model, const ViewpointConfig& config);
+
+// A second set over the same band of directions, roll and working volume, drawn
+// independently: each viewpoint's direction (z = sin(elevation) uniform, so
+// area-uniform as the spiral is), roll and offset are fresh uniform draws keyed by
+// (seed, index). A layout searched on make_viewpoints' set is scored on these
+// (held out: the search never saw them).
+std::vector<Viewpoint> draw_viewpoints(const geometry::StereoPair& pair, const Eigen::Vector3d& working_centre_left,
+                                       const Eigen::Vector3d& object_centre_model, const ViewpointConfig& config,
+                                       std::uint64_t seed);
 
 }  // namespace fabmark::placement

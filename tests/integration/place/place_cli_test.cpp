@@ -68,6 +68,21 @@ TEST_F(PlaceCli, WritesTheLayoutTheReportAndResumes) {
   ASSERT_GE(fast, 0) << r.out;
   const auto disagree = static_cast<int>(std::lround((1 - json_number(r.out, "ga", "agreement")) * 12));
   EXPECT_LE(std::abs(valid - fast), disagree) << r.out;
+  // The held-out score: as many viewpoints as --viewpoints, drawn apart from the
+  // search's, each layout's counts consistent (valid on servable viewpoints is
+  // part of all valid, invalid of the servable is the rest of them).
+  EXPECT_EQ(json_int(r.out, "viewpoints", "held_out"), 12) << r.out;
+  const int servable = json_int(r.out, "servable", "held_out");
+  EXPECT_GE(servable, 0) << r.out;
+  EXPECT_LE(servable, 12) << r.out;
+  for (const char* name : {"ga", "best_random", "spread"}) {
+    const int held_valid = json_int(r.out, name, "held_out"), invalid = json_int(r.out, name, "invalid_servable");
+    EXPECT_GE(held_valid, 0) << name << r.out;
+    EXPECT_GE(invalid, 0) << name << r.out;
+    EXPECT_LE(invalid, servable) << name << r.out;
+    EXPECT_GE(held_valid, servable - invalid) << name << r.out;
+    EXPECT_LE(held_valid, 12) << name << r.out;
+  }
   auto read = markers::read_layout(layout);
   ASSERT_TRUE(read) << read.status().c_str();
   EXPECT_EQ(static_cast<int>(read->markers.size()), markers);
