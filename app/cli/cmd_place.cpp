@@ -16,6 +16,7 @@
 
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
+#include "app/cli/place_coverage.hpp"
 #include "app/cli/placement_held_out.hpp"
 #include "app/cli/placement_report.hpp"
 #include "app/cli/placement_setup.hpp"
@@ -41,13 +42,17 @@ int usage() {
       stderr,
       "usage: fabmark place [--object cone|bunny|MESH.ply[,...]] [--seed N] [--n-seed N] [--n-family N]\n"
       "                     [--n-loop N] -o LAYOUT.yaml[,...] [--json] [--report PREFIX]\n"
-      "                     [--checkpoint FILE] [--checkpoint-every S] [--resume] [--held-out N]\n%s"
+      "                     [--checkpoint FILE] [--checkpoint-every S] [--resume] [--held-out N]\n"
+      "                     [--coverage F]\n%s"
       "  -o                 one layout file per object, comma-separated\n"
       "  --report PREFIX    PREFIX_viewpoints.png and PREFIX_fitness.png (default: the first -o without .yaml)\n"
       "  --checkpoint FILE  (default: the first -o + .ckpt); --resume continues the run saved there, and with a\n"
       "                     larger --n-loop extends a finished one\n"
       "  --held-out N       viewpoints drawn independently of the search's, where every layout is scored\n"
-      "                     (default: as many as --viewpoints)\n",
+      "                     (default: as many as --viewpoints)\n"
+      "  --coverage F       the fewest markers (from --markers-min, default 3 here, to --markers-max) whose\n"
+      "                     layout makes F (0.01-1) of the servable held-out viewpoints valid, and the count\n"
+      "                     the spread layout needs; one object, no checkpoint\n",
       placement_option_help());
   return 2;
 }
@@ -161,7 +166,7 @@ int cmd_place(int argc, char** argv) {
     return usage();
   }
   std::set<std::string> known = placement_option_names();
-  known.insert({"output", "json", "report", "checkpoint", "checkpoint-every", "resume", "held-out"});
+  known.insert({"output", "json", "report", "checkpoint", "checkpoint-every", "resume", "held-out", "coverage"});
   if (const Status s = args->reject_unknown(known); !s) {
     std::fprintf(stderr, "fabmark place: %s\n", s.c_str());
     return usage();
@@ -193,6 +198,19 @@ int cmd_place(int argc, char** argv) {
     std::fprintf(stderr, "fabmark place: %s\n", held_out_count.status().c_str());
     return 2;
   }
+  const bool coverage_mode = args->has("coverage");
+  const auto coverage = args->number("coverage", 0.95, 0.01, 1);
+  if (!coverage) {
+    std::fprintf(stderr, "fabmark place: %s\n", coverage.status().c_str());
+    return 2;
+  }
+  if (coverage_mode && options->objects.size() != 1) {
+    std::fprintf(stderr, "fabmark place: --coverage places one object at a time (%zu given)\n",
+                 options->objects.size());
+    return 2;
+  }
+  // The fewest markers a pose needs, unless asked otherwise.
+  if (coverage_mode && !args->has("markers-min")) options->mgg.markers_min = options->fast.min_markers;
   std::string stem = outputs.front();
   if (stem.size() > 5 && stem.ends_with(".yaml")) stem.resize(stem.size() - 5);
   const std::string report = args->get("report", stem);
@@ -226,6 +244,15 @@ int cmd_place(int argc, char** argv) {
   }
   const std::uint64_t print = fingerprint(*options, objects);
   placement::WorkerPool pool(options->threads);
+  const auto held_out_sets = [&] {
+    std::vector<HeldOutViews> sets;
+    for (const auto& obj : objects)
+      sets.push_back(make_held_out(*obj, *options, static_cast<int>(*held_out_count), options->mgg.seed ^ 0x4e1d));
+    return sets;
+  };
+  if (coverage_mode)
+    return run_place_coverage(*options, objects, held_out_sets(), *coverage, outputs.front(), report, args->has("json"),
+                              pool);
   placement::Mgg mgg(spaces, options->mgg, pool);
   if (const Status s = mgg.check(); !s) {
     std::fprintf(stderr, "fabmark place: %s\n", s.c_str());
@@ -320,14 +347,7 @@ int cmd_place(int argc, char** argv) {
     double mean_size = 0;
     for (const auto& gene : g) mean_size += gene.size_mm;
     mean_size /= std::max<std::size_t>(1, g.size());
-    markers::SpreadConfig sc;
-    sc.markers = static_cast<int>(g.size());
-    Result<markers::MarkerLayout> spread = Status::error(ErrorCode::invalid_argument, "no size fits");
-    for (double size = std::round(mean_size * 2) / 2; size >= options->sites.size_min_mm - 1e-9 && !spread;
-         size -= 0.5) {
-      sc.size_mm = size;
-      spread = markers::spread_markers(obj.mesh, obj.name, sc);
-    }
+    auto spread = spread_baseline(obj, *options, static_cast<int>(g.size()), mean_size);
     if (!spread) {
       scored[2].ok = false;
       scored[2].why = spread.status().message();
@@ -350,12 +370,11 @@ int cmd_place(int argc, char** argv) {
   // The held-out score: the counts the search never saw.
   std::fprintf(stderr, "held out: %lld viewpoints per object drawn independently; the best of %d random layouts...\n",
                *held_out_count, kRandomTrials);
-  std::vector<HeldOutViews> held_out;
+  const std::vector<HeldOutViews> held_out = held_out_sets();
   int held_out_views = 0, servable = 0;
-  for (const auto& obj : objects) {
-    held_out.push_back(make_held_out(*obj, *options, static_cast<int>(*held_out_count), options->mgg.seed ^ 0x4e1d));
-    held_out_views += static_cast<int>(held_out.back().views.size());
-    for (const bool s : held_out.back().servable) servable += s ? 1 : 0;
+  for (const auto& h : held_out) {
+    held_out_views += static_cast<int>(h.views.size());
+    for (const bool s : h.servable) servable += s ? 1 : 0;
   }
   std::vector<int> counts;
   for (const auto& g : scored[0].genomes) counts.push_back(static_cast<int>(g.size()));

@@ -3,10 +3,12 @@
 
 #include "app/cli/rig_option.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <thread>
 
 #include "app/markers/paper_objects.hpp"
+#include "app/markers/spread.hpp"
 
 namespace fabmark::cli {
 
@@ -101,6 +103,21 @@ Result<std::unique_ptr<PlacementObject>> prepare_placement_object(const std::str
   std::fprintf(stderr, "%s: %zu candidate sites (%.0f-%.0f mm markers), %zu viewpoints\n", name.c_str(),
                obj->sites.sites.size(), options.sites.size_min_mm, options.sites.size_max_mm, obj->views.size());
   return obj;
+}
+
+Result<markers::MarkerLayout> spread_baseline(const PlacementObject& object, const PlacementOptions& options,
+                                              int markers, double size_mm) {
+  markers::SpreadConfig sc;
+  sc.markers = markers;
+  Result<markers::MarkerLayout> spread =
+      Status::error(ErrorCode::invalid_argument, "no marker size from %.1f mm down to --size-min %.1f mm",
+                    std::round(size_mm * 2) / 2, options.sites.size_min_mm);
+  for (double size = std::round(size_mm * 2) / 2; size >= options.sites.size_min_mm - 1e-9; size -= 0.5) {
+    sc.size_mm = size;
+    spread = markers::spread_markers(object.mesh, object.name, sc);
+    if (spread) break;
+  }
+  return spread;
 }
 
 }  // namespace fabmark::cli

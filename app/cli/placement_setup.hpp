@@ -50,4 +50,9 @@ struct PlacementObject {
 Result<std::unique_ptr<PlacementObject>> prepare_placement_object(const std::string& name,
                                                                   const PlacementOptions& options);
 
+// The evenly spread baseline (markers/spread.hpp) of `markers` markers at `size_mm`
+// rounded to 0.5 mm, 0.5 mm smaller until they fit, down to --size-min.
+Result<markers::MarkerLayout> spread_baseline(const PlacementObject& object, const PlacementOptions& options,
+                                              int markers, double size_mm);
+
 }  // namespace fabmark::cli

@@ -139,7 +139,64 @@ TEST_F(PlaceCli, RefusesBadInputWithAMessage) {
           " --resume");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("bad.ckpt"), std::string::npos) << r.out;
+  r = run(std::string("place --object cone ") + kTiny + " --coverage 1.5 -o " + path("a.yaml"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("--coverage"), std::string::npos) << r.out;
+  r = run(std::string("place --object cone,bunny ") + kTiny + " --coverage 0.9 -o " + path("a.yaml") + "," +
+          path("b.yaml"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("one object at a time"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(path("a.yaml")));  // nothing written on a refusal
+}
+
+// The JSON object after `"key": {` (up to its closing brace; no nested braces but the steps').
+std::string json_object(const std::string& text, const std::string& key) {
+  const auto at = text.find("\"" + key + "\": {");
+  if (at == std::string::npos) return "";
+  const auto end = text.find("]}", at);
+  return text.substr(at, end == std::string::npos ? std::string::npos : end + 2 - at);
+}
+
+TEST_F(PlaceCli, CoverageFindsTheFewestMarkersThatReachIt) {
+  const std::string layout = path("fewest.yaml");
+  const CommandRun r =
+      run(std::string("place --object cone ") + kTiny + " --markers-max 12 --coverage 0.75 -o " + layout + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const int servable = json_int(r.out, "servable"), needed = json_int(r.out, "needed");
+  EXPECT_EQ(json_int(r.out, "viewpoints"), 12) << r.out;
+  ASSERT_GT(servable, 0) << r.out;
+  EXPECT_EQ(needed, static_cast<int>(std::ceil(0.75 * servable - 1e-9))) << r.out;
+  const std::string ga = json_object(r.out, "ga");
+  ASSERT_FALSE(ga.empty()) << r.out;
+  EXPECT_NE(ga.find("\"reached\": true"), std::string::npos) << ga;
+  const int fewest = json_int(ga, "markers");
+  EXPECT_GE(json_int(ga, "valid_servable"), needed) << ga;
+  EXPECT_GE(fewest, 3) << ga;
+  EXPECT_LE(fewest, 12) << ga;
+  // Bisection from --markers-max down: the answer was tried and reached, and one
+  // marker fewer was tried and fell short (or the answer is 3, the fewest a pose needs).
+  const std::string answer = "{\"markers\": " + std::to_string(fewest) + ", ";
+  EXPECT_NE(ga.find("\"steps\": [{\"markers\": 12, "), std::string::npos) << ga;
+  EXPECT_NE(ga.find(answer), std::string::npos) << ga;
+  if (fewest > 3) {
+    const std::string one_fewer = "{\"markers\": " + std::to_string(fewest - 1) + ", \"valid_servable\": ";
+    const auto at = ga.find(one_fewer);
+    ASSERT_NE(at, std::string::npos) << ga;
+    EXPECT_LT(std::stoi(ga.substr(at + one_fewer.size())), needed) << ga;
+  }
+  // The layout written is the answer, and its printed area is its rings' discs.
+  auto read = markers::read_layout(layout);
+  ASSERT_TRUE(read) << read.status().c_str();
+  EXPECT_EQ(static_cast<int>(read->markers.size()), fewest);
+  double area = 0;
+  for (const auto& m : read->markers) area += 3.14159265358979 * m.size * m.size / 4;
+  EXPECT_NEAR(json_number(ga, "area_mm2"), area, 0.05 + 1e-9) << ga;  // printed to 0.1 mm^2
+  EXPECT_NEAR(json_number(ga, "surface_fraction"), area / json_number(r.out, "surface_mm2"), 5e-5 + 1e-6) << ga;
+  const std::string spread = json_object(r.out, "spread");
+  ASSERT_FALSE(spread.empty()) << r.out;
+  EXPECT_GE(json_int(spread, "markers"), 3) << spread;
+  auto img = image::read_image(path("fewest_viewpoints.png"));
+  ASSERT_TRUE(img) << img.status().c_str();
 }
 
 }  // namespace
