@@ -35,6 +35,12 @@ geometry::TriangleMesh refine_near(const geometry::TriangleMesh& mesh, std::span
   geometry::TriangleMesh out;
   out.vertices = mesh.vertices;
   out.triangles = mesh.triangles;
+  // A split vertex takes its edge's normals interpolated: recomputed normals would
+  // be the flat facet's inside each split facet and the averaged one on its edges,
+  // so a smooth shading (a viewer's, the virtual rig's) would band where the
+  // refinement went.
+  const bool carry_normals = mesh.normals.size() == mesh.vertices.size();
+  if (carry_normals) out.normals = mesh.normals;
   // Each pass at least halves every edge it splits, so the passes are bounded by
   // log2(longest edge / smallest limit); 40 covers 1e12.
   for (int pass = 0; pass < 40; ++pass) {
@@ -47,6 +53,10 @@ geometry::TriangleMesh refine_near(const geometry::TriangleMesh& mesh, std::span
         if (!too_long(out.vertices[a], out.vertices[b], regions)) continue;
         midpoint[key] = static_cast<std::uint32_t>(out.vertices.size());
         out.vertices.push_back(0.5f * (out.vertices[a] + out.vertices[b]));
+        // Not normalised until the end: the midpoints of midpoints then hold the
+        // corners' normals linearly interpolated, as a renderer shades the
+        // unrefined triangle there.
+        if (carry_normals) out.normals.push_back(0.5f * (out.normals[a] + out.normals[b]));
       }
     }
     if (midpoint.empty()) break;
@@ -99,7 +109,12 @@ geometry::TriangleMesh refine_near(const geometry::TriangleMesh& mesh, std::span
     }
     out.triangles = std::move(next);
   }
-  out.compute_vertex_normals();
+  if (carry_normals) {
+    for (auto& n : out.normals)
+      if (n.norm() > 0) n.normalize();
+  } else {
+    out.compute_vertex_normals();
+  }
   return out;
 }
 

@@ -21,12 +21,24 @@ std::string encode_textured_obj(const TexturedMesh& textured, const std::string&
     std::snprintf(buf, sizeof buf, "vt %.9g %.9g\n", uv.x(), uv.y());
     out += buf;
   }
+  // One normal per vertex (the smooth shading viewers show), indexed as the vertex is.
+  const bool normals = mesh.normals.size() == mesh.vertices.size();
+  if (normals) {
+    for (const auto& n : mesh.normals) {
+      std::snprintf(buf, sizeof buf, "vn %.6g %.6g %.6g\n", n.x(), n.y(), n.z());
+      out += buf;
+    }
+  }
   const auto& face_uv = corners.face_uv;
   out += "usemtl print\n";
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& f = mesh.triangles[t];
-    std::snprintf(buf, sizeof buf, "f %u/%u %u/%u %u/%u\n", f[0] + 1, face_uv[t][0] + 1, f[1] + 1, face_uv[t][1] + 1,
-                  f[2] + 1, face_uv[t][2] + 1);
+    if (normals)
+      std::snprintf(buf, sizeof buf, "f %u/%u/%u %u/%u/%u %u/%u/%u\n", f[0] + 1, face_uv[t][0] + 1, f[0] + 1, f[1] + 1,
+                    face_uv[t][1] + 1, f[1] + 1, f[2] + 1, face_uv[t][2] + 1, f[2] + 1);
+    else
+      std::snprintf(buf, sizeof buf, "f %u/%u %u/%u %u/%u\n", f[0] + 1, face_uv[t][0] + 1, f[1] + 1, face_uv[t][1] + 1,
+                    f[2] + 1, face_uv[t][2] + 1);
     out += buf;
   }
   return out;

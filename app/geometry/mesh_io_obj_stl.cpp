@@ -61,6 +61,11 @@ Result<TriangleMesh> parse_obj(std::string_view bytes, std::string_view name) {
   std::vector<std::int64_t> polygon_uv;  // index into uvs per corner, -1 without one
   std::vector<Eigen::Vector2f> uvs;
   bool any_uv = false;
+  // vn: kept as vertex normals when every corner names one and each vertex always
+  // the same (a smooth mesh as exporters write it); otherwise recomputed.
+  std::vector<Eigen::Vector3f> vns;
+  std::vector<std::int64_t> vertex_vn;  // per vertex: its vn, -1 not yet seen
+  bool vn_per_vertex = true;
   while (sc.next_line(line)) {
     const auto w = split_words<8>(line);
     if (w.count == 0 || w.word[0].front() == '#') continue;
@@ -84,6 +89,13 @@ Result<TriangleMesh> parse_obj(std::string_view bytes, std::string_view name) {
         p(k) = static_cast<float>(*d);
       }
       mesh.vertices.push_back(p);
+    } else if (key == "vn") {
+      Eigen::Vector3f n = Eigen::Vector3f::Zero();
+      for (int k = 0; k < 3 && static_cast<std::size_t>(k) + 1 < w.count; ++k) {
+        const auto d = parse_double(w.word[static_cast<std::size_t>(k) + 1]);
+        n(k) = d && std::isfinite(*d) ? static_cast<float>(*d) : 0.f;
+      }
+      vns.push_back(n);
     } else if (key == "vt") {
       if (w.count < 3) {
         return Status::error(ErrorCode::parse_error, "%.*s: line %zu: 'vt' needs u v", nl, name.data(),
@@ -119,9 +131,15 @@ Result<TriangleMesh> parse_obj(std::string_view bytes, std::string_view name) {
         }
         polygon.push_back(static_cast<std::uint32_t>(*idx > 0 ? *idx - 1 : nv + *idx));
         // v/vt, v/vt/vn or v//vn: the texture coordinate index, when there is one.
-        std::int64_t uv_index = -1;
+        std::int64_t uv_index = -1, vn_index = -1;
         if (slash != std::string_view::npos) {
           const auto rest = tok.substr(slash + 1);
+          const auto second = rest.find('/');
+          if (second != std::string_view::npos) {
+            const auto n = parse_int64(rest.substr(second + 1));
+            const auto nn = static_cast<std::int64_t>(vns.size());
+            if (n && *n != 0 && *n <= nn && *n >= -nn) vn_index = *n > 0 ? *n - 1 : nn + *n;
+          }
           const auto uv_text = rest.substr(0, rest.find('/'));
           if (!uv_text.empty()) {
             const auto t = parse_int64(uv_text);
@@ -137,6 +155,10 @@ Result<TriangleMesh> parse_obj(std::string_view bytes, std::string_view name) {
           }
         }
         polygon_uv.push_back(uv_index);
+        const std::uint32_t v = polygon.back();
+        if (vertex_vn.size() < mesh.vertices.size()) vertex_vn.resize(mesh.vertices.size(), -1);
+        if (vn_index < 0 || (vertex_vn[v] >= 0 && vertex_vn[v] != vn_index)) vn_per_vertex = false;
+        vertex_vn[v] = vn_index;
       }
       if (polygon.size() < 3) {
         return Status::error(ErrorCode::parse_error, "%.*s: line %zu: a face needs at least 3 corners", nl, name.data(),
@@ -150,9 +172,21 @@ Result<TriangleMesh> parse_obj(std::string_view bytes, std::string_view name) {
         mesh.corner_uvs.push_back({uv_of(0), uv_of(j), uv_of(j + 1)});
       }
     }
-    // vn, o, g, s, usemtl, mtllib: not needed for geometry (normals are recomputed).
+    // o, g, s, usemtl, mtllib: not needed for geometry.
   }
   if (!any_uv) mesh.corner_uvs.clear();
+  // finish() recomputes normals unless there is one per vertex, of unit length.
+  if (vn_per_vertex && !mesh.triangles.empty() && vertex_vn.size() == mesh.vertices.size()) {
+    mesh.normals.reserve(mesh.vertices.size());
+    for (const std::int64_t i : vertex_vn) {
+      const Eigen::Vector3f n = i >= 0 ? vns[static_cast<std::size_t>(i)] : Eigen::Vector3f::Zero();
+      if (!(n.norm() > 1e-6f) || !n.allFinite()) {
+        mesh.normals.clear();
+        break;
+      }
+      mesh.normals.push_back(n.normalized());
+    }
+  }
   return finish(std::move(mesh), name);
 }
 

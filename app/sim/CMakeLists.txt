@@ -10,7 +10,8 @@ add_library(fabmark_sim
   frame_slots.cpp
   scene_file.cpp
   board_scene.cpp
+  printed_surface.cpp
 )
 target_link_libraries(fabmark_sim PUBLIC fabmark_render fabmark_rig fabmark_markers fabmark_geometry fabmark_hal opencv_core
-                      PRIVATE opencv_imgproc fabmark_warnings)
+                      PRIVATE fabmark_compensation fabmark_image opencv_imgproc fabmark_warnings)
 target_compile_definitions(fabmark_sim PRIVATE FABMARK_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

@@ -63,9 +63,15 @@ const render::SurfaceBuffer& VirtualRig::surface(CameraId camera) {
   const auto c = static_cast<std::size_t>(camera);
   if (!fresh_[c]) {
     renderers_[c].render(object_, model_to(camera), surfaces_[c]);
+    if (printed_) printed_->paint(surfaces_[c]);
     fresh_[c] = true;
   }
   return surfaces_[c];
+}
+
+void VirtualRig::set_printed_surface(std::shared_ptr<const PrintedSurface> surface) {
+  printed_ = std::move(surface);
+  std::fill(fresh_.begin(), fresh_.end(), false);
 }
 
 void VirtualRig::render_ir(CameraId camera, bool strobe_lit, std::uint64_t seed, cv::Mat& out) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -18,6 +19,7 @@
 #include "app/rig/virtual_world.hpp"
 #include "app/sim/ir_imager.hpp"
 #include "app/sim/motion_blur.hpp"
+#include "app/sim/printed_surface.hpp"
 #include "app/sim/trajectory.hpp"
 
 namespace fabmark::sim {
@@ -57,6 +59,11 @@ class VirtualRig {
   // Whether the IR images carry the motion over the exposure (set_exposure) or not (set_pose).
   [[nodiscard]] bool moving() const noexcept { return moving_; }
 
+  // Renders the object's surface from a printable file's colours (printed_surface.hpp)
+  // instead of its layout's markers; null: the markers again. `surface` must be of
+  // this rig's mesh.
+  void set_printed_surface(std::shared_ptr<const PrintedSurface> surface);
+
   // The G-buffer of one camera at the current pose (rendered on first use).
   const render::SurfaceBuffer& surface(CameraId camera);
   // The IR image one camera records; `seed` selects the noise realisation.
@@ -87,6 +94,7 @@ class VirtualRig {
   std::vector<bool> fresh_;
   std::vector<IrImager> imagers_;
   std::vector<MotionBlur> motion_;  // per camera (CameraId order)
+  std::shared_ptr<const PrintedSurface> printed_;
   bool moving_ = false;
   geometry::RigidTransform exposure_start_, exposure_end_;  // model -> IR-left
 };

@@ -91,6 +91,27 @@ TEST(MeshIo, PlyVertexColoursAndObjTextureCoordinatesComeBack) {
   EXPECT_FALSE(parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/2 2/1 3/1\n", "vt.obj").is_ok());
 }
 
+TEST(MeshIo, ObjVertexNormalsAreKeptWhenEachVertexHasOne) {
+  // A flat triangle whose written normals lean: kept, as written (unit length).
+  const std::string leaning = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0.6 0.8\nvn 0 0.6 0.8\nvn 0 0 2\nf 1//1 2//2 3//3\n";
+  const auto kept = parse_obj(leaning, "leaning.obj");
+  ASSERT_TRUE(kept.is_ok()) << kept.status().message();
+  ASSERT_EQ(kept->normals.size(), 3u);
+  EXPECT_EQ(kept->normals[0], Eigen::Vector3f(0, 0.6f, 0.8f));
+  EXPECT_EQ(kept->normals[2], Eigen::Vector3f(0, 0, 1));
+  // A vertex with two normals (a hard edge), a corner without one, or one of zero
+  // length: the normals are recomputed from the faces (here the face's, +z).
+  for (const char* text : {"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0.6 0.8\nvn 0 -0.6 0.8\n"
+                           "f 1//1 2//1 3//1\nf 2//2 4//2 3//2\n",
+                           "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0.6 0.8\nf 1//1 2 3//1\n",
+                           "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nf 1//1 2//1 3//1\n"}) {
+    const auto recomputed = parse_obj(text, "n.obj");
+    ASSERT_TRUE(recomputed.is_ok()) << recomputed.status().message();
+    ASSERT_EQ(recomputed->normals.size(), recomputed->vertices.size()) << text;
+    EXPECT_NEAR((recomputed->normals[0] - Eigen::Vector3f(0, 0, 1)).norm(), 0, 1e-6) << text;
+  }
+}
+
 TEST(MeshIo, StlBinaryAndAsciiAreWeldedIntoAWatertightMesh) {
   const TriangleMesh cube = make_cube(20);
   const auto bin = parse_stl(binary_stl(cube), "cube.stl");
