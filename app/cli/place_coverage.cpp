@@ -53,9 +53,10 @@ Result<Candidate> ga_layout(const PlacementObject& obj, const PlacementOptions& 
   return c;
 }
 
-// The spread layout of `markers` markers at the sites' largest size, smaller until it fits.
-Result<Candidate> spread_layout(const PlacementObject& obj, const PlacementOptions& options, int markers) {
-  auto spread = spread_baseline(obj, options, markers, options.sites.size_max_mm);
+// The spread layout of `markers` markers at `size_mm`, smaller until it fits.
+Result<Candidate> spread_layout(const PlacementObject& obj, const PlacementOptions& options, int markers,
+                                double size_mm) {
+  auto spread = spread_baseline(obj, options, markers, size_mm);
   if (!spread) return spread.status();
   Candidate c;
   c.layout = std::move(*spread);
@@ -136,9 +137,15 @@ Result<CoverageResult> search_coverage(const std::vector<std::unique_ptr<Placeme
       objects, held_out, options, needed, lo, hi, [&](int n) { return ga_layout(obj, options, n, pool); }, "GA", pool);
   if (!ga) return ga.status();
   r.ga = std::move(*ga);
+  // The spread layout's markers are the GA answer's mean size, as `fabmark place`'s
+  // baseline is: the largest size is no better on a curved object (the bunny's
+  // spread layout at 14 mm served 198 of 240 where it served 225 at the GA's 9.5).
+  double mean_size = 0;
+  for (const auto& m : r.ga.layout.markers) mean_size += m.size;
+  mean_size /= std::max<std::size_t>(1, r.ga.layout.markers.size());
   auto spread = bisect(
-      objects, held_out, options, needed, lo, hi, [&](int n) { return spread_layout(obj, options, n); }, "spread",
-      pool);
+      objects, held_out, options, needed, lo, hi, [&](int n) { return spread_layout(obj, options, n, mean_size); },
+      "spread", pool);
   if (!spread) return spread.status();
   r.spread = std::move(*spread);
   return r;

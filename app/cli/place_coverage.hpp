@@ -8,8 +8,8 @@
 // Valid coverage is taken as monotone in the marker count, so the count is found
 // by bisection between --markers-min and --markers-max: a GA run with the count
 // fixed (the same seed and sizes at every count), then its held-out score. The
-// spread layout is bisected the same way, its markers at the sites' largest size
-// (0.5 mm smaller until they fit). The printed area is the rings' discs,
+// spread layout is bisected the same way, its markers at the GA answer's mean
+// size (0.5 mm smaller until they fit), as `fabmark place`'s spread baseline. The printed area is the rings' discs,
 // sum of pi s^2 / 4, and its share of the mesh's surface.
 #pragma once
 
