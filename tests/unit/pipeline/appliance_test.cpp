@@ -284,18 +284,32 @@ class CountingProjection final : public ProjectionStage {
   const hal::Projector& projector_;
 };
 
-TEST(Appliance, TheRgbCameraIsNeverWaitedForAndEachFrameTellsTheStageItsVblank) {
-  hal::FakeCamera left(kMode, images()), right(kMode, images());
-  SometimesRgbCamera rgb;
+// The appliance over two fake IR cameras, a strobe, a projector and `rgb`, with a
+// tracker that always finds a pose and a projection stage that counts.
+struct RigWithRgb {
+  explicit RigWithRgb(hal::Camera& rgb)
+      : projection(projector),
+        app(hal::Rig{&left, &right, &rgb, &strobe, &projector}, tracker, projection, test_config()) {
+    EXPECT_CALL(tracker, track(_)).WillRepeatedly(Invoke([](const FramePair& f) { return tracked_at(f.index); }));
+  }
+  Status run(std::uint64_t frames) {
+    const std::atomic<bool> stop{false};
+    return app.run(stop, frames);
+  }
+  hal::FakeCamera left{kMode, images()}, right{kMode, images()};
   hal::FakeStrobe strobe;
-  hal::FakeProjector projector({8, 4, 1000}, 2, true);
+  hal::FakeProjector projector{{8, 4, 1000}, 2, true};
   MockPoseStage tracker;
-  EXPECT_CALL(tracker, track(_)).WillRepeatedly(Invoke([](const FramePair& f) { return tracked_at(f.index); }));
-  CountingProjection projection(projector);
-  hal::Rig rig{&left, &right, &rgb, &strobe, &projector};
-  Appliance app(rig, tracker, projection, test_config());
-  std::atomic<bool> stop{false};
-  ASSERT_TRUE(app.run(stop, 60).is_ok());
+  CountingProjection projection;
+  Appliance app;
+};
+
+TEST(Appliance, TheRgbCameraIsNeverWaitedForAndEachFrameTellsTheStageItsVblank) {
+  SometimesRgbCamera rgb;
+  RigWithRgb rig(rgb);
+  ASSERT_TRUE(rig.run(60).is_ok());
+  const CountingProjection& projection = rig.projection;
+  const Appliance& app = rig.app;
   EXPECT_EQ(projection.projected, 60);
   EXPECT_EQ(projection.shown, 60);
   EXPECT_EQ(projection.matching, 60);
@@ -330,19 +344,12 @@ class UnpluggedRgbCamera final : public hal::Camera {
 };
 
 TEST(Appliance, TheRgbCamerasLossIsPublishedOnceAndItsReturnTimed) {
-  hal::FakeCamera left(kMode, images()), right(kMode, images());
   UnpluggedRgbCamera rgb;
-  hal::FakeStrobe strobe;
-  hal::FakeProjector projector({8, 4, 1000}, 2, true);
-  MockPoseStage tracker;
-  EXPECT_CALL(tracker, track(_)).WillRepeatedly(Invoke([](const FramePair& f) { return tracked_at(f.index); }));
-  CountingProjection projection(projector);
-  hal::Rig rig{&left, &right, &rgb, &strobe, &projector};
-  Appliance app(rig, tracker, projection, test_config());
-  std::atomic<bool> stop{false};
-  ASSERT_TRUE(app.run(stop, 60).is_ok());
+  RigWithRgb rig(rgb);
+  ASSERT_TRUE(rig.run(60).is_ok());
+  const Appliance& app = rig.app;
   // The projection never waited for the camera, lost or not.
-  EXPECT_EQ(projection.shown, 60);
+  EXPECT_EQ(rig.projection.shown, 60);
   ASSERT_GE(rgb.looks, 40);
   CameraFault fault;
   std::uint64_t version = 0;
