@@ -21,6 +21,7 @@
 #include "app/geometry/stereo.hpp"
 #include "app/rig/rig_devices.hpp"
 #include "app/rig/virtual_world.hpp"
+#include "app/rig/yaml_file.hpp"
 #include "platform/status.hpp"
 
 namespace fabmark::rig {
@@ -113,5 +114,8 @@ Status write_rig_file(const std::string& path, const RigFile& rig);
 // the one rig file) are read: their top-level simulator keys become `virtual:`.
 Result<RigFile> read_rig_file(const std::string& path);
 Result<RigFile> parse_rig_file(const std::string& text, const std::string& name);
+
+// The `devices:` section's keys (app/rig/README.md's table is this one).
+std::span<const yaml::Key> rig_devices_keys();
 
 }  // namespace fabmark::rig

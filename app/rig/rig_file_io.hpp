@@ -26,6 +26,7 @@ void write_pose(cv::FileStorage& fs, const geometry::RigidTransform& p);
 void write_camera_block(cv::FileStorage& fs, const char* key, const CameraBlock& c);
 
 Status read_devices(const yaml::Fields& f, RigDevices& out);
+std::span<const yaml::Key> device_keys();
 void write_devices(cv::FileStorage& fs, const RigDevices& d);
 
 // `root` is the `virtual:` map (version 2) or the file's root (version 1, where the

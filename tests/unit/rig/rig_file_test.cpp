@@ -4,13 +4,17 @@
 #include "app/rig/rig_file.hpp"
 #include "app/rig/yaml_file.hpp"
 #include "platform/atomic_file.hpp"
+#include "tests/unit/generated_section.hpp"
 
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
+#include <string>
 
 namespace fabmark::rig {
 namespace {
@@ -324,6 +328,57 @@ TEST(RigFile, PhysicallyImpossibleValuesAreRefused) {
     ASSERT_FALSE(r.is_ok()) << c.expect;
     EXPECT_NE(r.status().message().find(c.expect), std::string::npos) << r.status().message();
   }
+}
+
+// The README's table of the `devices:` keys is the reader's schema, byte for byte.
+TEST(RigDevices, TheReadmeTableIsTheSchemas) {
+  const auto section = testing::generated_section("app/rig/README.md",
+                                                  "<!-- devices keys: generated from app/rig/rig_devices_io.cpp -->",
+                                                  "<!-- end of devices keys -->");
+  ASSERT_TRUE(section.is_ok()) << section.status().c_str();
+  const std::string table = yaml::key_table(rig_devices_keys());
+  EXPECT_EQ(*section, table) << "app/rig/README.md's table differs from the schema; the schema's is:\n" << table;
+}
+
+// Every ranged key of `devices:` is refused just outside its range, naming the key
+// and the range: the reader takes its ranges from the table.
+TEST(RigDevices, EveryNumberJustOutsideItsRangeIsRefusedNamingTheKey) {
+  const auto text = format_rig_file(sample_rig());
+  ASSERT_TRUE(text.is_ok());
+  // The keys a block needs besides the one tried.
+  const auto block = [](const std::string& section, const std::string& key, const std::string& value) {
+    std::string map = key + ": " + value;
+    if (section == "<camera>") {
+      for (const char* k : {"path: /dev/video0", "width: 640", "height: 480"})
+        if (std::string(k).rfind(key + ":", 0) != 0) map += std::string(", ") + k;
+      return "  ir_left: { " + map + " }\n";
+    }
+    if (section == "strobe" && key != "line") map += ", line: x";
+    if (section == "projector" && (key == "width" || key == "height"))
+      map += key == "width" ? ", height: 600" : ", width: 800";
+    return "  " + section + ": { " + map + " }\n";
+  };
+  int ranged = 0;
+  for (const yaml::Key& k : rig_devices_keys()) {
+    if (k.type != yaml::KeyType::number && k.type != yaml::KeyType::integer) continue;
+    ++ranged;
+    const std::string path = k.path;
+    const auto slash = path.find('/');
+    const std::string section = path.substr(0, slash), key = path.substr(slash + 1);
+    const std::string shown = section == "<camera>" ? "ir_left" : section;
+    // Beyond the range by a step the type allows (an integer's 1, a number's 1e-6 of it).
+    const double step = k.type == yaml::KeyType::integer ? 1 : std::max(1e-9, 1e-6 * (k.range.hi - k.range.lo));
+    for (const double v : {k.range.lo - step, k.range.hi + step}) {
+      char value[64];
+      std::snprintf(value, sizeof value, k.type == yaml::KeyType::integer ? "%.0f" : "%.9g", v);
+      const auto r = parse_rig_file(*text + "devices:\n" + block(section, key, value), "rig.yaml");
+      ASSERT_FALSE(r.is_ok()) << path << " " << value;
+      const std::string message = r.status().c_str();
+      EXPECT_NE(message.find("devices/" + shown + "/" + key + ": "), std::string::npos) << message;
+      EXPECT_NE(message.find("is outside"), std::string::npos) << message;
+    }
+  }
+  EXPECT_EQ(ranged, 15);  // 7 per camera block, 4 of the strobe, 4 of the projector
 }
 
 TEST(RigFile, HandWrittenFileWithoutTheYamlDirectiveIsRead) {
