@@ -87,13 +87,13 @@ Status read_pose(const yaml::Fields& f, geometry::RigidTransform& pose, yaml::Ne
 }
 
 Result<CameraBlock> read_camera_block(const yaml::Fields& f) {
-  FABMARK_TRY(f.only_keys({"image_size", "camera_matrix", "distortion_coefficients", "R", "T", "reprojection_error",
-                           "views_used", "pose_calibrated"}));
+  const std::span<const yaml::Key> keys = calibration_keys();
+  FABMARK_TRY(f.only_keys(yaml::keys_under(keys, "<camera>/")));
   CameraBlock c;
   FABMARK_TRY(read_intrinsics(f, c.camera, true));
   FABMARK_TRY(read_pose(f, c.from_ir_left, yaml::Need::required));
-  FABMARK_TRY(f.number("reprojection_error", 0, 1e4, c.rms));
-  FABMARK_TRY(f.integer("views_used", 0, 1 << 20, c.views));
+  FABMARK_TRY(f.number(yaml::key_at(keys, "<camera>/reprojection_error"), c.rms));
+  FABMARK_TRY(f.integer(yaml::key_at(keys, "<camera>/views_used"), c.views));
   FABMARK_TRY(f.flag("pose_calibrated", c.pose_calibrated));
   return c;
 }

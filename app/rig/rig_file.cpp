@@ -14,6 +14,86 @@ namespace {
 
 constexpr std::size_t kMaxRigFileBytes = std::size_t{4} << 20;
 
+using T = yaml::KeyType;
+
+// The calibrated part's keys, once: the readers take their names and ranges from
+// here, and app/rig/README.md's table is this one (RigFile.TheReadmeTableIsTheSchemas).
+// What a key's reader checks beyond the type and range is said in its meaning.
+constexpr yaml::Key kKeys[] = {
+    {"fabmark_rig_version",
+     T::integer,
+     {1, 1000},
+     "required",
+     "the file's format: 2 (version 1 is read too; a newer one is refused)"},
+    {"square_size", T::number, {1e-6, 1e6}, "1", "the calibration board's square, mm: the unit of every `T`"},
+    {"stereo_reprojection_error", T::number, {0, 1e4}, "0: not calibrated", "IR-left/IR-right stereo RMS, px"},
+    {"rgb_reprojection_error", T::number, {0, 1e4}, "0", "IR-left/RGB stereo RMS, px"},
+    {"ir_left",
+     T::map,
+     {},
+     "none",
+     "IR-left's calibration, the `<camera>` keys below; the reference (`R` the identity)"},
+    {"ir_right", T::map, {}, "none", "IR-right's; a calibrated one stands apart from IR-left (non-zero `T`)"},
+    {"rgb", T::map, {}, "none", "the RGB camera's"},
+    {"projector", T::map, {}, "none", "the projector's model, the `projector/` keys"},
+    {"radiometry", T::map, {}, "none", "paper eq. (1), C = A (V P + E): the `radiometry/` keys"},
+    {"devices", T::map, {}, "none (the virtual rig)", "how to open the real devices (the next table)"},
+    {"virtual", T::map, {}, "none", "the simulator's physics (below)"},
+    {"<camera>/image_size", T::matrix, {}, "required", "`[width, height]`, integers 8 to 16384"},
+    {"<camera>/camera_matrix",
+     T::matrix,
+     {},
+     "required",
+     "`[fx 0 cx; 0 fy cy; 0 0 1]`: zero skew, focal lengths 0.05 to 50 times the larger image side, the principal "
+     "point inside the image"},
+    {"<camera>/distortion_coefficients",
+     T::matrix,
+     {},
+     "required",
+     "k1 k2 p1 p2 k3: abs(k1), abs(k2) at most 100, abs(k3) 1000, abs(p1), abs(p2) 1"},
+    {"<camera>/R", T::matrix, {}, "required", "3 x 3 rotation: X_camera = R X_ir_left + T"},
+    {"<camera>/T", T::matrix, {}, "required", "3 x 1, in `square_size` units (mm)"},
+    {"<camera>/reprojection_error", T::number, {0, 1e4}, "0", "its calibration's RMS, px"},
+    {"<camera>/views_used", T::integer, {0, 1 << 20}, "0", "the views its calibration kept"},
+    {"<camera>/pose_calibrated", T::flag, {}, "`false`", "R and T were measured (always for IR-left, the reference)"},
+    {"projector/model",
+     T::text,
+     {},
+     "required",
+     "`coaxial` (shares the RGB camera's optics through a beam splitter, the paper's rig) or `pinhole` (its own "
+     "intrinsics, distortion, R and T)"},
+    {"projector/image_size", T::matrix, {}, "required", "as a camera's"},
+    {"projector/camera_matrix", T::matrix, {}, "required", "as a camera's"},
+    {"projector/distortion_coefficients", T::matrix, {}, "`pinhole`: required", "as a camera's"},
+    {"projector/R", T::matrix, {}, "`pinhole`: required", "X_projector = R X_ir_left + T"},
+    {"projector/T", T::matrix, {}, "`pinhole`: required", "3 x 1, mm"},
+    {"projector/reprojection_error", T::number, {0, 1e4}, "0: not measured", "its calibration's RMS, projector px"},
+    {"projector/pixel_map",
+     T::text,
+     {},
+     "none",
+     "the Gray-code RGB-camera-to-projector map's file (relative: beside the rig file)"},
+    {"radiometry/V", T::matrix, {}, "required", "3 x 3 colour mixing, the medians of the per-pixel fit; not singular"},
+    {"radiometry/E", T::matrix, {}, "required", "3 x 1, the environment light"},
+    {"radiometry/reference_distance_mm",
+     T::number,
+     {1, 1e5},
+     "required",
+     "the white surface's distance from the RGB camera (by IR stereo), mm"},
+    {"radiometry/colour_mixing",
+     T::text,
+     {},
+     "none",
+     "V and E per RGB-camera pixel: a file (relative: beside the rig file)"},
+    {"radiometry/gamma",
+     T::matrix,
+     {},
+     "[1, 1, 1]",
+     "the projector's response per channel, each 0.2 to 5: byte v gives (v / 255)^gamma"},
+};
+
+const yaml::Key& key(std::string_view path) { return yaml::key_at(kKeys, path); }
+
 // The keys a version-1 file had at its top level for the simulator.
 constexpr const char* kVersion1SimKeys[] = {"ir_sources", "ir_ambient", "ir_background", "frame_rate_hz",
                                             "ir_sensor",  "rgb_sensor", "radiometry"};
@@ -26,8 +106,7 @@ Result<ProjectorBlock> read_projector(const yaml::Fields& f, bool version1) {
     FABMARK_TRY(io::read_intrinsics(f, p.camera, false));
     return p;
   }
-  FABMARK_TRY(f.only_keys({"model", "image_size", "camera_matrix", "distortion_coefficients", "R", "T",
-                           "reprojection_error", "pixel_map"}));
+  FABMARK_TRY(f.only_keys(yaml::keys_under(kKeys, "projector/")));
   std::string model;
   FABMARK_TRY(f.text("model", model, yaml::Need::required));
   if (model == "coaxial") {
@@ -43,20 +122,20 @@ Result<ProjectorBlock> read_projector(const yaml::Fields& f, bool version1) {
                    "pinhole (its own intrinsics, distortion, R and T)",
                    model.c_str());
   }
-  FABMARK_TRY(f.number("reprojection_error", 0, 1e4, p.rms));
+  FABMARK_TRY(f.number(key("projector/reprojection_error"), p.rms));
   FABMARK_TRY(f.text("pixel_map", p.pixel_map, yaml::Need::optional));
   return p;
 }
 
 Result<RadiometryBlock> read_radiometry(const yaml::Fields& f) {
-  FABMARK_TRY(f.only_keys({"V", "E", "reference_distance_mm", "colour_mixing", "gamma"}));
+  FABMARK_TRY(f.only_keys(yaml::keys_under(kKeys, "radiometry/")));
   RadiometryBlock r;
   cv::Mat v, e;
   FABMARK_TRY(f.matrix("V", 3, 3, v));
   FABMARK_TRY(f.matrix("E", 3, 1, e));
   r.V = io::to_matrix3(v);
   r.E = io::to_vector3(e);
-  FABMARK_TRY(f.number("reference_distance_mm", 1, 1e5, r.reference_distance_mm, yaml::Need::required));
+  FABMARK_TRY(f.number(key("radiometry/reference_distance_mm"), r.reference_distance_mm, yaml::Need::required));
   FABMARK_TRY(f.text("colour_mixing", r.colour_mixing, yaml::Need::optional));
   if (f.has("gamma")) {
     cv::Mat g;
@@ -75,27 +154,31 @@ Result<RadiometryBlock> read_radiometry(const yaml::Fields& f) {
 
 }  // namespace
 
+namespace io {
+std::span<const yaml::Key> calibration_keys() { return kKeys; }
+}  // namespace io
+
+std::span<const yaml::Key> rig_file_keys() { return kKeys; }
+
 Result<RigFile> parse_rig_file(const std::string& text, const std::string& name) {
   cv::FileStorage fs;
   FABMARK_TRY(yaml::parse_yaml(text, name, fs));
   const yaml::Fields root(name, fs.root(), "");
   int version = 0;
-  FABMARK_TRY(root.integer("fabmark_rig_version", 1, 1000, version, yaml::Need::required));
+  FABMARK_TRY(root.integer(key("fabmark_rig_version"), version, yaml::Need::required));
   if (version > kRigFileVersion) {
     return root.error(ErrorCode::unsupported, "fabmark_rig_version",
                       "%d is newer than this fabmark reads (%d): update fabmark", version, kRigFileVersion);
   }
   const bool v1 = version == 1;
   if (!v1) {
-    FABMARK_TRY(
-        root.only_keys({"fabmark_rig_version", "square_size", "stereo_reprojection_error", "rgb_reprojection_error",
-                        "ir_left", "ir_right", "rgb", "projector", "radiometry", "devices", "virtual"}));
+    FABMARK_TRY(root.only_keys(yaml::keys_under(kKeys, "")));
   }
   RigFile rig;
   rig.read_version = version;
-  FABMARK_TRY(root.number("square_size", 1e-6, 1e6, rig.square_size));
-  FABMARK_TRY(root.number("stereo_reprojection_error", 0, 1e4, rig.stereo_rms));
-  FABMARK_TRY(root.number("rgb_reprojection_error", 0, 1e4, rig.rgb_rms));
+  FABMARK_TRY(root.number(key("square_size"), rig.square_size));
+  FABMARK_TRY(root.number(key("stereo_reprojection_error"), rig.stereo_rms));
+  FABMARK_TRY(root.number(key("rgb_reprojection_error"), rig.rgb_rms));
   for (auto [key, slot] : {std::pair{"ir_left", &rig.ir_left}, {"ir_right", &rig.ir_right}, {"rgb", &rig.rgb}}) {
     if (!root.has(key)) continue;
     auto c = io::read_camera_block(root.child(key));

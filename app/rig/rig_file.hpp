@@ -115,6 +115,9 @@ Status write_rig_file(const std::string& path, const RigFile& rig);
 Result<RigFile> read_rig_file(const std::string& path);
 Result<RigFile> parse_rig_file(const std::string& text, const std::string& name);
 
+// The calibrated part's keys: the top level, the camera blocks, `projector:` and
+// `radiometry:` (app/rig/README.md's table is this one).
+std::span<const yaml::Key> rig_file_keys();
 // The `devices:` section's keys (app/rig/README.md's table is this one).
 std::span<const yaml::Key> rig_devices_keys();
 

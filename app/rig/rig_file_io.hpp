@@ -25,6 +25,9 @@ void write_intrinsics(cv::FileStorage& fs, const geometry::PinholeCamera& c, boo
 void write_pose(cv::FileStorage& fs, const geometry::RigidTransform& p);
 void write_camera_block(cv::FileStorage& fs, const char* key, const CameraBlock& c);
 
+// The calibrated part's schema (rig_file.cpp), for the camera blocks' reader.
+std::span<const yaml::Key> calibration_keys();
+
 Status read_devices(const yaml::Fields& f, RigDevices& out);
 std::span<const yaml::Key> device_keys();
 void write_devices(cv::FileStorage& fs, const RigDevices& d);

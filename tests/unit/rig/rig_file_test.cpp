@@ -330,6 +330,58 @@ TEST(RigFile, PhysicallyImpossibleValuesAreRefused) {
   }
 }
 
+// The README's table of the calibrated part's keys is the reader's schema.
+TEST(RigFile, TheReadmeTableIsTheSchemas) {
+  const auto section =
+      testing::generated_section("app/rig/README.md", "<!-- rig file keys: generated from app/rig/rig_file.cpp -->",
+                                 "<!-- end of rig file keys -->");
+  ASSERT_TRUE(section.is_ok()) << section.status().c_str();
+  const std::string table = yaml::key_table(rig_file_keys());
+  EXPECT_EQ(*section, table) << "app/rig/README.md's table differs from the schema; the schema's is:\n" << table;
+}
+
+// Every ranged top-level and camera-block number is refused just outside its range,
+// naming the key: the reader takes its ranges from the table.
+TEST(RigFile, EveryNumberJustOutsideItsRangeIsRefusedNamingTheKey) {
+  const auto text = format_rig_file(sample_rig());
+  ASSERT_TRUE(text.is_ok());
+  int ranged = 0;
+  for (const yaml::Key& k : rig_file_keys()) {
+    const std::string path = k.path;
+    const bool camera = path.rfind("<camera>/", 0) == 0;
+    const bool top = path.find('/') == std::string::npos;
+    if ((k.type != yaml::KeyType::number && k.type != yaml::KeyType::integer) || !(camera || top)) continue;
+    ++ranged;
+    const std::string key = camera ? path.substr(9) : path;
+    const double step = k.type == yaml::KeyType::integer ? 1 : std::max(1e-9, 1e-6 * (k.range.hi - k.range.lo));
+    for (const double v : {k.range.lo - step, k.range.hi + step}) {
+      char value[64];
+      std::snprintf(value, sizeof value, k.type == yaml::KeyType::integer ? "%.0f" : "%.9g", v);
+      // The line of the key in the written file, or a new one, for ir_right or the top.
+      std::string edited = *text;
+      const std::string where = camera ? "ir_right:\n" : "fabmark_rig_version: 2\n";
+      const auto block = edited.find(where);
+      ASSERT_NE(block, std::string::npos) << path;
+      const auto line = edited.find((camera ? "   " : "") + key + ":", block);
+      if (line != std::string::npos && key != "fabmark_rig_version") {
+        const auto end = edited.find('\n', line);
+        edited.replace(line, end - line, (camera ? "   " : "") + key + ": " + value);
+      } else if (key == "fabmark_rig_version") {
+        edited.replace(block, where.size(), key + ": " + value + "\n");
+      } else {
+        edited.insert(block + where.size(), (camera ? "   " : "") + key + ": " + value + "\n");
+      }
+      const auto r = parse_rig_file(edited, "rig.yaml");
+      ASSERT_FALSE(r.is_ok()) << path << " " << value;
+      const std::string message = r.status().c_str();
+      EXPECT_NE(message.find((camera ? "ir_right/" : "") + key + ": "), std::string::npos) << message;
+      EXPECT_NE(message.find("is outside"), std::string::npos) << message;
+    }
+  }
+  // fabmark_rig_version, square_size, the two stereo errors; a camera block's two.
+  EXPECT_EQ(ranged, 6);
+}
+
 // The README's table of the `devices:` keys is the reader's schema, byte for byte.
 TEST(RigDevices, TheReadmeTableIsTheSchemas) {
   const auto section = testing::generated_section("app/rig/README.md",
