@@ -82,12 +82,8 @@ TEST(DaemonConfigSchema, AKeyNotInTheTableIsRefusedWithTheNearestName) {
 
 // The README's section between the markers is the generated table, byte for byte.
 TEST(DaemonConfigSchema, TheReadmeTableIsTheSchemas) {
-  const auto section = testing::generated_section(
-      "README.md", "<!-- fabmarkd config keys: generated from app/cli/daemon_config_schema.cpp -->",
-      "<!-- end of fabmarkd config keys -->");
-  ASSERT_TRUE(section.is_ok()) << section.status().c_str();
-  EXPECT_EQ(*section, daemon_config_table()) << "README.md's table differs from the schema; the schema's is:\n"
-                                             << daemon_config_table();
+  testing::expect_generated_table("README.md", "fabmarkd config", "app/cli/daemon_config_schema.cpp",
+                                  daemon_config_table());
 }
 
 }  // namespace

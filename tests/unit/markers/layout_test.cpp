@@ -103,12 +103,8 @@ TEST(LayoutFile, OverlappingMarkersAreRefused) {
 
 // app/markers/README.md's table between the markers is the schema's, byte for byte.
 TEST(LayoutFile, TheReadmeTableIsTheSchemas) {
-  const auto section = testing::generated_section("app/markers/README.md",
-                                                  "<!-- layout file keys: generated from app/markers/layout_io.cpp -->",
-                                                  "<!-- end of layout file keys -->");
-  ASSERT_TRUE(section.is_ok()) << section.status().c_str();
-  EXPECT_EQ(*section, layout_file_table()) << "the README's table differs from the schema; the schema's is:\n"
-                                           << layout_file_table();
+  testing::expect_generated_table("app/markers/README.md", "layout file", "app/markers/layout_io.cpp",
+                                  layout_file_table());
 }
 
 TEST(LayoutFile, RejectsADistanceTableThatDisagreesWithTheCentres) {

@@ -332,12 +332,8 @@ TEST(RigFile, PhysicallyImpossibleValuesAreRefused) {
 
 // The README's table of the calibrated part's keys is the reader's schema.
 TEST(RigFile, TheReadmeTableIsTheSchemas) {
-  const auto section =
-      testing::generated_section("app/rig/README.md", "<!-- rig file keys: generated from app/rig/rig_file.cpp -->",
-                                 "<!-- end of rig file keys -->");
-  ASSERT_TRUE(section.is_ok()) << section.status().c_str();
-  const std::string table = yaml::key_table(rig_file_keys());
-  EXPECT_EQ(*section, table) << "app/rig/README.md's table differs from the schema; the schema's is:\n" << table;
+  testing::expect_generated_table("app/rig/README.md", "rig file", "app/rig/rig_file.cpp",
+                                  yaml::key_table(rig_file_keys()));
 }
 
 // Every ranged top-level and camera-block number is refused just outside its range,
@@ -384,12 +380,8 @@ TEST(RigFile, EveryNumberJustOutsideItsRangeIsRefusedNamingTheKey) {
 
 // The README's table of the `devices:` keys is the reader's schema, byte for byte.
 TEST(RigDevices, TheReadmeTableIsTheSchemas) {
-  const auto section = testing::generated_section("app/rig/README.md",
-                                                  "<!-- devices keys: generated from app/rig/rig_devices_io.cpp -->",
-                                                  "<!-- end of devices keys -->");
-  ASSERT_TRUE(section.is_ok()) << section.status().c_str();
-  const std::string table = yaml::key_table(rig_devices_keys());
-  EXPECT_EQ(*section, table) << "app/rig/README.md's table differs from the schema; the schema's is:\n" << table;
+  testing::expect_generated_table("app/rig/README.md", "devices", "app/rig/rig_devices_io.cpp",
+                                  yaml::key_table(rig_devices_keys()));
 }
 
 // Every ranged key of `devices:` is refused just outside its range, naming the key

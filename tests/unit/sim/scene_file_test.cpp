@@ -73,12 +73,8 @@ TEST_F(SceneFile, WrongKeysTypesAndRangesAreRefusedNamingTheKey) {
 }
 
 TEST_F(SceneFile, TheReadmeTableIsTheSchemas) {
-  const auto section =
-      testing::generated_section("app/sim/README.md", "<!-- scene file keys: generated from app/sim/scene_file.cpp -->",
-                                 "<!-- end of scene file keys -->");
-  ASSERT_TRUE(section.is_ok()) << section.status().c_str();
-  const std::string table = yaml::key_table(scene_file_keys());
-  EXPECT_EQ(*section, table) << "app/sim/README.md's table differs from the schema; the schema's is:\n" << table;
+  testing::expect_generated_table("app/sim/README.md", "scene file", "app/sim/scene_file.cpp",
+                                  yaml::key_table(scene_file_keys()));
 }
 
 }  // namespace
