@@ -116,17 +116,11 @@ struct Scored {
 
 void score(Scored& s, const PlacementOptions& options, const std::vector<std::unique_ptr<PlacementObject>>& objects,
            placement::WorkerPool& pool) {
-  std::vector<placement::PointSet> sets;
-  for (std::size_t o = 0; o < objects.size(); ++o) {
-    sets.push_back(placement::PointSet::of(objects[o]->sites, s.genomes[o]));
-    sets.back().index(objects[o]->model->config().distance_tolerance_mm);
-  }
+  const std::vector<placement::PointSet> sets = point_sets(objects, s.genomes);
   for (std::size_t o = 0; o < objects.size(); ++o) {
     const auto& obj = *objects[o];
-    std::vector<placement::PointSet> others;
-    std::vector<markers::MarkerLayout> other_layouts;
-    for (std::size_t p = 0; p < objects.size(); ++p)
-      if (p != o) others.push_back(sets[p]), other_layouts.push_back(s.layouts[p]);
+    const std::vector<placement::PointSet> others = all_but(sets, o);
+    const std::vector<markers::MarkerLayout> other_layouts = all_but(s.layouts, o);
     std::vector<placement::Verdict> verdicts(obj.views.size());
     auto scratch = obj.model->make_scratch();
     const auto fit = obj.model->evaluate(s.genomes[o], others, scratch, verdicts);

@@ -28,9 +28,6 @@ HeldOutViews make_held_out(const PlacementObject& object, const PlacementOptions
   return h;
 }
 
-namespace {
-
-// Each object's genome as a point set, indexed for the rival search.
 std::vector<placement::PointSet> point_sets(const std::vector<std::unique_ptr<PlacementObject>>& objects,
                                             const std::vector<placement::Genome>& genomes) {
   std::vector<placement::PointSet> sets;
@@ -40,16 +37,6 @@ std::vector<placement::PointSet> point_sets(const std::vector<std::unique_ptr<Pl
   }
   return sets;
 }
-
-// All sets but the o-th.
-std::vector<placement::PointSet> others_of(const std::vector<placement::PointSet>& sets, std::size_t o) {
-  std::vector<placement::PointSet> others;
-  for (std::size_t p = 0; p < sets.size(); ++p)
-    if (p != o) others.push_back(sets[p]);
-  return others;
-}
-
-}  // namespace
 
 std::vector<placement::Genome> best_random_genomes(const std::vector<std::unique_ptr<PlacementObject>>& objects,
                                                    const std::vector<int>& markers, const PlacementOptions& options,
@@ -64,7 +51,7 @@ std::vector<placement::Genome> best_random_genomes(const std::vector<std::unique
     const auto sets = point_sets(objects, drawn[t]);
     for (std::size_t o = 0; o < objects.size(); ++o) {
       auto scratch = objects[o]->model->make_scratch();
-      const placement::Fitness f = objects[o]->model->evaluate(drawn[t][o], others_of(sets, o), scratch);
+      const placement::Fitness f = objects[o]->model->evaluate(drawn[t][o], all_but(sets, o), scratch);
       fitness[t].valid += f.valid;
       fitness[t].robust += f.robust;
     }
@@ -88,12 +75,10 @@ HeldOutScore score_held_out(const std::vector<std::unique_ptr<PlacementObject>>&
   for (std::size_t o = 0; o < objects.size(); ++o) {
     const auto& obj = *objects[o];
     const auto& h = held_out[o];
-    std::vector<markers::MarkerLayout> other_layouts;
-    for (std::size_t p = 0; p < objects.size(); ++p)
-      if (p != o) other_layouts.push_back(layouts[p]);
+    const std::vector<markers::MarkerLayout> other_layouts = all_but(layouts, o);
     std::vector<placement::Verdict> verdicts(h.views.size());
     auto scratch = h.model->make_scratch();
-    (void)h.model->evaluate(genomes[o], others_of(sets, o), scratch, verdicts);
+    (void)h.model->evaluate(genomes[o], all_but(sets, o), scratch, verdicts);
     ProgressBar bar("  " + label + " " + obj.name + ": held out, render + track");
     const auto results =
         eval::judge_faithfully(options.rig, obj.mesh, layouts[o], h.views, faithful, pool, other_layouts,

@@ -35,6 +35,18 @@ struct HeldOutViews {
   std::unique_ptr<placement::FastModel> model;  // the fast verdicts there, for the agreement
 };
 
+// Each object's genome as a point set, indexed for the fast model's rival search.
+std::vector<placement::PointSet> point_sets(const std::vector<std::unique_ptr<PlacementObject>>& objects,
+                                            const std::vector<placement::Genome>& genomes);
+// Every element but the o-th: the other objects' sets or layouts.
+template <class T>
+std::vector<T> all_but(const std::vector<T>& all, std::size_t o) {
+  std::vector<T> rest;
+  for (std::size_t p = 0; p < all.size(); ++p)
+    if (p != o) rest.push_back(all[p]);
+  return rest;
+}
+
 HeldOutViews make_held_out(const PlacementObject& object, const PlacementOptions& options, int count,
                            std::uint64_t seed);
 
