@@ -71,7 +71,9 @@ Result<CoverageAnswer> bisect(const std::vector<std::unique_ptr<PlacementObject>
                               int lo, int hi, const MakeLayout& make, const std::string& label,
                               placement::WorkerPool& pool) {
   CoverageAnswer answer;
-  const auto attempt = [&](int markers, CoverageAnswer& into) -> Status {
+  // Tries one count: records its step, and makes it the answer when it reaches the
+  // coverage (or is the first tried). Says whether it reached it.
+  const auto attempt = [&](int markers) -> Result<bool> {
     auto c = make(markers);
     if (!c) {
       Status s = c.status();
@@ -86,31 +88,24 @@ Result<CoverageAnswer> bisect(const std::vector<std::unique_ptr<PlacementObject>
     answer.steps.push_back(step);
     std::fprintf(stderr, "%s, %d markers: %d of the servable viewpoints valid (%s)\n", label.c_str(), markers,
                  score.valid_servable, step.reached ? "reached" : "short");
-    if (step.reached || !into.reached) {
-      into.reached = step.reached;
-      into.markers = markers;
-      into.layout = std::move(c->layout);
-      into.score = std::move(score);
-      into.area_mm2 = step.area_mm2;
+    if (step.reached || answer.steps.size() == 1) {
+      answer.reached = step.reached;
+      answer.markers = markers;
+      answer.layout = std::move(c->layout);
+      answer.score = std::move(score);
+      answer.area_mm2 = step.area_mm2;
     }
-    return Status::ok();
+    return step.reached;
   };
-  FABMARK_TRY(attempt(hi, answer));
-  if (!answer.reached) return answer;
+  const auto top = attempt(hi);
+  if (!top) return top.status();
+  if (!*top) return answer;
   int failed = lo - 1, ok = hi;  // the largest count known short, the smallest known to reach
   while (ok - failed > 1) {
     const int mid = failed + (ok - failed) / 2;
-    CoverageAnswer probe;
-    FABMARK_TRY(attempt(mid, probe));
-    if (probe.reached) {
-      ok = mid;
-      answer.markers = probe.markers;
-      answer.layout = std::move(probe.layout);
-      answer.score = std::move(probe.score);
-      answer.area_mm2 = probe.area_mm2;
-    } else {
-      failed = mid;
-    }
+    const auto reached = attempt(mid);
+    if (!reached) return reached.status();
+    (*reached ? ok : failed) = mid;
   }
   return answer;
 }
