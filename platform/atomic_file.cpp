@@ -19,7 +19,7 @@ constexpr double kStaleTemporaryAgeS = 60;
 
 }  // namespace
 
-Status write_file_atomic(const std::string& path_given, std::span<const unsigned char> bytes) {
+Status write_file_atomic(const std::string& path_given, std::span<const unsigned char> bytes, unsigned mode) {
   auto destination = output_destination(path_given);
   if (!destination) return destination.status();
   const std::string& path = *destination;
@@ -39,7 +39,7 @@ Status write_file_atomic(const std::string& path_given, std::span<const unsigned
     }
     done += static_cast<std::size_t>(n);
   }
-  if (::fchmod(fd, 0644) != 0 || ::fsync(fd) != 0) {
+  if (::fchmod(fd, static_cast<mode_t>(mode)) != 0 || ::fsync(fd) != 0) {
     Status s = errno_status("fsync", tmp);
     ::close(fd);
     ::unlink(tmp.c_str());
@@ -65,9 +65,9 @@ Status write_file_atomic(const std::string& path_given, std::span<const unsigned
   return Status::ok();
 }
 
-Status write_file_atomic(const std::string& path, std::string_view text) {
+Status write_file_atomic(const std::string& path, std::string_view text, unsigned mode) {
   return write_file_atomic(
-      path, std::span<const unsigned char>(reinterpret_cast<const unsigned char*>(text.data()), text.size()));
+      path, std::span<const unsigned char>(reinterpret_cast<const unsigned char*>(text.data()), text.size()), mode);
 }
 
 Result<std::string> read_file(const std::string& path, std::size_t max_bytes) {

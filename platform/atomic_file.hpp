@@ -17,8 +17,9 @@ namespace fabmark {
 // target is replaced, the link kept); a dangling one is refused. Temporary files
 // an interrupted write left beside the destination (NAME.tmp.XXXXXX, older than
 // a minute) are removed first.
-Status write_file_atomic(const std::string& path, std::span<const unsigned char> bytes);
-Status write_file_atomic(const std::string& path, std::string_view text);
+// `mode`: the file's permissions (0600 for a secret).
+Status write_file_atomic(const std::string& path, std::span<const unsigned char> bytes, unsigned mode = 0644);
+Status write_file_atomic(const std::string& path, std::string_view text, unsigned mode = 0644);
 
 // Reads a whole file, refusing files larger than max_bytes (bad input must never
 // make us allocate without bound) and anything that is not a regular file before

@@ -31,6 +31,6 @@ target_link_libraries(fabmark_daemon_config PUBLIC fabmark_cli_args fabmark_rig 
                       PRIVATE fabmark_warnings)
 
 add_executable(fabmarkd fabmarkd.cpp $<TARGET_OBJECTS:fabmark_allocation_counter>)
-target_link_libraries(fabmarkd PRIVATE fabmark_daemon_config fabmark_cli_assembly fabmark_cli_args fabmark_sim fabmark_markers fabmark_pipeline_stages
+target_link_libraries(fabmarkd PRIVATE fabmark_daemon_config fabmark_control fabmark_cli_assembly fabmark_cli_args fabmark_sim fabmark_markers fabmark_pipeline_stages
                                        fabmark_pipeline_compensation fabmark_compensation fabmark_sim_rgb opencv_imgproc
                                        fabmark_warnings)

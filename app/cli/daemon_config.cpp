@@ -56,6 +56,13 @@ Result<DaemonConfig> parse_config(const std::string& text, const std::string& pa
   FABMARK_TRY(number("hold_pose_s", c.hold_pose_s));
   FABMARK_TRY(f.text("scanout_copy", c.scanout_copy));
   FABMARK_TRY(number("scanout_copy_period_s", c.scanout_copy_period_s));
+  FABMARK_TRY(f.flag("control_page", c.control_page));
+  FABMARK_TRY(f.text("control_address", c.control_address));
+  FABMARK_TRY(f.integer(yaml::key_at(daemon_config_keys(), "control_port"), c.control_port));
+  FABMARK_TRY(f.text("control_token_file", c.control_token_file));
+  FABMARK_TRY(f.text("texture_folder", c.texture_folder));
+  if (c.control_address.empty())
+    return f.error(ErrorCode::invalid_argument, "control_address", "an address to listen on, as 127.0.0.1 or 0.0.0.0");
   std::string texture = "rainbow";
   double specular = 0;
   FABMARK_TRY(f.text("texture", texture));

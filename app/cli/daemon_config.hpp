@@ -28,6 +28,12 @@ struct DaemonConfig {
   double hold_pose_s = 0.5;
   std::string scanout_copy;  // a PPM of what the projector scans out (writeback), rewritten each period
   double scanout_copy_period_s = 1.0;
+  // The control page (app/control): off unless asked for.
+  bool control_page = false;
+  std::string control_address = "127.0.0.1";
+  int control_port = 8080;         // 0: any free port (fabmarkd prints the address)
+  std::string control_token_file;  // empty: control-token in the calibration/cache directory
+  std::string texture_folder;      // uploads; empty: textures/ in the calibration/cache directory
 };
 
 // Reads and checks the config at `path`: every key known, typed and ranged.

@@ -58,6 +58,28 @@ constexpr yaml::Key kKeys[] = {
      "none",
      "on devices: a PPM of what the projector scans out (DRM writeback), rewritten every period"},
     {"scanout_copy_period_s", T::number, {0.05, 3600}, "1", "how often the scan-out copy is rewritten, s"},
+    {"control_page",
+     T::flag,
+     {},
+     "`false`",
+     "serve the control page (choose the texture and the highlight, see the loop live; needs `compensation: true` to "
+     "change the look)"},
+    {"control_address",
+     T::text,
+     {},
+     "`127.0.0.1`",
+     "where the control page listens; any address beyond loopback (`0.0.0.0` for a phone) requires the token"},
+    {"control_port", T::integer, {0, 65535}, "8080", "the control page's TCP port (0: any free one, printed at start)"},
+    {"control_token_file",
+     T::text,
+     {},
+     "`control-token` in the cache directory",
+     "the control page's bearer token (made at first start, mode 0600, printed once); asked for beyond loopback"},
+    {"texture_folder",
+     T::text,
+     {},
+     "`textures` in the cache directory",
+     "where pictures uploaded on the control page are written (under generated names)"},
 };
 
 }  // namespace

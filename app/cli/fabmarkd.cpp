@@ -27,6 +27,9 @@
 #include "app/cli/hardware_appliance.hpp"
 #include "app/cli/rig_calibration_run.hpp"
 #include "app/cli/scanout_copy.hpp"
+#include "app/control/appliance_control.hpp"
+#include "app/control/control_server.hpp"
+#include "app/control/control_token.hpp"
 #include "app/eval/virtual_appliance.hpp"
 #include "platform/clock.hpp"
 #include "platform/sd_notify.hpp"
@@ -130,6 +133,48 @@ Result<Assembled> assemble(const cli::DaemonConfig& c, bool& devices_failed) {
   return a;
 }
 
+// The control page over the assembled loop: its thumbnails, its look, a token
+// when it listens beyond loopback (made at first start and printed that once).
+Result<std::unique_ptr<control::ControlServer>> serve_control_page(const cli::DaemonConfig& c, Assembled& a,
+                                                                   pipeline::LiveView& live,
+                                                                   std::unique_ptr<control::ApplianceControl>& target,
+                                                                   std::unique_ptr<control::ControlApi>& api) {
+  const std::string cache = c.calibration_dir.empty() ? cli::default_cache_dir() : c.calibration_dir;
+  control::ControlApiOptions options;
+  std::string token_note;
+  if (!control::is_loopback(c.control_address)) {
+    const std::string file = c.control_token_file.empty() ? cache + "/control-token" : c.control_token_file;
+    bool created = false;
+    auto token = control::load_or_create_token(file, created);
+    if (!token) {
+      Status s = token.status();
+      return s.prefix("control_token_file: ");
+    }
+    options.token = *token;
+    token_note = created ? "; its token (written to " + file + ", mode 0600; shown this once): " + *token
+                         : "; its token is in " + file;
+  }
+  a.appliance->set_live_view(&live);
+  control::ApplianceControlParts parts;
+  parts.appliance = a.appliance;
+  parts.stage = a.virtual_rig ? a.virtual_rig->compensation() : a.hardware_rig->compensation();
+  parts.textures = c.textures;
+  parts.live = &live;
+  parts.texture = c.texture;
+  parts.appearance = markers::to_string(c.appearance);
+  parts.rig = a.description.substr(0, a.description.find('\n'));
+  parts.texture_folder = c.texture_folder.empty() ? cache + "/textures" : c.texture_folder;
+  target = std::make_unique<control::ApplianceControl>(std::move(parts));
+  api = std::make_unique<control::ControlApi>(*target, options);
+  control::ControlServerOptions o;
+  o.address = c.control_address;
+  o.port = c.control_port;
+  auto server = control::ControlServer::start(*api, o);
+  if (!server) return server.status();
+  std::fprintf(stderr, "fabmarkd: control page on %s%s\n", (*server)->url().c_str(), token_note.c_str());
+  return server;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -148,6 +193,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "fabmarkd: %s\n", config.status().c_str());
     return cli::kExitBadConfig;
   }
+  // Pictures uploaded on the control page need a library the stage holds from the start.
+  if (config->control_page && !config->textures) config->textures = std::make_shared<compensation::TextureLibrary>();
   auto notifier = SdNotifier::from_environment();
   if (!notifier) {
     std::fprintf(stderr, "fabmarkd: %s\n", notifier.status().c_str());
@@ -174,6 +221,18 @@ int main(int argc, char** argv) {
     copier = std::move(*started);
   }
   pipeline::Appliance& appliance = *built->appliance;
+  pipeline::LiveView live_view;
+  std::unique_ptr<control::ApplianceControl> control_target;
+  std::unique_ptr<control::ControlApi> control_api;
+  std::unique_ptr<control::ControlServer> control_server;
+  if (config->control_page) {
+    auto served = serve_control_page(*config, *built, live_view, control_target, control_api);
+    if (!served) {
+      std::fprintf(stderr, "fabmarkd: %s\n", served.status().c_str());
+      return cli::kExitBadConfig;
+    }
+    control_server = std::move(*served);
+  }
   Status result = Status::ok();
   std::atomic<bool> finished{false};
   std::thread loop([&] {
@@ -226,7 +285,8 @@ int main(int argc, char** argv) {
     }
   }
   loop.join();
-  copier.reset();  // before the projector it copies from
+  control_server.reset();  // before the loop it reads
+  copier.reset();          // before the projector it copies from
   (void)notifier->notify("STOPPING=1");
   if (!result) {
     std::fprintf(stderr, "fabmarkd: %s\n", result.c_str());

@@ -116,6 +116,37 @@ void append_to_string(void* context, void* data, int size) {
 
 }  // namespace
 
+Result<ImageHeader> read_png_or_jpeg_header(std::string_view bytes, std::string_view name) {
+  const int nl = static_cast<int>(name.size());
+  ImageHeader h;
+  if (bytes.size() >= 8 && bytes.substr(0, 8) == std::string_view("\x89PNG\r\n\x1a\n", 8)) {
+    h.format = "PNG";
+  } else if (bytes.size() >= 3 && bytes.substr(0, 3) == std::string_view("\xff\xd8\xff", 3)) {
+    h.format = "JPEG";
+  } else {
+    return Status::error(ErrorCode::unsupported, "%.*s: not a PNG or JPEG image (its first bytes are neither's)", nl,
+                         name.data());
+  }
+  if (bytes.size() > static_cast<std::size_t>(INT32_MAX))
+    return Status::error(ErrorCode::out_of_range, "%.*s: %zu bytes; an image may have at most 2^31 - 1", nl,
+                         name.data(), bytes.size());
+  if (h.format[0] == 'P') {
+    // The size from IHDR itself: stb refuses a header that declares too much.
+    const auto png = png_header_size(bytes);
+    if (!png || png->first <= 0 || png->second <= 0 || png->first > INT32_MAX || png->second > INT32_MAX)
+      return Status::error(ErrorCode::parse_error, "%.*s: a PNG without a valid IHDR header", nl, name.data());
+    h.width = static_cast<int>(png->first);
+    h.height = static_cast<int>(png->second);
+    h.channels = 0;  // known after decoding
+    return h;
+  }
+  const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
+  if (stbi_info_from_memory(data, static_cast<int>(bytes.size()), &h.width, &h.height, &h.channels) == 0)
+    return Status::error(ErrorCode::parse_error, "%.*s: a JPEG whose header cannot be read (%s)", nl, name.data(),
+                         stbi_failure_reason());
+  return h;
+}
+
 Result<cv::Mat> decode_image(std::string_view bytes, std::string_view name) {
   const int nl = static_cast<int>(name.size());
   if (bytes.empty()) return Status::error(ErrorCode::parse_error, "%.*s: the file is empty", nl, name.data());

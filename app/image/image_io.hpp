@@ -12,6 +12,14 @@
 
 namespace fabmark::image {
 
+// What a PNG or JPEG file's header says, without decoding it: to refuse an
+// image by its size before its pixels are allocated. Anything else is refused.
+struct ImageHeader {
+  int width = 0, height = 0, channels = 0;
+  const char* format = "";  // "PNG" or "JPEG"
+};
+Result<ImageHeader> read_png_or_jpeg_header(std::string_view bytes, std::string_view name);
+
 // By content (magic bytes), whatever the extension.
 Result<cv::Mat> read_image(const std::string& path);
 Result<cv::Mat> decode_image(std::string_view bytes, std::string_view name);

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # pipeline: the real-time loop wiring stages to the HAL, and the stages on top of
 # registration and compensation.
-add_library(fabmark_pipeline appliance.cpp frame_convert.cpp pose_predictor.cpp)
+add_library(fabmark_pipeline appliance.cpp live_view.cpp frame_convert.cpp pose_predictor.cpp)
 target_link_libraries(fabmark_pipeline PUBLIC fabmark_hal fabmark_geometry fabmark_markers fabmark_platform opencv_core PRIVATE fabmark_warnings)
 
 add_library(fabmark_pipeline_stages registration_stage.cpp crosshair_stage.cpp)

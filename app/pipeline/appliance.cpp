@@ -183,6 +183,7 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
       pose = tracker_.track(*newest);
       const MonoNs t1 = monotonic_now_ns();
       stats_.track_ms.add(t1 - t0);
+      if (live_ != nullptr) live_->offer_ir(newest->left, presented, t1);
       while (!done_.push(*newest)) std::this_thread::yield();
       if (pose.state == TrackState::tracking) {
         last_good = pose;
@@ -223,6 +224,7 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
     projection_.project(pose, neutral, *buffer);
     const MonoNs t3 = monotonic_now_ns();
     stats_.project_ms.add(t3 - t2);
+    if (live_ != nullptr) live_->offer_projector(*buffer, presented, t3);
     if (Status s = rig_.out->present(*buffer); !s) {
       if (s.code() == ErrorCode::device_lost) {
         result = s;

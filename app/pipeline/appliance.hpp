@@ -18,6 +18,7 @@
 #include <atomic>
 #include <cstdint>
 
+#include "app/pipeline/live_view.hpp"
 #include "app/pipeline/pose_predictor.hpp"
 #include "app/pipeline/stages.hpp"
 #include "hal/rig.hpp"
@@ -88,6 +89,10 @@ class Appliance {
  public:
   Appliance(hal::Rig rig, PoseStage& tracker, ProjectionStage& projection, ApplianceConfig config);
 
+  // Thumbnails of the IR-left view and the projector frame for a control page, a
+  // few times a second (null: none). Before run(); `view` outlives it.
+  void set_live_view(LiveView* view) noexcept { live_ = view; }
+
   // Runs until `stop` is set, `max_frames` frames were presented (0 = no limit),
   // or the projector is lost. Safe to call once.
   Status run(const std::atomic<bool>& stop, std::uint64_t max_frames = 0);
@@ -133,6 +138,7 @@ class Appliance {
   ProjectionStage& projection_;
   ApplianceConfig config_;
   PosePredictor predictor_;  // the process thread's only
+  LiveView* live_ = nullptr;
   SpscRing<FramePair, 4> captured_;
   SpscRing<FramePair, 16> done_;
   Mailbox<PoseSample> poses_;

@@ -101,10 +101,18 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
   // (it is the object's reflectance, not the texture's).
   compensation::SurfaceTexture requested;
   std::uint64_t version = 0;
+  bool changed = frames_ == 0;
   if (texture_requests_.read(requested, &version) && version != texture_version_) {
     config_.texture = requested;
     texture_version_ = version;
+    changed = true;
   }
+  if (const bool on = compensating_request_.load(std::memory_order_relaxed); on != compensating_) {
+    compensating_ = on;
+    changed = true;
+  }
+  if (changed) shown_look_.publish({config_.texture, compensating_, frames_, texture_version_});
+  ++frames_;
   const bool have_pose = !neutral && (pose.state == TrackState::tracking || pose.state == TrackState::held);
   target_valid_ = false;
   const MonoNs t0 = monotonic_now_ns();
@@ -129,7 +137,7 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
       t1 = monotonic_now_ns();
       target_valid_ =
           comp_
-              .step({have_capture_ && !surface_ ? capture_ : cv::Mat(), target_, distance_,
+              .step({have_capture_ && !surface_ && compensating_ ? capture_ : cv::Mat(), target_, distance_,
                      config_.memory == CompensationStageConfig::ReflectanceMemory::camera_kept ? cv::Mat() : keys_, roi,
                      cos, rows_, prior},
                     projector_rgb_, stats)
@@ -145,6 +153,7 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
   if (target_valid_) {
     const auto lit = comp_.lit_rows();
     std::copy(lit.begin(), lit.end(), frame_lit_.begin());
+    if (!compensating_) write_target_as_is();
   } else {
     // Neutral: the projector shows black. Only what the frame lit needs clearing.
     for (std::size_t y = 0; y < frame_lit_.size(); ++y) {
@@ -198,6 +207,28 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
   times_.compensate_ms.add(t2 - t1 + pending_learn_ns_);
   pending_learn_ns_ = 0;
   times_.output_ms.add(t3 - t2);
+}
+
+void CompensationStage::write_target_as_is() noexcept {
+  const auto& of_projector = map_.camera_of_projector;
+  const int cw = map_.camera_width;
+  for (std::size_t y = 0; y < frame_lit_.size(); ++y) {
+    const compensation::ColumnSpan s = frame_lit_[y];
+    auto* out = projector_rgb_.ptr<std::uint8_t>(static_cast<int>(y));
+    for (int x = s.x0; x < s.x1; ++x) {
+      const std::int32_t c =
+          of_projector[y * static_cast<std::size_t>(map_.projector_width) + static_cast<std::size_t>(x)];
+      std::uint8_t* px = out + 3 * x;
+      if (c < 0 || !std::isfinite(distance_.at<float>(c / cw, c % cw))) {
+        px[0] = px[1] = px[2] = 0;
+        continue;
+      }
+      const std::uint8_t* t = target_.ptr<std::uint8_t>(c / cw) + 3 * (c % cw);
+      px[0] = t[0];
+      px[1] = t[1];
+      px[2] = t[2];
+    }
+  }
 }
 
 void CompensationStage::presented(MonoNs vblank_ns) {

@@ -67,6 +67,15 @@ struct CompensationStageConfig {
   MonoNs rgb_exposure_ns = 0;
 };
 
+// What the frame path shows, as it took it: the texture, whether it compensates,
+// and from which of its frames on (a control page confirms a choice by it).
+struct ShownLook {
+  compensation::SurfaceTexture texture;
+  bool compensating = true;
+  std::uint64_t since_frame = 0;      // the stage's frame count (project() calls) when it took effect
+  std::uint64_t texture_request = 0;  // how many choose_texture() calls it has taken (0: the configured one)
+};
+
 class CompensationStage final : public ProjectionStage {
  public:
   static Result<std::unique_ptr<CompensationStage>> create(const geometry::TriangleMesh& mesh,
@@ -83,6 +92,13 @@ class CompensationStage final : public ProjectionStage {
   // texture kept on the object, when it names an image slot the library has not
   // filled or the mesh has no texture coordinates to map an image by.
   Status choose_texture(const compensation::SurfaceTexture& texture) noexcept;
+  // From any thread: compensate (the default), or project the texture as it is
+  // (the target through the pixel map: the markers show, the paper's "without
+  // compensation"), from the next frame on. Lock-free. What was learnt of the
+  // surface stays; with surface memory it goes on learning from the frames shown.
+  void set_compensating(bool on) noexcept { compensating_request_.store(on, std::memory_order_relaxed); }
+  // From any thread: what the frame path shows now; false before its first frame.
+  bool shown(ShownLook& out) const noexcept { return shown_look_.read(out); }
   // Whether `texture` can be shown on this stage's mesh with its library (what
   // create() and choose_texture() check).
   [[nodiscard]] Status can_show(const compensation::SurfaceTexture& texture) const noexcept;
@@ -142,6 +158,8 @@ class CompensationStage final : public ProjectionStage {
   static constexpr std::size_t kShownHistory = 8;  // 133 ms at 60 Hz: more than a camera's latency
 
   bool learn_from(const hal::FrameView& rgb);
+  // The texture as it is in the lit columns of projector_rgb_ (compensation off).
+  void write_target_as_is() noexcept;
   void measure_error(const cv::Mat& target, const cv::Mat& distance, const cv::Rect& cover);
   // The renderer's planes of `view` for the target, with where its surface lies.
   [[nodiscard]] compensation::ModelView model_view(const render::SurfaceBuffer& view) const noexcept;
@@ -149,7 +167,11 @@ class CompensationStage final : public ProjectionStage {
   CompensationStageConfig config_;
   float mesh_z_min_ = 0, mesh_z_max_ = 0;
   Mailbox<compensation::SurfaceTexture> texture_requests_;
-  std::uint64_t texture_version_ = 0;                         // the last request taken
+  std::uint64_t texture_version_ = 0;  // the last request taken
+  std::atomic<bool> compensating_request_{true};
+  bool compensating_ = true;  // the frame path's
+  std::uint64_t frames_ = 0;  // project() calls
+  Mailbox<ShownLook> shown_look_;
   std::array<std::array<std::uint8_t, 256>, 3> linearise_{};  // config_.linearise, or the identity
   render::SceneObject model_;                                 // the mesh and, if given, the printed layout (for A(0))
   render::SurfaceRenderer renderer_;
