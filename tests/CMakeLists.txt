@@ -5,9 +5,9 @@ include(GoogleTest)
 
 set(FABMARK_TEST_CACHE ${CMAKE_BINARY_DIR}/fabmark-cache)
 
-# fabmark_test(NAME SOURCES ... LIBS ... [LABELS ...])
+# fabmark_test(NAME SOURCES ... LIBS ... [LABELS ...] [NEEDS_CALIBRATION])
 function(fabmark_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "NEEDS_CALIBRATION" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gmock_main fabmark_warnings)
   target_compile_definitions(${name} PRIVATE FABMARK_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
@@ -20,7 +20,7 @@ function(fabmark_test name)
   # Every test shares one cache of calibrated virtual rigs; the integration tests
   # (fabmark run, fabmarkd on the virtual rig) need it filled first, once.
   set(_props LABELS "${T_LABELS}" ENVIRONMENT "FABMARK_CACHE=${FABMARK_TEST_CACHE}")
-  if(T_LABELS STREQUAL "integration")
+  if(T_LABELS STREQUAL "integration" OR T_NEEDS_CALIBRATION)
     list(APPEND _props FIXTURES_REQUIRED virtual_rig_calibration)
   endif()
   gtest_discover_tests(${name} PROPERTIES ${_props} DISCOVERY_TIMEOUT 120)

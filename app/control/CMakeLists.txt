@@ -5,7 +5,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
-add_library(fabmark_control_api control_api.cpp control_page.cpp control_token.cpp json_object.cpp appliance_control.cpp)
+add_library(fabmark_control_api control_api.cpp control_page.cpp control_token.cpp json_object.cpp upload_decoder.cpp appliance_control.cpp)
 target_link_libraries(fabmark_control_api PUBLIC fabmark_pipeline_compensation fabmark_compensation fabmark_platform
                       PRIVATE fabmark_image opencv_imgproc fabmark_warnings)
 

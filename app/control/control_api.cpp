@@ -12,6 +12,7 @@
 #include "app/cli/json_text.hpp"
 #include "app/control/control_token.hpp"
 #include "app/control/json_object.hpp"
+#include "app/control/upload_decoder.hpp"
 #include "app/image/image_io.hpp"
 #include "platform/atomic_file.hpp"
 #include "platform/file_kind.hpp"
@@ -234,29 +235,12 @@ HttpReply ControlApi::textures_json() {
 }
 
 HttpReply ControlApi::upload(std::string_view body) {
-  if (body.size() > options_.max_upload_bytes) {
-    char m[160];
-    std::snprintf(m, sizeof m, "the picture is %zu bytes; an upload may have at most %zu", body.size(),
-                  options_.max_upload_bytes);
-    return error_reply(413, m);
-  }
   if (!target_.has_compensation())
     return error_reply(409, "fabmarkd runs without the compensation stage (compensation: false): no picture is shown");
   if (static_cast<int>(target_.textures().size()) >= target_.texture_slots())
     return error_reply(507, "the texture library is full (" + std::to_string(target_.texture_slots()) +
                                 " pictures, the most one run keeps); restart fabmarkd to choose others");
-  // The header first: the pixels are allocated only for a size we accept.
-  auto header = image::read_png_or_jpeg_header(body, "the upload");
-  if (!header)
-    return error_reply(header.status().code() == ErrorCode::out_of_range ? 413 : 415, header.status().c_str());
-  const int side = options_.max_upload_side;
-  if (header->width > side || header->height > side) {
-    char m[160];
-    std::snprintf(m, sizeof m, "the picture is %dx%d pixels; at most %dx%d are taken", header->width, header->height,
-                  side, side);
-    return error_reply(413, m);
-  }
-  auto decoded = image::decode_image(body, "the upload");
+  auto decoded = decode_upload(body, {options_.max_upload_bytes, options_.max_upload_side});
   if (!decoded) return error_reply(http_status_of(decoded.status()), decoded.status().c_str());
   const std::string folder = target_.texture_folder();
   if (Status s = mkdir_if_missing(folder); !s) return error_reply(500, s.c_str());
@@ -265,7 +249,7 @@ HttpReply ControlApi::upload(std::string_view body) {
   for (int attempt = 0; attempt < 1000; ++attempt) {
     char name[96];
     std::snprintf(name, sizeof name, "upload-%lld-%u.%s", static_cast<long long>(std::time(nullptr)), ++uploads_,
-                  header->format[0] == 'P' ? "png" : "jpg");
+                  decoded->extension);
     const std::string candidate = folder + "/" + name;
     struct stat st {};
     if (::lstat(candidate.c_str(), &st) != 0 && errno == ENOENT) {
@@ -281,8 +265,8 @@ HttpReply ControlApi::upload(std::string_view body) {
     return error_reply(slot.status().code() == ErrorCode::out_of_range ? 507 : 415, slot.status().c_str());
   }
   return json_reply(201, "{\"slot\": " + std::to_string(*slot) + ", \"name\": " + json_quote(base_name(path)) +
-                             ", \"width\": " + std::to_string(decoded->cols) +
-                             ", \"height\": " + std::to_string(decoded->rows) + "}\n");
+                             ", \"width\": " + std::to_string(decoded->image.cols) +
+                             ", \"height\": " + std::to_string(decoded->image.rows) + "}\n");
 }
 
 HttpReply ControlApi::thumbnail(bool projector) {

@@ -3,8 +3,11 @@
 
 #include <arpa/inet.h>
 #include <httplib.h>
+#include <sys/socket.h>
 
+#include <chrono>
 #include <cstring>
+#include <thread>
 
 #include "app/cli/json_text.hpp"
 
@@ -67,6 +70,12 @@ Result<std::unique_ptr<ControlServer>> ControlServer::start(ControlApi& api, con
   httplib::Server& server = *s->server_;
   const int threads = options.threads;
   server.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
+  // SO_REUSEADDR alone (a restart binds at once), not httplib's default
+  // SO_REUSEPORT: a second daemon on the same port must be refused, not share it.
+  server.set_socket_options([](socket_t sock) {
+    const int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   server.set_read_timeout(5, 0);
   server.set_write_timeout(5, 0);
   server.set_keep_alive_timeout(5);
@@ -89,6 +98,10 @@ Result<std::unique_ptr<ControlServer>> ControlServer::start(ControlApi& api, con
   }
   s->address_ = options.address;
   s->thread_ = std::thread([&server] { server.listen_after_bind(); });
+  // httplib's stop() does nothing to a server not yet running: wait until it runs,
+  // so that a stop right after start (a SIGTERM at start-up) is never lost.
+  for (int i = 0; i < 2000 && !server.is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  if (!server.is_running()) return Status::error(ErrorCode::internal, "control page: the server did not start");
   return s;
 }
 

@@ -109,7 +109,63 @@ Status opencv_parse_ends(const std::string& text, std::string_view name) {
   return Status::ok();
 }
 
-Status parse_yaml(const std::string& text, const std::string& name, cv::FileStorage& fs) {
+namespace {
+
+bool digits(std::string_view s) noexcept {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// A plain value made of three or more dot-separated runs of digits (an IPv4
+// address, a version) is a string in YAML, but OpenCV's parser reads it as a
+// number and stops at the second dot ("Incorrect indentation"). Such values, as
+// "key: 0.0.0.0" lines, are quoted before the parser sees them; nothing else
+// changes, and the line numbers stay.
+std::string quote_dotted_values(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string_view line(text.data() + start, end - start);
+    const std::size_t colon = line.find(": ");
+    if (colon != std::string_view::npos && line.find('#') == std::string_view::npos) {
+      std::string_view value = line.substr(colon + 2);
+      const std::size_t first = value.find_first_not_of(' ');
+      const std::size_t last = value.find_last_not_of(" \r");
+      if (first != std::string_view::npos) {
+        const std::string_view v = value.substr(first, last - first + 1);
+        int runs = 0;
+        bool ok = true;
+        for (std::size_t a = 0; ok && a <= v.size();) {
+          const std::size_t dot = std::min(v.find('.', a), v.size());
+          ok = digits(v.substr(a, dot - a));
+          ++runs;
+          a = dot + 1;
+        }
+        if (ok && runs >= 3) {
+          out.append(line.substr(0, colon + 2 + first));
+          out += '"';
+          out.append(v);
+          out += '"';
+          out.append(value.substr(last + 1));
+          out += '\n';
+          start = end + 1;
+          continue;
+        }
+      }
+    }
+    out.append(line);
+    if (end < text.size()) out += '\n';
+    start = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+Status parse_yaml(const std::string& text_given, const std::string& name, cv::FileStorage& fs) {
+  const std::string text = quote_dotted_values(text_given);
   if (blank(text)) return Status::error(ErrorCode::parse_error, "%s: the file is empty (expected YAML)", name.c_str());
   // OpenCV insists on its "%YAML:1.0" directive; a hand-written file rarely has it.
   const std::string with_header = text.rfind("%YAML", 0) == 0 ? text : "%YAML:1.0\n---\n" + text;

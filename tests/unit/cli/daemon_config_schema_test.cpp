@@ -71,7 +71,7 @@ TEST(DaemonConfigSchema, ANumberOutsideItsRangeIsRefusedNamingTheKeyAndTheRange)
       EXPECT_NE(message.find(range), std::string::npos) << message;
     }
   }
-  EXPECT_EQ(ranged, 5);  // rate_hz, seed, hold_pose_s, specular, scanout_copy_period_s
+  EXPECT_EQ(ranged, 6);  // rate_hz, seed, hold_pose_s, specular, scanout_copy_period_s, control_port
 }
 
 TEST(DaemonConfigSchema, AKeyNotInTheTableIsRefusedWithTheNearestName) {
@@ -84,6 +84,29 @@ TEST(DaemonConfigSchema, AKeyNotInTheTableIsRefusedWithTheNearestName) {
 TEST(DaemonConfigSchema, TheReadmeTableIsTheSchemas) {
   testing::expect_generated_table("README.md", "fabmarkd config", "app/cli/daemon_config_schema.cpp",
                                   daemon_config_table());
+}
+
+}  // namespace
+}  // namespace fabmark::cli
+
+namespace fabmark::cli {
+namespace {
+
+// An address as a person writes it: plain YAML, which OpenCV's parser alone would
+// refuse ("Incorrect indentation" at the second dot).
+TEST(DaemonConfig, AnUnquotedAddressIsReadAsText) {
+  auto c = parse_config("rig: virtual\ncontrol_page: true\ncontrol_address: 0.0.0.0\ncontrol_port: 8080\n", "x.yaml");
+  ASSERT_TRUE(c) << c.status().c_str();
+  EXPECT_EQ(c->control_address, "0.0.0.0");
+  EXPECT_TRUE(c->control_page);
+  EXPECT_EQ(c->control_port, 8080);
+  c = parse_config("control_address:   192.168.10.2  \n", "x.yaml");
+  ASSERT_TRUE(c) << c.status().c_str();
+  EXPECT_EQ(c->control_address, "192.168.10.2");
+  // A number stays a number: rate_hz 1.5 is not quoted into a string.
+  c = parse_config("rate_hz: 1.5\n", "x.yaml");
+  ASSERT_TRUE(c) << c.status().c_str();
+  EXPECT_DOUBLE_EQ(c->rate_hz, 1.5);
 }
 
 }  // namespace

@@ -406,6 +406,41 @@ TEST(Appliance, SteadyStateLoopMakesNoHeapAllocationOver1000Frames) {
   EXPECT_EQ(app.stats().steady_state_allocations, 0);
 }
 
+// The control page's thumbnails cost the loop no allocation either: a live view
+// copying at every frame (period 0), with a reader taking them as fast as it can
+// (the page's server thread, here allocation-free too, so the whole-process
+// count is the loop's).
+TEST(Appliance, LiveThumbnailsAtEveryFrameMakeNoHeapAllocation) {
+  hal::FakeCamera left(kMode, images()), right(kMode, images());
+  hal::FakeStrobe strobe;
+  hal::FakeProjector projector({64, 32, 4000}, 2, true);
+  SumStage tracker;
+  FillStage projection;
+  hal::Rig rig{&left, &right, nullptr, &strobe, &projector};
+  ApplianceConfig config = test_config();
+  config.allocation_window_start = 50;
+  config.allocation_window_frames = 500;
+  Appliance app(rig, tracker, projection, config);
+  LiveView live(0.0);
+  app.set_live_view(&live);
+  auto ir = std::make_unique<Thumbnail>(), shown = std::make_unique<Thumbnail>();
+  std::atomic<bool> stop{false}, reading{true};
+  std::uint64_t taken = 0;
+  std::thread reader([&] {
+    while (reading.load()) taken += (live.ir(*ir) ? 1 : 0) + (live.projector(*shown) ? 1 : 0);
+  });
+  const Status ran = app.run(stop, 560);
+  reading = false;
+  reader.join();
+  ASSERT_TRUE(ran.is_ok());
+  EXPECT_EQ(app.stats().steady_state_allocations, 0);
+  EXPECT_GT(taken, 0u);
+  // A 64 x 32 projector frame fits a thumbnail whole (step 1).
+  EXPECT_EQ(shown->width, 64);
+  EXPECT_EQ(shown->height, 32);
+  EXPECT_EQ(ir->channels, 1);
+}
+
 // A tracker that reports an object moving at a constant 100 mm/s along x, its
 // pose stamped with the pair's exposure; and a projection that keeps what it got.
 class MovingObject final : public PoseStage {

@@ -377,6 +377,57 @@ TEST(CompensationStage, ATextureChosenWhileRunningShowsAtTheNextFrame) {
   EXPECT_LT(dark_count, 4 * lit / 5);
 }
 
+// Compensation off (the control page's switch): the projector shows the target as
+// it is, each projector pixel the target of its camera pixel through the measured
+// map: exactly what compensation::camera_to_projector makes of the target (the
+// report's "projected as it is"), byte for byte, with nothing allocated. ShownLook
+// says so from that frame on; switched back on, the frame is compensated again.
+TEST(CompensationStage, WithCompensationOffTheTargetIsProjectedAsItIs) {
+  const Bench& b = bench();
+  auto stage = CompensationStage::create(b.cone, b.map, b.mixing, b.config(true));
+  ASSERT_TRUE(stage.is_ok());
+  const int pw = b.rig.projector.width, ph = b.rig.projector.height;
+  std::vector<std::byte> xrgb(static_cast<std::size_t>(pw * ph * 4));
+  const hal::BackBuffer back{xrgb, pw, ph, 4 * pw, 0};
+  (*stage)->project(b.pose(), false, back);
+  ShownLook shown;
+  ASSERT_TRUE((*stage)->shown(shown));
+  EXPECT_TRUE(shown.compensating);
+  (*stage)->set_compensating(false);
+  AllocationCounter::start();
+  (*stage)->project(b.pose(), false, back);
+  EXPECT_EQ(AllocationCounter::stop(), 0u);
+  ASSERT_TRUE((*stage)->shown(shown));
+  EXPECT_FALSE(shown.compensating);
+  EXPECT_EQ(shown.since_frame, 1u);
+  auto as_is = compensation::camera_to_projector((*stage)->target(), b.map);
+  ASSERT_TRUE(as_is.is_ok());
+  std::size_t lit = 0, differ = 0;
+  for (int y = 0; y < ph; ++y)
+    for (int x = 0; x < pw; ++x) {
+      const std::uint8_t* want = as_is->ptr<std::uint8_t>(y) + 3 * x;                           // R, G, B
+      const auto* got = reinterpret_cast<const std::uint8_t*>(xrgb.data()) + 4 * (y * pw + x);  // B, G, R, X
+      lit += want[0] + want[1] + want[2] > 0 ? 1 : 0;
+      differ += got[2] != want[0] || got[1] != want[1] || got[0] != want[2] ? 1 : 0;
+    }
+  EXPECT_GT(lit, 50000u);
+  EXPECT_EQ(differ, 0u);
+  (*stage)->set_compensating(true);
+  (*stage)->project(b.pose(), false, back);
+  std::size_t compensated_differ = 0;
+  for (int y = 0; y < ph; ++y)
+    for (int x = 0; x < pw; ++x) {
+      const std::uint8_t* want = as_is->ptr<std::uint8_t>(y) + 3 * x;
+      const auto* got = reinterpret_cast<const std::uint8_t*>(xrgb.data()) + 4 * (y * pw + x);
+      compensated_differ += got[2] != want[0] || got[1] != want[1] || got[0] != want[2] ? 1 : 0;
+    }
+  // P = (d(t)/d)^2 V^-1 (A^-1 C - E) is not C on the surface.
+  EXPECT_GT(compensated_differ, lit / 2);
+  ASSERT_TRUE((*stage)->shown(shown));
+  EXPECT_TRUE(shown.compensating);
+  EXPECT_EQ(shown.since_frame, 2u);
+}
+
 // A picture shown on the cone through its texture coordinates (make_cone's
 // unwrap: v = z / height): the image's upper half red, its lower half blue, so
 // the cone's upper half is red and its lower half blue in the target, each in
