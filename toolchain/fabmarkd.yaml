@@ -21,3 +21,9 @@ seed: 1
 # specular: 0.2         # 0 (matte) to 1, lit by the projector
 # viewer: [0, -400, 300] # where the person looking stands (mm, rig frame = the IR-left
 #                       # camera's): the highlight is where they see it (default: at the projector)
+# The control page, for a phone's browser: the texture, the highlight, compensation
+# on or off, pictures uploaded, the frame rate, the pose and live views (README,
+# "The control page"). Changing the look needs compensation: 1.
+# control_page: true
+# control_address: 0.0.0.0   # beyond loopback: a token is made at first start, printed once
+# control_port: 8080

@@ -1,5 +1,5 @@
 # libFuzzer targets for the readers of untrusted files (clang only).
-foreach(target mesh_reader image_reader rig_reader layout_reader daemon_config_reader)
+foreach(target mesh_reader image_reader rig_reader layout_reader daemon_config_reader control_request_reader upload_reader)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
@@ -9,3 +9,5 @@ target_link_libraries(fuzz_image_reader PRIVATE fabmark_image)
 target_link_libraries(fuzz_rig_reader PRIVATE fabmark_rig)
 target_link_libraries(fuzz_layout_reader PRIVATE fabmark_markers)
 target_link_libraries(fuzz_daemon_config_reader PRIVATE fabmark_daemon_config)
+target_link_libraries(fuzz_control_request_reader PRIVATE fabmark_control fabmark_image)
+target_link_libraries(fuzz_upload_reader PRIVATE fabmark_control_api)
