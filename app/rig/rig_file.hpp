@@ -120,5 +120,7 @@ Result<RigFile> parse_rig_file(const std::string& text, const std::string& name)
 std::span<const yaml::Key> rig_file_keys();
 // The `devices:` section's keys (app/rig/README.md's table is this one).
 std::span<const yaml::Key> rig_devices_keys();
+// The `virtual:` section's keys (app/sim/README.md's table is this one).
+std::span<const yaml::Key> rig_virtual_keys();
 
 }  // namespace fabmark::rig

@@ -27,6 +27,8 @@ void write_camera_block(cv::FileStorage& fs, const char* key, const CameraBlock&
 
 // The calibrated part's schema (rig_file.cpp), for the camera blocks' reader.
 std::span<const yaml::Key> calibration_keys();
+// The `virtual:` section's keys (virtual_world_io.cpp), paths below `virtual/`.
+std::span<const yaml::Key> virtual_keys();
 
 Status read_devices(const yaml::Fields& f, RigDevices& out);
 std::span<const yaml::Key> device_keys();

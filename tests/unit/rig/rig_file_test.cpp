@@ -449,3 +449,70 @@ TEST(RigFile, ApplianceCalibrationSaysWhatIsMissing) {
 
 }  // namespace
 }  // namespace fabmark::rig
+
+namespace fabmark::rig {
+namespace {
+
+TEST(RigVirtual, TheReadmeTableIsTheSchemas) {
+  testing::expect_generated_table("app/sim/README.md", "virtual", "app/rig/virtual_world_io.cpp",
+                                  yaml::key_table(rig_virtual_keys()));
+}
+
+// Every ranged key of `virtual:` is refused just outside its range, naming the key:
+// the paper world's file as `fabmark sim render` writes it, one value edited.
+TEST(RigVirtual, EveryNumberJustOutsideItsRangeIsRefusedNamingTheKey) {
+  const auto text = format_rig_file(perfect_rig_file(VirtualWorld::paper_default()));
+  ASSERT_TRUE(text.is_ok());
+  const auto section = text->find("\nvirtual:\n");
+  ASSERT_NE(section, std::string::npos);
+  int ranged = 0;
+  for (const yaml::Key& k : rig_virtual_keys()) {
+    if (k.type != yaml::KeyType::number && k.type != yaml::KeyType::integer) continue;
+    ++ranged;
+    std::string path = k.path;
+    if (path.rfind("<sensor>/", 0) == 0) path = "ir_sensor/" + path.substr(9);
+    const auto slash = path.find('/');
+    const std::string block = slash == std::string::npos ? "" : path.substr(0, slash);
+    const std::string leaf = path.substr(slash == std::string::npos ? 0 : slash + 1);
+    const double step = k.type == yaml::KeyType::integer ? 1 : std::max(1e-9, 1e-6 * (k.range.hi - k.range.lo));
+    for (const double v : {k.range.lo - step, k.range.hi + step}) {
+      char value[64];
+      std::snprintf(value, sizeof value, k.type == yaml::KeyType::integer ? "%.0f" : "%.9g", v);
+      // The key's value in its block (a line of its own, or inside a flow map).
+      std::string edited = *text;
+      const auto from = block.empty() ? section : edited.find(" " + block + ":", section);
+      ASSERT_NE(from, std::string::npos) << path;
+      const auto at = edited.find(" " + leaf + ": ", from);
+      ASSERT_NE(at, std::string::npos) << path;
+      const auto start = at + leaf.size() + 3;
+      const auto end = edited.find_first_of(",}\n ", start);
+      edited.replace(start, end - start, value);
+      const auto r = parse_rig_file(edited, "rig.yaml");
+      ASSERT_FALSE(r.is_ok()) << path << " " << value;
+      const std::string message = r.status().c_str();
+      EXPECT_NE(message.find("rig.yaml: virtual/"), std::string::npos) << message;
+      EXPECT_NE(message.find("/" + leaf + ": "), std::string::npos) << message;
+      EXPECT_NE(message.find("is outside"), std::string::npos) << message;
+    }
+  }
+  // 6 at the top (ir_sources' intensity among them), 4 of a sensor, 7 of radiometry,
+  // 3 of vignetting, 2 of gloss, 2 of the print.
+  EXPECT_EQ(ranged, 24);
+}
+
+TEST(RigVirtual, AnUnknownKeyIsRefusedWithTheNearestName) {
+  const auto text = format_rig_file(perfect_rig_file(VirtualWorld::paper_default()));
+  ASSERT_TRUE(text.is_ok());
+  std::string edited = *text;
+  const auto at = edited.find(" ir_ambient:", edited.find("\nvirtual:\n"));
+  ASSERT_NE(at, std::string::npos);
+  edited.replace(at, 12, " ir_ambiant:");
+  const auto r = parse_rig_file(edited, "rig.yaml");
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_NE(std::string(r.status().c_str()).find("virtual/ir_ambiant: unknown key; did you mean 'ir_ambient'?"),
+            std::string::npos)
+      << r.status().c_str();
+}
+
+}  // namespace
+}  // namespace fabmark::rig
