@@ -29,7 +29,7 @@ constexpr char kPage[] = R"html(<!doctype html>
   input[type=checkbox] { width: 1.6rem; height: 1.6rem; }
   .views { display: grid; grid-template-columns: 1fr 1fr; gap: 0.4rem; }
   .views figure { margin: 0; }
-  .views img { width: 100%; background: #000; border-radius: 0.3rem; min-height: 4rem; }
+  .views img { width: 100%; aspect-ratio: 16 / 10; object-fit: contain; background: #000; border-radius: 0.3rem; }
   figcaption { font-size: 0.8rem; color: #aaa; }
   table { width: 100%; border-collapse: collapse; font-size: 0.95rem; }
   td { padding: 0.25rem 0; border-bottom: 1px solid #222; }

@@ -78,7 +78,9 @@ Result<std::unique_ptr<ControlServer>> ControlServer::start(ControlApi& api, con
   });
   server.set_read_timeout(5, 0);
   server.set_write_timeout(5, 0);
-  server.set_keep_alive_timeout(5);
+  // Long enough to carry the page's polls (every 0.3-0.5 s), short enough that an
+  // idle browser tab frees its threads.
+  server.set_keep_alive_timeout(2);
   // The largest body the API takes (an upload) and a little: beyond it the parser
   // answers 413 without reading it.
   server.set_payload_max_length(api.options().max_upload_bytes + 1);

@@ -20,7 +20,9 @@ namespace fabmark::control {
 struct ControlServerOptions {
   std::string address = "127.0.0.1";  // beyond loopback only with a token (the API's)
   int port = 8080;                    // 0: any free port (port() says which)
-  int threads = 3;
+  // httplib holds a thread per open connection for its keep-alive time: a
+  // browser opens up to six to one host, so fewer threads make its requests queue.
+  int threads = 8;
 };
 
 // Whether `address` is a loopback address (127.0.0.0/8, ::1, "localhost").

@@ -174,13 +174,18 @@ TEST(ControlPageOnFabmarkd, InABrowserGiraffeAndTheSliderReachTheNextProjectorFr
   ASSERT_TRUE(browser.started());
   const std::string page = browser.open_page("http://127.0.0.1:" + std::to_string(port) + "/");
   ASSERT_FALSE(page.empty()) << "Chromium gave no page session";
-  // Loaded, with its script run (the status line filled in).
-  std::string rate;
-  for (int i = 0; i < 100 && (rate.empty() || rate == "-"); ++i) {
+  // Loaded, with its script run (the status line filled in) and both live views
+  // shown (the buttons' place on the screen is final).
+  std::string rate, views;
+  for (int i = 0; i < 300 && (rate.find("fps") == std::string::npos || views != "true"); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     rate = browser.evaluate(page, "document.getElementById('rate') ? document.getElementById('rate').textContent : ''");
+    views = browser.evaluate(page,
+                             "document.getElementById('projector-view').naturalWidth > 0 && "
+                             "document.getElementById('ir-view').naturalWidth > 0");
   }
   ASSERT_NE(rate.find("fps"), std::string::npos) << "the page's status never came: '" << rate << "'";
+  ASSERT_EQ(views, "true") << "the page's live views never came";
   const double frames_before = number_after(call(port, "GET", "/api/status").body, "frames");
 
   // A click where the "giraffe" button is on the screen.

@@ -4,6 +4,7 @@
 // once, its token), stopped with SIGTERM as systemd stops it.
 #pragma once
 
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -19,9 +20,17 @@ namespace fabmark::control::testing {
 
 class DaemonProcess {
  public:
-  DaemonProcess(const std::string& config, const std::string& log) : log_(log) {
+  // `one_cpu`: the daemon kept to the first CPU, so that another program the test
+  // runs (a browser) is not starved by the loop's real-time threads.
+  DaemonProcess(const std::string& config, const std::string& log, bool one_cpu = false) : log_(log) {
     pid_ = ::fork();
     if (pid_ == 0) {
+      if (one_cpu && ::sysconf(_SC_NPROCESSORS_ONLN) > 1) {
+        cpu_set_t first;
+        CPU_ZERO(&first);
+        CPU_SET(0, &first);
+        ::sched_setaffinity(0, sizeof first, &first);  // inherited by its threads
+      }
       const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
       if (fd >= 0) ::dup2(fd, 2);
       ::execl(FABMARKD_BIN, FABMARKD_BIN, "--config", config.c_str(), static_cast<char*>(nullptr));
