@@ -99,11 +99,17 @@ Result<std::unique_ptr<ControlServer>> ControlServer::start(ControlApi& api, con
     s->port_ = options.port;
   }
   s->address_ = options.address;
-  s->thread_ = std::thread([&server] { server.listen_after_bind(); });
-  // httplib's stop() does nothing to a server not yet running: wait until it runs,
-  // so that a stop right after start (a SIGTERM at start-up) is never lost.
-  for (int i = 0; i < 2000 && !server.is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  if (!server.is_running()) return Status::error(ErrorCode::internal, "control page: the server did not start");
+  std::atomic<bool>& ended = s->ended_;
+  s->thread_ = std::thread([&server, &ended] {
+    server.listen_after_bind();
+    ended = true;
+  });
+  // httplib's stop() does nothing to a server not yet running: wait until it runs
+  // (or has already given up), so that a stop right after start is never lost.
+  while (!server.is_running() && !ended.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  if (!server.is_running())
+    return Status::error(ErrorCode::io_error, "control page: the server on %s stopped as it started",
+                         options.address.c_str());
   return s;
 }
 

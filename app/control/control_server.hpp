@@ -4,6 +4,7 @@
 // loop's real-time ones; the API reaches the loop only through its mailboxes).
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <thread>
@@ -48,6 +49,7 @@ class ControlServer {
   ControlServer() = default;
   std::unique_ptr<httplib::Server> server_;
   std::thread thread_;
+  std::atomic<bool> ended_{false};  // the serving thread returned
   std::string address_;
   int port_ = 0;
 };

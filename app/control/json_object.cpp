@@ -8,6 +8,9 @@ namespace fabmark::control {
 
 namespace {
 
+// A byte the error message can show as it is (the reply is JSON, so UTF-8).
+bool printable(char c) noexcept { return c >= 0x20 && c < 0x7f; }
+
 class Reader {
  public:
   explicit Reader(std::string_view t) : t_(t) {}
@@ -25,7 +28,7 @@ class Reader {
   [[nodiscard]] Status expected(const char* what) const {
     if (at_end()) return Status::error(ErrorCode::parse_error, "JSON body: the text ends where %s was expected", what);
     return Status::error(ErrorCode::parse_error, "JSON body: %s expected at byte %zu, found '%c'", what, i_,
-                         static_cast<unsigned char>(t_[i_]) >= 0x20 ? t_[i_] : '?');
+                         printable(t_[i_]) ? t_[i_] : '?');
   }
 
   // A string after its opening quote, UTF-8 kept as it is; \u escapes below 0x80
@@ -38,6 +41,23 @@ class Reader {
       if (static_cast<unsigned char>(c) < 0x20)
         return Status::error(ErrorCode::parse_error, "JSON body: a control character inside a string at byte %zu",
                              i_ - 1);
+      if (static_cast<unsigned char>(c) >= 0x80) {
+        // RFC 8259 text is UTF-8: a multi-byte sequence is kept whole, anything
+        // else refused (what is echoed back in a message must be UTF-8 too).
+        const auto lead = static_cast<unsigned char>(c);
+        const std::size_t n = lead >= 0xf0 && lead < 0xf5   ? 3
+                              : lead >= 0xe0 && lead < 0xf0 ? 2
+                              : lead >= 0xc2 && lead < 0xe0 ? 1
+                                                            : 0;
+        bool ok = n > 0 && t_.size() - i_ >= n;
+        for (std::size_t k = 0; ok && k < n; ++k) ok = (static_cast<unsigned char>(t_[i_ + k]) & 0xc0) == 0x80;
+        if (!ok)
+          return Status::error(ErrorCode::parse_error, "JSON body: a string that is not UTF-8 at byte %zu", i_ - 1);
+        out += c;
+        out.append(t_.substr(i_, n));
+        i_ += n;
+        continue;
+      }
       if (c != '\\') {
         out += c;
         continue;

@@ -35,24 +35,35 @@ std::uint8_t grey_at(const hal::FrameView& f, int x, int y) noexcept {
 
 }  // namespace
 
+Thumbnail& LiveView::start(Stream& s, int width, int height, int channels, std::uint64_t count,
+                           MonoNs now_ns) noexcept {
+  s.last_ns = now_ns;
+  Thumbnail& t = s.buffer.back();
+  t.width = width;
+  t.height = height;
+  t.channels = channels;
+  t.frame = count;
+  t.at_ns = now_ns;
+  return t;
+}
+
 void LiveView::offer_ir(const hal::FrameView& frame, std::uint64_t count, MonoNs now_ns) noexcept {
   if (!due(ir_, now_ns) || !frame.valid() || frame.width <= 0 || frame.height <= 0) return;
   // A frame whose buffer is shorter than its lines say is not read.
   if (frame.pixels.size() < static_cast<std::size_t>(frame.stride) * static_cast<std::size_t>(frame.height) ||
       frame.stride < frame.width * hal::bytes_per_pixel(frame.format))
     return;
-  ir_.last_ns = now_ns;
-  Thumbnail& t = ir_.buffer.back();
   const int step = step_for(frame.width, frame.height);
-  t.width = frame.width / step;
-  t.height = frame.height / step;
-  t.channels = 1;
-  t.frame = count;
-  t.at_ns = now_ns;
-  for (int y = 0; y < t.height; ++y)
-    for (int x = 0; x < t.width; ++x)
-      t.pixels[static_cast<std::size_t>(y) * static_cast<std::size_t>(t.width) + static_cast<std::size_t>(x)] =
-          grey_at(frame, x * step + step / 2, y * step + step / 2);
+  Thumbnail& t = start(ir_, frame.width / step, frame.height / step, 1, count, now_ns);
+  for (int y = 0; y < t.height; ++y) {
+    std::uint8_t* out = t.pixels.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(t.width);
+    if (frame.format == hal::PixelFormat::grey) {  // the usual IR format: no per-pixel dispatch
+      const auto* line = reinterpret_cast<const std::uint8_t*>(frame.line(y * step + step / 2));
+      for (int x = 0; x < t.width; ++x) out[x] = line[x * step + step / 2];
+    } else {
+      for (int x = 0; x < t.width; ++x) out[x] = grey_at(frame, x * step + step / 2, y * step + step / 2);
+    }
+  }
   ir_.buffer.publish();
 }
 
@@ -61,14 +72,8 @@ void LiveView::offer_projector(const hal::BackBuffer& buffer, std::uint64_t coun
       buffer.stride < 4 * buffer.width ||
       buffer.pixels.size() < static_cast<std::size_t>(buffer.stride) * static_cast<std::size_t>(buffer.height))
     return;
-  projector_.last_ns = now_ns;
-  Thumbnail& t = projector_.buffer.back();
   const int step = step_for(buffer.width, buffer.height);
-  t.width = buffer.width / step;
-  t.height = buffer.height / step;
-  t.channels = 3;
-  t.frame = count;
-  t.at_ns = now_ns;
+  Thumbnail& t = start(projector_, buffer.width / step, buffer.height / step, 3, count, now_ns);
   for (int y = 0; y < t.height; ++y) {
     const auto* line = reinterpret_cast<const std::uint8_t*>(buffer.line(y * step + step / 2));
     std::uint8_t* out = t.pixels.data() + 3 * static_cast<std::size_t>(y) * static_cast<std::size_t>(t.width);

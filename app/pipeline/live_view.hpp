@@ -50,6 +50,9 @@ class LiveView {
     return s.last_ns == 0 || now_ns - s.last_ns >= period_ns_;
   }
   static bool copy_out(Stream& s, Thumbnail& out);
+  // The stream's next slot, `width` x `height` thumbnail pixels, stamped with the
+  // frame count and time.
+  static Thumbnail& start(Stream& s, int width, int height, int channels, std::uint64_t count, MonoNs now_ns) noexcept;
 
   MonoNs period_ns_;
   Stream ir_, projector_;

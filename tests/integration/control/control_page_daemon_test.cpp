@@ -42,9 +42,11 @@ std::string shown_of(const std::string& status) {
   return at == std::string::npos ? std::string() : status.substr(at, status.find('}', at) - at + 1);
 }
 
-// Polls the status until `ok(shown)` or `seconds` pass; the last status.
+// Polls the status until `ok(shown)` or `seconds` pass; the last status. The
+// limits here are for a loaded two-core machine (CTest runs two tests at once);
+// each wait ends as soon as its condition holds.
 template <typename Ok>
-std::string wait_for_shown(int port, const std::string& auth, Ok ok, int seconds = 20) {
+std::string wait_for_shown(int port, const std::string& auth, Ok ok, int seconds = 60) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
   std::string last;
   while (std::chrono::steady_clock::now() < until) {
@@ -212,12 +214,14 @@ TEST(ControlPageOnFabmarkd, InABrowserGiraffeAndTheSliderReachTheNextProjectorFr
   // The next projector frame after it: a thumbnail taken after the look was taken.
   const double since = number_after(shown, "since_frame");
   Reply after;
-  for (int i = 0; i < 50; ++i) {
+  bool newer = false;
+  for (int i = 0; i < 300 && !newer; ++i) {
     after = call(port, "GET", "/api/thumbnails/projector.png");
     const auto at = after.head.find("X-Fabmark-Frame: ");
-    if (after.status == 200 && at != std::string::npos && std::atof(after.head.c_str() + at + 17) > since) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    newer = after.status == 200 && at != std::string::npos && std::atof(after.head.c_str() + at + 17) > since;
+    if (!newer) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
+  ASSERT_TRUE(newer) << "no projector thumbnail after frame " << since;
   auto a = image::decode_image(before.body, "before"), b = image::decode_image(after.body, "after");
   ASSERT_TRUE(a && b);
   ASSERT_EQ(a->size(), b->size());
@@ -239,7 +243,7 @@ TEST(ControlPageOnFabmarkd, InABrowserGiraffeAndTheSliderReachTheNextProjectorFr
 
   // The page's status line says it too (it polls twice a second).
   std::string line;
-  for (int i = 0; i < 50 && line.rfind("giraffe, specular 0.60", 0) != 0; ++i) {
+  for (int i = 0; i < 300 && line.rfind("giraffe, specular 0.60", 0) != 0; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     line = browser.evaluate(page, "document.getElementById('shown').textContent");
   }

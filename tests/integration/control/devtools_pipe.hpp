@@ -119,7 +119,7 @@ class DevToolsPipe {
   // Sends `method` with `params` (a JSON object) to the session (empty: the
   // browser) and returns the reply to it; "" after `seconds` without one.
   std::string call(const std::string& method, const std::string& params = "{}", const std::string& session = "",
-                   int seconds = 20) {
+                   int seconds = 60) {
     const int id = ++next_id_;
     std::string message = "{\"id\":" + std::to_string(id) + ",\"method\":\"" + method + "\",\"params\":" + params;
     if (!session.empty()) message += ",\"sessionId\":\"" + session + "\"";

@@ -11,6 +11,9 @@ TEST(JsonObject, ReadsStringsNumbersAndBooleans) {
   ASSERT_TRUE(o) << o.status().c_str();
   ASSERT_EQ(o->members().size(), 3u);
   EXPECT_EQ(std::get<std::string>(o->find("texture")->value), "gi\"raffeA");
+  auto utf8 = JsonObject::parse("{\"name\": \"caf\xc3\xa9 \xe2\x82\xac\"}");  // UTF-8 kept as it is
+  ASSERT_TRUE(utf8) << utf8.status().c_str();
+  EXPECT_EQ(std::get<std::string>(utf8->find("name")->value), "caf\xc3\xa9 \xe2\x82\xac");
   EXPECT_DOUBLE_EQ(std::get<double>(o->find("specular")->value), -2.5);
   EXPECT_FALSE(std::get<bool>(o->find("compensation")->value));
   EXPECT_EQ(o->find("image"), nullptr);
@@ -42,6 +45,9 @@ TEST(JsonObject, RefusesWhatIsNotOneFlatObjectSayingWhere) {
       {R"({"a": "\q"})", "an unknown escape \\q at byte 7"},
       {R"({"a": "\u00e9"})", "only escapes of ASCII characters are accepted"},
       {R"({"a": tru})", "a value expected at byte 6, found 't'"},
+      {"{\"a\": \"x\xff\"}", "a string that is not UTF-8 at byte 8"},
+      {"{\"a\": \"\xc3\"}", "a string that is not UTF-8 at byte 7"},
+      {"{\xc3\xa9: 1}", "a key in quotes expected at byte 1, found '?'"},
   };
   for (const Case& c : cases) {
     auto o = JsonObject::parse(c.text);

@@ -115,3 +115,31 @@ TEST(LiveView, AFrameShorterThanItsLinesSayIsNotRead) {
 
 }  // namespace
 }  // namespace fabmark::pipeline
+
+namespace fabmark::pipeline {
+namespace {
+
+// A tall, narrow frame: the step comes from the longer side (1000 / 256 -> 4), the
+// same along both axes, so every sample lies inside the frame.
+TEST(LiveView, ATallNarrowFrameIsSampledWithOneStepInsideIt) {
+  constexpr int w = 30, h = 1000;
+  std::vector<std::byte> pixels(static_cast<std::size_t>(w * h));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) pixels[static_cast<std::size_t>(y * w + x)] = std::byte((7 * x + y) & 255);
+  hal::FrameView f;
+  f.pixels = pixels;
+  f.width = w;
+  f.height = h;
+  f.stride = w;
+  f.slot = 0;
+  LiveView view;
+  view.offer_ir(f, 1, kMs);
+  auto t = std::make_unique<Thumbnail>();
+  ASSERT_TRUE(view.ir(*t));
+  ASSERT_EQ(t->width, 7);
+  ASSERT_EQ(t->height, 250);
+  EXPECT_EQ(t->pixels[static_cast<std::size_t>(249 * 7 + 6)], (7 * (4 * 6 + 2) + (4 * 249 + 2)) & 255);
+}
+
+}  // namespace
+}  // namespace fabmark::pipeline
