@@ -12,6 +12,9 @@
 #   - tracking the object, and the cross-hairs where the markers are: what vkms
 #     scanned out, read back through its writeback connector (fabmarkd's
 #     scanout_copy), against the rendered pose (hil_crosshairs: mean <= 1 px)
+#   - the control page's API on loopback: the status (IR pairs flowing), a
+#     projector thumbnail, a look change refused with its reason (no
+#     compensation stage on devices)
 #   - vivid's error injection on IR-left mid-run: a buffer flagged
 #     V4L2_BUF_FLAG_ERROR, a fatal streaming error (every later VIDIOC_DQBUF
 #     fails with EIO) and a disconnect (ENODEV; the node comes back when the last
@@ -93,6 +96,37 @@ if status=$(wait_tracking 90); then
 else
   bad "not tracking 90 s after projecting: $status"
   journalctl -b -u fabmark-hil-feed.service --no-pager -o cat | tail -n 10 | sed 's/^/[hil] feeder: /'
+fi
+
+# 1b. The control page on the devices: its API on loopback (bash's /dev/tcp, the
+# guest has no HTTP client) says what the loop on the real drivers does; a look
+# change is refused with the reason, the hardware appliance running without the
+# compensation stage. Prints the reply; fails if none came in 10 s.
+http() {
+  local method=$1 path=$2 body=${3:-}
+  exec 7<>/dev/tcp/127.0.0.1/8080 || return 1
+  printf '%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: %d\r\n\r\n%s' \
+    "$method" "$path" "${#body}" "$body" >&7
+  timeout 10 cat <&7 | tr -d '\000' | head -c 4096
+  exec 7<&-
+}
+if reply=$(http GET /api/status) && [[ $reply == "HTTP/1.1 200"* ]] && [[ $reply == *'"ir_pairs_flow": true'* ]] &&
+  [[ $reply == *'"frames": '* ]]; then
+  ok "control page on the devices: /api/status $(grep -o '"pose": {[^}]*}' <<<"$reply")"
+else
+  bad "control page: /api/status gave: $(head -c 300 <<<"${reply:-nothing}")"
+fi
+if reply=$(http GET /api/thumbnails/projector.png) && [[ $reply == "HTTP/1.1 200"* ]] &&
+  [[ $reply == *"Content-Type: image/png"* ]]; then
+  ok "control page: a projector thumbnail ($(grep -o 'X-Fabmark-Frame: [0-9]*' <<<"$reply"))"
+else
+  bad "control page: no projector thumbnail: $(head -c 200 <<<"${reply:-nothing}")"
+fi
+if reply=$(http POST /api/look '{"texture": "giraffe"}') && [[ $reply == "HTTP/1.1 409"* ]] &&
+  [[ $reply == *"without the compensation stage"* ]]; then
+  ok "control page: a look change refused with the reason (409, no compensation on devices)"
+else
+  bad "control page: POST /api/look gave: $(head -c 300 <<<"${reply:-nothing}")"
 fi
 
 # Active, not restarted (NRestarts as given) and presenting frames, $1 s from now.

@@ -10,3 +10,7 @@ rate_hz: 10
 # the cross-hair check (hil_crosshairs); /run/fabmark is the unit's RuntimeDirectory.
 scanout_copy: /run/fabmark/scanout.ppm
 scanout_copy_period_s: 2
+# The control page on loopback (no token there): hil_boot_devices.sh asks its API
+# what the loop on the real drivers does.
+control_page: true
+control_port: 8080
