@@ -11,7 +11,6 @@ target_link_libraries(fabmark_cli_assembly PUBLIC fabmark_cli_args fabmark_rig f
                       fabmark_driver_drm fabmark_eval fabmark_sim fabmark_markers fabmark_pipeline_stages
                       fabmark_pipeline_compensation fabmark_compensation fabmark_sim_rgb fabmark_pipeline_calibration
                       PRIVATE opencv_imgproc fabmark_warnings)
-target_compile_definitions(fabmark_cli_assembly PRIVATE FABMARK_BUNNY_PLY="${PROJECT_SOURCE_DIR}/tests/data/bunny.ply")
 
 add_executable(fabmark main.cpp cmd_mesh.cpp cmd_sim.cpp cmd_layout.cpp cmd_run.cpp run_report.cpp compensation_report.cpp world_report.cpp
   cmd_calibrate.cpp cmd_calibrate_projector.cpp cmd_calibrate_rig.cpp cmd_bench.cpp cmd_bench_hil.cpp cmd_bench_loop.cpp cmd_bench_soak.cpp bench_histogram.cpp
@@ -23,7 +22,6 @@ target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_
                                       fabmark_compensation fabmark_sim_rgb fabmark_pipeline_compensation fabmark_registration
                                       fabmark_eval_faithful fabmark_fabrication opencv_imgproc
                                       fabmark_warnings)
-target_compile_definitions(fabmark PRIVATE FABMARK_BUNNY_PLY="${PROJECT_SOURCE_DIR}/tests/data/bunny.ply")
 
 # fabmarkd's config reader, a library of its own so tests and the fuzzer link it.
 add_library(fabmark_daemon_config daemon_config.cpp daemon_config_schema.cpp)

@@ -42,6 +42,7 @@
 #include "app/rig/virtual_world.hpp"
 #include "app/sim/default_scene.hpp"
 #include "app/sim/virtual_rig.hpp"
+#include "platform/data_file.hpp"
 #include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
@@ -128,7 +129,7 @@ std::vector<geometry::RigidTransform> poses(const rig::VirtualWorld& rig, const 
 Result<Object> make_object(const std::string& name, const Args& args) {
   Object obj;
   obj.name = name;
-  auto mesh = markers::load_object(name, args.get("bunny", FABMARK_BUNNY_PLY));
+  auto mesh = markers::load_object(name, args.get("bunny", data_file("bunny.ply")));
   if (!mesh) return mesh.status();
   obj.mesh = std::move(*mesh);
   const std::string layout_flag = name + "-layout";

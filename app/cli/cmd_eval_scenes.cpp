@@ -31,6 +31,7 @@
 #include "app/registration/registration.hpp"
 #include "app/rig/virtual_world.hpp"
 #include "app/sim/virtual_rig.hpp"
+#include "platform/data_file.hpp"
 
 namespace fabmark::cli {
 namespace {
@@ -154,7 +155,7 @@ int cmd_eval_scenes(int argc, char** argv) {
   cv::Mat left, right;
   double registration_ms = 0;
   for (int n = 0; n < count; ++n) {
-    auto scene = draw_scene(world_rig, FABMARK_BUNNY_PLY, rng);
+    auto scene = draw_scene(world_rig, data_file("bunny.ply"), rng);
     if (!scene) {
       std::fprintf(stderr, "fabmark eval scenes: scene %d: %s\n", n, scene.status().c_str());
       return 1;

@@ -12,6 +12,7 @@
 #include "app/fabrication/exporter.hpp"
 #include "app/markers/layout_io.hpp"
 #include "app/markers/paper_objects.hpp"
+#include "platform/data_file.hpp"
 #include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
@@ -120,7 +121,7 @@ int cmd_export(int argc, char** argv) {
     std::fprintf(stderr, "fabmark export: -o: %s\n", s.c_str());
     return 1;
   }
-  auto mesh = markers::load_object(rq.object, args->get("bunny", FABMARK_BUNNY_PLY));
+  auto mesh = markers::load_object(rq.object, args->get("bunny", data_file("bunny.ply")));
   if (!mesh) {
     std::fprintf(stderr, "fabmark export: %s\n", mesh.status().c_str());
     return 1;

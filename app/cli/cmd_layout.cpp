@@ -10,6 +10,7 @@
 #include "app/markers/layout_io.hpp"
 #include "app/markers/paper_objects.hpp"
 #include "app/markers/spread.hpp"
+#include "platform/data_file.hpp"
 #include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
@@ -44,7 +45,7 @@ int spread(const Args& args) {
       return 2;
     }
   }
-  auto mesh = markers::load_object(object, args.get("bunny", FABMARK_BUNNY_PLY));
+  auto mesh = markers::load_object(object, args.get("bunny", data_file("bunny.ply")));
   if (!mesh) {
     std::fprintf(stderr, "fabmark layout: %s\n", mesh.status().c_str());
     return 1;

@@ -61,6 +61,10 @@ Result<DaemonConfig> parse_config(const std::string& text, const std::string& pa
   FABMARK_TRY(f.integer(yaml::key_at(daemon_config_keys(), "control_port"), c.control_port));
   FABMARK_TRY(f.text("control_token_file", c.control_token_file));
   FABMARK_TRY(f.text("texture_folder", c.texture_folder));
+  for (auto [key, out] :
+       {std::pair{"capture_cpu", &c.capture_cpu}, std::pair{"process_cpu", &c.process_cpu},
+        std::pair{"capture_priority", &c.capture_priority}, std::pair{"process_priority", &c.process_priority}})
+    FABMARK_TRY(f.integer(yaml::key_at(daemon_config_keys(), key), *out));
   if (c.control_address.empty())
     return f.error(ErrorCode::invalid_argument, "control_address", "an address to listen on, as 127.0.0.1 or 0.0.0.0");
   std::string texture = "rainbow";

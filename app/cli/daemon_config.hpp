@@ -34,6 +34,12 @@ struct DaemonConfig {
   int control_port = 8080;         // 0: any free port (fabmarkd prints the address)
   std::string control_token_file;  // empty: control-token in the calibration/cache directory
   std::string texture_folder;      // uploads; empty: textures/ in the calibration/cache directory
+  // The loop's two real-time threads (pipeline::ApplianceConfig): CPU (-1: any)
+  // and SCHED_FIFO priority (0: normal scheduling).
+  int capture_cpu = -1;
+  int process_cpu = -1;
+  int capture_priority = 60;
+  int process_priority = 55;
 };
 
 // Reads and checks the config at `path`: every key known, typed and ranged.

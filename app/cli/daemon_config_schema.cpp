@@ -80,6 +80,28 @@ constexpr yaml::Key kKeys[] = {
      {},
      "`textures` in the cache directory",
      "where pictures uploaded on the control page are written (under generated names)"},
+    {"capture_cpu",
+     T::integer,
+     {-1, 1023},
+     "-1: any",
+     "the CPU the capture thread (IR pairs in, the strobe) is pinned to; on a board, one the kernel's housekeeping "
+     "and the control page stay off (toolchain/board/)"},
+    {"process_cpu",
+     T::integer,
+     {-1, 1023},
+     "-1: any",
+     "the CPU the processing thread (registration, the compensation, the projector's page flips) is pinned to"},
+    {"capture_priority",
+     T::integer,
+     {0, 99},
+     "60",
+     "the capture thread's SCHED_FIFO priority (0: normal scheduling); above the processing thread's, so a "
+     "frame is taken in while the last one is worked on"},
+    {"process_priority",
+     T::integer,
+     {0, 99},
+     "55",
+     "the processing thread's SCHED_FIFO priority (0: normal scheduling)"},
 };
 
 }  // namespace

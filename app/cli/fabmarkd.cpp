@@ -12,6 +12,7 @@
 // Config (YAML; every key is checked, unknown keys are refused): the keys, their
 // types, ranges and defaults are the schema in daemon_config_schema.cpp, which the
 // README's table "fabmarkd's config file" is generated from.
+#include <unistd.h>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -64,6 +65,13 @@ Result<std::unique_ptr<cli::HardwareRig>> open_devices(const rig::RigDevices& d,
 // `devices_failed` says whether a failure came from opening the devices (else it
 // is the config's or a file's it names).
 Result<Assembled> assemble(const cli::DaemonConfig& c, bool& devices_failed) {
+  // A CPU the machine lacks is the config's mistake (a board profile on another
+  // board), refused before any work rather than logged once as a refused affinity.
+  const long cpus = sysconf(_SC_NPROCESSORS_CONF);
+  for (auto [key, cpu] : {std::pair{"capture_cpu", c.capture_cpu}, std::pair{"process_cpu", c.process_cpu}})
+    if (cpu >= 0 && cpus > 0 && cpu >= cpus)
+      return Status::error(ErrorCode::invalid_argument, "%s: %d, but this machine has CPUs 0 to %ld", key, cpu,
+                           cpus - 1);
   rig::RigFile file;
   std::string name;
   if (c.rig == "virtual" && !c.scanout_copy.empty())
@@ -88,6 +96,10 @@ Result<Assembled> assemble(const cli::DaemonConfig& c, bool& devices_failed) {
   }
   pipeline::ApplianceConfig config;
   config.hold_pose_s = c.hold_pose_s;
+  config.capture_rt.cpu = c.capture_cpu;
+  config.capture_rt.priority = c.capture_priority;
+  config.process_rt.cpu = c.process_cpu;
+  config.process_rt.priority = c.process_priority;
   Assembled a;
   if (file.devices) {
     cli::HardwareApplianceOptions o;

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "app/cli/hardware_appliance.hpp"
+#include "platform/data_file.hpp"
 
 #include <algorithm>
 
@@ -44,7 +45,7 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
     // reported without touching the hardware: the printed object's mesh (the
     // layout names it), the pixel map and V, E that calibrate rig measured.
     auto mesh =
-        markers::load_object(h->layout_.mesh, options.bunny_ply.empty() ? FABMARK_BUNNY_PLY : options.bunny_ply);
+        markers::load_object(h->layout_.mesh, options.bunny_ply.empty() ? data_file("bunny.ply") : options.bunny_ply);
     if (!mesh)
       return Status(mesh.status()).prefix("%s: the object's mesh (the layout's 'mesh'): ", options.layout_path.c_str());
     h->mesh_ = std::move(*mesh);

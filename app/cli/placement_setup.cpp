@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "app/cli/placement_setup.hpp"
+#include "platform/data_file.hpp"
 
 #include "app/cli/rig_option.hpp"
 
@@ -43,7 +44,7 @@ Result<PlacementOptions> read_placement_options(const Args& args) {
     a = b + 1;
   }
   if (o.objects.empty()) return Status::error(ErrorCode::invalid_argument, "--object: name at least one object");
-  o.bunny_ply = args.get("bunny", FABMARK_BUNNY_PLY);
+  o.bunny_ply = args.get("bunny", data_file("bunny.ply"));
   auto integer = [&](const char* name, long long fallback, long long lo, long long hi, int& out) -> Status {
     auto v = args.integer(name, fallback, lo, hi);
     if (!v) return v.status();

@@ -115,49 +115,71 @@ bool digits(std::string_view s) noexcept {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-// A plain value made of three or more dot-separated runs of digits (an IPv4
-// address, a version) is a string in YAML, but OpenCV's parser reads it as a
-// number and stops at the second dot ("Incorrect indentation"). Such values, as
-// "key: 0.0.0.0" lines, are quoted before the parser sees them; nothing else
-// changes, and the line numbers stay.
-std::string quote_dotted_values(const std::string& text) {
+// What OpenCV's YAML parser gets wrong on a line a person writes, "key: value"
+// with a plain value, put right before it sees the text (the line count stays, so
+// its messages still name the right line):
+//  - a trailing "# comment" is kept as part of a plain string value: it is removed;
+//  - three or more dot-separated runs of digits (an IPv4 address, a version) are
+//    read as a number that stops at the second dot ("Incorrect indentation"), and
+//  - a colon inside the value (a /dev/v4l/by-path link names the USB port as
+//    "usb-0:1.1:1.0") is taken for a nested key: both are quoted.
+bool misread_plain_value(std::string_view v) noexcept {
+  if (v.find(':') != std::string_view::npos) return true;
+  int runs = 0;
+  for (std::size_t a = 0; a <= v.size();) {
+    const std::size_t dot = std::min(v.find('.', a), v.size());
+    if (!digits(v.substr(a, dot - a))) return false;
+    ++runs;
+    a = dot + 1;
+  }
+  return runs >= 3;
+}
+
+// Quoted, a flow collection, a tag, an anchor, an alias or a block scalar: not plain.
+bool plain(std::string_view v) noexcept {
+  return !v.empty() && std::string_view("\"'{[!&*|>#").find(v.front()) == std::string_view::npos;
+}
+
+std::string quote_misread_values(const std::string& text) {
   std::string out;
   out.reserve(text.size());
   std::size_t start = 0;
   while (start < text.size()) {
     std::size_t end = text.find('\n', start);
     if (end == std::string::npos) end = text.size();
-    std::string_view line(text.data() + start, end - start);
+    const std::string_view line(text.data() + start, end - start);
+    start = end + 1;
     const std::size_t colon = line.find(": ");
-    if (colon != std::string_view::npos && line.find('#') == std::string_view::npos) {
-      std::string_view value = line.substr(colon + 2);
-      const std::size_t first = value.find_first_not_of(' ');
-      const std::size_t last = value.find_last_not_of(" \r");
-      if (first != std::string_view::npos) {
-        const std::string_view v = value.substr(first, last - first + 1);
-        int runs = 0;
-        bool ok = true;
-        for (std::size_t a = 0; ok && a <= v.size();) {
-          const std::size_t dot = std::min(v.find('.', a), v.size());
-          ok = digits(v.substr(a, dot - a));
-          ++runs;
-          a = dot + 1;
+    const std::size_t hash = line.find('#');
+    if (colon != std::string_view::npos && (hash == std::string_view::npos || hash > colon)) {
+      // The value runs to the end of the line or to a comment (a '#' after a blank).
+      std::size_t stop = line.size();
+      for (std::size_t i = colon + 2; i < line.size(); ++i)
+        if (line[i] == '#' && (line[i - 1] == ' ' || line[i - 1] == '\t')) {
+          stop = i;
+          break;
         }
-        if (ok && runs >= 3) {
+      const std::string_view value = line.substr(colon + 2, stop - colon - 2);
+      const std::size_t first = value.find_first_not_of(" \t");
+      if (first != std::string_view::npos) {
+        const std::size_t last = value.find_last_not_of(" \t\r");
+        const std::string_view v = value.substr(first, last - first + 1);
+        const bool quote = plain(v) && misread_plain_value(v);
+        if (plain(v) && (quote || stop < line.size())) {
           out.append(line.substr(0, colon + 2 + first));
-          out += '"';
-          out.append(v);
-          out += '"';
-          out.append(value.substr(last + 1));
-          out += '\n';
-          start = end + 1;
+          if (quote) out += '"';
+          for (const char c : v) {
+            if (quote && (c == '"' || c == '\\')) out += '\\';
+            out += c;
+          }
+          if (quote) out += '"';
+          if (end < text.size()) out += '\n';
           continue;
         }
       }
     }
     out.append(line);
     if (end < text.size()) out += '\n';
-    start = end + 1;
   }
   return out;
 }
@@ -165,7 +187,7 @@ std::string quote_dotted_values(const std::string& text) {
 }  // namespace
 
 Status parse_yaml(const std::string& text_given, const std::string& name, cv::FileStorage& fs) {
-  const std::string text = quote_dotted_values(text_given);
+  const std::string text = quote_misread_values(text_given);
   if (blank(text)) return Status::error(ErrorCode::parse_error, "%s: the file is empty (expected YAML)", name.c_str());
   // OpenCV insists on its "%YAML:1.0" directive; a hand-written file rarely has it.
   const std::string with_header = text.rfind("%YAML", 0) == 0 ? text : "%YAML:1.0\n---\n" + text;

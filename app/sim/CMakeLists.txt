@@ -14,4 +14,3 @@ add_library(fabmark_sim
 )
 target_link_libraries(fabmark_sim PUBLIC fabmark_render fabmark_rig fabmark_markers fabmark_geometry fabmark_hal opencv_core
                       PRIVATE fabmark_compensation fabmark_image opencv_imgproc fabmark_warnings)
-target_compile_definitions(fabmark_sim PRIVATE FABMARK_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

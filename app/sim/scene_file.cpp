@@ -9,14 +9,10 @@
 #include "app/rig/yaml_file.hpp"
 #include "app/sim/default_scene.hpp"
 #include "platform/atomic_file.hpp"
+#include "platform/data_file.hpp"
 
 namespace fabmark::sim {
 namespace {
-
-// Where the bunny lives relative to the source tree (set by CMake for the build tree).
-#ifndef FABMARK_DATA_DIR
-#define FABMARK_DATA_DIR "tests/data"
-#endif
 
 geometry::RigidTransform default_pose(const rig::VirtualWorld& rig) {
   geometry::RigidTransform p;
@@ -75,7 +71,7 @@ Result<geometry::TriangleMesh> load_object(const std::string& name) {
   if (name == "cube") return geometry::make_cube();
   // The paper's bunny (127 x 99 x 126 mm, axes matched to the box), made the way
   // the marker tools make it, so layouts and renders agree.
-  if (name == "bunny") return markers::make_paper_bunny(std::string(FABMARK_DATA_DIR) + "/bunny.ply");
+  if (name == "bunny") return markers::make_paper_bunny(data_file("bunny.ply"));
   return geometry::read_mesh(name);
 }
 

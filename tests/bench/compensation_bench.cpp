@@ -173,4 +173,15 @@ BENCHMARK(BM_CompensationStepCone700mmPortable)
     ->Repetitions(7)
     ->ReportAggregatesOnly(true);
 
+// Every lane alone (the reference the vector paths are tested against): its ratio
+// to the portable path, in the same process, is what the vectors buy on this CPU
+// (x86-64 natively, or arm64 under qemu-aarch64, where NEON is emulated too).
+void BM_CompensationStepCone700mmSingleLane(benchmark::State& state) {
+  run(state, cone(), nullptr, compensation::kernel::Path::single_lane);
+}
+BENCHMARK(BM_CompensationStepCone700mmSingleLane)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true);
+
 }  // namespace

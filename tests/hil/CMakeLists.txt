@@ -51,10 +51,16 @@ add_test(NAME hil_virtual_rig
                  hil_virtual_rig $<TARGET_FILE:fabmark> ${CMAKE_CURRENT_BINARY_DIR}/hil-virtual-rig.yaml)
 set_tests_properties(hil_virtual_rig PROPERTIES LABELS hil FIXTURES_SETUP hil_virtual_rig TIMEOUT 400
                      ENVIRONMENT "FABMARK_CACHE=${FABMARK_TEST_CACHE}")
+# The guests run what the amd64 package installs (toolchain/cmake/packaging.cmake),
+# not binaries copied in: toolchain/run-hil builds it with cpack first.
+set(_deb ${CMAKE_BINARY_DIR}/fabmark_${PROJECT_VERSION}_amd64.deb)
+# The package on its own: installed, run, enabled, removed and purged in a copy of
+# the guest's tree, leaving nothing behind (no emulator: dpkg in a chroot).
+add_test(NAME hil_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil_package.sh ${_deb})
+set_tests_properties(hil_package PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 400)
 add_test(NAME hil_boot
          COMMAND ${PROJECT_SOURCE_DIR}/toolchain/hil/boot-systemd boot ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot.sh
-                 --file $<TARGET_FILE:fabmarkd>:/usr/local/bin/fabmarkd
-                 --file ${PROJECT_SOURCE_DIR}/toolchain/fabmarkd.service:/etc/systemd/system/fabmarkd.service
+                 --deb ${_deb}
                  --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot_watchdog.conf:/etc/systemd/system/fabmarkd.service.d/hil.conf
                  --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot.yaml:/etc/fabmark/fabmarkd.yaml
                  --file ${CMAKE_CURRENT_BINARY_DIR}/hil-virtual-rig.yaml:/etc/fabmark/rig.yaml
@@ -80,9 +86,7 @@ add_executable(hil_crosshairs hil_crosshairs.cpp)
 target_link_libraries(hil_crosshairs PRIVATE fabmark_rig fabmark_markers fabmark_platform fabmark_warnings)
 add_test(NAME hil_boot_devices
          COMMAND ${PROJECT_SOURCE_DIR}/toolchain/hil/boot-systemd boot_devices ${CMAKE_CURRENT_SOURCE_DIR}/hil_boot_devices.sh
-                 --file $<TARGET_FILE:fabmarkd>:/usr/local/bin/fabmarkd
-                 --file $<TARGET_FILE:fabmark>:/usr/local/bin/fabmark
-                 --file ${PROJECT_SOURCE_DIR}/toolchain/fabmarkd.service:/etc/systemd/system/fabmarkd.service
+                 --deb ${_deb}
                  --file ${_bd}/fabmarkd-hil.conf:/etc/systemd/system/fabmarkd.service.d/hil.conf
                  --file ${_bd}/fabmarkd.yaml:/etc/fabmark/fabmarkd.yaml
                  --file ${_bd}/rig.yaml:/etc/fabmark/rig.yaml

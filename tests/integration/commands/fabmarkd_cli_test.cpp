@@ -66,6 +66,10 @@ TEST(FabmarkdCli, ConfigErrorsNameTheKeyAndExitWithTheBadConfigCode) {
       {"viewer: [1, 2]\n", "viewer: expected a 1x3 matrix"},
       {"", "the file is empty"},
       {"rig: [unclosed\n", "YAML syntax error"},
+      // A board profile's CPUs on a machine with fewer (no real machine here has 1024).
+      {"capture_cpu: 1023\n", "capture_cpu: 1023, but this machine has CPUs 0 to "},
+      {"process_cpu: 1023\n", "process_cpu: 1023, but this machine has CPUs 0 to "},
+      {"capture_priority: 100\n", "capture_priority: 100 is outside 0 to 99"},
   };
   for (const auto& c : cases) {
     write(tmp.path("d.yaml"), c.config);

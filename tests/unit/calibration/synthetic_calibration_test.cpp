@@ -138,8 +138,13 @@ TEST(SyntheticCalibration, StereoRecoversAKnownRelativePose) {
     std::printf("synthetic stereo (%s): rotation error %.5f deg, translation error %.4f mm, rms %.4f\n",
                 mode == StereoIntrinsics::fixed ? "fixed" : "joint", angle, dt, s->rms);
     // Joint refinement lets the principal points trade with the rotation.
-    EXPECT_LT(angle, mode == StereoIntrinsics::fixed ? 0.01 : 0.2);
-    EXPECT_LT(dt, 0.1);
+    const double angle_bound_deg = mode == StereoIntrinsics::fixed ? 0.01 : 0.2;
+    EXPECT_LT(angle, angle_bound_deg);
+    // The views fix the right camera's centre c; t = -R c, so a rotation error of
+    // d radians moves t by |c| d = |t| d beside the 0.1 mm the noise leaves with
+    // the intrinsics fixed. (From the same views the joint estimate lands 0.18 mm
+    // off on arm64 and 0.05 mm on x86-64, where rounding differs: both within this.)
+    EXPECT_LT(dt, 0.1 + truth.t.norm() * angle_bound_deg * M_PI / 180);
     // Per-point RMS of 2-D noise with 0.05 px per axis: 0.05 sqrt(2).
     EXPECT_NEAR(s->rms, 0.05 * std::sqrt(2.0), 0.005);
   }

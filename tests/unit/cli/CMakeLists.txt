@@ -9,3 +9,4 @@ fabmark_test(scanout_copy_test SOURCES scanout_copy_test.cpp LIBS fabmark_cli_as
 fabmark_test(args_test SOURCES args_test.cpp LIBS fabmark_cli_args)
 fabmark_test(camera_flow_log_test SOURCES camera_flow_log_test.cpp LIBS fabmark_cli_assembly)
 fabmark_test(daemon_config_schema_test SOURCES daemon_config_schema_test.cpp LIBS fabmark_daemon_config)
+fabmark_test(board_profile_test SOURCES board_profile_test.cpp LIBS fabmark_daemon_config fabmark_rig)

@@ -71,7 +71,8 @@ TEST(DaemonConfigSchema, ANumberOutsideItsRangeIsRefusedNamingTheKeyAndTheRange)
       EXPECT_NE(message.find(range), std::string::npos) << message;
     }
   }
-  EXPECT_EQ(ranged, 6);  // rate_hz, seed, hold_pose_s, specular, scanout_copy_period_s, control_port
+  // rate_hz, seed, hold_pose_s, specular, scanout_copy_period_s, control_port, the two CPUs, the two priorities
+  EXPECT_EQ(ranged, 10);
 }
 
 TEST(DaemonConfigSchema, AKeyNotInTheTableIsRefusedWithTheNearestName) {
@@ -107,6 +108,15 @@ TEST(DaemonConfig, AnUnquotedAddressIsReadAsText) {
   c = parse_config("rate_hz: 1.5\n", "x.yaml");
   ASSERT_TRUE(c) << c.status().c_str();
   EXPECT_DOUBLE_EQ(c->rate_hz, 1.5);
+  // With a comment after it, as the board profile writes it; a '#' inside a word
+  // is not a comment.
+  c = parse_config("control_address: 0.0.0.0   # a phone on the network\nrate_hz: 30 # Hz\n", "x.yaml");
+  ASSERT_TRUE(c) << c.status().c_str();
+  EXPECT_EQ(c->control_address, "0.0.0.0");
+  EXPECT_DOUBLE_EQ(c->rate_hz, 30);
+  c = parse_config("texture_folder: /srv/a#b:c # uploads\n", "x.yaml");
+  ASSERT_TRUE(c) << c.status().c_str();
+  EXPECT_EQ(c->texture_folder, "/srv/a#b:c");
 }
 
 }  // namespace

@@ -1,8 +1,10 @@
 # SPDX-License-Identifier: MIT
 fabmark_test(compensation_test
-  SOURCES synthetic_rig.cpp gray_code_test.cpp colour_mixing_test.cpp compensator_test.cpp step_kernel_test.cpp
-          surface_texture_test.cpp
+  SOURCES synthetic_rig.cpp gray_code_test.cpp colour_mixing_test.cpp compensator_test.cpp surface_texture_test.cpp
   LIBS fabmark_compensation fabmark_sim_rgb opencv_imgproc)
+# The step kernel's vector paths (SSE2/AVX2 on x86-64, NEON on arm64) against the
+# single-lane reference, bit for bit: a binary of its own so CI runs it on arm64.
+fabmark_test(step_kernel_test SOURCES step_kernel_test.cpp LIBS fabmark_compensation EMULATED_IN_CI)
 # Its own binary: it replaces the global operator new to count allocations.
 fabmark_test(compensation_alloc_test
   SOURCES synthetic_rig.cpp compensator_alloc_test.cpp

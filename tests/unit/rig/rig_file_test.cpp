@@ -425,6 +425,29 @@ TEST(RigDevices, EveryNumberJustOutsideItsRangeIsRefusedNamingTheKey) {
   EXPECT_EQ(ranged, 15);  // 7 per camera block, 4 of the strobe, 4 of the projector
 }
 
+// A by-path link as `ls -l /dev/v4l/by-path` prints it, unquoted: the USB port's
+// colons would make OpenCV's parser take the rest for a nested key.
+TEST(RigDevices, AByPathLinkWithColonsIsReadUnquotedWithACommentAfterIt) {
+  const std::string text =
+      "fabmark_rig_version: 2\n"
+      "devices:\n"
+      "   ir_left:\n"
+      "      path: /dev/v4l/by-path/platform-fd500000.pcie-pci-0000:01:00.0-usb-0:1.1:1.0-video-index0  # left\n"
+      "      width: 1280\n"
+      "      height: 800\n"
+      "   strobe:\n"
+      "      chip: pinctrl-rp1 # the header's\n"
+      "      line: GPIO17\n";
+  const auto rig = parse_rig_file(text, "hand.yaml");
+  ASSERT_TRUE(rig.is_ok()) << rig.status().c_str();
+  ASSERT_TRUE(rig->devices && rig->devices->ir_left && rig->devices->strobe);
+  EXPECT_EQ(rig->devices->ir_left->path,
+            "/dev/v4l/by-path/platform-fd500000.pcie-pci-0000:01:00.0-usb-0:1.1:1.0-video-index0");
+  EXPECT_EQ(rig->devices->ir_left->mode.width, 1280);
+  EXPECT_EQ(rig->devices->strobe->chip, "pinctrl-rp1");
+  EXPECT_EQ(rig->devices->strobe->line, "GPIO17");
+}
+
 TEST(RigFile, HandWrittenFileWithoutTheYamlDirectiveIsRead) {
   const auto text = format_rig_file(sample_rig());
   ASSERT_TRUE(text.is_ok());
