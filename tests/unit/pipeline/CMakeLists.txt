@@ -1,5 +1,5 @@
 fabmark_test(pipeline_test SOURCES appliance_test.cpp LIBS fabmark_pipeline fabmark_hal_fake fabmark_allocation_counter
-             LABELS tsan)
+             LABELS tsan EMULATED_IN_CI)
 # Its own binary: it links the allocation counter and the virtual RGB camera.
 fabmark_test(compensation_stage_test
   SOURCES compensation_stage_test.cpp ../compensation/synthetic_rig.cpp

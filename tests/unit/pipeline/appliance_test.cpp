@@ -156,7 +156,12 @@ TEST(Appliance, LostCameraIsReopenedWhileThePoseIsHeldThenANeutralFrameIsShown) 
   ON_CALL(tracker, track(_)).WillByDefault(Invoke([](const FramePair& f) { return tracked_at(f.index); }));
   EXPECT_CALL(tracker, track(_)).Times(AtLeast(1));
   std::atomic<int> tracking{0}, held{0}, neutral{0};
-  bool unplugged = false, replugged = false;
+  // Neutral frames also show before the first pair is tracked (many on a slow
+  // machine: under qemu-aarch64 more than five), so the outage's are counted from
+  // the unplug on.
+  int neutral_at_unplug = 0;
+  bool unplugged = false;
+  std::atomic<bool> replugged{false};
   ON_CALL(projection, project(_, _, _))
       .WillByDefault(Invoke([&](const PoseSample& p, bool is_neutral, const hal::BackBuffer&) {
         if (is_neutral)
@@ -168,9 +173,10 @@ TEST(Appliance, LostCameraIsReopenedWhileThePoseIsHeldThenANeutralFrameIsShown) 
         // Unplug once tracking is established, plug back after neutral frames showed.
         if (!unplugged && tracking.load() == 20) {
           unplugged = true;
+          neutral_at_unplug = neutral.load();
           left.lost_ = true;
         }
-        if (!replugged && neutral.load() == 5) {
+        if (unplugged && !replugged.load() && neutral.load() >= neutral_at_unplug + 5) {
           replugged = true;
           left.lost_ = false;
         }
@@ -186,13 +192,13 @@ TEST(Appliance, LostCameraIsReopenedWhileThePoseIsHeldThenANeutralFrameIsShown) 
     // A guard, not a timing assertion: give up after 30 s so a regression fails
     // with the counts below instead of hanging.
     const MonoNs give_up = monotonic_now_ns() + 30'000'000'000;
-    while ((neutral.load() < 5 || tracking.load() < 40) && monotonic_now_ns() < give_up) std::this_thread::yield();
+    while ((!replugged.load() || tracking.load() < 40) && monotonic_now_ns() < give_up) std::this_thread::yield();
     stop = true;
   });
   ASSERT_TRUE(app.run(stop).is_ok());
   stopper.join();
-  EXPECT_GE(held.load(), 1);     // the last pose was kept through the outage...
-  EXPECT_GE(neutral.load(), 5);  // ...then the hold time ran out
+  EXPECT_GE(held.load(), 1);                         // the last pose was kept through the outage...
+  EXPECT_GE(neutral.load() - neutral_at_unplug, 5);  // ...then the hold time ran out
   EXPECT_GE(app.stats().camera_recoveries, 1u);
   EXPECT_EQ(app.camera_recoveries(), app.stats().camera_recoveries);
   // The supervisor is told which camera was lost and the driver's reason.
