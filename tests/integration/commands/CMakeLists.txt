@@ -10,6 +10,6 @@ add_dependencies(commands_cli_test fabmark fabmarkd)
 
 # The built-in virtual rig calibrated by `fabmark calibrate rig` (what `fabmark run`
 # and fabmarkd estimate with), once per build tree, before the integration tests.
-add_test(NAME virtual_rig_calibration COMMAND $<TARGET_FILE:fabmark> calibrate rig --cached)
+add_test(NAME virtual_rig_calibration COMMAND fabmark calibrate rig --cached)  # the target: run through the emulator on arm64
 set_tests_properties(virtual_rig_calibration PROPERTIES FIXTURES_SETUP virtual_rig_calibration LABELS integration
                      ENVIRONMENT "FABMARK_CACHE=${FABMARK_TEST_CACHE}" TIMEOUT 600)

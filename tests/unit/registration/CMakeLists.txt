@@ -1,3 +1,3 @@
 fabmark_test(registration_test
   SOURCES identification_test.cpp registration_test.cpp virtual_rig_test.cpp pose_uncertainty_test.cpp
-  LIBS fabmark_registration fabmark_sim EMULATED_IN_CI)
+  LIBS fabmark_registration fabmark_sim)

@@ -15,11 +15,15 @@ namespace {
 
 class SceneFile : public ::testing::Test {
  protected:
-  // Reads `text` as the scene file scene.yaml.
+  // A file of this test's own: CTest runs the tests of this fixture side by side.
+  static std::string path() {
+    return ::testing::TempDir() + "fabmark_scene_" + ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+           ".yaml";
+  }
+  // Reads `text` as the scene file at path().
   Result<Scene> read(const std::string& text) {
-    const std::string path = ::testing::TempDir() + "fabmark_scene_test.yaml";
-    if (Status s = write_file_atomic(path, text); !s) return s;
-    return read_scene(path, rig_);
+    if (Status s = write_file_atomic(path(), text); !s) return s;
+    return read_scene(path(), rig_);
   }
   rig::VirtualWorld rig_ = rig::VirtualWorld::paper_default();
 };
@@ -51,7 +55,7 @@ TEST_F(SceneFile, AnEmptyMapIsTheDefaultScene) {
 }
 
 TEST_F(SceneFile, WrongKeysTypesAndRangesAreRefusedNamingTheKey) {
-  const std::string at = ::testing::TempDir() + "fabmark_scene_test.yaml: ";
+  const std::string at = path() + ": ";
   struct Case {
     const char* text;
     std::string message;
