@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "platform/data_file.hpp"
+
 namespace fabmark::cli {
 
 namespace {
@@ -61,6 +63,8 @@ std::string Args::get(const std::string& name, const std::string& fallback) cons
   const auto it = flags_.find(name);
   return it == flags_.end() ? fallback : it->second;
 }
+
+std::string bunny_ply(const Args& args) { return args.has("bunny") ? args.get("bunny", "") : data_file("bunny.ply"); }
 
 std::vector<std::string> Args::get_all(const std::string& name) const {
   std::vector<std::string> out;

@@ -38,4 +38,8 @@ class Args {
   std::vector<std::string> positional_;
 };
 
+// The mesh `--object bunny` loads: the --bunny file, else the Stanford bunny fabmark
+// ships (platform/data_file.hpp, looked up only then).
+[[nodiscard]] std::string bunny_ply(const Args& args);
+
 }  // namespace fabmark::cli

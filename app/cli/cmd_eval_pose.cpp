@@ -42,7 +42,6 @@
 #include "app/rig/virtual_world.hpp"
 #include "app/sim/default_scene.hpp"
 #include "app/sim/virtual_rig.hpp"
-#include "platform/data_file.hpp"
 #include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
@@ -129,7 +128,7 @@ std::vector<geometry::RigidTransform> poses(const rig::VirtualWorld& rig, const 
 Result<Object> make_object(const std::string& name, const Args& args) {
   Object obj;
   obj.name = name;
-  auto mesh = markers::load_object(name, args.get("bunny", data_file("bunny.ply")));
+  auto mesh = markers::load_object(name, bunny_ply(args));
   if (!mesh) return mesh.status();
   obj.mesh = std::move(*mesh);
   const std::string layout_flag = name + "-layout";

@@ -12,7 +12,6 @@
 #include "app/fabrication/exporter.hpp"
 #include "app/markers/layout_io.hpp"
 #include "app/markers/paper_objects.hpp"
-#include "platform/data_file.hpp"
 #include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
@@ -121,7 +120,7 @@ int cmd_export(int argc, char** argv) {
     std::fprintf(stderr, "fabmark export: -o: %s\n", s.c_str());
     return 1;
   }
-  auto mesh = markers::load_object(rq.object, args->get("bunny", data_file("bunny.ply")));
+  auto mesh = markers::load_object(rq.object, bunny_ply(*args));
   if (!mesh) {
     std::fprintf(stderr, "fabmark export: %s\n", mesh.status().c_str());
     return 1;

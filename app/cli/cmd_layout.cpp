@@ -10,7 +10,6 @@
 #include "app/markers/layout_io.hpp"
 #include "app/markers/paper_objects.hpp"
 #include "app/markers/spread.hpp"
-#include "platform/data_file.hpp"
 #include "platform/file_kind.hpp"
 
 namespace fabmark::cli {
@@ -45,7 +44,7 @@ int spread(const Args& args) {
       return 2;
     }
   }
-  auto mesh = markers::load_object(object, args.get("bunny", data_file("bunny.ply")));
+  auto mesh = markers::load_object(object, bunny_ply(args));
   if (!mesh) {
     std::fprintf(stderr, "fabmark layout: %s\n", mesh.status().c_str());
     return 1;

@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: MIT
 #include "app/cli/placement_setup.hpp"
-#include "platform/data_file.hpp"
 
 #include "app/cli/rig_option.hpp"
 
@@ -44,7 +43,7 @@ Result<PlacementOptions> read_placement_options(const Args& args) {
     a = b + 1;
   }
   if (o.objects.empty()) return Status::error(ErrorCode::invalid_argument, "--object: name at least one object");
-  o.bunny_ply = args.get("bunny", data_file("bunny.ply"));
+  o.bunny_ply = bunny_ply(args);
   auto integer = [&](const char* name, long long fallback, long long lo, long long hi, int& out) -> Status {
     auto v = args.integer(name, fallback, lo, hi);
     if (!v) return v.status();

@@ -164,8 +164,9 @@ std::string quote_misread_values(const std::string& text) {
       if (first != std::string_view::npos) {
         const std::size_t last = value.find_last_not_of(" \t\r");
         const std::string_view v = value.substr(first, last - first + 1);
-        const bool quote = plain(v) && misread_plain_value(v);
-        if (plain(v) && (quote || stop < line.size())) {
+        const bool is_plain = plain(v);
+        const bool quote = is_plain && misread_plain_value(v);
+        if (is_plain && (quote || stop < line.size())) {
           out.append(line.substr(0, colon + 2 + first));
           if (quote) out += '"';
           for (const char c : v) {

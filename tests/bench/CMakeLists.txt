@@ -25,7 +25,6 @@ endif()
 # the indexed rival search against the plain one in the same process.
 add_executable(placement_bench placement_bench.cpp)
 target_link_libraries(placement_bench PRIVATE fabmark_placement fabmark_sim benchmark::benchmark_main fabmark_warnings)
-target_compile_definitions(placement_bench PRIVATE FABMARK_BUNNY_PLY="${PROJECT_SOURCE_DIR}/tests/data/bunny.ply")
 
 # The control page's thumbnails on the frame path, against copying the frame whole.
 add_executable(live_view_bench live_view_bench.cpp)

@@ -12,6 +12,7 @@
 #include "app/placement/fast_model.hpp"
 #include "app/placement/rng.hpp"
 #include "app/rig/virtual_world.hpp"
+#include "platform/data_file.hpp"
 
 namespace {
 
@@ -24,7 +25,7 @@ struct Problem {
   std::unique_ptr<placement::VisibilityTable> table;
   Problem() {
     const auto rig = rig::VirtualWorld::paper_default();
-    mesh = *markers::make_paper_bunny(FABMARK_BUNNY_PLY);
+    mesh = *markers::make_paper_bunny(data_file("bunny.ply"));
     sites = *placement::make_candidate_sites(mesh, "bunny", {});
     views = placement::make_viewpoints(rig.ir, rig.working_centre_left, mesh.bounds().centre().cast<double>(), {});
     table =

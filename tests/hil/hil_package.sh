@@ -20,12 +20,9 @@ out=${FABMARK_HIL_OUT:-$top/build/hil}/package
 rm -rf "$out"
 mkdir -p "$out"
 root=$out/root
-# Hard links for the bulk; real copies of what dpkg, groupadd and the scripts write.
-cp -al "$tree" "$root"
-for d in etc var/lib/dpkg var/log var/cache; do
-  rm -rf "${root:?}/$d"
-  cp -a "$tree/$d" "$root/$d"
-done
+# shellcheck source=toolchain/hil/tree.sh
+. "$top/toolchain/hil/tree.sh"
+tree_copy "$tree" "$root"
 # The programs find their data by /proc/self/exe, as on a running board.
 mount -t proc proc "$root/proc"
 trap 'umount "$root/proc" 2>/dev/null; rm -rf "$root"' EXIT
@@ -41,15 +38,13 @@ listing() {
 }
 listing >"$out/before.txt"
 
-cp "$deb" "$root/tmp/fabmark.deb"
-if in_root dpkg -i /tmp/fabmark.deb >"$out/install.log" 2>&1; then
+if tree_install_deb "$root" "$deb" "$out/install.log"; then
   ok "dpkg -i $(basename "$deb"): installed with the tree's libraries"
 else
   bad "dpkg -i $(basename "$deb"):"
   sed 's/^/[hil]   /' "$out/install.log"
   exit 1
 fi
-rm -f "$root/tmp/fabmark.deb"
 depends=$(dpkg-deb -f "$deb" Depends)
 echo "[hil] Depends: $depends"
 for lib in libopencv-core libopencv-imgproc libdrm2 libgpiod2 libcpp-httplib libstdc++6 passwd; do
