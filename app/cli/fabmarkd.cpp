@@ -265,11 +265,24 @@ int main(int argc, char** argv) {
   // loaded machine), and the frame rate must not read high for it.
   MonoNs last_ping_ns = monotonic_now_ns();
   cli::CameraFlowLog camera_flow(cli::sample_camera_flow(appliance, last_ping_ns), stderr);
+  bool realtime_logged = false;
   while (!finished.load()) {
     // 5 ms: the loop's end (a stop request) is seen at once, not a share of the
     // 100 ms that SIGTERM to exit may take.
     const timespec ts{0, 5'000'000};
     nanosleep(&ts, nullptr);
+    // Once, when both loop threads have asked for their real-time settings: a
+    // refusal (no CAP_SYS_NICE, a low RLIMIT_MEMLOCK) leaves the loop running
+    // at normal priority, which the journal must say.
+    char refused[400];
+    if (!realtime_logged && appliance.realtime_refusals(refused, sizeof refused)) {
+      realtime_logged = true;
+      if (refused[0] != '\0') {
+        std::fprintf(stderr, "fabmarkd: real-time settings refused, running without them: %s\n", refused);
+      } else {
+        std::fprintf(stderr, "fabmarkd: real-time settings applied (SCHED_FIFO, memory locked, CPUs as configured)\n");
+      }
+    }
     const MonoNs now_ns = monotonic_now_ns();
     if (static_cast<double>(now_ns - last_ping_ns) >= ping * 1e9) {
       const double elapsed_s = static_cast<double>(now_ns - last_ping_ns) * 1e-9;

@@ -72,7 +72,12 @@ HttpReply error_reply(int status, std::string_view message) {
 }
 
 HttpReply ControlApi::handle(const HttpRequest& request) {
-  const std::lock_guard<std::mutex> lock(serving_);
+  const bool uploading = request.path == "/api/textures" && request.method == "POST";
+  const std::lock_guard<std::mutex> lock(uploading ? uploading_ : serving_);
+  return route(request);
+}
+
+HttpReply ControlApi::route(const HttpRequest& request) {
   const std::string_view path = request.path;
   const bool get = request.method == "GET" || request.method == "HEAD";
   const bool post = request.method == "POST";

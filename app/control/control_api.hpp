@@ -50,12 +50,15 @@ class ControlApi {
  public:
   ControlApi(ControlTarget& target, ControlApiOptions options) : target_(target), options_(std::move(options)) {}
 
-  // Any thread; requests are served one at a time.
+  // Any thread. Requests are served one at a time, but for uploads: those are
+  // served one at a time beside the rest, so that decoding and loading a large
+  // picture (hundreds of milliseconds) does not hold up the page's status polls.
   HttpReply handle(const HttpRequest& request);
 
   [[nodiscard]] const ControlApiOptions& options() const noexcept { return options_; }
 
  private:
+  HttpReply route(const HttpRequest& request);
   HttpReply status_json();
   HttpReply look_json();
   HttpReply change_look(std::string_view body);
@@ -66,7 +69,8 @@ class ControlApi {
 
   ControlTarget& target_;
   ControlApiOptions options_;
-  std::mutex serving_;
+  std::mutex serving_;    // every request but uploads
+  std::mutex uploading_;  // uploads; uploads_ too
   unsigned uploads_ = 0;
 };
 

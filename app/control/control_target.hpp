@@ -1,8 +1,12 @@
 // SPDX-License-Identifier: MIT
 // What the control page can see and change of a running appliance: an interface so
 // the API is tested (and fuzzed) over a fake, and served over the real loop
-// (appliance_control.hpp). Every call comes from the HTTP server's threads, one
-// at a time (the API takes a lock), never from the frame path.
+// (appliance_control.hpp). Every call comes from the HTTP server's threads, never
+// from the frame path, one at a time (the API takes a lock) but for an upload's:
+// load_texture and what an upload reads (has_compensation, textures,
+// texture_slots, texture_folder) may run beside one other request's calls, so
+// textures() must be safe beside load_texture() (the texture library's readers
+// are lock-free).
 #pragma once
 
 #include <cstdint>

@@ -19,10 +19,16 @@ void sleep_for_s(double seconds) {
   }
 }
 
-void copy_note(char* dst, std::size_t cap, const char* who, const RealtimeReport& r) {
-  if (r.note[0] == '\0') return;
-  const std::size_t n = std::strlen(dst);
-  std::snprintf(dst + n, cap - n, "%s%s: %s", n ? " | " : "", who, r.note);
+// "who: note", or nothing when the note is empty.
+void copy_note(char (&dst)[176], const char* who, const RealtimeReport& r) {
+  dst[0] = '\0';
+  if (r.note[0] != '\0') std::snprintf(dst, sizeof dst, "%s: %s", who, r.note);
+}
+
+// The two threads' notes as one line ("" when neither has one).
+void join_notes(char* out, std::size_t cap, const char* a, const char* b) {
+  // A buffer too short for both cuts the line: a log line needs only its start.
+  if (std::snprintf(out, cap, "%s%s%s", a, a[0] != '\0' && b[0] != '\0' ? " | " : "", b) < 0) out[0] = '\0';
 }
 
 // A long driver message is cut, not refused: the log line only needs its start.
@@ -72,9 +78,7 @@ void Appliance::capture_loop(const std::atomic<bool>& stop, const std::atomic<bo
   const auto stopping = [&] {
     return stop.load(std::memory_order_acquire) || requested.load(std::memory_order_acquire);
   };
-  if (config_.realtime)
-    copy_note(stats_.realtime_note, sizeof stats_.realtime_note, "capture",
-              make_current_thread_realtime(config_.capture_rt));
+  if (config_.realtime) apply_realtime(config_.capture_rt, "capture", capture_rt_note_);
   hal::Camera& left = *rig_.ir_left;
   hal::Camera& right = *rig_.ir_right;
   const auto period = static_cast<MonoNs>(1e9 / config_.frame_rate_hz);
@@ -153,9 +157,7 @@ void Appliance::capture_loop(const std::atomic<bool>& stop, const std::atomic<bo
 }
 
 Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_frames) {
-  if (config_.realtime)
-    copy_note(stats_.realtime_note, sizeof stats_.realtime_note, "process",
-              make_current_thread_realtime(config_.process_rt));
+  if (config_.realtime) apply_realtime(config_.process_rt, "process", process_rt_note_);
   const auto period = static_cast<MonoNs>(1e9 / config_.frame_rate_hz);
   const auto hold = static_cast<MonoNs>(config_.hold_pose_s * 1e9);
   PoseSample last_good;
@@ -307,6 +309,17 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
   return result;
 }
 
+void Appliance::apply_realtime(const RealtimeConfig& rt, const char* who, char (&note)[176]) noexcept {
+  copy_note(note, who, make_current_thread_realtime(rt));
+  realtime_applied_.fetch_add(1, std::memory_order_release);
+}
+
+bool Appliance::realtime_refusals(char* out, std::size_t cap) const noexcept {
+  if (realtime_applied_.load(std::memory_order_acquire) < 2) return false;
+  join_notes(out, cap, capture_rt_note_, process_rt_note_);
+  return true;
+}
+
 Status Appliance::run(const std::atomic<bool>& stop, std::uint64_t max_frames) {
   if (!rig_.ir_left || !rig_.ir_right || !rig_.ir || !rig_.out) {
     return Status::error(ErrorCode::invalid_argument,
@@ -326,6 +339,7 @@ Status Appliance::run(const std::atomic<bool>& stop, std::uint64_t max_frames) {
   stats_.pairs_captured = captured_count_.load();
   stats_.frames_missed = missed_count_.load();
   stats_.camera_recoveries = recoveries_count_.load();
+  join_notes(stats_.realtime_note, sizeof stats_.realtime_note, capture_rt_note_, process_rt_note_);
   // Frames still queued were captured and never processed: give the slots back.
   while (auto p = captured_.pop()) {
     rig_.ir_left->release(p->left);

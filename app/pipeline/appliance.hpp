@@ -74,7 +74,7 @@ struct ApplianceStats {
   std::uint64_t rgb_dropped = 0;               // overtaken by a newer RGB frame before the stage saw them
   std::int64_t steady_state_allocations = -1;  // -1: not measured
   std::uint64_t steady_state_frames = 0;       // the frames they were counted over
-  char realtime_note[160] = {};
+  char realtime_note[360] = {};                // both threads' notes
 };
 
 // The last camera the capture thread found lost, and why: for the supervisor's log
@@ -110,6 +110,11 @@ class Appliance {
   [[nodiscard]] std::uint64_t camera_recoveries() const noexcept {
     return recoveries_count_.load(std::memory_order_relaxed);
   }
+  // From any thread, once both loop threads have applied config.realtime (false
+  // before, or with it off): what the system refused of it ("" when all was
+  // granted), for the supervisor's log. stats().realtime_note holds the same
+  // after run().
+  bool realtime_refusals(char* out, std::size_t cap) const noexcept;
   // When the first pair after the newest camera loss was captured (0: none yet).
   [[nodiscard]] MonoNs back_after_loss_ns() const noexcept { return back_ns_.load(std::memory_order_acquire); }
   // The newest IR camera loss; `version` grows with each (see Mailbox::read).
@@ -129,6 +134,8 @@ class Appliance {
   // Until `stop` (the processing loop ended) or `requested` (the caller's stop).
   void capture_loop(const std::atomic<bool>& stop, const std::atomic<bool>& requested);
   Status process_loop(const std::atomic<bool>& stop, std::uint64_t max_frames);
+  // Each loop thread's real-time set-up, into its own note, then published.
+  void apply_realtime(const RealtimeConfig& rt, const char* who, char (&note)[176]) noexcept;
   void recover_camera(hal::Camera& camera, const char* name, const Status& why, const std::atomic<bool>& stop);
   static void publish_loss(Mailbox<CameraFault>& faults, std::atomic<MonoNs>& back, const char* name,
                            const Status& why);
@@ -149,6 +156,9 @@ class Appliance {
   std::atomic<std::uint64_t> captured_count_{0};
   std::atomic<std::uint64_t> missed_count_{0};
   std::atomic<std::uint64_t> recoveries_count_{0};
+  // Written by each loop thread once, before it counts itself in realtime_applied_.
+  char capture_rt_note_[176] = {}, process_rt_note_[176] = {};
+  std::atomic<int> realtime_applied_{0};
   std::atomic<bool> cameras_down_{false};
   std::atomic<MonoNs> back_ns_{0};
   std::atomic<MonoNs> rgb_back_ns_{0};

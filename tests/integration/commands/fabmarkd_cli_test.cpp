@@ -21,6 +21,7 @@
 #include "app/cli/daemon_exit.hpp"
 #include "platform/atomic_file.hpp"
 #include "tests/integration/command_run.hpp"
+#include "tests/integration/daemon_process.hpp"
 
 namespace fabmark {
 namespace {
@@ -196,31 +197,9 @@ class NotifySocket {
   bool bound_ = false;
 };
 
-pid_t spawn_daemon(const std::string& config, const std::string& socket, const std::string& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::setenv("NOTIFY_SOCKET", socket.c_str(), 1);
-    ::setenv("WATCHDOG_USEC", "1000000", 1);  // ping every 0.5 s
-    if (std::freopen(log.c_str(), "w", stderr) == nullptr) ::_exit(127);
-    ::execl(FABMARKD_BIN, FABMARKD_BIN, "--config", config.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  return pid;
-}
-
-int wait_exit(pid_t pid, double* seconds) {
-  const auto t0 = std::chrono::steady_clock::now();
-  int status = 0;
-  for (int i = 0; i < 1000; ++i) {  // at most 10 s
-    if (::waitpid(pid, &status, WNOHANG) == pid) {
-      *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    }
-    ::usleep(10'000);
-  }
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, &status, 0);
-  return -1;
+// As systemd starts the unit: a notify socket and a watchdog pinged every 0.5 s.
+testing::DaemonOptions under_systemd(const std::string& socket) {
+  return {false, {{"NOTIFY_SOCKET", socket}, {"WATCHDOG_USEC", "1000000"}}};
 }
 
 TEST(FabmarkdCli, VirtualRigNotifiesReadyFeedsTheWatchdogAndStopsCleanlyOnSigterm) {
@@ -228,19 +207,25 @@ TEST(FabmarkdCli, VirtualRigNotifiesReadyFeedsTheWatchdogAndStopsCleanlyOnSigter
   write(tmp.path("d.yaml"), "rig: virtual\nrate_hz: 20\n");
   NotifySocket sock(tmp.path("notify.sock"));
   ASSERT_TRUE(sock.bound());
-  const pid_t pid = spawn_daemon(tmp.path("d.yaml"), tmp.path("notify.sock"), tmp.path("log.txt"));
-  ASSERT_GT(pid, 0);
+  testing::DaemonProcess daemon(tmp.path("d.yaml"), tmp.path("log.txt"), under_systemd(tmp.path("notify.sock")));
+  ASSERT_TRUE(daemon.started());
   const std::string ready = sock.wait_for("READY=1", 60'000);
   ASSERT_TRUE(has(ready, "READY=1")) << ready;
   // The watchdog is fed only while the loop presents frames.
   const std::string pings = sock.wait_for("WATCHDOG=1", 5'000);
   EXPECT_TRUE(has(pings, "WATCHDOG=1")) << pings;
   EXPECT_TRUE(has(pings, "fps")) << pings;
-  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  ASSERT_TRUE(daemon.signal(SIGTERM));
   double seconds = 0;
-  EXPECT_EQ(wait_exit(pid, &seconds), 0);
+  EXPECT_EQ(daemon.wait_exit(10, &seconds), 0);
   std::printf("fabmarkd: SIGTERM to exit %.0f ms\n", seconds * 1e3);  // the 100 ms, reported, not asserted
   EXPECT_TRUE(has(sock.wait_for("STOPPING=1", 1'000), "STOPPING=1"));
+  // The journal says what became of the loop's real-time settings: granted as
+  // root (CI), refused without CAP_SYS_NICE; either way one line, after READY.
+  const std::string log = daemon.log();
+  EXPECT_TRUE(has(log, "fabmarkd: real-time settings applied") ||
+              has(log, "fabmarkd: real-time settings refused, running without them: "))
+      << log;
 }
 
 TEST(FabmarkdCli, SigtermDuringStartUpIsACleanExit) {
@@ -248,14 +233,13 @@ TEST(FabmarkdCli, SigtermDuringStartUpIsACleanExit) {
   write(tmp.path("d.yaml"), "rig: virtual\nrate_hz: 20\n");
   NotifySocket sock(tmp.path("notify.sock"));
   ASSERT_TRUE(sock.bound());
-  const pid_t pid = spawn_daemon(tmp.path("d.yaml"), tmp.path("notify.sock"), tmp.path("log.txt"));
-  ASSERT_GT(pid, 0);
+  testing::DaemonProcess daemon(tmp.path("d.yaml"), tmp.path("log.txt"), under_systemd(tmp.path("notify.sock")));
+  ASSERT_TRUE(daemon.started());
   // 0.4 s: past exec and the dynamic loader, inside start-up (assembling the
   // virtual rig takes over a second: the layout is spread, the world built).
   ::usleep(400'000);
-  ASSERT_EQ(::kill(pid, SIGTERM), 0);
-  double seconds = 0;
-  EXPECT_EQ(wait_exit(pid, &seconds), 0);
+  ASSERT_TRUE(daemon.signal(SIGTERM));
+  EXPECT_EQ(daemon.wait_exit(10), 0);
   // The signal arrived before READY (else this test would prove nothing).
   EXPECT_FALSE(has(sock.wait_for("READY=1", 200), "READY=1"));
 }

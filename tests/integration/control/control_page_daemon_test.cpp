@@ -18,15 +18,15 @@
 #include "app/image/image_io.hpp"
 #include "platform/atomic_file.hpp"
 #include "tests/integration/command_run.hpp"
-#include "tests/integration/control/daemon_process.hpp"
 #include "tests/integration/control/devtools_pipe.hpp"
+#include "tests/integration/daemon_process.hpp"
 #include "tests/unit/control/raw_http.hpp"
 
 namespace fabmark::control {
 namespace {
 
+using fabmark::testing::DaemonProcess;
 using testing::call;
-using testing::DaemonProcess;
 using testing::Reply;
 
 // The virtual rig's start-up (cached calibration, the world's first frames).

@@ -7,7 +7,9 @@
 #include <unistd.h>
 
 #include <dirent.h>
+#include <chrono>
 #include <cstdlib>
+#include <future>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -160,6 +162,38 @@ TEST_F(ControlApiOverSocket, APictureIsUploadedUnderAGeneratedNameAndChosenByIt)
   EXPECT_EQ(target_.texture.image, 0);
   r = call(port_, "GET", "/api/textures");
   EXPECT_NE(r.body.find("\"pictures\": [{\"slot\": 0, \"name\": \"" + files[0] + "\"}]"), std::string::npos) << r.body;
+}
+
+TEST_F(ControlApiOverSocket, StatusAndLookAreAnsweredWhileAnUploadIsBeingLoaded) {
+  // The upload is held inside load_texture (where the library decodes the picture
+  // and builds its pyramid) until the status poll and a look change have been
+  // answered: served one at a time with the upload they could never be. A wait
+  // that ends is not timed; a minute only ends the test instead of hanging CI.
+  start();
+  std::promise<void> entered, release;
+  std::shared_future<void> released = release.get_future().share();
+  target_.while_loading = [&entered, released] {
+    entered.set_value();
+    released.wait();
+  };
+  auto upload = std::async(std::launch::async,
+                           [&] { return call(port_, "POST", "/api/textures", png_of(64, 32), "", "image/png"); });
+  ASSERT_EQ(entered.get_future().wait_for(std::chrono::minutes(1)), std::future_status::ready);
+  auto others = std::async(std::launch::async, [&] {
+    const Reply status = call(port_, "GET", "/api/status");
+    const Reply look = call(port_, "POST", "/api/look", "{\"specular\": 0.5}");
+    return std::make_pair(status, look);
+  });
+  const bool answered = others.wait_for(std::chrono::minutes(1)) == std::future_status::ready;
+  release.set_value();
+  ASSERT_TRUE(answered) << "the status poll waited behind the upload";
+  const auto [status, look] = others.get();
+  EXPECT_EQ(status.status, 200) << status.body;
+  EXPECT_EQ(look.status, 200) << look.body;
+  EXPECT_FLOAT_EQ(target_.texture.specular, 0.5f);
+  const Reply uploaded = upload.get();
+  EXPECT_EQ(uploaded.status, 201) << uploaded.body;
+  EXPECT_EQ(target_.textures().size(), 1u);
 }
 
 TEST_F(ControlApiOverSocket, OversizedCorruptAndNonImageUploadsAreRefusedAndNothingIsKept) {

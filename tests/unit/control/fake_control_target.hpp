@@ -3,6 +3,8 @@
 // and its fuzzer drive the API over it, without a loop.
 #pragma once
 
+#include <functional>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -21,8 +23,10 @@ class FakeControlTarget final : public ControlTarget {
   compensation::SurfaceTexture texture;
   bool compensating = true;
   int choices = 0;
-  std::vector<UploadedTexture> pictures;
+  std::vector<UploadedTexture> pictures;  // guarded by pictures_lock once requests run side by side
   bool have_thumbnail = true;
+  // Called inside load_texture, before the picture is kept (a test holds an upload there).
+  std::function<void()> while_loading;
 
   LoopStatus status() override { return loop; }
   [[nodiscard]] std::string rig_description() const override { return "fake rig"; }
@@ -41,13 +45,18 @@ class FakeControlTarget final : public ControlTarget {
   }
   [[nodiscard]] compensation::SurfaceTexture chosen_texture() const override { return texture; }
   [[nodiscard]] bool chosen_compensating() const override { return compensating; }
-  [[nodiscard]] std::vector<UploadedTexture> textures() const override { return pictures; }
+  [[nodiscard]] std::vector<UploadedTexture> textures() const override {
+    const std::lock_guard<std::mutex> lock(pictures_lock);
+    return pictures;
+  }
   [[nodiscard]] int texture_slots() const override { return slots; }
   Result<int> load_texture(const std::string& path) override {
     // As the library does: the file must decode.
     auto image = image::read_image(path);
     if (!image) return image.status();
+    if (while_loading) while_loading();
     const auto slash = path.rfind('/');
+    const std::lock_guard<std::mutex> lock(pictures_lock);
     pictures.push_back({static_cast<int>(pictures.size()), path.substr(slash + 1)});
     return pictures.back().slot;
   }
@@ -56,6 +65,7 @@ class FakeControlTarget final : public ControlTarget {
   bool projector_thumbnail(pipeline::Thumbnail& out) override { return fill(out, 3); }
 
  private:
+  mutable std::mutex pictures_lock;
   bool fill(pipeline::Thumbnail& out, int channels) const {
     if (!have_thumbnail) return false;
     out.width = 4;

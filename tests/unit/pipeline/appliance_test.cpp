@@ -82,6 +82,42 @@ class FlakyCamera final : public hal::Camera {
   hal::FakeCamera inner_;
 };
 
+TEST(Appliance, RefusedRealtimeSettingsAreReportedPerThreadWhileItRuns) {
+  // The only request each thread makes is its CPU (no SCHED_FIFO, no mlockall:
+  // tests share the machine). CPU 1023 exists on no test machine, so the kernel
+  // refuses the capture thread's (EINVAL) and grants the processing thread's CPU 0.
+  hal::FakeCamera left(kMode, images()), right(kMode, images());
+  hal::FakeStrobe strobe;
+  hal::FakeProjector projector({8, 4, 1000}, 2, true);
+  MockPoseStage tracker;
+  MockProjectionStage projection;
+  EXPECT_CALL(tracker, track(_)).WillRepeatedly(Invoke([](const FramePair& f) { return tracked_at(f.index); }));
+  EXPECT_CALL(projection, project(_, _, _)).Times(AtLeast(1));
+  hal::Rig rig{&left, &right, nullptr, &strobe, &projector};
+  ApplianceConfig config = test_config();
+  config.realtime = true;
+  config.capture_rt = RealtimeConfig{0, 1023, false, 0};
+  config.process_rt = RealtimeConfig{0, 0, false, 0};
+  Appliance app(rig, tracker, projection, config);
+  char refused[200] = "untouched";
+  EXPECT_FALSE(app.realtime_refusals(refused, sizeof refused));  // before the threads ran
+  EXPECT_STREQ(refused, "untouched");
+  std::atomic<bool> stop{false};
+  std::string seen_while_running;
+  std::thread watcher([&] {
+    // What a supervisor polls while the loop runs (both threads apply their
+    // settings first thing, so this ends at the latest when run() has).
+    while (!app.realtime_refusals(refused, sizeof refused)) std::this_thread::yield();
+    seen_while_running = refused;
+  });
+  const Status ran = app.run(stop, 20);
+  watcher.join();
+  ASSERT_TRUE(ran.is_ok()) << ran.c_str();
+  const std::string expected = "capture: affinity to CPU 1023: Invalid argument";
+  EXPECT_EQ(seen_while_running, expected);
+  EXPECT_EQ(std::string(app.stats().realtime_note), expected);
+}
+
 TEST(Appliance, TracksThenProjectsEachFrameAndHandsBackEverySlot) {
   hal::FakeCamera left(kMode, images()), right(kMode, images());
   hal::FakeStrobe strobe;
