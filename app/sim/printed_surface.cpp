@@ -2,7 +2,9 @@
 #include "app/sim/printed_surface.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 
 #include "app/compensation/texture_file.hpp"
 #include "app/geometry/mesh_io.hpp"
@@ -40,6 +42,12 @@ Result<PrintedSurface> PrintedSurface::vertex_coloured(const geometry::TriangleM
     }
     s.corner_grey_.push_back(grey);
   }
+  return s;
+}
+
+PrintedSurface PrintedSurface::inlaid(std::shared_ptr<const InlaidPrint> print) {
+  PrintedSurface s;
+  s.inlaid_ = std::move(print);
   return s;
 }
 
@@ -86,7 +94,14 @@ void PrintedSurface::paint(render::SurfaceBuffer& view) const {
   for (int y = view.roi_y0; y < view.roi_y1; ++y)
     for (int x = view.roi_x0; x < view.roi_x1; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(view.width) + x;
-      if (!view.covered(i) || static_cast<std::size_t>(view.triangle[i]) >= uvs_.size()) continue;
+      if (!view.covered(i)) continue;
+      if (inlaid_) {
+        const Eigen::Vector2f r = inlaid_->reflectance(view.point_model[i], static_cast<std::size_t>(view.triangle[i]));
+        view.albedo_ir[i] = r.x();
+        view.albedo_visible[i] = r.y();
+        continue;
+      }
+      if (static_cast<std::size_t>(view.triangle[i]) >= uvs_.size()) continue;
       const float r = reflectance(view, i);
       view.albedo_ir[i] = r;
       view.albedo_visible[i] = r;
@@ -94,6 +109,20 @@ void PrintedSurface::paint(render::SurfaceBuffer& view) const {
 }
 
 Result<PrintedObject> read_printed_object(const std::string& path) {
+  std::string extension = std::filesystem::path(path).extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (extension == ".stl") {
+    auto bodies = read_dual_bodies(path);
+    if (!bodies) return bodies.status();
+    PrintedObject o;
+    o.mesh = bodies->outer;
+    auto print = InlaidPrint::create(std::move(bodies->outer), std::move(bodies->inlays),
+                                     InlayOptics::covering(bodies->cover_mm));
+    if (!print) return print.status();
+    o.surface = std::make_shared<const PrintedSurface>(PrintedSurface::inlaid(std::move(*print)));
+    return o;
+  }
   auto mesh = geometry::read_mesh(path);
   if (!mesh) return mesh.status();
   PrintedObject o;

@@ -12,8 +12,11 @@
 //   vertex colour  a mesh with per-vertex colours (the PLY, refined under the
 //                  markers): the colour interpolated over each triangle at 3 x 3
 //                  points of the pixel's footprint.
+//   inlaid         the dual-extrusion pair (NAME_white.stl + NAME_inlays.stl): the
+//                  grey inlays seen through the white cover (inlaid_print.hpp),
+//                  in each band with that band's reflectance and scattering.
 //
-// Reflectance is the colour's mean channel over 255, in both bands: the virtual
+// For the first two, reflectance is the colour's mean channel over 255, in both bands: the virtual
 // rig's naive marker is 77/255 in IR and visible alike (markers/marker_geometry.hpp),
 // and the export prints that very byte. The file's colours are taken as printed
 // exactly; the world's printer model (rig::VirtualWorld::print) is not applied.
@@ -27,6 +30,7 @@
 #include "app/compensation/triangle_uvs.hpp"
 #include "app/geometry/mesh.hpp"
 #include "app/render/surface_buffer.hpp"
+#include "app/sim/inlaid_print.hpp"
 #include "platform/status.hpp"
 
 namespace fabmark::sim {
@@ -37,6 +41,8 @@ class PrintedSurface {
   static Result<PrintedSurface> textured(const geometry::TriangleMesh& mesh, const cv::Mat& image,
                                          const std::string& name);
   static Result<PrintedSurface> vertex_coloured(const geometry::TriangleMesh& mesh, const std::string& name);
+  // Renders of print.outer() are painted by `print`.
+  static PrintedSurface inlaid(std::shared_ptr<const InlaidPrint> print);
 
   // Sets albedo_ir and albedo_visible of every covered pixel of `view`, a
   // rendering of the same mesh.
@@ -49,10 +55,12 @@ class PrintedSurface {
   std::shared_ptr<const compensation::MipPyramid> image_;  // textured
   compensation::TriangleUvs uvs_;                          // textured: the mesh's; vertex colour: barycentric
   std::vector<std::array<float, 3>> corner_grey_;          // vertex colour: per triangle corner, 0..1
+  std::shared_ptr<const InlaidPrint> inlaid_;              // inlaid
 };
 
 // A printable file as the virtual rig's object: an OBJ whose material names an
-// image (map_Kd), or a PLY with vertex colours. The mesh is the file's.
+// image (map_Kd), a PLY with vertex colours, or the white STL of a dual-extrusion
+// pair. The mesh is the file's (the pair's: the white body's outer surface).
 struct PrintedObject {
   geometry::TriangleMesh mesh;
   std::shared_ptr<const PrintedSurface> surface;

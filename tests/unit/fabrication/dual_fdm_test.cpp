@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Dual-extrusion export of the paper's cone (covering), re-imported from its STL
 // pair and its 3MF: both bodies closed, the inlays wholly inside the object under
-// the full cover (so the bodies do not overlap), the volumes summing to the
-// original's, every marker's inlay centred on the layout's centre; and the
+// the full cover, the bodies not intersecting and filling the object (sampled),
+// the volumes summing to the original's, every marker's inlay centred on the layout's centre; and the
 // full-colour 3MF read back part by part with its texture.
 #include <gtest/gtest.h>
 
@@ -57,9 +57,8 @@ testing::ScratchDir* DualFdmExport::scratch_ = nullptr;
 Status* DualFdmExport::status_ = nullptr;
 PrintReport* DualFdmExport::report_ = nullptr;
 
-bool inside(const geometry::Bvh& bvh, const Eigen::Vector3f& p) {
-  // Crossings along a ray off every axis: odd is inside.
-  const Eigen::Vector3f d = Eigen::Vector3f(0.31f, -0.52f, 0.79f).normalized();
+// Crossings along a ray off every axis: odd is inside.
+bool inside_along(const geometry::Bvh& bvh, const Eigen::Vector3f& p, const Eigen::Vector3f& d) {
   Eigen::Vector3f o = p;
   int crossings = 0;
   while (const auto hit = bvh.intersect(o, d)) {
@@ -68,6 +67,20 @@ bool inside(const geometry::Bvh& bvh, const Eigen::Vector3f& p) {
     if (crossings > 1000) break;
   }
   return crossings % 2 == 1;
+}
+
+bool inside(const geometry::Bvh& bvh, const Eigen::Vector3f& p) {
+  return inside_along(bvh, p, Eigen::Vector3f(0.31f, -0.52f, 0.79f).normalized());
+}
+
+// A ray's parity fails where it grazes the edge between two triangles (float
+// rounding leaves a crack there, or a second hit); three rays in unrelated
+// directions fail together with a chance of the square of that: the majority.
+bool inside_by_three(const geometry::Bvh& bvh, const Eigen::Vector3f& p) {
+  const int votes = (inside(bvh, p) ? 1 : 0) +
+                    (inside_along(bvh, p, Eigen::Vector3f(-0.67f, 0.23f, 0.41f).normalized()) ? 1 : 0) +
+                    (inside_along(bvh, p, Eigen::Vector3f(0.12f, 0.88f, -0.35f).normalized()) ? 1 : 0);
+  return votes >= 2;
 }
 
 TEST_F(DualFdmExport, BodiesAreClosedAndFillTheOriginalVolume) {
@@ -114,6 +127,50 @@ TEST_F(DualFdmExport, InlaysLieInsideTheObjectUnderTheFullCover) {
   // The cover is laid along each facet's normal; a triangle centroid of the top can
   // sit closer by the top mesh's sagitta (0.5 mm spacing: 0.5^2 / (8 x 30 mm) = 0.001 mm).
   EXPECT_GT(least, 0.4 - 0.002);
+}
+
+TEST_F(DualFdmExport, TheBodiesDoNotIntersectAndTogetherFillTheObject) {
+  // Sampled on a grid through each marker's inlays, from above the surface to
+  // below the inlays' floor: every point inside the object must lie in exactly one
+  // body, every point outside it in none. Each point is classified by three rays
+  // (inside_by_three: one ray's parity failed at 5 of 378,000 points, where it
+  // grazed a triangle edge), so the counts are asserted exactly: an overlap one
+  // grid cell thick (0.1 mm) under a marker would hold hundreds of points.
+  auto white = geometry::read_mesh(scratch_->path("cone_white.stl"));
+  auto inlays = geometry::read_mesh(scratch_->path("cone_inlays.stl"));
+  ASSERT_TRUE(white.is_ok()) << white.status().c_str();
+  ASSERT_TRUE(inlays.is_ok()) << inlays.status().c_str();
+  const auto cone = geometry::make_cone();
+  const geometry::Bvh in_cone(cone), in_white(*white), in_inlays(*inlays);
+  const auto layout = testing::cone_layout(12);
+  const double step_t = 0.2, step_n = 0.1;  // mm, across the marker and along its normal
+  std::size_t points = 0, in_inlay = 0, both = 0, neither_inside = 0, outside_but_in_a_body = 0;
+  for (const auto& mk : layout.markers) {
+    const double half = 0.5 * mk.size + 0.5;
+    for (double a = -half + 0.0137; a < half; a += step_t) {
+      for (double b = -half + 0.0291; b < half; b += step_t) {
+        if (std::hypot(a, b) > half) continue;  // the marker's disc and a 0.5 mm rim
+        // From 0.2 mm above the surface to 0.3 mm below the inlays' floor (cover 0.4 + depth 1).
+        for (double h = 0.2 - 0.0071; h > -1.7; h -= step_n) {
+          const Eigen::Vector3f p = (mk.centre + a * mk.tangent + b * mk.bitangent() + h * mk.normal).cast<float>();
+          const bool object = inside_by_three(in_cone, p), w = inside_by_three(in_white, p),
+                     i = inside_by_three(in_inlays, p);
+          ++points;
+          in_inlay += i ? 1 : 0;
+          both += (w && i) ? 1 : 0;
+          if (object && !w && !i) ++neither_inside;
+          if (!object && (w || i)) ++outside_but_in_a_body;
+        }
+      }
+    }
+  }
+  const double cell = step_t * step_t * step_n;
+  std::printf("%zu points: inlays %.3f mm^3 sampled, overlap %zu, gaps %zu, outside the object %zu\n", points,
+              static_cast<double>(in_inlay) * cell, both, neither_inside, outside_but_in_a_body);
+  EXPECT_GT(in_inlay, 0u);
+  EXPECT_EQ(both, 0u) << "intersection volume " << static_cast<double>(both) * cell << " mm^3";
+  EXPECT_EQ(neither_inside, 0u) << "unfilled volume " << static_cast<double>(neither_inside) * cell << " mm^3";
+  EXPECT_EQ(outside_but_in_a_body, 0u);
 }
 
 TEST_F(DualFdmExport, EveryInlayIsCentredOnItsMarker) {
