@@ -12,6 +12,7 @@ int cmd_eval(int argc, char** argv) {
   if (argc >= 1 && std::strcmp(argv[0], "pose") == 0) return cmd_eval_pose(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "placement") == 0) return cmd_eval_placement(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "scenes") == 0) return cmd_eval_scenes(argc - 1, argv + 1);
+  if (argc >= 1 && std::strcmp(argv[0], "occlusion") == 0) return cmd_eval_occlusion(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "detection") == 0) return cmd_eval_detection(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "calibration") == 0) return cmd_eval_calibration(argc - 1, argv + 1);
   std::fprintf(stderr,
@@ -21,6 +22,7 @@ int cmd_eval(int argc, char** argv) {
                "                                S of the object moving at 0, 0.1 and 0.25 m/s, 0 to skip)\n"
                "       fabmark eval pose [--quick] [--json] [--objects cone,bunny] [--repeats N] [--plot OUT.png] ...\n"
                "       fabmark eval scenes [--scenes N] [--seed S] [--appearance A] [--quick] [--json]\n"
+               "       fabmark eval occlusion [--poses N] [--positions N] [--radius-mm R] [--gap-mm G] [--quick]\n"
                "       fabmark eval detection [--quick] [--json] [--appearance A] [--plot OUT.png] [--verbose]\n"
                "       fabmark eval calibration [--json] [--views N] [--projector-poses N] [--seconds S] [--out DIR]\n"
                "       fabmark eval placement [--object cone,bunny] [--layouts N] [--markers N] [--json] ...\n");

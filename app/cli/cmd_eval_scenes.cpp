@@ -36,7 +36,7 @@
 namespace fabmark::cli {
 namespace {
 
-constexpr double kFacingDeg = 60.0;
+using eval::kFacingDeg;
 constexpr int kBuckets = 9;  // 0..7 qualifying markers, then 8 or more
 
 struct Bucket {
@@ -88,23 +88,6 @@ Result<Scene> draw_scene(const rig::VirtualWorld& rig, const std::string& bunny_
   const Eigen::Vector3d at = rig.working_centre_left + Eigen::Vector3d(offset(rng), offset(rng), offset(rng));
   s.pose = {R, at - R * centre};
   return s;
-}
-
-// Markers visible in both images and facing each camera within kFacingDeg.
-int qualifying_markers(const rig::VirtualWorld& rig, const Scene& s, const sim::GroundTruth& truth) {
-  const Eigen::Vector3d right_centre = -(rig.ir.right_from_left.R.transpose() * rig.ir.right_from_left.t);
-  const double cos_max = std::cos(kFacingDeg * std::numbers::pi / 180);
-  int n = 0;
-  for (std::size_t i = 0; i < s.layout.markers.size(); ++i) {
-    const auto& t = truth.markers[i];
-    if (!t.left_visible || !t.right_visible) continue;
-    const Eigen::Vector3d normal = s.pose.R * s.layout.markers[i].normal;
-    const Eigen::Vector3d X = t.centre_left;
-    const bool left_ok = normal.dot(-X.normalized()) >= cos_max;
-    const bool right_ok = normal.dot((right_centre - X).normalized()) >= cos_max;
-    n += left_ok && right_ok ? 1 : 0;
-  }
-  return n;
 }
 
 int usage() {
@@ -167,7 +150,8 @@ int cmd_eval_scenes(int argc, char** argv) {
     registration::Registration reg(*estimated, scene->layout, {});
     const registration::PoseEstimate& e = reg.estimate(left, right);
     registration_ms += e.timings.total;
-    Bucket& b = buckets[std::min(kBuckets - 1, qualifying_markers(world_rig, *scene, truth))];
+    Bucket& b =
+        buckets[std::min(kBuckets - 1, eval::markers_facing_both(world_rig.ir, scene->layout, scene->pose, truth))];
     ++b.scenes;
     if (e.status == registration::PoseStatus::ambiguous) {
       ++b.ambiguous;

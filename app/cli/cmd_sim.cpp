@@ -119,6 +119,7 @@ int cmd_sim(int argc, char** argv) {
   }
   const bool raw = args->has("raw");
   sim::VirtualRig world(*rig, render::SceneObject(scene->mesh, scene->layout, scene->appearance));
+  world.set_occluder(scene->occluder);  // the scene's hand in the way, if it has one
   sim::GroundTruth truth;
   cv::Mat left, right;
   const double dt = 1.0 / rig->frame_rate_hz;

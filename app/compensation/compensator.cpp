@@ -9,6 +9,13 @@
 
 namespace fabmark::compensation {
 
+namespace {
+// Added to A's estimate and to the A held before their ratio is taken for the
+// occlusion test: a reflectance step of 0.02 (5 levels on white) in a dark or
+// barely lit channel cannot spread the three ratios (CompensatorOptions::occlusion_spread).
+constexpr float kOcclusionFloor = 0.02f;
+}  // namespace
+
 const char* to_string(Method m) noexcept { return m == Method::previous ? "previous" : "proposed"; }
 
 Result<Compensator> Compensator::create(const PixelMap& map, const ColourMixing& mixing,
@@ -67,6 +74,11 @@ Result<Compensator> Compensator::create(const PixelMap& map, const ColourMixing&
   c.model_.assign((n + kLanes - 1) / kLanes, kernel::ModelBlock{});
   c.state_.assign(c.model_.size(), kernel::StateBlock{});
   c.lit_.assign(static_cast<std::size_t>(c.projector_height_), Span{});
+  if (options.occlusion_spread > 0) {
+    c.masked_until_.assign(static_cast<std::size_t>(c.projector_width_) * static_cast<std::size_t>(c.projector_height_),
+                           0);
+    c.masked_.assign(n, 0);  // only pixels with a camera pixel are ever masked
+  }
 
   // One fixed-point scale for every pixel: the largest entry of V^-1 and V^-1 E
   // maps to 30000 of int16's 32767.
@@ -111,6 +123,31 @@ void Compensator::reset() noexcept {
     for (auto& channel : s.a) std::fill(std::begin(channel), std::end(channel), a0);
   }
   std::fill(lit_.begin(), lit_.end(), Span{});
+  std::fill(masked_until_.begin(), masked_until_.end(), 0);
+  masked_count_ = 0;
+}
+
+void Compensator::mask(std::size_t projector_index) noexcept {
+  std::uint32_t& until = masked_until_[projector_index];
+  if (until <= step_count_) {                     // not listed yet
+    if (masked_count_ == masked_.size()) return;  // every calibrated pixel is listed: cannot happen
+    masked_[masked_count_++] = static_cast<std::int32_t>(projector_index);
+  }
+  until = static_cast<std::uint32_t>(step_count_) + static_cast<std::uint32_t>(options_.occlusion_hold_steps);
+}
+
+void Compensator::apply_masks(cv::Mat& out) noexcept {
+  for (std::size_t i = 0; i < masked_count_;) {
+    const auto j = static_cast<std::size_t>(masked_[i]);
+    if (masked_until_[j] <= step_count_) {  // expired: off the list (the last takes its place)
+      masked_until_[j] = 0;
+      masked_[i] = masked_[--masked_count_];
+      continue;
+    }
+    const auto w = static_cast<std::size_t>(projector_width_);
+    std::memset(out.ptr<std::uint8_t>(static_cast<int>(j / w)) + 3 * (j % w), 0, 3);
+    ++i;
+  }
 }
 
 Eigen::Vector3f Compensator::reflectance(int projector_index) const noexcept {
@@ -405,7 +442,8 @@ Status Compensator::learn(const Observation& o, LearnStats& stats) noexcept {
         const float pri = prior != nullptr ? (prior[c] == prior[c] ? std::clamp(prior[c], 0.f, 16.f) : 1.f) : 1.f;
         const float base = std::clamp(a0 * pri, a_min, a_max);  // A(0) here
         const float* stored = surface_->find(key);
-        float ratio[3];
+        float ratio[3], raw[3];
+        int lit_channels = 0;
         bool any_observed = false, clipped = false;
         for (int ch = 0; ch < 3; ++ch) {
           const float light = (adj[3 * ch] * b[0] + adj[3 * ch + 1] * b[1] + adj[3 * ch + 2] * b[2]) / det;
@@ -414,6 +452,8 @@ Status Compensator::learn(const Observation& o, LearnStats& stats) noexcept {
           if (!(light >= options_.min_radiance)) continue;  // not lit: A is not observable
           const float measured = capture[3 * c + static_cast<std::size_t>(ch)];
           float a = (measured / 255.f) / light;
+          raw[ch] = (a + kOcclusionFloor) / (current + kOcclusionFloor);
+          ++lit_channels;
           if (measured >= saturation) {  // clipped: C / L only bounds A from below
             a = std::max(a, current);
             clipped = true;
@@ -425,6 +465,13 @@ Status Compensator::learn(const Observation& o, LearnStats& stats) noexcept {
         }
         if (!any_observed) {
           ++stats.unlit;
+          continue;
+        }
+        // Only against an A learnt here before: A(0) is grey, a print need not be.
+        if (options_.occlusion_spread > 0 && stored != nullptr && lit_channels == 3 &&
+            std::max({raw[0], raw[1], raw[2]}) > options_.occlusion_spread * std::min({raw[0], raw[1], raw[2]})) {
+          ++stats.occluded;  // something the model does not predict: not the surface's A
+          mask(static_cast<std::size_t>(y) * static_cast<std::size_t>(projector_width_) + static_cast<std::size_t>(x));
           continue;
         }
         ++stats.observed;
@@ -539,6 +586,8 @@ Status Compensator::step(const CompensationFrame& frame, cv::Mat& out, StepStats
     }
     black(row, cursor, roi_x1);
   }
+  if (masked_count_ > 0) apply_masks(out);
+  stats.masked = static_cast<int>(masked_count_);
   stats.lit = counts.lit;
   stats.clamped = counts.clamped;
   stats.saturated = counts.saturated;

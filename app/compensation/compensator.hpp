@@ -48,6 +48,21 @@ struct CompensatorOptions {
   // instead of leaving it for A to learn in the first iterations. Proposed method only.
   bool foreshortening = false;
   float min_cos = 0.15f;  // grazing surfaces: no more than 1 / min_cos of extra light
+  // Beyond the paper (its section 5: occlusion), with a surface memory: a capture
+  // whose colour the model does not predict is something in front of the object
+  // (a hand). learn() measures A = C / L per channel against the A it holds; where
+  // the three ratios spread by more than this factor (largest over smallest, each
+  // ratio with 0.02 added above and below so a dark or unlit channel cannot spread
+  // them) the pixel is not learnt from, and step() keeps its projector pixel black
+  // for occlusion_hold_steps. Brightness alone is no cue (a hand nearer the
+  // projector than the object gets more light and reflects less), colour is: the
+  // inverse-square law and the lens's fall-off scale the channels alike, while
+  // skin's reflectance nearly doubles from blue to red (0.30 to 0.55) and the
+  // print is grey or white. Only where A was learnt before (A(0) is grey, a print
+  // need not be): a hand in place from the first frame is learnt as the surface.
+  // A grey occluder goes unseen. 0: off.
+  float occlusion_spread = 0.f;
+  int occlusion_hold_steps = 30;  // 0.5 s at 60 Hz: a masked pixel shows only room light to test by
 };
 
 // One frame's inputs, all in RGB-camera pixels and RGB channel order.
@@ -89,6 +104,7 @@ struct Observation {
 
 struct LearnStats {
   int observed = 0;   // surface pixels whose A was estimated
+  int occluded = 0;   // ... whose colour the model did not predict (options.occlusion_spread): not learnt
   int saturated = 0;  // ... with a clipped channel (A only raised)
   int unlit = 0;      // surface pixels the projection did not reach (A kept)
   int dropped = 0;    // estimates the surface memory had no room for
@@ -99,6 +115,7 @@ struct StepStats {
   int clamped = 0;    // ... whose P left [0, 1] in some channel
   int saturated = 0;  // ... whose capture was clipped
   int reset = 0;      // ... whose surface changed since the previous step
+  int masked = 0;     // projector pixels kept black for an occlusion learn() saw
 };
 
 class Compensator {
@@ -181,6 +198,14 @@ class Compensator {
   // hull of its surface pixels): a step visits the hull of this and the current
   // surface, not the whole region of interest.
   std::vector<Span> lit_;
+  // Occlusion masks (options_.occlusion_spread): per projector pixel the step up
+  // to which it stays black, and the pixels masked now (a list, so a step visits
+  // only those). Sized at creation.
+  std::vector<std::uint32_t> masked_until_;
+  std::vector<std::int32_t> masked_;
+  std::size_t masked_count_ = 0;
+  void mask(std::size_t projector_index) noexcept;
+  void apply_masks(cv::Mat& projector_rgb) noexcept;
   ReflectanceAtlas* atlas_ = nullptr;
   ReflectanceAtlas* surface_ = nullptr;  // ratios A / (A(0) prior), set_surface_memory
   std::size_t step_count_ = 0;

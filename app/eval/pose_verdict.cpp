@@ -2,6 +2,8 @@
 #include "app/eval/pose_verdict.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 
 namespace fabmark::eval {
 
@@ -29,6 +31,24 @@ PoseVerdict judge_pose(const geometry::RigidTransform& pose, const markers::Mark
   }
   v.wrong = v.worst_mm > kWrongPoseMm || v.unseen_used;
   return v;
+}
+
+int markers_facing_both(const geometry::StereoPair& ir, const markers::MarkerLayout& layout,
+                        const geometry::RigidTransform& pose, const sim::GroundTruth& truth, double facing_deg) {
+  const Eigen::Vector3d right_centre = -(ir.right_from_left.R.transpose() * ir.right_from_left.t);
+  const double cos_max = std::cos(facing_deg * std::numbers::pi / 180);
+  int n = 0;
+  const std::size_t count = std::min(layout.markers.size(), truth.markers.size());
+  for (std::size_t i = 0; i < count; ++i) {
+    const auto& t = truth.markers[i];
+    if (!t.left_visible || !t.right_visible) continue;
+    const Eigen::Vector3d normal = pose.R * layout.markers[i].normal;
+    const Eigen::Vector3d X = t.centre_left;
+    const bool left_ok = normal.dot(-X.normalized()) >= cos_max;
+    const bool right_ok = normal.dot((right_centre - X).normalized()) >= cos_max;
+    n += left_ok && right_ok ? 1 : 0;
+  }
+  return n;
 }
 
 }  // namespace fabmark::eval

@@ -12,6 +12,7 @@
 #include <span>
 
 #include "app/geometry/rigid_transform.hpp"
+#include "app/geometry/stereo.hpp"
 #include "app/markers/layout.hpp"
 #include "app/sim/virtual_rig.hpp"
 
@@ -31,5 +32,13 @@ struct PoseVerdict {
 // the markers the fit used (Registration::markers_used()).
 PoseVerdict judge_pose(const geometry::RigidTransform& pose, const markers::MarkerLayout& layout,
                        const sim::GroundTruth& truth, std::span<const int> used);
+
+// The markers a tracker can be asked to use (the issues' criterion): visible in
+// both IR images and facing each camera within `facing_deg` (60 by default), for
+// the object at `pose` (model -> IR-left) with `truth` its ground truth.
+inline constexpr double kFacingDeg = 60.0;
+int markers_facing_both(const geometry::StereoPair& ir, const markers::MarkerLayout& layout,
+                        const geometry::RigidTransform& pose, const sim::GroundTruth& truth,
+                        double facing_deg = kFacingDeg);
 
 }  // namespace fabmark::eval

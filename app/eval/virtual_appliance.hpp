@@ -159,9 +159,15 @@ class PhotonProbe final : public pipeline::PoseStage, public pipeline::Projectio
       count_.store(i + 1, std::memory_order_release);
     }
     projection_.project(pose, neutral, out);
+    if (score_frame_) score_frame_(pose, out);
   }
   void observe(const hal::FrameView& rgb) override { projection_.observe(rgb); }
   void presented(MonoNs vblank_ns) override { projection_.presented(vblank_ns); }
+  // Called with each frame the projection stage wrote and the pose it was drawn
+  // for (an evaluation's own scoring of what was projected); before run().
+  void score_frames_with(std::function<void(const pipeline::PoseSample&, const hal::BackBuffer&)> score) {
+    score_frame_ = std::move(score);
+  }
 
   // Per presented frame from the first with a pose, in order (-1: neutral, or not scored).
   [[nodiscard]] std::vector<float> photon_mm() const { return upto(measured_mm_); }
@@ -179,6 +185,7 @@ class PhotonProbe final : public pipeline::PoseStage, public pipeline::Projectio
   const markers::MarkerLayout& layout_;
   ProjectionGeometry geometry_;
   pipeline::PoseSample last_tracked_;
+  std::function<void(const pipeline::PoseSample&, const hal::BackBuffer&)> score_frame_;
   std::vector<float> given_mm_, measured_mm_, exposure_mm_;
   std::atomic<std::size_t> count_{0};
 };
@@ -207,6 +214,11 @@ struct VirtualApplianceOptions {
   // else a faster oscillation whose centre peaks at this speed, spinning at `spin_deg_s`.
   double speed_mm_s = 0;
   double spin_deg_s = 0;
+  // A hand in the way (sim/occluder.hpp), seen by every simulated camera; none by default.
+  std::optional<sim::Occluder> occluder;
+  // The compensation's occlusion mask (CompensatorOptions::occlusion_spread): as
+  // the appliance ships it (off) when negative, else this spread (0: off).
+  float occlusion_spread = -1;
 };
 
 class VirtualAppliance {

@@ -12,6 +12,10 @@
 
 namespace fabmark::render {
 
+// The triangle index of a pixel that sees the virtual rig's occluder (a hand in
+// the way, sim/occluder.hpp) instead of the object: shaded, but not the object.
+constexpr std::int32_t kOccluderTriangle = -2;
+
 struct SurfaceBuffer {
   int width = 0;
   int height = 0;
@@ -19,6 +23,7 @@ struct SurfaceBuffer {
   int roi_x0 = 0, roi_y0 = 0, roi_x1 = 0, roi_y1 = 0;
   // Per pixel, row-major (index = y * width + x). Pixels that see no object have
   // triangle == -1 and depth == +infinity; their other fields are unspecified.
+  // Pixels that see the occluder have triangle == kOccluderTriangle.
   std::vector<std::int32_t> triangle;
   std::vector<float> depth;                  // camera-frame z, mm
   std::vector<float> distance;               // from the camera centre along the ray, mm
@@ -43,7 +48,10 @@ struct SurfaceBuffer {
     std::fill(depth.begin(), depth.end(), std::numeric_limits<float>::infinity());
     roi_x0 = roi_y0 = roi_x1 = roi_y1 = 0;
   }
+  // The object is seen here.
   [[nodiscard]] bool covered(std::size_t i) const noexcept { return triangle[i] >= 0; }
+  // Something that reflects light is seen here: the object or the occluder.
+  [[nodiscard]] bool seen(std::size_t i) const noexcept { return triangle[i] != -1; }
 };
 
 }  // namespace fabmark::render

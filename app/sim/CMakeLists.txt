@@ -12,6 +12,7 @@ add_library(fabmark_sim
   board_scene.cpp
   printed_surface.cpp
   inlaid_print.cpp
+  occluder.cpp
 )
 target_link_libraries(fabmark_sim PUBLIC fabmark_render fabmark_rig fabmark_markers fabmark_geometry fabmark_hal opencv_core
                       PRIVATE fabmark_compensation fabmark_image opencv_imgproc fabmark_warnings)

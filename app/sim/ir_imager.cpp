@@ -76,7 +76,7 @@ void IrImager::expose(const render::SurfaceBuffer& view, const render::SurfaceRe
     auto* row = irradiance_.ptr<float>(y);
     for (int x = region.x; x < region.x + region.width; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
-      if (!view.covered(i)) continue;
+      if (!view.seen(i)) continue;  // the object or the occluder
       float e = ambient, gloss = 0;
       if (strobe_lit) {
         const Eigen::Vector3f& ray = renderer.ray(i);

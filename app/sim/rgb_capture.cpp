@@ -154,7 +154,7 @@ Status RgbCapture::capture(const render::SurfaceBuffer& surface, const Eigen::Ve
       for (int x = x0; x < x1; ++x) {
         const std::size_t i =
             static_cast<std::size_t>(y) * static_cast<std::size_t>(camera_width_) + static_cast<std::size_t>(x);
-        if (!surface.covered(i) || !(map_x_[i] > -1.f)) continue;
+        if (!surface.seen(i) || !(map_x_[i] > -1.f)) continue;
         near = std::min(near, surface.depth[i]);
         far = std::max(far, surface.depth[i]);
         u0 = std::min(u0, map_x_[i]);
@@ -179,11 +179,12 @@ Status RgbCapture::capture(const render::SurfaceBuffer& surface, const Eigen::Ve
   const std::size_t n = static_cast<std::size_t>(camera_width_) * static_cast<std::size_t>(camera_height_);
   for (std::size_t i = 0; i < n; ++i) {
     float* c = &irradiance_[3 * i];
-    if (!surface.covered(i)) {
+    if (!surface.seen(i)) {
       c[0] = c[1] = c[2] = 0.f;
       continue;
     }
-    ++stats.surface_pixels;
+    const bool skin = surface.triangle[i] == render::kOccluderTriangle;
+    stats.surface_pixels += skin ? 0 : 1;
     Eigen::Vector3f p = Eigen::Vector3f::Zero();
     const float u = map_x_[i], v = map_y_[i];
     if (u > -1.f && defocus_.enabled()) {
@@ -212,12 +213,14 @@ Status RgbCapture::capture(const render::SurfaceBuffer& surface, const Eigen::Ve
     const float sky = 1.f - sky_fraction_ + sky_fraction_ * (1.f + surface.normal_cam[i].dot(up_)) / sky_norm_;
     const Eigen::Vector3f light = inverse_square * cos_in * vp + sky * E;
     // Coaxial light: the half-vector is the viewing ray, so n.h = cos(theta).
-    const float gloss = specular_.on() ? inverse_square * specular_(cos_in) * cos_in : 0.f;
+    // (The print's; skin's own sheen is left out.)
+    const float gloss = specular_.on() && !skin ? inverse_square * specular_(cos_in) * cos_in : 0.f;
     const float albedo = surface.albedo_visible[i];
     const float vignette = camera_vignette_[i];
     for (int ch = 0; ch < 3; ++ch) {
       const float printed = 1.f - ink_[ch] * (1.f - albedo);  // the printer's ink colour (print_model.hpp)
-      c[ch] = vignette * (printed * base_colour[ch] * light[ch] + gloss * vp[ch]);
+      const float reflectance = skin ? occluder_colour_[ch] : printed * base_colour[ch];
+      c[ch] = vignette * (reflectance * light[ch] + gloss * vp[ch]);
     }
   }
   if (motion != nullptr && motion->extent_px() > 0.f) {

@@ -15,6 +15,8 @@
 // viewing ray; v_c the camera lens's vignetting (rig::VirtualWorld for each).
 // Then the sensor: optical blur, clipping at full scale (counted), shot and read
 // noise, quantisation to 8 bits. Deterministic for a seed; no allocation per frame.
+// An occluder in the surface buffer (occluder.hpp) is lit the same way, with its
+// own colour in place of the print's.
 #pragma once
 
 #include <Eigen/Core>
@@ -26,6 +28,7 @@
 #include "app/rig/virtual_world.hpp"
 #include "app/sim/ir_imager.hpp"
 #include "app/sim/motion_blur.hpp"
+#include "app/sim/occluder.hpp"
 #include "app/sim/projector_defocus.hpp"
 #include "app/sim/specular_table.hpp"
 #include "platform/status.hpp"
@@ -63,6 +66,8 @@ class RgbCapture {
     ink_ = Eigen::Vector3f::Ones();
   }
   [[nodiscard]] const rig::Radiometry& radiometry() const noexcept { return radiometry_; }
+  // The colour of what the surface buffer marks as the occluder (render::kOccluderTriangle).
+  void set_occluder_colour(const Eigen::Vector3f& rgb) noexcept { occluder_colour_ = rgb; }
 
  private:
   RgbCapture() = default;
@@ -76,7 +81,8 @@ class RgbCapture {
   std::vector<float> camera_vignette_, projector_vignette_;  // per camera pixel (coaxial: one ray, one angle)
   ProjectorDefocus defocus_;
   SpecularTable specular_;
-  Eigen::Vector3f ink_ = Eigen::Vector3f::Ones();   // the printer's ink density per channel
+  Eigen::Vector3f ink_ = Eigen::Vector3f::Ones();  // the printer's ink density per channel
+  Eigen::Vector3f occluder_colour_ = Occluder{}.albedo_rgb;
   Eigen::Vector3f up_ = -Eigen::Vector3f::UnitY();  // the room's up, in the camera frame
   float sky_fraction_ = 0, sky_norm_ = 2;           // E(n) (rig::Radiometry::ambient_sky_fraction)
   std::vector<float> response_;                     // projector light per byte, [0, 1]

@@ -50,6 +50,20 @@ constexpr yaml::Key kKeys[] = {
     {"trajectory/period_s", T::number, {0.01, 3600}, "8", "the sway's and the wobble's period, s"},
     {"trajectory/spin_rad_per_s", T::number, {-100, 100}, "0", "spin about the model's z axis, rad/s"},
     {"trajectory/wobble_rad", T::number, {-1.6, 1.6}, "0", "tilt about the camera's x axis over the period, rad"},
+    {"occluder",
+     T::map,
+     {},
+     "none",
+     "a hand in the way: a capsule between the rig and the object (`app/sim/occluder.hpp`)"},
+    {"occluder/from",
+     T::vector3,
+     {-5000, 5000},
+     "required",
+     "one end of the capsule's axis at t = 0, mm, IR-left frame"},
+    {"occluder/to", T::vector3, {-5000, 5000}, "required", "the axis's other end at t = 0, mm, IR-left frame"},
+    {"occluder/radius_mm", T::number, {1, 200}, "18", "the capsule's radius, mm (a forearm 25-35, a finger 8-10)"},
+    {"occluder/sweep_mm", T::vector3, {-1000, 1000}, "[0, 0, 0]", "sinusoidal offset's amplitude per axis, mm"},
+    {"occluder/period_s", T::number, {0.01, 3600}, "4", "the sweep's period, s"},
 };
 
 const yaml::Key& key(std::string_view path) { return yaml::key_at(kKeys, path); }
@@ -111,6 +125,20 @@ Result<Scene> read_scene(const std::string& path, const rig::VirtualWorld& rig) 
     FABMARK_TRY(tr.number(key("trajectory/period_s"), s.trajectory.period_s));
     FABMARK_TRY(tr.number(key("trajectory/spin_rad_per_s"), s.trajectory.spin_rad_per_s));
     FABMARK_TRY(tr.number(key("trajectory/wobble_rad"), s.trajectory.wobble_rad));
+  }
+  if (f.has("occluder")) {
+    const yaml::Fields oc = f.child("occluder");
+    FABMARK_TRY(oc.only_keys(yaml::keys_under(kKeys, "occluder/")));
+    Occluder o;
+    std::array<double, 3> from{}, to{};
+    FABMARK_TRY(oc.vector3(key("occluder/from"), from, yaml::Need::required));
+    FABMARK_TRY(oc.vector3(key("occluder/to"), to, yaml::Need::required));
+    o.from_left = Eigen::Vector3d(from[0], from[1], from[2]);
+    o.to_left = Eigen::Vector3d(to[0], to[1], to[2]);
+    FABMARK_TRY(oc.number(key("occluder/radius_mm"), o.radius_mm));
+    FABMARK_TRY(read_vector(oc, "occluder/sweep_mm", o.sweep_mm));
+    FABMARK_TRY(oc.number(key("occluder/period_s"), o.period_s));
+    s.occluder = o;
   }
   return s;
 }

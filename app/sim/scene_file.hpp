@@ -6,6 +6,7 @@
 // no markers until a layout file is given.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 
@@ -14,6 +15,7 @@
 #include "app/markers/marker_geometry.hpp"
 #include "app/rig/virtual_world.hpp"
 #include "app/rig/yaml_file.hpp"
+#include "app/sim/occluder.hpp"
 #include "app/sim/trajectory.hpp"
 #include "platform/status.hpp"
 
@@ -25,6 +27,7 @@ struct Scene {
   markers::MarkerLayout layout;
   markers::Appearance appearance = markers::Appearance::naive;
   Trajectory trajectory;
+  std::optional<Occluder> occluder;  // a hand in the way; none by default
 };
 
 // The cone with its test layout, base towards the cameras' right and tilted so most

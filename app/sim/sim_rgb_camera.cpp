@@ -106,6 +106,7 @@ bool SimRgbCamera::render_exposure(std::uint64_t n, cv::Mat& out) {
   }
   const auto at = [this](MonoNs t) { return trajectory_.at(static_cast<double>(t - timing_.start_ns) * 1e-9); };
   world_.set_pose(at(t0 + length / 2));
+  world_.set_time(static_cast<double>(t0 + length / 2 - timing_.start_ns) * 1e-9);
   // The object moves while the sensor integrates: the image carries the motion
   // from the exposure's start to its end (16.7 ms at 60 Hz: millimetres at a hand's speed).
   MotionBlur* motion = world_.rgb_motion(at(t0), at(t1));

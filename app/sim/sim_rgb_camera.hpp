@@ -62,6 +62,11 @@ class SimRgbCamera final : public hal::Camera {
   [[nodiscard]] std::uint64_t skipped() const noexcept { return skipped_.load(std::memory_order_relaxed); }
   [[nodiscard]] std::uint64_t delivered() const noexcept { return delivered_.load(std::memory_order_relaxed); }
   [[nodiscard]] const RgbCameraTiming& camera_timing() const noexcept { return camera_timing_; }
+  // A hand in the way (occluder.hpp), on the trajectory's clock; before start().
+  void set_occluder(std::optional<Occluder> occluder) {
+    if (occluder) capture_.set_occluder_colour(occluder->albedo_rgb);
+    world_.set_occluder(std::move(occluder));
+  }
 
  private:
   enum class SlotState : std::uint8_t { free, ready, held };

@@ -41,13 +41,33 @@ void VirtualRig::set_exposure(const Trajectory& trajectory, double t_s) {
   set_exposure([&trajectory](double t) { return trajectory.at(t); }, t_s);
 }
 
+void VirtualRig::set_occluder(std::optional<Occluder> occluder) {
+  occluder_ = std::move(occluder);
+  std::fill(fresh_.begin(), fresh_.end(), false);
+}
+
+void VirtualRig::set_time(double t_s) {
+  time_s_ = t_s;
+  if (occluder_) std::fill(fresh_.begin(), fresh_.end(), false);
+}
+
 void VirtualRig::set_exposure(const std::function<geometry::RigidTransform(double)>& pose_at, double t_s) {
   set_pose(pose_at(t_s));
+  set_time(t_s);
   const double half = 0.5e-3 * rig_.ir_exposure_ms;
   if (!(half > 0)) return;
   exposure_start_ = pose_at(t_s - half);
   exposure_end_ = pose_at(t_s + half);
   moving_ = true;
+}
+
+geometry::RigidTransform VirtualRig::from_left(CameraId camera) const noexcept {
+  switch (camera) {
+    case CameraId::ir_left: return {};
+    case CameraId::ir_right: return rig_.ir.right_from_left;
+    case CameraId::rgb: return rig_.rgb_from_left;
+  }
+  return {};
 }
 
 geometry::RigidTransform VirtualRig::model_to(CameraId camera) const noexcept {
@@ -64,6 +84,7 @@ const render::SurfaceBuffer& VirtualRig::surface(CameraId camera) {
   if (!fresh_[c]) {
     renderers_[c].render(object_, model_to(camera), surfaces_[c]);
     if (printed_) printed_->paint(surfaces_[c]);
+    if (occluder_) draw_occluder(occluder_->at(time_s_, from_left(camera)), *occluder_, renderers_[c], surfaces_[c]);
     fresh_[c] = true;
   }
   return surfaces_[c];

@@ -19,6 +19,7 @@
 #include "app/rig/virtual_world.hpp"
 #include "app/sim/ir_imager.hpp"
 #include "app/sim/motion_blur.hpp"
+#include "app/sim/occluder.hpp"
 #include "app/sim/printed_surface.hpp"
 #include "app/sim/trajectory.hpp"
 
@@ -59,6 +60,14 @@ class VirtualRig {
   // Whether the IR images carry the motion over the exposure (set_exposure) or not (set_pose).
   [[nodiscard]] bool moving() const noexcept { return moving_; }
 
+  // A hand in the way (occluder.hpp), drawn into every camera's view where it is
+  // nearer than the object, at the time set_exposure() or set_time() gave;
+  // nullopt: none (the default).
+  void set_occluder(std::optional<Occluder> occluder);
+  [[nodiscard]] const std::optional<Occluder>& occluder() const noexcept { return occluder_; }
+  // The occluder's time, seconds, for set_pose() (set_exposure() sets it too).
+  void set_time(double t_s);
+
   // Renders the object's surface from a printable file's colours (printed_surface.hpp)
   // instead of its layout's markers; null: the markers again. `surface` must be of
   // this rig's mesh.
@@ -84,6 +93,8 @@ class VirtualRig {
   }
   // Model -> camera for any of the three cameras at the current pose.
   [[nodiscard]] geometry::RigidTransform model_to(CameraId camera) const noexcept;
+  // IR-left -> camera.
+  [[nodiscard]] geometry::RigidTransform from_left(CameraId camera) const noexcept;
 
  private:
   rig::VirtualWorld rig_;
@@ -97,6 +108,8 @@ class VirtualRig {
   std::shared_ptr<const PrintedSurface> printed_;
   bool moving_ = false;
   geometry::RigidTransform exposure_start_, exposure_end_;  // model -> IR-left
+  std::optional<Occluder> occluder_;
+  double time_s_ = 0;
 };
 
 }  // namespace fabmark::sim

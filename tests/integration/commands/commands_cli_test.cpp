@@ -184,6 +184,29 @@ TEST(CommandsCli, EvalScenesCountsEverySceneAndGivesNoWrongPose) {
   EXPECT_EQ(run_fabmark("eval scenes --scenes 0").status, 2);
 }
 
+// A hand swept across the cone: every frame lands in one occluded-fraction
+// bucket, and no pose is ever wrong (the tracker says it lost the object instead).
+TEST(CommandsCli, EvalOcclusionCountsEveryFrameAndGivesNoWrongPose) {
+  const auto r = run_fabmark("eval occlusion --quick --compensation-seconds 0 --json", false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const int frames = static_cast<int>(json_number(r.out, "frames"));
+  EXPECT_EQ(frames, 4 * 9) << r.out;  // --quick: 4 poses x 9 positions
+  EXPECT_EQ(json_number(r.out, "acquired"), 4) << r.out;
+  EXPECT_EQ(json_number(r.out, "tracked_wrong"), 0) << r.out;
+  EXPECT_EQ(json_number(r.out, "scratch_wrong"), 0) << r.out;
+  int counted = 0;
+  for (std::size_t at = r.out.find("\"by_occluded_percent\"");
+       (at = r.out.find("\"frames\": ", at)) != std::string::npos; ++at)
+    counted += std::atoi(r.out.c_str() + at + 10);
+  EXPECT_EQ(counted, frames) << r.out;
+  // The sweep starts and ends beside the object, where no facing marker is hidden.
+  const std::string clear_row = "{\"occluded\": \"0\", \"frames\": ";
+  const auto clear = r.out.find(clear_row);
+  ASSERT_NE(clear, std::string::npos) << r.out;
+  EXPECT_GT(std::atoi(r.out.c_str() + clear + clear_row.size()), 0) << r.out;
+  EXPECT_EQ(run_fabmark("eval occlusion --radius-mm 0").status, 2);
+}
+
 TEST(CommandsCli, LayoutSpreadAndInfo) {
   ScratchDir tmp("fabmark_layout_cli_");
   const auto r = run_fabmark("layout spread --object cone --markers 12 --size 10 -o " + tmp.path("l.yaml"));

@@ -359,6 +359,69 @@ TEST(Compensator, SurfaceMemoryLearnsFromTheFramesShownAndFollowsTheSurface) {
   }
 }
 
+// A hand over pixel 1 (options.occlusion_spread): both pixels have learnt a white
+// surface (0.8 in every channel); then pixel 1's camera sees skin, 0.55 / 0.40 /
+// 0.30 of the light in R, G, B (ratios to the held A spreading 1.8x, beyond 1.35),
+// while pixel 0 sees the object dimmed to 0.6 in every channel (a shadow or a
+// change of light: ratios alike, no spread). Pixel 1 is not learnt from and its
+// projector pixel stays black for the hold; pixel 0 is learnt and lit; after the
+// hold, with the hand gone, pixel 1 is lit again.
+TEST(Compensator, AColourTheModelDoesNotPredictIsMaskedAndNotLearntFrom) {
+  Tiny tiny;  // L = 0.5 P + 0.05 at d = d(t)
+  CompensatorOptions options;
+  options.occlusion_spread = 1.35f;
+  options.occlusion_hold_steps = 3;
+  auto c = *Compensator::create(tiny.map, tiny.mixing, options);
+  ReflectanceAtlas memory(8);
+  c.set_surface_memory(&memory);
+  cv::Mat distance(1, 2, CV_32F, cv::Scalar(1000.f));
+  cv::Mat keys(1, 2, CV_32S);
+  keys.at<std::int32_t>(0, 0) = 10;
+  keys.at<std::int32_t>(0, 1) = 20;
+  const cv::Mat target = rgb(60, 60);
+  cv::Mat out = cv::Mat::zeros(1, 2, CV_8UC3);
+  StepStats stats;
+  // The capture of what `out` lit, with each pixel's reflectance per channel.
+  const auto seen = [&](const Eigen::Vector3f& r0, const Eigen::Vector3f& r1) {
+    cv::Mat capture(1, 2, CV_8UC3);
+    for (int x = 0; x < 2; ++x)
+      for (int k = 0; k < 3; ++k) {
+        const float light = 0.5f * out.at<cv::Vec3b>(0, x)[k] / 255.f + 0.05f;
+        capture.at<cv::Vec3b>(0, x)[k] = static_cast<std::uint8_t>(std::lround(255.f * (x == 0 ? r0 : r1)[k] * light));
+      }
+    Observation o;
+    o.capture = capture;
+    o.distance_mm = distance;
+    o.surface_key = keys;
+    o.shown[0] = out.clone();
+    return o;
+  };
+  const Eigen::Vector3f white = Eigen::Vector3f::Constant(0.8f), skin(0.55f, 0.40f, 0.30f);
+  LearnStats learnt;
+  for (int i = 0; i < 3; ++i) {  // the white surface learnt
+    ASSERT_TRUE(c.step({cv::Mat(), target, distance, keys, cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
+    ASSERT_TRUE(c.learn(seen(white, white), learnt).is_ok());
+    EXPECT_EQ(learnt.occluded, 0);
+  }
+  ASSERT_TRUE(c.step({cv::Mat(), target, distance, keys, cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
+  const cv::Vec3b lit = out.at<cv::Vec3b>(0, 1);
+  ASSERT_GT(lit[0], 0);
+  const float a1 = c.reflectance(1)[0];
+  ASSERT_TRUE(c.learn(seen(Eigen::Vector3f::Constant(0.6f), skin), learnt).is_ok());
+  EXPECT_EQ(learnt.occluded, 1);
+  EXPECT_EQ(learnt.observed, 1);
+  for (int i = 0; i < 2; ++i) {  // within the hold
+    ASSERT_TRUE(c.step({cv::Mat(), target, distance, keys, cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
+    EXPECT_EQ(out.at<cv::Vec3b>(0, 1), cv::Vec3b(0, 0, 0)) << "step " << i;
+    EXPECT_GT(out.at<cv::Vec3b>(0, 0)[0], lit[0]);  // pixel 0 learnt its darker A: more light
+    EXPECT_EQ(stats.masked, 1);
+    EXPECT_EQ(c.reflectance(1)[0], a1);  // skin was not learnt as the surface
+  }
+  ASSERT_TRUE(c.step({cv::Mat(), target, distance, keys, cv::Rect(), cv::Mat(), {}, {}}, out, stats).is_ok());
+  EXPECT_EQ(out.at<cv::Vec3b>(0, 1), lit);  // the hold is over: lit as before
+  EXPECT_EQ(stats.masked, 0);
+}
+
 // A plane of dark disks learnt at one position, then moved 6 mm sideways: with the
 // surface memory the first frame at the new position is as good as a converged
 // one; reset per camera pixel, the disks are learnt again from A(0).

@@ -1,4 +1,4 @@
 fabmark_test(sim_test SOURCES virtual_rig_test.cpp frame_slots_test.cpp scene_file_test.cpp LIBS fabmark_sim fabmark_image opencv_imgproc)
 fabmark_test(sim_calibration_test SOURCES calibration_rig_test.cpp
   LIBS fabmark_sim_rgb fabmark_calibration fabmark_pipeline_calibration opencv_imgproc)
-fabmark_test(sim_world_effects_test SOURCES world_effects_test.cpp LIBS fabmark_sim_rgb fabmark_sim opencv_imgproc)
+fabmark_test(sim_world_effects_test SOURCES world_effects_test.cpp occluder_test.cpp LIBS fabmark_sim_rgb fabmark_sim opencv_imgproc)

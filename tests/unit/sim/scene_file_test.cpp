@@ -44,6 +44,20 @@ TEST_F(SceneFile, AWholeSceneIsReadWithEveryValue) {
   EXPECT_EQ(s->trajectory.wobble_rad, 0.1);
 }
 
+TEST_F(SceneFile, AnOccluderIsReadWithItsDefaultsAndNoneWithoutOne) {
+  const auto s = read("object: cone\noccluder:\n  from: [0, -300, 350]\n  to: [0, 20, 350]\n  sweep_mm: [80, 0, 0]\n");
+  ASSERT_TRUE(s.is_ok()) << s.status().c_str();
+  ASSERT_TRUE(s->occluder.has_value());
+  EXPECT_EQ(s->occluder->from_left, Eigen::Vector3d(0, -300, 350));
+  EXPECT_EQ(s->occluder->to_left, Eigen::Vector3d(0, 20, 350));
+  EXPECT_EQ(s->occluder->sweep_mm, Eigen::Vector3d(80, 0, 0));
+  EXPECT_EQ(s->occluder->radius_mm, 18.0);  // the schema's defaults
+  EXPECT_EQ(s->occluder->period_s, 4.0);
+  const auto none = read("object: cone\n");
+  ASSERT_TRUE(none.is_ok()) << none.status().c_str();
+  EXPECT_FALSE(none->occluder.has_value());
+}
+
 TEST_F(SceneFile, AnEmptyMapIsTheDefaultScene) {
   const auto s = read("object: cone\n");
   ASSERT_TRUE(s.is_ok()) << s.status().c_str();
@@ -68,6 +82,11 @@ TEST_F(SceneFile, WrongKeysTypesAndRangesAreRefusedNamingTheKey) {
       {"trajectory:\n  amplitude_mm: [1, -2, 3]\n", "trajectory/amplitude_mm: element 1, -2, is outside 0 to 1000"},
       {"trajectory:\n  centre_t: [1, 2]\n", "trajectory/centre_t: expected a 1x3 matrix (3 numbers)"},
       {"appearance: glossy\n", "appearance: 'glossy': expected naive, smoothing or covering"},
+      {"occluder:\n  to: [0, 0, 300]\n", "occluder/from: missing (a 1x3 matrix)"},
+      {"occluder:\n  from: [0, 0, 300]\n  to: [0, 0, 400]\n  radius_mm: 0.5\n",
+       "occluder/radius_mm: 0.5 is outside 1 to 200"},
+      {"occluder:\n  from: [0, 0, 300]\n  to: [0, 0, 400]\n  radius_nm: 5\n",
+       "occluder/radius_nm: unknown key; did you mean 'radius_mm'?"},
   };
   for (const Case& c : cases) {
     const auto s = read(c.text);
