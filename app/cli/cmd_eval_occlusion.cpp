@@ -273,18 +273,11 @@ int cmd_eval_occlusion(int argc, char** argv) {
     if (!json) std::fprintf(stderr, "\r  pose %d/%d", k + 1, poses);
   }
   if (!json) std::fprintf(stderr, "\n");
-  // The projection with the hand: upright, sweeping 1.2 object half-widths to each
-  // side of the cone's centre at the default pose over 4 s.
+  // The projection with the hand sweeping across the cone at its default pose.
   HandLight unmasked, masked;
   const double seconds = *seconds_arg;
   if (seconds > 0) {
-    const Eigen::Vector3d centre = scene->trajectory.centre.apply(scene->mesh.bounds().centre().cast<double>());
-    sim::Occluder hand;
-    hand.from_left = Eigen::Vector3d(centre.x(), centre.y() - 400, centre.z() - gap);
-    hand.to_left = Eigen::Vector3d(centre.x(), centre.y() + 0.3 * half_width, centre.z() - gap);
-    hand.radius_mm = radius;
-    hand.sweep_mm = Eigen::Vector3d(1.2 * half_width, 0, 0);
-    hand.period_s = 4;
+    const sim::Occluder hand = sim::sweeping_forearm(scene->mesh, scene->trajectory.centre, radius, gap);
     for (const auto& [spread, into] : {std::pair{0.f, &unmasked}, std::pair{kMaskSpread, &masked}}) {
       if (!json)
         std::fprintf(stderr, "  projecting %.0f s with the hand, mask %s\n", seconds, spread == 0 ? "off" : "on");

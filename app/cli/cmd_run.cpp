@@ -42,7 +42,7 @@ int usage() {
       stderr,
       "usage: fabmark run [--seconds N] [--out DIR [--force]] [--json] [--rate HZ] [--rig RIG.yaml] [--layout L.yaml]\n"
       "                   [--appearance naive|smoothing|covering] [--seed N] [--compensation]\n"
-      "                   [--speed MM_PER_S] [--spin DEG_PER_S] [--no-predict]\n"
+      "                   [--speed MM_PER_S] [--spin DEG_PER_S] [--no-predict] [--hand MM]\n"
       "                   [--texture rainbow|brick|giraffe|cheetah|checker|uniform|IMAGE|MTL|OBJ] [--specular K]\n"
       "                   [--viewer X,Y,Z]\n"
       "  Runs the appliance for N seconds (default 10): on the devices of RIG.yaml when it has a\n"
@@ -59,7 +59,8 @@ int usage() {
       "  (--no-predict: the pose at the IR exposure).\n"
       "  On the virtual rig --speed and --spin move the cone faster (its centre peaking at MM_PER_S), and\n"
       "  the report gives the misregistration on the object at exposure and when shown, with and without\n"
-      "  prediction.\n");
+      "  prediction. --hand MM puts a forearm of radius MM 150 mm in front of the cone, sweeping across\n"
+      "  it every 4 s: the IR cameras lose the markers behind it, the RGB camera sees it lit.\n");
   return 2;
 }
 
@@ -216,7 +217,7 @@ int cmd_run(int argc, char** argv) {
   if (!args->positional().empty()) return usage();
   if (Status s =
           args->reject_unknown({"seconds", "out", "json", "rate", "rig", "layout", "appearance", "seed", "compensation",
-                                "speed", "spin", "no-predict", "texture", "specular", "viewer", "force"});
+                                "speed", "spin", "no-predict", "texture", "specular", "viewer", "force", "hand"});
       !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return usage();
@@ -226,7 +227,9 @@ int cmd_run(int argc, char** argv) {
   auto seed = args->integer("seed", 1, 0, 1LL << 62);
   auto speed = args->number("speed", 0, 0, 5000);
   auto spin = args->number("spin", 0, -1440, 1440);
-  for (const Status& s : {seconds.status(), rate.status(), seed.status(), speed.status(), spin.status()}) {
+  auto hand = args->number("hand", 0, 0, 100);  // a forearm's radius, mm; 0: none
+  for (const Status& s :
+       {seconds.status(), rate.status(), seed.status(), speed.status(), spin.status(), hand.status()}) {
     if (!s) {
       std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
       return 2;
@@ -277,6 +280,7 @@ int cmd_run(int argc, char** argv) {
   options.appearance = appearance;
   options.speed_mm_s = *speed;
   options.spin_deg_s = *spin;
+  options.hand_radius_mm = *hand;
   options.compensation = compensation;
   options.texture = texture->texture;
   options.textures = texture->library;

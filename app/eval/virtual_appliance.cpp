@@ -99,7 +99,14 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
   v->sim_ =
       std::make_unique<sim::SimRig>(world, render::SceneObject(v->scene_.mesh, v->scene_.layout, v->scene_.appearance),
                                     v->scene_.trajectory, options.real_time, options.seed);
-  v->sim_->world().set_occluder(options.occluder);
+  // The hand, given or made: a pointer, so that no optional is copied half made.
+  sim::Occluder forearm;
+  const sim::Occluder* occluder = options.occluder ? &*options.occluder : nullptr;
+  if (occluder == nullptr && options.hand_radius_mm > 0) {
+    forearm = sim::sweeping_forearm(v->scene_.mesh, v->scene_.trajectory.centre, options.hand_radius_mm, 150);
+    occluder = &forearm;
+  }
+  if (occluder != nullptr) v->sim_->world().set_occluder(*occluder);
   // The estimation side gets the rig file's calibration, never the world's truth.
   v->tracker_ = std::make_unique<pipeline::RegistrationStage>(cal.ir, v->scene_.layout);
   const double record_s = options.seconds > 0 ? options.seconds : 3600;
@@ -119,7 +126,7 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
                                   v->sim_->trajectory(), v->sim_->timing(), v->sim_->projector(), options.seed + 11);
     if (!rgb) return rgb.status();
     v->rgb_ = std::move(*rgb);
-    v->rgb_->set_occluder(options.occluder);
+    if (occluder != nullptr) v->rgb_->set_occluder(*occluder);
     pipeline::CompensationStageConfig cc =
         pipeline::compensation_stage_config(cal, v->scene_.layout, v->scene_.appearance);
     if (options.occlusion_spread >= 0) cc.options.occlusion_spread = options.occlusion_spread;

@@ -214,8 +214,11 @@ struct VirtualApplianceOptions {
   // else a faster oscillation whose centre peaks at this speed, spinning at `spin_deg_s`.
   double speed_mm_s = 0;
   double spin_deg_s = 0;
-  // A hand in the way (sim/occluder.hpp), seen by every simulated camera; none by default.
+  // A hand in the way (sim/occluder.hpp), seen by every simulated camera; none by
+  // default. Or, without one, a forearm of this radius sweeping across the object
+  // 150 mm in front of it (sim::sweeping_forearm; 0: none).
   std::optional<sim::Occluder> occluder;
+  double hand_radius_mm = 0;
   // The compensation's occlusion mask (CompensatorOptions::occlusion_spread): as
   // the appliance ships it (off) when negative, else this spread (0: off).
   float occlusion_spread = -1;

@@ -60,6 +60,19 @@ Capsule Occluder::at(double t_s, const geometry::RigidTransform& camera_from_lef
   return c;
 }
 
+Occluder sweeping_forearm(const geometry::TriangleMesh& mesh, const geometry::RigidTransform& pose, double radius_mm,
+                          double gap_mm) {
+  const Eigen::Vector3d centre = pose.apply(mesh.bounds().centre().cast<double>());
+  const double half_width = 0.5 * mesh.bounds().size().cast<double>().norm() + radius_mm;
+  Occluder hand;
+  hand.from_left = Eigen::Vector3d(centre.x(), centre.y() - 400, centre.z() - gap_mm);
+  hand.to_left = Eigen::Vector3d(centre.x(), centre.y() + 0.3 * half_width, centre.z() - gap_mm);
+  hand.radius_mm = radius_mm;
+  hand.sweep_mm = Eigen::Vector3d(1.2 * half_width, 0, 0);
+  hand.period_s = 4;
+  return hand;
+}
+
 int draw_occluder(const Capsule& capsule, const Occluder& occluder, const render::SurfaceRenderer& renderer,
                   render::SurfaceBuffer& view) {
   const geometry::PinholeCamera& camera = renderer.camera();

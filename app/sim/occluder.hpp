@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <optional>
 
+#include "app/geometry/mesh.hpp"
 #include "app/geometry/rigid_transform.hpp"
 #include "app/render/surface_buffer.hpp"
 #include "app/render/surface_renderer.hpp"
@@ -44,6 +45,14 @@ struct Occluder {
   // The capsule at time t, in the frame `camera_from_left` maps IR-left into.
   [[nodiscard]] Capsule at(double t_s, const geometry::RigidTransform& camera_from_left) const noexcept;
 };
+
+// A forearm reaching down in front of the object (mesh at `pose`, model -> IR-left):
+// upright, `gap_mm` nearer the cameras than the object's centre, its tip 0.3
+// half-widths below that centre, sweeping 1.2 half-widths to each side every
+// 4 s (the half-width: half the mesh's bounding diagonal plus the radius), so it
+// crosses the whole object and leaves it clear at each end of its sweep.
+Occluder sweeping_forearm(const geometry::TriangleMesh& mesh, const geometry::RigidTransform& pose, double radius_mm,
+                          double gap_mm);
 
 // Draws `capsule` (camera frame) into `view`, a rendering by `renderer`, where it
 // is nearer than what the pixel saw: triangle = render::kOccluderTriangle, depth,
