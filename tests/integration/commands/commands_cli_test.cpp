@@ -62,6 +62,9 @@ TEST(CommandsCli, RunRefusesBadArguments) {
   auto r = run_fabmark("run --rate -5");
   EXPECT_EQ(r.status, 2);
   EXPECT_TRUE(has(r.out, "--rate")) << r.out;
+  r = run_fabmark("run --hand -3");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.out, "--hand")) << r.out;
   r = run_fabmark("run --rig " + tmp.path("no_such_rig.yaml"));
   EXPECT_EQ(r.status, 1);
   EXPECT_TRUE(has(r.out, "no_such_rig.yaml")) << r.out;
