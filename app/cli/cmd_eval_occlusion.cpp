@@ -221,7 +221,8 @@ int cmd_eval_occlusion(int argc, char** argv) {
   cv::Mat left, right;
   std::uint64_t seed = 1;
   int acquired = 0;
-  // The sweep spans the object's silhouette and the capsule's width on both sides.
+  // The steps span the object's silhouette and the capsule's width on both sides
+  // (sweeping_forearm's half-width).
   const double half_width = 0.5 * scene->mesh.bounds().size().cast<double>().norm() + radius;
   for (int k = 0; k < poses; ++k) {
     const double spin = 2 * std::numbers::pi * k / poses;
@@ -238,14 +239,14 @@ int cmd_eval_occlusion(int argc, char** argv) {
     const registration::PoseEstimate& first = tracker.estimate(left, right);
     bool wrong = false;
     acquired += correct(first, scene->layout, clear_truth, tracker.markers_used(), wrong) ? 1 : 0;
-    const Eigen::Vector3d centre = pose.apply(scene->mesh.bounds().centre().cast<double>());
+    // The forearm of the projection part, held still at each step of its sweep.
+    const sim::Occluder forearm = sim::sweeping_forearm(scene->mesh, pose, radius, gap);
     for (int j = 0; j < positions; ++j) {
-      const double x = centre.x() - half_width + 2 * half_width * j / (positions - 1);
-      sim::Occluder hand;
-      // Upright (along the image's y), a forearm reaching in from above.
-      hand.from_left = Eigen::Vector3d(x, centre.y() - 400, centre.z() - gap);
-      hand.to_left = Eigen::Vector3d(x, centre.y() + 0.3 * half_width, centre.z() - gap);
-      hand.radius_mm = radius;
+      const Eigen::Vector3d step(-half_width + 2 * half_width * j / (positions - 1), 0, 0);
+      sim::Occluder hand = forearm;
+      hand.from_left += step;
+      hand.to_left += step;
+      hand.sweep_mm.setZero();
       world.set_occluder(hand);
       world.render_ir_pair(true, seed++, left, right);
       world.truth(truth);

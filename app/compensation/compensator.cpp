@@ -442,6 +442,8 @@ Status Compensator::learn(const Observation& o, LearnStats& stats) noexcept {
         const float pri = prior != nullptr ? (prior[c] == prior[c] ? std::clamp(prior[c], 0.f, 16.f) : 1.f) : 1.f;
         const float base = std::clamp(a0 * pri, a_min, a_max);  // A(0) here
         const float* stored = surface_->find(key);
+        // Only against an A learnt here before: A(0) is grey, a print need not be.
+        const bool test_occlusion = options_.occlusion_spread > 0 && stored != nullptr;
         float ratio[3], raw[3];
         int lit_channels = 0;
         bool any_observed = false, clipped = false;
@@ -452,8 +454,10 @@ Status Compensator::learn(const Observation& o, LearnStats& stats) noexcept {
           if (!(light >= options_.min_radiance)) continue;  // not lit: A is not observable
           const float measured = capture[3 * c + static_cast<std::size_t>(ch)];
           float a = (measured / 255.f) / light;
-          raw[ch] = (a + kOcclusionFloor) / (current + kOcclusionFloor);
-          ++lit_channels;
+          if (test_occlusion) {
+            raw[ch] = (a + kOcclusionFloor) / (current + kOcclusionFloor);
+            ++lit_channels;
+          }
           if (measured >= saturation) {  // clipped: C / L only bounds A from below
             a = std::max(a, current);
             clipped = true;
@@ -467,8 +471,7 @@ Status Compensator::learn(const Observation& o, LearnStats& stats) noexcept {
           ++stats.unlit;
           continue;
         }
-        // Only against an A learnt here before: A(0) is grey, a print need not be.
-        if (options_.occlusion_spread > 0 && stored != nullptr && lit_channels == 3 &&
+        if (test_occlusion && lit_channels == 3 &&
             std::max({raw[0], raw[1], raw[2]}) > options_.occlusion_spread * std::min({raw[0], raw[1], raw[2]})) {
           ++stats.occluded;  // something the model does not predict: not the surface's A
           mask(static_cast<std::size_t>(y) * static_cast<std::size_t>(projector_width_) + static_cast<std::size_t>(x));

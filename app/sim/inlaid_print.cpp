@@ -46,51 +46,54 @@ InlayOptics InlayOptics::covering(double cover_mm) {
   return o;
 }
 
-InlaidPrint::InlaidPrint(geometry::TriangleMesh outer, geometry::TriangleMesh inlays, const InlayOptics& optics)
-    : outer_(std::move(outer)), inlays_(std::move(inlays)), inlay_bvh_(inlays_), optics_(optics) {
-  normals_.reserve(outer_.triangles.size());
-  for (std::size_t t = 0; t < outer_.triangles.size(); ++t) normals_.push_back(outer_.face_normal(t));
+InlaidPrint::InlaidPrint(const geometry::TriangleMesh& outer, geometry::TriangleMesh inlays, const InlayOptics& optics)
+    : inlays_(std::move(inlays)), inlay_bvh_(inlays_), optics_(optics) {
+  frames_.reserve(outer.triangles.size());
+  for (std::size_t t = 0; t < outer.triangles.size(); ++t) {
+    const Eigen::Vector3f n = outer.face_normal(t);
+    const Eigen::Vector3f helper = std::abs(n.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
+    const Eigen::Vector3f u = n.cross(helper).normalized();
+    frames_.push_back({n, u, n.cross(u)});
+  }
   // Three sigmas of the wider band beyond the cover's depth, and a margin for the
   // tangent plane leaving a curved surface.
   reach_ = static_cast<float>(optics_.cover_mm + 3 * std::max(optics_.ir_blur_mm, optics_.visible_blur_mm) + 0.5);
 }
 
-Result<std::unique_ptr<InlaidPrint>> InlaidPrint::create(geometry::TriangleMesh outer, geometry::TriangleMesh inlays,
-                                                         const InlayOptics& optics) {
+Result<std::unique_ptr<InlaidPrint>> InlaidPrint::create(const geometry::TriangleMesh& outer,
+                                                         geometry::TriangleMesh inlays, const InlayOptics& optics) {
   if (outer.triangles.empty() || inlays.triangles.empty())
     return Status::error(ErrorCode::invalid_argument, "an inlaid print needs an outer surface and inlays");
   if (!(optics.cover_mm > 0) || !(optics.ir_blur_mm >= 0) || !(optics.visible_blur_mm >= 0))
     return Status::error(ErrorCode::invalid_argument, "an inlaid print needs a cover above 0 mm (got %.3f)",
                          optics.cover_mm);
-  return std::unique_ptr<InlaidPrint>(new InlaidPrint(std::move(outer), std::move(inlays), optics));
+  return std::unique_ptr<InlaidPrint>(new InlaidPrint(outer, std::move(inlays), optics));
 }
 
-float InlaidPrint::covered_share(const Eigen::Vector3f& p, const Eigen::Vector3f& n, float sigma) const noexcept {
+float InlaidPrint::covered_share(const Eigen::Vector3f& p, const Frame& f, float sigma) const noexcept {
   // A ray down the normal from just above each sample finds an inlay's top when
   // there is one within twice the cover (the inlay lies under the cover, not
   // deeper; the surface curves away from the tangent plane by well under that).
   const auto lift = static_cast<float>(0.5 * optics_.cover_mm);
   const auto depth = static_cast<float>(lift + 2 * optics_.cover_mm);
-  const Eigen::Vector3f down = -n;
-  const auto under = [&](const Eigen::Vector3f& q) { return inlay_bvh_.occluded(q + lift * n, down, depth); };
+  const Eigen::Vector3f down = -f.n;
+  const auto under = [&](const Eigen::Vector3f& q) { return inlay_bvh_.occluded(q + lift * f.n, down, depth); };
   if (!(sigma > 0)) return under(p) ? 1.f : 0.f;
-  const Eigen::Vector3f helper = std::abs(n.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
-  const Eigen::Vector3f u = n.cross(helper).normalized(), v = n.cross(u);
   float sum = 0, weight = 0;
   for (int a = -1; a <= 1; ++a)
     for (int b = -1; b <= 1; ++b) {
       const float w = (a == 0 ? 1.f : kSide) * (b == 0 ? 1.f : kSide);
       weight += w;
-      if (under(p + (kTap * sigma) * (static_cast<float>(a) * u + static_cast<float>(b) * v))) sum += w;
+      if (under(p + (kTap * sigma) * (static_cast<float>(a) * f.u + static_cast<float>(b) * f.v))) sum += w;
     }
   return sum / weight;
 }
 
 Eigen::Vector2f InlaidPrint::reflectance(const Eigen::Vector3f& p, std::size_t triangle) const noexcept {
-  if (triangle >= normals_.size() || inlay_bvh_.closest_point(p).distance > reach_) return {1.f, 1.f};
-  const Eigen::Vector3f& n = normals_[triangle];
-  const float ir = covered_share(p, n, static_cast<float>(optics_.ir_blur_mm));
-  const float visible = covered_share(p, n, static_cast<float>(optics_.visible_blur_mm));
+  if (triangle >= frames_.size() || inlay_bvh_.closest_point(p).distance > reach_) return {1.f, 1.f};
+  const Frame& f = frames_[triangle];
+  const float ir = covered_share(p, f, static_cast<float>(optics_.ir_blur_mm));
+  const float visible = covered_share(p, f, static_cast<float>(optics_.visible_blur_mm));
   return {1.f - ir * static_cast<float>(1 - optics_.ir_reflectance),
           1.f - visible * static_cast<float>(1 - optics_.visible_reflectance)};
 }

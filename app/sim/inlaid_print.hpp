@@ -34,8 +34,9 @@ struct InlayOptics {
 class InlaidPrint {
  public:
   // `outer`: the white body's outer surface (what a camera sees; its triangles'
-  // normals point out); `inlays`: the grey bodies. Both must outlive nothing: kept.
-  static Result<std::unique_ptr<InlaidPrint>> create(geometry::TriangleMesh outer, geometry::TriangleMesh inlays,
+  // normals point out), of which only each triangle's frame is kept; `inlays`:
+  // the grey bodies, kept.
+  static Result<std::unique_ptr<InlaidPrint>> create(const geometry::TriangleMesh& outer, geometry::TriangleMesh inlays,
                                                      const InlayOptics& optics);
   InlaidPrint(const InlaidPrint&) = delete;
   InlaidPrint& operator=(const InlaidPrint&) = delete;
@@ -43,20 +44,23 @@ class InlaidPrint {
   // Reflectance (1 = the white) at `p` on the outer surface's triangle `triangle`,
   // in the IR band and in the visible one.
   [[nodiscard]] Eigen::Vector2f reflectance(const Eigen::Vector3f& p, std::size_t triangle) const noexcept;
-  [[nodiscard]] const geometry::TriangleMesh& outer() const noexcept { return outer_; }
   [[nodiscard]] const InlayOptics& optics() const noexcept { return optics_; }
 
  private:
-  InlaidPrint(geometry::TriangleMesh outer, geometry::TriangleMesh inlays, const InlayOptics& optics);
-  // The Gaussian-weighted share of the surface around p (sigma along the tangent
-  // plane of n) that has an inlay under it.
-  [[nodiscard]] float covered_share(const Eigen::Vector3f& p, const Eigen::Vector3f& n, float sigma) const noexcept;
+  // An outer triangle's unit normal n and two unit tangents u, v (n x u).
+  struct Frame {
+    Eigen::Vector3f n, u, v;
+  };
+  InlaidPrint(const geometry::TriangleMesh& outer, geometry::TriangleMesh inlays, const InlayOptics& optics);
+  // The Gaussian-weighted share of the surface around p (sigma along the frame's
+  // tangent plane) that has an inlay under it.
+  [[nodiscard]] float covered_share(const Eigen::Vector3f& p, const Frame& f, float sigma) const noexcept;
 
-  geometry::TriangleMesh outer_, inlays_;
+  geometry::TriangleMesh inlays_;
   geometry::Bvh inlay_bvh_;
   InlayOptics optics_;
-  std::vector<Eigen::Vector3f> normals_;  // per outer triangle
-  float reach_ = 0;                       // beyond this distance from every inlay the surface is white
+  std::vector<Frame> frames_;  // per outer triangle
+  float reach_ = 0;            // beyond this distance from every inlay the surface is white
 };
 
 // The pair `fabmark export --printer dual-fdm` writes, from its white body's path

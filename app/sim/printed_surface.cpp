@@ -116,9 +116,8 @@ Result<PrintedObject> read_printed_object(const std::string& path) {
     auto bodies = read_dual_bodies(path);
     if (!bodies) return bodies.status();
     PrintedObject o;
-    o.mesh = bodies->outer;
-    auto print = InlaidPrint::create(std::move(bodies->outer), std::move(bodies->inlays),
-                                     InlayOptics::covering(bodies->cover_mm));
+    o.mesh = std::move(bodies->outer);
+    auto print = InlaidPrint::create(o.mesh, std::move(bodies->inlays), InlayOptics::covering(bodies->cover_mm));
     if (!print) return print.status();
     o.surface = std::make_shared<const PrintedSurface>(PrintedSurface::inlaid(std::move(*print)));
     return o;

@@ -41,7 +41,7 @@ class PrintedSurface {
   static Result<PrintedSurface> textured(const geometry::TriangleMesh& mesh, const cv::Mat& image,
                                          const std::string& name);
   static Result<PrintedSurface> vertex_coloured(const geometry::TriangleMesh& mesh, const std::string& name);
-  // Renders of print.outer() are painted by `print`.
+  // Renders of the outer surface `print` was made from are painted by it.
   static PrintedSurface inlaid(std::shared_ptr<const InlaidPrint> print);
 
   // Sets albedo_ir and albedo_visible of every covered pixel of `view`, a

@@ -174,11 +174,9 @@ TEST_F(ReimportedPrint, TheInlaidPrintShowsTheCoveringOpticsOverEachMarker) {
   auto bodies = sim::read_dual_bodies(scratch_->path("cone_white.stl"));
   ASSERT_TRUE(bodies) << bodies.status().c_str();
   EXPECT_NEAR(bodies->cover_mm, 0.4, 1e-3);
-  const geometry::TriangleMesh outer = bodies->outer;
-  auto print =
-      sim::InlaidPrint::create(std::move(bodies->outer), std::move(bodies->inlays), sim::InlayOptics::covering(0.4));
+  auto print = sim::InlaidPrint::create(bodies->outer, std::move(bodies->inlays), sim::InlayOptics::covering(0.4));
   ASSERT_TRUE(print) << print.status().c_str();
-  const geometry::Bvh surface(outer);
+  const geometry::Bvh surface(bodies->outer);
   const auto optics = render::AppearanceOptics::of(markers::Appearance::covering);
   const auto at = [&](const Eigen::Vector3d& p) {
     const geometry::ClosestPoint c = surface.closest_point(p.cast<float>());
