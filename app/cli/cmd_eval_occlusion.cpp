@@ -236,7 +236,7 @@ int cmd_eval_occlusion(int argc, char** argv) {
     // Acquire on the clear view, as the appliance has before a hand comes.
     world.render_ir_pair(true, seed++, left, right);
     tracker.reset();
-    const registration::PoseEstimate& first = tracker.estimate(left, right);
+    const registration::PoseEstimate& first = tracker.process(left, right);
     bool wrong = false;
     acquired += correct(first, scene->layout, clear_truth, tracker.markers_used(), wrong) ? 1 : 0;
     // The forearm of the projection part, held still at each step of its sweep.
@@ -256,7 +256,7 @@ int cmd_eval_occlusion(int argc, char** argv) {
       Tally& b = buckets[bucket_of(fraction)];
       ++b.frames;
       b.markers_left += left_facing;
-      const registration::PoseEstimate& e = tracker.estimate(left, right);
+      const registration::PoseEstimate& e = tracker.process(left, right);
       if (correct(e, scene->layout, truth, tracker.markers_used(), wrong)) {
         ++b.tracked;
         const eval::Misregistration m = eval::misregistration(projection, scene->layout, e.pose, pose);
@@ -266,6 +266,13 @@ int cmd_eval_occlusion(int argc, char** argv) {
         }
       }
       b.tracked_wrong += wrong ? 1 : 0;
+      if (wrong) {
+        const eval::PoseVerdict v = eval::judge_pose(e.pose, scene->layout, truth, tracker.markers_used());
+        std::fprintf(stderr,
+                     "\n  pose %d, position %d: the tracker's pose is wrong: %.1f mm off%s, %s path, %zu markers\n", k,
+                     j, v.worst_mm, v.unseen_used ? ", a marker no camera sees used" : "",
+                     e.tracked ? "tracking" : "search", tracker.markers_used().size());
+      }
       scratch.reset();
       const registration::PoseEstimate& s = scratch.estimate(left, right);
       b.scratch += correct(s, scene->layout, truth, scratch.markers_used(), wrong) ? 1 : 0;

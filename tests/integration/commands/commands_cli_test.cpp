@@ -188,7 +188,8 @@ TEST(CommandsCli, EvalScenesCountsEverySceneAndGivesNoWrongPose) {
 }
 
 // A hand swept across the cone: every frame lands in one occluded-fraction
-// bucket, and no pose is ever wrong (the tracker says it lost the object instead).
+// bucket, and in the quick set no pose is wrong (the tracker says it lost the
+// object instead; the full run's one "wrong" frame is in app/registration/README.md).
 TEST(CommandsCli, EvalOcclusionCountsEveryFrameAndGivesNoWrongPose) {
   const auto r = run_fabmark("eval occlusion --quick --compensation-seconds 0 --json", false);
   ASSERT_EQ(r.status, 0) << r.out;
