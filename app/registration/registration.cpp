@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "app/registration/registration.hpp"
 
+#include "app/registration/pose_steps.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,19 +13,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
-// Nearest detection to `p` within `gate` that is not taken yet; -1 if none.
-int nearest(std::span<const markers::MarkerDetection> dets, const std::vector<char>& taken, const Eigen::Vector2d& p,
-            double gate) {
-  int best = -1;
-  double best_d = gate;
-  for (std::size_t i = 0; i < dets.size(); ++i) {
-    if (taken[i]) continue;
-    const double d = (dets[i].centre - p).norm();
-    if (d <= best_d) best_d = d, best = static_cast<int>(i);
-  }
-  return best;
-}
 
 StereoConfig with_marker_sizes(StereoConfig c, const markers::MarkerLayout& layout) {
   if (c.marker_size_max_mm > 0 || layout.markers.empty()) return c;
@@ -168,30 +157,10 @@ bool Registration::track_corners(const cv::Mat& left, const cv::Mat& right) {
 
 bool Registration::accept_track(const geometry::RigidTransform& from) {
   const auto t0 = Clock::now();
-  RefinedPose r = refine_pose(pair_, observations_, from);
-  // A prediction can lock onto the wrong corner (a marker behind an ear, a
-  // neighbour's edge): drop every image point off the refined pose by more than
-  // track_inlier_px and refine again, still needing track_min_markers in both.
-  std::size_t kept = 0;
-  int both = 0;
-  for (std::size_t k = 0; k < observations_.size(); ++k) {
-    MarkerObservation o = observations_[k];
-    const Eigen::Vector3d Xl = r.pose.apply(o.model);
-    const auto pl = pair_.left.project(Xl);
-    const auto pr = pair_.right.project(pair_.right_from_left.apply(Xl));
-    if (o.has_left && (!pl || (*pl - o.px_left).norm() > config_.track_inlier_px)) o.has_left = false;
-    if (o.has_right && (!pr || (*pr - o.px_right).norm() > config_.track_inlier_px)) o.has_right = false;
-    if (!o.has_left && !o.has_right) continue;
-    both += o.has_left && o.has_right ? 1 : 0;
-    observed_marker_[kept] = observed_marker_[k];
-    observations_[kept++] = o;
-  }
-  observations_.resize(kept);
-  observed_marker_.resize(kept);
-  if (both < config_.track_min_markers) return false;
-  r = refine_pose(pair_, observations_, r.pose);
+  RefinedPose r;
+  const bool kept = refine_tracked(pair_, config_, observations_, observed_marker_, from, r);
   estimate_.timings.refine += ms_since(t0);
-  if (r.rms_px > config_.track_max_rms_px) return false;
+  if (!kept) return false;
   conclude(r);
   if (estimate_.status == PoseStatus::ok) return true;
   // An uncertain pose from the prediction: full identification may find more
@@ -203,16 +172,7 @@ bool Registration::accept_track(const geometry::RigidTransform& from) {
 }
 
 void Registration::conclude(const RefinedPose& r) {
-  // The object reaches as far from the observed markers as its farthest marker.
-  const Eigen::Vector3d centroid = observed_centroid(observations_);
-  double radius = 0;
-  for (const auto& m : layout_.markers) radius = std::max(radius, (m.centre - centroid).norm());
-  estimate_.uncertainty = pose_uncertainty(pair_, observations_, r.pose, config_.trust_noise_px, radius);
-  estimate_.status = estimate_.uncertainty.displacement_mm <= config_.max_displacement_sigma_mm ? PoseStatus::ok
-                                                                                                : PoseStatus::uncertain;
-  estimate_.pose = r.pose;
-  estimate_.reprojection_px = r.left_mean_px;
-  estimate_.rms_px = r.rms_px;
+  conclude_pose(pair_, layout_, config_, observations_, r, estimate_);
   used_.assign(observed_marker_.begin(), observed_marker_.end());
 }
 
@@ -257,8 +217,8 @@ bool Registration::track(const cv::Mat& left, const cv::Mat& right) {
   int both = 0;
   for (std::size_t i = 0; i < m; ++i) {
     if (predicted_diameter_[i] <= 0) continue;
-    const int a = nearest(dl, taken_left_, predicted_left_[i], config_.track_gate_px);
-    const int b = nearest(dr, taken_right_, predicted_right_[i], config_.track_gate_px);
+    const int a = nearest_free(dl, taken_left_, predicted_left_[i], config_.track_gate_px);
+    const int b = nearest_free(dr, taken_right_, predicted_right_[i], config_.track_gate_px);
     if (a < 0 && b < 0) continue;
     MarkerObservation o;
     o.model = layout_.markers[i].centre;
@@ -283,24 +243,8 @@ void Registration::readmit(std::span<const markers::MarkerDetection> left,
   observed_marker_.clear();
   std::fill(taken_left_.begin(), taken_left_.end(), 0);
   std::fill(taken_right_.begin(), taken_right_.end(), 0);
-  for (std::size_t i = 0; i < layout_.markers.size(); ++i) {
-    const auto& mk = layout_.markers[i];
-    const Eigen::Vector3d Xl = pose.apply(mk.centre);
-    if ((pose.R * mk.normal).dot(Xl) >= 0) continue;
-    const auto pl = pair_.left.project(Xl);
-    const auto pr = pair_.right.project(pair_.right_from_left.apply(Xl));
-    const int a = pl ? nearest(left, taken_left_, *pl, gate_px) : -1;
-    const int b = pr ? nearest(right, taken_right_, *pr, gate_px) : -1;
-    if (a < 0 && b < 0) continue;
-    MarkerObservation o;
-    o.model = mk.centre;
-    if (a >= 0) o.px_left = left[static_cast<std::size_t>(a)].centre, o.has_left = true;
-    if (b >= 0) o.px_right = right[static_cast<std::size_t>(b)].centre, o.has_right = true;
-    if (a >= 0) taken_left_[static_cast<std::size_t>(a)] = 1;
-    if (b >= 0) taken_right_[static_cast<std::size_t>(b)] = 1;
-    observations_.push_back(o);
-    observed_marker_.push_back(static_cast<int>(i));
-  }
+  readmit_markers(pair_, layout_, left, right, pose, gate_px, taken_left_, taken_right_, observations_,
+                  observed_marker_);
 }
 
 int Registration::absent_markers(std::span<const markers::MarkerDetection> left,

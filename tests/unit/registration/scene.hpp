@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cmath>
+#include <span>
+#include <vector>
 #include <opencv2/core.hpp>
 
 #include "app/geometry/rigid_transform.hpp"
@@ -40,6 +42,31 @@ inline StereoImages render(const geometry::StereoPair& pair, const geometry::Rig
   markers::render_layout_chart(pair.left, pose, layout, texture, lighting, out.left);
   lighting.seed += 1000;
   markers::render_layout_chart(pair.right, pair.right_from_left * pose, layout, texture, lighting, out.right);
+  return out;
+}
+
+// Several layouts, each at its own pose, in one chart per camera (no occlusion
+// between them: place them side by side).
+inline StereoImages render_objects(const geometry::StereoPair& pair, std::span<const geometry::RigidTransform> poses,
+                                   std::span<const markers::MarkerLayout> layouts,
+                                   const markers::MarkerTexture& texture, markers::ChartLighting lighting = {}) {
+  std::vector<markers::MarkerPlacement> left, right;
+  for (std::size_t k = 0; k < layouts.size() && k < poses.size(); ++k) {
+    for (const auto& m : layouts[k].markers) {
+      for (int cam = 0; cam < 2; ++cam) {
+        const geometry::RigidTransform to = cam == 0 ? poses[k] : pair.right_from_left * poses[k];
+        markers::MarkerPlacement p = m;
+        p.centre = to.apply(m.centre);
+        p.normal = to.R * m.normal;
+        p.tangent = to.R * m.tangent;
+        (cam == 0 ? left : right).push_back(p);
+      }
+    }
+  }
+  StereoImages out;
+  markers::render_marker_chart(pair.left, left, texture, lighting, out.left);
+  lighting.seed += 1000;
+  markers::render_marker_chart(pair.right, right, texture, lighting, out.right);
   return out;
 }
 
