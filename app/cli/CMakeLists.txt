@@ -14,7 +14,7 @@ target_link_libraries(fabmark_cli_assembly PUBLIC fabmark_cli_args fabmark_rig f
 
 add_executable(fabmark main.cpp cmd_mesh.cpp cmd_sim.cpp cmd_layout.cpp cmd_run.cpp run_report.cpp compensation_report.cpp world_report.cpp
   cmd_calibrate.cpp cmd_calibrate_projector.cpp cmd_calibrate_rig.cpp cmd_bench.cpp cmd_bench_hil.cpp cmd_bench_loop.cpp cmd_bench_soak.cpp bench_histogram.cpp
-  cmd_eval.cpp cmd_eval_compensation.cpp cmd_eval_calibration.cpp error_plot.cpp cmd_pose.cpp cmd_eval_pose.cpp eval_plot.cpp cmd_eval_detection.cpp detection_plot.cpp cmd_eval_scenes.cpp cmd_eval_occlusion.cpp
+  cmd_eval.cpp cmd_eval_compensation.cpp cmd_eval_calibration.cpp error_plot.cpp cmd_pose.cpp cmd_eval_pose.cpp eval_plot.cpp cmd_eval_detection.cpp detection_plot.cpp cmd_eval_scenes.cpp cmd_eval_occlusion.cpp cmd_eval_objects.cpp
   cmd_place.cpp cmd_export.cpp cmd_eval_placement.cpp placement_setup.cpp placement_held_out.cpp place_coverage.cpp placement_report.cpp progress_bar.cpp
   $<TARGET_OBJECTS:fabmark_allocation_counter>)
 target_link_libraries(fabmark PRIVATE fabmark_cli_args fabmark_geometry fabmark_image fabmark_sim fabmark_markers

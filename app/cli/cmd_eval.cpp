@@ -13,6 +13,7 @@ int cmd_eval(int argc, char** argv) {
   if (argc >= 1 && std::strcmp(argv[0], "placement") == 0) return cmd_eval_placement(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "scenes") == 0) return cmd_eval_scenes(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "occlusion") == 0) return cmd_eval_occlusion(argc - 1, argv + 1);
+  if (argc >= 1 && std::strcmp(argv[0], "objects") == 0) return cmd_eval_objects(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "detection") == 0) return cmd_eval_detection(argc - 1, argv + 1);
   if (argc >= 1 && std::strcmp(argv[0], "calibration") == 0) return cmd_eval_calibration(argc - 1, argv + 1);
   std::fprintf(stderr,
@@ -23,6 +24,7 @@ int cmd_eval(int argc, char** argv) {
                "       fabmark eval pose [--quick] [--json] [--objects cone,bunny] [--repeats N] [--plot OUT.png] ...\n"
                "       fabmark eval scenes [--scenes N] [--seed S] [--appearance A] [--quick] [--json]\n"
                "       fabmark eval occlusion [--poses N] [--positions N] [--radius-mm R] [--gap-mm G] [--quick]\n"
+               "       fabmark eval objects [--counts 1,2,4] [--layouts A.yaml,B.yaml,...] [--seconds S] [--quick]\n"
                "       fabmark eval detection [--quick] [--json] [--appearance A] [--plot OUT.png] [--verbose]\n"
                "       fabmark eval calibration [--json] [--views N] [--projector-poses N] [--seconds S] [--out DIR]\n"
                "       fabmark eval placement [--object cone,bunny] [--layouts N] [--markers N] [--json] ...\n");

@@ -32,6 +32,7 @@ int cmd_eval_pose(int argc, char** argv);
 int cmd_eval_detection(int argc, char** argv);
 int cmd_eval_scenes(int argc, char** argv);
 int cmd_eval_occlusion(int argc, char** argv);
+int cmd_eval_objects(int argc, char** argv);
 int cmd_eval_placement(int argc, char** argv);
 int cmd_place(int argc, char** argv);
 int cmd_export(int argc, char** argv);

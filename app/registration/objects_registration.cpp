@@ -83,6 +83,7 @@ void ObjectsRegistration::reset() noexcept {
 void ObjectsRegistration::begin_frame() {
   for (Object& o : objects_) {
     o.done = false;
+    o.rivalled = false;
     o.estimate = {};
     o.observations.clear();
     o.observed_marker.clear();
@@ -304,6 +305,7 @@ void ObjectsRegistration::identify_rest() {
     o.done = true;
     if (o.estimate.status == PoseStatus::uncertain) continue;  // tracking's uncertain pose says why
     o.estimate.status = o.id_status == IdentificationStatus::not_found ? PoseStatus::not_found : PoseStatus::ambiguous;
+    o.rivalled = o.id_status == IdentificationStatus::identified;
     o.estimate.stereo_points = static_cast<int>(points_.size());
   }
 }

@@ -55,6 +55,9 @@ class ObjectsRegistration {
   [[nodiscard]] std::span<const MarkerObservation> observations(std::size_t object) const noexcept {
     return objects_[object].observations;
   }
+  // Whether object's last answer is ambiguous because another object's clique
+  // shares its points and is as large (its own layout identified it uniquely).
+  [[nodiscard]] bool rivalled(std::size_t object) const noexcept { return objects_[object].rivalled; }
   // The frame's shared work (detection once, stereo once) and the sum of the
   // objects' identification and refinement, ms.
   [[nodiscard]] const FrameTimings& timings() const noexcept { return timings_; }
@@ -69,6 +72,7 @@ class ObjectsRegistration {
     geometry::RigidTransform last_pose;
     bool has_last = false;
     bool done = false;  // this frame's answer is final
+    bool rivalled = false;
     PoseEstimate estimate;
     std::vector<MarkerObservation> observations;
     std::vector<int> observed_marker;

@@ -54,4 +54,31 @@ struct SurfaceBuffer {
   [[nodiscard]] bool seen(std::size_t i) const noexcept { return triangle[i] != -1; }
 };
 
+// Several objects in one view: `into` takes every pixel where `from` sees a surface
+// nearer than its own (each rendered alone by the same renderer; the triangle
+// index then names a triangle of whichever object won the pixel).
+inline void take_nearer(const SurfaceBuffer& from, SurfaceBuffer& into) {
+  if (from.width != into.width || from.height != into.height || from.roi_x0 >= from.roi_x1) return;
+  for (int y = from.roi_y0; y < from.roi_y1; ++y) {
+    for (int x = from.roi_x0; x < from.roi_x1; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(from.width) + x;
+      if (from.triangle[i] < 0 || !(from.depth[i] < into.depth[i])) continue;
+      into.triangle[i] = from.triangle[i];
+      into.depth[i] = from.depth[i];
+      into.distance[i] = from.distance[i];
+      into.point_model[i] = from.point_model[i];
+      into.normal_cam[i] = from.normal_cam[i];
+      into.cos_incidence[i] = from.cos_incidence[i];
+      into.albedo_ir[i] = from.albedo_ir[i];
+      into.albedo_visible[i] = from.albedo_visible[i];
+    }
+  }
+  if (into.roi_x0 >= into.roi_x1) {
+    into.roi_x0 = from.roi_x0, into.roi_x1 = from.roi_x1, into.roi_y0 = from.roi_y0, into.roi_y1 = from.roi_y1;
+  } else {
+    into.roi_x0 = std::min(into.roi_x0, from.roi_x0), into.roi_x1 = std::max(into.roi_x1, from.roi_x1);
+    into.roi_y0 = std::min(into.roi_y0, from.roi_y0), into.roi_y1 = std::max(into.roi_y1, from.roi_y1);
+  }
+}
+
 }  // namespace fabmark::render

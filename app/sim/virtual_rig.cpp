@@ -37,6 +37,22 @@ void VirtualRig::set_pose(const geometry::RigidTransform& model_to_left) {
   std::fill(fresh_.begin(), fresh_.end(), false);
 }
 
+std::size_t VirtualRig::add_object(render::SceneObject object) {
+  others_.push_back({printed(std::move(object), rig_.print), pose_});
+  other_surfaces_.resize(surfaces_.size());
+  std::fill(fresh_.begin(), fresh_.end(), false);
+  return others_.size();
+}
+
+void VirtualRig::set_pose(std::size_t object, const geometry::RigidTransform& model_to_left) {
+  if (object == 0) {
+    set_pose(model_to_left);
+    return;
+  }
+  others_.at(object - 1).pose = model_to_left;
+  std::fill(fresh_.begin(), fresh_.end(), false);
+}
+
 void VirtualRig::set_exposure(const Trajectory& trajectory, double t_s) {
   set_exposure([&trajectory](double t) { return trajectory.at(t); }, t_s);
 }
@@ -84,6 +100,10 @@ const render::SurfaceBuffer& VirtualRig::surface(CameraId camera) {
   if (!fresh_[c]) {
     renderers_[c].render(object_, model_to(camera), surfaces_[c]);
     if (printed_) printed_->paint(surfaces_[c]);
+    for (const Other& other : others_) {
+      renderers_[c].render(other.object, from_left(camera) * other.pose, other_surfaces_[c]);
+      render::take_nearer(other_surfaces_[c], surfaces_[c]);
+    }
     if (occluder_) draw_occluder(occluder_->at(time_s_, from_left(camera)), *occluder_, renderers_[c], surfaces_[c]);
     fresh_[c] = true;
   }
@@ -121,16 +141,17 @@ void VirtualRig::render_ir_pair(bool strobe_lit, std::uint64_t seed, cv::Mat& le
   render_ir(CameraId::ir_right, strobe_lit, seed, right);
 }
 
-void VirtualRig::truth(GroundTruth& out) {
-  const auto& markers = object_.layout().markers;
-  out.pose = pose_;
+void VirtualRig::truth(std::size_t object, GroundTruth& out) {
+  const auto& markers = this->object(object).layout().markers;
+  const geometry::RigidTransform& pose = this->pose(object);
+  out.pose = pose;
   out.markers.resize(markers.size());
   const CameraId cams[2] = {CameraId::ir_left, CameraId::ir_right};
   for (std::size_t m = 0; m < markers.size(); ++m) {
     MarkerTruth& t = out.markers[m];
-    t.centre_left = pose_.apply(markers[m].centre);
+    t.centre_left = pose.apply(markers[m].centre);
     for (int k = 0; k < 2; ++k) {
-      const geometry::RigidTransform to_cam = model_to(cams[k]);
+      const geometry::RigidTransform to_cam = from_left(cams[k]) * pose;
       const Eigen::Vector3d x = to_cam.apply(markers[m].centre);
       const Eigen::Vector3d n = to_cam.R * markers[m].normal;
       const geometry::PinholeCamera& cam = k == 0 ? rig_.ir.left : rig_.ir.right;

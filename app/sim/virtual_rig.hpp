@@ -49,6 +49,21 @@ class VirtualRig {
 
   // The object stands still at this pose (no motion blur).
   void set_pose(const geometry::RigidTransform& model_to_left);
+
+  // Several printed objects in view at once: a further object, printed by the
+  // world's printer like the first, drawn into every camera's view where it is
+  // nearer than the others (standing still at its own pose; the first object's
+  // motion blur and printed surface are the first object's alone). Returns its
+  // index; the first object is 0.
+  std::size_t add_object(render::SceneObject object);
+  [[nodiscard]] std::size_t object_count() const noexcept { return 1 + others_.size(); }
+  void set_pose(std::size_t object, const geometry::RigidTransform& model_to_left);
+  [[nodiscard]] const geometry::RigidTransform& pose(std::size_t object) const noexcept {
+    return object == 0 ? pose_ : others_[object - 1].pose;
+  }
+  [[nodiscard]] const render::SceneObject& object(std::size_t object) const noexcept {
+    return object == 0 ? object_ : others_[object - 1].object;
+  }
   // The object follows `trajectory` through an IR exposure of rig().ir_exposure_ms
   // centred on time t (the frame's timestamp stands for the middle of the strobe
   // pulse): pose() is the trajectory at t, the IR images carry the motion blur from
@@ -84,7 +99,9 @@ class VirtualRig {
   MotionBlur* rgb_motion(const geometry::RigidTransform& start, const geometry::RigidTransform& end);
 
   // Fills `out` (resized only when the layout grew); visibility needs the IR surfaces.
-  void truth(GroundTruth& out);
+  void truth(GroundTruth& out) { truth(0, out); }
+  // The same for object k of object_count().
+  void truth(std::size_t object, GroundTruth& out);
 
   [[nodiscard]] const rig::VirtualWorld& rig() const noexcept { return rig_; }
   [[nodiscard]] const render::SceneObject& object() const noexcept { return object_; }
@@ -110,6 +127,12 @@ class VirtualRig {
   geometry::RigidTransform exposure_start_, exposure_end_;  // model -> IR-left
   std::optional<Occluder> occluder_;
   double time_s_ = 0;
+  struct Other {
+    render::SceneObject object;
+    geometry::RigidTransform pose;  // model -> IR-left
+  };
+  std::vector<Other> others_;
+  std::vector<render::SurfaceBuffer> other_surfaces_;  // per camera: one further object rendered alone
 };
 
 }  // namespace fabmark::sim

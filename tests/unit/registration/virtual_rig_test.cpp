@@ -10,11 +10,14 @@
 // is a failure of the fast path, not bad luck.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <numbers>
 #include <string>
 
 #include "app/markers/paper_objects.hpp"
 #include "app/markers/spread.hpp"
+#include "app/geometry/primitives.hpp"
+#include "app/registration/objects_registration.hpp"
 #include "app/registration/registration.hpp"
 #include "app/sim/virtual_rig.hpp"
 
@@ -71,6 +74,72 @@ INSTANTIATE_TEST_SUITE_P(Appearances, VirtualRigPose,
                          ::testing::Values(Case{markers::Appearance::naive, 0.5, 0.5},
                                            Case{markers::Appearance::smoothing, 0.5, 0.5},
                                            Case{markers::Appearance::covering, 0.8, 0.8}));
+
+// Two printed objects in one world: each drawn where it is nearer, each with its
+// own truth, and both found by one ObjectsRegistration within the one-object
+// targets (naive: 0.5 mm, above).
+TEST(VirtualRigObjects, TwoObjectsAreDrawnByDepthAndFoundTogether) {
+  const auto rig = rig::VirtualWorld::paper_default();
+  const geometry::TriangleMesh cone = geometry::make_cone(40, 80, 128), cylinder = geometry::make_cylinder(30, 70, 128);
+  markers::SpreadConfig c;
+  c.markers = 14;
+  const auto cone_layout = markers::spread_markers(cone, "cone", c);
+  c.markers = 12;
+  c.seed = 5;
+  const auto cylinder_layout = markers::spread_markers(cylinder, "cylinder", c);
+  ASSERT_TRUE(cone_layout.is_ok() && cylinder_layout.is_ok());
+  sim::VirtualRig world(rig, render::SceneObject(cone, *cone_layout, markers::Appearance::naive));
+  ASSERT_EQ(world.add_object(render::SceneObject(cylinder, *cylinder_layout, markers::Appearance::naive)), 1u);
+  ASSERT_EQ(world.object_count(), 2u);
+  const Eigen::Matrix3d R = geometry::rotation_from_axis_angle(Eigen::Vector3d(std::numbers::pi / 2 - 0.25, 0, 0));
+  const auto at = [&](const geometry::TriangleMesh& mesh, const Eigen::Vector3d& p) {
+    return geometry::RigidTransform{R, p - R * mesh.bounds().centre().cast<double>()};
+  };
+  const Eigen::Vector3d w = rig.working_centre_left;
+  sim::GroundTruth cone_truth, cylinder_truth;
+  const auto visible = [](const sim::GroundTruth& t) {
+    int n = 0;
+    for (const auto& m : t.markers) n += m.left_visible ? 1 : 0;
+    return n;
+  };
+  // The cylinder 150 mm nearer on the ray to the cone's centre hides the whole cone
+  // from IR-left: 60 x 70 mm at 350 mm covers 86 x 100 mm at 500 mm, and the cone
+  // is 80 x 80 mm.
+  world.set_pose(0, at(cone, w));
+  world.set_pose(1, at(cylinder, w * (350.0 / w.norm())));
+  world.truth(0, cone_truth);
+  world.truth(1, cylinder_truth);
+  const int hidden_cone = visible(cone_truth);
+  EXPECT_GT(visible(cylinder_truth), 3);
+  // Side by side, nothing in the way.
+  world.set_pose(1, at(cylinder, w + Eigen::Vector3d(90, 0, 10)));
+  world.set_pose(0, at(cone, w + Eigen::Vector3d(-60, 0, 0)));
+  world.truth(0, cone_truth);
+  world.truth(1, cylinder_truth);
+  std::printf("the cone's markers IR-left sees: %d behind the cylinder, %d beside it\n", hidden_cone,
+              visible(cone_truth));
+  EXPECT_EQ(hidden_cone, 0) << "the nearer cylinder hides the cone's markers";
+  EXPECT_GT(visible(cone_truth), 3);
+  cv::Mat left, right;
+  world.render_ir_pair(true, 3, left, right);
+  const std::array<markers::MarkerLayout, 2> layouts{*cone_layout, *cylinder_layout};
+  ObjectsRegistration reg(rig.ir, layouts);
+  const auto e = reg.process(left, right);
+  for (std::size_t k = 0; k < 2; ++k) {
+    ASSERT_EQ(e[k].status, PoseStatus::ok) << "object " << k;
+    const sim::GroundTruth& t = k == 0 ? cone_truth : cylinder_truth;
+    double sum = 0;
+    int seen = 0;
+    for (std::size_t m = 0; m < layouts[k].markers.size(); ++m) {
+      if (!t.markers[m].left_visible) continue;
+      sum += (e[k].pose.apply(layouts[k].markers[m].centre) - t.markers[m].centre_left).norm();
+      ++seen;
+    }
+    ASSERT_GT(seen, 2);
+    std::printf("object %zu: %zu markers, %.3f mm\n", k, reg.markers_used(k).size(), sum / seen);
+    EXPECT_LT(sum / seen, 0.5);
+  }
+}
 
 }  // namespace
 }  // namespace fabmark::registration
