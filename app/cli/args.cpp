@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "app/cli/args.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -104,6 +105,16 @@ Status Args::reject_unknown(const std::set<std::string>& known) const {
     if (known.count(name) == 0) return Status::error(ErrorCode::invalid_argument, "unknown option --%s", name.c_str());
   }
   return Status::ok();
+}
+
+std::vector<std::string> split_list(const std::string& list) {
+  std::vector<std::string> out;
+  for (std::size_t a = 0; a <= list.size();) {
+    const std::size_t b = std::min(list.find(',', a), list.size());
+    if (b > a) out.push_back(list.substr(a, b - a));
+    a = b + 1;
+  }
+  return out;
 }
 
 }  // namespace fabmark::cli

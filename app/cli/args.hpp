@@ -42,4 +42,7 @@ class Args {
 // ships (platform/data_file.hpp, looked up only then).
 [[nodiscard]] std::string bunny_ply(const Args& args);
 
+// A comma-separated option value ("a.yaml,b.yaml") as its items; empty items are dropped.
+[[nodiscard]] std::vector<std::string> split_list(const std::string& list);
+
 }  // namespace fabmark::cli

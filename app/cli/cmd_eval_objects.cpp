@@ -30,6 +30,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -43,6 +44,7 @@
 #include "app/markers/layout_io.hpp"
 #include "app/markers/paper_objects.hpp"
 #include "app/markers/spread.hpp"
+#include "app/pipeline/stages.hpp"
 #include "app/registration/objects_registration.hpp"
 #include "app/rig/virtual_world.hpp"
 #include "app/sim/virtual_rig.hpp"
@@ -85,19 +87,17 @@ Result<std::vector<EvalObject>> default_objects() {
 
 Result<std::vector<EvalObject>> objects_from_layouts(const std::string& list, const std::string& bunny_ply) {
   std::vector<EvalObject> out;
-  std::size_t start = 0;
-  while (start <= list.size()) {
-    const std::size_t comma = list.find(',', start);
-    const std::string path = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    if (path.empty()) return Status::error(ErrorCode::invalid_argument, "--layouts: an empty name in '%s'", list.c_str());
+  for (const std::string& path : split_list(list)) {
     auto layout = markers::read_layout(path);
     if (!layout) return layout.status();
     auto mesh = markers::load_object(layout->mesh, bunny_ply);
     if (!mesh) return Status(mesh.status()).prefix("%s: its mesh '%s': ", path.c_str(), layout->mesh.c_str());
     out.push_back({path, std::move(*mesh), std::move(*layout)});
-    if (comma == std::string::npos) break;
-    start = comma + 1;
   }
+  if (out.empty()) return Status::error(ErrorCode::invalid_argument, "--layouts '%s': no layout file named", list.c_str());
+  if (out.size() > pipeline::kMaxObjects)
+    return Status::error(ErrorCode::invalid_argument, "--layouts: %zu files; at most %zu objects are tracked at once",
+                         out.size(), pipeline::kMaxObjects);
   return out;
 }
 
@@ -193,23 +193,20 @@ int cmd_eval_objects(int argc, char** argv) {
     return 1;
   }
   std::vector<std::size_t> counts;
-  {
-    const std::string list = args->get("counts", "1,2,4");
-    std::size_t start = 0;
-    while (start <= list.size()) {
-      const std::size_t comma = list.find(',', start);
-      const std::string item = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-      char* end = nullptr;
-      const long v = std::strtol(item.c_str(), &end, 10);
-      if (item.empty() || *end != '\0' || v < 1 || static_cast<std::size_t>(v) > objects->size()) {
-        std::fprintf(stderr, "fabmark eval objects: --counts '%s': each count is 1 to %zu (the objects there are)\n",
-                     list.c_str(), objects->size());
-        return 2;
-      }
-      counts.push_back(static_cast<std::size_t>(v));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
+  const std::string count_list = args->get("counts", "1,2,4");
+  for (const std::string& item : split_list(count_list)) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (*end != '\0' || v < 1 || static_cast<std::size_t>(v) > objects->size()) {
+      std::fprintf(stderr, "fabmark eval objects: --counts '%s': each count is 1 to %zu (the objects there are)\n",
+                   count_list.c_str(), objects->size());
+      return 2;
     }
+    counts.push_back(static_cast<std::size_t>(v));
+  }
+  if (counts.empty()) {
+    std::fprintf(stderr, "fabmark eval objects: --counts '%s': no count named\n", count_list.c_str());
+    return 2;
   }
   auto chosen = appliance_rig_option(*args, !json);
   if (!chosen) {

@@ -57,16 +57,6 @@ int usage() {
   return 2;
 }
 
-std::vector<std::string> split(const std::string& list) {
-  std::vector<std::string> out;
-  for (std::size_t a = 0; a <= list.size();) {
-    const std::size_t b = std::min(list.find(',', a), list.size());
-    if (b > a) out.push_back(list.substr(a, b - a));
-    a = b + 1;
-  }
-  return out;
-}
-
 std::uint64_t fingerprint(const PlacementOptions& o, const std::vector<std::unique_ptr<PlacementObject>>& objects) {
   placement::Fingerprint f;
   for (const auto& obj : objects) {
@@ -170,7 +160,7 @@ int cmd_place(int argc, char** argv) {
     std::fprintf(stderr, "fabmark place: %s\n", options.status().c_str());
     return 2;
   }
-  const auto outputs = split(args->get("output", ""));
+  const auto outputs = split_list(args->get("output", ""));
   if (outputs.size() != options->objects.size()) {
     std::fprintf(stderr, "fabmark place: -o needs one layout file per object (%zu objects, %zu files)\n",
                  options->objects.size(), outputs.size());

@@ -217,7 +217,8 @@ int cmd_run(int argc, char** argv) {
   if (!args->positional().empty()) return usage();
   if (Status s =
           args->reject_unknown({"seconds", "out", "json", "rate", "rig", "layout", "appearance", "seed", "compensation",
-                                "speed", "spin", "no-predict", "texture", "specular", "viewer", "force", "hand"});
+                                "speed", "spin", "no-predict", "texture", "specular", "viewer", "force", "hand",
+                                "further-objects"});
       !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return usage();
@@ -281,6 +282,7 @@ int cmd_run(int argc, char** argv) {
   options.speed_mm_s = *speed;
   options.spin_deg_s = *spin;
   options.hand_radius_mm = *hand;
+  options.further_layouts = split_list(args->get("further-objects", ""));
   options.compensation = compensation;
   options.texture = texture->texture;
   options.textures = texture->library;
@@ -372,6 +374,13 @@ int cmd_run(int argc, char** argv) {
   summary.misregistration_photon_mm = eval::mean_scored(v.photon().photon_mm());
   summary.misregistration_predicted_mm = eval::mean_scored(v.photon().photon_predicted_mm());
   summary.predicted = config.predict;
+  const auto further = probe.further_scores();
+  for (std::size_t k = 0; k < further.size() && k < v.further_objects().size(); ++k) {
+    const auto& f = further[k];
+    summary.further.push_back({options.further_layouts[k] + " (" + v.further_objects()[k] + ")",
+                               f.frames > 0 ? static_cast<double>(f.tracked) / static_cast<double>(f.frames) : 0,
+                               f.tracked > 0 ? f.error_sum_mm / static_cast<double>(f.tracked) : -1, f.wrong});
+  }
   // Before the report's snapshot renders the IR pair again: what the run's cameras did.
   // The RGB camera runs with the default timing (eval/virtual_appliance.cpp).
   summary.world_json = world_json(v.world(), v.scene().trajectory, sim.world().moving(),

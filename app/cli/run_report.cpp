@@ -57,6 +57,17 @@ std::string summary_json(const RunSummary& s) {
       json += ", \"before_after\": {\"uncompensated\": " + number_or_null(s.uncompensated_error, true) +
               ", \"compensated\": " + number_or_null(s.compensated_error, s.compensated_error >= 0) + "}";
   }
+  if (!s.further.empty()) {
+    json += ", \"further_objects\": [";
+    for (std::size_t k = 0; k < s.further.size(); ++k) {
+      const RunSummary::FurtherObject& o = s.further[k];
+      json += (k ? ", " : "") + std::string("{\"object\": ") + json_quote(o.name) +
+              ", \"tracked_fraction\": " + number_or_null(o.tracked_fraction, true) +
+              ", \"pose_error_mm\": {\"mean\": " + number_or_null(o.pose_error_mm_mean, o.pose_error_mm_mean >= 0) +
+              "}, \"wrong_poses\": " + std::to_string(o.wrong) + "}";
+    }
+    json += "]";
+  }
   if (!s.world_json.empty()) json += ", \"world\": " + s.world_json;
   return json + "}";
 }
@@ -102,6 +113,14 @@ std::string summary_text(const RunSummary& s) {
                   "  markers diminished    error %.1f with the texture projected as it is, %.1f compensated "
                   "(compensation.png)\n",
                   s.uncompensated_error, s.compensated_error);
+    text += line;
+  }
+  for (const RunSummary::FurtherObject& o : s.further) {
+    char line[400];
+    std::snprintf(line, sizeof line, "  also tracked          %s: %.1f %% of IR pairs, pose error %s mm, %llu wrong\n",
+                  o.name.c_str(), 100 * o.tracked_fraction,
+                  number_or_null(o.pose_error_mm_mean, o.pose_error_mm_mean >= 0).c_str(),
+                  static_cast<unsigned long long>(o.wrong));
     text += line;
   }
   return text;

@@ -45,6 +45,16 @@ struct RunSummary {
   std::int64_t steady_state_allocations = -1;
   std::uint64_t steady_state_frames = 0;
   std::string realtime_note;
+  // Further objects tracked beside the first (fabmark run --further-objects): each
+  // one's name, the share of IR pairs it was tracked in, its mean pose error and
+  // poses off by more than eval::kWrongPoseMm.
+  struct FurtherObject {
+    std::string name;
+    double tracked_fraction = 0;
+    double pose_error_mm_mean = -1;
+    std::uint64_t wrong = 0;
+  };
+  std::vector<FurtherObject> further;
 };
 
 std::string summary_json(const RunSummary& s);

@@ -87,6 +87,24 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
     if (!spread) return spread.status();
     v->scene_.layout = std::move(*spread);
   }
+  if (options.further_layouts.size() + 1 > pipeline::kMaxObjects)
+    return Status::error(ErrorCode::invalid_argument, "%zu further objects: the loop tracks at most %zu objects",
+                         options.further_layouts.size(), pipeline::kMaxObjects);
+  if (!options.further_layouts.empty() && options.compensation)
+    return Status::error(ErrorCode::unsupported,
+                         "several objects with compensation: the compensation stage renders one object; run the "
+                         "further objects with cross-hairs (no --compensation)");
+  v->layouts_.push_back(v->scene_.layout);
+  std::vector<geometry::TriangleMesh> further_meshes;
+  for (const std::string& path : options.further_layouts) {
+    auto layout = markers::read_layout(path);
+    if (!layout) return layout.status();
+    auto mesh = sim::load_object(layout->mesh);
+    if (!mesh) return Status(mesh.status()).prefix("%s: its mesh '%s': ", path.c_str(), layout->mesh.c_str());
+    v->further_objects_.push_back(layout->mesh);
+    v->layouts_.push_back(std::move(*layout));
+    further_meshes.push_back(std::move(*mesh));
+  }
   // The object sways through the working volume and turns, so tracking has work.
   v->scene_.trajectory.amplitude_mm = Eigen::Vector3d(30, 15, 25);
   v->scene_.trajectory.period_s = 8;
@@ -96,9 +114,34 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
     v->scene_.trajectory.sway_at(options.speed_mm_s);
     v->scene_.trajectory.spin_rad_per_s = options.spin_deg_s * std::numbers::pi / 180;
   }
+  // Several objects: each has its own place (side by side; two rows for three or
+  // four, the IR cameras' field at 500 mm being about 350 x 260 mm) and sways on
+  // its own, less far, at its own period and spin.
+  const std::size_t objects = v->layouts_.size();
+  const auto place_of = [objects](std::size_t k) {
+    if (objects == 1) return Eigen::Vector3d::Zero().eval();
+    return Eigen::Vector3d(k % 2 == 0 ? -75 : 75, objects == 2 ? 0.0 : (k / 2 == 0 ? -60 : 60), 0);
+  };
+  if (objects > 1) {
+    v->scene_.trajectory.centre.t += place_of(0);
+    v->scene_.trajectory.amplitude_mm = Eigen::Vector3d(12, 8, 25);
+  }
+  for (std::size_t k = 1; k < objects; ++k) {
+    sim::Trajectory t = v->scene_.trajectory;
+    const Eigen::Vector3d middle = further_meshes[k - 1].bounds().centre().cast<double>();
+    t.centre.t = world.working_centre_left + place_of(k) - t.centre.R * middle;
+    t.period_s = v->scene_.trajectory.period_s * (1.0 + 0.27 * static_cast<double>(k));
+    t.spin_rad_per_s = v->scene_.trajectory.spin_rad_per_s * (k % 2 == 0 ? 1.3 : -0.8);
+    v->further_trajectories_.push_back(t);
+  }
   v->sim_ =
       std::make_unique<sim::SimRig>(world, render::SceneObject(v->scene_.mesh, v->scene_.layout, v->scene_.appearance),
                                     v->scene_.trajectory, options.real_time, options.seed);
+  for (std::size_t k = 1; k < objects; ++k) {
+    const sim::Trajectory& t = v->further_trajectories_[k - 1];
+    v->sim_->world().add_object(render::SceneObject(further_meshes[k - 1], v->layouts_[k], v->scene_.appearance),
+                                [&t](double s) { return t.at(s); });
+  }
   // The hand, given or made: a pointer, so that no optional is copied half made.
   sim::Occluder forearm;
   const sim::Occluder* occluder = options.occluder ? &*options.occluder : nullptr;
@@ -108,11 +151,31 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
   }
   if (occluder != nullptr) v->sim_->world().set_occluder(*occluder);
   // The estimation side gets the rig file's calibration, never the world's truth.
-  v->tracker_ = std::make_unique<pipeline::RegistrationStage>(cal.ir, v->scene_.layout);
+  pipeline::PoseStage* tracker = nullptr;
+  if (objects == 1) {
+    v->tracker_ = std::make_unique<pipeline::RegistrationStage>(cal.ir, v->scene_.layout);
+    tracker = v->tracker_.get();
+  } else {
+    v->objects_tracker_ = std::make_unique<pipeline::ObjectsRegistrationStage>(cal.ir, v->layouts_);
+    tracker = v->objects_tracker_.get();
+  }
   const double record_s = options.seconds > 0 ? options.seconds : 3600;
-  v->probe_ = std::make_unique<TruthProbe>(*v->tracker_, *v->sim_, v->scene_.layout,
+  v->probe_ = std::make_unique<TruthProbe>(*tracker, *v->sim_, v->scene_.layout,
                                            static_cast<std::size_t>(record_s * world.frame_rate_hz) + 16);
-  v->projection_ = std::make_unique<pipeline::CrosshairStage>(cal.projector, cal.projector_from_left, v->scene_.layout);
+  if (objects > 1) {
+    std::vector<const markers::MarkerLayout*> further;
+    std::vector<std::function<geometry::RigidTransform(MonoNs)>> truth_at;
+    const sim::SimRig& simulated = *v->sim_;
+    for (std::size_t k = 1; k < objects; ++k) {
+      further.push_back(&v->layouts_[k]);
+      const sim::Trajectory& t = v->further_trajectories_[k - 1];
+      truth_at.emplace_back([&simulated, &t](MonoNs at) {
+        return t.at(static_cast<double>(at - simulated.timing().start_ns) * 1e-9);
+      });
+    }
+    v->probe_->score_further(further, std::move(truth_at));
+  }
+  v->projection_ = std::make_unique<pipeline::CrosshairStage>(cal.projector, cal.projector_from_left, v->layouts_);
   hal::Rig rig = v->sim_->rig();
   pipeline::ProjectionStage* projection = v->projection_.get();
   if (options.compensation) {
@@ -146,6 +209,7 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
   // near it, not about the model's origin.
   pipeline::ApplianceConfig loop = config;
   loop.prediction.centre_model = pipeline::layout_centroid(v->scene_.layout);
+  for (std::size_t k = 1; k < objects; ++k) loop.object_centres.push_back(pipeline::layout_centroid(v->layouts_[k]));
   v->appliance_ = std::make_unique<pipeline::Appliance>(rig, *v->photon_, *v->photon_, loop);
   return v;
 }

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "app/eval/pose_verdict.hpp"
 #include "app/pipeline/appliance.hpp"
 #include "app/pipeline/compensation_inputs.hpp"
 #include "app/pipeline/crosshair_stage.hpp"
@@ -59,26 +60,45 @@ class TruthProbe final : public pipeline::PoseStage {
     errors_.assign(max_frames, -1.0f);
   }
   pipeline::PoseSample track(const pipeline::FramePair& frames) override {
-    pipeline::PoseSample s = inner_.track(frames);
-    const std::size_t i = count_.load(std::memory_order_relaxed);
-    if (i < errors_.size()) {
-      float e = -1;
-      if (s.state == pipeline::TrackState::tracking) {
-        const geometry::RigidTransform truth = sim_.pose_at(frames.left.exposure_start_ns), est = s.pose();
-        double sum = 0;
-        for (const auto& m : layout_.markers) sum += (est.apply(m.centre) - truth.apply(m.centre)).norm();
-        e = static_cast<float>(sum / static_cast<double>(std::max<std::size_t>(1, layout_.markers.size())));
-        last_error_.store(e, std::memory_order_relaxed);
-        if (projection_) {
-          const Misregistration m = misregistration(*projection_, layout_, est, truth);
-          misregistration_mm_[i] = static_cast<float>(m.mm);
-          misregistration_px_[i] = static_cast<float>(m.px);
-        }
-      }
-      errors_[i] = e;
-      count_.store(i + 1, std::memory_order_release);
-    }
+    const pipeline::PoseSample s = inner_.track(frames);
+    record(s, frames);
     return s;
+  }
+  [[nodiscard]] std::size_t objects() const noexcept override { return inner_.objects(); }
+  void track_objects(const pipeline::FramePair& frames, std::span<pipeline::PoseSample> out) override {
+    inner_.track_objects(frames, out);
+    record(out[0], frames);
+    for (std::size_t k = 1; k < out.size() && k - 1 < further_.size(); ++k) {
+      FurtherObject& o = further_[k - 1];
+      ++o.score.frames;
+      if (out[k].state != pipeline::TrackState::tracking) continue;
+      const double e = mean_marker_error(*o.layout, out[k].pose(), o.truth_at(frames.left.exposure_start_ns));
+      if (e > kWrongPoseMm) {
+        ++o.score.wrong;
+        continue;
+      }
+      ++o.score.tracked;
+      o.score.error_sum_mm += e;
+    }
+  }
+  // Objects 1, 2, ... of a loop that tracks several: each one's layout and true
+  // pose at a time; before run(). Their poses are scored as the first's, by the
+  // mean marker error (over kWrongPoseMm: wrong).
+  struct ObjectScore {
+    std::uint64_t frames = 0, tracked = 0, wrong = 0;
+    double error_sum_mm = 0;
+  };
+  void score_further(const std::vector<const markers::MarkerLayout*>& layouts,
+                     std::vector<std::function<geometry::RigidTransform(MonoNs)>> truth_at) {
+    further_.clear();
+    for (std::size_t k = 0; k < layouts.size() && k < truth_at.size(); ++k)
+      further_.push_back({layouts[k], std::move(truth_at[k]), {}});
+  }
+  // Read after the loop stopped.
+  [[nodiscard]] std::vector<ObjectScore> further_scores() const {
+    std::vector<ObjectScore> out;
+    for (const FurtherObject& o : further_) out.push_back(o.score);
+    return out;
   }
   [[nodiscard]] std::vector<float> errors() const {
     return {errors_.begin(), errors_.begin() + static_cast<std::ptrdiff_t>(count_.load())};
@@ -102,6 +122,35 @@ class TruthProbe final : public pipeline::PoseStage {
   [[nodiscard]] std::size_t count() const { return count_.load(std::memory_order_acquire); }
 
  private:
+  struct FurtherObject {
+    const markers::MarkerLayout* layout;
+    std::function<geometry::RigidTransform(MonoNs)> truth_at;
+    ObjectScore score;
+  };
+  static double mean_marker_error(const markers::MarkerLayout& layout, const geometry::RigidTransform& est,
+                                  const geometry::RigidTransform& truth) {
+    double sum = 0;
+    for (const auto& m : layout.markers) sum += (est.apply(m.centre) - truth.apply(m.centre)).norm();
+    return sum / static_cast<double>(std::max<std::size_t>(1, layout.markers.size()));
+  }
+  void record(const pipeline::PoseSample& s, const pipeline::FramePair& frames) {
+    const std::size_t i = count_.load(std::memory_order_relaxed);
+    if (i >= errors_.size()) return;
+    float e = -1;
+    if (s.state == pipeline::TrackState::tracking) {
+      const geometry::RigidTransform truth = sim_.pose_at(frames.left.exposure_start_ns), est = s.pose();
+      e = static_cast<float>(mean_marker_error(layout_, est, truth));
+      last_error_.store(e, std::memory_order_relaxed);
+      if (projection_) {
+        const Misregistration m = misregistration(*projection_, layout_, est, truth);
+        misregistration_mm_[i] = static_cast<float>(m.mm);
+        misregistration_px_[i] = static_cast<float>(m.px);
+      }
+    }
+    errors_[i] = e;
+    count_.store(i + 1, std::memory_order_release);
+  }
+
   pipeline::PoseStage& inner_;
   const sim::SimRig& sim_;
   const markers::MarkerLayout& layout_;
@@ -110,6 +159,7 @@ class TruthProbe final : public pipeline::PoseStage {
   std::atomic<float> last_error_{-1.0f};
   std::optional<ProjectionGeometry> projection_;
   std::vector<float> misregistration_mm_, misregistration_px_;
+  std::vector<FurtherObject> further_;  // sized before run(); the loop only writes their scores
 };
 
 // Scores each projected frame when it is shown (the vblank the loop presents it
@@ -136,7 +186,39 @@ class PhotonProbe final : public pipeline::PoseStage, public pipeline::Projectio
     if (s.state == pipeline::TrackState::tracking) last_tracked_ = s;
     return s;
   }
+  [[nodiscard]] std::size_t objects() const noexcept override { return tracker_.objects(); }
+  void track_objects(const pipeline::FramePair& frames, std::span<pipeline::PoseSample> out) override {
+    tracker_.track_objects(frames, out);
+    if (out[0].state == pipeline::TrackState::tracking) last_tracked_ = out[0];
+  }
   void project(const pipeline::PoseSample& pose, bool neutral, const hal::BackBuffer& out) override {
+    score(pose, neutral);
+    projection_.project(pose, neutral, out);
+    if (score_frame_) score_frame_(pose, out);
+  }
+  // Several objects: the first is scored, all are drawn.
+  void project_objects(std::span<const pipeline::PoseSample> poses, bool neutral,
+                       const hal::BackBuffer& out) override {
+    score(poses[0], neutral);
+    projection_.project_objects(poses, neutral, out);
+    if (score_frame_) score_frame_(poses[0], out);
+  }
+  void observe(const hal::FrameView& rgb) override { projection_.observe(rgb); }
+  void presented(MonoNs vblank_ns) override { projection_.presented(vblank_ns); }
+  // Called with each frame the projection stage wrote and the pose it was drawn
+  // for (an evaluation's own scoring of what was projected); before run().
+  void score_frames_with(std::function<void(const pipeline::PoseSample&, const hal::BackBuffer&)> score) {
+    score_frame_ = std::move(score);
+  }
+
+  // Per presented frame from the first with a pose, in order (-1: neutral, or not scored).
+  [[nodiscard]] std::vector<float> photon_mm() const { return upto(measured_mm_); }
+  [[nodiscard]] std::vector<float> photon_predicted_mm() const { return upto(given_mm_); }
+  // The measured pose of each shown frame against the truth at its own exposure.
+  [[nodiscard]] std::vector<float> exposure_mm() const { return upto(exposure_mm_); }
+
+ private:
+  void score(const pipeline::PoseSample& pose, bool neutral) {
     const std::size_t i = count_.load(std::memory_order_relaxed);
     const bool scored = !neutral && pose.display_ns != 0 &&
                         (pose.state == pipeline::TrackState::tracking || pose.state == pipeline::TrackState::held);
@@ -158,24 +240,7 @@ class PhotonProbe final : public pipeline::PoseStage, public pipeline::Projectio
       }
       count_.store(i + 1, std::memory_order_release);
     }
-    projection_.project(pose, neutral, out);
-    if (score_frame_) score_frame_(pose, out);
   }
-  void observe(const hal::FrameView& rgb) override { projection_.observe(rgb); }
-  void presented(MonoNs vblank_ns) override { projection_.presented(vblank_ns); }
-  // Called with each frame the projection stage wrote and the pose it was drawn
-  // for (an evaluation's own scoring of what was projected); before run().
-  void score_frames_with(std::function<void(const pipeline::PoseSample&, const hal::BackBuffer&)> score) {
-    score_frame_ = std::move(score);
-  }
-
-  // Per presented frame from the first with a pose, in order (-1: neutral, or not scored).
-  [[nodiscard]] std::vector<float> photon_mm() const { return upto(measured_mm_); }
-  [[nodiscard]] std::vector<float> photon_predicted_mm() const { return upto(given_mm_); }
-  // The measured pose of each shown frame against the truth at its own exposure.
-  [[nodiscard]] std::vector<float> exposure_mm() const { return upto(exposure_mm_); }
-
- private:
   [[nodiscard]] std::vector<float> upto(const std::vector<float>& v) const {
     return {v.begin(), v.begin() + static_cast<std::ptrdiff_t>(std::min(count_.load(), v.size()))};
   }
@@ -222,6 +287,14 @@ struct VirtualApplianceOptions {
   // The compensation's occlusion mask (CompensatorOptions::occlusion_spread): as
   // the appliance ships it (off) when negative, else this spread (0: off).
   float occlusion_spread = -1;
+  // Further printed objects in view at once (beyond the paper's one): each a layout
+  // file whose `mesh` names its object. With one, the two stand side by side; with
+  // two or three, in two rows; each sways on its own. The loop tracks them all
+  // (pipeline::ObjectsRegistrationStage: one detection per pair, each ring given
+  // to one object) and paints cross-hairs on each. At most
+  // pipeline::kMaxObjects - 1, and not with compensation (its stage renders one
+  // object).
+  std::vector<std::string> further_layouts;
 };
 
 class VirtualAppliance {
@@ -243,6 +316,10 @@ class VirtualAppliance {
   pipeline::CompensationStage* compensation() noexcept { return compensation_.get(); }
   // What calibration measured for it (the pixel map, V and E); null when off.
   const pipeline::MeasuredProjection* measured() const noexcept { return measured_.get(); }
+  // Every object's layout, the first (scene().layout) first.
+  [[nodiscard]] const std::vector<markers::MarkerLayout>& layouts() const noexcept { return layouts_; }
+  // Objects 1, 2, ...: what they are (their layout files' `mesh`) and how they move.
+  [[nodiscard]] const std::vector<std::string>& further_objects() const noexcept { return further_objects_; }
 
  private:
   VirtualAppliance() = default;
@@ -251,6 +328,10 @@ class VirtualAppliance {
   sim::Scene scene_;
   std::unique_ptr<sim::SimRig> sim_;
   std::unique_ptr<pipeline::RegistrationStage> tracker_;
+  std::unique_ptr<pipeline::ObjectsRegistrationStage> objects_tracker_;  // with further objects
+  std::vector<markers::MarkerLayout> layouts_;
+  std::vector<std::string> further_objects_;
+  std::vector<sim::Trajectory> further_trajectories_;
   std::unique_ptr<TruthProbe> probe_;
   std::unique_ptr<PhotonProbe> photon_;
   std::unique_ptr<pipeline::CrosshairStage> projection_;

@@ -41,7 +41,15 @@ void copy_truncated(char* dst, std::size_t cap, const char* src) {
 }  // namespace
 
 Appliance::Appliance(hal::Rig rig, PoseStage& tracker, ProjectionStage& projection, ApplianceConfig config)
-    : rig_(rig), tracker_(tracker), projection_(projection), config_(config), predictor_(config.prediction) {}
+    : rig_(rig), tracker_(tracker), projection_(projection), config_(config) {
+  const std::size_t n = std::clamp<std::size_t>(tracker_.objects(), 1, kMaxObjects);
+  predictors_.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    PosePredictorConfig c = config_.prediction;
+    if (k > 0 && k - 1 < config_.object_centres.size()) c.centre_model = config_.object_centres[k - 1];
+    predictors_.emplace_back(c);
+  }
+}
 
 void Appliance::publish_loss(Mailbox<CameraFault>& faults, std::atomic<MonoNs>& back, const char* name,
                              const Status& why) {
@@ -160,9 +168,13 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
   if (config_.realtime) apply_realtime(config_.process_rt, "process", process_rt_note_);
   const auto period = static_cast<MonoNs>(1e9 / config_.frame_rate_hz);
   const auto hold = static_cast<MonoNs>(config_.hold_pose_s * 1e9);
-  PoseSample last_good;
-  bool have_good = false;
-  MonoNs last_good_at = 0;
+  // Per object: its pose this frame, the last one tracked and when.
+  const std::size_t n = predictors_.size();
+  std::array<PoseSample, kMaxObjects> poses{}, last_good{};
+  std::array<bool, kMaxObjects> have_good{};
+  std::array<MonoNs, kMaxObjects> last_good_at{};
+  ObjectPoses published;
+  published.count = static_cast<std::uint32_t>(n);
   MonoNs last_vblank = 0;
   std::uint64_t presented = 0;
   bool rgb_down = false;  // the RGB camera said device_lost and has given no frame since
@@ -180,34 +192,46 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
       }
       newest = p;
     }
-    PoseSample pose;
+    bool any_tracked = false;
+    for (std::size_t k = 0; k < n; ++k) poses[k] = PoseSample{};
     if (newest) {
-      pose = tracker_.track(*newest);
+      tracker_.track_objects(*newest, std::span(poses.data(), n));
       const MonoNs t1 = monotonic_now_ns();
       stats_.track_ms.add(t1 - t0);
       if (live_ != nullptr) live_->offer_ir(newest->left, presented, t1);
       while (!done_.push(*newest)) std::this_thread::yield();
-      if (pose.state == TrackState::tracking) {
-        last_good = pose;
-        have_good = true;
-        last_good_at = t1;
-        ++stats_.tracked;
+      for (std::size_t k = 0; k < n; ++k) {
+        if (poses[k].state != TrackState::tracking) continue;
+        last_good[k] = poses[k];
+        have_good[k] = true;
+        last_good_at[k] = t1;
+        ++stats_.objects_tracked[k];
+        any_tracked = true;
       }
+      if (any_tracked) ++stats_.tracked;
     }
     const MonoNs now = monotonic_now_ns();
-    if (pose.state != TrackState::tracking && have_good && now - last_good_at <= hold) {
-      pose = last_good;
-      pose.state = TrackState::held;
-    }
-    const bool neutral = pose.state != TrackState::tracking && pose.state != TrackState::held;
-    if (pose.state == TrackState::tracking || pose.state == TrackState::held) poses_.publish(pose);
-    if (newest && pose.state == TrackState::tracking) predictor_.update(pose);
     // This frame is presented before the next vblank and shown from it: one period
     // after the last, or a whole number of periods later when this frame is late.
     MonoNs show_at = last_vblank != 0 ? last_vblank + period : now + period;
     while (show_at < now) show_at += period;
-    pose.display_ns = show_at;
-    if (config_.predict && !neutral) pose = predictor_.predict(pose, show_at);
+    bool neutral = true;
+    for (std::size_t k = 0; k < n; ++k) {
+      PoseSample& pose = poses[k];
+      // Each object is held on its own: one lost does not blank the others.
+      if (pose.state != TrackState::tracking && have_good[k] && now - last_good_at[k] <= hold) {
+        pose = last_good[k];
+        pose.state = TrackState::held;
+      }
+      const bool shown = pose.state == TrackState::tracking || pose.state == TrackState::held;
+      neutral = neutral && !shown;
+      published.pose[k] = pose;  // as measured (or held), before the prediction
+      if (k == 0 && shown) poses_.publish(pose);
+      if (newest && pose.state == TrackState::tracking) predictors_[k].update(pose);
+      pose.display_ns = show_at;
+      if (config_.predict && shown) pose = predictors_[k].predict(pose, show_at);
+    }
+    if (!neutral) object_poses_.publish(published);
 
     auto buffer = rig_.out->acquire();
     if (!buffer) {
@@ -223,7 +247,7 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
       break;
     }
     const MonoNs t2 = monotonic_now_ns();
-    projection_.project(pose, neutral, *buffer);
+    projection_.project_objects(std::span<const PoseSample>(poses.data(), n), neutral, *buffer);
     const MonoNs t3 = monotonic_now_ns();
     stats_.project_ms.add(t3 - t2);
     if (live_ != nullptr) live_->offer_projector(*buffer, presented, t3);
@@ -251,7 +275,7 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
     projection_.presented(vblank);
     if (last_vblank != 0) stats_.period_jitter_ms.add(std::abs(vblank - last_vblank - period));
     last_vblank = vblank;
-    if (newest && pose.state == TrackState::tracking) stats_.latency_ms.add(vblank - newest->left.exposure_start_ns);
+    if (newest && any_tracked) stats_.latency_ms.add(vblank - newest->left.exposure_start_ns);
     ++presented;
     progress_.store(presented, std::memory_order_relaxed);
     MonoNs observe_ns = 0;

@@ -44,6 +44,10 @@ struct ApplianceConfig {
   // instead of the pose at the IR exposure.
   bool predict = true;
   PosePredictorConfig prediction;
+  // With several objects (PoseStage::objects() > 1): the centre each further
+  // object turns about (model frame, its layout's centroid), objects 1, 2, ...;
+  // one not given takes prediction.centre_model.
+  std::vector<Eigen::Vector3d> object_centres;
   // Steady-state allocation window: count heap allocations (whole process) from
   // frame `allocation_window_start` for `allocation_window_frames` frames (0 = off).
   // Needs fabmark_allocation_counter linked into the executable.
@@ -59,7 +63,8 @@ struct ApplianceStats {
   std::uint64_t frames_presented = 0;
   std::uint64_t neutral_frames = 0;
   std::uint64_t deadline_misses = 0;  // processing longer than one period
-  std::uint64_t tracked = 0;
+  std::uint64_t tracked = 0;                          // frames with any object tracked
+  std::array<std::uint64_t, kMaxObjects> objects_tracked{};  // per object
   DurationHistogram track_ms;
   DurationHistogram project_ms;
   DurationHistogram present_ms;  // the frame handed to the driver (queued for the flip)
@@ -97,8 +102,10 @@ class Appliance {
   // or the projector is lost. Safe to call once.
   Status run(const std::atomic<bool>& stop, std::uint64_t max_frames = 0);
 
-  // The newest pose, from any thread.
+  // The newest pose (the first object's), from any thread.
   [[nodiscard]] bool latest_pose(PoseSample& out) const noexcept { return poses_.read(out); }
+  // Every object's, from any thread.
+  [[nodiscard]] bool latest_poses(ObjectPoses& out) const noexcept { return object_poses_.read(out); }
   // Frames presented so far, from any thread: the loop's progress (the daemon's
   // watchdog is fed only while this grows).
   [[nodiscard]] std::uint64_t progress() const noexcept { return progress_.load(std::memory_order_relaxed); }
@@ -144,11 +151,12 @@ class Appliance {
   PoseStage& tracker_;
   ProjectionStage& projection_;
   ApplianceConfig config_;
-  PosePredictor predictor_;  // the process thread's only
+  std::vector<PosePredictor> predictors_;  // one per object; the process thread's only
   LiveView* live_ = nullptr;
   SpscRing<FramePair, 4> captured_;
   SpscRing<FramePair, 16> done_;
   Mailbox<PoseSample> poses_;
+  Mailbox<ObjectPoses> object_poses_;
   Mailbox<CameraFault> camera_faults_;
   Mailbox<CameraFault> rgb_faults_;
   ApplianceStats stats_;

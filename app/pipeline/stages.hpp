@@ -4,7 +4,9 @@
 // loop's processing thread, gets preallocated buffers, and must not allocate.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <span>
 
 #include "app/geometry/rigid_transform.hpp"
 #include "hal/frame.hpp"
@@ -49,10 +51,23 @@ struct PoseSample {
   }
 };
 
+// Several printed objects at once (beyond the paper's one): the most a loop tracks.
+inline constexpr std::size_t kMaxObjects = 4;
+
+// Every object's newest pose, in the layouts' order (fixed size: a Mailbox value).
+struct ObjectPoses {
+  std::uint32_t count = 0;
+  std::array<PoseSample, kMaxObjects> pose;
+};
+
 class PoseStage {
  public:
   virtual ~PoseStage() = default;
   virtual PoseSample track(const FramePair& frames) = 0;
+  // How many objects track_objects() answers for (1 to kMaxObjects).
+  [[nodiscard]] virtual std::size_t objects() const noexcept { return 1; }
+  // Every object's pose from one pair, into out[0, objects()).
+  virtual void track_objects(const FramePair& frames, std::span<PoseSample> out) { out[0] = track(frames); }
 };
 
 class ProjectionStage {
@@ -61,6 +76,11 @@ class ProjectionStage {
   // Fills the projector's back buffer for this pose (or a neutral frame when the
   // pose is lost and the hold time passed).
   virtual void project(const PoseSample& pose, bool neutral, const hal::BackBuffer& out) = 0;
+  // Several objects in one frame: each pose shown unless its state is neither
+  // tracking nor held; `neutral` when none is. One object: project().
+  virtual void project_objects(std::span<const PoseSample> poses, bool neutral, const hal::BackBuffer& out) {
+    project(poses[0], neutral, out);
+  }
   // A frame from the RGB camera, for the closed loop (its exposure_start_ns says
   // which projector frame it saw).
   virtual void observe(const hal::FrameView& rgb) = 0;

@@ -37,8 +37,10 @@ void VirtualRig::set_pose(const geometry::RigidTransform& model_to_left) {
   std::fill(fresh_.begin(), fresh_.end(), false);
 }
 
-std::size_t VirtualRig::add_object(render::SceneObject object) {
-  others_.push_back({printed(std::move(object), rig_.print), pose_});
+std::size_t VirtualRig::add_object(render::SceneObject object,
+                                   std::function<geometry::RigidTransform(double)> motion) {
+  const geometry::RigidTransform at = motion ? motion(time_s_) : pose_;
+  others_.push_back({printed(std::move(object), rig_.print), at, std::move(motion)});
   other_surfaces_.resize(surfaces_.size());
   std::fill(fresh_.begin(), fresh_.end(), false);
   return others_.size();
@@ -64,7 +66,13 @@ void VirtualRig::set_occluder(std::optional<Occluder> occluder) {
 
 void VirtualRig::set_time(double t_s) {
   time_s_ = t_s;
-  if (occluder_) std::fill(fresh_.begin(), fresh_.end(), false);
+  bool moved = false;
+  for (Other& other : others_) {
+    if (!other.motion) continue;
+    other.pose = other.motion(t_s);
+    moved = true;
+  }
+  if (occluder_ || moved) std::fill(fresh_.begin(), fresh_.end(), false);
 }
 
 void VirtualRig::set_exposure(const std::function<geometry::RigidTransform(double)>& pose_at, double t_s) {

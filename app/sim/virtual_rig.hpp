@@ -53,9 +53,11 @@ class VirtualRig {
   // Several printed objects in view at once: a further object, printed by the
   // world's printer like the first, drawn into every camera's view where it is
   // nearer than the others (standing still at its own pose; the first object's
-  // motion blur and printed surface are the first object's alone). Returns its
-  // index; the first object is 0.
-  std::size_t add_object(render::SceneObject object);
+  // motion blur and printed surface are the first object's alone). With `motion`
+  // (its pose, model -> IR-left, at a time in seconds) it follows that at the time
+  // set_exposure() or set_time() gives. Returns its index; the first object is 0.
+  std::size_t add_object(render::SceneObject object,
+                         std::function<geometry::RigidTransform(double)> motion = {});
   [[nodiscard]] std::size_t object_count() const noexcept { return 1 + others_.size(); }
   void set_pose(std::size_t object, const geometry::RigidTransform& model_to_left);
   [[nodiscard]] const geometry::RigidTransform& pose(std::size_t object) const noexcept {
@@ -130,6 +132,7 @@ class VirtualRig {
   struct Other {
     render::SceneObject object;
     geometry::RigidTransform pose;  // model -> IR-left
+    std::function<geometry::RigidTransform(double)> motion;
   };
   std::vector<Other> others_;
   std::vector<render::SurfaceBuffer> other_surfaces_;  // per camera: one further object rendered alone

@@ -211,6 +211,21 @@ TEST(CommandsCli, EvalOcclusionCountsEveryFrameAndGivesNoWrongPose) {
   EXPECT_EQ(run_fabmark("eval occlusion --radius-mm 0").status, 2);
 }
 
+// Two objects moving side by side for half a second: every object-frame is
+// counted, no pose is wrong and no ring is given to the wrong object (the eval's
+// targets); a count beyond the objects there are is refused.
+TEST(CommandsCli, EvalObjectsGivesNoRingToTheWrongObject) {
+  const auto r = run_fabmark("eval objects --counts 2 --seconds 0.5 --json", false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(json_number(r.out, "object_frames"), 2 * 15) << r.out;  // 0.5 s at 30 Hz, two objects
+  EXPECT_EQ(json_number(r.out, "wrong_poses"), 0) << r.out;
+  EXPECT_EQ(json_number(r.out, "wrong_assignments"), 0) << r.out;
+  EXPECT_GT(json_number(r.out, "pose_rate_pct"), 0) << r.out;
+  const auto bad = run_fabmark("eval objects --counts 5");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("each count is 1 to 4"), std::string::npos) << bad.out;
+}
+
 TEST(CommandsCli, LayoutSpreadAndInfo) {
   ScratchDir tmp("fabmark_layout_cli_");
   const auto r = run_fabmark("layout spread --object cone --markers 12 --size 10 -o " + tmp.path("l.yaml"));
