@@ -139,11 +139,12 @@ RunSummary loop_summary(const pipeline::ApplianceStats& st, double elapsed, doub
 // truth (a real rig has none), the summary in the report folder.
 int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::string& layout, double seconds,
                    double rate, const std::string& out, bool json, bool compensation, markers::Appearance appearance,
-                   const TextureChoice& texture) {
+                   const TextureChoice& texture, const std::vector<std::string>& further_layouts) {
   HardwareApplianceOptions o;
   o.rig = std::move(file);
   o.rig_name = rig_name;
   o.layout_path = layout;
+  o.further_layout_paths = further_layouts;
   o.compensation = compensation;
   o.appearance = appearance;
   o.texture = texture.texture;
@@ -190,7 +191,14 @@ int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::st
   const auto& st = appliance.stats();
   RunSummary summary = loop_summary(st, elapsed, h.rate_hz());
   summary.tracked_fraction =
-      st.pairs_captured > 0 ? static_cast<double>(st.tracked) / static_cast<double>(st.pairs_captured) : 0;
+      st.pairs_captured > 0 ? static_cast<double>(st.objects_tracked[0]) / static_cast<double>(st.pairs_captured) : 0;
+  // On devices there is no truth: each further object's share of tracked pairs alone.
+  for (std::size_t k = 1; k < h.layouts().size() && k < pipeline::kMaxObjects; ++k)
+    summary.further.push_back({further_layouts[k - 1],
+                               st.pairs_captured > 0 ? static_cast<double>(st.objects_tracked[k]) /
+                                                           static_cast<double>(st.pairs_captured)
+                                                     : 0,
+                               -1, 0});
   for (const Status& s : {write_file_atomic(out + "/summary.txt", summary_text(summary)),
                           write_file_atomic(out + "/summary.json", summary_json(summary) + "\n")}) {
     if (!s) {
@@ -267,7 +275,7 @@ int cmd_run(int argc, char** argv) {
   const std::string rig_name = chosen->name;
   if (file->devices) {
     return run_on_devices(std::move(*file), rig_name, args->get("layout", ""), *seconds, *rate, out, args->has("json"),
-                          compensation, appearance, *texture);
+                          compensation, appearance, *texture, split_list(args->get("further-objects", "")));
   }
   auto desc = Result<rig::VirtualWorld>(rig::virtual_world(*file));
   if (*rate > 0) desc->frame_rate_hz = *rate;

@@ -6,6 +6,7 @@
 #include <optional>
 #include <vector>
 
+#include "app/cli/args.hpp"
 #include "app/cli/daemon_config_schema.hpp"
 #include "app/cli/texture_option.hpp"
 #include "app/rig/yaml_file.hpp"
@@ -43,6 +44,9 @@ Result<DaemonConfig> parse_config(const std::string& text, const std::string& pa
     FABMARK_TRY(f.text("rig_file", c.rig));
   }
   FABMARK_TRY(f.text("layout", c.layout));
+  std::string further;
+  FABMARK_TRY(f.text("further_layouts", further));
+  c.further_layouts = split_list(further);
   FABMARK_TRY(f.text("object", c.object));
   std::string appearance = "naive";
   FABMARK_TRY(f.text("appearance", appearance));

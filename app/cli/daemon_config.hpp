@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "app/compensation/surface_texture.hpp"
 #include "app/compensation/texture_library.hpp"
@@ -17,6 +18,7 @@ namespace fabmark::cli {
 struct DaemonConfig {
   std::string rig = "virtual";
   std::string layout;
+  std::vector<std::string> further_layouts;  // further printed objects' layout files
   std::string object = "cone";
   markers::Appearance appearance = markers::Appearance::naive;
   compensation::SurfaceTexture texture;

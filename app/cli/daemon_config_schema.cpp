@@ -20,6 +20,12 @@ constexpr yaml::Key kKeys[] = {
      {},
      "the evenly spread layout (virtual rig only)",
      "the printed object's marker layout (`fabmark layout`, `fabmark place`); required on devices"},
+    {"further_layouts",
+     T::text,
+     {},
+     "none",
+     "further printed objects tracked beside the first, their layout files separated by commas (up to 3; each "
+     "layout's `mesh` names its object; cross-hairs only, not with `compensation`)"},
     {"object", T::text, {}, "`cone`", "the virtual rig's object: `cone`, `bunny` or a mesh file"},
     {"appearance",
      T::text,

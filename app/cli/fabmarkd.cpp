@@ -106,6 +106,7 @@ Result<Assembled> assemble(const cli::DaemonConfig& c, bool& devices_failed) {
     o.rig = std::move(file);
     o.rig_name = name;
     o.layout_path = c.layout;
+    o.further_layout_paths = c.further_layouts;
     o.compensation = c.compensation;
     o.appearance = c.appearance;
     o.texture = c.texture;
@@ -130,6 +131,7 @@ Result<Assembled> assemble(const cli::DaemonConfig& c, bool& devices_failed) {
   o.seconds = 0;
   o.object = c.object;
   o.layout_path = c.layout;
+  o.further_layouts = c.further_layouts;
   o.appearance = c.appearance;
   o.seed = static_cast<std::uint64_t>(c.seed);
   o.compensation = c.compensation;

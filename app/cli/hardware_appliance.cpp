@@ -38,14 +38,27 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
                          "--layout)");
   auto layout = markers::read_layout(options.layout_path);
   if (!layout) return layout.status();
-  h->layout_ = std::move(*layout);
+  h->layouts_.push_back(std::move(*layout));
+  if (options.further_layout_paths.size() + 1 > pipeline::kMaxObjects)
+    return Status::error(ErrorCode::invalid_argument, "%zu further objects: the loop tracks at most %zu objects",
+                         options.further_layout_paths.size(), pipeline::kMaxObjects);
+  if (!options.further_layout_paths.empty() && options.compensation)
+    return Status::error(ErrorCode::unsupported,
+                         "several objects with compensation: the compensation stage renders one object; track the "
+                         "further objects with cross-hairs (compensation off)");
+  for (const std::string& path : options.further_layout_paths) {
+    auto further = markers::read_layout(path);
+    if (!further) return further.status();
+    h->layouts_.push_back(std::move(*further));
+  }
+  const markers::MarkerLayout& first = h->layouts_.front();
 
   if (options.compensation) {
     // The stage's inputs, read before any device opens so a missing calibration is
     // reported without touching the hardware: the printed object's mesh (the
     // layout names it), the pixel map and V, E that calibrate rig measured.
     auto mesh =
-        markers::load_object(h->layout_.mesh, options.bunny_ply.empty() ? data_file("bunny.ply") : options.bunny_ply);
+        markers::load_object(first.mesh, options.bunny_ply.empty() ? data_file("bunny.ply") : options.bunny_ply);
     if (!mesh)
       return Status(mesh.status()).prefix("%s: the object's mesh (the layout's 'mesh'): ", options.layout_path.c_str());
     h->mesh_ = std::move(*mesh);
@@ -75,29 +88,34 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
   config.frame_rate_hz = h->rate_hz_;
   const rig::StrobeDevice& s = *options.rig.devices->strobe;
   config.strobe = hal::StrobePulse{ms_to_ns(s.width_ms), ms_to_ns(s.delay_ms)};
-  h->tracker_ = std::make_unique<pipeline::RegistrationStage>(cal->ir, h->layout_);
+  if (h->layouts_.size() == 1)
+    h->tracker_ = std::make_unique<pipeline::RegistrationStage>(cal->ir, first);
+  else
+    h->tracker_ = std::make_unique<pipeline::ObjectsRegistrationStage>(cal->ir, h->layouts_);
   hal::Rig rig = d.rig();
   pipeline::ProjectionStage* projection = nullptr;
   if (options.compensation) {
     FABMARK_TRY(same_size(file, "rgb", d.rgb()->mode(), cal->rgb));
     FABMARK_TRY(pipeline::rgb_format_supported(d.rgb()->mode().format, "rgb"));
-    pipeline::CompensationStageConfig cc = pipeline::compensation_stage_config(*cal, h->layout_, options.appearance);
+    pipeline::CompensationStageConfig cc = pipeline::compensation_stage_config(*cal, first, options.appearance);
     cc.texture = options.texture;
     cc.textures = options.textures;
     auto stage = pipeline::CompensationStage::create(h->mesh_, h->measured_->map, h->measured_->mixing, cc);
     if (!stage)
       return Status(stage.status())
-          .prefix("%s: the object's mesh '%s': ", options.layout_path.c_str(), h->layout_.mesh.c_str());
+          .prefix("%s: the object's mesh '%s': ", options.layout_path.c_str(), first.mesh.c_str());
     h->compensation_ = std::move(*stage);
     projection = h->compensation_.get();
   } else {
-    h->projection_ = std::make_unique<pipeline::CrosshairStage>(cal->projector, cal->projector_from_left, h->layout_);
+    h->projection_ = std::make_unique<pipeline::CrosshairStage>(cal->projector, cal->projector_from_left, h->layouts_);
     rig.rgb = nullptr;  // the cross-hair projection does not observe the RGB camera
     projection = h->projection_.get();
   }
   // The predictor follows the markers' centroid: the object turns about a point
   // near it, not about the model's origin.
-  config.prediction.centre_model = pipeline::layout_centroid(h->layout_);
+  config.prediction.centre_model = pipeline::layout_centroid(first);
+  for (std::size_t k = 1; k < h->layouts_.size(); ++k)
+    config.object_centres.push_back(pipeline::layout_centroid(h->layouts_[k]));
   h->appliance_ = std::make_unique<pipeline::Appliance>(rig, *h->tracker_, *projection, config);
   return h;
 }

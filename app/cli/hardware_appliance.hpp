@@ -12,6 +12,9 @@
 #include "app/markers/layout.hpp"
 #include "app/pipeline/appliance.hpp"
 #include "app/pipeline/compensation_inputs.hpp"
+#include <string>
+#include <vector>
+
 #include "app/pipeline/crosshair_stage.hpp"
 #include "app/pipeline/registration_stage.hpp"
 #include "app/rig/rig_file.hpp"
@@ -31,6 +34,9 @@ struct HardwareApplianceOptions {
   std::string bunny_ply;                                   // where the bunny's mesh is, if the layout names "bunny"
   double rate_hz = 0;         // 0: the slower of the IR cameras' rate and the projector's refresh
   bool scanout_copy = false;  // the projector's writeback connector attached (DrmProjector::request_scanout_copy)
+  // Further printed objects tracked beside the first, each by its layout file
+  // (pipeline::ObjectsRegistrationStage; cross-hairs on each; not with compensation).
+  std::vector<std::string> further_layout_paths;
 };
 
 class HardwareAppliance {
@@ -47,14 +53,16 @@ class HardwareAppliance {
   HardwareRig& devices() noexcept { return *devices_; }
   // Null when compensation is off.
   pipeline::CompensationStage* compensation() noexcept { return compensation_.get(); }
-  const markers::MarkerLayout& layout() const noexcept { return layout_; }
+  const markers::MarkerLayout& layout() const noexcept { return layouts_.front(); }
+  // Every object's layout, the first first.
+  const std::vector<markers::MarkerLayout>& layouts() const noexcept { return layouts_; }
   double rate_hz() const noexcept { return rate_hz_; }
 
  private:
   HardwareAppliance() = default;
-  markers::MarkerLayout layout_;
+  std::vector<markers::MarkerLayout> layouts_;
   std::unique_ptr<HardwareRig> devices_;
-  std::unique_ptr<pipeline::RegistrationStage> tracker_;
+  std::unique_ptr<pipeline::PoseStage> tracker_;
   std::unique_ptr<pipeline::CrosshairStage> projection_;
   geometry::TriangleMesh mesh_;                             // compensation: the printed object
   std::unique_ptr<pipeline::MeasuredProjection> measured_;  // compensation: the stage refers to its map

@@ -92,8 +92,8 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
                          options.further_layouts.size(), pipeline::kMaxObjects);
   if (!options.further_layouts.empty() && options.compensation)
     return Status::error(ErrorCode::unsupported,
-                         "several objects with compensation: the compensation stage renders one object; run the "
-                         "further objects with cross-hairs (no --compensation)");
+                         "several objects with compensation: the compensation stage renders one object; track the "
+                         "further objects with cross-hairs (compensation off)");
   v->layouts_.push_back(v->scene_.layout);
   std::vector<geometry::TriangleMesh> further_meshes;
   for (const std::string& path : options.further_layouts) {

@@ -57,6 +57,33 @@ TEST(CommandsCli, RunOnTheVirtualRigWritesItsReport) {
     EXPECT_TRUE(std::filesystem::is_regular_file(tmp.path("report") + "/" + f)) << f;
 }
 
+// A second printed object beside the cone (a bunny with its own spread layout):
+// both tracked in the same loop, the second reported on its own; with the
+// compensation, which renders one object, it is refused with the reason.
+TEST(CommandsCli, RunTracksAFurtherObjectBesideTheFirst) {
+  ScratchDir tmp("fabmark_run_objects_cli_");
+  const std::string layout = tmp.path("bunny.yaml");
+  ASSERT_EQ(run_fabmark("layout spread --object bunny --markers 22 --seed 3 -o " + layout).status, 0);
+  const auto r =
+      run_fabmark("run --seconds 2 --rate 20 --json --further-objects " + layout + " --out " + tmp.path("report"), false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto at = r.out.find("\"further_objects\": [{\"object\": ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const std::string further = r.out.substr(at);
+  EXPECT_TRUE(has(further, "(bunny)")) << r.out;
+  // Both stay in view beside each other: most pairs tracked, no wrong pose, each
+  // within a millimetre as the first alone (RunOnTheVirtualRigWritesItsReport).
+  EXPECT_GT(json_number(r.out, "tracked_fraction"), 0.5) << r.out;
+  EXPECT_GT(json_number(further, "tracked_fraction"), 0.5) << r.out;
+  EXPECT_EQ(json_number(further, "wrong_poses"), 0) << r.out;
+  const auto err = further.find("\"pose_error_mm\": {\"mean\": ");
+  ASSERT_NE(err, std::string::npos) << r.out;
+  EXPECT_LT(std::strtod(further.c_str() + err + 26, nullptr), 1.0) << r.out;
+  const auto refused = run_fabmark("run --compensation --further-objects " + layout + " --out " + tmp.path("c"));
+  EXPECT_EQ(refused.status, 1);
+  EXPECT_TRUE(has(refused.out, "the compensation stage renders one object")) << refused.out;
+}
+
 TEST(CommandsCli, RunRefusesBadArguments) {
   ScratchDir tmp("fabmark_run_bad_");
   auto r = run_fabmark("run --rate -5");

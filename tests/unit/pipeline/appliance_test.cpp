@@ -448,6 +448,77 @@ TEST(Appliance, SteadyStateLoopMakesNoHeapAllocationOver1000Frames) {
   EXPECT_EQ(app.stats().steady_state_allocations, 0);
 }
 
+// Two objects: the first is tracked on every pair, the second loses its markers
+// for the pairs in [60, 140). Each is held on its own (the first is never held or
+// lost for the second's sake), the projection stage is handed both every frame,
+// latest_poses() holds both, and the loop allocates nothing meanwhile.
+class TwoObjectStage final : public PoseStage {
+ public:
+  PoseSample track(const FramePair& f) override { return tracked_at(f.index); }
+  [[nodiscard]] std::size_t objects() const noexcept override { return 2; }
+  void track_objects(const FramePair& f, std::span<PoseSample> out) override {
+    out[0] = tracked_at(f.index);
+    out[1] = f.index >= 60 && f.index < 140 ? PoseSample{} : tracked_at(1000.0 + f.index);
+  }
+};
+class TwoObjectRecorder final : public ProjectionStage {
+ public:
+  TwoObjectRecorder() { frames_.reserve(4000); }
+  void project(const PoseSample&, bool, const hal::BackBuffer&) override { ++single_calls_; }
+  void project_objects(std::span<const PoseSample> poses, bool neutral, const hal::BackBuffer&) override {
+    if (frames_.size() < frames_.capacity())
+      frames_.push_back({poses.size(), poses[0].state, poses.size() > 1 ? poses[1].state : TrackState::lost, neutral});
+  }
+  void observe(const hal::FrameView&) override {}
+  struct Frame {
+    std::size_t objects;
+    TrackState first, second;
+    bool neutral;
+  };
+  std::vector<Frame> frames_;
+  int single_calls_ = 0;
+};
+
+TEST(Appliance, SeveralObjectsAreHeldEachOnItsOwnAndAllDrawnInOneFrame) {
+  hal::FakeCamera left(kMode, images()), right(kMode, images());
+  hal::FakeStrobe strobe;
+  hal::FakeProjector projector({64, 32, 4000}, 2, true);
+  TwoObjectStage tracker;
+  TwoObjectRecorder projection;
+  hal::Rig rig{&left, &right, nullptr, &strobe, &projector};
+  ApplianceConfig config = test_config();
+  config.allocation_window_start = 30;
+  config.allocation_window_frames = 400;
+  Appliance app(rig, tracker, projection, config);
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(app.run(stop, 460).is_ok());
+  EXPECT_EQ(projection.single_calls_, 0);
+  int held_second = 0, lost_second = 0, first_not_shown = 0;
+  bool seen = false;
+  for (const auto& f : projection.frames_) {
+    EXPECT_EQ(f.objects, 2u);
+    seen = seen || f.first == TrackState::tracking;
+    if (!seen) continue;  // boot: before the first pair
+    EXPECT_FALSE(f.neutral);
+    first_not_shown += f.first == TrackState::tracking || f.first == TrackState::held ? 0 : 1;
+    held_second += f.second == TrackState::held ? 1 : 0;
+    lost_second += f.second == TrackState::lost ? 1 : 0;
+  }
+  EXPECT_EQ(first_not_shown, 0);
+  // 80 pairs without the second object, held for hold_pose_s (20 ms) and then
+  // not drawn: frames of both kinds.
+  EXPECT_GT(held_second, 0);
+  EXPECT_GT(lost_second, 0);
+  const ApplianceStats& st = app.stats();
+  EXPECT_GT(st.objects_tracked[0], st.objects_tracked[1]);
+  EXPECT_GT(st.objects_tracked[1], 0u);
+  EXPECT_EQ(st.tracked, st.objects_tracked[0]);  // a frame with any object tracked
+  ObjectPoses latest;
+  ASSERT_TRUE(app.latest_poses(latest));
+  EXPECT_EQ(latest.count, 2u);
+  EXPECT_EQ(st.steady_state_allocations, 0);
+}
+
 // The control page's thumbnails cost the loop no allocation either: a live view
 // copying at every frame (period 0), with a reader taking them as fast as it can
 // (the page's server thread, here allocation-free too, so the whole-process
