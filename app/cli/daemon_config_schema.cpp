@@ -25,7 +25,7 @@ constexpr yaml::Key kKeys[] = {
      {},
      "none",
      "further printed objects tracked beside the first, their layout files separated by commas (up to 3; each "
-     "layout's `mesh` names its object; cross-hairs only, not with `compensation`)"},
+     "layout's `mesh` names its object); each gets its cross-hairs, or with `compensation` its texture"},
     {"object", T::text, {}, "`cone`", "the virtual rig's object: `cone`, `bunny` or a mesh file"},
     {"appearance",
      T::text,

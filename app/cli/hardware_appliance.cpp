@@ -42,10 +42,6 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
   if (options.further_layout_paths.size() + 1 > pipeline::kMaxObjects)
     return Status::error(ErrorCode::invalid_argument, "%zu further objects: the loop tracks at most %zu objects",
                          options.further_layout_paths.size(), pipeline::kMaxObjects);
-  if (!options.further_layout_paths.empty() && options.compensation)
-    return Status::error(ErrorCode::unsupported,
-                         "several objects with compensation: the compensation stage renders one object; track the "
-                         "further objects with cross-hairs (compensation off)");
   for (const std::string& path : options.further_layout_paths) {
     auto further = markers::read_layout(path);
     if (!further) return further.status();
@@ -62,6 +58,14 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
     if (!mesh)
       return Status(mesh.status()).prefix("%s: the object's mesh (the layout's 'mesh'): ", options.layout_path.c_str());
     h->mesh_ = std::move(*mesh);
+    for (std::size_t k = 1; k < h->layouts_.size(); ++k) {
+      auto further = markers::load_object(h->layouts_[k].mesh,
+                                          options.bunny_ply.empty() ? data_file("bunny.ply") : options.bunny_ply);
+      if (!further)
+        return Status(further.status())
+            .prefix("%s: the object's mesh (the layout's 'mesh'): ", options.further_layout_paths[k - 1].c_str());
+      h->further_meshes_.push_back(std::move(*further));
+    }
     auto measured = pipeline::read_measured_projection(options.rig, file, *cal);
     if (!measured) return measured.status();
     h->measured_ = std::make_unique<pipeline::MeasuredProjection>(std::move(*measured));
@@ -100,6 +104,7 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
     pipeline::CompensationStageConfig cc = pipeline::compensation_stage_config(*cal, first, options.appearance);
     cc.texture = options.texture;
     cc.textures = options.textures;
+    for (std::size_t k = 1; k < h->layouts_.size(); ++k) cc.further.push_back({h->further_meshes_[k - 1], h->layouts_[k]});
     auto stage = pipeline::CompensationStage::create(h->mesh_, h->measured_->map, h->measured_->mixing, cc);
     if (!stage)
       return Status(stage.status())

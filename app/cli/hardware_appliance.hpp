@@ -35,7 +35,7 @@ struct HardwareApplianceOptions {
   double rate_hz = 0;         // 0: the slower of the IR cameras' rate and the projector's refresh
   bool scanout_copy = false;  // the projector's writeback connector attached (DrmProjector::request_scanout_copy)
   // Further printed objects tracked beside the first, each by its layout file
-  // (pipeline::ObjectsRegistrationStage; cross-hairs on each; not with compensation).
+  // (pipeline::ObjectsRegistrationStage; cross-hairs on each, or each compensated).
   std::vector<std::string> further_layout_paths;
 };
 
@@ -65,6 +65,7 @@ class HardwareAppliance {
   std::unique_ptr<pipeline::PoseStage> tracker_;
   std::unique_ptr<pipeline::CrosshairStage> projection_;
   geometry::TriangleMesh mesh_;                             // compensation: the printed object
+  std::vector<geometry::TriangleMesh> further_meshes_;      // compensation: the further objects
   std::unique_ptr<pipeline::MeasuredProjection> measured_;  // compensation: the stage refers to its map
   std::unique_ptr<pipeline::CompensationStage> compensation_;
   std::unique_ptr<pipeline::Appliance> appliance_;

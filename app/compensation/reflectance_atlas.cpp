@@ -6,12 +6,15 @@
 
 namespace fabmark::compensation {
 
-std::uint32_t surface_key(const Eigen::Vector3f& point_model, const Eigen::Vector3f& origin, float voxel_mm) noexcept {
+std::uint32_t surface_key(const Eigen::Vector3f& point_model, const Eigen::Vector3f& origin, float voxel_mm,
+                          std::uint32_t object) noexcept {
+  // Cells up to 1022, so 1 + the packed cells stays below 2^30 and the object's
+  // two bits above it never carry into nothing (key 0).
   auto cell = [&](int axis) {
     const float f = std::floor((point_model[axis] - origin[axis]) / voxel_mm);
-    return static_cast<std::uint32_t>(std::clamp(f, 0.f, 1023.f));
+    return static_cast<std::uint32_t>(std::clamp(f, 0.f, 1022.f));
   };
-  return 1u + (cell(0) | (cell(1) << 10) | (cell(2) << 20));
+  return 1u + (cell(0) | (cell(1) << 10) | (cell(2) << 20)) + ((object & 3u) << 30);
 }
 
 ReflectanceAtlas::ReflectanceAtlas(int capacity_log2)

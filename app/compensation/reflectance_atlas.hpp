@@ -14,8 +14,11 @@
 namespace fabmark::compensation {
 
 // Key of the model-space voxel containing `point_model` (mm): 10 bits per axis over
-// [origin, origin + 1024 voxel); never 0, which means "no surface".
-std::uint32_t surface_key(const Eigen::Vector3f& point_model, const Eigen::Vector3f& origin, float voxel_mm) noexcept;
+// [origin, origin + 1023 voxel), clamped there; never 0, which means "no surface".
+// `object` (0-3) takes the top two bits: several objects share one memory without
+// their voxels meeting.
+std::uint32_t surface_key(const Eigen::Vector3f& point_model, const Eigen::Vector3f& origin, float voxel_mm,
+                          std::uint32_t object = 0) noexcept;
 
 class ReflectanceAtlas {
  public:

@@ -129,7 +129,7 @@ Status render_target(const ModelView& view, const geometry::PinholeCamera& camer
         t[3 * x + ch] = static_cast<std::uint8_t>(std::clamp(c[ch] * 255.f + 0.5f, 0.f, 255.f));
       }
       d[x] = view.distance_mm[i];
-      k[x] = static_cast<std::int32_t>(surface_key(view.point_model[i], keying.origin, keying.voxel_mm));
+      k[x] = static_cast<std::int32_t>(surface_key(view.point_model[i], keying.origin, keying.voxel_mm, keying.object));
     }
   }
   return Status::ok();

@@ -90,12 +90,8 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
   if (options.further_layouts.size() + 1 > pipeline::kMaxObjects)
     return Status::error(ErrorCode::invalid_argument, "%zu further objects: the loop tracks at most %zu objects",
                          options.further_layouts.size(), pipeline::kMaxObjects);
-  if (!options.further_layouts.empty() && options.compensation)
-    return Status::error(ErrorCode::unsupported,
-                         "several objects with compensation: the compensation stage renders one object; track the "
-                         "further objects with cross-hairs (compensation off)");
   v->layouts_.push_back(v->scene_.layout);
-  std::vector<geometry::TriangleMesh> further_meshes;
+  std::vector<geometry::TriangleMesh>& further_meshes = v->further_meshes_;
   for (const std::string& path : options.further_layouts) {
     auto layout = markers::read_layout(path);
     if (!layout) return layout.status();
@@ -189,12 +185,18 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
                                   v->sim_->trajectory(), v->sim_->timing(), v->sim_->projector(), options.seed + 11);
     if (!rgb) return rgb.status();
     v->rgb_ = std::move(*rgb);
+    for (std::size_t k = 1; k < objects; ++k) {
+      const sim::Trajectory& t = v->further_trajectories_[k - 1];
+      v->rgb_->add_object(render::SceneObject(further_meshes[k - 1], v->layouts_[k], v->scene_.appearance),
+                          [&t](double at) { return t.at(at); });
+    }
     if (occluder != nullptr) v->rgb_->set_occluder(*occluder);
     pipeline::CompensationStageConfig cc =
         pipeline::compensation_stage_config(cal, v->scene_.layout, v->scene_.appearance);
     if (options.occlusion_spread >= 0) cc.options.occlusion_spread = options.occlusion_spread;
     cc.texture = options.texture;
     cc.textures = options.textures;
+    for (std::size_t k = 1; k < objects; ++k) cc.further.push_back({further_meshes[k - 1], v->layouts_[k]});
     auto stage = pipeline::CompensationStage::create(v->scene_.mesh, v->measured_->map, v->measured_->mixing, cc);
     if (!stage) return Status(stage.status()).prefix("the object '%s': ", options.object.c_str());
     v->compensation_ = std::move(*stage);

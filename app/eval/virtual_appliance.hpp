@@ -291,9 +291,8 @@ struct VirtualApplianceOptions {
   // file whose `mesh` names its object. With one, the two stand side by side; with
   // two or three, in two rows; each sways on its own. The loop tracks them all
   // (pipeline::ObjectsRegistrationStage: one detection per pair, each ring given
-  // to one object) and paints cross-hairs on each. At most
-  // pipeline::kMaxObjects - 1, and not with compensation (its stage renders one
-  // object).
+  // to one object) and paints cross-hairs on each, or compensates each in the
+  // same frame. At most pipeline::kMaxObjects - 1.
   std::vector<std::string> further_layouts;
 };
 
@@ -318,8 +317,14 @@ class VirtualAppliance {
   const pipeline::MeasuredProjection* measured() const noexcept { return measured_.get(); }
   // Every object's layout, the first (scene().layout) first.
   [[nodiscard]] const std::vector<markers::MarkerLayout>& layouts() const noexcept { return layouts_; }
-  // Objects 1, 2, ...: what they are (their layout files' `mesh`) and how they move.
+  // Objects 1, 2, ...: what they are (their layout files' `mesh`), their meshes,
+  // and where further object k (0 = object 1) truly is at a time (truth: scoring
+  // and the report's pictures only).
   [[nodiscard]] const std::vector<std::string>& further_objects() const noexcept { return further_objects_; }
+  [[nodiscard]] const std::vector<geometry::TriangleMesh>& further_meshes() const noexcept { return further_meshes_; }
+  [[nodiscard]] geometry::RigidTransform further_pose_at(std::size_t k, MonoNs t) const {
+    return further_trajectories_.at(k).at(static_cast<double>(t - sim_->timing().start_ns) * 1e-9);
+  }
 
  private:
   VirtualAppliance() = default;
@@ -331,6 +336,7 @@ class VirtualAppliance {
   std::unique_ptr<pipeline::ObjectsRegistrationStage> objects_tracker_;  // with further objects
   std::vector<markers::MarkerLayout> layouts_;
   std::vector<std::string> further_objects_;
+  std::vector<geometry::TriangleMesh> further_meshes_;
   std::vector<sim::Trajectory> further_trajectories_;
   std::unique_ptr<TruthProbe> probe_;
   std::unique_ptr<PhotonProbe> photon_;

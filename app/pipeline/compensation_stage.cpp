@@ -67,6 +67,11 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
     past_keys_.create(config.rgb.height, config.rgb.width, CV_32S);
     past_rows_.resize(static_cast<std::size_t>(map.projector_height));
   }
+  for (std::size_t k = 0; k < config.further.size() && k + 1 < kMaxObjects; ++k)
+    further_.push_back(std::make_unique<Further>(config.further[k], config.appearance, config, keying_,
+                                                 static_cast<std::uint32_t>(k + 1), config.rgb.width,
+                                                 config.rgb.height));
+  fit_further_textures();
   // One table lookup per byte on the frame path, identity when the projector is linear.
   for (std::size_t c = 0; c < 3; ++c) {
     for (std::size_t k = 0; k < 256; ++k) {
@@ -75,11 +80,85 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
   }
 }
 
+CompensationStage::Further::Further(const CompensationStageConfig::FurtherObject& object,
+                                    markers::Appearance appearance, const CompensationStageConfig& config,
+                                    const compensation::SurfaceKeying& base, std::uint32_t index, int width,
+                                    int height)
+    : model(object.mesh, object.layout, appearance),
+      uvs(object.mesh),
+      sources{config.textures.get(), &uvs, config.rgb_from_left},
+      keying{base.origin, base.voxel_mm, index},
+      target(height, width, CV_8UC3, cv::Scalar::all(0)),
+      distance(height, width, CV_32F),
+      keys(height, width, CV_32S) {
+  const geometry::Bounds b = object.mesh.bounds();
+  z_min = b.min.z();
+  z_max = b.max.z();
+  view.resize(width, height);
+}
+
+void CompensationStage::fit_further_textures() {
+  for (auto& f : further_) {
+    f->texture = config_.texture;
+    f->texture.fit_to(f->z_min, f->z_max);
+  }
+}
+
+bool CompensationStage::render_objects(std::span<const geometry::RigidTransform> model_to_rgb,
+                                       std::span<const char> shown, render::SurfaceBuffer& view, cv::Mat& target,
+                                       cv::Mat& distance, cv::Mat& keys, cv::Rect* written, cv::Rect& cover) {
+  // The first object not shown is rendered nowhere (behind the camera): an empty
+  // view, whose target clears what the planes held.
+  const geometry::RigidTransform nowhere{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -1e7)};
+  renderer_.render(model_, shown[0] ? model_to_rgb[0] : nowhere, view);
+  const compensation::ModelView mv = model_view(view);
+  if (!compensation::render_target(mv, config_.rgb, config_.texture, keying_, target, distance, keys, sources_, written)
+           .is_ok())
+    return false;
+  cover = mv.cover;
+  const cv::Rect image(0, 0, view.width, view.height);
+  for (std::size_t k = 0; k < further_.size() && k + 1 < shown.size(); ++k) {
+    if (!shown[k + 1]) continue;
+    Further& f = *further_[k];
+    renderer_.render(f.model, model_to_rgb[k + 1], f.view);
+    const compensation::ModelView fv = model_view(f.view);
+    // A texture this object cannot show (an image without its UVs) leaves it dark.
+    if (!compensation::render_target(fv, config_.rgb, f.texture, f.keying, f.target, f.distance, f.keys, f.sources,
+                                     &f.written)
+             .is_ok())
+      continue;
+    const cv::Rect area = fv.cover & image;
+    for (int y = area.y; y < area.y + area.height; ++y) {
+      const float* fd = f.distance.ptr<float>(y);
+      float* d = distance.ptr<float>(y);
+      for (int x = area.x; x < area.x + area.width; ++x) {
+        if (!(fd[x] < d[x])) continue;  // +inf where no surface: the nearer surface stays
+        const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(view.width) + x;
+        d[x] = fd[x];
+        std::memcpy(target.ptr<std::uint8_t>(y) + 3 * x, f.target.ptr<std::uint8_t>(y) + 3 * x, 3);
+        keys.ptr<std::int32_t>(y)[x] = f.keys.ptr<std::int32_t>(y)[x];
+        view.cos_incidence[i] = f.view.cos_incidence[i];
+        view.albedo_visible[i] = f.view.albedo_visible[i];
+      }
+    }
+    cover = cover.empty() ? fv.cover : (cover | fv.cover);
+  }
+  if (written != nullptr) *written = cover;
+  return true;
+}
+
 Status CompensationStage::can_show(const compensation::SurfaceTexture& texture) const noexcept {
   if (texture.image < 0) return Status::ok();
   if (config_.textures == nullptr || config_.textures->at(texture.image) == nullptr)
     return Status::error(ErrorCode::invalid_argument, "texture: image slot %d is not loaded in the stage's library",
                          texture.image);
+  for (std::size_t k = 0; k < further_.size(); ++k) {
+    if (!further_[k]->uvs.has_uvs())
+      return Status::error(ErrorCode::invalid_argument,
+                           "texture %s: further object %zu's mesh has no texture coordinates to map an image by; "
+                           "choose a procedural texture",
+                           config_.textures->image_path(texture.image), k + 1);
+  }
   if (!uvs_.has_uvs())
     return Status::error(ErrorCode::invalid_argument,
                          "texture %s: the object's mesh has no texture coordinates to map an image by (OBJ vt, or "
@@ -97,6 +176,10 @@ Status CompensationStage::choose_texture(const compensation::SurfaceTexture& tex
 }
 
 void CompensationStage::project(const PoseSample& pose, bool neutral, const hal::BackBuffer& out) {
+  project_objects(std::span(&pose, 1), neutral, out);
+}
+
+void CompensationStage::project_objects(std::span<const PoseSample> poses, bool neutral, const hal::BackBuffer& out) {
   // A new texture takes effect at this frame; A, learnt per surface point, stays
   // (it is the object's reflectance, not the texture's).
   compensation::SurfaceTexture requested;
@@ -105,6 +188,7 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
   if (texture_requests_.read(requested, &version) && version != texture_version_) {
     config_.texture = requested;
     texture_version_ = version;
+    fit_further_textures();
     changed = true;
   }
   if (const bool on = compensating_request_.load(std::memory_order_relaxed); on != compensating_) {
@@ -113,18 +197,25 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
   }
   if (changed) shown_look_.publish({config_.texture, compensating_, frames_, texture_version_});
   ++frames_;
-  const bool have_pose = !neutral && (pose.state == TrackState::tracking || pose.state == TrackState::held);
+  // The objects drawn: those with a pose, of those the stage was made for.
+  const std::size_t objects = std::min(poses.size(), 1 + further_.size());
+  std::array<char, kMaxObjects> drawn{};
+  std::array<geometry::RigidTransform, kMaxObjects> to_rgb;
+  bool have_pose = false;
+  for (std::size_t k = 0; k < objects; ++k) {
+    drawn[k] = !neutral && (poses[k].state == TrackState::tracking || poses[k].state == TrackState::held) ? 1 : 0;
+    if (drawn[k]) to_rgb[k] = config_.rgb_from_left * poses[k].pose();
+    have_pose = have_pose || drawn[k] != 0;
+  }
   target_valid_ = false;
   const MonoNs t0 = monotonic_now_ns();
   MonoNs t1 = t0;
   if (have_pose) {
-    target_display_ns_ = pose.display_ns;
-    renderer_.render(model_, config_.rgb_from_left * pose.pose(), view_);
-    const compensation::ModelView mv = model_view(view_);
+    target_display_ns_ = poses[0].display_ns;
     compensation::StepStats stats;
-    if (compensation::render_target(mv, config_.rgb, config_.texture, keying_, target_, distance_, keys_, sources_,
-                                    &target_written_)
-            .is_ok()) {
+    cv::Rect cover;
+    if (render_objects(std::span(to_rgb.data(), objects), std::span(drawn.data(), objects), view_, target_, distance_,
+                       keys_, &target_written_, cover)) {
       // Headers over the renderer's planes: no copy, no allocation. cos(incidence)
       // is the foreshortening the compensator divides out; the printed reflectance
       // is A(0)'s prior.
@@ -133,7 +224,7 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
                                 ? cv::Mat()
                                 : cv::Mat(view_.height, view_.width, CV_32F, view_.albedo_visible.data());
       const cv::Rect roi =
-          compensation::surface_roi(distance_, map_.projector_of_camera, map_.projector_width, rows_, 2, mv.cover);
+          compensation::surface_roi(distance_, map_.projector_of_camera, map_.projector_width, rows_, 2, cover);
       t1 = monotonic_now_ns();
       target_valid_ =
           comp_
@@ -171,9 +262,12 @@ void CompensationStage::project(const PoseSample& pose, bool neutral, const hal:
       std::memcpy(shown.rgb.ptr<std::uint8_t>(y) + 3 * x0, projector_rgb_.ptr<std::uint8_t>(y) + 3 * x0,
                   3 * static_cast<std::size_t>(x1 - x0));
     });
-    shown.pose = pose;
-    if (!target_valid_) shown.pose.state = TrackState::lost;
-    shown.expected_ns = pose.display_ns;
+    shown.objects = objects;
+    for (std::size_t k = 0; k < objects; ++k) {
+      shown.poses[k] = poses[k];
+      if (!target_valid_ || !drawn[k]) shown.poses[k].state = TrackState::lost;
+    }
+    shown.expected_ns = poses[0].display_ns;
     shown.shown_ns = 0;
     shown.drawn = true;
     ++shown_next_;
@@ -283,7 +377,7 @@ bool CompensationStage::learn_from(const hal::FrameView& rgb) {
   const Shown* first = on_screen_at(t0);
   const Shown* last = on_screen_at(t1 - 1);
   const Shown* at_middle = on_screen_at(middle);
-  if (at_middle == nullptr || first == nullptr || at_middle->pose.state == TrackState::lost) return false;
+  if (at_middle == nullptr || first == nullptr) return false;
   // Two frames when the exposure straddles one vblank; a longer exposure than a
   // period is taken as the frame of its middle alone.
   float first_share = 1.f;
@@ -299,27 +393,45 @@ bool CompensationStage::learn_from(const hal::FrameView& rgb) {
   // onto the wrong surface points, where it stays (measured: 0.25 m/s with half the
   // IR pairs lost). 50 ms: the loop's normal gap between pairs, with margin.
   constexpr MonoNs kFreshPose = 50'000'000;
-  const auto fresh = [](const Shown& s) {
-    return s.pose.state == TrackState::tracking ||
-           (s.pose.state == TrackState::held && s.expected_ns - s.pose.exposure_ns <= kFreshPose);
+  const auto fresh = [](const Shown& s, std::size_t k) {
+    if (k >= s.objects) return false;
+    const PoseSample& p = s.poses[k];
+    return p.state == TrackState::tracking ||
+           (p.state == TrackState::held && s.expected_ns - p.exposure_ns <= kFreshPose);
   };
-  if (!fresh(*at_middle) || !fresh(*first) || (second != nullptr && !fresh(*second))) return false;
-  // The object's pose at the exposure's middle, between the poses of the frames
-  // shown around it (each drawn for its own vblank): the moment the capture shows.
-  geometry::RigidTransform pose = at_middle->pose.pose();
-  if (const Shown* next = shown_after(middle); next != nullptr && next->pose.state != TrackState::lost) {
-    const double u =
-        static_cast<double>(middle - at_middle->shown_ns) / static_cast<double>(next->shown_ns - at_middle->shown_ns);
-    const geometry::RigidTransform b = next->pose.pose();
-    const Eigen::Quaterniond qa(pose.R), qb(b.R);
-    pose.R = qa.slerp(u, qb).toRotationMatrix();
-    pose.t = (1 - u) * pose.t + u * b.t;
+  // Every object drawn at the exposure's middle must be fresh in each frame the
+  // exposure saw: one that is not would have its A learnt on the wrong points, or
+  // (left out) let the capture of it be taken for an object behind it.
+  const std::size_t objects = std::min(at_middle->objects, 1 + further_.size());
+  std::array<char, kMaxObjects> drawn{};
+  bool any = false;
+  for (std::size_t k = 0; k < objects; ++k) {
+    if (at_middle->poses[k].state == TrackState::lost) continue;
+    if (!fresh(*at_middle, k) || !fresh(*first, k) || (second != nullptr && !fresh(*second, k))) return false;
+    drawn[k] = 1;
+    any = true;
   }
-  renderer_.render(model_, config_.rgb_from_left * pose, past_view_);
-  const compensation::ModelView mv = model_view(past_view_);
-  if (!compensation::render_target(mv, config_.rgb, config_.texture, keying_, past_target_, past_distance_, past_keys_,
-                                   sources_, &past_written_)
-           .is_ok())
+  if (!any) return false;
+  // Each object's pose at the exposure's middle, between the poses of the frames
+  // shown around it (each drawn for its own vblank): the moment the capture shows.
+  std::array<geometry::RigidTransform, kMaxObjects> to_rgb;
+  const Shown* next = shown_after(middle);
+  for (std::size_t k = 0; k < objects; ++k) {
+    if (!drawn[k]) continue;
+    geometry::RigidTransform pose = at_middle->poses[k].pose();
+    if (next != nullptr && k < next->objects && next->poses[k].state != TrackState::lost) {
+      const double u = static_cast<double>(middle - at_middle->shown_ns) /
+                       static_cast<double>(next->shown_ns - at_middle->shown_ns);
+      const geometry::RigidTransform b = next->poses[k].pose();
+      const Eigen::Quaterniond qa(pose.R), qb(b.R);
+      pose.R = qa.slerp(u, qb).toRotationMatrix();
+      pose.t = (1 - u) * pose.t + u * b.t;
+    }
+    to_rgb[k] = config_.rgb_from_left * pose;
+  }
+  cv::Rect cover;
+  if (!render_objects(std::span(to_rgb.data(), objects), std::span(drawn.data(), objects), past_view_, past_target_,
+                      past_distance_, past_keys_, &past_written_, cover))
     return false;
   compensation::Observation o;
   o.capture = capture_;
@@ -329,7 +441,7 @@ bool CompensationStage::learn_from(const hal::FrameView& rgb) {
   if (!config_.layout.markers.empty())
     o.reflectance_prior = cv::Mat(past_view_.height, past_view_.width, CV_32F, past_view_.albedo_visible.data());
   o.roi = compensation::surface_roi(past_distance_, map_.projector_of_camera, map_.projector_width, past_rows_, 2,
-                                    mv.cover);
+                                    cover);
   o.shown[0] = first->rgb;
   if (second != nullptr) o.shown[1] = second->rgb;
   o.first_share = first_share;

@@ -65,6 +65,15 @@ struct CompensationStageConfig {
   int atlas_capacity_log2 = 21;
   // The RGB camera's exposure length, where its frames do not say (FrameView::exposure_ns = 0).
   MonoNs rgb_exposure_ns = 0;
+  // Further printed objects compensated in the same frame (up to kMaxObjects - 1,
+  // poses 1, 2, ... of project_objects): each rendered at its own pose with the
+  // texture fitted to its own mesh, the nearest object compensated at each pixel,
+  // its learnt A kept apart from the others' (SurfaceKeying::object).
+  struct FurtherObject {
+    geometry::TriangleMesh mesh;
+    markers::MarkerLayout layout;
+  };
+  std::vector<FurtherObject> further;
 };
 
 // What the frame path shows, as it took it: the texture, whether it compensates,
@@ -83,6 +92,7 @@ class CompensationStage final : public ProjectionStage {
                                                            const compensation::ColourMixing& mixing,
                                                            const CompensationStageConfig& config);
   void project(const PoseSample& pose, bool neutral, const hal::BackBuffer& out) override;
+  void project_objects(std::span<const PoseSample> poses, bool neutral, const hal::BackBuffer& out) override;
   void observe(const hal::FrameView& rgb) override;
   void presented(MonoNs vblank_ns) override;
 
@@ -146,10 +156,11 @@ class CompensationStage final : public ProjectionStage {
   CompensationStage(const geometry::TriangleMesh& mesh, const compensation::PixelMap& map,
                     compensation::Compensator comp, const CompensationStageConfig& config);
 
-  // A projector frame the stage drew: what it showed, for which pose, and when.
+  // A projector frame the stage drew: what it showed, for which poses, and when.
   struct Shown {
-    cv::Mat rgb;             // CV_8UC3, the projector frame (linear light)
-    PoseSample pose;         // drawn for it (state lost: the frame was black)
+    cv::Mat rgb;                              // CV_8UC3, the projector frame (linear light)
+    std::array<PoseSample, kMaxObjects> poses;  // drawn for them (state lost: not drawn; the frame black)
+    std::size_t objects = 1;
     MonoNs expected_ns = 0;  // the vblank it was drawn for
     MonoNs shown_ns = 0;     // the vblank it was shown from (presented()); 0 = not yet
     bool drawn = false;
@@ -163,6 +174,30 @@ class CompensationStage final : public ProjectionStage {
   void measure_error(const cv::Mat& target, const cv::Mat& distance, const cv::Rect& cover);
   // The renderer's planes of `view` for the target, with where its surface lies.
   [[nodiscard]] compensation::ModelView model_view(const render::SurfaceBuffer& view) const noexcept;
+  // Every shown object rendered at its pose (model -> RGB camera) and merged by
+  // depth: the first into `view` and the target planes, each further one rendered
+  // alone and taken where it is nearer (its cos and printed prior into `view`'s
+  // planes). `cover` becomes the rectangle holding them all, as does *written.
+  bool render_objects(std::span<const geometry::RigidTransform> model_to_rgb, std::span<const char> shown,
+                      render::SurfaceBuffer& view, cv::Mat& target, cv::Mat& distance, cv::Mat& keys,
+                      cv::Rect* written, cv::Rect& cover);
+  // A further object: its model, texture coordinates, keys and the texture fitted
+  // to it, and the planes it is rendered into before the merge.
+  struct Further {
+    Further(const CompensationStageConfig::FurtherObject& object, markers::Appearance appearance,
+            const CompensationStageConfig& config, const compensation::SurfaceKeying& keying, std::uint32_t index,
+            int width, int height);
+    render::SceneObject model;
+    compensation::TriangleUvs uvs;
+    compensation::TargetSources sources;
+    compensation::SurfaceKeying keying;
+    float z_min = 0, z_max = 0;
+    compensation::SurfaceTexture texture;
+    render::SurfaceBuffer view;
+    cv::Mat target, distance, keys;
+    cv::Rect written;
+  };
+  void fit_further_textures();
 
   CompensationStageConfig config_;
   float mesh_z_min_ = 0, mesh_z_max_ = 0;
@@ -209,6 +244,7 @@ class CompensationStage final : public ProjectionStage {
   std::atomic<double> error_sum_{0.0};
   std::atomic<std::uint64_t> error_count_{0};
   std::vector<float> error_log_;  // capacity kErrorLog reserved at creation
+  std::vector<std::unique_ptr<Further>> further_;
 };
 
 }  // namespace fabmark::pipeline

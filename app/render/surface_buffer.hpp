@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <vector>
 
 namespace fabmark::render {
@@ -56,8 +57,10 @@ struct SurfaceBuffer {
 
 // Several objects in one view: `into` takes every pixel where `from` sees a surface
 // nearer than its own (each rendered alone by the same renderer; the triangle
-// index then names a triangle of whichever object won the pixel).
-inline void take_nearer(const SurfaceBuffer& from, SurfaceBuffer& into) {
+// index then names a triangle of whichever object won the pixel). With `owner`
+// (one entry per pixel), each pixel taken is marked `id`: which object it shows.
+inline void take_nearer(const SurfaceBuffer& from, SurfaceBuffer& into, std::span<std::uint8_t> owner = {},
+                        std::uint8_t id = 0) {
   if (from.width != into.width || from.height != into.height || from.roi_x0 >= from.roi_x1) return;
   for (int y = from.roi_y0; y < from.roi_y1; ++y) {
     for (int x = from.roi_x0; x < from.roi_x1; ++x) {
@@ -71,6 +74,7 @@ inline void take_nearer(const SurfaceBuffer& from, SurfaceBuffer& into) {
       into.cos_incidence[i] = from.cos_incidence[i];
       into.albedo_ir[i] = from.albedo_ir[i];
       into.albedo_visible[i] = from.albedo_visible[i];
+      if (i < owner.size()) owner[i] = id;
     }
   }
   if (into.roi_x0 >= into.roi_x1) {

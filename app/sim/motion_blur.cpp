@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "app/sim/motion_blur.hpp"
 
+#include <array>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -34,6 +36,12 @@ inline float bilinear(const cv::Mat& img, float x, float y, int ch) noexcept {
 
 void MotionBlur::measure(const render::SurfaceBuffer& view, const geometry::PinholeCamera& camera,
                          const geometry::RigidTransform& start, const geometry::RigidTransform& end) {
+  measure(view, camera, {}, std::span(&start, 1), std::span(&end, 1));
+}
+
+void MotionBlur::measure(const render::SurfaceBuffer& view, const geometry::PinholeCamera& camera,
+                         std::span<const std::uint8_t> owner, std::span<const geometry::RigidTransform> starts,
+                         std::span<const geometry::RigidTransform> ends) {
   const auto n = static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height);
   if (mx_.size() != n) {
     mx_.assign(n, 0.f);
@@ -44,21 +52,29 @@ void MotionBlur::measure(const render::SurfaceBuffer& view, const geometry::Pinh
   roi_y0_ = view.roi_y0;
   roi_x1_ = view.roi_x1;
   roi_y1_ = view.roi_y1;
-  const Eigen::Matrix3f r0 = start.R.cast<float>(), r1 = end.R.cast<float>();
-  const Eigen::Vector3f t0 = start.t.cast<float>(), t1 = end.t.cast<float>();
   const auto fx = static_cast<float>(camera.fx), fy = static_cast<float>(camera.fy);
   double sx = 0, sy = 0;
   long count = 0;
   float longest2 = 0;
+  // Each object's poses in float once (a few objects at most: more are left sharp).
+  constexpr std::size_t kMaxObjects = 8;
+  const std::size_t objects = std::min({starts.size(), ends.size(), kMaxObjects});
+  std::array<Eigen::Matrix3f, kMaxObjects> r0, r1;
+  std::array<Eigen::Vector3f, kMaxObjects> t0, t1;
+  for (std::size_t k = 0; k < objects; ++k) {
+    r0[k] = starts[k].R.cast<float>(), r1[k] = ends[k].R.cast<float>();
+    t0[k] = starts[k].t.cast<float>(), t1[k] = ends[k].t.cast<float>();
+  }
   for (int y = view.roi_y0; y < view.roi_y1; ++y) {
     for (int x = view.roi_x0; x < view.roi_x1; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(view.width) + x;
-      if (!view.covered(i)) {
+      const std::size_t k = i < owner.size() ? owner[i] : 0;
+      if (!view.covered(i) || k >= objects) {
         mx_[i] = std::numeric_limits<float>::quiet_NaN();
         continue;
       }
       const Eigen::Vector3f& p = view.point_model[i];
-      const Eigen::Vector3f a = r0 * p + t0, b = r1 * p + t1;
+      const Eigen::Vector3f a = r0[k] * p + t0[k], b = r1[k] * p + t1[k];
       if (!(a.z() > 0 && b.z() > 0)) {
         mx_[i] = my_[i] = 0.f;
         continue;

@@ -12,6 +12,9 @@
 // few pixels over a 2 ms strobe. Buffers are sized once; apply() does not allocate.
 #pragma once
 
+#include <cstdint>
+#include <span>
+
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -26,6 +29,11 @@ class MotionBlur {
   // The motion of what `view` shows, from `start` to `end` (model -> this camera).
   void measure(const render::SurfaceBuffer& view, const geometry::PinholeCamera& camera,
                const geometry::RigidTransform& start, const geometry::RigidTransform& end);
+  // Several objects in one view: pixel i shows object owner[i], which moves from
+  // starts[owner[i]] to ends[owner[i]] (model -> this camera).
+  void measure(const render::SurfaceBuffer& view, const geometry::PinholeCamera& camera,
+               std::span<const std::uint8_t> owner, std::span<const geometry::RigidTransform> starts,
+               std::span<const geometry::RigidTransform> ends);
   // Longest image-space motion over the exposure, pixels (0 when still).
   [[nodiscard]] float extent_px() const noexcept { return extent_; }
   // How far the blur reaches outside the object's region: half the longest motion.

@@ -109,7 +109,8 @@ bool SimRgbCamera::render_exposure(std::uint64_t n, cv::Mat& out) {
   world_.set_time(static_cast<double>(t0 + length / 2 - timing_.start_ns) * 1e-9);
   // The object moves while the sensor integrates: the image carries the motion
   // from the exposure's start to its end (16.7 ms at 60 Hz: millimetres at a hand's speed).
-  MotionBlur* motion = world_.rgb_motion(at(t0), at(t1));
+  MotionBlur* motion = world_.rgb_motion(at(t0), at(t1), static_cast<double>(t0 - timing_.start_ns) * 1e-9,
+                                         static_cast<double>(t1 - timing_.start_ns) * 1e-9);
   cv::cvtColor(shown_[0], projector_rgb_, cv::COLOR_BGRA2RGB);  // XRGB8888 in memory is B, G, R, X
   RgbCaptureStats stats;
   if (!capture_

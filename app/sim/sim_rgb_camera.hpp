@@ -15,6 +15,8 @@
 // exposure whose delivery time the last vblank has reached, or times out.
 #pragma once
 
+#include <functional>
+
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
@@ -62,6 +64,11 @@ class SimRgbCamera final : public hal::Camera {
   [[nodiscard]] std::uint64_t skipped() const noexcept { return skipped_.load(std::memory_order_relaxed); }
   [[nodiscard]] std::uint64_t delivered() const noexcept { return delivered_.load(std::memory_order_relaxed); }
   [[nodiscard]] const RgbCameraTiming& camera_timing() const noexcept { return camera_timing_; }
+  // A further printed object in view, following `motion` (model -> IR-left at a
+  // time on the trajectory's clock, seconds); before start().
+  void add_object(render::SceneObject object, std::function<geometry::RigidTransform(double)> motion) {
+    world_.add_object(std::move(object), std::move(motion));
+  }
   // A hand in the way (occluder.hpp), on the trajectory's clock; before start().
   void set_occluder(std::optional<Occluder> occluder) {
     if (occluder) capture_.set_occluder_colour(occluder->albedo_rgb);

@@ -40,8 +40,11 @@ void VirtualRig::set_pose(const geometry::RigidTransform& model_to_left) {
 std::size_t VirtualRig::add_object(render::SceneObject object,
                                    std::function<geometry::RigidTransform(double)> motion) {
   const geometry::RigidTransform at = motion ? motion(time_s_) : pose_;
-  others_.push_back({printed(std::move(object), rig_.print), at, std::move(motion)});
+  others_.push_back({printed(std::move(object), rig_.print), at, std::move(motion), at, at});
   other_surfaces_.resize(surfaces_.size());
+  owners_.resize(surfaces_.size());
+  starts_.reserve(1 + others_.size());
+  ends_.reserve(1 + others_.size());
   std::fill(fresh_.begin(), fresh_.end(), false);
   return others_.size();
 }
@@ -51,7 +54,8 @@ void VirtualRig::set_pose(std::size_t object, const geometry::RigidTransform& mo
     set_pose(model_to_left);
     return;
   }
-  others_.at(object - 1).pose = model_to_left;
+  Other& other = others_.at(object - 1);
+  other.pose = other.exposure_start = other.exposure_end = model_to_left;
   std::fill(fresh_.begin(), fresh_.end(), false);
 }
 
@@ -82,6 +86,11 @@ void VirtualRig::set_exposure(const std::function<geometry::RigidTransform(doubl
   if (!(half > 0)) return;
   exposure_start_ = pose_at(t_s - half);
   exposure_end_ = pose_at(t_s + half);
+  for (Other& other : others_) {
+    if (!other.motion) continue;
+    other.exposure_start = other.motion(t_s - half);
+    other.exposure_end = other.motion(t_s + half);
+  }
   moving_ = true;
 }
 
@@ -108,9 +117,13 @@ const render::SurfaceBuffer& VirtualRig::surface(CameraId camera) {
   if (!fresh_[c]) {
     renderers_[c].render(object_, model_to(camera), surfaces_[c]);
     if (printed_) printed_->paint(surfaces_[c]);
-    for (const Other& other : others_) {
-      renderers_[c].render(other.object, from_left(camera) * other.pose, other_surfaces_[c]);
-      render::take_nearer(other_surfaces_[c], surfaces_[c]);
+    if (!others_.empty()) {
+      std::vector<std::uint8_t>& owner = owners_[c];
+      owner.assign(static_cast<std::size_t>(surfaces_[c].width) * static_cast<std::size_t>(surfaces_[c].height), 0);
+      for (std::size_t k = 0; k < others_.size(); ++k) {
+        renderers_[c].render(others_[k].object, from_left(camera) * others_[k].pose, other_surfaces_[c]);
+        render::take_nearer(other_surfaces_[c], surfaces_[c], owner, static_cast<std::uint8_t>(k + 1));
+      }
     }
     if (occluder_) draw_occluder(occluder_->at(time_s_, from_left(camera)), *occluder_, renderers_[c], surfaces_[c]);
     fresh_[c] = true;
@@ -128,19 +141,37 @@ void VirtualRig::render_ir(CameraId camera, bool strobe_lit, std::uint64_t seed,
   const render::SurfaceBuffer& view = surface(camera);
   MotionBlur* motion = nullptr;
   if (moving_ && c < motion_.size()) {
-    const geometry::RigidTransform to_camera =
-        camera == CameraId::ir_right ? rig_.ir.right_from_left : geometry::RigidTransform{};
-    motion_[c].measure(view, renderers_[c].camera(), to_camera * exposure_start_, to_camera * exposure_end_);
+    exposure_motion(camera, exposure_start_, exposure_end_);
+    motion_[c].measure(view, renderers_[c].camera(), owner(camera), starts_, ends_);
     motion = &motion_[c];
   }
   // Distinct noise streams per camera for the same seed.
   imagers_[c].expose(view, renderers_[c], strobe_lit, seed * 2 + c, out, motion);
 }
 
-MotionBlur* VirtualRig::rgb_motion(const geometry::RigidTransform& start, const geometry::RigidTransform& end) {
+void VirtualRig::exposure_motion(CameraId camera, const geometry::RigidTransform& start0,
+                                 const geometry::RigidTransform& end0) {
+  const geometry::RigidTransform to_camera = from_left(camera);
+  starts_.clear();
+  ends_.clear();
+  starts_.push_back(to_camera * start0);
+  ends_.push_back(to_camera * end0);
+  for (const Other& other : others_) {
+    starts_.push_back(to_camera * other.exposure_start);
+    ends_.push_back(to_camera * other.exposure_end);
+  }
+}
+
+MotionBlur* VirtualRig::rgb_motion(const geometry::RigidTransform& start, const geometry::RigidTransform& end,
+                                   double start_s, double end_s) {
   const auto c = static_cast<std::size_t>(CameraId::rgb);
-  motion_[c].measure(surface(CameraId::rgb), renderers_[c].camera(), rig_.rgb_from_left * start,
-                     rig_.rgb_from_left * end);
+  for (Other& other : others_) {
+    if (!other.motion) continue;
+    other.exposure_start = other.motion(start_s);
+    other.exposure_end = other.motion(end_s);
+  }
+  exposure_motion(CameraId::rgb, start, end);
+  motion_[c].measure(surface(CameraId::rgb), renderers_[c].camera(), owner(CameraId::rgb), starts_, ends_);
   return motion_[c].extent_px() > 0.f ? &motion_[c] : nullptr;
 }
 

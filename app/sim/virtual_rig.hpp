@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <span>
 #include <memory>
 
 #include <Eigen/Core>
@@ -52,10 +53,11 @@ class VirtualRig {
 
   // Several printed objects in view at once: a further object, printed by the
   // world's printer like the first, drawn into every camera's view where it is
-  // nearer than the others (standing still at its own pose; the first object's
-  // motion blur and printed surface are the first object's alone). With `motion`
-  // (its pose, model -> IR-left, at a time in seconds) it follows that at the time
-  // set_exposure() or set_time() gives. Returns its index; the first object is 0.
+  // nearer than the others (the printed surface of set_printed_surface is the
+  // first object's alone). With `motion` (its pose, model -> IR-left, at a time in
+  // seconds) it follows that at the time set_exposure() or set_time() gives, and
+  // set_exposure() blurs it along its own motion; without, it stands still at
+  // set_pose(k, ...). Returns its index; the first object is 0.
   std::size_t add_object(render::SceneObject object,
                          std::function<geometry::RigidTransform(double)> motion = {});
   [[nodiscard]] std::size_t object_count() const noexcept { return 1 + others_.size(); }
@@ -97,8 +99,15 @@ class VirtualRig {
   void render_ir_pair(bool strobe_lit, std::uint64_t seed, cv::Mat& left, cv::Mat& right);
   // The RGB camera's motion blur over an exposure that began at `start` and ended
   // at `end` (model -> IR-left), measured on surface(rgb) at the current pose (the
-  // exposure's middle), for RgbCapture::capture; null when nothing moved.
-  MotionBlur* rgb_motion(const geometry::RigidTransform& start, const geometry::RigidTransform& end);
+  // exposure's middle), for RgbCapture::capture; null when nothing moved. Further
+  // objects with a motion move along it from `start_s` to `end_s` (seconds).
+  MotionBlur* rgb_motion(const geometry::RigidTransform& start, const geometry::RigidTransform& end,
+                         double start_s = 0, double end_s = 0);
+  // Which object each pixel of surface(camera) shows (0 where it shows the first
+  // or nothing); empty with one object.
+  [[nodiscard]] std::span<const std::uint8_t> owner(CameraId camera) const noexcept {
+    return owners_.empty() ? std::span<const std::uint8_t>() : owners_[static_cast<std::size_t>(camera)];
+  }
 
   // Fills `out` (resized only when the layout grew); visibility needs the IR surfaces.
   void truth(GroundTruth& out) { truth(0, out); }
@@ -133,9 +142,14 @@ class VirtualRig {
     render::SceneObject object;
     geometry::RigidTransform pose;  // model -> IR-left
     std::function<geometry::RigidTransform(double)> motion;
+    geometry::RigidTransform exposure_start, exposure_end;  // set_exposure(): model -> IR-left
   };
+  // Every object's motion over the exposure, model -> `camera`, into starts_/ends_.
+  void exposure_motion(CameraId camera, const geometry::RigidTransform& start0, const geometry::RigidTransform& end0);
   std::vector<Other> others_;
   std::vector<render::SurfaceBuffer> other_surfaces_;  // per camera: one further object rendered alone
+  std::vector<std::vector<std::uint8_t>> owners_;       // per camera: which object each pixel shows
+  std::vector<geometry::RigidTransform> starts_, ends_;  // exposure_motion()'s
 };
 
 }  // namespace fabmark::sim
