@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace fabmark::pipeline {
 
@@ -37,8 +38,11 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
                   ? compensation::SurfaceKeying{Eigen::Vector3f::Constant(-256.f), 0.5f}
                   : compensation::SurfaceKeying{Eigen::Vector3f::Constant(-128.f), 0.25f}},
       target_(config.rgb.height, config.rgb.width, CV_8UC3, cv::Scalar::all(0)),
-      distance_(config.rgb.height, config.rgb.width, CV_32F),
-      keys_(config.rgb.height, config.rgb.width, CV_32S),
+      // Background everywhere at first (no surface: +inf, key 0): render_target then
+      // writes only where a surface is or was, and the merge of several objects
+      // reads the rest as background.
+      distance_(config.rgb.height, config.rgb.width, CV_32F, cv::Scalar::all(std::numeric_limits<float>::infinity())),
+      keys_(config.rgb.height, config.rgb.width, CV_32S, cv::Scalar::all(0)),
       projector_rgb_(map.projector_height, map.projector_width, CV_8UC3, cv::Scalar::all(0)),
       capture_(config.rgb.height, config.rgb.width, CV_8UC3, cv::Scalar::all(0)),
       rows_(static_cast<std::size_t>(map.projector_height)),
@@ -63,8 +67,11 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
     }
     past_view_.resize(config.rgb.width, config.rgb.height);
     past_target_.create(config.rgb.height, config.rgb.width, CV_8UC3);
+    past_target_.setTo(cv::Scalar::all(0));
     past_distance_.create(config.rgb.height, config.rgb.width, CV_32F);
+    past_distance_.setTo(cv::Scalar::all(std::numeric_limits<float>::infinity()));
     past_keys_.create(config.rgb.height, config.rgb.width, CV_32S);
+    past_keys_.setTo(cv::Scalar::all(0));
     past_rows_.resize(static_cast<std::size_t>(map.projector_height));
   }
   for (std::size_t k = 0; k < config.further.size() && k + 1 < kMaxObjects; ++k)

@@ -58,8 +58,8 @@ TEST(CommandsCli, RunOnTheVirtualRigWritesItsReport) {
 }
 
 // A second printed object beside the cone (a bunny with its own spread layout):
-// both tracked in the same loop, the second reported on its own; with the
-// compensation, which renders one object, it is refused with the reason.
+// both tracked in the same loop, the second reported on its own; and with the
+// compensation, both compensated in the same frames.
 TEST(CommandsCli, RunTracksAFurtherObjectBesideTheFirst) {
   ScratchDir tmp("fabmark_run_objects_cli_");
   const std::string layout = tmp.path("bunny.yaml");
@@ -79,9 +79,18 @@ TEST(CommandsCli, RunTracksAFurtherObjectBesideTheFirst) {
   const auto err = further.find("\"pose_error_mm\": {\"mean\": ");
   ASSERT_NE(err, std::string::npos) << r.out;
   EXPECT_LT(std::strtod(further.c_str() + err + 26, nullptr), 1.0) << r.out;
-  const auto refused = run_fabmark("run --compensation --further-objects " + layout + " --out " + tmp.path("c"));
-  EXPECT_EQ(refused.status, 1);
-  EXPECT_TRUE(has(refused.out, "the compensation stage renders one object")) << refused.out;
+  // Compensating both: the last frame's error against the texture projected as it
+  // is (the markers of both objects show there) is lower (measured 18.8 against 60.0).
+  const auto c = run_fabmark("run --compensation --seconds 3 --rate 20 --json --further-objects " + layout +
+                                 " --out " + tmp.path("compensated"),
+                             false);
+  ASSERT_EQ(c.status, 0) << c.out;
+  const auto ba = c.out.find("\"before_after\": {\"uncompensated\": ");
+  ASSERT_NE(ba, std::string::npos) << c.out;
+  const double before = std::strtod(c.out.c_str() + ba + 34, nullptr);
+  const double after = json_number(c.out.substr(ba), "compensated");
+  EXPECT_LT(after, before) << c.out;
+  EXPECT_GT(json_number(c.out.substr(c.out.find("\"further_objects\"")), "tracked_fraction"), 0.5) << c.out;
 }
 
 TEST(CommandsCli, RunRefusesBadArguments) {

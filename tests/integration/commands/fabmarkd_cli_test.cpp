@@ -72,9 +72,6 @@ TEST(FabmarkdCli, ConfigErrorsNameTheKeyAndExitWithTheBadConfigCode) {
       {"process_cpu: 1023\n", "process_cpu: 1023, but this machine has CPUs 0 to "},
       {"capture_priority: 100\n", "capture_priority: 100 is outside 0 to 99"},
       {"further_layouts: /nonexistent/second.yaml\n", "/nonexistent/second.yaml: open failed"},
-      // The compensation stage renders one object; the refusal says so before any device opens.
-      {"compensation: true\nfurther_layouts: /nonexistent/second.yaml\n",
-       "several objects with compensation: the compensation stage renders one object"},
   };
   for (const auto& c : cases) {
     write(tmp.path("d.yaml"), c.config);

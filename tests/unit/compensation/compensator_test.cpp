@@ -273,6 +273,26 @@ TEST(Compensator, ForeshorteningTermDividesByTheModelsCosine) {
   EXPECT_EQ(out.at<cv::Vec3b>(0, 1)[0], std::lround((20 - 0.05 * 255) / 0.5 / 0.15));
 }
 
+// Several objects share one surface memory: the same model point on two objects
+// gets two keys (the object in the top two bits), neither of them "no surface",
+// and each object keeps its own voxels apart from its neighbours' as one object does.
+TEST(SurfaceKey, TheObjectTakesTheTopBitsAndNoKeyIsZero) {
+  const Eigen::Vector3f origin = Eigen::Vector3f::Constant(-256.f);
+  std::vector<std::uint32_t> seen;
+  for (const Eigen::Vector3f& p : {Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(10.2f, -3.7f, 55.f),
+                                   Eigen::Vector3f(1e4f, 1e4f, 1e4f), Eigen::Vector3f(-1e4f, -1e4f, -1e4f)}) {
+    const std::uint32_t base = surface_key(p, origin, 0.5f);
+    for (std::uint32_t k = 0; k < 4; ++k) {
+      const std::uint32_t key = surface_key(p, origin, 0.5f, k);
+      EXPECT_NE(key, 0u);
+      EXPECT_EQ(key >> 30, k);
+      EXPECT_EQ(key & ((1u << 30) - 1), base);  // the voxel is the same; only the object differs
+      EXPECT_EQ(std::count(seen.begin(), seen.end(), key), 0) << "a key shared by two objects or voxels";
+      seen.push_back(key);
+    }
+  }
+}
+
 TEST(Compensator, SurfaceChangeResetsAOrFetchesItFromTheAtlas) {
   Tiny tiny;
   cv::Mat out = cv::Mat::zeros(1, 2, CV_8UC3);

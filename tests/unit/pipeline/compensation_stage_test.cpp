@@ -11,6 +11,7 @@
 // binary counts them).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -19,6 +20,7 @@
 #include <vector>
 
 #include "app/geometry/primitives.hpp"
+#include "app/markers/spread.hpp"
 #include "app/image/image_io.hpp"
 #include "app/pipeline/compensation_stage.hpp"
 #include "app/render/surface_renderer.hpp"
@@ -288,6 +290,151 @@ TEST(CompensationStage, ConvergesThroughTheStageWithThePrintedPriorAndAllocatesN
   // over the markers; with the prior it lights them up to the projector's range).
   // Both runs draw the same sensor noise (camera seed 9), so no allowance for it.
   EXPECT_LT(e[0], e0[0] - (first_blank.reach - first.reach));
+  EXPECT_EQ(allocations, 0u);
+}
+
+// Two objects in one frame: the cone and a cylinder beside it, each at its own
+// pose, compensated together through the virtual RGB camera of a world holding
+// both. Each object's error (scored on its own pixels, the world's owner plane) is
+// the error a stage made for it alone reaches on the same pixels within 10 %
+// (per-pixel compensation: sharing the frame must not cost either object; the
+// margin is for the sensor noise, drawn along a different region), both converge
+// from their first frame, and the frame path allocates nothing with two objects.
+struct TwoObjects {
+  const Bench& b = bench();
+  geometry::TriangleMesh cylinder = geometry::make_cylinder(30, 70, 96);
+  markers::MarkerLayout cylinder_layout;
+  geometry::RigidTransform cone_to_left, cylinder_to_left;
+  TwoObjects() {
+    markers::SpreadConfig c;
+    c.markers = 10;
+    c.size_mm = 10;
+    cylinder_layout = *markers::spread_markers(cylinder, "cylinder", c);
+    // Side by side across the RGB camera's view at 700 mm (its half-width there is
+    // 124 mm): the cone 65 mm to the left, the cylinder 65 mm to the right.
+    Eigen::Matrix3d up;
+    up << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+    const Eigen::Matrix3d R = geometry::rotation_from_axis_angle(Eigen::Vector3d(0.2, 0, 0)) * up;
+    const auto at = [&](const geometry::TriangleMesh& mesh, double x) {
+      const geometry::RigidTransform to_rgb{
+          R, Eigen::Vector3d(x, 0, 700) - R * mesh.bounds().centre().cast<double>()};
+      return b.rig.rgb_from_left.inverse() * to_rgb;
+    };
+    cone_to_left = at(b.cone, -65);
+    cylinder_to_left = at(cylinder, 65);
+  }
+  static PoseSample sample(const geometry::RigidTransform& p) {
+    PoseSample s;
+    s.state = TrackState::tracking;
+    s.set_pose(p);
+    return s;
+  }
+};
+
+// Runs `frames` frames of `stage` over the world `world` (its RGB view is the
+// truth); returns each object's error after the last frame and after the first,
+// scored where the world shows object k (owner; k = 0 where it has none).
+struct ObjectErrors {
+  std::vector<double> first, last;
+};
+ObjectErrors run_world(CompensationStage& stage, std::span<const PoseSample> poses, sim::VirtualRig& world,
+                       std::size_t objects, int frames, std::uint64_t* allocations) {
+  const Bench& b = bench();
+  const int pw = b.rig.projector.width, ph = b.rig.projector.height;
+  std::vector<std::byte> xrgb(static_cast<std::size_t>(pw * ph * 4));
+  const hal::BackBuffer back{xrgb, pw, ph, 4 * pw, 0};
+  cv::Mat projector(ph, pw, CV_8UC3), capture(b.rig.rgb.height, b.rig.rgb.width, CV_8UC3);
+  auto camera = *sim::RgbCapture::create(b.rig, 9);
+  const render::SurfaceBuffer& truth = world.surface(sim::CameraId::rgb);
+  const auto owner = world.owner(sim::CameraId::rgb);
+  ObjectErrors out;
+  const auto score = [&](std::vector<double>& into) {
+    std::vector<double> sum(objects, 0);
+    std::vector<long> n(objects, 0);
+    const cv::Mat& target = stage.target();
+    for (std::size_t i = 0; i < static_cast<std::size_t>(capture.total()); ++i) {
+      if (!truth.covered(i) || b.map.projector_of_camera[i] < 0) continue;
+      const std::size_t k = i < owner.size() ? owner[i] : 0;
+      const auto* c = capture.ptr<std::uint8_t>() + 3 * i;
+      const auto* t = target.ptr<std::uint8_t>() + 3 * i;
+      if (t[0] == 0 && t[1] == 0 && t[2] == 0) continue;  // the estimated silhouette's edge
+      sum[k] += (std::abs(c[0] - t[0]) + std::abs(c[1] - t[1]) + std::abs(c[2] - t[2])) / 3.0;
+      ++n[k];
+    }
+    for (std::size_t k = 0; k < objects; ++k) into.push_back(n[k] > 0 ? sum[k] / static_cast<double>(n[k]) : -1);
+  };
+  for (int t = 0; t < frames; ++t) {
+    if (t == 1) AllocationCounter::start();
+    const MonoNs vblank = 1'000'000'000 + t * 16'666'667;
+    stage.project_objects(poses, false, back);
+    stage.presented(vblank);
+    {
+      const AllocationCounter::Exempt exempt;
+      for (int i = 0; i < pw * ph; ++i) {
+        auto* o = projector.ptr<std::uint8_t>() + 3 * i;
+        const auto* s = reinterpret_cast<const std::uint8_t*>(xrgb.data()) + 4 * i;
+        o[0] = s[2], o[1] = s[1], o[2] = s[0];
+      }
+      sim::RgbCaptureStats cs;
+      EXPECT_TRUE(camera.capture(truth, kBaseColour, projector, capture, cs).is_ok());
+    }
+    const hal::FrameView view{
+        std::span<const std::byte>(reinterpret_cast<const std::byte*>(capture.data), capture.total() * 3),
+        capture.cols,
+        capture.rows,
+        3 * capture.cols,
+        hal::PixelFormat::rgb24,
+        vblank + 1'000'000,
+        10'000'000,
+        static_cast<std::uint32_t>(t),
+        0};
+    stage.observe(view);
+    if (t == 0) {
+      const AllocationCounter::Exempt exempt;
+      score(out.first);
+    }
+  }
+  if (allocations != nullptr) *allocations = AllocationCounter::stop();
+  score(out.last);
+  return out;
+}
+
+TEST(CompensationStage, TwoObjectsAreCompensatedInOneFrameAsWellAsEachAlone) {
+  const TwoObjects two;
+  const Bench& b = two.b;
+  const render::SceneObject cone(b.cone, b.layout, markers::Appearance::naive);
+  const render::SceneObject cylinder(two.cylinder, two.cylinder_layout, markers::Appearance::naive);
+  // Together.
+  sim::VirtualRig both(b.rig, cone);
+  both.set_pose(two.cone_to_left);
+  both.set_pose(both.add_object(cylinder), two.cylinder_to_left);
+  CompensationStageConfig config = b.config(true);
+  config.further.push_back({two.cylinder, two.cylinder_layout});
+  auto stage = CompensationStage::create(b.cone, b.map, b.mixing, config);
+  ASSERT_TRUE(stage.is_ok()) << stage.status().c_str();
+  const std::array<PoseSample, 2> poses{TwoObjects::sample(two.cone_to_left), TwoObjects::sample(two.cylinder_to_left)};
+  std::uint64_t allocations = 1;
+  const ObjectErrors together = run_world(**stage, poses, both, 2, 6, &allocations);
+  // Each alone, on its own stage and world.
+  sim::VirtualRig cone_world(b.rig, cone), cylinder_world(b.rig, cylinder);
+  cone_world.set_pose(two.cone_to_left);
+  cylinder_world.set_pose(two.cylinder_to_left);
+  auto cone_stage = CompensationStage::create(b.cone, b.map, b.mixing, b.config(true));
+  CompensationStageConfig cylinder_config = b.config(true);
+  cylinder_config.layout = two.cylinder_layout;
+  auto cylinder_stage = CompensationStage::create(two.cylinder, b.map, b.mixing, cylinder_config);
+  ASSERT_TRUE(cone_stage.is_ok() && cylinder_stage.is_ok());
+  const ObjectErrors cone_alone = run_world(**cone_stage, std::span(&poses[0], 1), cone_world, 1, 6, nullptr);
+  const ObjectErrors cylinder_alone = run_world(**cylinder_stage, std::span(&poses[1], 1), cylinder_world, 1, 6, nullptr);
+  std::printf("together: cone %.2f -> %.2f, cylinder %.2f -> %.2f; alone: cone %.2f, cylinder %.2f\n",
+              together.first[0], together.last[0], together.first[1], together.last[1], cone_alone.last[0],
+              cylinder_alone.last[0]);
+  ASSERT_EQ(together.last.size(), 2u);
+  ASSERT_GT(together.last[1], 0) << "the cylinder was not drawn";
+  EXPECT_LT(together.last[0], 1.1 * cone_alone.last[0]);
+  EXPECT_LT(together.last[1], 1.1 * cylinder_alone.last[0]);
+  EXPECT_LT(together.last[0], together.first[0]);
+  EXPECT_LT(together.last[1], together.first[1]);
   EXPECT_EQ(allocations, 0u);
 }
 
