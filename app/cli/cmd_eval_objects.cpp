@@ -94,7 +94,8 @@ Result<std::vector<EvalObject>> objects_from_layouts(const std::string& list, co
     if (!mesh) return Status(mesh.status()).prefix("%s: its mesh '%s': ", path.c_str(), layout->mesh.c_str());
     out.push_back({path, std::move(*mesh), std::move(*layout)});
   }
-  if (out.empty()) return Status::error(ErrorCode::invalid_argument, "--layouts '%s': no layout file named", list.c_str());
+  if (out.empty())
+    return Status::error(ErrorCode::invalid_argument, "--layouts '%s': no layout file named", list.c_str());
   if (out.size() > pipeline::kMaxObjects)
     return Status::error(ErrorCode::invalid_argument, "--layouts: %zu files; at most %zu objects are tracked at once",
                          out.size(), pipeline::kMaxObjects);
@@ -136,7 +137,8 @@ struct Tally {
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1), p * static_cast<double>(v.size())));
+  const auto i =
+      static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1), p * static_cast<double>(v.size())));
   return v[i];
 }
 
@@ -186,8 +188,8 @@ int cmd_eval_objects(int argc, char** argv) {
       return 2;
     }
   }
-  auto objects = args->has("layouts") ? objects_from_layouts(args->get("layouts", ""), bunny_ply(*args))
-                                      : default_objects();
+  auto objects =
+      args->has("layouts") ? objects_from_layouts(args->get("layouts", ""), bunny_ply(*args)) : default_objects();
   if (!objects) {
     std::fprintf(stderr, "fabmark eval objects: %s\n", objects.status().c_str());
     return 1;
@@ -251,12 +253,13 @@ int cmd_eval_objects(int argc, char** argv) {
         const auto p0 = std::chrono::steady_clock::now();
         const registration::PoseEstimate& e = peers[k].process(left, right);
         peer_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - p0).count();
-        const bool counted =
-            eval::markers_facing_both(world_rig.ir, layouts[k], truths[k].pose, truths[k]) >= 3;
+        const bool counted = eval::markers_facing_both(world_rig.ir, layouts[k], truths[k].pose, truths[k]) >= 3;
         if (e.status != registration::PoseStatus::ok) continue;
         const eval::PoseVerdict v = eval::judge_pose(e.pose, layouts[k], truths[k], peers[k].markers_used());
-        if (v.wrong) ++tally.peer_wrong;
-        else if (counted) ++tally.peer_posed_counted;
+        if (v.wrong)
+          ++tally.peer_wrong;
+        else if (counted)
+          ++tally.peer_posed_counted;
       }
       tally.peer_ms.push_back(peer_ms);
       for (std::size_t k = 0; k < n; ++k) {
@@ -274,16 +277,15 @@ int cmd_eval_objects(int argc, char** argv) {
         if (misassigned) ++tally.wrong_assignments;
         if (v.wrong) {
           ++tally.wrong;
-          std::fprintf(stderr, "fabmark eval objects: %zu objects, frame %d: object %zu's pose is wrong (%.1f mm)\n",
-                       n, f, k, v.worst_mm);
+          std::fprintf(stderr, "fabmark eval objects: %zu objects, frame %d: object %zu's pose is wrong (%.1f mm)\n", n,
+                       f, k, v.worst_mm);
           continue;
         }
         ++tally.posed;
         tally.error_sum_mm += v.mean_mm;
         tally.posed_counted += counted ? 1 : 0;
       }
-      if (!json && (f + 1) % 30 == 0)
-        std::fprintf(stderr, "\r%zu objects: frame %d of %d", n, f + 1, frames);
+      if (!json && (f + 1) % 30 == 0) std::fprintf(stderr, "\r%zu objects: frame %d of %d", n, f + 1, frames);
     }
     if (!json) std::fprintf(stderr, "\n");
   }
@@ -299,13 +301,14 @@ int cmd_eval_objects(int argc, char** argv) {
       const Tally& t = tallies[c];
       std::printf(
           "%s\"%zu\": {\"object_frames\": %d, \"counted\": %d, \"pose_rate_pct\": %.2f, \"wrong_poses\": %d, "
-          "\"wrong_assignments\": %d, \"refused_as_another_objects\": %d, \"mean_error_mm\": %.4f, \"frame_ms\": {\"p50\": %.3f, \"p99\": %.3f}, "
+          "\"wrong_assignments\": %d, \"refused_as_another_objects\": %d, \"mean_error_mm\": %.4f, \"frame_ms\": "
+          "{\"p50\": %.3f, \"p99\": %.3f}, "
           "\"one_tracker_per_object\": {\"pose_rate_pct\": %.2f, \"wrong_poses\": %d, \"frame_ms\": {\"p50\": %.3f, "
           "\"p99\": %.3f}}}",
           c ? ", " : "", counts[c], t.object_frames, t.counted, rate(t.posed_counted, t.counted), t.wrong,
           t.wrong_assignments, t.rivalled, t.posed > 0 ? t.error_sum_mm / t.posed : 0.0, percentile(t.frame_ms, 0.5),
-          percentile(t.frame_ms, 0.99), rate(t.peer_posed_counted, t.counted), t.peer_wrong,
-          percentile(t.peer_ms, 0.5), percentile(t.peer_ms, 0.99));
+          percentile(t.frame_ms, 0.99), rate(t.peer_posed_counted, t.counted), t.peer_wrong, percentile(t.peer_ms, 0.5),
+          percentile(t.peer_ms, 0.99));
     }
     std::printf("}}\n");
     return 0;
@@ -313,13 +316,14 @@ int cmd_eval_objects(int argc, char** argv) {
   std::printf("%d frames at %g Hz; objects:", frames, *rate_arg);
   for (std::size_t k = 0; k < objects->size(); ++k)
     std::printf("%s %s (%zu markers)", k ? "," : "", (*objects)[k].name.c_str(), (*objects)[k].layout.markers.size());
-  std::printf("\n| objects | object-frames | 3+ facing | pose (3+ facing) | wrong poses | wrong assignments | "
-              "refused as another's | error | ms/frame p50 | p99 | one tracker per object: pose | wrong | ms p50 | p99 |\n"
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "\n| objects | object-frames | 3+ facing | pose (3+ facing) | wrong poses | wrong assignments | "
+      "refused as another's | error | ms/frame p50 | p99 | one tracker per object: pose | wrong | ms p50 | p99 |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t c = 0; c < counts.size(); ++c) {
     const Tally& t = tallies[c];
-    std::printf("| %zu | %d | %d | %.1f %% | %d | %d | %d | %.3f mm | %.2f | %.2f | %.1f %% | %d | %.2f | %.2f |\n", counts[c],
-                t.object_frames, t.counted, rate(t.posed_counted, t.counted), t.wrong, t.wrong_assignments,
+    std::printf("| %zu | %d | %d | %.1f %% | %d | %d | %d | %.3f mm | %.2f | %.2f | %.1f %% | %d | %.2f | %.2f |\n",
+                counts[c], t.object_frames, t.counted, rate(t.posed_counted, t.counted), t.wrong, t.wrong_assignments,
                 t.rivalled, t.posed > 0 ? t.error_sum_mm / t.posed : 0.0, percentile(t.frame_ms, 0.5),
                 percentile(t.frame_ms, 0.99), rate(t.peer_posed_counted, t.counted), t.peer_wrong,
                 percentile(t.peer_ms, 0.5), percentile(t.peer_ms, 0.99));

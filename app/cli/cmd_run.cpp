@@ -196,9 +196,9 @@ int run_on_devices(rig::RigFile file, const std::string& rig_name, const std::st
   // On devices there is no truth: each further object's share of tracked pairs alone.
   for (std::size_t k = 1; k < h.layouts().size() && k < pipeline::kMaxObjects; ++k)
     summary.further.push_back({further_layouts[k - 1],
-                               st.pairs_captured > 0 ? static_cast<double>(st.objects_tracked[k]) /
-                                                           static_cast<double>(st.pairs_captured)
-                                                     : 0,
+                               st.pairs_captured > 0
+                                   ? static_cast<double>(st.objects_tracked[k]) / static_cast<double>(st.pairs_captured)
+                                   : 0,
                                -1, 0});
   for (const Status& s : {write_file_atomic(out + "/summary.txt", summary_text(summary)),
                           write_file_atomic(out + "/summary.json", summary_json(summary) + "\n")}) {
@@ -224,10 +224,9 @@ int cmd_run(int argc, char** argv) {
     return usage();
   }
   if (!args->positional().empty()) return usage();
-  if (Status s =
-          args->reject_unknown({"seconds", "out", "json", "rate", "rig", "layout", "appearance", "seed", "compensation",
-                                "speed", "spin", "no-predict", "texture", "specular", "viewer", "force", "hand",
-                                "further-objects"});
+  if (Status s = args->reject_unknown({"seconds", "out", "json", "rate", "rig", "layout", "appearance", "seed",
+                                       "compensation", "speed", "spin", "no-predict", "texture", "specular", "viewer",
+                                       "force", "hand", "further-objects"});
       !s) {
     std::fprintf(stderr, "fabmark run: %s\n", s.c_str());
     return usage();

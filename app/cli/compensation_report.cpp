@@ -80,8 +80,8 @@ Result<CompensationPictures> write_compensation_report(const std::string& dir, e
   // Where the object was when the frame of that target was shown.
   scene.set_pose(v.sim().pose_at(stage->target_display_ns()));
   for (std::size_t k = 0; k < v.further_meshes().size(); ++k) {
-    const std::size_t index = scene.add_object(
-        render::SceneObject(v.further_meshes()[k], v.layouts()[k + 1], v.scene().appearance));
+    const std::size_t index =
+        scene.add_object(render::SceneObject(v.further_meshes()[k], v.layouts()[k + 1], v.scene().appearance));
     scene.set_pose(index, v.further_pose_at(k, stage->target_display_ns()));
   }
   auto camera = sim::RgbCapture::create(world, 23);

@@ -104,7 +104,8 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
     pipeline::CompensationStageConfig cc = pipeline::compensation_stage_config(*cal, first, options.appearance);
     cc.texture = options.texture;
     cc.textures = options.textures;
-    for (std::size_t k = 1; k < h->layouts_.size(); ++k) cc.further.push_back({h->further_meshes_[k - 1], h->layouts_[k]});
+    for (std::size_t k = 1; k < h->layouts_.size(); ++k)
+      cc.further.push_back({h->further_meshes_[k - 1], h->layouts_[k]});
     auto stage = pipeline::CompensationStage::create(h->mesh_, h->measured_->map, h->measured_->mixing, cc);
     if (!stage)
       return Status(stage.status())

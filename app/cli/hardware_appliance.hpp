@@ -8,12 +8,12 @@
 #include <memory>
 #include <string>
 
+#include <string>
+#include <vector>
 #include "app/cli/hardware_rig.hpp"
 #include "app/markers/layout.hpp"
 #include "app/pipeline/appliance.hpp"
 #include "app/pipeline/compensation_inputs.hpp"
-#include <string>
-#include <vector>
 
 #include "app/pipeline/crosshair_stage.hpp"
 #include "app/pipeline/registration_stage.hpp"

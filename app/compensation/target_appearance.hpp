@@ -40,7 +40,7 @@ struct ModelView {
 
 struct SurfaceKeying {
   Eigen::Vector3f origin = Eigen::Vector3f::Constant(-256.f);  // model frame, mm
-  float voxel_mm = 0.5f;  // about a camera pixel's footprint at the working distance
+  float voxel_mm = 0.5f;     // about a camera pixel's footprint at the working distance
   std::uint32_t object = 0;  // several objects: which (0-3), in the keys' top bits (surface_key)
 };
 

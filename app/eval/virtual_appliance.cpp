@@ -165,9 +165,8 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
     for (std::size_t k = 1; k < objects; ++k) {
       further.push_back(&v->layouts_[k]);
       const sim::Trajectory& t = v->further_trajectories_[k - 1];
-      truth_at.emplace_back([&simulated, &t](MonoNs at) {
-        return t.at(static_cast<double>(at - simulated.timing().start_ns) * 1e-9);
-      });
+      truth_at.emplace_back(
+          [&simulated, &t](MonoNs at) { return t.at(static_cast<double>(at - simulated.timing().start_ns) * 1e-9); });
     }
     v->probe_->score_further(further, std::move(truth_at));
   }

@@ -197,8 +197,7 @@ class PhotonProbe final : public pipeline::PoseStage, public pipeline::Projectio
     if (score_frame_) score_frame_(pose, out);
   }
   // Several objects: the first is scored, all are drawn.
-  void project_objects(std::span<const pipeline::PoseSample> poses, bool neutral,
-                       const hal::BackBuffer& out) override {
+  void project_objects(std::span<const pipeline::PoseSample> poses, bool neutral, const hal::BackBuffer& out) override {
     score(poses[0], neutral);
     projection_.project_objects(poses, neutral, out);
     if (score_frame_) score_frame_(poses[0], out);

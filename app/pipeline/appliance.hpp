@@ -62,8 +62,8 @@ struct ApplianceStats {
   std::uint64_t camera_recoveries = 0;
   std::uint64_t frames_presented = 0;
   std::uint64_t neutral_frames = 0;
-  std::uint64_t deadline_misses = 0;  // processing longer than one period
-  std::uint64_t tracked = 0;                          // frames with any object tracked
+  std::uint64_t deadline_misses = 0;                         // processing longer than one period
+  std::uint64_t tracked = 0;                                 // frames with any object tracked
   std::array<std::uint64_t, kMaxObjects> objects_tracked{};  // per object
   DurationHistogram track_ms;
   DurationHistogram project_ms;

@@ -89,8 +89,7 @@ CompensationStage::CompensationStage(const geometry::TriangleMesh& mesh, const c
 
 CompensationStage::Further::Further(const CompensationStageConfig::FurtherObject& object,
                                     markers::Appearance appearance, const CompensationStageConfig& config,
-                                    const compensation::SurfaceKeying& base, std::uint32_t index, int width,
-                                    int height)
+                                    const compensation::SurfaceKeying& base, std::uint32_t index, int width, int height)
     : model(object.mesh, object.layout, appearance),
       uvs(object.mesh),
       sources{config.textures.get(), &uvs, config.rgb_from_left},
@@ -427,8 +426,8 @@ bool CompensationStage::learn_from(const hal::FrameView& rgb) {
     if (!drawn[k]) continue;
     geometry::RigidTransform pose = at_middle->poses[k].pose();
     if (next != nullptr && k < next->objects && next->poses[k].state != TrackState::lost) {
-      const double u = static_cast<double>(middle - at_middle->shown_ns) /
-                       static_cast<double>(next->shown_ns - at_middle->shown_ns);
+      const double u =
+          static_cast<double>(middle - at_middle->shown_ns) / static_cast<double>(next->shown_ns - at_middle->shown_ns);
       const geometry::RigidTransform b = next->poses[k].pose();
       const Eigen::Quaterniond qa(pose.R), qb(b.R);
       pose.R = qa.slerp(u, qb).toRotationMatrix();
@@ -447,8 +446,8 @@ bool CompensationStage::learn_from(const hal::FrameView& rgb) {
   o.cos_incidence = cv::Mat(past_view_.height, past_view_.width, CV_32F, past_view_.cos_incidence.data());
   if (!config_.layout.markers.empty())
     o.reflectance_prior = cv::Mat(past_view_.height, past_view_.width, CV_32F, past_view_.albedo_visible.data());
-  o.roi = compensation::surface_roi(past_distance_, map_.projector_of_camera, map_.projector_width, past_rows_, 2,
-                                    cover);
+  o.roi =
+      compensation::surface_roi(past_distance_, map_.projector_of_camera, map_.projector_width, past_rows_, 2, cover);
   o.shown[0] = first->rgb;
   if (second != nullptr) o.shown[1] = second->rgb;
   o.first_share = first_share;

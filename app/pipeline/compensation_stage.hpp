@@ -158,7 +158,7 @@ class CompensationStage final : public ProjectionStage {
 
   // A projector frame the stage drew: what it showed, for which poses, and when.
   struct Shown {
-    cv::Mat rgb;                              // CV_8UC3, the projector frame (linear light)
+    cv::Mat rgb;                                // CV_8UC3, the projector frame (linear light)
     std::array<PoseSample, kMaxObjects> poses;  // drawn for them (state lost: not drawn; the frame black)
     std::size_t objects = 1;
     MonoNs expected_ns = 0;  // the vblank it was drawn for
@@ -179,8 +179,8 @@ class CompensationStage final : public ProjectionStage {
   // alone and taken where it is nearer (its cos and printed prior into `view`'s
   // planes). `cover` becomes the rectangle holding them all, as does *written.
   bool render_objects(std::span<const geometry::RigidTransform> model_to_rgb, std::span<const char> shown,
-                      render::SurfaceBuffer& view, cv::Mat& target, cv::Mat& distance, cv::Mat& keys,
-                      cv::Rect* written, cv::Rect& cover);
+                      render::SurfaceBuffer& view, cv::Mat& target, cv::Mat& distance, cv::Mat& keys, cv::Rect* written,
+                      cv::Rect& cover);
   // A further object: its model, texture coordinates, keys and the texture fitted
   // to it, and the planes it is rendered into before the merge.
   struct Further {

@@ -77,8 +77,8 @@ class ObjectsRegistration {
     std::vector<MarkerObservation> observations;
     std::vector<int> observed_marker;
     std::vector<Eigen::Vector2d> predicted_left, predicted_right;
-    std::vector<double> predicted_diameter;  // px in IR-left
-    std::vector<char> predicted;  // per layout marker: facing and inside both images
+    std::vector<double> predicted_diameter;    // px in IR-left
+    std::vector<char> predicted;               // per layout marker: facing and inside both images
     std::vector<int> match_left, match_right;  // per layout marker: the detection given to it, -1 none
     // This frame's identification: its size and the stereo points it uses.
     IdentificationStatus id_status = IdentificationStatus::not_found;
@@ -111,7 +111,8 @@ class ObjectsRegistration {
   StereoMatcher matcher_;
   std::vector<Object> objects_;
   std::vector<PoseEstimate> estimates_;
-  std::vector<markers::MarkerDetection> left_, right_;  // this frame's detections (copied: the detector's span is reused)
+  std::vector<markers::MarkerDetection> left_,
+      right_;                                       // this frame's detections (copied: the detector's span is reused)
   std::vector<char> taken_left_, taken_right_;      // by an object this frame
   std::vector<char> scratch_left_, scratch_right_;  // an identified object's re-admission, before it is taken
   std::vector<char> assigned_;                      // assign(): given to a prediction

@@ -77,8 +77,8 @@ void conclude_pose(const geometry::StereoPair& pair, const markers::MarkerLayout
   double radius = 0;
   for (const auto& m : layout.markers) radius = std::max(radius, (m.centre - centroid).norm());
   out.uncertainty = pose_uncertainty(pair, observations, r.pose, config.trust_noise_px, radius);
-  out.status = out.uncertainty.displacement_mm <= config.max_displacement_sigma_mm ? PoseStatus::ok
-                                                                                   : PoseStatus::uncertain;
+  out.status =
+      out.uncertainty.displacement_mm <= config.max_displacement_sigma_mm ? PoseStatus::ok : PoseStatus::uncertain;
   out.pose = r.pose;
   out.reprojection_px = r.left_mean_px;
   out.rms_px = r.rms_px;

@@ -37,8 +37,7 @@ void VirtualRig::set_pose(const geometry::RigidTransform& model_to_left) {
   std::fill(fresh_.begin(), fresh_.end(), false);
 }
 
-std::size_t VirtualRig::add_object(render::SceneObject object,
-                                   std::function<geometry::RigidTransform(double)> motion) {
+std::size_t VirtualRig::add_object(render::SceneObject object, std::function<geometry::RigidTransform(double)> motion) {
   const geometry::RigidTransform at = motion ? motion(time_s_) : pose_;
   others_.push_back({printed(std::move(object), rig_.print), at, std::move(motion), at, at});
   other_surfaces_.resize(surfaces_.size());

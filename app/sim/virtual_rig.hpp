@@ -5,8 +5,8 @@
 #pragma once
 
 #include <functional>
-#include <span>
 #include <memory>
+#include <span>
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -58,8 +58,7 @@ class VirtualRig {
   // seconds) it follows that at the time set_exposure() or set_time() gives, and
   // set_exposure() blurs it along its own motion; without, it stands still at
   // set_pose(k, ...). Returns its index; the first object is 0.
-  std::size_t add_object(render::SceneObject object,
-                         std::function<geometry::RigidTransform(double)> motion = {});
+  std::size_t add_object(render::SceneObject object, std::function<geometry::RigidTransform(double)> motion = {});
   [[nodiscard]] std::size_t object_count() const noexcept { return 1 + others_.size(); }
   void set_pose(std::size_t object, const geometry::RigidTransform& model_to_left);
   [[nodiscard]] const geometry::RigidTransform& pose(std::size_t object) const noexcept {
@@ -101,8 +100,8 @@ class VirtualRig {
   // at `end` (model -> IR-left), measured on surface(rgb) at the current pose (the
   // exposure's middle), for RgbCapture::capture; null when nothing moved. Further
   // objects with a motion move along it from `start_s` to `end_s` (seconds).
-  MotionBlur* rgb_motion(const geometry::RigidTransform& start, const geometry::RigidTransform& end,
-                         double start_s = 0, double end_s = 0);
+  MotionBlur* rgb_motion(const geometry::RigidTransform& start, const geometry::RigidTransform& end, double start_s = 0,
+                         double end_s = 0);
   // Which object each pixel of surface(camera) shows (0 where it shows the first
   // or nothing); empty with one object.
   [[nodiscard]] std::span<const std::uint8_t> owner(CameraId camera) const noexcept {
@@ -147,8 +146,8 @@ class VirtualRig {
   // Every object's motion over the exposure, model -> `camera`, into starts_/ends_.
   void exposure_motion(CameraId camera, const geometry::RigidTransform& start0, const geometry::RigidTransform& end0);
   std::vector<Other> others_;
-  std::vector<render::SurfaceBuffer> other_surfaces_;  // per camera: one further object rendered alone
-  std::vector<std::vector<std::uint8_t>> owners_;       // per camera: which object each pixel shows
+  std::vector<render::SurfaceBuffer> other_surfaces_;    // per camera: one further object rendered alone
+  std::vector<std::vector<std::uint8_t>> owners_;        // per camera: which object each pixel shows
   std::vector<geometry::RigidTransform> starts_, ends_;  // exposure_motion()'s
 };
 

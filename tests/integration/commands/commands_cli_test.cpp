@@ -64,8 +64,8 @@ TEST(CommandsCli, RunTracksAFurtherObjectBesideTheFirst) {
   ScratchDir tmp("fabmark_run_objects_cli_");
   const std::string layout = tmp.path("bunny.yaml");
   ASSERT_EQ(run_fabmark("layout spread --object bunny --markers 22 --seed 3 -o " + layout).status, 0);
-  const auto r =
-      run_fabmark("run --seconds 2 --rate 20 --json --further-objects " + layout + " --out " + tmp.path("report"), false);
+  const auto r = run_fabmark(
+      "run --seconds 2 --rate 20 --json --further-objects " + layout + " --out " + tmp.path("report"), false);
   ASSERT_EQ(r.status, 0) << r.out;
   const auto at = r.out.find("\"further_objects\": [{\"object\": ");
   ASSERT_NE(at, std::string::npos) << r.out;
@@ -81,8 +81,8 @@ TEST(CommandsCli, RunTracksAFurtherObjectBesideTheFirst) {
   EXPECT_LT(std::strtod(further.c_str() + err + 26, nullptr), 1.0) << r.out;
   // Compensating both: the last frame's error against the texture projected as it
   // is (the markers of both objects show there) is lower (measured 18.8 against 60.0).
-  const auto c = run_fabmark("run --compensation --seconds 3 --rate 20 --json --further-objects " + layout +
-                                 " --out " + tmp.path("compensated"),
+  const auto c = run_fabmark("run --compensation --seconds 3 --rate 20 --json --further-objects " + layout + " --out " +
+                                 tmp.path("compensated"),
                              false);
   ASSERT_EQ(c.status, 0) << c.out;
   const auto ba = c.out.find("\"before_after\": {\"uncompensated\": ");

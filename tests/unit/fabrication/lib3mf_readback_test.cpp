@@ -108,9 +108,8 @@ std::vector<Body> bodies(NMR::PLib3MFModel* model) {
         NMR::lib3mf_propertyhandler_gettexturearray(ph, uv.data());
         b.texture_id = nt > 0 ? uv[0].m_nTextureID : 0;
         for (const auto& c : uv)
-          b.mesh.corner_uvs.push_back(
-              {Eigen::Vector2f(c.m_fU[0], c.m_fV[0]), Eigen::Vector2f(c.m_fU[1], c.m_fV[1]),
-               Eigen::Vector2f(c.m_fU[2], c.m_fV[2])});
+          b.mesh.corner_uvs.push_back({Eigen::Vector2f(c.m_fU[0], c.m_fV[0]), Eigen::Vector2f(c.m_fU[1], c.m_fV[1]),
+                                       Eigen::Vector2f(c.m_fU[2], c.m_fV[2])});
       }
       if (b.property == NMR::MODELPROPERTYTYPE_BASEMATERIALS)
         NMR::lib3mf_propertyhandler_getbasematerial(ph, 0, &b.material_group, &b.material_index);

@@ -20,8 +20,8 @@
 #include <vector>
 
 #include "app/geometry/primitives.hpp"
-#include "app/markers/spread.hpp"
 #include "app/image/image_io.hpp"
+#include "app/markers/spread.hpp"
 #include "app/pipeline/compensation_stage.hpp"
 #include "app/render/surface_renderer.hpp"
 #include "app/sim/default_scene.hpp"
@@ -316,8 +316,7 @@ struct TwoObjects {
     up << 1, 0, 0, 0, 0, -1, 0, 1, 0;
     const Eigen::Matrix3d R = geometry::rotation_from_axis_angle(Eigen::Vector3d(0.2, 0, 0)) * up;
     const auto at = [&](const geometry::TriangleMesh& mesh, double x) {
-      const geometry::RigidTransform to_rgb{
-          R, Eigen::Vector3d(x, 0, 700) - R * mesh.bounds().centre().cast<double>()};
+      const geometry::RigidTransform to_rgb{R, Eigen::Vector3d(x, 0, 700) - R * mesh.bounds().centre().cast<double>()};
       return b.rig.rgb_from_left.inverse() * to_rgb;
     };
     cone_to_left = at(b.cone, -65);
@@ -425,7 +424,8 @@ TEST(CompensationStage, TwoObjectsAreCompensatedInOneFrameAsWellAsEachAlone) {
   auto cylinder_stage = CompensationStage::create(two.cylinder, b.map, b.mixing, cylinder_config);
   ASSERT_TRUE(cone_stage.is_ok() && cylinder_stage.is_ok());
   const ObjectErrors cone_alone = run_world(**cone_stage, std::span(&poses[0], 1), cone_world, 1, 6, nullptr);
-  const ObjectErrors cylinder_alone = run_world(**cylinder_stage, std::span(&poses[1], 1), cylinder_world, 1, 6, nullptr);
+  const ObjectErrors cylinder_alone =
+      run_world(**cylinder_stage, std::span(&poses[1], 1), cylinder_world, 1, 6, nullptr);
   std::printf("together: cone %.2f -> %.2f, cylinder %.2f -> %.2f; alone: cone %.2f, cylinder %.2f\n",
               together.first[0], together.last[0], together.first[1], together.last[1], cone_alone.last[0],
               cylinder_alone.last[0]);

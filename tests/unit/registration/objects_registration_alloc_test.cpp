@@ -41,7 +41,8 @@ TEST(ObjectsRegistrationAllocation, TrackingTwoObjectsAllocatesNothing) {
     frames.push_back(test::render_objects(pair, poses, layouts, tex));
   }
   ObjectsRegistration reg(pair, layouts);
-  for (int f = 0; f < 2; ++f) reg.process(frames[static_cast<std::size_t>(f)].left, frames[static_cast<std::size_t>(f)].right);
+  for (int f = 0; f < 2; ++f)
+    reg.process(frames[static_cast<std::size_t>(f)].left, frames[static_cast<std::size_t>(f)].right);
   AllocationCounter::start();
   int tracked = 0;
   for (int f = 2; f < kFrames; ++f) {

@@ -5,9 +5,9 @@
 #pragma once
 
 #include <cmath>
+#include <opencv2/core.hpp>
 #include <span>
 #include <vector>
-#include <opencv2/core.hpp>
 
 #include "app/geometry/rigid_transform.hpp"
 #include "app/geometry/stereo.hpp"

@@ -14,9 +14,9 @@
 #include <numbers>
 #include <string>
 
+#include "app/geometry/primitives.hpp"
 #include "app/markers/paper_objects.hpp"
 #include "app/markers/spread.hpp"
-#include "app/geometry/primitives.hpp"
 #include "app/registration/objects_registration.hpp"
 #include "app/registration/registration.hpp"
 #include "app/sim/virtual_rig.hpp"
