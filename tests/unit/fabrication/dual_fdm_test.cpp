@@ -30,12 +30,7 @@ class DualFdmExport : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     scratch_ = new testing::ScratchDir("fabmark_dual_");
-    ExportRequest rq;
-    rq.mesh = geometry::make_cone();
-    rq.object = "cone";
-    rq.layout = testing::cone_layout(12);
-    rq.layout_name = "cone.yaml";
-    rq.out_dir = scratch_->dir();
+    ExportRequest rq = testing::cone_request(scratch_->dir());
     rq.options.printer = Printer::dual_fdm;
     rq.options.appearance = markers::Appearance::covering;
     auto r = export_print(rq);
@@ -236,12 +231,7 @@ TEST_F(DualFdmExport, ThreeMfHoldsBothBodiesWithTwoBaseMaterials) {
 
 TEST(FullColourThreeMf, TextureGroupPutsEveryMarkerCentreWithinHalfATexel) {
   testing::ScratchDir scratch("fabmark_3mf_");
-  ExportRequest rq;
-  rq.mesh = geometry::make_cone();
-  rq.object = "cone";
-  rq.layout = testing::cone_layout(12);
-  rq.layout_name = "cone.yaml";
-  rq.out_dir = scratch.dir();
+  const ExportRequest rq = testing::cone_request(scratch.dir());
   auto r = export_print(rq);
   ASSERT_TRUE(r.is_ok()) << r.status().c_str();
   auto bytes = read_file(scratch.path("cone_textured.3mf"));

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "app/fabrication/export_options.hpp"
+#include "app/fabrication/exporter.hpp"
 #include "app/geometry/mesh.hpp"
 #include "app/geometry/primitives.hpp"
 #include "app/markers/layout.hpp"
@@ -57,6 +58,18 @@ inline markers::MarkerLayout cone_layout(double size = 12) {
   }
   l.compute_distances();
   return l;
+}
+
+// The paper's cone with cone_layout(12), exported into `dir` (full colour, naive,
+// unless the caller changes the options).
+inline ExportRequest cone_request(const std::string& dir) {
+  ExportRequest rq;
+  rq.mesh = geometry::make_cone();
+  rq.object = "cone";
+  rq.layout = cone_layout(12);
+  rq.layout_name = "cone.yaml";
+  rq.out_dir = dir;
+  return rq;
 }
 
 // How far a colour is from the background towards the marker colour (0..1), on

@@ -162,12 +162,7 @@ TEST(Atlas, ChartsWithTheirGuttersNeverOverlap) {
 
 TEST(MarkerColour, IsConfigurable) {
   testing::ScratchDir scratch("fabmark_colour_");
-  ExportRequest rq;
-  rq.mesh = geometry::make_cone();
-  rq.object = "cone";
-  rq.layout = testing::cone_layout(12);
-  rq.layout_name = "cone.yaml";
-  rq.out_dir = scratch.dir();
+  ExportRequest rq = testing::cone_request(scratch.dir());
   rq.options.marker_rgb = {20, 40, 160};
   rq.options.background_rgb = {250, 245, 240};
   auto r = export_print(rq);
@@ -185,12 +180,7 @@ TEST(MarkerColour, IsConfigurable) {
 
 TEST(SmoothingExport, BlurredMarkersKeepTheirCentres) {
   testing::ScratchDir scratch("fabmark_smoothing_");
-  ExportRequest rq;
-  rq.mesh = geometry::make_cone();
-  rq.object = "cone";
-  rq.layout = testing::cone_layout(12);
-  rq.layout_name = "cone.yaml";
-  rq.out_dir = scratch.dir();
+  ExportRequest rq = testing::cone_request(scratch.dir());
   rq.options.appearance = markers::Appearance::smoothing;
   rq.options.smoothing_sigma_s = 0.05;  // what --sigma auto chose for 12 mm on the virtual rig
   auto r = export_print(rq);

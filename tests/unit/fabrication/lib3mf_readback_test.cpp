@@ -119,19 +119,9 @@ std::vector<Body> bodies(NMR::PLib3MFModel* model) {
   return out;
 }
 
-ExportRequest cone_request(const testing::ScratchDir& scratch) {
-  ExportRequest rq;
-  rq.mesh = geometry::make_cone();
-  rq.object = "cone";
-  rq.layout = testing::cone_layout(12);
-  rq.layout_name = "cone.yaml";
-  rq.out_dir = scratch.dir();
-  return rq;
-}
-
 TEST(Lib3mfReadback, FullColourTextureGroupPutsEveryMarkerCentreWithinHalfATexel) {
   const testing::ScratchDir scratch("fabmark_lib3mf_fc_");
-  const ExportRequest rq = cone_request(scratch);
+  const ExportRequest rq = testing::cone_request(scratch.dir());
   auto r = export_print(rq);
   ASSERT_TRUE(r.is_ok()) << r.status().c_str();
   const ReadModel read = read_3mf(scratch.path("cone_textured.3mf"));
@@ -173,7 +163,7 @@ TEST(Lib3mfReadback, FullColourTextureGroupPutsEveryMarkerCentreWithinHalfATexel
 
 TEST(Lib3mfReadback, DualFdmHasTwoClosedBodiesOfWhiteAndTheMarkerGrey) {
   const testing::ScratchDir scratch("fabmark_lib3mf_fdm_");
-  ExportRequest rq = cone_request(scratch);
+  ExportRequest rq = testing::cone_request(scratch.dir());
   rq.options.printer = Printer::dual_fdm;
   rq.options.appearance = markers::Appearance::covering;
   auto r = export_print(rq);

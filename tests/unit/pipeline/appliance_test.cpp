@@ -431,17 +431,26 @@ class FillStage final : public ProjectionStage {
   void observe(const hal::FrameView&) override {}
 };
 
-TEST(Appliance, SteadyStateLoopMakesNoHeapAllocationOver1000Frames) {
-  hal::FakeCamera left(kMode, images()), right(kMode, images());
+// Fake devices for a loop that runs as fast as the fake projector flips (4 kHz),
+// with heap allocations counted over frames [start, start + frames).
+struct CountedLoop {
+  hal::FakeCamera left{kMode, images()}, right{kMode, images()};
   hal::FakeStrobe strobe;
-  hal::FakeProjector projector({64, 32, 4000}, 2, true);
+  hal::FakeProjector projector{{64, 32, 4000}, 2, true};
+  [[nodiscard]] hal::Rig rig() { return hal::Rig{&left, &right, nullptr, &strobe, &projector}; }
+  static ApplianceConfig config(std::uint64_t start, std::uint64_t frames) {
+    ApplianceConfig c = test_config();
+    c.allocation_window_start = start;
+    c.allocation_window_frames = frames;
+    return c;
+  }
+};
+
+TEST(Appliance, SteadyStateLoopMakesNoHeapAllocationOver1000Frames) {
+  CountedLoop devices;
   SumStage tracker;
   FillStage projection;
-  hal::Rig rig{&left, &right, nullptr, &strobe, &projector};
-  ApplianceConfig config = test_config();
-  config.allocation_window_start = 50;
-  config.allocation_window_frames = 1000;
-  Appliance app(rig, tracker, projection, config);
+  Appliance app(devices.rig(), tracker, projection, CountedLoop::config(50, 1000));
   std::atomic<bool> stop{false};
   ASSERT_TRUE(app.run(stop, 1060).is_ok());
   EXPECT_GT(app.stats().pairs_captured, 100u);
@@ -480,16 +489,10 @@ class TwoObjectRecorder final : public ProjectionStage {
 };
 
 TEST(Appliance, SeveralObjectsAreHeldEachOnItsOwnAndAllDrawnInOneFrame) {
-  hal::FakeCamera left(kMode, images()), right(kMode, images());
-  hal::FakeStrobe strobe;
-  hal::FakeProjector projector({64, 32, 4000}, 2, true);
+  CountedLoop devices;
   TwoObjectStage tracker;
   TwoObjectRecorder projection;
-  hal::Rig rig{&left, &right, nullptr, &strobe, &projector};
-  ApplianceConfig config = test_config();
-  config.allocation_window_start = 30;
-  config.allocation_window_frames = 400;
-  Appliance app(rig, tracker, projection, config);
+  Appliance app(devices.rig(), tracker, projection, CountedLoop::config(30, 400));
   std::atomic<bool> stop{false};
   ASSERT_TRUE(app.run(stop, 460).is_ok());
   EXPECT_EQ(projection.single_calls_, 0);

@@ -131,6 +131,35 @@ const Bench& bench() {
   return b;
 }
 
+// The virtual RGB camera's capture of what the projector shows (XRGB8888 `xrgb`)
+// on `surface`, exempt from the allocation count (it stands in for hardware).
+void capture_shown(sim::RgbCapture& camera, const render::SurfaceBuffer& surface, const std::vector<std::byte>& xrgb,
+                   cv::Mat& projector, cv::Mat& capture) {
+  const AllocationCounter::Exempt exempt;
+  // XRGB8888 (B, G, R, X in memory) -> RGB by hand: cv::cvtColor may run on
+  // OpenCV's worker threads, whose allocations this thread's exemption misses.
+  for (int i = 0; i < projector.cols * projector.rows; ++i) {
+    auto* o = projector.ptr<std::uint8_t>() + 3 * i;
+    const auto* s = reinterpret_cast<const std::uint8_t*>(xrgb.data()) + 4 * i;
+    o[0] = s[2], o[1] = s[1], o[2] = s[0];
+  }
+  sim::RgbCaptureStats cs;
+  EXPECT_TRUE(camera.capture(surface, kBaseColour, projector, capture, cs).is_ok());
+}
+
+// Capture t as the camera delivers it: exposed 10 ms from 1 ms after the vblank.
+hal::FrameView rgb_frame(const cv::Mat& capture, MonoNs vblank, int t) {
+  return {std::span<const std::byte>(reinterpret_cast<const std::byte*>(capture.data), capture.total() * 3),
+          capture.cols,
+          capture.rows,
+          3 * capture.cols,
+          hal::PixelFormat::rgb24,
+          vblank + 1'000'000,
+          10'000'000,
+          static_cast<std::uint32_t>(t),
+          0};
+}
+
 // Projects, captures what the projector showed, observes: `frames` times. Returns
 // the stage's error after each frame; `allocations` counts those of the stage
 // from the second frame on (the virtual camera's own work is exempt).
@@ -150,29 +179,8 @@ std::vector<double> run_loop(CompensationStage& stage, int frames, std::uint64_t
     const MonoNs vblank = 1'000'000'000 + t * 16'666'667;
     stage.project(b.pose(), false, back);
     stage.presented(vblank);
-    {
-      const AllocationCounter::Exempt exempt;  // the virtual camera stands in for hardware
-      // XRGB8888 (B, G, R, X in memory) -> RGB by hand: cv::cvtColor may run on
-      // OpenCV's worker threads, whose allocations this thread's exemption misses.
-      for (int i = 0; i < pw * ph; ++i) {
-        auto* o = projector.ptr<std::uint8_t>() + 3 * i;
-        const auto* s = reinterpret_cast<const std::uint8_t*>(xrgb.data()) + 4 * i;
-        o[0] = s[2], o[1] = s[1], o[2] = s[0];
-      }
-      sim::RgbCaptureStats cs;
-      EXPECT_TRUE(camera.capture(b.surface, kBaseColour, projector, capture, cs).is_ok());
-    }
-    const hal::FrameView view{
-        std::span<const std::byte>(reinterpret_cast<const std::byte*>(capture.data), capture.total() * 3),
-        capture.cols,
-        capture.rows,
-        3 * capture.cols,
-        hal::PixelFormat::rgb24,
-        vblank + 1'000'000,
-        10'000'000,
-        static_cast<std::uint32_t>(t),
-        0};
-    stage.observe(view);
+    capture_shown(camera, b.surface, xrgb, projector, capture);
+    stage.observe(rgb_frame(capture, vblank, t));
     errors.push_back(stage.last_error());
   }
   if (allocations != nullptr) *allocations = AllocationCounter::stop();
@@ -367,27 +375,8 @@ ObjectErrors run_world(CompensationStage& stage, std::span<const PoseSample> pos
     const MonoNs vblank = 1'000'000'000 + t * 16'666'667;
     stage.project_objects(poses, false, back);
     stage.presented(vblank);
-    {
-      const AllocationCounter::Exempt exempt;
-      for (int i = 0; i < pw * ph; ++i) {
-        auto* o = projector.ptr<std::uint8_t>() + 3 * i;
-        const auto* s = reinterpret_cast<const std::uint8_t*>(xrgb.data()) + 4 * i;
-        o[0] = s[2], o[1] = s[1], o[2] = s[0];
-      }
-      sim::RgbCaptureStats cs;
-      EXPECT_TRUE(camera.capture(truth, kBaseColour, projector, capture, cs).is_ok());
-    }
-    const hal::FrameView view{
-        std::span<const std::byte>(reinterpret_cast<const std::byte*>(capture.data), capture.total() * 3),
-        capture.cols,
-        capture.rows,
-        3 * capture.cols,
-        hal::PixelFormat::rgb24,
-        vblank + 1'000'000,
-        10'000'000,
-        static_cast<std::uint32_t>(t),
-        0};
-    stage.observe(view);
+    capture_shown(camera, truth, xrgb, projector, capture);
+    stage.observe(rgb_frame(capture, vblank, t));
     if (t == 0) {
       const AllocationCounter::Exempt exempt;
       score(out.first);
