@@ -131,6 +131,22 @@ const Bench& bench() {
   return b;
 }
 
+// What a test's loop closes through: the scan-out buffer, the projector frame as
+// RGB, the virtual RGB camera and its capture (camera seed 9: every run draws the
+// same sensor noise).
+struct ClosedLoop {
+  explicit ClosedLoop(const Bench& b)
+      : xrgb(static_cast<std::size_t>(b.rig.projector.width * b.rig.projector.height * 4)),
+        back{xrgb, b.rig.projector.width, b.rig.projector.height, 4 * b.rig.projector.width, 0},
+        projector(b.rig.projector.height, b.rig.projector.width, CV_8UC3),
+        capture(b.rig.rgb.height, b.rig.rgb.width, CV_8UC3),
+        camera(*sim::RgbCapture::create(b.rig, 9)) {}
+  std::vector<std::byte> xrgb;
+  hal::BackBuffer back;
+  cv::Mat projector, capture;
+  sim::RgbCapture camera;
+};
+
 // The virtual RGB camera's capture of what the projector shows (XRGB8888 `xrgb`)
 // on `surface`, exempt from the allocation count (it stands in for hardware).
 void capture_shown(sim::RgbCapture& camera, const render::SurfaceBuffer& surface, const std::vector<std::byte>& xrgb,
@@ -165,11 +181,8 @@ hal::FrameView rgb_frame(const cv::Mat& capture, MonoNs vblank, int t) {
 // from the second frame on (the virtual camera's own work is exempt).
 std::vector<double> run_loop(CompensationStage& stage, int frames, std::uint64_t* allocations) {
   const Bench& b = bench();
-  const int pw = b.rig.projector.width, ph = b.rig.projector.height;
-  std::vector<std::byte> xrgb(static_cast<std::size_t>(pw * ph * 4));
-  const hal::BackBuffer back{xrgb, pw, ph, 4 * pw, 0};
-  cv::Mat projector(ph, pw, CV_8UC3), capture(b.rig.rgb.height, b.rig.rgb.width, CV_8UC3);
-  auto camera = *sim::RgbCapture::create(b.rig, 9);
+  ClosedLoop loop(b);
+  auto& [xrgb, back, projector, capture, camera] = loop;
   std::vector<double> errors;
   errors.reserve(static_cast<std::size_t>(frames));  // the test's own bookkeeping allocates nothing either
   for (int t = 0; t < frames; ++t) {
@@ -347,11 +360,8 @@ struct ObjectErrors {
 ObjectErrors run_world(CompensationStage& stage, std::span<const PoseSample> poses, sim::VirtualRig& world,
                        std::size_t objects, int frames, std::uint64_t* allocations) {
   const Bench& b = bench();
-  const int pw = b.rig.projector.width, ph = b.rig.projector.height;
-  std::vector<std::byte> xrgb(static_cast<std::size_t>(pw * ph * 4));
-  const hal::BackBuffer back{xrgb, pw, ph, 4 * pw, 0};
-  cv::Mat projector(ph, pw, CV_8UC3), capture(b.rig.rgb.height, b.rig.rgb.width, CV_8UC3);
-  auto camera = *sim::RgbCapture::create(b.rig, 9);
+  ClosedLoop loop(b);
+  auto& [xrgb, back, projector, capture, camera] = loop;
   const render::SurfaceBuffer& truth = world.surface(sim::CameraId::rgb);
   const auto owner = world.owner(sim::CameraId::rgb);
   ObjectErrors out;
