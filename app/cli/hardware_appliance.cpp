@@ -53,14 +53,13 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
     // The stage's inputs, read before any device opens so a missing calibration is
     // reported without touching the hardware: the printed object's mesh (the
     // layout names it), the pixel map and V, E that calibrate rig measured.
-    auto mesh =
-        markers::load_object(first.mesh, options.bunny_ply.empty() ? data_file("bunny.ply") : options.bunny_ply);
+    const std::string bunny_ply = options.bunny_ply.empty() ? data_file("bunny.ply") : options.bunny_ply;
+    auto mesh = markers::load_object(first.mesh, bunny_ply);
     if (!mesh)
       return Status(mesh.status()).prefix("%s: the object's mesh (the layout's 'mesh'): ", options.layout_path.c_str());
     h->mesh_ = std::move(*mesh);
     for (std::size_t k = 1; k < h->layouts_.size(); ++k) {
-      auto further = markers::load_object(h->layouts_[k].mesh,
-                                          options.bunny_ply.empty() ? data_file("bunny.ply") : options.bunny_ply);
+      auto further = markers::load_object(h->layouts_[k].mesh, bunny_ply);
       if (!further)
         return Status(further.status())
             .prefix("%s: the object's mesh (the layout's 'mesh'): ", options.further_layout_paths[k - 1].c_str());

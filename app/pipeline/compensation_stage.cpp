@@ -355,10 +355,13 @@ void CompensationStage::observe(const hal::FrameView& rgb) {
 }
 
 compensation::ModelView CompensationStage::model_view(const render::SurfaceBuffer& view) const noexcept {
-  return {view.width,       view.height,
-          view.triangle,    view.distance,
-          view.point_model, view.normal_cam,
-          renderer_.rays(), cv::Rect(view.roi_x0, view.roi_y0, view.roi_x1 - view.roi_x0, view.roi_y1 - view.roi_y0)};
+  // A view with no surface (an object out of the image, or the first object drawn
+  // nowhere while only further ones are shown) still has a known cover: any
+  // rectangle holds its no pixels, and an empty one would mean "unknown" and make
+  // the target pass read the whole image every frame.
+  const cv::Rect roi(view.roi_x0, view.roi_y0, view.roi_x1 - view.roi_x0, view.roi_y1 - view.roi_y0);
+  return {view.width,       view.height,     view.triangle,    view.distance,
+          view.point_model, view.normal_cam, renderer_.rays(), roi.empty() ? cv::Rect(0, 0, 1, 1) : roi};
 }
 
 bool CompensationStage::learn_from(const hal::FrameView& rgb) {

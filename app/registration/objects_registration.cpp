@@ -275,8 +275,11 @@ void ObjectsRegistration::identify_rest() {
   points_.assign(points.begin(), points.end());
   point_taken_.assign(points_.size(), 0);
   timings_.stereo += ms_since(t0);
+  // Identification runs again only after a winner took points: when a winner's
+  // refinement fails, the free points and the others' cliques are what they were.
+  bool points_changed = true;
   for (;;) {
-    identify_on_free_points();
+    if (points_changed) identify_on_free_points();
     // The winner: an identified clique larger than every other object's clique it
     // shares a point with (ties in size between disjoint cliques: the tighter fit).
     Object* winner = nullptr;
@@ -296,7 +299,8 @@ void ObjectsRegistration::identify_rest() {
     const bool found = refine_identified(*winner);
     timings_.refine += ms_since(t0);
     winner->done = true;
-    if (found) take_identified(*winner);
+    if (found) take_identified();
+    points_changed = found;
   }
   // What is left has no answer of its own: a clique another layout explains as
   // well is ambiguous between the objects, never given to one.
@@ -387,7 +391,7 @@ bool ObjectsRegistration::refine_identified(Object& o) {
   return o.estimate.status == PoseStatus::ok;
 }
 
-void ObjectsRegistration::take_identified(const Object&) {
+void ObjectsRegistration::take_identified() {
   // The re-admission flagged this object's detections on top of those already
   // taken; a stereo point with either of its detections taken is gone too.
   taken_left_.assign(scratch_left_.begin(), scratch_left_.end());

@@ -103,7 +103,7 @@ class ObjectsRegistration {
   void identify_rest();
   void identify_on_free_points();
   bool refine_identified(Object& o);
-  void take_identified(const Object& o);
+  void take_identified();  // the last refine_identified()'s re-admitted detections
 
   geometry::StereoPair pair_;
   RegistrationConfig config_;
