@@ -39,16 +39,17 @@ int cmd_bench_loop(int argc, char** argv) {
   auto args = Args::parse(argc, argv, 0, {"json", "no-predict", "constant-velocity", "crosshair"});
   if (!args) std::fprintf(stderr, "fabmark bench loop: %s\n", args.status().c_str());
   if (!args || !args->positional().empty()) {
-    std::fprintf(stderr,
-                 "usage: fabmark bench loop [--rate HZ] [--seconds N] [--frames-rendered N] [--json] [--crosshair]\n"
-                 "                          [--rig RIG.yaml] [--rgb-rate HZ]\n"
-                 "                          [--speed MM_PER_S [--no-predict | --constant-velocity]]\n"
-                 "  the loop as the appliance runs it: track, render the model and the target, compensate (with\n"
-                 "  the RGB camera replayed at --rgb-rate, default 30 Hz), present; the pixel map and V, E come\n"
-                 "  from the rig file's calibration (--rig; default the virtual rig as `fabmark calibrate rig`\n"
-                 "  measured it). --crosshair: tracking and cross-hairs only, on the perfectly calibrated rig.\n"
-                 "  --speed: the cone sways with its centre peaking at MM_PER_S, the replay set one whole period\n"
-                 "  of it, and each shown frame is scored against where the cone is at its vblank\n");
+    std::fprintf(
+        stderr,
+        "usage: fabmark bench loop [--rate HZ] [--seconds N] [--frames-rendered N] [--json] [--crosshair]\n"
+        "                          [--rig RIG.yaml] [--rgb-rate HZ]\n"
+        "                          [--speed MM_PER_S [--no-predict | --constant-velocity]]\n"
+        "  the loop as the appliance runs it: track, render the model and the target, compensate (with\n"
+        "  the RGB camera replayed at --rgb-rate, default 30 Hz), present; the pixel map and V, E come\n"
+        "  from the rig file's calibration (--rig; default the virtual rig as `fabmark calibrate rig`\n"
+        "  measured it). --crosshair: tracking and cross-hairs only, on the perfectly calibrated rig.\n"
+        "  --speed: the cone sways with its centre peaking at MM_PER_S, the replay set one whole period\n"
+        "  of it, and each shown frame is scored against where the cone is in the middle of the period it is lit\n");
     return 2;
   }
   const bool crosshair = args->has("crosshair");
@@ -191,7 +192,7 @@ int cmd_bench_loop(int argc, char** argv) {
   pipeline::ApplianceConfig config;
   config.frame_rate_hz = *rate;
   config.predict = !args->has("no-predict");
-  config.prediction.centre_model = pipeline::layout_centroid(*layout);
+  config.prediction.centre_model = layout->centroid();
   if (args->has("constant-velocity")) config.prediction.acceleration = false;
   hal::Rig hal_rig{&left, &right, rgb_camera.get(), &strobe, &projector};
   // Cameras triggered from the display: each pair is read out 1 ms before a vblank,

@@ -146,7 +146,7 @@ int cmd_bench_soak(int argc, char** argv) {
   pipeline::CrosshairStage crosshairs(rig.projector, rig.rgb_from_left, *layout);
   pipeline::ApplianceConfig config;
   config.frame_rate_hz = *rate;
-  config.prediction.centre_model = pipeline::layout_centroid(*layout);
+  config.prediction.centre_model = layout->centroid();
   pipeline::Appliance app(hal::Rig{&left, &right, nullptr, &strobe, &projector}, tracker, crosshairs, config);
   // Cameras read out 1 ms before each vblank, as in bench loop.
   const MonoNs epoch = monotonic_now_ns() + 50'000'000;

@@ -150,17 +150,21 @@ int cmd_eval_compensation(int argc, char** argv) {
   const auto moving_json = [&] {
     // "moving": the appliance's way (A on the surface); "moving_by_memory": both.
     const char* speed_keys[] = {"static", "0.1", "0.25"};
-    const auto by_speed = [&](std::size_t way) {
+    const auto by_speed = [&](std::size_t way, bool blurred) {
       std::string s = "{";
       for (std::size_t k = 0; k < moving.size(); ++k) {
         char b[64];
-        std::snprintf(b, sizeof b, "%s\"%s\": %.3f", k ? ", " : "", speed_keys[k], moving[k].error[way]);
+        std::snprintf(b, sizeof b, "%s\"%s\": %.3f", k ? ", " : "", speed_keys[k],
+                      blurred ? moving[k].error_blurred_target[way] : moving[k].error[way]);
         s += b;
       }
       return s + "}";
     };
-    return "\"moving\": " + by_speed(0) + ", \"moving_by_memory\": {\"surface\": " + by_speed(0) +
-           ", \"camera_space_reset\": " + by_speed(1) + "}";
+    // "moving_blurred_target": against the target blurred as the camera blurs the
+    // moving object (eval/compensation_motion.hpp), the appliance's way.
+    return "\"moving\": " + by_speed(0, false) + ", \"moving_blurred_target\": " + by_speed(0, true) +
+           ", \"moving_by_memory\": {\"surface\": " + by_speed(0, false) +
+           ", \"camera_space_reset\": " + by_speed(1, false) + "}";
   };
   const auto print_moving = [&] {
     std::printf(
@@ -169,12 +173,17 @@ int cmd_eval_compensation(int argc, char** argv) {
         1 / eval::MotionEvalOptions{}.camera_interval_s, 1e3 * eval::MotionEvalOptions{}.camera_exposure_s,
         1e3 * eval::MotionEvalOptions{}.camera_latency_s, *moving_seconds / 3);
     for (const auto& m : moving)
-      std::printf("  %5.0f mm/s | %s %5.2f | %s %5.2f | projected pose %.2f mm off, %.0f %% tracked\n", m.speed_mm_s,
-                  eval::kMemoryWayLabels[0], m.error[0], eval::kMemoryWayLabels[1], m.error[1], m.pose_error_mm,
-                  100 * m.tracked_fraction);
+      std::printf(
+          "  %5.0f mm/s | %s %5.2f (blurred target %5.2f) | %s %5.2f | projected pose %.2f mm off, %.0f %% tracked\n",
+          m.speed_mm_s, eval::kMemoryWayLabels[0], m.error[0], m.error_blurred_target[0], eval::kMemoryWayLabels[1],
+          m.error[1], m.pose_error_mm, 100 * m.tracked_fraction);
     std::printf("target: moving at 0.25 m/s within 1.5x of standing (A on the surface): %.2f vs %.2f -> %s\n",
                 moving.back().error[0], moving.front().error[0],
                 moving.back().error[0] <= 1.5 * moving.front().error[0] ? "met" : "missed");
+    std::printf(
+        "        against the target blurred as the camera blurs the moving object: %.2f vs %.2f -> %s\n",
+        moving.back().error_blurred_target[0], moving.front().error_blurred_target[0],
+        moving.back().error_blurred_target[0] <= 1.5 * moving.front().error_blurred_target[0] ? "met" : "missed");
   };
   if (args->has("moving-only")) {
     if (moving.empty())

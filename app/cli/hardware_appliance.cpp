@@ -118,9 +118,8 @@ Result<std::unique_ptr<HardwareAppliance>> HardwareAppliance::create(const Hardw
   }
   // The predictor follows the markers' centroid: the object turns about a point
   // near it, not about the model's origin.
-  config.prediction.centre_model = pipeline::layout_centroid(first);
-  for (std::size_t k = 1; k < h->layouts_.size(); ++k)
-    config.object_centres.push_back(pipeline::layout_centroid(h->layouts_[k]));
+  config.prediction.centre_model = first.centroid();
+  for (std::size_t k = 1; k < h->layouts_.size(); ++k) config.object_centres.push_back(h->layouts_[k].centroid());
   h->appliance_ = std::make_unique<pipeline::Appliance>(rig, *h->tracker_, *projection, config);
   return h;
 }

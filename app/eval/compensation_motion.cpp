@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <memory>
 
+#include <opencv2/imgproc.hpp>
 #include "app/eval/compensation_scene.hpp"
 #include "app/geometry/primitives.hpp"
 #include "app/pipeline/compensation_inputs.hpp"
@@ -91,7 +92,7 @@ Result<std::vector<MotionResult>> evaluate_motion(const rig::RigFile& rig, const
       sim::VirtualRig scene(world, render::SceneObject(cone, layout, markers::Appearance::naive));
       registration::Registration tracker(cal->ir, layout, {});
       pipeline::PosePredictorConfig prediction;
-      prediction.centre_model = pipeline::layout_centroid(layout);
+      prediction.centre_model = layout.centroid();
       pipeline::PosePredictor predictor(prediction);
       pipeline::CompensationStageConfig config = shipped;
       config.memory = kWays[way];
@@ -106,7 +107,8 @@ Result<std::vector<MotionResult>> evaluate_motion(const rig::RigFile& rig, const
       const cv::Mat black = cv::Mat::zeros(ph, pw, CV_8UC3);
       cv::Mat capture(world.rgb.height, world.rgb.width, CV_8UC3);
       pipeline::PoseSample held;
-      double error_sum = 0, pose_sum = 0;
+      double error_sum = 0, pose_sum = 0, blurred_sum = 0;
+      cv::Mat blurred_f, blurred;
       int scored = 0, posed = 0, tracked = 0;
       std::uint64_t next_exposure = 0;
       cv::Mat left, right;
@@ -118,7 +120,7 @@ Result<std::vector<MotionResult>> evaluate_motion(const rig::RigFile& rig, const
         scene.set_exposure([&](double t) { return true_pose(kOrigin + static_cast<MonoNs>(std::llround(t * 1e9))); },
                            static_cast<double>(ir_at - kOrigin) * 1e-9);
         scene.render_ir_pair(true, options.seed * 100000 + static_cast<std::uint64_t>(k), left, right);
-        const registration::PoseEstimate& e = tracker.process(left, right);
+        const registration::PoseEstimate& e = tracker.process(left, right, ir_at);
         pipeline::PoseSample pose = held;
         if (e.status == registration::PoseStatus::ok) {
           pose.state = pipeline::TrackState::tracking;
@@ -130,12 +132,14 @@ Result<std::vector<MotionResult>> evaluate_motion(const rig::RigFile& rig, const
           held = pose;
           held.state = pipeline::TrackState::held;
         }
-        pose.display_ns = vblank;
-        if (pose.state != pipeline::TrackState::lost) pose = predictor.predict(pose, vblank);
+        // Drawn for the middle of the period it is lit for, as the appliance draws it
+        // (pipeline/stages.hpp, PoseSample::display_ns), and scored there.
+        pose.display_ns = vblank + kPeriod / 2;
+        if (pose.state != pipeline::TrackState::lost) pose = predictor.predict(pose, pose.display_ns);
         (*stage)->project(pose, pose.state == pipeline::TrackState::lost, back);
         (*stage)->presented(vblank);
         if (pose.state != pipeline::TrackState::lost) {
-          const geometry::RigidTransform truth = true_pose(vblank), drawn = pose.pose();
+          const geometry::RigidTransform truth = true_pose(pose.display_ns), drawn = pose.pose();
           double sum = 0;
           for (const auto& m : layout.markers) sum += (drawn.apply(m.centre) - truth.apply(m.centre)).norm();
           pose_sum += sum / static_cast<double>(layout.markers.size());
@@ -188,19 +192,30 @@ Result<std::vector<MotionResult>> evaluate_motion(const rig::RigFile& rig, const
           double e = 0;
           for (int c = 0; c < 3; ++c) e += mean_abs(capture, truth->target, truth->object, c) / 3;
           error_sum += e;
+          // The target as this camera sees the object move over its exposure: the
+          // blur is the camera's, not the projection's (a perfect projection is
+          // captured exactly so).
+          truth->target.convertTo(blurred_f, CV_32FC3);
+          if (motion != nullptr && motion->extent_px() > 0.f)
+            motion->apply(blurred_f, motion->reach(cv::boundingRect(truth->object), blurred_f.cols, blurred_f.rows));
+          blurred_f.convertTo(blurred, CV_8UC3);
+          double eb = 0;
+          for (int c = 0; c < 3; ++c) eb += mean_abs(capture, blurred, truth->object, c) / 3;
+          blurred_sum += eb;
           ++scored;
         }
       }
       result.error[way] = scored > 0 ? error_sum / scored : -1;
+      result.error_blurred_target[way] = scored > 0 ? blurred_sum / scored : -1;
       result.captures = scored;
       result.pose_error_mm = posed > 0 ? pose_sum / posed : -1;
       result.tracked_fraction = static_cast<double>(tracked) / frames;
       if (options.log)
         options.log(
-            format_line("moving at %5.0f mm/s, A %-22s: error %.2f over %d captures (projected pose %.2f mm off, "
-                        "%.0f %% of IR pairs tracked)",
-                        speed, kMemoryWayLabels[way], result.error[way], scored, result.pose_error_mm,
-                        100 * result.tracked_fraction));
+            format_line("moving at %5.0f mm/s, A %-22s: error %.2f (%.2f against the blurred target) over %d "
+                        "captures (projected pose %.2f mm off, %.0f %% of IR pairs tracked)",
+                        speed, kMemoryWayLabels[way], result.error[way], result.error_blurred_target[way], scored,
+                        result.pose_error_mm, 100 * result.tracked_fraction));
     }
     results.push_back(result);
   }

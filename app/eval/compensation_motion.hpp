@@ -42,6 +42,11 @@ struct MotionResult {
   // Mean |capture - target| (0-255, mean of R, G, B) over the captures scored, per
   // way of keeping A (kMemoryWays order; negative: not run).
   std::array<double, kMemoryWays> error{-1, -1, -1, -1};
+  // The same against the target blurred by the object's motion over the RGB
+  // camera's exposure, as the camera would capture a perfect projection: what is
+  // left is the projection's error, not the measuring camera's blur (at 0.25 m/s
+  // the object crosses 17 RGB pixels in a 16.7 ms exposure).
+  std::array<double, kMemoryWays> error_blurred_target{-1, -1, -1, -1};
   int captures = 0;             // scored per way
   double pose_error_mm = 0;     // the projected (predicted) pose against the truth at its vblank, mean of the markers
   double tracked_fraction = 0;  // IR pairs the tracker found the pose in

@@ -209,8 +209,8 @@ Result<std::unique_ptr<VirtualAppliance>> VirtualAppliance::create(const Virtual
   // The predictor follows the markers' centroid: the object turns about a point
   // near it, not about the model's origin.
   pipeline::ApplianceConfig loop = config;
-  loop.prediction.centre_model = pipeline::layout_centroid(v->scene_.layout);
-  for (std::size_t k = 1; k < objects; ++k) loop.object_centres.push_back(pipeline::layout_centroid(v->layouts_[k]));
+  loop.prediction.centre_model = v->scene_.layout.centroid();
+  for (std::size_t k = 1; k < objects; ++k) loop.object_centres.push_back(v->layouts_[k].centroid());
   v->appliance_ = std::make_unique<pipeline::Appliance>(rig, *v->photon_, *v->photon_, loop);
   return v;
 }

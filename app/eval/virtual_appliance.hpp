@@ -162,8 +162,8 @@ class TruthProbe final : public pipeline::PoseStage {
   std::vector<FurtherObject> further_;  // sized before run(); the loop only writes their scores
 };
 
-// Scores each projected frame when it is shown (the vblank the loop presents it
-// at, PoseSample::display_ns) against the truth at that instant: the
+// Scores each projected frame when it is shown (the middle of the period the loop
+// shows it for, PoseSample::display_ns) against the truth at that instant: the
 // misregistration of the pose the projection stage was given (the prediction, if
 // the loop predicts) and of the tracker's pose as measured (no prediction). It
 // wraps both stages of the loop, the tracker to keep the measured pose.

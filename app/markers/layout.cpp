@@ -15,4 +15,10 @@ void MarkerLayout::compute_distances() {
   }
 }
 
+Eigen::Vector3d MarkerLayout::centroid() const noexcept {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& m : markers) c += m.centre;
+  return markers.empty() ? c : Eigen::Vector3d(c / static_cast<double>(markers.size()));
+}
+
 }  // namespace fabmark::markers

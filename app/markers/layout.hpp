@@ -27,6 +27,9 @@ struct MarkerLayout {
   Eigen::MatrixXd distances;
 
   void compute_distances();
+  // The mean of the marker centres (model mm; the origin for no markers): the
+  // object's middle as its markers see it, the point a pose's velocity is taken at.
+  [[nodiscard]] Eigen::Vector3d centroid() const noexcept;
 };
 
 }  // namespace fabmark::markers

@@ -228,8 +228,8 @@ Status Appliance::process_loop(const std::atomic<bool>& stop, std::uint64_t max_
       published.pose[k] = pose;  // as measured (or held), before the prediction
       if (k == 0 && shown) poses_.publish(pose);
       if (newest && pose.state == TrackState::tracking) predictors_[k].update(pose);
-      pose.display_ns = show_at;
-      if (config_.predict && shown) pose = predictors_[k].predict(pose, show_at);
+      pose.display_ns = show_at + period / 2;  // lit from show_at for one period (stages.hpp)
+      if (config_.predict && shown) pose = predictors_[k].predict(pose, pose.display_ns);
     }
     if (!neutral) object_poses_.publish(published);
 

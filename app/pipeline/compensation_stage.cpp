@@ -421,17 +421,27 @@ bool CompensationStage::learn_from(const hal::FrameView& rgb) {
     any = true;
   }
   if (!any) return false;
-  // Each object's pose at the exposure's middle, between the poses of the frames
-  // shown around it (each drawn for its own vblank): the moment the capture shows.
+  // Each object's pose at the exposure's middle, the moment the capture shows:
+  // between the poses of the two frames drawn for the instants round it (each for
+  // the middle of the period it is lit, PoseSample::display_ns; the vblank it was
+  // shown from when that is unknown).
+  const auto drawn_for = [](const Shown& s) { return s.expected_ns != 0 ? s.expected_ns : s.shown_ns; };
+  const Shown* before = nullptr;
+  const Shown* after = nullptr;
+  for (const Shown& s : shown_) {
+    if (!s.drawn || s.shown_ns == 0) continue;
+    if (drawn_for(s) <= middle && (before == nullptr || drawn_for(s) > drawn_for(*before))) before = &s;
+    if (drawn_for(s) > middle && (after == nullptr || drawn_for(s) < drawn_for(*after))) after = &s;
+  }
   std::array<geometry::RigidTransform, kMaxObjects> to_rgb;
-  const Shown* next = shown_after(middle);
   for (std::size_t k = 0; k < objects; ++k) {
     if (!drawn[k]) continue;
     geometry::RigidTransform pose = at_middle->poses[k].pose();
-    if (next != nullptr && k < next->objects && next->poses[k].state != TrackState::lost) {
-      const double u =
-          static_cast<double>(middle - at_middle->shown_ns) / static_cast<double>(next->shown_ns - at_middle->shown_ns);
-      const geometry::RigidTransform b = next->poses[k].pose();
+    if (before != nullptr && after != nullptr && fresh(*before, k) && fresh(*after, k)) {
+      pose = before->poses[k].pose();
+      const double u = static_cast<double>(middle - drawn_for(*before)) /
+                       static_cast<double>(drawn_for(*after) - drawn_for(*before));
+      const geometry::RigidTransform b = after->poses[k].pose();
       const Eigen::Quaterniond qa(pose.R), qb(b.R);
       pose.R = qa.slerp(u, qb).toRotationMatrix();
       pose.t = (1 - u) * pose.t + u * b.t;

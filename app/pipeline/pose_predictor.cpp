@@ -8,12 +8,6 @@
 
 namespace fabmark::pipeline {
 
-Eigen::Vector3d layout_centroid(const markers::MarkerLayout& layout) noexcept {
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const auto& m : layout.markers) c += m.centre;
-  return layout.markers.empty() ? c : Eigen::Vector3d(c / static_cast<double>(layout.markers.size()));
-}
-
 PosePredictor::PosePredictor(const PosePredictorConfig& config)
     : config_(config),
       beta_(config.acceleration ? 2 * (2 - config.alpha) - 4 * std::sqrt(1 - config.alpha)

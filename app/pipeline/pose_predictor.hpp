@@ -50,9 +50,6 @@ struct PosePredictorConfig {
   Eigen::Vector3d centre_model = Eigen::Vector3d::Zero();
 };
 
-// The mean of the layout's marker centres (model mm), the predictor's centre.
-Eigen::Vector3d layout_centroid(const markers::MarkerLayout& layout) noexcept;
-
 class PosePredictor {
  public:
   explicit PosePredictor(const PosePredictorConfig& config = {});

@@ -32,7 +32,7 @@ PoseSample pose_sample(const registration::PoseEstimate& e, std::size_t markers_
 PoseSample RegistrationStage::track(const FramePair& frames) {
   const cv::Mat left = to_grey8(frames.left, left8_);
   const cv::Mat right = to_grey8(frames.right, right8_);
-  const registration::PoseEstimate& e = registration_.process(left, right);
+  const registration::PoseEstimate& e = registration_.process(left, right, frames.left.exposure_start_ns);
   return pose_sample(e, registration_.markers_used().size(), frames.left.exposure_start_ns);
 }
 
@@ -46,7 +46,7 @@ ObjectsRegistrationStage::ObjectsRegistrationStage(const geometry::StereoPair& p
 void ObjectsRegistrationStage::track_objects(const FramePair& frames, std::span<PoseSample> out) {
   const cv::Mat left = to_grey8(frames.left, left8_);
   const cv::Mat right = to_grey8(frames.right, right8_);
-  const auto estimates = registration_.process(left, right);
+  const auto estimates = registration_.process(left, right, frames.left.exposure_start_ns);
   for (std::size_t k = 0; k < estimates.size() && k < out.size(); ++k)
     out[k] = pose_sample(estimates[k], registration_.markers_used(k).size(), frames.left.exposure_start_ns);
 }

@@ -30,9 +30,14 @@ struct PoseSample {
   double R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // model -> IR-left, row-major; valid unless lost
   double t[3] = {0, 0, 0};                    // mm
   MonoNs exposure_ns = 0;                     // when the frames it came from were exposed
-  MonoNs display_ns = 0;                      // the vblank the loop expects to show it at (0: not yet known)
-  bool predicted = false;                     // moved from exposure_ns to display_ns by the loop's predictor
-  int markers = 0;                            // markers used
+  // The middle of the period the loop expects to show it for (0: not yet known):
+  // the vblank it is shown from plus half a period. A projector holds a frame's
+  // light for the whole period (sample and hold), so for a moving object the mean
+  // misregistration over the period is least for the pose of its middle: at 0.25
+  // m/s, 60 Hz, the object travels 4.2 mm while one frame is lit.
+  MonoNs display_ns = 0;
+  bool predicted = false;  // moved from exposure_ns to display_ns by the loop's predictor
+  int markers = 0;         // markers used
   double reprojection_px = 0;
 
   [[nodiscard]] geometry::RigidTransform pose() const noexcept {

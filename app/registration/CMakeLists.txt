@@ -6,6 +6,7 @@ add_library(fabmark_registration
   identification.cpp
   pose_refinement.cpp
   pose_steps.cpp
+  motion_prior.cpp
   registration.cpp
   objects_registration.cpp
 )

@@ -35,7 +35,7 @@ std::uint64_t bit(int point) noexcept { return point < 64 ? std::uint64_t{1} << 
 }  // namespace
 
 ObjectsRegistration::Object::Object(const markers::MarkerLayout& l, const IdentificationConfig& c)
-    : layout(l), identifier(l, c) {
+    : layout(l), identifier(l, c), motion(l.centroid()) {
   const std::size_t m = layout.markers.size();
   observations.reserve(m);
   observed_marker.reserve(m);
@@ -77,7 +77,10 @@ ObjectsRegistration::ObjectsRegistration(const geometry::StereoPair& pair,
 }
 
 void ObjectsRegistration::reset() noexcept {
-  for (Object& o : objects_) o.has_last = false;
+  for (Object& o : objects_) {
+    o.has_last = false;
+    o.motion.missed();
+  }
 }
 
 void ObjectsRegistration::begin_frame() {
@@ -95,10 +98,17 @@ void ObjectsRegistration::begin_frame() {
   taken_right_.assign(right_.size(), 0);
 }
 
-std::span<const PoseEstimate> ObjectsRegistration::process(const cv::Mat& left, const cv::Mat& right) {
+std::span<const PoseEstimate> ObjectsRegistration::process(const cv::Mat& left, const cv::Mat& right,
+                                                           std::int64_t exposure_time) {
   const auto t0 = Clock::now();
+  const std::int64_t time = exposure_time >= 0 ? exposure_time : pairs_;
+  ++pairs_;
   timings_ = {};
   windowed_ = false;
+  for (Object& o : objects_) {
+    o.has_last = config_.tracking && o.motion.has_pose();
+    if (o.has_last) o.from = o.motion.predict(time);
+  }
   const bool all_tracked = config_.tracking && !objects_.empty() &&
                            std::all_of(objects_.begin(), objects_.end(), [](const Object& o) { return o.has_last; });
   if (all_tracked && detect_windows(left, right)) {
@@ -113,8 +123,11 @@ std::span<const PoseEstimate> ObjectsRegistration::process(const cv::Mat& left, 
   }
   for (std::size_t k = 0; k < objects_.size(); ++k) {
     Object& o = objects_[k];
-    o.has_last = o.estimate.status == PoseStatus::ok;
-    if (o.has_last) o.last_pose = o.estimate.pose;
+    if (o.estimate.status == PoseStatus::ok) {
+      o.motion.found(o.estimate.pose, time);
+    } else {
+      o.motion.missed();
+    }
     if (o.estimate.status != PoseStatus::ok && o.estimate.status != PoseStatus::uncertain) {
       o.observations.clear();
       o.observed_marker.clear();
@@ -133,8 +146,8 @@ void ObjectsRegistration::predict(Object& o) const {
     const auto& mk = o.layout.markers[i];
     o.predicted[i] = 0;
     o.match_left[i] = o.match_right[i] = -1;
-    const Eigen::Vector3d Xl = o.last_pose.apply(mk.centre);
-    if ((o.last_pose.R * mk.normal).dot(Xl) >= 0) continue;  // facing away from IR-left
+    const Eigen::Vector3d Xl = o.from.apply(mk.centre);
+    if ((o.from.R * mk.normal).dot(Xl) >= 0) continue;  // facing away from IR-left
     const auto pl = pair_.left.project(Xl);
     const auto pr = pair_.right.project(pair_.right_from_left.apply(Xl));
     if (!pl || !pr || !pair_.left.contains(*pl) || !pair_.right.contains(*pr)) continue;
@@ -238,7 +251,7 @@ bool ObjectsRegistration::track_all() {
     }
     RefinedPose r;
     const bool kept = both >= config_.track_min_markers &&
-                      refine_tracked(pair_, config_, o.observations, o.observed_marker, o.last_pose, r);
+                      refine_tracked(pair_, config_, o.observations, o.observed_marker, o.from, r);
     if (kept) {
       conclude_pose(pair_, o.layout, config_, o.observations, r, o.estimate);
       o.estimate.tracked = true;

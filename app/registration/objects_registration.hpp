@@ -41,7 +41,9 @@ class ObjectsRegistration {
                       const RegistrationConfig& config = {});
 
   // The next frame of a sequence: every object's estimate, in the layouts' order.
-  std::span<const PoseEstimate> process(const cv::Mat& left, const cv::Mat& right);
+  // Each tracked object is looked for where its last two poses predict it
+  // (motion_prior.hpp); `exposure_time` as Registration::process.
+  std::span<const PoseEstimate> process(const cv::Mat& left, const cv::Mat& right, std::int64_t exposure_time = -1);
   // Forgets every last pose: the next frame is searched from scratch.
   void reset() noexcept;
 
@@ -69,9 +71,10 @@ class ObjectsRegistration {
     Object(const markers::MarkerLayout& layout, const IdentificationConfig& config);
     markers::MarkerLayout layout;
     MarkerIdentifier identifier;
-    geometry::RigidTransform last_pose;
-    bool has_last = false;
-    bool done = false;  // this frame's answer is final
+    MotionPrior motion;
+    geometry::RigidTransform from;  // this frame's predicted pose (has_last)
+    bool has_last = false;          // tracked in an earlier frame: looked for at `from`
+    bool done = false;              // this frame's answer is final
     bool rivalled = false;
     PoseEstimate estimate;
     std::vector<MarkerObservation> observations;
@@ -127,6 +130,7 @@ class ObjectsRegistration {
   std::vector<char> point_taken_;
   FrameTimings timings_;
   bool windowed_ = false;
+  std::int64_t pairs_ = 0;  // the time of a pair given none
 };
 
 }  // namespace fabmark::registration

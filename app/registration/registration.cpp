@@ -44,7 +44,8 @@ Registration::Registration(const geometry::StereoPair& pair, const markers::Mark
       left_detector_(config.detector, pair.left.width, pair.left.height),
       right_detector_(config.detector, pair.right.width, pair.right.height),
       matcher_(pair, with_marker_sizes(config.stereo, layout)),
-      identifier_(layout, config.identification) {
+      identifier_(layout, config.identification),
+      motion_(layout.centroid()) {
   const std::size_t m = layout_.markers.size();
   measured_.reserve(static_cast<std::size_t>(config.stereo.max_points));
   observations_.reserve(m);
@@ -65,16 +66,20 @@ Registration::Registration(const geometry::StereoPair& pair, const markers::Mark
 }
 
 const PoseEstimate& Registration::estimate(const cv::Mat& left, const cv::Mat& right) {
-  has_last_ = false;
+  motion_.missed();
   return process(left, right);
 }
 
-const PoseEstimate& Registration::process(const cv::Mat& left, const cv::Mat& right) {
+const PoseEstimate& Registration::process(const cv::Mat& left, const cv::Mat& right, std::int64_t exposure_time) {
   const auto t0 = Clock::now();
+  const std::int64_t time = exposure_time >= 0 ? exposure_time : pairs_;
+  ++pairs_;
   estimate_ = {};
   used_.clear();
   has_uncertain_ = false;
-  bool tracked = config_.tracking && has_last_ && (track_corners(left, right) || track(left, right));
+  const bool has_prior = config_.tracking && motion_.has_pose();
+  if (has_prior) from_ = motion_.predict(time);
+  bool tracked = has_prior && (track_corners(left, right) || track(left, right));
   if (!tracked) full(left, right);
   // Full identification found nothing better than the prediction's uncertain pose:
   // report that one (it says why there is no pose), not "not found".
@@ -86,8 +91,11 @@ const PoseEstimate& Registration::process(const cv::Mat& left, const cv::Mat& ri
     tracked = true;
   }
   estimate_.tracked = tracked;
-  has_last_ = estimate_.status == PoseStatus::ok;
-  if (has_last_) last_pose_ = estimate_.pose;
+  if (estimate_.status == PoseStatus::ok) {
+    motion_.found(estimate_.pose, time);
+  } else {
+    motion_.missed();
+  }
   estimate_.timings.total = ms_since(t0);
   return estimate_;
 }
@@ -101,9 +109,9 @@ bool Registration::track_corners(const cv::Mat& left, const cv::Mat& right) {
   observed_marker_.clear();
   for (std::size_t i = 0; i < layout_.markers.size(); ++i) {
     const auto& mk = layout_.markers[i];
-    const Eigen::Vector3d Xl = last_pose_.apply(mk.centre);
-    if ((last_pose_.R * mk.normal).dot(Xl) >= 0) continue;
-    const Eigen::Vector3d t = last_pose_.R * mk.tangent * mk.size, b = last_pose_.R * mk.bitangent() * mk.size;
+    const Eigen::Vector3d Xl = from_.apply(mk.centre);
+    if ((from_.R * mk.normal).dot(Xl) >= 0) continue;
+    const Eigen::Vector3d t = from_.R * mk.tangent * mk.size, b = from_.R * mk.bitangent() * mk.size;
     markers::MarkerDetector::CornerGuess gl, gr;
     bool ok = true;
     // The marker plane's image: central differences over +-s/2 along t and b.
@@ -152,7 +160,7 @@ bool Registration::track_corners(const cv::Mat& left, const cv::Mat& right) {
   estimate_.detections_right = static_cast<int>(
       std::count(found_right_.begin(), found_right_.begin() + static_cast<std::ptrdiff_t>(guess_marker_.size()), 1));
   if (both < config_.track_min_markers) return false;
-  return accept_track(last_pose_);
+  return accept_track(from_);
 }
 
 bool Registration::accept_track(const geometry::RigidTransform& from) {
@@ -186,8 +194,8 @@ bool Registration::track(const cv::Mat& left, const cv::Mat& right) {
   std::size_t visible = 0;
   for (std::size_t i = 0; i < m; ++i) {
     const auto& mk = layout_.markers[i];
-    const Eigen::Vector3d Xl = last_pose_.apply(mk.centre);
-    const Eigen::Vector3d nl = last_pose_.R * mk.normal;
+    const Eigen::Vector3d Xl = from_.apply(mk.centre);
+    const Eigen::Vector3d nl = from_.R * mk.normal;
     predicted_diameter_[i] = 0;
     if (nl.dot(Xl) >= 0) continue;  // facing away from the left camera
     const Eigen::Vector3d Xr = pair_.right_from_left.apply(Xl);
@@ -231,7 +239,7 @@ bool Registration::track(const cv::Mat& left, const cv::Mat& right) {
     observed_marker_.push_back(static_cast<int>(i));
   }
   if (both < config_.track_min_markers) return false;
-  return accept_track(last_pose_);
+  return accept_track(from_);
 }
 
 void Registration::readmit(std::span<const markers::MarkerDetection> left,

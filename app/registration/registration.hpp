@@ -26,6 +26,7 @@
 #include "app/markers/detector.hpp"
 #include "app/markers/layout.hpp"
 #include "app/registration/identification.hpp"
+#include "app/registration/motion_prior.hpp"
 #include "app/registration/pose_refinement.hpp"
 #include "app/registration/stereo_matching.hpp"
 
@@ -96,11 +97,13 @@ class Registration {
  public:
   Registration(const geometry::StereoPair& pair, const markers::MarkerLayout& layout, const RegistrationConfig& config);
 
-  // The next frame of a sequence (tracking from the last ok pose if enabled).
-  const PoseEstimate& process(const cv::Mat& left, const cv::Mat& right);
+  // The next frame of a sequence (tracking if enabled, from the pose the last two
+  // ok poses predict: motion_prior.hpp). `exposure_time`: when the pair was
+  // exposed (ns, monotonic); without it, pairs are taken as equally spaced.
+  const PoseEstimate& process(const cv::Mat& left, const cv::Mat& right, std::int64_t exposure_time = -1);
   // A single frame from scratch; forgets the last pose.
   const PoseEstimate& estimate(const cv::Mat& left, const cv::Mat& right);
-  void reset() noexcept { has_last_ = false; }
+  void reset() noexcept { motion_.missed(); }
 
   // Layout indices of the markers used by the last estimate.
   [[nodiscard]] std::span<const int> markers_used() const noexcept { return used_; }
@@ -145,8 +148,9 @@ class Registration {
   PoseEstimate uncertain_;  // this frame's uncertain prediction, while full identification runs
   std::vector<int> uncertain_used_;
   bool has_uncertain_ = false;
-  geometry::RigidTransform last_pose_;
-  bool has_last_ = false;
+  MotionPrior motion_;
+  geometry::RigidTransform from_;  // this pair's predicted pose, tracking's start
+  std::int64_t pairs_ = 0;         // the time of a pair given none
 };
 
 }  // namespace fabmark::registration

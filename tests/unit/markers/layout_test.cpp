@@ -184,5 +184,14 @@ TEST(Spread, TwentyTwoOnThePaperBunny) {
   EXPECT_GT(closest_pair(*l), 20.0);
 }
 
+TEST(MarkerLayout, CentroidIsTheMeanOfTheMarkerCentres) {
+  MarkerLayout layout;
+  layout.markers.resize(2);
+  layout.markers[0].centre = Eigen::Vector3d(0, 0, 10);
+  layout.markers[1].centre = Eigen::Vector3d(4, 2, 30);
+  EXPECT_NEAR((layout.centroid() - Eigen::Vector3d(2, 1, 20)).norm(), 0, 1e-12);
+  EXPECT_EQ(MarkerLayout{}.centroid(), Eigen::Vector3d::Zero());
+}
+
 }  // namespace
 }  // namespace fabmark::markers

@@ -574,20 +574,28 @@ class KeepPoses final : public ProjectionStage {
  public:
   explicit KeepPoses(const hal::Projector& projector) : projector_(projector) { poses.reserve(200); }
   void project(const PoseSample& p, bool neutral, const hal::BackBuffer&) override {
-    if (!neutral && poses.size() < poses.capacity()) poses.push_back({p, projector_.last_vblank_ns()});
+    kept_last_ = !neutral && poses.size() < poses.capacity();
+    if (kept_last_) poses.push_back({p, projector_.last_vblank_ns(), 0});
+  }
+  void presented(MonoNs vblank_ns) override {
+    if (kept_last_) poses.back().shown_from = vblank_ns;
   }
   void observe(const hal::FrameView&) override {}
   struct Kept {
     PoseSample pose;
     MonoNs vblank_before;  // the projector's last vblank when the frame was drawn
+    MonoNs shown_from;     // the vblank it was shown from
   };
   std::vector<Kept> poses;
 
  private:
   const hal::Projector& projector_;
+  bool kept_last_ = false;
 };
 
-TEST(Appliance, EachPoseIsPredictedToTheVblankThatShowsIt) {
+// A frame is lit from the vblank it is shown from for one period: its pose is
+// predicted to the middle of that period (PoseSample::display_ns).
+TEST(Appliance, EachPoseIsPredictedToTheMiddleOfThePeriodThatShowsIt) {
   // Paced cameras and projector: exposures and vblanks on the one monotonic clock.
   constexpr hal::CameraMode mode{16, 8, hal::PixelFormat::grey, 1.0 / 250};
   hal::FakeCamera left(mode, images(), 4, true), right(mode, images(), 4, true);
@@ -607,7 +615,8 @@ TEST(Appliance, EachPoseIsPredictedToTheVblankThatShowsIt) {
   // (counted from the exposures the frames show; the predictor may have seen more,
   // which can only add predictions). On a loaded machine (the TSan build beside a
   // build) pairs arrive late and this is fewer than the frames, but never wrong.
-  int must_predict = 0, measurements = 0;
+  constexpr MonoNs kPeriod = 4'000'000;  // 250 Hz
+  int must_predict = 0, measurements = 0, on_time = 0;
   MonoNs last_exposure = 0;
   const auto max_gap_ns = static_cast<MonoNs>(config.prediction.max_gap_s * 1e9);
   for (const auto& k : projection.poses) {
@@ -621,6 +630,11 @@ TEST(Appliance, EachPoseIsPredictedToTheVblankThatShowsIt) {
     // Shown after it was exposed, and after the vblank before the frame was drawn.
     EXPECT_GT(p.display_ns, p.exposure_ns);
     EXPECT_GT(p.display_ns, k.vblank_before);
+    // Planned for half a period after the vblank the loop expects to show it from.
+    // The fake's vblank is when its sleep woke (microseconds after the grid, up to
+    // a scheduler slice under load): within a quarter period of that counts; a late
+    // frame is shown from another vblank and is not counted.
+    on_time += k.shown_from != 0 && std::abs(p.display_ns - k.shown_from - kPeriod / 2) < kPeriod / 4 ? 1 : 0;
     if (!p.predicted) continue;
     ++predicted;
     // On a constant velocity the prediction is where the object is at display time
@@ -629,6 +643,10 @@ TEST(Appliance, EachPoseIsPredictedToTheVblankThatShowsIt) {
   }
   EXPECT_GE(predicted, must_predict);
   EXPECT_GT(predicted, 0);  // 150 frames at 250 Hz: several pairs within max_gap_s
+  // Of 150 frames some are shown when planned, half a period before display_ns
+  // (drawn for the vblank itself, as before, this would be none).
+  EXPECT_GT(on_time, 0);
+  std::printf("%d of %zu frames shown from the planned vblank\n", on_time, projection.poses.size());
 
   config.predict = false;
   KeepPoses plain(projector);

@@ -128,14 +128,5 @@ TEST(PosePredictor, NoVelocityYetAfterAGapOrPastItsReach) {
   EXPECT_FALSE(p.predict(sample(m.at(0), 0, TrackState::lost), kPeriodNs).predicted);
 }
 
-TEST(PosePredictor, CentroidOfALayout) {
-  markers::MarkerLayout layout;
-  layout.markers.resize(2);
-  layout.markers[0].centre = Eigen::Vector3d(0, 0, 10);
-  layout.markers[1].centre = Eigen::Vector3d(4, 2, 30);
-  EXPECT_NEAR((layout_centroid(layout) - Eigen::Vector3d(2, 1, 20)).norm(), 0, 1e-12);
-  EXPECT_EQ(layout_centroid(markers::MarkerLayout{}), Eigen::Vector3d::Zero());
-}
-
 }  // namespace
 }  // namespace fabmark::pipeline

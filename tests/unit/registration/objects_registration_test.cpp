@@ -93,6 +93,33 @@ TEST(ObjectsRegistration, TwoObjectsAreFoundInOneFrameThenTrackedInWindows) {
   }
 }
 
+// Both objects fast and in opposite senses: 7 mm a pair (20 px at 500 mm in these
+// cameras, beyond the 12 px gate round a marker predicted from the last pose), the
+// cone down the image and the cylinder up it, turning. Each is predicted from its
+// own last two poses: from the third pair on both are tracked in windows.
+TEST(ObjectsRegistration, FastObjectsAreTrackedFromTheirOwnVelocities) {
+  const auto pair = test::paper_like_pair();
+  const markers::MarkerTexture tex(markers::kNaiveMarkerReflectance, 0);
+  const std::array<markers::MarkerLayout, 2> layouts{cone_layout(), cylinder_layout()};
+  ObjectsRegistration reg(pair, layouts);
+  for (int f = 0; f < 7; ++f) {
+    const std::array<geometry::RigidTransform, 2> poses{
+        upright(0.3 + 0.03 * f, 0.2, {0, 0, 50}, {-75.0, -21.0 + 7.0 * f, 500}),
+        upright(-0.4 - 0.04 * f, 0.15, {0, 0, 45}, {75.0, 21.0 - 7.0 * f, 510})};
+    const auto img = test::render_objects(pair, poses, layouts, tex);
+    const auto e = reg.process(img.left, img.right);
+    ASSERT_EQ(e.size(), 2u);
+    EXPECT_EQ(reg.windowed(), f >= 2) << "frame " << f;
+    for (std::size_t k = 0; k < 2; ++k) {
+      ASSERT_EQ(e[k].status, PoseStatus::ok) << "frame " << f << " object " << k;
+      EXPECT_EQ(e[k].tracked, f >= 2) << "frame " << f << " object " << k;
+      // As the still pair above: 0.5 mm, the one-object tracker's target.
+      EXPECT_LT(test::marker_position_error_mm(layouts[k], poses[k], e[k].pose), 0.5);
+      expect_own_rings(reg, k, pair, layouts[k], poses[k]);
+    }
+  }
+}
+
 TEST(ObjectsRegistration, AnObjectOutOfViewGetsNoPoseAndIsSearchedForEveryFrame) {
   const auto pair = test::paper_like_pair();
   const markers::MarkerTexture tex(markers::kNaiveMarkerReflectance, 0);

@@ -135,6 +135,27 @@ TEST(Tracking, KeepsThePoseWithThreeMarkers) {
   EXPECT_LT(test::marker_position_error_mm(cone_layout(), moved, e.pose), 1.0);
 }
 
+// A brisk hand: the cone crosses the view at 8 mm and 0.03 rad a pair (0.48 m/s at
+// 60 Hz), 22 px a pair in these 1400 px cameras at 500 mm, beyond the 12 px gate
+// round a marker predicted from the last pose alone. From the third pair on, the
+// last two poses' velocity predicts it (motion_prior.hpp) and it is tracked.
+TEST(Tracking, FollowsAFastObjectFromItsLastTwoPoses) {
+  const auto pair = test::paper_like_pair();
+  const markers::MarkerTexture tex(markers::kNaiveMarkerReflectance, 0);
+  Registration reg(pair, cone_layout(), {});
+  for (int frame = 0; frame < 8; ++frame) {
+    geometry::RigidTransform pose = cone_pose(0.2 + 0.03 * frame);
+    pose.t.x() += -28 + 8.0 * frame;
+    const auto img = test::render(pair, pose, cone_layout(), tex);
+    const PoseEstimate& e = reg.process(img.left, img.right);
+    ASSERT_EQ(e.status, PoseStatus::ok) << "frame " << frame;
+    // Frame 1 has no velocity yet: 22 px is outside the gate, so full identification.
+    EXPECT_EQ(e.tracked, frame >= 2) << "frame " << frame;
+    // Within the end-to-end target of the still cone (EndToEnd above, naive).
+    EXPECT_LT(test::marker_position_error_mm(cone_layout(), pose, e.pose), 0.5) << "frame " << frame;
+  }
+}
+
 // A flat plate of seven 12 mm markers facing the cameras; three of them lie 0.8 mm
 // off one line 90 mm long. Once only those three are seen, a pose still fits them
 // to a fraction of a pixel, but the rotation about their line rests on 0.8 mm of
