@@ -101,6 +101,10 @@ TEST_F(EvalCompensationCli, JsonCasesPicturesAndThePaperClaims) {
     }
   }
   EXPECT_NE(r.out.find("\"moving\": {\"static\": "), std::string::npos);
+  // Against the motion-blurred target: a still object has no blur, so standing the two
+  // scores are the same captures against the same target.
+  EXPECT_EQ(moving("moving_blurred_target", "static"), moving("moving", "static"));
+  EXPECT_TRUE(moving("moving_blurred_target", "0.25") > 0 && moving("moving_blurred_target", "0.25") <= 255);
   EXPECT_LE(moving("surface", "static"), moving("camera_space_reset", "static"));
   EXPECT_LE(moving("surface", "0.1"), moving("camera_space_reset", "0.1"));
   // The estimation side is the calibrated rig file, and the stage was handed the
