@@ -13,9 +13,9 @@ const Eigen::Vector3d kCentre(3, -2, 40);  // model mm
 // A screw motion: the centre moves 5 mm along a fixed direction per unit of time
 // while the object turns 0.04 rad about a fixed axis through the centre.
 geometry::RigidTransform screw_at(double time) {
-  const Eigen::Matrix3d R = geometry::rotation_from_axis_angle(Eigen::Vector3d(0.2, -0.5, 0.8).normalized() *
-                                                               (0.04 * time)) *
-                            geometry::rotation_from_axis_angle(Eigen::Vector3d(1.4, 0.1, 0.3));
+  const Eigen::Matrix3d R =
+      geometry::rotation_from_axis_angle(Eigen::Vector3d(0.2, -0.5, 0.8).normalized() * (0.04 * time)) *
+      geometry::rotation_from_axis_angle(Eigen::Vector3d(1.4, 0.1, 0.3));
   const Eigen::Vector3d centre = Eigen::Vector3d(10, 20, 500) + time * Eigen::Vector3d(3, 4, 0);
   return {R, centre - R * kCentre};
 }
@@ -34,7 +34,7 @@ TEST(MotionPrior, ExtrapolatesAScrewMotionExactly) {
   prior.found(screw_at(11), 11);
   // The motion is exactly of the prior's kind: only rounding separates them.
   EXPECT_LT(distance(prior.predict(12), screw_at(12)), 1e-9);
-  EXPECT_LT(distance(prior.predict(13), screw_at(13)), 1e-9);  // a dropped pair
+  EXPECT_LT(distance(prior.predict(13), screw_at(13)), 1e-9);   // a dropped pair
   EXPECT_LT(distance(prior.predict(11), screw_at(11)), 1e-12);  // no time passed
 }
 
