@@ -7,8 +7,8 @@
 #include <cstdarg>
 #include <cstdio>
 #include <memory>
-
 #include <opencv2/imgproc.hpp>
+
 #include "app/eval/compensation_scene.hpp"
 #include "app/geometry/primitives.hpp"
 #include "app/pipeline/compensation_inputs.hpp"

@@ -34,6 +34,14 @@ class MotionPrior {
   // counter). A miss forgets the velocity: the object may have stopped or turned.
   void found(const geometry::RigidTransform& pose, std::int64_t time) noexcept;
   void missed() noexcept { poses_ = 0; }
+  // A pair's answer: found with `pose` when `ok`, else missed.
+  void observe(bool ok, const geometry::RigidTransform& pose, std::int64_t time) noexcept {
+    if (ok) {
+      found(pose, time);
+    } else {
+      missed();
+    }
+  }
 
   [[nodiscard]] bool has_pose() const noexcept { return poses_ > 0; }
   // The pose expected at `time`: the last one moved by the velocity of the last two,

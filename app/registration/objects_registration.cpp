@@ -123,11 +123,7 @@ std::span<const PoseEstimate> ObjectsRegistration::process(const cv::Mat& left, 
   }
   for (std::size_t k = 0; k < objects_.size(); ++k) {
     Object& o = objects_[k];
-    if (o.estimate.status == PoseStatus::ok) {
-      o.motion.found(o.estimate.pose, time);
-    } else {
-      o.motion.missed();
-    }
+    o.motion.observe(o.estimate.status == PoseStatus::ok, o.estimate.pose, time);
     if (o.estimate.status != PoseStatus::ok && o.estimate.status != PoseStatus::uncertain) {
       o.observations.clear();
       o.observed_marker.clear();

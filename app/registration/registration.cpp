@@ -91,11 +91,7 @@ const PoseEstimate& Registration::process(const cv::Mat& left, const cv::Mat& ri
     tracked = true;
   }
   estimate_.tracked = tracked;
-  if (estimate_.status == PoseStatus::ok) {
-    motion_.found(estimate_.pose, time);
-  } else {
-    motion_.missed();
-  }
+  motion_.observe(estimate_.status == PoseStatus::ok, estimate_.pose, time);
   estimate_.timings.total = ms_since(t0);
   return estimate_;
 }
