@@ -5,8 +5,8 @@ find_package(benchmark REQUIRED)
 add_executable(sim_bench sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE fabmark_sim benchmark::benchmark_main fabmark_warnings)
 
-add_executable(compensation_bench compensation_bench.cpp ../unit/compensation/synthetic_rig.cpp)
-target_link_libraries(compensation_bench PRIVATE fabmark_compensation fabmark_sim fabmark_sim_rgb benchmark::benchmark_main fabmark_warnings)
+add_executable(compensation_bench compensation_bench.cpp)
+target_link_libraries(compensation_bench PRIVATE fabmark_test_synthetic_rig fabmark_sim benchmark::benchmark_main fabmark_warnings)
 
 # Registration (detect + stereo + identify + pose) against AprilTag 3 when the
 # library is installed (Debian: libapriltag-dev).
