@@ -4,19 +4,24 @@
 // each camera's intrinsics, the baseline and the pair's rotation, the projector's
 // intrinsics and pose, the pixel map, V and E; then the appliance run on the
 // calibrated file and on the perfect file, with its pose error and where its
-// cross-hairs land on the object.
+// cross-hairs land on the object. With `--calibrated FILE` it scores a file that
+// `fabmark calibrate rig` wrote earlier on the virtual rig (the world it carries in
+// its `virtual:` section) instead of calibrating again.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
+#include <string>
 #include <thread>
 
 #include "app/cli/args.hpp"
 #include "app/cli/commands.hpp"
 #include "app/cli/rig_calibration_run.hpp"
 #include "app/cli/rig_option.hpp"
+#include "app/compensation/calibration_files.hpp"
 #include "app/eval/virtual_appliance.hpp"
 #include "app/sim/board_scene.hpp"
 #include "platform/file_kind.hpp"
@@ -28,8 +33,11 @@ int usage() {
   std::fprintf(stderr,
                "usage: fabmark eval calibration [--json] [--views N] [--projector-poses N] [--seconds S] [--out DIR]\n"
                "                                [--seed N] [--rig RIG.yaml] [--force]\n"
+               "       fabmark eval calibration --calibrated FILE [--json] [--seconds S] [--seed N]\n"
                "  Calibrates the virtual rig (fabmark calibrate rig) into DIR and scores it against the world's\n"
-               "  truth; then runs the appliance S seconds on the calibrated and on the perfect file.\n");
+               "  truth; then runs the appliance S seconds on the calibrated and on the perfect file.\n"
+               "  --calibrated: scores FILE, which fabmark calibrate rig wrote on the virtual rig, against the\n"
+               "  world of its virtual: section, without calibrating again.\n");
   return 2;
 }
 
@@ -113,6 +121,56 @@ Result<ApplianceScore> run_appliance(const rig::RigFile& file, const std::string
   return s;
 }
 
+// What calibration measured and the eval scores: the rig file, and what it
+// implies or was measured beside it.
+struct Measured {
+  std::string path;
+  rig::RigFile file;
+  geometry::RigidTransform projector_from_left;  // the projector's pose
+  compensation::PixelMap map;                    // RGB-camera pixel -> projector pixel
+  double distance_mm = 0;                        // the white surface from the RGB camera
+  int views = 0, projector_poses = -1;           // -1: not known (a file)
+  double seconds = -1;                           // the calibration's wall time; -1: not known
+};
+
+// A file `fabmark calibrate rig` wrote on the virtual rig, complete: the world it
+// was calibrated on (its `virtual:` section), every camera, the projector with
+// its pixel map, the radiometry.
+Result<Measured> read_calibrated(const std::string& path) {
+  auto file = rig::read_rig_file(path);
+  if (!file) return file.status();
+  if (!file->virtual_world)
+    return Status::error(
+        ErrorCode::invalid_argument,
+        "%s has no virtual: section: only a file calibrated on the virtual rig can be scored against a truth",
+        path.c_str());
+  if (!file->ir_left || !file->ir_right || !file->rgb || !file->projector || file->projector->pixel_map.empty() ||
+      !file->radiometry)
+    return Status::error(
+        ErrorCode::invalid_argument,
+        "%s was not calibrated to the end (cameras, projector with its pixel map, radiometry): run fabmark "
+        "calibrate rig again",
+        path.c_str());
+  Measured m;
+  m.path = path;
+  m.file = *file;
+  // A coaxial projector shares the RGB camera's centre and axis: that is the pose
+  // the file gives it.
+  m.projector_from_left =
+      file->projector->model == rig::ProjectorModel::coaxial ? file->rgb->from_ir_left : file->projector->from_ir_left;
+  const std::string map_path =
+      (std::filesystem::path(path).parent_path() / file->projector->pixel_map).lexically_normal().string();
+  auto map = compensation::read_pixel_map(map_path);
+  if (!map) {
+    Status failed = map.status();
+    return failed.prefix("%s: projector.pixel_map: ", path.c_str());
+  }
+  m.map = std::move(*map);
+  m.distance_mm = file->radiometry->reference_distance_mm;
+  m.views = file->ir_left->views;
+  return m;
+}
+
 const char* verdict(bool met) { return met ? "met" : "MISSED"; }
 
 }  // namespace
@@ -123,31 +181,60 @@ int cmd_eval_calibration(int argc, char** argv) {
   if (!args || !args->positional().empty()) return usage();
   if (args->has("help")) return usage(), 0;
   if (Status s = args->reject_unknown({"json", "views", "projector-poses", "projector-model", "board", "square",
-                                       "seconds", "out", "seed", "rig", "help", "force"});
+                                       "seconds", "out", "seed", "rig", "help", "force", "calibrated"});
       !s)
     return std::fprintf(stderr, "fabmark eval calibration: %s\n", s.c_str()), usage();
   const auto fail = [](const Status& s) {
     std::fprintf(stderr, "fabmark eval calibration: %s\n", s.c_str());
     return 1;
   };
-  RigCalibrationRun run;
   auto seconds = args->number("seconds", 4, 0.5, 600);
   auto seed = args->integer("seed", 1, 0, 1LL << 40);
-  for (const Status& s : {seconds.status(), seed.status(), parse_rig_calibration(*args, run)}) {
+  for (const Status& s : {seconds.status(), seed.status()}) {
     if (!s) return fail(s);
   }
-  auto world = virtual_world_option(*args);
-  if (!world) return fail(world.status());
-  const std::string out = args->get("out", "eval-calibration");
-  if (Status s = prepare_report_folder(out, args->has("force")); !s) return fail(s.prefix("--out: "));
-  std::error_code ec;
-  run.options.report_dir = out + "/report";
-  std::filesystem::create_directories(run.options.report_dir, ec);
-  const std::string path = out + "/rig.yaml";
-  auto report = calibrate_virtual_rig(*world, run, 10.0, static_cast<std::uint64_t>(*seed), path);
-  if (!report) return fail(report.status());
-  auto file = rig::read_rig_file(path);
-  if (!file) return fail(file.status());
+  Result<Measured> measured = Status::error(ErrorCode::internal, "nothing measured");
+  std::optional<rig::VirtualWorld> world;
+  if (args->has("calibrated")) {
+    // The file holds the world it was calibrated on and was calibrated already:
+    // the options that choose a world or drive a calibration have no say here.
+    for (const char* flag : {"views", "projector-poses", "projector-model", "board", "square", "out", "rig", "force"})
+      if (args->has(flag))
+        return fail(Status::error(ErrorCode::invalid_argument,
+                                  "--%s has no effect with --calibrated (the file was calibrated already, on the "
+                                  "world of its virtual: section)",
+                                  flag));
+    measured = read_calibrated(args->get("calibrated", ""));
+    if (!measured)
+      return fail(measured.status().code() == ErrorCode::invalid_argument
+                      ? measured.status()
+                      : Status(measured.status()).prefix("--calibrated: "));
+    world = rig::virtual_world(measured->file);
+  } else {
+    RigCalibrationRun run;
+    if (Status s = parse_rig_calibration(*args, run); !s) return fail(s);
+    auto chosen = virtual_world_option(*args);
+    if (!chosen) return fail(chosen.status());
+    world = *chosen;
+    const std::string out = args->get("out", "eval-calibration");
+    if (Status s = prepare_report_folder(out, args->has("force")); !s) return fail(s.prefix("--out: "));
+    std::error_code ec;
+    run.options.report_dir = out + "/report";
+    std::filesystem::create_directories(run.options.report_dir, ec);
+    const std::string path = out + "/rig.yaml";
+    auto report = calibrate_virtual_rig(*world, run, 10.0, static_cast<std::uint64_t>(*seed), path);
+    if (!report) return fail(report.status());
+    // Scored from the file it wrote, as a file given with --calibrated is; only the
+    // projector's pose is the one fitted to the board poses (a coaxial file implies
+    // the RGB camera's).
+    measured = read_calibrated(path);
+    if (!measured) return fail(measured.status());
+    measured->projector_from_left = report->projector.from_ir_left;
+    measured->projector_poses = run.options.projector_poses;
+    measured->seconds = report->seconds;
+  }
+  const rig::RigFile* file = &measured->file;
+  const std::string& path = measured->path;
   const rig::VirtualWorld& w = *world;
 
   const CameraScore left = score(*file->ir_left, w.ir.left), right = score(*file->ir_right, w.ir.right),
@@ -163,11 +250,11 @@ int cmd_eval_calibration(int argc, char** argv) {
   const double pfx = 100 * (p.camera.fx - pt.fx) / pt.fx, pfy = 100 * (p.camera.fy - pt.fy) / pt.fy;
   const double pcx = p.camera.cx - pt.cx, pcy = p.camera.cy - pt.cy;
   // The virtual projector is coaxial with the RGB camera: its truth pose is the RGB camera's.
-  const double p_rotation_deg = degrees(report->projector.from_ir_left.R, w.rgb_from_left.R);
-  const double p_position_mm = (report->projector.from_ir_left.inverse().t - w.rgb_from_left.inverse().t).norm();
+  const double p_rotation_deg = degrees(measured->projector_from_left.R, w.rgb_from_left.R);
+  const double p_position_mm = (measured->projector_from_left.inverse().t - w.rgb_from_left.inverse().t).norm();
   // Pixel map: each decoded camera pixel's projector pixel against where the true
   // (coaxial) projector's ray through that camera pixel lands.
-  const auto& map = report->surface.map;
+  const auto& map = measured->map;
   std::vector<double> map_errors;
   for (int y = 0; y < map.camera_height; ++y) {
     for (int x = 0; x < map.camera_width; ++x) {
@@ -191,7 +278,7 @@ int cmd_eval_calibration(int argc, char** argv) {
   const Eigen::Vector3d e_truth = surface * w.radiometry.E;
   const double v_error_pct = 100 * (file->radiometry->V - v_truth).norm() / v_truth.norm();
   const double e_error = (file->radiometry->E - e_truth).cwiseAbs().maxCoeff();
-  const double distance_error_mm = report->surface.distance_mm - w.radiometry.reference_distance_mm;
+  const double distance_error_mm = measured->distance_mm - w.radiometry.reference_distance_mm;
 
   std::fprintf(stderr, "running the appliance %.0f s on the calibrated file, then on the perfect one\n", *seconds);
   auto calibrated = run_appliance(*file, path, *seconds, static_cast<std::uint64_t>(*seed));
@@ -202,6 +289,9 @@ int cmd_eval_calibration(int argc, char** argv) {
 
   const double worst_rms = std::max({left.rms_px, right.rms_px, rgb.rms_px});
   if (args->has("json")) {
+    char calibration_seconds[32] = "null";
+    if (measured->seconds >= 0)
+      std::snprintf(calibration_seconds, sizeof calibration_seconds, "%.1f", measured->seconds);
     const auto cam = [](const char* name, const CameraScore& c, bool comma) {
       std::printf(
           "\"%s\": {\"rms_px\": %.4f, \"fx_error_pct\": %.4f, \"fy_error_pct\": %.4f, \"cx_error_px\": %.3f, "
@@ -222,17 +312,21 @@ int cmd_eval_calibration(int argc, char** argv) {
         "\"misregistration_mm\": {\"calibrated\": %.4f, \"perfect\": %.4f}, \"misregistration_rgb_px\": "
         "{\"calibrated\": %.4f, \"perfect\": %.4f}, \"misregistration_shown_mm\": {\"calibrated\": %.4f, "
         "\"perfect\": %.4f}, \"misregistration_shown_predicted_mm\": {\"calibrated\": %.4f, \"perfect\": %.4f}, "
-        "\"seconds\": %.1f}\n",
-        report->cameras.ir_left.views, baseline_pct, rotation_deg, rgb_rotation_deg, rgb_position_mm,
+        "\"seconds\": %s}\n",
+        measured->views, baseline_pct, rotation_deg, rgb_rotation_deg, rgb_position_mm,
         p.model == rig::ProjectorModel::coaxial ? "coaxial" : "pinhole", p.rms, pfx, pfy, pcx, pcy, p_rotation_deg,
         p_position_mm, map_mean, map_p95, v_error_pct, e_error, distance_error_mm, calibrated->pose_mm,
         perfect->pose_mm, calibrated->misregistration_mm, perfect->misregistration_mm, calibrated->misregistration_px,
         perfect->misregistration_px, calibrated->photon_mm, perfect->photon_mm, calibrated->photon_predicted_mm,
-        perfect->photon_predicted_mm, report->seconds);
+        perfect->photon_predicted_mm, calibration_seconds);
     return 0;
   }
-  std::printf("calibration of the virtual rig: %d views, %d projector poses, %.0f s (%s)\n",
-              report->cameras.ir_left.views, run.options.projector_poses, report->seconds, path.c_str());
+  if (measured->seconds < 0) {
+    std::printf("calibration of the virtual rig in %s: %d views\n", path.c_str(), measured->views);
+  } else {
+    std::printf("calibration of the virtual rig: %d views, %d projector poses, %.0f s (%s)\n", measured->views,
+                measured->projector_poses, measured->seconds, path.c_str());
+  }
   std::printf("%-10s %9s %9s %9s %9s %9s\n", "camera", "rms px", "fx %", "fy %", "cx px", "cy px");
   for (const auto& [name, c] : {std::pair{"ir_left", left}, {"ir_right", right}, {"rgb", rgb}})
     std::printf("%-10s %9.3f %+9.3f %+9.3f %+9.2f %+9.2f\n", name, c.rms_px, c.fx_pct, c.fy_pct, c.cx_px, c.cy_px);

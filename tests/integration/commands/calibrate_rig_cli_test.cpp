@@ -106,13 +106,37 @@ TEST(CalibrateRigCli, RefusesWhatCannotBeCalibratedOrWritten) {
   r = run_fabmark("calibrate rig --views 2 -o " + tmp.path("x.yaml"));
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_TRUE(has(r.out, "--views")) << r.out;
+  // `eval calibration` scores only a complete file calibrated on the virtual rig:
+  // the dim rig's file has its cameras but no projector, the board's file no world.
+  r = run_fabmark("eval calibration --views 2 --out " + tmp.path("eval"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_TRUE(has(r.out, "--views")) << r.out;
+  r = run_fabmark("eval calibration --calibrated " + tmp.path("out.yaml"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_TRUE(has(r.out, "was not calibrated to the end")) << r.out;
+  const std::string board = std::string(FABMARK_TEST_DATA) + "/../../toolchain/board/rig.yaml";
+  r = run_fabmark("eval calibration --calibrated " + board);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_TRUE(has(r.out, "has no virtual: section")) << r.out;
+  r = run_fabmark("eval calibration --calibrated " + tmp.path("out.yaml") + " --views 5");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_TRUE(has(r.out, "--views has no effect with --calibrated")) << r.out;
 }
 
+// `eval calibration` calibrates as `calibrate rig` does (the test above) and then
+// scores the file it wrote; here it scores the file the suite's calibration wrote
+// (`calibrate rig --cached`, the fixture every integration test waits for), by the
+// same code, without calibrating the virtual rig a third time.
 TEST(CalibrateRigCli, EvalCalibrationScoresTheMeasuredRigAgainstTheTruth) {
-  ScratchDir tmp("fabmark_eval_calibration_");
-  const auto r =
-      run_fabmark("eval calibration --json --views 5 --projector-poses 3 --seconds 1 --out " + tmp.path("eval"), false);
+  const auto cached = run_fabmark("calibrate rig --cached", false);
+  ASSERT_EQ(cached.status, 0) << cached.out;
+  const std::string rig = cached.out.substr(0, cached.out.find('\n'));
+  const auto r = run_fabmark("eval calibration --json --calibrated " + rig + " --seconds 1", false);
   ASSERT_EQ(r.status, 0) << r.out;
+  // The cached calibration's views (12 by default, at least the 4 it needs) and no
+  // calibration time: the file was written before.
+  EXPECT_GE(json_number(r.out, "views"), 4) << r.out;
+  EXPECT_TRUE(has(r.out, "\"seconds\": null")) << r.out;
   for (const char* key : {"\"cameras\"", "\"fx_error_pct\"", "\"cy_error_px\"", "\"baseline_error_pct\"",
                           "\"rotation_error_deg\"", "\"projector\"", "\"reprojection_px\"", "\"map_error_px\"",
                           "\"misregistration_mm\"", "\"calibrated\"", "\"perfect\""})
