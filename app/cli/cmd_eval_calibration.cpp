@@ -153,14 +153,11 @@ Result<Measured> read_calibrated(const std::string& path) {
         path.c_str());
   Measured m;
   m.path = path;
-  m.file = *file;
   // A coaxial projector shares the RGB camera's centre and axis: that is the pose
   // the file gives it.
   m.projector_from_left =
       file->projector->model == rig::ProjectorModel::coaxial ? file->rgb->from_ir_left : file->projector->from_ir_left;
-  const std::string map_path =
-      (std::filesystem::path(path).parent_path() / file->projector->pixel_map).lexically_normal().string();
-  auto map = compensation::read_pixel_map(map_path);
+  auto map = compensation::read_pixel_map(rig::rig_relative_path(*file, file->projector->pixel_map));
   if (!map) {
     Status failed = map.status();
     return failed.prefix("%s: projector.pixel_map: ", path.c_str());
@@ -168,6 +165,7 @@ Result<Measured> read_calibrated(const std::string& path) {
   m.map = std::move(*map);
   m.distance_mm = file->radiometry->reference_distance_mm;
   m.views = file->ir_left->views;
+  m.file = std::move(*file);
   return m;
 }
 
